@@ -30,9 +30,10 @@ def gl() -> Iterator[GLContext]:
 @pytest.fixture
 def ctx(gl: GLContext) -> Iterator[object]:
     """The moderngl context; asserts the test left no GL error behind."""
-    gl.ctx.error  # start clean
-    yield gl.ctx
-    assert gl.ctx.error == "GL_NO_ERROR"
+    with gl.ctx:  # current again, even if a test made and dropped another context
+        _ = gl.ctx.error  # start clean
+        yield gl.ctx
+        assert gl.ctx.error == "GL_NO_ERROR"
 
 
 @pytest.fixture

@@ -214,7 +214,7 @@ def gl_limits(gl: GLContext) -> dict[str, Any]:
             value = ctypes.c_int(-1)
             fn(enum, ctypes.byref(value))
             limits[name] = value.value
-        gl.ctx.error  # clear a GL_INVALID_ENUM a driver without an enum may raise
+        _ = gl.ctx.error  # clear a GL_INVALID_ENUM a driver without an enum may raise
     for name in ("GL_MAX_COMPUTE_WORK_GROUP_COUNT", "GL_MAX_COMPUTE_WORK_GROUP_SIZE",
                  "GL_MAX_TEXTURE_SIZE", "GL_MAX_UNIFORM_BLOCK_SIZE", "GL_MAX_SAMPLES"):
         if name in info:

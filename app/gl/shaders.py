@@ -28,6 +28,7 @@ from app.paths import GLSL_ROOT
 Define = str | int | float | bool
 LINE_STRIDE = 10000  # lines per file in the encoded #line numbers; files must be shorter
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*(//.*)?$')
+_ANY_INCLUDE = re.compile(r"^\s*#\s*include\b")
 _VERSION = re.compile(r"^\s*#\s*version\b")
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # Mesa: "0:12(5): error: ..."   NVIDIA: "0(12) : error C1008: ..."   AMD: "ERROR: 0:12: ..."
@@ -124,6 +125,9 @@ def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
                     expand(child, (*stack, name), top=False)
                 out.append(_line_directive(number + 1, idx))
                 continue
+            if _ANY_INCLUDE.match(text):
+                raise ShaderError('malformed #include: write #include "lib/file.glsl"',
+                                  name, number, text)
             if not top and _VERSION.match(text):
                 raise ShaderError("#version in an included file", name, number, text)
             out.append(text)

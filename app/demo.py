@@ -1,0 +1,129 @@
+"""The interactive window: mouse orbit/zoom, WASD fly, Esc quits, F12 writes a screenshot.
+
+Scene time follows the wall clock (``--frame`` freezes it at a fixed frame for inspection).
+Until the user touches the mouse or keys, the camera follows the scene's camera path; after
+that the orbit camera takes over. The title shows frames per second.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from app.capture import write_png_atomic
+from app.gl.window import Window
+from app.scene.camera import OrbitCamera
+from app.scene.config import SceneConfig
+from app.scene.host import SceneHost
+
+FLY_SPEED = 2.0  # world units per second at distance 1 (scaled by the orbit distance)
+
+
+@dataclass
+class DemoOptions:
+    frames: int | None = None          # quit after this many frames (scripted runs)
+    fixed_frame: int | None = None     # freeze scene time at this frame index
+    screenshot: Path | None = None     # write the last frame's screen pixels here on exit
+    screenshot_dir: Path = Path(".")   # where F12 writes
+    visible: bool = True
+
+
+def run_demo(config: SceneConfig, options: DemoOptions,
+             say: Callable[[str], None] = lambda _: None) -> int:
+    """Open the window and run until closed; returns the number of frames drawn."""
+    window = Window(config.render.size, "noisefx", visible=options.visible)
+    glfw = window.glfw
+    host = SceneHost(window.ctx, config, size=window.framebuffer_size())
+    orbit: OrbitCamera | None = None
+    state = {"drag": None, "shots": 0}
+
+    def take_over() -> OrbitCamera:
+        nonlocal orbit
+        if orbit is None:
+            orbit = OrbitCamera.from_state(host.camera_at(scene_time()))
+        return orbit
+
+    def on_key(_w: object, key: int, _sc: int, action: int, _mods: int) -> None:
+        if action != glfw.PRESS:
+            return
+        if key == glfw.KEY_ESCAPE:
+            glfw.set_window_should_close(window.handle, True)
+        elif key == glfw.KEY_F12:
+            stamp = time.strftime("%Y%m%d-%H%M%S")
+            state["shots"] += 1
+            path = options.screenshot_dir / f"noisefx-{stamp}-{state['shots']}.png"
+            write_png_atomic(path, host.read_rgb())
+            say(f"screenshot: {path}")
+
+    def on_button(_w: object, button: int, action: int, _mods: int) -> None:
+        if button == glfw.MOUSE_BUTTON_LEFT:
+            state["drag"] = glfw.get_cursor_pos(window.handle) if action == glfw.PRESS else None
+
+    def on_cursor(_w: object, x: float, y: float) -> None:
+        if state["drag"] is not None:
+            px, py = state["drag"]
+            take_over().orbit(x - px, y - py)
+            state["drag"] = (x, y)
+
+    def on_scroll(_w: object, _dx: float, dy: float) -> None:
+        take_over().zoom(dy)
+
+    glfw.set_key_callback(window.handle, on_key)
+    glfw.set_mouse_button_callback(window.handle, on_button)
+    glfw.set_cursor_pos_callback(window.handle, on_cursor)
+    glfw.set_scroll_callback(window.handle, on_scroll)
+
+    start = time.perf_counter()
+
+    def scene_time() -> float:
+        if options.fixed_frame is not None:
+            return host.clock.time(options.fixed_frame)
+        return time.perf_counter() - start
+
+    drawn, last_title, last_frame_time, fps_frames = 0, start, start, 0
+    try:
+        while not window.should_close():
+            glfw.poll_events()
+            now = time.perf_counter()
+            dt, last_frame_time = min(now - last_frame_time, 0.1), now
+            size = window.framebuffer_size()
+            if min(size) <= 0:  # minimized: nothing to draw, don't spin
+                time.sleep(0.05)
+                continue
+            host.resize(size)
+            fly = _fly_input(glfw, window.handle)
+            if any(fly):
+                cam = take_over()
+                step = FLY_SPEED * dt * max(cam.distance, 0.5)
+                cam.fly(fly[0] * step, fly[1] * step, fly[2] * step)
+            t = scene_time()
+            index = options.fixed_frame if options.fixed_frame is not None else \
+                host.clock.frame_at(t)
+            host.render(index, t, orbit.state() if orbit else None)
+            window.present(host.target.fbo)
+            drawn += 1
+            fps_frames += 1
+            last = options.frames is not None and drawn >= options.frames
+            if last and options.screenshot:
+                write_png_atomic(options.screenshot, window.read_screen_rgb())
+            window.swap()
+            if now - last_title >= 0.5:
+                fps = fps_frames / (now - last_title)
+                window.set_title(f"noisefx - {config.source.stem} - {fps:.1f} fps")
+                last_title, fps_frames = now, 0
+            if last:
+                break
+    finally:
+        host.release()
+        window.close()
+    return drawn
+
+
+def _fly_input(glfw: object, handle: object) -> tuple[float, float, float]:
+    def down(key: int) -> float:
+        return 1.0 if glfw.get_key(handle, key) == glfw.PRESS else 0.0
+
+    return (down(glfw.KEY_W) - down(glfw.KEY_S), down(glfw.KEY_D) - down(glfw.KEY_A),
+            down(glfw.KEY_E) - down(glfw.KEY_Q))

@@ -1,0 +1,143 @@
+"""The sky pass through the scene host: golden image, determinism, what gets built."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.scene.config import load_scene, parse_scene, with_overrides
+from app.scene.host import SceneHost
+from tests.golden import check_golden
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli
+
+
+def sky_host(ctx) -> SceneHost:
+    return SceneHost(ctx, with_overrides(load_scene("sky"), size=GOLDEN_SIZE))
+
+
+def test_sky_golden(ctx, gl, update_goldens: bool) -> None:
+    host = sky_host(ctx)
+    host.frame(GOLDEN_FRAME)
+    check_golden("sky", host.read_rgb(), gl.renderer, update_goldens)
+    host.release()
+
+
+def test_same_frame_is_pixel_identical_and_time_moves_the_camera(ctx) -> None:
+    host = sky_host(ctx)
+    host.frame(GOLDEN_FRAME)
+    first = host.read_rgb()
+    host.frame(0)
+    other = host.read_rgb()
+    host.frame(GOLDEN_FRAME)
+    again = host.read_rgb()
+    host.release()
+    assert np.array_equal(first, again)
+    assert not np.array_equal(first, other)  # the camera path pans
+
+
+def test_sky_scene_builds_only_the_sky_program(ctx) -> None:
+    host = sky_host(ctx)
+    built = host.built()
+    programs = [b.name for b in built if b.kind == "program"]
+    assert programs == ["common/fullscreen.vert+sky/sky.frag"]
+    textures = sorted(b.name for b in built if b.kind == "texture")
+    assert textures == ["target/color", "target/depth"]  # no gradient texture: none asked for
+    assert [b.name for b in built if b.kind == "buffer"] == []
+    w, h = GOLDEN_SIZE
+    assert host.res.total_bytes() == w * h * 4 * 2  # RGBA8 colour + 32-bit depth
+    host.release()
+
+
+def test_scene_without_sections_builds_no_program(ctx, tmp_path: Path) -> None:
+    config = parse_scene("[render]\nsize = [64, 32]\nbackground = [0.5, 0.25, 1.0]\n",
+                         tmp_path / "empty.toml")
+    host = SceneHost(ctx, config)
+    assert host.pass_names() == []
+    assert [b for b in host.built() if b.kind == "program"] == []
+    host.frame(0)
+    pixel = host.read_rgb()[0, 0]
+    assert tuple(pixel) == (128, 64, 255)  # background clear colour, 0.5 -> 127.5 rounds up
+    host.release()
+
+
+def test_gradient_asset_is_sampled(ctx, tmp_path: Path) -> None:
+    # a two-colour gradient: pure red at the top (zenith), pure green at the bottom (horizon)
+    column = np.zeros((64, 4, 3), dtype=np.uint8)
+    column[:32, :, 0] = 255
+    column[32:, :, 1] = 255
+    Image.fromarray(column).save(tmp_path / "grad.png")
+    text = ("[camera]\nposition = [0, 0, 0]\ntarget = [0, 1, 0.001]\nup = [0, 0, 1]\n"
+            "fov = 20\n[light]\ndirection = [0, -1, 0.2]\n"
+            "[sky]\ngradient = \"grad.png\"\nsun_glow = 0\nsun_intensity = 0\n")
+    host = SceneHost(ctx, with_overrides(parse_scene(text, tmp_path / "g.toml"), size=(32, 32)))
+    assert "sky/gradient" in [b.name for b in host.built()]
+    host.frame(0)
+    centre = host.read_rgb()[16, 16].astype(int)
+    host.release()
+    # looking straight up samples the top of the column: red, no green
+    assert centre[0] > 200 and centre[1] < 30, centre
+
+
+def test_osmesa_renders_the_sky_scene(tmp_path: Path) -> None:
+    """The OSMesa fallback draws the same frame (compared with the same golden)."""
+    result = run_cli("capture", "sky", "--backend", "osmesa", "--frame", str(GOLDEN_FRAME),
+                     "--size", "x".join(map(str, GOLDEN_SIZE)), "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert "osmesa" in result.stderr
+    check_golden("sky", read_png(tmp_path / f"frame_{GOLDEN_FRAME:05d}.png"), "osmesa",
+                 update=False)
+
+
+def _xvfb_display(tmp_path: Path):
+    """A DISPLAY to use: the current one, or a fresh Xvfb (None when Xvfb is not installed)."""
+    import subprocess
+    import time
+
+    if os.environ.get("DISPLAY"):
+        return os.environ["DISPLAY"], None
+    xvfb = shutil.which("Xvfb")
+    if not xvfb:
+        return None, None
+    for number in range(99, 120):
+        if Path(f"/tmp/.X11-unix/X{number}").exists() or Path(f"/tmp/.X{number}-lock").exists():
+            continue
+        proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1024x768x24", "-nolisten",
+                                 "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for _ in range(100):
+            if Path(f"/tmp/.X11-unix/X{number}").exists():
+                return f":{number}", proc
+            if proc.poll() is not None:
+                break
+            time.sleep(0.05)
+        proc.kill()
+    return None, None
+
+
+def test_window_shows_the_same_pixels_as_headless(tmp_path: Path) -> None:
+    display, proc = _xvfb_display(tmp_path)
+    if display is None:
+        if os.environ.get("NOISEFX_REQUIRE_XVFB"):
+            pytest.fail("NOISEFX_REQUIRE_XVFB is set but Xvfb is not installed")
+        pytest.skip("no display and no Xvfb (apt-get install xvfb) for the window path")
+    size = "x".join(map(str, GOLDEN_SIZE))
+    try:
+        shot = tmp_path / "window.png"
+        windowed = run_cli("demo", "sky", "--size", size, "--frame", str(GOLDEN_FRAME),
+                           "--frames", "2", "--screenshot", str(shot), env={"DISPLAY": display})
+        assert windowed.returncode == 0, windowed.stderr
+    finally:
+        if proc is not None:
+            proc.terminate()
+            proc.wait(10)
+    headless = run_cli("capture", "sky", "--size", size, "--frame", str(GOLDEN_FRAME),
+                       "--out", str(tmp_path))
+    assert headless.returncode == 0, headless.stderr
+    window_rgb = read_png(shot)
+    headless_rgb = read_png(tmp_path / f"frame_{GOLDEN_FRAME:05d}.png")
+    assert window_rgb.shape == headless_rgb.shape
+    assert np.array_equal(window_rgb, headless_rgb)
