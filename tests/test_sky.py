@@ -141,3 +141,15 @@ def test_window_shows_the_same_pixels_as_headless(tmp_path: Path) -> None:
     headless_rgb = read_png(tmp_path / f"frame_{GOLDEN_FRAME:05d}.png")
     assert window_rgb.shape == headless_rgb.shape
     assert np.array_equal(window_rgb, headless_rgb)
+
+
+def test_resize_recreates_the_target_and_ignores_minimized(ctx) -> None:
+    host = sky_host(ctx)
+    host.resize((0, 0))  # a minimized window reports 0x0: keep the old target, draw nothing
+    assert host.size == GOLDEN_SIZE
+    host.resize((100, 50))
+    host.frame(0)
+    assert host.read_rgb().shape == (50, 100, 3)
+    targets = [b.name for b in host.built() if b.name.startswith("target/")]
+    assert sorted(targets) == ["target/color", "target/depth", "target/fbo"]  # old ones freed
+    host.release()
