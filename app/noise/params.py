@@ -1,0 +1,92 @@
+"""Parameters of a noise evaluation, validated once and shared by the twin and the GPU sampler.
+
+Every value is rounded to what the GPU sees (float32 time, weights, lacunarity and octave count),
+so :mod:`app.noise.reference` and :mod:`app.noise.sampler` evaluate exactly the same function.
+Defaults: seed 0, hash back-end 1, time 0, period 16 per axis, the paper's / NVIDIA fire sample's
+five weights 1, 1/2, 1/4, 1/8, 1/16, lacunarity 2, octaves = number of weights given.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from app.noise.registry import NoiseFunction
+
+MAX_OCTAVES = 16
+DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)
+DEFAULT_PERIOD = (16, 16, 16)
+COMMON = frozenset({"seed", "hash"})
+
+
+def _f32(x: float) -> float:
+    return float(np.float32(x))
+
+
+@dataclass(frozen=True)
+class NoiseParams:
+    """Validated parameters; ``weights`` always has 16 entries (zero-padded)."""
+
+    seed: int = 0
+    hash: int = 1
+    time: float = 0.0
+    period: tuple[int, int, int] = DEFAULT_PERIOD
+    weights: tuple[float, ...] = DEFAULT_WEIGHTS + (0.0,) * (MAX_OCTAVES - 5)
+    lacunarity: float = 2.0
+    octaves: float = 5.0
+
+
+def normalize(fn: NoiseFunction, given: Mapping[str, Any]) -> NoiseParams:
+    """Check ``given`` against ``fn`` and fill the defaults; raises ``TypeError``/``ValueError``."""
+    unknown = set(given) - COMMON - fn.params
+    if unknown:
+        accepted = ", ".join(sorted(COMMON | fn.params))
+        raise TypeError(f"{fn.name}: unexpected parameter(s) {sorted(unknown)}; accepts {accepted}")
+    seed = int(given.get("seed", 0))
+    if not 0 <= seed < 2**32:
+        raise ValueError(f"seed must be in [0, 2**32), got {seed}")
+    backend = int(given.get("hash", 1))
+    if backend not in fn.hashes:
+        raise ValueError(f"{fn.name}: hash back-end {backend} not supported (use {fn.hashes})")
+    time = _f32(float(given.get("time", 0.0)))
+    if not math.isfinite(time):
+        raise ValueError("time must be finite")
+    weights = _weights(given.get("weights", DEFAULT_WEIGHTS))
+    count = len(given.get("weights", DEFAULT_WEIGHTS))
+    octaves = _f32(float(given.get("octaves", count)))
+    if not 0.0 <= octaves <= MAX_OCTAVES:
+        raise ValueError(f"octaves must be in [0, {MAX_OCTAVES}], got {octaves}")
+    lacunarity = _f32(float(given.get("lacunarity", 2.0)))
+    if not (math.isfinite(lacunarity) and lacunarity > 0.0):
+        raise ValueError(f"lacunarity must be finite and > 0, got {lacunarity}")
+    return NoiseParams(seed, backend, time, _period(given.get("period", DEFAULT_PERIOD)),
+                       weights, lacunarity, octaves)
+
+
+def _weights(values: Sequence[float]) -> tuple[float, ...]:
+    w = [float(v) for v in values]
+    if len(w) > MAX_OCTAVES:
+        raise ValueError(f"at most {MAX_OCTAVES} weights, got {len(w)}")
+    if not all(math.isfinite(v) for v in w):
+        raise ValueError("weights must be finite")
+    return tuple(_f32(v) for v in w) + (0.0,) * (MAX_OCTAVES - len(w))
+
+
+def _period(value: int | Sequence[int]) -> tuple[int, int, int]:
+    seq = [int(value)] if isinstance(value, int | np.integer) else [int(v) for v in value]
+    if not 1 <= len(seq) <= 3 or min(seq) < 1:
+        raise ValueError(f"period must be 1 to 3 positive ints, got {value!r}")
+    seq += [seq[-1]] * (3 - len(seq))
+    return seq[0], seq[1], seq[2]
+
+
+def twin_kwargs(fn: NoiseFunction, p: NoiseParams) -> dict[str, Any]:
+    """The keyword arguments ``fn.twin`` takes: seed, hash and the params ``fn`` declares."""
+    kwargs: dict[str, Any] = {"seed": p.seed, "hash": p.hash}
+    for name in sorted(fn.params):
+        kwargs[name] = getattr(p, name)
+    return kwargs

@@ -1,0 +1,144 @@
+"""Float64 twins of ``glsl/lib/noise/flow.glsl``: flow noise (Perlin & Neyret 2001).
+
+Improved Perlin noise (quintic fade, same lattice and hashes as :mod:`app.noise.ref_perlin`)
+whose gradient at every lattice point rotates with time at its own rate:
+
+* rate: with hash h, ``r = (h >> 4) & 15``; ``m = 16 + 5 (r & 7)`` whole turns per
+  :data:`FLOW_PERIOD` = 256 s, negative when ``r & 8`` (0.39 .. 1.25 rad/s, either sense). For
+  back-end 1 the low 4 bits (gradient) and bits 4-7 (rate) of the 8-bit hash are independent, so
+  each (gradient, rate) pair occurs once per 256 values; back-end 2 (h < 289) over-weights r = 0,
+  1, 2 by 1/16 each; back-end 3 has 32 bits to spare.
+* angle: ``a = 2 pi * frac(t m / 256)``, computed as ``frac(((floor(t) m) mod 256) / 256 +
+  (t - floor(t)) m / 256)`` - the whole seconds exactly in integers, then the small fraction - so
+  the per-point angle stays wrapped to [0, 2 pi) in GLSL too.
+* 2D (:func:`flow2`): ``noise_grad2(h)`` (16 unit directions) rotated in the plane by a.
+* 3D (:func:`flow3`): the edge gradient ``g0 = noise_grad3(h)`` (|g0| = sqrt 2) rotates within a
+  per-point plane through g0: ``g = cos(a) g0 + sin(a) v`` with
+  ``v = cos(phi) cross(n, g0) + sin(phi) sqrt(2) n``, n the unit axis where g0 is 0,
+  ``phi = k pi / 4``, ``k = ((h * 0x9E3779B1) mod 2^32) >> 30`` (4 planes; the opposite plane
+  orientations are the opposite rate signs). v is perpendicular to g0 with |v| = sqrt 2, so
+  |g| = sqrt 2 for all t and flow3 at t = 0 is sqrt(2/3) * perlin3_improved.
+
+Normalisation: a rotating gradient can point anywhere, so the bound is the sup over the cell of
+sum_i w_i |g| |d_i|, at the cell centre: sqrt(1/2) for unit 2D gradients, sqrt(2) sqrt(3/4) for
+3D. :data:`FLOW2_SCALE` = sqrt 2 and :data:`FLOW3_SCALE` = sqrt(2/3) make |flow| <= 1.
+Lipschitz per axis (``|n(x + h) - n(x)| <= L ||h||_1``): :data:`FLOW2_LIPSCHITZ`,
+:data:`FLOW3_LIPSCHITZ`; in time ``|dn/dt| <= max rate`` = :data:`FLOW_MAX_RATE` rad/s.
+
+Time: the twin wraps ``time`` itself (mod 256 in double, exact: every rate is a whole number of
+turns per 256 s, so ``n(t) == n(t mod 256)``). The GPU gets float32 ``u_noise_time``; the CPU
+must send :func:`wrap_time` ``(t)`` - float32 keeps 1.5e-5 s steps below 256, whereas raw float32
+time at t = 1 week (604800 s) has 0.0625 s steps and consecutive 60 fps frames would collapse.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from app.noise import ref_hash
+from app.noise.ref_perlin import as_points, fade5, lattice_cell, lerp, wrap32
+from app.noise.registry import NoiseFunction
+
+FLOW_PERIOD = 256.0                      # seconds; every rate is m whole turns per period
+FLOW_RATE_STEPS = tuple(16 + 5 * k for k in range(8))   # |m|
+FLOW_MAX_RATE = 2.0 * math.pi * max(FLOW_RATE_STEPS) / FLOW_PERIOD   # 1.2517 rad/s
+FLOW2_SCALE = math.sqrt(2.0)             # 1 / sqrt(1/2)
+FLOW3_SCALE = math.sqrt(2.0 / 3.0)       # 1 / (sqrt 2 * sqrt(3/4))
+FLOW2_LIPSCHITZ = 2.9262                 # per axis, sqrt 2 * 2.0691182 (any unit gradient)
+FLOW3_LIPSCHITZ = 3.2243                 # per axis, sqrt(2/3) * 3.9488922 (|g| = sqrt 2)
+PLANE_MULTIPLIER = 0x9E3779B1
+_SQRT2 = math.sqrt(2.0)
+_SQRT_HALF = math.sqrt(0.5)
+_PLANES = np.array([(1.0, 0.0), (_SQRT_HALF, _SQRT_HALF), (0.0, 1.0), (-_SQRT_HALF, _SQRT_HALF)])
+
+
+def wrap_time(t: float) -> float:
+    """Seconds -> [0, 256) in double, the value to send as ``u_noise_time`` (exact: see module)."""
+    w = math.fmod(float(t), FLOW_PERIOD)
+    if w < 0.0:
+        w += FLOW_PERIOD
+    return 0.0 if w >= FLOW_PERIOD else w
+
+
+def flow_rate(h: np.ndarray) -> np.ndarray:
+    """Signed rotation rate of hashes h in whole turns per 256 s (``flow_rate``), int64."""
+    r = (np.asarray(h, dtype=np.int64) >> 4) & 15
+    m = 16 + 5 * (r & 7)
+    return np.where(r & 8, -m, m)
+
+
+def flow_turns(h: np.ndarray, time: float) -> np.ndarray:
+    """Rotation angle in turns, wrapped to [0, 1) (``flow_turns``; time wrapped first)."""
+    t = wrap_time(time)
+    m = flow_rate(h)
+    ti = math.floor(t)
+    whole = ((ti * m) & 255) / 256.0
+    return np.mod(whole + (t - ti) * m / 256.0, 1.0)
+
+
+def flow_grad2(h: np.ndarray, time: float) -> np.ndarray:
+    """``noise_grad2(h)`` rotated by 2 pi turns -> (N, 2)."""
+    a = 2.0 * math.pi * flow_turns(h, time)
+    c, s = np.cos(a), np.sin(a)
+    g = ref_hash.grad2(h)
+    return np.stack([c * g[:, 0] - s * g[:, 1], s * g[:, 0] + c * g[:, 1]], axis=1)
+
+
+def flow_grad3(h: np.ndarray, time: float) -> np.ndarray:
+    """``noise_grad3(h)`` rotated within its per-point plane by 2 pi turns -> (N, 3)."""
+    g0 = ref_hash.grad3(h)
+    n = (g0 == 0.0).astype(np.float64)
+    k = ((np.asarray(h, dtype=np.uint64) * np.uint64(PLANE_MULTIPLIER)) & np.uint64(0xFFFFFFFF))
+    cs = _PLANES[(k >> np.uint64(30)).astype(np.int64)]
+    v = cs[:, :1] * np.cross(n, g0) + (cs[:, 1:] * _SQRT2) * n
+    a = 2.0 * math.pi * flow_turns(h, time)
+    return np.cos(a)[:, None] * g0 + np.sin(a)[:, None] * v
+
+
+def flow2(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
+    """2D flow noise at points (N, 2) and ``time`` seconds -> (N,), |n| <= 1."""
+    p = as_points(points, 2)
+    pf = np.floor(p)
+    i0 = lattice_cell(pf)
+    i1 = wrap32(i0 + 1)
+    f = p - pf
+    g = f - 1.0
+    u = fade5(f)
+    n = {}
+    for bits in range(4):
+        sel = [(bits >> k) & 1 for k in range(2)]
+        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
+        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
+        n[bits] = np.sum(flow_grad2(ref_hash.hash2(c, seed, hash), time) * d, axis=1)
+    return FLOW2_SCALE * lerp(u[:, 1], lerp(u[:, 0], n[0], n[1]), lerp(u[:, 0], n[2], n[3]))
+
+
+def flow3(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
+    """3D flow noise at points (N, 3) and ``time`` seconds -> (N,), |n| <= 1."""
+    p = as_points(points, 3)
+    pf = np.floor(p)
+    i0 = lattice_cell(pf)
+    i1 = wrap32(i0 + 1)
+    f = p - pf
+    g = f - 1.0
+    u = fade5(f)
+    n = {}
+    for bits in range(8):
+        sel = [(bits >> k) & 1 for k in range(3)]
+        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
+        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
+        n[bits] = np.sum(flow_grad3(ref_hash.hash3(c, seed, hash), time) * d, axis=1)
+    ux, uy, uz = u[:, 0], u[:, 1], u[:, 2]
+    y0 = lerp(uy, lerp(ux, n[0], n[1]), lerp(ux, n[2], n[3]))
+    y1 = lerp(uy, lerp(ux, n[4], n[5]), lerp(ux, n[6], n[7]))
+    return FLOW3_SCALE * lerp(uz, y0, y1)
+
+
+ENTRIES: list[NoiseFunction] = [
+    NoiseFunction("flow2", 2, 1, "lib/noise/flow.glsl", "flow2(p)", flow2, frozenset({"time"}),
+                  doc="2D flow noise: Perlin gradients rotating with time (wrap_time!), |n| <= 1"),
+    NoiseFunction("flow3", 3, 1, "lib/noise/flow.glsl", "flow3(p)", flow3, frozenset({"time"}),
+                  doc="3D flow noise: gradients rotating in per-point planes, |n| <= 1"),
+]

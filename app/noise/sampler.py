@@ -1,0 +1,265 @@
+"""GPU evaluation of registered noise functions: ``NoiseSampler(ctx).evaluate(name, points)``.
+
+One fragment pass per chunk (the fastest path on llvmpipe): points go into an RGBA32F texture,
+one point per texel, row-major ``CHUNK_WIDTH`` wide; ``glsl/noise/sample.frag`` reads its texel
+with ``texelFetch``, evaluates the function and writes RGBA32F; the first ``out`` components
+come back. Up to ``CHUNK_WIDTH * chunk_rows`` points per pass (2^21 by default), so 10^7 points
+are a few passes with bounded memory.
+
+Programs are built on first use per (function, hash back-end), with the registry entry's include
+and call pasted into ``sample.frag`` through the GLSL loader (include-once, ``#line`` mapping,
+driver errors as :class:`app.gl.shaders.ShaderError`). GL objects are made only when needed:
+the permutation texture (one per seed) and the ``NoiseGradients`` block only for back-end 1,
+the ``NoiseOctaves`` block only for programs that declare it. :attr:`NoiseSampler.built`
+lists what was made.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from app.gl.shaders import ShaderError, map_driver_log, preprocess
+from app.noise.params import NoiseParams, normalize
+from app.noise.permutation import gradient_block_bytes, perm_texture_data
+from app.noise.registry import NoiseFunction, get
+from app.paths import GLSL_ROOT
+
+CHUNK_WIDTH = 2048
+CHUNK_ROWS = 1024
+VERTEX = "noise/sample.vert"
+FRAGMENT = "noise/sample.frag"
+_POINTS_UNIT, _PERM_UNIT = 0, 1
+_GRAD_BINDING, _OCTAVE_BINDING = 0, 1
+
+
+def fragment_source(fn: NoiseFunction) -> str:
+    """``sample.frag`` with ``fn``'s include and call pasted in (before preprocessing)."""
+    template = (GLSL_ROOT / FRAGMENT).read_text(encoding="utf-8")
+    call = fn.call.strip()
+    body = call if ";" in call else f"r = {call};"
+    return (template.replace("//@NOISE_INCLUDE", f'#include "{fn.include}"')
+            .replace("//@NOISE_CALL", "    " + body))
+
+
+class NoiseSampler:
+    """Evaluates registry functions on the GPU; see the module docstring."""
+
+    def __init__(self, ctx: moderngl.Context, *, chunk_rows: int = CHUNK_ROWS,
+                 on_build: Callable[[str, str, Any], None] | None = None) -> None:
+        self.ctx = ctx
+        self.chunk_rows = int(chunk_rows)
+        self.on_build = on_build
+        self.built: list[tuple[str, str]] = []        # (kind, name) of every GL object made
+        self._programs: dict[tuple[str, int], tuple[Any, Any]] = {}
+        self._perm: dict[int, Any] = {}
+        self._grad_ubo: Any = None
+        self._octave_ubo: Any = None
+        self._targets: tuple[Any, Any, Any] | None = None   # points texture, output, fbo
+        self._rows = 0
+
+    # -- building ----------------------------------------------------------------------------
+
+    def _note(self, kind: str, name: str, obj: Any) -> None:
+        self.built.append((kind, name))
+        if self.on_build:
+            self.on_build(kind, name, obj)
+
+    def program(self, name: str | NoiseFunction, hash: int = 1) -> Any:
+        """The linked program for ``name`` with hash back-end ``hash`` (built once).
+
+        ``name`` may also be an unregistered :class:`NoiseFunction` (tests probe hashes so).
+        """
+        fn = _resolve(name)
+        key = (fn.name, int(hash))
+        if key not in self._programs:
+            defines = {"NOISE_HASH": int(hash), "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out}
+            frag_text = fragment_source(fn)
+
+            def read(path: str) -> str:
+                if path == FRAGMENT:
+                    return frag_text
+                return (GLSL_ROOT / path).read_text(encoding="utf-8")
+
+            vert = preprocess(VERTEX, defines)
+            frag = preprocess(FRAGMENT, defines, read=read)
+            try:
+                prog = self.ctx.program(vertex_shader=vert.source, fragment_shader=frag.source)
+            except Exception as exc:      # moderngl.Error carries the driver log
+                raise _shader_error(str(exc), frag, fn.name) from None
+            vao = self.ctx.vertex_array(prog, [])
+            self._programs[key] = (prog, vao)
+            self._note("program", f"noise:{fn.name}:hash{hash}", prog)
+        return self._programs[key][0]
+
+    def _perm_texture(self, seed: int) -> Any:
+        if seed not in self._perm:
+            tex = self.ctx.texture((256, 257), 1, perm_texture_data(seed).tobytes(), dtype="u1")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._perm[seed] = tex
+            self._note("texture", f"noise_perm:seed{seed}", tex)
+        return self._perm[seed]
+
+    def _gradients(self) -> Any:
+        if self._grad_ubo is None:
+            self._grad_ubo = self.ctx.buffer(gradient_block_bytes())
+            self._note("buffer", "NoiseGradients", self._grad_ubo)
+        return self._grad_ubo
+
+    def _octaves(self, p: NoiseParams, size: int) -> Any:
+        data = np.zeros(max(size // 4, 20), dtype=np.float32)
+        data[:16] = p.weights
+        data[16], data[17] = p.lacunarity, p.octaves
+        if self._octave_ubo is None or self._octave_ubo.size != data.nbytes:
+            self._octave_ubo = self.ctx.buffer(data.tobytes())
+            self._note("buffer", "NoiseOctaves", self._octave_ubo)
+        else:
+            self._octave_ubo.write(data.tobytes())
+        return self._octave_ubo
+
+    def _ensure_targets(self, rows: int) -> tuple[Any, Any, Any]:
+        if self._targets is None or self._rows < rows:
+            old = self._targets
+            size = (CHUNK_WIDTH, rows)
+            src = self.ctx.texture(size, 4, dtype="f4")
+            dst = self.ctx.texture(size, 4, dtype="f4")
+            for tex in (src, dst):
+                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            # make the new framebuffer before dropping the old one: moderngl rebinds the
+            # previously bound framebuffer after creating one, which must still exist
+            self._targets = (src, dst, self.ctx.framebuffer(color_attachments=[dst]))
+            self._rows = rows
+            self._drop_targets(old)
+            self._note("texture", f"noise_points:{CHUNK_WIDTH}x{rows}x2", src)
+        return self._targets
+
+    def _drop_targets(self, targets: tuple[Any, Any, Any] | None) -> None:
+        if targets is None:
+            return
+        if self.ctx.fbo is targets[2]:
+            # moderngl re-binds ctx.fbo after making any framebuffer: never leave it on a
+            # deleted one (GL_INVALID_OPERATION later); framebuffer 0 is always valid
+            self.ctx.detect_framebuffer(0).use()
+        for obj in targets:
+            obj.release()
+
+    # -- evaluation --------------------------------------------------------------------------
+
+    def _bind(self, fn: NoiseFunction, p: NoiseParams) -> tuple[Any, Any]:
+        prog, vao = self._programs[(fn.name, p.hash)]
+        members = set(prog)
+        if "u_points" in members:
+            prog["u_points"].value = _POINTS_UNIT
+        if "u_noise_perm" in members:
+            self._perm_texture(p.seed).use(_PERM_UNIT)
+            prog["u_noise_perm"].value = _PERM_UNIT
+        if "NoiseGradients" in members:
+            prog["NoiseGradients"].binding = _GRAD_BINDING
+            self._gradients().bind_to_uniform_block(_GRAD_BINDING)
+        if "NoiseOctaves" in members:
+            prog["NoiseOctaves"].binding = _OCTAVE_BINDING
+            self._octaves(p, prog["NoiseOctaves"].size).bind_to_uniform_block(_OCTAVE_BINDING)
+        if "u_noise_seed" in members:
+            prog["u_noise_seed"].value = p.seed
+        if "u_noise_time" in members:
+            prog["u_noise_time"].value = p.time
+        if "u_noise_period" in members:
+            prog["u_noise_period"].value = p.period
+        return prog, vao
+
+    def _prepare(self, name: str | NoiseFunction, points: np.ndarray, params: dict[str, Any]
+                 ) -> tuple[NoiseFunction, NoiseParams, np.ndarray]:
+        fn = _resolve(name)
+        p = normalize(fn, params)
+        pts = np.asarray(points)
+        if pts.ndim != 2 or pts.shape[1] != fn.dim:
+            raise ValueError(f"{fn.name}: points must have shape (N, {fn.dim}), got {pts.shape}")
+        self.program(fn, p.hash)
+        return fn, p, pts
+
+    def _run_chunk(self, vao: Any, chunk: np.ndarray) -> tuple[int, Any]:
+        n = len(chunk)
+        rows = math.ceil(n / CHUNK_WIDTH)
+        src, _, fbo = self._ensure_targets(rows)
+        texels = np.zeros((rows * CHUNK_WIDTH, 4), dtype=np.float32)
+        texels[:n, : chunk.shape[1]] = chunk
+        src.write(texels.tobytes(), viewport=(0, 0, CHUNK_WIDTH, rows))
+        src.use(_POINTS_UNIT)
+        fbo.use()
+        fbo.viewport = (0, 0, CHUNK_WIDTH, rows)
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        return rows, fbo
+
+    def evaluate(self, name: str | NoiseFunction, points: np.ndarray, **params: Any
+                 ) -> np.ndarray:
+        """GPU values of ``name`` at (N, dim) points (sent as float32): (N,) or (N, out) float64.
+
+        ``params`` as :func:`app.noise.reference.evaluate`: seed, hash, time, period, weights,
+        lacunarity, octaves. Leaves the sampler's framebuffer bound (callers bind their own).
+        """
+        fn, p, pts = self._prepare(name, points, params)
+        out = np.empty((len(pts), fn.out), dtype=np.float64)
+        _, vao = self._bind(fn, p)
+        step = CHUNK_WIDTH * self.chunk_rows
+        for start in range(0, len(pts), step):
+            chunk = pts[start: start + step]
+            rows, fbo = self._run_chunk(vao, chunk)
+            raw = fbo.read(viewport=(0, 0, CHUNK_WIDTH, rows), components=4, dtype="f4")
+            values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4)
+            out[start: start + len(chunk)] = values[: len(chunk), : fn.out]
+        return out[:, 0] if fn.out == 1 else out
+
+    def time_evaluate(self, name: str | NoiseFunction, points: np.ndarray, repeats: int = 5,
+                      **params: Any) -> dict[str, float]:
+        """Median wall time of the GPU pass alone (``ctx.finish()``, upload/readback excluded).
+
+        Uses the first chunk of ``points``; returns seconds and samples per second.
+        """
+        fn, p, pts = self._prepare(name, points, params)
+        _, vao = self._bind(fn, p)
+        chunk = pts[: CHUNK_WIDTH * self.chunk_rows]
+        self._run_chunk(vao, chunk)
+        self.ctx.finish()
+        times = []
+        for _ in range(max(1, repeats)):
+            start = time.perf_counter()
+            vao.render(moderngl.TRIANGLES, vertices=3)
+            self.ctx.finish()
+            times.append(time.perf_counter() - start)
+        median = statistics.median(times)
+        rows = math.ceil(len(chunk) / CHUNK_WIDTH)
+        texels = rows * CHUNK_WIDTH
+        return {"seconds": median, "samples": float(texels), "samples_per_s": texels / median}
+
+    def release(self) -> None:
+        """Release every GL object this sampler made."""
+        for prog, vao in self._programs.values():
+            vao.release()
+            prog.release()
+        for obj in [*self._perm.values(), self._grad_ubo, self._octave_ubo]:
+            if obj is not None:
+                obj.release()
+        self._drop_targets(self._targets)
+        self._programs.clear()
+        self._perm.clear()
+        self._grad_ubo = self._octave_ubo = self._targets = None
+        self._rows = 0
+
+
+def _resolve(name: str | NoiseFunction) -> NoiseFunction:
+    return name if isinstance(name, NoiseFunction) else get(name)
+
+
+def _shader_error(log: str, pre: Any, name: str) -> ShaderError:
+    located = map_driver_log(log, pre)
+    if located:
+        file, line, message = located[0]
+        return ShaderError(f"{name}: {message or 'compile error'}", file, line)
+    first = next((ln for ln in log.splitlines() if ln.strip()), "link error")
+    return ShaderError(f"{name}: {first.strip()}")

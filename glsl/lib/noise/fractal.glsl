@@ -1,0 +1,60 @@
+// fractal.glsl - turbulence (abs-sum) and fBm (signed sum) of simplex octaves, 3D and 4D.
+// Inputs: vec3/vec4 p; the NoiseOctaves block: 16 weights, lacunarity, fractional octave count.
+// Output: float; turbulence in [0, sum w_i fade_i], fbm in [-sum, +sum] (|w| for negatives).
+// Octave i (0..15) has frequency lacunarity^i (accumulated in float32) and weight
+// w_i * clamp(octaves - i, 0, 1): octave floor(octaves) fades in with fract(octaves).
+// Constants: none beyond the block (paper section 2: Turbulence3D with FrequencyWeights).
+// Twin: app/noise/ref_fractal.py (rounds p * f_i to float32 exactly as done here).
+#ifndef NOISE_FRACTAL_GLSL
+#define NOISE_FRACTAL_GLSL
+
+#include "lib/noise/simplex3d.glsl"
+#include "lib/noise/simplex4d.glsl"
+
+layout(std140) uniform NoiseOctaves {
+    vec4 u_noise_weights[4];   // weight of octave i = u_noise_weights[i / 4][i % 4]
+    float u_noise_lacunarity;  // frequency ratio between octaves
+    float u_noise_octaves;     // fractional count in [0, 16]
+};
+
+// weight of octave i including the fade-in of the last, fractional octave
+float noise_octave_weight(in int i)
+{
+    return u_noise_weights[i >> 2][i & 3] * clamp(u_noise_octaves - float(i), 0.0, 1.0);
+}
+
+float noise_octaves3(in vec3 p, in bool absolute)
+{
+    float sum = 0.0;
+    float freq = 1.0;
+    for (int i = 0; i < 16; ++i) {
+        if (float(i) >= u_noise_octaves) break;
+        // `precise`: the octave coordinate is one rounded float32 product (no fma fusion)
+        precise vec3 q = p * freq;
+        float n = simplex3(q);
+        sum += noise_octave_weight(i) * (absolute ? abs(n) : n);
+        freq *= u_noise_lacunarity;
+    }
+    return sum;
+}
+
+float noise_octaves4(in vec4 p, in bool absolute)
+{
+    float sum = 0.0;
+    float freq = 1.0;
+    for (int i = 0; i < 16; ++i) {
+        if (float(i) >= u_noise_octaves) break;
+        precise vec4 q = p * freq;
+        float n = simplex4(q);
+        sum += noise_octave_weight(i) * (absolute ? abs(n) : n);
+        freq *= u_noise_lacunarity;
+    }
+    return sum;
+}
+
+float turbulence3(in vec3 p) { return noise_octaves3(p, true); }
+float turbulence4(in vec4 p) { return noise_octaves4(p, true); }
+float fbm3(in vec3 p) { return noise_octaves3(p, false); }
+float fbm4(in vec4 p) { return noise_octaves4(p, false); }
+
+#endif  // NOISE_FRACTAL_GLSL

@@ -1,0 +1,170 @@
+// hash.glsl - lattice hashes and gradient pickers shared by every noise function.
+// Inputs: integer lattice coordinates (ivec2/3/4, any sign). Outputs: uint hash, unit-scale gradients.
+// Range: back-end 1 -> [0, 256), back-end 2 -> [0, 289), back-end 3 -> full 32 bits.
+// Constants: Perlin 2002 permutation/gradients (app/noise/permutation.py), 289 = 17^2 polynomial
+// (webgl-noise), pcg3d/pcg4d (Jarzynski & Olano, JCGT 9(3), 2020). Twin: app/noise/ref_hash.py.
+//
+// Select the back-end with #define NOISE_HASH 1|2|3 (default 1):
+//   1  permutation texture u_noise_perm (256x257 R8UI, texelFetch only): row y < 256 holds
+//      T(x,y) = P[(P[x]+y)&255], row 256 holds P. h2 = T(X,Y); h3 = P[(T(X,Y)+Z)&255];
+//      h4 = T((T(X,Y)+Z)&255, W). Lattice ints wrap with & 255 (two's complement). Period 256.
+//      Seed = which permutation was uploaded (CPU side). Gradients from the NoiseGradients block.
+//   2  permute(x) = (34x + 10)x mod 289 in exact uint arithmetic, lattice ints wrapped mod 289 first,
+//      nested as permute(permute(X + s0) + Y + s1)...; s_k = base-289 digits of u_noise_seed.
+//   3  pcg3d/pcg4d of the lattice ints as uint; key = u_noise_seed * 0x9E3779B9u xor-ed into the
+//      last coordinate (h2 uses it as the third input). No period below 2^32.
+#ifndef NOISE_HASH_GLSL
+#define NOISE_HASH_GLSL
+
+#ifndef NOISE_HASH
+#define NOISE_HASH 1
+#endif
+
+// 16 unit directions at angles k*pi/8 (float32 roundings of cos/sin), all back-ends.
+const vec2 NOISE_GRAD2[16] = vec2[16](
+    vec2(1.0, 0.0), vec2(0.923879504, 0.382683426),
+    vec2(0.707106769, 0.707106769), vec2(0.382683426, 0.923879504),
+    vec2(0.0, 1.0), vec2(-0.382683426, 0.923879504),
+    vec2(-0.707106769, 0.707106769), vec2(-0.923879504, 0.382683426),
+    vec2(-1.0, 0.0), vec2(-0.923879504, -0.382683426),
+    vec2(-0.707106769, -0.707106769), vec2(-0.382683426, -0.923879504),
+    vec2(0.0, -1.0), vec2(0.382683426, -0.923879504),
+    vec2(0.707106769, -0.707106769), vec2(0.923879504, -0.382683426));
+
+vec2 noise_grad2(in uint h) { return NOISE_GRAD2[h & 15u]; }
+
+#if NOISE_HASH == 1
+// ---- back-end 1: permutation texture -----------------------------------------------------
+uniform usampler2D u_noise_perm;
+layout(std140) uniform NoiseGradients {
+    vec4 u_noise_grad3[16];   // Perlin 2002 grad(h & 15): 12 cube edges + 4 repeats (w = 0)
+    vec4 u_noise_grad4[32];   // the 32 edges of the 4-cube
+};
+
+uint noise_perm_t(in int x, in int y) { return texelFetch(u_noise_perm, ivec2(x & 255, y & 255), 0).r; }
+
+uint noise_hash2(in ivec2 c) { return noise_perm_t(c.x, c.y); }
+
+uint noise_hash3(in ivec3 c)
+{
+    int t = int(noise_perm_t(c.x, c.y));
+    return texelFetch(u_noise_perm, ivec2((t + c.z) & 255, 256), 0).r;
+}
+
+uint noise_hash4(in ivec4 c)
+{
+    int t = int(noise_perm_t(c.x, c.y));
+    return noise_perm_t(t + c.z, c.w);
+}
+
+vec3 noise_grad3(in uint h) { return u_noise_grad3[h & 15u].xyz; }
+vec4 noise_grad4(in uint h) { return u_noise_grad4[h & 31u]; }
+
+#else
+// ---- back-ends 2 and 3: gradients as constants (same vectors as the NoiseGradients block) ----
+uniform uint u_noise_seed;
+
+const vec3 NOISE_GRAD3[16] = vec3[16](
+    vec3(1.0, 1.0, 0.0), vec3(-1.0, 1.0, 0.0), vec3(1.0, -1.0, 0.0), vec3(-1.0, -1.0, 0.0),
+    vec3(1.0, 0.0, 1.0), vec3(-1.0, 0.0, 1.0), vec3(1.0, 0.0, -1.0), vec3(-1.0, 0.0, -1.0),
+    vec3(0.0, 1.0, 1.0), vec3(0.0, -1.0, 1.0), vec3(0.0, 1.0, -1.0), vec3(0.0, -1.0, -1.0),
+    vec3(1.0, 1.0, 0.0), vec3(0.0, -1.0, 1.0), vec3(-1.0, 1.0, 0.0), vec3(0.0, -1.0, -1.0));
+
+// zero on axis k for indices 8k..8k+7; sign bit j set = j-th non-zero component negative
+const vec4 NOISE_GRAD4[32] = vec4[32](
+    vec4(0.0, 1.0, 1.0, 1.0), vec4(0.0, -1.0, 1.0, 1.0),
+    vec4(0.0, 1.0, -1.0, 1.0), vec4(0.0, -1.0, -1.0, 1.0),
+    vec4(0.0, 1.0, 1.0, -1.0), vec4(0.0, -1.0, 1.0, -1.0),
+    vec4(0.0, 1.0, -1.0, -1.0), vec4(0.0, -1.0, -1.0, -1.0),
+    vec4(1.0, 0.0, 1.0, 1.0), vec4(-1.0, 0.0, 1.0, 1.0),
+    vec4(1.0, 0.0, -1.0, 1.0), vec4(-1.0, 0.0, -1.0, 1.0),
+    vec4(1.0, 0.0, 1.0, -1.0), vec4(-1.0, 0.0, 1.0, -1.0),
+    vec4(1.0, 0.0, -1.0, -1.0), vec4(-1.0, 0.0, -1.0, -1.0),
+    vec4(1.0, 1.0, 0.0, 1.0), vec4(-1.0, 1.0, 0.0, 1.0),
+    vec4(1.0, -1.0, 0.0, 1.0), vec4(-1.0, -1.0, 0.0, 1.0),
+    vec4(1.0, 1.0, 0.0, -1.0), vec4(-1.0, 1.0, 0.0, -1.0),
+    vec4(1.0, -1.0, 0.0, -1.0), vec4(-1.0, -1.0, 0.0, -1.0),
+    vec4(1.0, 1.0, 1.0, 0.0), vec4(-1.0, 1.0, 1.0, 0.0),
+    vec4(1.0, -1.0, 1.0, 0.0), vec4(-1.0, -1.0, 1.0, 0.0),
+    vec4(1.0, 1.0, -1.0, 0.0), vec4(-1.0, 1.0, -1.0, 0.0),
+    vec4(1.0, -1.0, -1.0, 0.0), vec4(-1.0, -1.0, -1.0, 0.0));
+
+vec3 noise_grad3(in uint h) { return NOISE_GRAD3[h & 15u]; }
+vec4 noise_grad4(in uint h) { return NOISE_GRAD4[h & 31u]; }
+
+#if NOISE_HASH == 2
+// ---- back-end 2: permutation polynomial mod 289 ---------------------------------------------
+// c mod 289 in [0, 289) for any int (GLSL's % is undefined for negative operands).
+uint noise_mod289(in int c) { return c >= 0 ? uint(c) % 289u : 288u - uint(-(c + 1)) % 289u; }
+
+// (34x + 10)x mod 289; x < 867 here, so (34x + 10)x < 2.6e7 is exact in uint.
+uint noise_permute289(in uint x) { return ((34u * x + 10u) * x) % 289u; }
+
+// base-289 digit k of the seed: the offset added at nesting level k
+uint noise_seed289(in uint k)
+{
+    uint s = u_noise_seed;
+    for (uint i = 0u; i < k; ++i) s /= 289u;
+    return s % 289u;
+}
+
+uint noise_hash2(in ivec2 c)
+{
+    uint h = noise_permute289(noise_mod289(c.x) + noise_seed289(0u));
+    return noise_permute289(h + noise_mod289(c.y) + noise_seed289(1u));
+}
+
+uint noise_hash3(in ivec3 c)
+{
+    return noise_permute289(noise_hash2(c.xy) + noise_mod289(c.z) + noise_seed289(2u));
+}
+
+uint noise_hash4(in ivec4 c)
+{
+    return noise_permute289(noise_hash3(c.xyz) + noise_mod289(c.w) + noise_seed289(3u));
+}
+
+#elif NOISE_HASH == 3
+// ---- back-end 3: pcg3d / pcg4d ----------------------------------------------------------------
+uvec3 noise_pcg3d(in uvec3 v)
+{
+    v = v * 1664525u + 1013904223u;          // LCG step per lane
+    v.x += v.y * v.z; v.y += v.z * v.x; v.z += v.x * v.y;
+    v ^= v >> 16u;                           // fold high bits down
+    v.x += v.y * v.z; v.y += v.z * v.x; v.z += v.x * v.y;
+    return v;
+}
+
+uvec4 noise_pcg4d(in uvec4 v)
+{
+    v = v * 1664525u + 1013904223u;
+    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+    v ^= v >> 16u;
+    v.x += v.y * v.w; v.y += v.z * v.x; v.z += v.x * v.y; v.w += v.y * v.z;
+    return v;
+}
+
+uint noise_seed_key() { return u_noise_seed * 0x9E3779B9u; }
+
+uint noise_hash2(in ivec2 c) { return noise_pcg3d(uvec3(uvec2(c), noise_seed_key())).x; }
+
+uint noise_hash3(in ivec3 c)
+{
+    uvec3 v = uvec3(c);
+    v.z ^= noise_seed_key();
+    return noise_pcg3d(v).x;
+}
+
+uint noise_hash4(in ivec4 c)
+{
+    uvec4 v = uvec4(c);
+    v.w ^= noise_seed_key();
+    return noise_pcg4d(v).x;
+}
+
+#else
+#error "NOISE_HASH must be 1, 2 or 3"
+#endif
+#endif  // NOISE_HASH == 1
+
+#endif  // NOISE_HASH_GLSL
