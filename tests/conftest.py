@@ -30,10 +30,10 @@ def gl() -> Iterator[GLContext]:
 @pytest.fixture
 def ctx(gl: GLContext) -> Iterator[object]:
     """The moderngl context; asserts the test left no GL error behind."""
-    with gl.ctx:  # current again, even if a test made and dropped another context
-        _ = gl.ctx.error  # start clean
-        yield gl.ctx
-        assert gl.ctx.error == "GL_NO_ERROR"
+    gl.make_current()  # even if an earlier test made (and dropped) another context
+    _ = gl.ctx.error  # start clean
+    yield gl.ctx
+    assert gl.ctx.error == "GL_NO_ERROR"
 
 
 @pytest.fixture

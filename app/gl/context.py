@@ -56,6 +56,14 @@ class GLContext:
     def version(self) -> str:
         return str(self.ctx.info["GL_VERSION"])
 
+    def make_current(self) -> None:
+        """Make this context current on this thread and leave it so.
+
+        (moderngl's ``with ctx:`` restores the previously current context on exit, which for a
+        fresh standalone context can be *none*; callers that want it to stay current use this.)
+        """
+        self.ctx.__enter__()
+
     def release(self) -> None:
         """Destroy the context (idempotent)."""
         while self._release:

@@ -1,27 +1,28 @@
-"""Precision-safe coordinates: move the origin by true lattice periods in double on the CPU.
+"""Far origins: float64 on the CPU, only small float32 numbers on the GPU.
 
 float32 noise falls apart far from the origin (points land in the wrong simplex near 1e5; only
-integers survive near 1e7) and when time is a coordinate after days. The cure: in float64 on
-the CPU, subtract from each point (or from the camera origin) an integer combination of the
-lattice's *true period vectors*, so the GPU sees a small coordinate with the same noise value.
+integers survive near 1e7) and when time is a coordinate after days. The cure has two parts:
 
-Period vectors (rows of the matrices below) for a hash of period ``P`` per lattice axis:
+1. **Split the origin** (the camera, or a cluster of points) in float64 into a lattice cell and
+   a small remainder (:func:`lattice_split`). The GPU adds the cell inside the hash
+   (``noise_cell_offset`` in ``glsl/lib/noise/hash.glsl``) and evaluates the noise at
+   ``local + remainder``: every float32 it sees is small. Fractal sums split
+   ``origin * f_i`` per octave, because octave i sees coordinates ``f_i`` times larger.
+2. **Reduce the cell by a true period** of the hash, so it fits an int32 and stays exact.
 
-* hypercube lattices (classic/improved Perlin): ``P * e_i``.
-* skewed simplex lattices: the lattice axes in *skewed* space are ``e_i``; unskewed they are
-  ``e_i - G * (1, ..., 1)`` with ``G = (1 - 1/sqrt(n+1)) / n`` (G2 = (3 - sqrt 3)/6, G3 = 1/6,
-  G4 = (5 - sqrt 5)/20). Shifting x alone by P is *not* a period of simplex noise.
-
-Back-ends 1 (permutation texture, P = 256) and 2 (mod 289, P = 289) have such periods;
-back-end 3 (pcg) hashes all 2^32 lattice cells and has none, so it has no safe path here.
-
-Fractal sums multiply the coordinate by the lacunarity per octave, so each octave needs its own
-wrapped origin (:func:`octave_origins`); the GPU adds it to ``local * lacunarity^k``.
+True periods (rows of :func:`period_vectors`) for a hash of period ``P`` per lattice axis:
+hypercube lattices (Perlin, flow): ``P * e_i``; skewed simplex lattices: the lattice axes in
+skewed space are ``e_i``, unskewed ``e_i - G (1, ..., 1)`` with ``G = (1 - 1/sqrt(n+1)) / n``
+(G2 = (3 - sqrt 3)/6, G3 = 1/6, G4 = (5 - sqrt 5)/20): shifting x alone by P is *not* a
+period of simplex noise. Back-end 1 has P = 256, back-end 2 P = 289; pcg (3) hashes the cell
+as a uint, so its cell is kept modulo 2^32.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -55,14 +56,79 @@ def wrap(points: np.ndarray, periods: np.ndarray) -> np.ndarray:
     return pts - np.floor(coeff) @ periods
 
 
-def octave_origins(origin: np.ndarray, periods: np.ndarray, lacunarity: float,
-                   octaves: int) -> np.ndarray:
-    """(octaves, dim) wrapped ``origin * lacunarity**k``, k = 0..octaves-1, in float64."""
-    o = np.asarray(origin, dtype=np.float64)
-    scaled = np.stack([o * lacunarity ** k for k in range(octaves)])
-    return wrap(scaled, periods)
+def function_periods(fn: Any, hash: int) -> np.ndarray:
+    """Period vectors of registry function ``fn`` with back-end ``hash`` (see the module)."""
+    return period_vectors(fn.lattice, fn.dim, hash)
 
 
 def split(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
     """``points - origin`` in float64: the small local coordinates the GPU gets as float32."""
     return np.asarray(points, dtype=np.float64) - np.asarray(origin, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class SafeInputs:
+    """What the GPU needs for the far-origin path of one function and origin."""
+
+    local: np.ndarray            # (N, dim) float64 points - origin (small; sent as float32)
+    cells: np.ndarray            # (octaves, dim) int32 lattice cells (hash offsets)
+    fracs: np.ndarray            # (octaves, dim) float64 remainders origin * f_i - cell_i
+
+
+SKEW_F = {n: (math.sqrt(n + 1.0) - 1.0) / n for n in (2, 3, 4)}
+
+
+def lattice_split(points: np.ndarray, lattice: str, hash: int) -> tuple[np.ndarray, np.ndarray]:
+    """Split float64 points into (lattice cell, small remainder), cells wrapped by the period.
+
+    ``points == unskew(cell) + remainder`` (simplex) or ``cell + remainder`` (cube) in float64,
+    with the remainder inside one cell (|r| < ~1). The cell is reduced modulo the back-end's
+    hash period (256, 289; 2^32 for pcg, stored as int32), which the hash does anyway, so it
+    always fits the GPU's int32.
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    dim = pts.shape[1]
+    if lattice == "simplex":
+        cell = np.floor(pts + SKEW_F[dim] * pts.sum(axis=1, keepdims=True))
+        remainder = pts - (cell - SIMPLEX_G[dim] * cell.sum(axis=1, keepdims=True))
+    elif lattice == "cube":
+        cell = np.floor(pts)
+        remainder = pts - cell
+    else:
+        raise ValueError(f"unknown lattice {lattice!r}")
+    if np.any(np.abs(cell) >= 2.0 ** 62):
+        raise ValueError("origin too far for a 64-bit lattice cell")
+    period = PERIOD.get(hash) or 2 ** 32
+    wrapped = np.mod(cell.astype(np.int64), period)
+    if period == 2 ** 32:   # pcg hashes uint(c): keep the same bits as an int32
+        wrapped = np.where(wrapped >= 2 ** 31, wrapped - 2 ** 32, wrapped)
+    return wrapped.astype(np.int32), remainder
+
+
+def octave_frequencies(lacunarity: float, octaves: int) -> np.ndarray:
+    """The GPU's octave frequencies: float32 ``freq *= lacunarity`` from 1, as float64 values."""
+    freqs = np.empty(octaves, dtype=np.float64)
+    f, lac = np.float32(1.0), np.float32(lacunarity)
+    for k in range(octaves):
+        freqs[k] = f
+        f = np.float32(f * lac)
+    return freqs
+
+
+def safe_inputs(fn: Any, points: np.ndarray, origin: np.ndarray, hash: int,
+                lacunarity: float = 2.0, octaves: int = 16) -> SafeInputs:
+    """Split ``points`` (float64, possibly huge) into small local coordinates + origin cells.
+
+    Single-octave functions get one (cell, remainder); fractal sums one per octave, from
+    ``origin * f_i`` in float64 (each octave would otherwise see ``f_i`` times larger numbers).
+    """
+    o = np.asarray(origin, dtype=np.float64).reshape(-1)
+    if o.shape != (fn.dim,):
+        raise ValueError(f"{fn.name}: origin must have {fn.dim} components, got {o.shape[0]}")
+    if not np.all(np.isfinite(o)):
+        raise ValueError(f"{fn.name}: origin must be finite")
+    if "period" in fn.params:
+        raise ValueError(f"{fn.name}: periodic variants tile a small domain; they take no origin")
+    freqs = octave_frequencies(lacunarity, octaves) if "octaves" in fn.params else np.ones(1)
+    cells, fracs = lattice_split(o[None, :] * freqs[:, None], fn.lattice, hash)
+    return SafeInputs(split(points, o), cells, fracs)

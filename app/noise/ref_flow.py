@@ -138,7 +138,9 @@ def flow3(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -
 
 ENTRIES: list[NoiseFunction] = [
     NoiseFunction("flow2", 2, 1, "lib/noise/flow.glsl", "flow2(p)", flow2, frozenset({"time"}),
-                  doc="2D flow noise: Perlin gradients rotating with time (wrap_time!), |n| <= 1"),
+                  doc="2D flow noise: Perlin gradients rotating with time (wrap_time!), |n| <= 1",
+                  lattice="cube"),
     NoiseFunction("flow3", 3, 1, "lib/noise/flow.glsl", "flow3(p)", flow3, frozenset({"time"}),
-                  doc="3D flow noise: gradients rotating in per-point planes, |n| <= 1"),
+                  doc="3D flow noise: gradients rotating in per-point planes, |n| <= 1",
+                  lattice="cube"),
 ]

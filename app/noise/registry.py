@@ -41,10 +41,13 @@ class NoiseFunction:
     params: frozenset[str] = frozenset()   # accepted beyond seed/hash, a subset of PARAMS
     hashes: tuple[int, ...] = (1, 2, 3)    # back-ends supported
     doc: str = ""             # one line, for `noisefx noise --help` and the README gallery
+    lattice: str = "simplex"  # "simplex" (skewed) or "cube": which period vectors wrap it
 
     def __post_init__(self) -> None:
         if self.dim not in (2, 3, 4) or self.out not in (1, 2, 3, 4):
             raise ValueError(f"{self.name}: dim must be 2..4 and out 1..4")
+        if self.lattice not in ("simplex", "cube"):
+            raise ValueError(f"{self.name}: lattice must be 'simplex' or 'cube'")
         unknown = set(self.params) - PARAMS
         if unknown:
             raise ValueError(f"{self.name}: unknown params {sorted(unknown)}")

@@ -26,8 +26,10 @@ import moderngl
 import numpy as np
 
 from app.gl.shaders import ShaderError, map_driver_log, preprocess
-from app.noise.params import NoiseParams, normalize
+from app.noise.origin import SafeInputs, safe_inputs
+from app.noise.params import MAX_OCTAVES, NoiseParams, normalize
 from app.noise.permutation import gradient_block_bytes, perm_texture_data
+from app.noise.ref_flow import wrap_time
 from app.noise.registry import NoiseFunction, get
 from app.paths import GLSL_ROOT
 
@@ -57,7 +59,7 @@ class NoiseSampler:
         self.chunk_rows = int(chunk_rows)
         self.on_build = on_build
         self.built: list[tuple[str, str]] = []        # (kind, name) of every GL object made
-        self._programs: dict[tuple[str, int], tuple[Any, Any]] = {}
+        self._programs: dict[tuple[str, int, bool], tuple[Any, Any]] = {}
         self._perm: dict[int, Any] = {}
         self._grad_ubo: Any = None
         self._octave_ubo: Any = None
@@ -71,15 +73,18 @@ class NoiseSampler:
         if self.on_build:
             self.on_build(kind, name, obj)
 
-    def program(self, name: str | NoiseFunction, hash: int = 1) -> Any:
+    def program(self, name: str | NoiseFunction, hash: int = 1, origin: bool = False) -> Any:
         """The linked program for ``name`` with hash back-end ``hash`` (built once).
 
         ``name`` may also be an unregistered :class:`NoiseFunction` (tests probe hashes so).
+        ``origin`` builds the precision-safe variant (points are local to a wrapped origin).
         """
         fn = _resolve(name)
-        key = (fn.name, int(hash))
+        key = (fn.name, int(hash), bool(origin))
         if key not in self._programs:
             defines = {"NOISE_HASH": int(hash), "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out}
+            if origin:
+                defines["NOISE_ORIGIN"] = 1
             frag_text = fragment_source(fn)
 
             def read(path: str) -> str:
@@ -95,7 +100,8 @@ class NoiseSampler:
                 raise _shader_error(str(exc), frag, fn.name) from None
             vao = self.ctx.vertex_array(prog, [])
             self._programs[key] = (prog, vao)
-            self._note("program", f"noise:{fn.name}:hash{hash}", prog)
+            suffix = ":origin" if origin else ""
+            self._note("program", f"noise:{fn.name}:hash{hash}{suffix}", prog)
         return self._programs[key][0]
 
     def _perm_texture(self, seed: int) -> Any:
@@ -151,9 +157,24 @@ class NoiseSampler:
 
     # -- evaluation --------------------------------------------------------------------------
 
-    def _bind(self, fn: NoiseFunction, p: NoiseParams) -> tuple[Any, Any]:
-        prog, vao = self._programs[(fn.name, p.hash)]
+    def _bind(self, fn: NoiseFunction, p: NoiseParams, safe: SafeInputs | None = None
+              ) -> tuple[Any, Any]:
+        prog, vao = self._programs[(fn.name, p.hash, safe is not None)]
         members = set(prog)
+        if safe is not None:
+            cells = np.zeros((len(safe.cells), 4), dtype=np.int32)
+            fracs = np.zeros((len(safe.cells), 4), dtype=np.float32)
+            cells[:, : fn.dim], fracs[:, : fn.dim] = safe.cells, safe.fracs
+            single = len(safe.cells) == 1
+            for name, data in (("u_noise_cell_origin" if single else "u_noise_octave_cell",
+                                cells), ("u_noise_frac_origin" if single else
+                                         "u_noise_octave_frac", fracs)):
+                if name in members:
+                    prog[name].write(data.tobytes())
+            if not single:   # fractal sums: the per-point origin is the octave's, not this one
+                for name in ("u_noise_cell_origin", "u_noise_frac_origin"):
+                    if name in members:
+                        prog[name].write(bytes(16))
         if "u_points" in members:
             prog["u_points"].value = _POINTS_UNIT
         if "u_noise_perm" in members:
@@ -174,14 +195,21 @@ class NoiseSampler:
         return prog, vao
 
     def _prepare(self, name: str | NoiseFunction, points: np.ndarray, params: dict[str, Any]
-                 ) -> tuple[NoiseFunction, NoiseParams, np.ndarray]:
+                 ) -> tuple[NoiseFunction, NoiseParams, np.ndarray, SafeInputs | None]:
         fn = _resolve(name)
+        origin = params.pop("origin", None)
+        if origin is not None and "time" in fn.params and "time" in params:
+            params["time"] = wrap_time(params["time"])   # rotation angles repeat every 256 s
         p = normalize(fn, params)
         pts = np.asarray(points)
         if pts.ndim != 2 or pts.shape[1] != fn.dim:
             raise ValueError(f"{fn.name}: points must have shape (N, {fn.dim}), got {pts.shape}")
-        self.program(fn, p.hash)
-        return fn, p, pts
+        safe = None
+        if origin is not None:
+            safe = safe_inputs(fn, pts, origin, p.hash, p.lacunarity, MAX_OCTAVES)
+            pts = safe.local
+        self.program(fn, p.hash, origin=safe is not None)
+        return fn, p, pts, safe
 
     def _run_chunk(self, vao: Any, chunk: np.ndarray) -> tuple[int, Any]:
         n = len(chunk)
@@ -201,11 +229,14 @@ class NoiseSampler:
         """GPU values of ``name`` at (N, dim) points (sent as float32): (N,) or (N, out) float64.
 
         ``params`` as :func:`app.noise.reference.evaluate`: seed, hash, time, period, weights,
-        lacunarity, octaves. Leaves the sampler's framebuffer bound (callers bind their own).
+        lacunarity, octaves. ``origin`` (a float64 point near ``points``) selects the
+        precision-safe path: the GPU gets ``points - origin`` and the origin wrapped along true
+        lattice periods in float64 (per octave for fractal sums; time wrapped for flow noise),
+        see :mod:`app.noise.origin`. Leaves the sampler's framebuffer bound.
         """
-        fn, p, pts = self._prepare(name, points, params)
+        fn, p, pts, safe = self._prepare(name, points, params)
         out = np.empty((len(pts), fn.out), dtype=np.float64)
-        _, vao = self._bind(fn, p)
+        _, vao = self._bind(fn, p, safe)
         step = CHUNK_WIDTH * self.chunk_rows
         for start in range(0, len(pts), step):
             chunk = pts[start: start + step]
@@ -221,8 +252,8 @@ class NoiseSampler:
 
         Uses the first chunk of ``points``; returns seconds and samples per second.
         """
-        fn, p, pts = self._prepare(name, points, params)
-        _, vao = self._bind(fn, p)
+        fn, p, pts, safe = self._prepare(name, points, params)
+        _, vao = self._bind(fn, p, safe)
         chunk = pts[: CHUNK_WIDTH * self.chunk_rows]
         self._run_chunk(vao, chunk)
         self.ctx.finish()

@@ -28,6 +28,10 @@
 #endif
 
 uniform sampler2D u_points;
+#ifdef NOISE_ORIGIN
+uniform ivec4 u_noise_cell_origin;    // far-origin path: lattice cell of the origin (hash offset)
+uniform vec4 u_noise_frac_origin;     // origin minus that cell (small); points are local
+#endif
 layout(location = 0) out vec4 o_value;
 
 vec4 noise_pack(in float v) { return vec4(v, 0.0, 0.0, 0.0); }
@@ -39,6 +43,10 @@ void main()
 {
     // fetch this texel's point
     NOISE_POINT p = texelFetch(u_points, ivec2(gl_FragCoord.xy), 0).NOISE_SWIZZLE;
+#ifdef NOISE_ORIGIN
+    noise_cell_offset = u_noise_cell_origin;   // fractal sums replace it per octave
+    p += u_noise_frac_origin.NOISE_SWIZZLE;
+#endif
     // evaluate
     NOISE_RESULT r;
 //@NOISE_CALL

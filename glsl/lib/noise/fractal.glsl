@@ -4,6 +4,10 @@
 // Octave i (0..15) has frequency lacunarity^i (accumulated in float32) and weight
 // w_i * clamp(octaves - i, 0, 1): octave floor(octaves) fades in with fract(octaves).
 // Constants: none beyond the block (paper section 2: Turbulence3D with FrequencyWeights).
+// Far origins (#define NOISE_ORIGIN): p is local to a far-away origin o; the CPU splits
+// o * f_i in float64 into a lattice cell (u_noise_octave_cell[i], added inside the hash) and a
+// small remainder (u_noise_octave_frac[i]) (app/noise/origin.py), so octave i evaluates
+// p * f_i + frac_i with hashes offset by cell_i: no octave ever sees a large coordinate.
 // Twin: app/noise/ref_fractal.py (rounds p * f_i to float32 exactly as done here).
 #ifndef NOISE_FRACTAL_GLSL
 #define NOISE_FRACTAL_GLSL
@@ -16,6 +20,18 @@ layout(std140) uniform NoiseOctaves {
     float u_noise_lacunarity;  // frequency ratio between octaves
     float u_noise_octaves;     // fractional count in [0, 16]
 };
+
+#ifdef NOISE_ORIGIN
+uniform ivec4 u_noise_octave_cell[16];   // lattice cell of origin * f_i (float64 on the CPU)
+uniform vec4 u_noise_octave_frac[16];    // origin * f_i - that cell: small
+#define NOISE_OCTAVE_BEGIN(i) noise_cell_offset = u_noise_octave_cell[i]
+#define NOISE_OCTAVE_OFFSET3(i) u_noise_octave_frac[i].xyz
+#define NOISE_OCTAVE_OFFSET4(i) u_noise_octave_frac[i]
+#else
+#define NOISE_OCTAVE_BEGIN(i)
+#define NOISE_OCTAVE_OFFSET3(i) vec3(0.0)
+#define NOISE_OCTAVE_OFFSET4(i) vec4(0.0)
+#endif
 
 // weight of octave i including the fade-in of the last, fractional octave
 float noise_octave_weight(in int i)
@@ -30,7 +46,8 @@ float noise_octaves3(in vec3 p, in bool absolute)
     for (int i = 0; i < 16; ++i) {
         if (float(i) >= u_noise_octaves) break;
         // `precise`: the octave coordinate is one rounded float32 product (no fma fusion)
-        precise vec3 q = p * freq;
+        NOISE_OCTAVE_BEGIN(i);
+        precise vec3 q = p * freq + NOISE_OCTAVE_OFFSET3(i);
         float n = simplex3(q);
         sum += noise_octave_weight(i) * (absolute ? abs(n) : n);
         freq *= u_noise_lacunarity;
@@ -44,7 +61,8 @@ float noise_octaves4(in vec4 p, in bool absolute)
     float freq = 1.0;
     for (int i = 0; i < 16; ++i) {
         if (float(i) >= u_noise_octaves) break;
-        precise vec4 q = p * freq;
+        NOISE_OCTAVE_BEGIN(i);
+        precise vec4 q = p * freq + NOISE_OCTAVE_OFFSET4(i);
         float n = simplex4(q);
         sum += noise_octave_weight(i) * (absolute ? abs(n) : n);
         freq *= u_noise_lacunarity;

@@ -13,6 +13,10 @@
 //      nested as permute(permute(X + s0) + Y + s1)...; s_k = base-289 digits of u_noise_seed.
 //   3  pcg3d/pcg4d of the lattice ints as uint; key = u_noise_seed * 0x9E3779B9u xor-ed into the
 //      last coordinate (h2 uses it as the third input). No period below 2^32.
+// Far origins (#define NOISE_ORIGIN): every hash adds the global ivec4 noise_cell_offset (set by
+// the caller before evaluating: the integer lattice cell of a far-away origin, computed in
+// float64 on the CPU by app/noise/origin.py); the noise functions then see only the small
+// remainder, so no float32 coordinate is ever large. noise_hashN = lattice hash of c + offset.
 #ifndef NOISE_HASH_GLSL
 #define NOISE_HASH_GLSL
 
@@ -43,15 +47,15 @@ layout(std140) uniform NoiseGradients {
 
 uint noise_perm_t(in int x, in int y) { return texelFetch(u_noise_perm, ivec2(x & 255, y & 255), 0).r; }
 
-uint noise_hash2(in ivec2 c) { return noise_perm_t(c.x, c.y); }
+uint noise_lattice_hash2(in ivec2 c) { return noise_perm_t(c.x, c.y); }
 
-uint noise_hash3(in ivec3 c)
+uint noise_lattice_hash3(in ivec3 c)
 {
     int t = int(noise_perm_t(c.x, c.y));
     return texelFetch(u_noise_perm, ivec2((t + c.z) & 255, 256), 0).r;
 }
 
-uint noise_hash4(in ivec4 c)
+uint noise_lattice_hash4(in ivec4 c)
 {
     int t = int(noise_perm_t(c.x, c.y));
     return noise_perm_t(t + c.z, c.w);
@@ -108,20 +112,20 @@ uint noise_seed289(in uint k)
     return s % 289u;
 }
 
-uint noise_hash2(in ivec2 c)
+uint noise_lattice_hash2(in ivec2 c)
 {
     uint h = noise_permute289(noise_mod289(c.x) + noise_seed289(0u));
     return noise_permute289(h + noise_mod289(c.y) + noise_seed289(1u));
 }
 
-uint noise_hash3(in ivec3 c)
+uint noise_lattice_hash3(in ivec3 c)
 {
-    return noise_permute289(noise_hash2(c.xy) + noise_mod289(c.z) + noise_seed289(2u));
+    return noise_permute289(noise_lattice_hash2(c.xy) + noise_mod289(c.z) + noise_seed289(2u));
 }
 
-uint noise_hash4(in ivec4 c)
+uint noise_lattice_hash4(in ivec4 c)
 {
-    return noise_permute289(noise_hash3(c.xyz) + noise_mod289(c.w) + noise_seed289(3u));
+    return noise_permute289(noise_lattice_hash3(c.xyz) + noise_mod289(c.w) + noise_seed289(3u));
 }
 
 #elif NOISE_HASH == 3
@@ -146,16 +150,16 @@ uvec4 noise_pcg4d(in uvec4 v)
 
 uint noise_seed_key() { return u_noise_seed * 0x9E3779B9u; }
 
-uint noise_hash2(in ivec2 c) { return noise_pcg3d(uvec3(uvec2(c), noise_seed_key())).x; }
+uint noise_lattice_hash2(in ivec2 c) { return noise_pcg3d(uvec3(uvec2(c), noise_seed_key())).x; }
 
-uint noise_hash3(in ivec3 c)
+uint noise_lattice_hash3(in ivec3 c)
 {
     uvec3 v = uvec3(c);
     v.z ^= noise_seed_key();
     return noise_pcg3d(v).x;
 }
 
-uint noise_hash4(in ivec4 c)
+uint noise_lattice_hash4(in ivec4 c)
 {
     uvec4 v = uvec4(c);
     v.w ^= noise_seed_key();
@@ -166,5 +170,17 @@ uint noise_hash4(in ivec4 c)
 #error "NOISE_HASH must be 1, 2 or 3"
 #endif
 #endif  // NOISE_HASH == 1
+
+// the entry points every noise function calls
+#ifdef NOISE_ORIGIN
+ivec4 noise_cell_offset;   // no initializer: the caller sets it (sample.frag, fractal octaves)
+uint noise_hash2(in ivec2 c) { return noise_lattice_hash2(c + noise_cell_offset.xy); }
+uint noise_hash3(in ivec3 c) { return noise_lattice_hash3(c + noise_cell_offset.xyz); }
+uint noise_hash4(in ivec4 c) { return noise_lattice_hash4(c + noise_cell_offset); }
+#else
+uint noise_hash2(in ivec2 c) { return noise_lattice_hash2(c); }
+uint noise_hash3(in ivec3 c) { return noise_lattice_hash3(c); }
+uint noise_hash4(in ivec4 c) { return noise_lattice_hash4(c); }
+#endif
 
 #endif  // NOISE_HASH_GLSL

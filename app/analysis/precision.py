@@ -1,0 +1,96 @@
+"""Error of the naive and the far-origin GPU paths against float64, from |x| = 1e2 to 1e9.
+
+For each magnitude a cluster of points is drawn around a random centre of that size (a camera
+far from the world origin looks at nearby points). The float64 reference is the twin at the
+point reduced by true lattice periods (:func:`app.noise.origin.wrap`, exact: the twins clamp
+|x| to 2^28 like the GPU, and a period shift does not change the value - tested); fractal sums
+are composed here from the single-octave twin in float64 (their twins round each octave's
+coordinate to float32, as the GPU's naive path does).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from app.noise import reference
+from app.noise.origin import function_periods, octave_frequencies, wrap
+from app.noise.params import normalize
+from app.noise.registry import get
+
+MAGNITUDES = (1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9)
+DEFAULT_FUNCTIONS = ("simplex3", "simplex4", "perlin3_improved", "flow2", "curl3", "fbm3",
+                     "turbulence4")
+SPREAD = 4.0   # half-width of each cluster, lattice units
+
+
+@dataclass(frozen=True)
+class PrecisionRow:
+    name: str
+    hash: int
+    magnitude: float
+    naive: float    # max |GPU - float64| with the raw float32 points
+    safe: float     # the same through the far-origin path
+
+
+def float64_reference(name: str, points: np.ndarray, **params: Any) -> np.ndarray:
+    """The function at float64 ``points`` of any size (see the module docstring)."""
+    fn = get(name)
+    h = int(params.get("hash", 1))
+    if "octaves" in fn.params:
+        base = "simplex3" if fn.dim == 3 else "simplex4"
+        p = normalize(fn, params)
+        freqs = octave_frequencies(p.lacunarity, len(p.weights))
+        periods = function_periods(get(base), h)
+        total = np.zeros(len(points))
+        for i, (w, f) in enumerate(zip(p.weights, freqs, strict=True)):
+            weight = w * min(max(p.octaves - i, 0.0), 1.0)
+            if weight == 0.0:
+                continue
+            v = reference.evaluate(base, wrap(points * f, periods), seed=p.seed, hash=h)
+            total += weight * (np.abs(v) if name.startswith("turbulence") else v)
+        return total
+    return reference.evaluate(name, wrap(points, function_periods(fn, h)), **params)
+
+
+def cluster(dim: int, magnitude: float, n: int, rng: np.random.Generator
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """(centre, points): a centre with coordinates of about ``magnitude``, points around it."""
+    centre = rng.choice([-1.0, 1.0], dim) * magnitude * rng.uniform(0.5, 1.0, dim)
+    return centre, centre + rng.uniform(-SPREAD, SPREAD, (n, dim))
+
+
+def measure(sampler: Any, names: Sequence[str] = DEFAULT_FUNCTIONS, hashes: Sequence[int] = (1,),
+            magnitudes: Sequence[float] = MAGNITUDES, n: int = 20000, seed: int = 2026
+            ) -> list[PrecisionRow]:
+    """Max abs error of both GPU paths per function, back-end and magnitude."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for name in names:
+        fn = get(name)
+        params: dict[str, Any] = {"time": 1000.25} if "time" in fn.params else {}
+        for h in hashes:
+            for magnitude in magnitudes:
+                centre, points = cluster(fn.dim, magnitude, n, rng)
+                ref = float64_reference(name, points, hash=h, **params)
+                naive = sampler.evaluate(name, points, hash=h, **params)
+                safe = sampler.evaluate(name, points, hash=h, origin=centre, **params)
+                rows.append(PrecisionRow(name, h, magnitude, float(np.max(np.abs(naive - ref))),
+                                         float(np.max(np.abs(safe - ref)))))
+    return rows
+
+
+def table(rows: Sequence[PrecisionRow]) -> str:
+    """Markdown: one line per function/back-end, 'naive / safe' per magnitude."""
+    mags = sorted({r.magnitude for r in rows})
+    head = "| function | hash | " + " | ".join(f"{m:.0e}" for m in mags) + " |"
+    lines = [head, "|---|---|" + "---|" * len(mags)]
+    keys = list(dict.fromkeys((r.name, r.hash) for r in rows))
+    for name, h in keys:
+        cells = {r.magnitude: r for r in rows if (r.name, r.hash) == (name, h)}
+        text = " | ".join(f"{cells[m].naive:.1e} / {cells[m].safe:.1e}" for m in mags)
+        lines.append(f"| {name} | {h} | {text} |")
+    return "\n".join(lines)
