@@ -35,7 +35,16 @@ const vec2 NOISE_GRAD2[16] = vec2[16](
     vec2(0.0, -1.0), vec2(0.382683426, -0.923879504),
     vec2(0.707106769, -0.707106769), vec2(0.923879504, -0.382683426));
 
-vec2 noise_grad2(in uint h) { return NOISE_GRAD2[h & 15u]; }
+// NOISE_GRAD2[h & 15], computed: the first-quadrant direction k = h & 3 turned by (h >> 2) & 3
+// quarter turns (exact: quarter turns only swap and negate components). Faster than indexing.
+vec2 noise_grad2(in uint h)
+{
+    uint k = h & 3u;
+    vec2 d = k == 0u ? NOISE_GRAD2[0] : k == 1u ? NOISE_GRAD2[1] : k == 2u ? NOISE_GRAD2[2]
+           : NOISE_GRAD2[3];
+    uint q = (h >> 2u) & 3u;
+    return q == 0u ? d : q == 1u ? vec2(-d.y, d.x) : q == 2u ? -d : vec2(d.y, -d.x);
+}
 
 #if NOISE_HASH == 1
 // ---- back-end 1: permutation texture -----------------------------------------------------
@@ -93,8 +102,27 @@ const vec4 NOISE_GRAD4[32] = vec4[32](
     vec4(1.0, 1.0, -1.0, 0.0), vec4(-1.0, 1.0, -1.0, 0.0),
     vec4(1.0, -1.0, -1.0, 0.0), vec4(-1.0, -1.0, -1.0, 0.0));
 
-vec3 noise_grad3(in uint h) { return NOISE_GRAD3[h & 15u]; }
-vec4 noise_grad4(in uint h) { return NOISE_GRAD4[h & 31u]; }
+// The same vectors as the tables above, computed instead of looked up: dynamic indexing of a
+// const array is a memory gather per lane on CPU rasterizers (measured 1.2-1.4x slower there).
+// grad3 is Ken Perlin's 2002 grad(): u = h < 8 ? x : y, v = h < 4 ? y : (h == 12|14 ? x : z).
+vec3 noise_grad3(in uint h)
+{
+    h &= 15u;
+    vec3 u = h < 8u ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+    vec3 v = h < 4u ? vec3(0.0, 1.0, 0.0)
+           : ((h == 12u || h == 14u) ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0));
+    return ((h & 1u) != 0u ? -u : u) + ((h & 2u) != 0u ? -v : v);
+}
+
+// grad4: the zero sits on axis (h >> 3) & 3, bit j of h negates the j-th non-zero component.
+vec4 noise_grad4(in uint h)
+{
+    vec3 s = vec3(((h & 1u) != 0u) ? -1.0 : 1.0, ((h & 2u) != 0u) ? -1.0 : 1.0,
+                  ((h & 4u) != 0u) ? -1.0 : 1.0);
+    uint zero = (h >> 3u) & 3u;
+    return zero == 0u ? vec4(0.0, s) : zero == 1u ? vec4(s.x, 0.0, s.yz)
+         : zero == 2u ? vec4(s.xy, 0.0, s.z) : vec4(s, 0.0);
+}
 
 #if NOISE_HASH == 2
 // ---- back-end 2: permutation polynomial mod 289 ---------------------------------------------
