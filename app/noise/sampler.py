@@ -59,7 +59,7 @@ class NoiseSampler:
         self.chunk_rows = int(chunk_rows)
         self.on_build = on_build
         self.built: list[tuple[str, str]] = []        # (kind, name) of every GL object made
-        self._programs: dict[tuple[str, int, bool], tuple[Any, Any]] = {}
+        self._programs: dict[tuple[str, int, bool, bool], tuple[Any, Any]] = {}
         self._perm: dict[int, Any] = {}
         self._grad_ubo: Any = None
         self._octave_ubo: Any = None
@@ -73,18 +73,22 @@ class NoiseSampler:
         if self.on_build:
             self.on_build(kind, name, obj)
 
-    def program(self, name: str | NoiseFunction, hash: int = 1, origin: bool = False) -> Any:
+    def program(self, name: str | NoiseFunction, hash: int = 1, origin: bool = False,
+                grid: bool = False) -> Any:
         """The linked program for ``name`` with hash back-end ``hash`` (built once).
 
         ``name`` may also be an unregistered :class:`NoiseFunction` (tests probe hashes so).
-        ``origin`` builds the precision-safe variant (points are local to a wrapped origin).
+        ``origin`` builds the far-origin variant (points are local to a split origin); ``grid``
+        the variant that makes its points from the pixel position (:mod:`app.noise.grid`).
         """
         fn = _resolve(name)
-        key = (fn.name, int(hash), bool(origin))
+        key = (fn.name, int(hash), bool(origin), bool(grid))
         if key not in self._programs:
             defines = {"NOISE_HASH": int(hash), "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out}
             if origin:
                 defines["NOISE_ORIGIN"] = 1
+            if grid:
+                defines["NOISE_GRID"] = 1
             frag_text = fragment_source(fn)
 
             def read(path: str) -> str:
@@ -100,7 +104,7 @@ class NoiseSampler:
                 raise _shader_error(str(exc), frag, fn.name) from None
             vao = self.ctx.vertex_array(prog, [])
             self._programs[key] = (prog, vao)
-            suffix = ":origin" if origin else ""
+            suffix = (":origin" if origin else "") + (":grid" if grid else "")
             self._note("program", f"noise:{fn.name}:hash{hash}{suffix}", prog)
         return self._programs[key][0]
 
@@ -157,9 +161,9 @@ class NoiseSampler:
 
     # -- evaluation --------------------------------------------------------------------------
 
-    def _bind(self, fn: NoiseFunction, p: NoiseParams, safe: SafeInputs | None = None
-              ) -> tuple[Any, Any]:
-        prog, vao = self._programs[(fn.name, p.hash, safe is not None)]
+    def _bind(self, fn: NoiseFunction, p: NoiseParams, safe: SafeInputs | None = None,
+              grid: bool = False) -> tuple[Any, Any]:
+        prog, vao = self._programs[(fn.name, p.hash, safe is not None, grid)]
         members = set(prog)
         if safe is not None:
             cells = np.zeros((len(safe.cells), 4), dtype=np.int32)
