@@ -99,13 +99,93 @@ def build_parser() -> argparse.ArgumentParser:
                       help="with --frames: write the window's last frame here")
     demo.add_argument("--screenshot-dir", type=Path, default=Path("."), metavar="DIR",
                       help="where F12 writes screenshots (default: .)")
+    _add_noise_parsers(sub, backend_help)
     return parser
+
+
+def _weights(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"weights must be numbers like 1,0.5,0.25, got {text!r}"
+                                         ) from None
+    if not values:
+        raise argparse.ArgumentTypeError("give at least one weight")
+    return values
+
+
+def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> None:
+    from app.noise.registry import REGISTRY
+
+    names = sorted(REGISTRY)
+    listing = "; ".join(f"{n}: {REGISTRY[n].doc}" for n in names)
+    noise = sub.add_parser(
+        "noise", help="write an image of one noise function",
+        description="Sample a noise function over a pixel grid on the GPU and write a grayscale "
+        "PNG (RGB for curl and gradients). Pixel centres span SCALE lattice units on each axis. "
+        f"Functions: {listing}.")
+    noise.add_argument("name", metavar="NAME", choices=names, help="function (see above)")
+    noise.add_argument("--out", type=Path, required=True, metavar="PNG", help="output file")
+    noise.add_argument("--size", type=_parse_size, default=(512, 512), metavar="WxH",
+                       help="image size (default 512x512)")
+    noise.add_argument("--scale", type=float, default=8.0, metavar="S",
+                       help="lattice units across the image (default 8; the period with --tile)")
+    noise.add_argument("--seed", type=_non_negative, default=0, metavar="N", help="seed")
+    noise.add_argument("--hash", type=int, choices=(1, 2, 3), default=1,
+                       help="hash back-end: 1 permutation texture, 2 mod 289, 3 pcg")
+    noise.add_argument("--octaves", type=float, metavar="F",
+                       help="fractal sums: octave count, fractional allowed (0..16)")
+    noise.add_argument("--lacunarity", type=float, metavar="L", help="fractal sums: "
+                       "frequency ratio between octaves (default 2)")
+    noise.add_argument("--weights", type=_weights, metavar="W,W,...", help="fractal sums: "
+                       "octave weights (default 1,0.5,0.25,0.125,0.0625)")
+    noise.add_argument("--z", type=float, default=0.0, help="3rd coordinate (default 0)")
+    noise.add_argument("--time", type=float, default=0.0, metavar="T",
+                       help="4th coordinate, and the time of flow noise (default 0)")
+    noise.add_argument("--tile", action="store_true",
+                       help="seamless tile: the periodic variant, period = SCALE (an integer)")
+    noise.add_argument("--normalize", action="store_true",
+                       help="stretch the image's min..max to black..white")
+    noise.add_argument("--bits", type=int, choices=(8, 16), default=8,
+                       help="8 or 16 bits per channel (16: grayscale only)")
+    noise.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
+
+    bench = sub.add_parser("bench", help="benchmarks (noise speed, noise precision)",
+                           description="Measure on this renderer; print a table (--json: JSON).")
+    what = bench.add_subparsers(dest="bench", metavar="WHAT", parser_class=_Parser)
+    what.required = True
+    speed = what.add_parser("noise", help="samples/s of every function and back-end vs "
+                            "pyfastnoiselite and the numpy twin",
+                            description="Samples/s of every noise function and hash back-end on "
+                            "the GPU (grid and point paths), the numpy twin and pyfastnoiselite "
+                            "on the same points.")
+    speed.add_argument("--functions", type=lambda t: t.split(","), metavar="A,B",
+                       help=f"subset of: {', '.join(names)}")
+    speed.add_argument("--hashes", type=lambda t: tuple(int(v) for v in t.split(",")),
+                       default=(1, 2, 3), metavar="1,2,3", help="hash back-ends (default all)")
+    speed.add_argument("--grid", type=_parse_size, default=(2048, 1024), metavar="WxH",
+                       help="points per pass as a grid (default 2048x1024)")
+    speed.add_argument("--repeats", type=_positive, default=5, help="runs per median")
+    precision = what.add_parser("precision", help="error vs float64 at |x| = 1e2..1e9, naive "
+                                "and far-origin paths",
+                                description="Max |GPU - float64| for clusters of points at "
+                                "|x| = 1e2 .. 1e9, raw float32 vs the far-origin path.")
+    precision.add_argument("--functions", type=lambda t: t.split(","), metavar="A,B",
+                           help="subset (default: simplex3, simplex4, perlin3_improved, flow2, "
+                           "curl3, fbm3, turbulence4)")
+    precision.add_argument("--hashes", type=lambda t: tuple(int(v) for v in t.split(",")),
+                           default=(1,), metavar="1,2", help="hash back-ends 1 and/or 2")
+    for p in (speed, precision):
+        p.add_argument("--json", action="store_true", help="print JSON")
+        p.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return {"info": cmd_info, "capture": cmd_capture, "demo": cmd_demo}[args.command](args)
+        commands = {"info": cmd_info, "capture": cmd_capture, "demo": cmd_demo,
+                    "noise": cmd_noise, "bench": cmd_bench}
+        return commands[args.command](args)
     except (SceneError, ContextError, UsageError) as exc:
         print(f"noisefx {args.command}: error: {exc}", file=sys.stderr)
         return 2
@@ -178,6 +258,93 @@ def cmd_demo(args: argparse.Namespace) -> int:
                           screenshot=args.screenshot, screenshot_dir=args.screenshot_dir)
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0
+
+
+def cmd_noise(args: argparse.Namespace) -> int:
+    from app.capture import write_png_atomic
+    from app.noise.grid import GridSampler
+    from app.noise.image import ImageRequest, NoiseImageError, encode, render_noise
+    from app.noise.sampler import NoiseSampler
+
+    if args.out.suffix.lower() != ".png":
+        raise UsageError(f"--out must name a .png file, got {args.out}")
+    if args.out.is_dir():
+        raise UsageError(f"--out {args.out} is a folder; name a .png file")
+    w, h = args.size
+    if not (1 <= w <= 16384 and 1 <= h <= 16384):
+        raise UsageError(f"--size must be 1..16384 on each axis, got {w}x{h}")
+    if not (0 < args.scale < 1e9) or args.scale != args.scale:
+        raise UsageError(f"--scale must be a positive finite number, got {args.scale}")
+    params = {"seed": args.seed, "hash": args.hash}
+    for key in ("octaves", "lacunarity", "weights"):
+        if getattr(args, key) is not None:
+            params[key] = getattr(args, key)
+    request = ImageRequest(args.name, args.size, args.scale, args.z, args.time, args.tile,
+                           args.normalize, params)
+    gl = create_headless(args.backend)
+    made_by = f"{gl.backend}: {gl.renderer}"
+    try:
+        sampler = NoiseSampler(gl.ctx)
+        grids = GridSampler(sampler)
+        try:
+            values = render_noise(grids, request)
+            if values.ndim == 3 and args.bits == 16:
+                raise UsageError(f"{args.name} gives RGB; 16-bit output is grayscale only")
+            pixels = encode(values, args.bits)
+        except (NoiseImageError, ValueError) as exc:
+            raise UsageError(str(exc).splitlines()[0]) from None
+        finally:
+            grids.release()
+            sampler.release()
+    finally:
+        gl.release()
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    write_png_atomic(args.out, pixels)
+    print(f"wrote {args.out} ({w}x{h}, {args.bits}-bit, {args.name}, hash {args.hash}; "
+          f"{made_by})", file=sys.stderr)
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from app.noise.registry import REGISTRY
+
+    for name in getattr(args, "functions", None) or []:
+        if name not in REGISTRY:
+            raise UsageError(f"unknown function {name!r}; one of {', '.join(sorted(REGISTRY))}")
+    if any(h not in (1, 2, 3) for h in args.hashes):
+        raise UsageError(f"--hashes takes 1, 2 and 3, got {args.hashes}")
+    gl = create_headless(args.backend)
+    try:
+        if args.bench == "noise":
+            from app.analysis.bench_noise import bench, table
+
+            report = bench(gl.ctx, args.functions, args.hashes, args.grid,
+                           repeats=args.repeats,
+                           progress=lambda text: print(f"  {text}", file=sys.stderr))
+            print(json.dumps(report.as_json(), indent=2) if args.json else table(report))
+            return 0
+        from app.analysis.precision import DEFAULT_FUNCTIONS, measure
+        from app.analysis.precision import table as precision_table
+        from app.noise.sampler import NoiseSampler
+
+        if 3 in args.hashes:
+            raise UsageError("hash 3 (pcg) has no period to reduce the float64 reference by; "
+                             "use --hashes 1,2")
+        sampler = NoiseSampler(gl.ctx)
+        try:
+            rows = measure(sampler, args.functions or DEFAULT_FUNCTIONS, args.hashes)
+        finally:
+            sampler.release()
+        if args.json:
+            print(json.dumps({"renderer": gl.renderer, "rows": [r.__dict__ for r in rows]},
+                             indent=2))
+        else:
+            print(f"Renderer: {gl.renderer}; max |GPU - float64|, naive / far-origin path, "
+                  f"{len(rows) and 20000} points per cell within +-4 of a centre of that size.\n")
+            print(precision_table(rows))
+        return 0
+    finally:
+        gl.release()
 
 
 class _ProgressBar:

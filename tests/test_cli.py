@@ -12,10 +12,11 @@ import pytest
 from app.cli import main
 from tests.scenes import read_png, run_cli, write_scene
 
-COMMANDS = ["info", "capture", "demo"]
+COMMANDS = [["info"], ["capture"], ["demo"], ["noise"], ["bench"], ["bench", "noise"],
+            ["bench", "precision"]]
 
 
-@pytest.mark.parametrize("command", [[], *[[c] for c in COMMANDS]])
+@pytest.mark.parametrize("command", [[], *COMMANDS])
 def test_help(command: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as done:
         main([*command, "--help"])
