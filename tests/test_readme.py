@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from app.scene.config import reference_markdown
-from tools.update_readme import END, START
+import pytest
+
+from tools.update_readme import BLOCKS, current
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 
 
-def test_scene_reference_is_current() -> None:
-    block = README.split(START, 1)[1].split(END, 1)[0].strip()
-    assert block == reference_markdown().strip(), "run tools/update_readme.py"
+@pytest.mark.parametrize("block", sorted(BLOCKS))
+def test_generated_blocks_are_current(block: str) -> None:
+    assert current(README, block) == BLOCKS[block]().strip(), "run tools/update_readme.py"
 
 
 def test_two_commands_come_first() -> None:

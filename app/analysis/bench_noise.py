@@ -5,7 +5,8 @@ For each function and hash back-end, on the same W x H grid of points:
 * **GPU grid**: the pass that makes its points from the pixel position (how effects and noise
   images sample), wall clock around ``ctx.finish()``, median of ``repeats`` runs;
 * **GPU points**: the sampler's pass over the same points read from a float32 texture (transfer
-  excluded), and the transfer (upload + readback) it needs, reported separately;
+  excluded), and the transfer it needs (packing + upload + readback + unpacking, per million
+  points), measured separately;
 * **numpy twin**: the float64 reference on the first ``twin_points`` points;
 * **peer**: pyfastnoiselite (the optional ``bench`` extra), where it has a comparable function,
   on the same points as float32 - single-threaded C, one call over all points.
@@ -119,13 +120,12 @@ def bench(ctx: moderngl.Context, names: Sequence[str] | None = None,
                     progress(f"{name} hash {h}")
                 g = grids.time(fn, grid, START, STEP, repeats=repeats, hash=h)["samples_per_s"]
                 pts = sampler.time_evaluate(fn, points, repeats=repeats, hash=h)
-                whole = _median_rate(
-                    n, lambda f=fn, p=points, h=h: sampler.evaluate(f, p, hash=h), 3)
-                transfer = max(n / whole - pts["seconds"] * n / pts["samples"], 0.0)
+                moved = sampler.time_transfer(points, fn.out)
+                transfer = moved["seconds"] / moved["samples"]
                 sub = points[:twin_points]
                 twin = _median_rate(
                     len(sub), lambda f=name, p=sub, h=h: reference.evaluate(f, p, hash=h), 1)
-                rows.append(BenchRow(name, h, g, pts["samples_per_s"], transfer / n * 1e9, twin,
+                rows.append(BenchRow(name, h, g, pts["samples_per_s"], transfer * 1e9, twin,
                                      peer[0] if peer else "", peer_rate))
     finally:
         grids.release()

@@ -272,6 +272,26 @@ class NoiseSampler:
         texels = rows * CHUNK_WIDTH
         return {"seconds": median, "samples": float(texels), "samples_per_s": texels / median}
 
+    def time_transfer(self, points: np.ndarray, components: int = 1, repeats: int = 3
+                      ) -> dict[str, float]:
+        """Median seconds to upload the first chunk of ``points`` and read ``components``
+        float32 results back (the part of :meth:`evaluate` that is not the pass)."""
+        chunk = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
+        rows = math.ceil(len(chunk) / CHUNK_WIDTH)
+        src, _, fbo = self._ensure_targets(rows)
+        times = []
+        for _ in range(max(1, repeats)):
+            self.ctx.finish()
+            start = time.perf_counter()
+            texels = np.zeros((rows * CHUNK_WIDTH, 4), dtype=np.float32)
+            texels[: len(chunk), : chunk.shape[1]] = chunk
+            src.write(texels.tobytes(), viewport=(0, 0, CHUNK_WIDTH, rows))
+            raw = fbo.read(viewport=(0, 0, CHUNK_WIDTH, rows), components=4, dtype="f4")
+            values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4)[: len(chunk)]
+            _ = values[:, :components].astype(np.float64)
+            times.append(time.perf_counter() - start)
+        return {"seconds": statistics.median(times), "samples": float(len(chunk))}
+
     def release(self) -> None:
         """Release every GL object this sampler made."""
         for prog, vao in self._programs.values():
