@@ -36,6 +36,16 @@ def ctx(gl: GLContext) -> Iterator[object]:
     assert gl.ctx.error == "GL_NO_ERROR"
 
 
+@pytest.fixture(scope="session")
+def sampler(gl: GLContext) -> Iterator[object]:
+    """One GPU noise sampler for the session (programs compile once per function)."""
+    from app.noise.sampler import NoiseSampler
+
+    s = NoiseSampler(gl.ctx)
+    yield s
+    s.release()
+
+
 @pytest.fixture
 def update_goldens(request: pytest.FixtureRequest) -> bool:
     return bool(request.config.getoption("--update-goldens"))

@@ -15,17 +15,9 @@ import pytest
 from app.noise import reference
 from app.noise.ref_fractal import octave_sum
 from app.noise.ref_simplex import simplex3, simplex4
-from app.noise.sampler import NoiseSampler
 
 TOL = 2e-5
 FRACTALS = {"turbulence3": 3, "turbulence4": 4, "fbm3": 3, "fbm4": 4}
-
-
-@pytest.fixture(scope="module")
-def sampler(gl):
-    s = NoiseSampler(gl.ctx)
-    yield s
-    s.release()
 
 
 def _points(n: int, dim: int, scale: float = 1000.0, seed: int = 1234) -> np.ndarray:

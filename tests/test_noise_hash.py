@@ -13,16 +13,8 @@ from app.noise.permutation import (
     permutation,
 )
 from app.noise.registry import NoiseFunction
-from app.noise.sampler import NoiseSampler
 
 HASHES = {2: ref_hash.hash2, 3: ref_hash.hash3, 4: ref_hash.hash4}
-
-
-@pytest.fixture(scope="module")
-def sampler(gl):
-    s = NoiseSampler(gl.ctx)
-    yield s
-    s.release()
 
 
 def _probe(dim: int) -> NoiseFunction:

@@ -16,18 +16,10 @@ from app.noise.origin import (
     wrap,
 )
 from app.noise.registry import get
-from app.noise.sampler import NoiseSampler
 
 RNG_SEED = 1234
 PERIODIC = ["simplex2", "simplex3", "simplex4", "simplex3_grad", "curl3", "perlin3_improved",
             "perlin3_classic", "flow2", "flow3"]
-
-
-@pytest.fixture(scope="module")
-def sampler(gl):
-    s = NoiseSampler(gl.ctx)
-    yield s
-    s.release()
 
 
 @pytest.mark.parametrize("hash", [1, 2])

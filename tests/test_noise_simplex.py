@@ -19,19 +19,11 @@ from app.noise.bounds import simplex_bound
 from app.noise.ref_curl import curl3
 from app.noise.ref_hash import GRAD2, GRAD3, GRAD4
 from app.noise.ref_simplex import SCALE, SKEW, UNSKEW, simplex_value_grad
-from app.noise.sampler import NoiseSampler
 
 TOL = 2e-5
 BACKENDS = [1, 2, 3]
 VALUES = {"simplex2": 2, "simplex3": 3, "simplex4": 4}
 ALL = {**VALUES, "simplex3_grad": 3, "simplex4_grad": 4, "curl3": 3}
-
-
-@pytest.fixture(scope="module")
-def sampler(gl):
-    s = NoiseSampler(gl.ctx)
-    yield s
-    s.release()
 
 
 def _points(n: int, dim: int, scale: float = 1000.0, seed: int = 1234) -> np.ndarray:

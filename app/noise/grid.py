@@ -9,13 +9,13 @@ them in float32) for the twin and for CPU peers in benchmarks.
 from __future__ import annotations
 
 import statistics
-import time
 from collections.abc import Sequence
 from typing import Any
 
 import moderngl
 import numpy as np
 
+from app.gl.timing import time_gpu
 from app.noise.origin import safe_inputs
 from app.noise.params import MAX_OCTAVES, normalize
 from app.noise.ref_flow import wrap_time
@@ -100,15 +100,8 @@ class GridSampler:
              step: tuple[float, float], repeats: int = 5, **params: Any) -> dict[str, float]:
         """Median seconds of the pass alone (wall clock around ``ctx.finish()``)."""
         _, vao, _ = self._setup(name, size, start, step, dict(params))
-        vao.render(moderngl.TRIANGLES, vertices=3)
-        self.ctx.finish()
-        times = []
-        for _ in range(max(1, repeats)):
-            t0 = time.perf_counter()
-            vao.render(moderngl.TRIANGLES, vertices=3)
-            self.ctx.finish()
-            times.append(time.perf_counter() - t0)
-        seconds = statistics.median(times)
+        seconds = statistics.median(time_gpu(
+            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1))
         n = size[0] * size[1]
         return {"seconds": seconds, "samples": float(n), "samples_per_s": n / seconds}
 

@@ -26,6 +26,7 @@ import moderngl
 import numpy as np
 
 from app.gl.shaders import ShaderError, map_driver_log, preprocess
+from app.gl.timing import time_gpu
 from app.noise.origin import SafeInputs, safe_inputs
 from app.noise.params import MAX_OCTAVES, NoiseParams, normalize
 from app.noise.permutation import gradient_block_bytes, perm_texture_data
@@ -260,14 +261,8 @@ class NoiseSampler:
         _, vao = self._bind(fn, p, safe)
         chunk = pts[: CHUNK_WIDTH * self.chunk_rows]
         self._run_chunk(vao, chunk)
-        self.ctx.finish()
-        times = []
-        for _ in range(max(1, repeats)):
-            start = time.perf_counter()
-            vao.render(moderngl.TRIANGLES, vertices=3)
-            self.ctx.finish()
-            times.append(time.perf_counter() - start)
-        median = statistics.median(times)
+        median = statistics.median(time_gpu(
+            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1))
         rows = math.ceil(len(chunk) / CHUNK_WIDTH)
         texels = rows * CHUNK_WIDTH
         return {"seconds": median, "samples": float(texels), "samples_per_s": texels / median}
