@@ -323,7 +323,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
                            progress=lambda text: print(f"  {text}", file=sys.stderr))
             print(json.dumps(report.as_json(), indent=2) if args.json else table(report))
             return 0
-        from app.analysis.precision import DEFAULT_FUNCTIONS, measure
+        from app.analysis.precision import DEFAULT_FUNCTIONS, POINTS, SPREAD, measure
         from app.analysis.precision import table as precision_table
         from app.noise.sampler import NoiseSampler
 
@@ -339,8 +339,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(json.dumps({"renderer": gl.renderer, "rows": [r.__dict__ for r in rows]},
                              indent=2))
         else:
-            print(f"Renderer: {gl.renderer}; max |GPU - float64|, naive / far-origin path, "
-                  f"{len(rows) and 20000} points per cell within +-4 of a centre of that size.\n")
+            print(f"Renderer: {gl.renderer}; max |GPU - float64|, naive / far-origin path; "
+                  f"per magnitude {POINTS} points within +-{SPREAD:g} lattice units of a centre "
+                  "of that size.\n")
             print(precision_table(rows))
         return 0
     finally:

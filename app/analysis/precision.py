@@ -25,6 +25,7 @@ MAGNITUDES = (1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9)
 DEFAULT_FUNCTIONS = ("simplex3", "simplex4", "perlin3_improved", "flow2", "curl3", "fbm3",
                      "turbulence4")
 SPREAD = 4.0   # half-width of each cluster, lattice units
+POINTS = 20000  # points per cluster
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ def cluster(dim: int, magnitude: float, n: int, rng: np.random.Generator
 
 
 def measure(sampler: Any, names: Sequence[str] = DEFAULT_FUNCTIONS, hashes: Sequence[int] = (1,),
-            magnitudes: Sequence[float] = MAGNITUDES, n: int = 20000, seed: int = 2026
+            magnitudes: Sequence[float] = MAGNITUDES, n: int = POINTS, seed: int = 2026
             ) -> list[PrecisionRow]:
     """Max abs error of both GPU paths per function, back-end and magnitude."""
     rng = np.random.default_rng(seed)
