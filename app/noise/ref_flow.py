@@ -34,11 +34,12 @@ time at t = 1 week (604800 s) has 0.0625 s steps and consecutive 60 fps frames w
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from app.noise import ref_hash
-from app.noise.ref_perlin import as_points, fade5, lattice_cell, lerp, wrap32
+from app.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, wrap32
 from app.noise.registry import NoiseFunction
 
 FLOW_PERIOD = 256.0                      # seconds; every rate is m whole turns per period
@@ -97,43 +98,23 @@ def flow_grad3(h: np.ndarray, time: float) -> np.ndarray:
     return np.cos(a)[:, None] * g0 + np.sin(a)[:, None] * v
 
 
-def flow2(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
-    """2D flow noise at points (N, 2) and ``time`` seconds -> (N,), |n| <= 1."""
-    p = as_points(points, 2)
+def _flow(points: np.ndarray, dim: int,
+          gradient: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """Flow noise before scaling: improved-Perlin blend of the rotating gradients."""
+    p = as_points(points, dim)
     pf = np.floor(p)
     i0 = lattice_cell(pf)
-    i1 = wrap32(i0 + 1)
-    f = p - pf
-    g = f - 1.0
-    u = fade5(f)
-    n = {}
-    for bits in range(4):
-        sel = [(bits >> k) & 1 for k in range(2)]
-        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
-        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
-        n[bits] = np.sum(flow_grad2(ref_hash.hash2(c, seed, hash), time) * d, axis=1)
-    return FLOW2_SCALE * lerp(u[:, 1], lerp(u[:, 0], n[0], n[1]), lerp(u[:, 0], n[2], n[3]))
+    return lattice_blend(i0, wrap32(i0 + 1), p - pf, fade5(p - pf), gradient)
+
+
+def flow2(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
+    """2D flow noise at points (N, 2) and ``time`` seconds -> (N,), |n| <= 1."""
+    return FLOW2_SCALE * _flow(points, 2, lambda c: flow_grad2(ref_hash.hash2(c, seed, hash), time))
 
 
 def flow3(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
     """3D flow noise at points (N, 3) and ``time`` seconds -> (N,), |n| <= 1."""
-    p = as_points(points, 3)
-    pf = np.floor(p)
-    i0 = lattice_cell(pf)
-    i1 = wrap32(i0 + 1)
-    f = p - pf
-    g = f - 1.0
-    u = fade5(f)
-    n = {}
-    for bits in range(8):
-        sel = [(bits >> k) & 1 for k in range(3)]
-        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
-        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
-        n[bits] = np.sum(flow_grad3(ref_hash.hash3(c, seed, hash), time) * d, axis=1)
-    ux, uy, uz = u[:, 0], u[:, 1], u[:, 2]
-    y0 = lerp(uy, lerp(ux, n[0], n[1]), lerp(ux, n[2], n[3]))
-    y1 = lerp(uy, lerp(ux, n[4], n[5]), lerp(ux, n[6], n[7]))
-    return FLOW3_SCALE * lerp(uz, y0, y1)
+    return FLOW3_SCALE * _flow(points, 3, lambda c: flow_grad3(ref_hash.hash3(c, seed, hash), time))
 
 
 ENTRIES: list[NoiseFunction] = [

@@ -29,7 +29,7 @@ like the GLSL ``perlin_cell`` (identity for |x| < 2^31), so huge inputs stay def
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -106,35 +106,37 @@ def corners(c: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     return i0, np.where(i0 + 1 == n, 0, i0 + 1)
 
 
+def lattice_blend(i0: np.ndarray, i1: np.ndarray, f: np.ndarray, u: np.ndarray,
+                  gradient: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """Gradient noise on a hypercube cell of any dimension (GLSL ``perlin3_cube`` et al.).
+
+    Corner ``bits`` takes i1/f-1 on the axes whose bit is set, i0/f elsewhere; ``gradient``
+    maps the corners' int64 lattice indices (N, dim) to gradients (N, dim). The corner values
+    are blended with the fade weights ``u`` along x first, then y, then z - the GLSL order.
+    """
+    dim = f.shape[1]
+    g = f - 1.0
+    values = []
+    for bits in range(1 << dim):
+        sel = [(bits >> k) & 1 for k in range(dim)]
+        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
+        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
+        values.append(np.sum(gradient(c) * d, axis=1))
+    for axis in range(dim):
+        values = [lerp(u[:, axis], values[k], values[k + 1]) for k in range(0, len(values), 2)]
+    return values[0]
+
+
 def cube3(i0: np.ndarray, i1: np.ndarray, f: np.ndarray, u: np.ndarray, seed: int,
           backend: int) -> np.ndarray:
     """``perlin3_cube``: 8 corners (i0/i1 per axis, int64 (N, 3)), offsets f, fade weights u."""
-    g = f - 1.0
-    n = {}
-    for bits in range(8):
-        sel = [(bits >> k) & 1 for k in range(3)]
-        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
-        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
-        grad = ref_hash.grad3(ref_hash.hash3(c, seed, backend))
-        n[bits] = np.sum(grad * d, axis=1)
-    ux, uy, uz = u[:, 0], u[:, 1], u[:, 2]
-    y0 = lerp(uy, lerp(ux, n[0], n[1]), lerp(ux, n[2], n[3]))
-    y1 = lerp(uy, lerp(ux, n[4], n[5]), lerp(ux, n[6], n[7]))
-    return lerp(uz, y0, y1)
+    return lattice_blend(i0, i1, f, u, lambda c: ref_hash.grad3(ref_hash.hash3(c, seed, backend)))
 
 
 def square2(i0: np.ndarray, i1: np.ndarray, f: np.ndarray, u: np.ndarray, seed: int,
             backend: int) -> np.ndarray:
     """``perlin2_square``: 4 corners with ``noise_grad2(noise_hash2(corner))``."""
-    g = f - 1.0
-    n = {}
-    for bits in range(4):
-        sel = [(bits >> k) & 1 for k in range(2)]
-        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
-        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
-        grad = ref_hash.grad2(ref_hash.hash2(c, seed, backend))
-        n[bits] = np.sum(grad * d, axis=1)
-    return lerp(u[:, 1], lerp(u[:, 0], n[0], n[1]), lerp(u[:, 0], n[2], n[3]))
+    return lattice_blend(i0, i1, f, u, lambda c: ref_hash.grad2(ref_hash.hash2(c, seed, backend)))
 
 
 def _cell(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
