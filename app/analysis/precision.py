@@ -4,8 +4,8 @@ For each magnitude a cluster of points is drawn around a random centre of that s
 far from the world origin looks at nearby points). The float64 reference is the twin at the
 point reduced by true lattice periods (:func:`app.noise.origin.wrap`, exact: the twins clamp
 |x| to 2^28 like the GPU, and a period shift does not change the value - tested); fractal sums
-are composed here from the single-octave twin in float64 (their twins round each octave's
-coordinate to float32, as the GPU's naive path does).
+use the fractal twin's octave sum with float64, period-reduced octave coordinates (the
+default twin rounds each octave's coordinate to float32, as the GPU's naive path does).
 """
 
 from __future__ import annotations
@@ -17,8 +17,9 @@ from typing import Any
 import numpy as np
 
 from app.noise import reference
-from app.noise.origin import function_periods, octave_frequencies, wrap
+from app.noise.origin import function_periods, wrap
 from app.noise.params import normalize
+from app.noise.ref_fractal import octave_sum
 from app.noise.registry import get
 
 MAGNITUDES = (1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9)
@@ -42,18 +43,13 @@ def float64_reference(name: str, points: np.ndarray, **params: Any) -> np.ndarra
     fn = get(name)
     h = int(params.get("hash", 1))
     if "octaves" in fn.params:
-        base = "simplex3" if fn.dim == 3 else "simplex4"
+        base = get("simplex3" if fn.dim == 3 else "simplex4")
         p = normalize(fn, params)
-        freqs = octave_frequencies(p.lacunarity, len(p.weights))
-        periods = function_periods(get(base), h)
-        total = np.zeros(len(points))
-        for i, (w, f) in enumerate(zip(p.weights, freqs, strict=True)):
-            weight = w * min(max(p.octaves - i, 0.0), 1.0)
-            if weight == 0.0:
-                continue
-            v = reference.evaluate(base, wrap(points * f, periods), seed=p.seed, hash=h)
-            total += weight * (np.abs(v) if name.startswith("turbulence") else v)
-        return total
+        periods = function_periods(base, h)
+        return octave_sum(points, base.twin, seed=p.seed, hash=h, weights=p.weights,
+                          lacunarity=p.lacunarity, octaves=p.octaves,
+                          absolute=name.startswith("turbulence"),
+                          octave_point=lambda q, f: wrap(q * f, periods))
     return reference.evaluate(name, wrap(points, function_periods(fn, h)), **params)
 
 

@@ -28,8 +28,14 @@ FRACTAL_PARAMS = frozenset({"weights", "lacunarity", "octaves"})
 def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: int = 0,
                hash: int = 1, weights: Sequence[float] = DEFAULT_WEIGHTS,
                lacunarity: float = 2.0, octaves: float | None = None,
-               absolute: bool = False) -> np.ndarray:
-    """``sum_i w_i fade_i N(p f_i)`` (``|N|`` when ``absolute``) of (N, dim) points."""
+               absolute: bool = False,
+               octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None
+               ) -> np.ndarray:
+    """``sum_i w_i fade_i N(p f_i)`` (``|N|`` when ``absolute``) of (N, dim) points.
+
+    ``octave_point(p, f_i)`` forms each octave's coordinate; by default ``p * f_i`` rounded to
+    float32 as the GPU does (:mod:`app.analysis.precision` passes a float64 version instead).
+    """
     p = np.asarray(points, dtype=np.float64)
     w = np.zeros(MAX_OCTAVES, dtype=np.float32)
     w[: len(weights)] = np.asarray(weights, dtype=np.float32)
@@ -42,7 +48,8 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
             break
         # weight with the fractional fade-in, float32 octave coordinate
         weight = float(w[i]) * float(np.clip(count - np.float32(i), 0.0, 1.0))
-        q = (p * float(freq)).astype(np.float32).astype(np.float64)
+        q = (octave_point(p, float(freq)) if octave_point is not None
+             else (p * float(freq)).astype(np.float32).astype(np.float64))
         n = noise(q, seed=seed, hash=hash)
         total += weight * (np.abs(n) if absolute else n)
         freq = np.float32(freq * lac)
