@@ -16,9 +16,6 @@ import moderngl
 import numpy as np
 
 from app.gl.timing import time_gpu
-from app.noise.origin import safe_inputs
-from app.noise.params import MAX_OCTAVES, normalize
-from app.noise.ref_flow import wrap_time
 from app.noise.registry import NoiseFunction, get
 from app.noise.sampler import NoiseSampler
 
@@ -60,21 +57,13 @@ class GridSampler:
 
     def _setup(self, name: str | NoiseFunction, size: tuple[int, int], start: Sequence[float],
                step: tuple[float, float], params: dict[str, Any]) -> tuple[Any, Any, Any]:
-        fn = name if isinstance(name, NoiseFunction) else get(name)
         if min(size) < 1:
             raise ValueError(f"grid size must be positive, got {size}")
-        origin = params.pop("origin", None)
-        if origin is not None and "time" in fn.params and "time" in params:
-            params["time"] = wrap_time(params["time"])
-        p = normalize(fn, params)
-        first = np.zeros((1, fn.dim))
-        first[0, : min(fn.dim, len(start))] = np.asarray(start, dtype=np.float64)[: fn.dim]
-        safe = None
-        if origin is not None:
-            safe = safe_inputs(fn, first, origin, p.hash, p.lacunarity, MAX_OCTAVES)
-            first = safe.local
-        prog = self.sampler.program(fn, p.hash, origin=safe is not None, grid=True)
-        _, vao = self.sampler._bind(fn, p, safe, grid=True)
+        dim = (name if isinstance(name, NoiseFunction) else get(name)).dim
+        first = np.zeros((1, dim))
+        first[0, : min(dim, len(start))] = np.asarray(start, dtype=np.float64)[:dim]
+        fn, p, first, safe = self.sampler._prepare(name, first, params, grid=True)
+        prog, vao = self.sampler._bind(fn, p, safe, grid=True)
         q = np.zeros(4)
         q[: fn.dim] = first[0]
         prog["u_grid_start"].value = tuple(float(v) for v in q)

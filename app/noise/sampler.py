@@ -199,8 +199,10 @@ class NoiseSampler:
             prog["u_noise_period"].value = p.period
         return prog, vao
 
-    def _prepare(self, name: str | NoiseFunction, points: np.ndarray, params: dict[str, Any]
+    def _prepare(self, name: str | NoiseFunction, points: np.ndarray, params: dict[str, Any],
+                 grid: bool = False
                  ) -> tuple[NoiseFunction, NoiseParams, np.ndarray, SafeInputs | None]:
+        """Validate params, split off a far ``origin``, build the program (point or grid)."""
         fn = _resolve(name)
         origin = params.pop("origin", None)
         if origin is not None and "time" in fn.params and "time" in params:
@@ -213,7 +215,7 @@ class NoiseSampler:
         if origin is not None:
             safe = safe_inputs(fn, pts, origin, p.hash, p.lacunarity, MAX_OCTAVES)
             pts = safe.local
-        self.program(fn, p.hash, origin=safe is not None)
+        self.program(fn, p.hash, origin=safe is not None, grid=grid)
         return fn, p, pts, safe
 
     def _run_chunk(self, vao: Any, chunk: np.ndarray) -> tuple[int, Any]:
