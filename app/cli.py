@@ -313,6 +313,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
             raise UsageError(f"unknown function {name!r}; one of {', '.join(sorted(REGISTRY))}")
     if any(h not in (1, 2, 3) for h in args.hashes):
         raise UsageError(f"--hashes takes 1, 2 and 3, got {args.hashes}")
+    if args.bench == "precision" and 3 in args.hashes:
+        raise UsageError("hash 3 (pcg) has no period to reduce the float64 reference by; "
+                         "use --hashes 1,2")
     gl = create_headless(args.backend)
     try:
         if args.bench == "noise":
@@ -327,9 +330,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from app.analysis.precision import table as precision_table
         from app.noise.sampler import NoiseSampler
 
-        if 3 in args.hashes:
-            raise UsageError("hash 3 (pcg) has no period to reduce the float64 reference by; "
-                             "use --hashes 1,2")
         sampler = NoiseSampler(gl.ctx)
         try:
             rows = measure(sampler, args.functions or DEFAULT_FUNCTIONS, args.hashes)

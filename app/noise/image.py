@@ -46,11 +46,6 @@ TILEABLE = {"perlin3_improved": "perlin3_periodic", "perlin3_periodic": "perlin3
             "perlin2_periodic": "perlin2_periodic"}
 
 
-def periodic_variant(name: str) -> str | None:
-    """The periodic function to use for ``--tile`` with ``name`` (None if there is none)."""
-    return TILEABLE.get(name)
-
-
 def grid_layout(request: ImageRequest) -> tuple[tuple[float, ...], tuple[float, float]]:
     """(start, step) of the pixel grid: pixel centres spanning ``scale`` on each axis."""
     width, height = request.size
@@ -69,7 +64,7 @@ def render_noise(grids: Any, request: ImageRequest) -> np.ndarray:
     name = request.name
     params = dict(request.params or {})
     if request.tile:
-        variant = periodic_variant(name)
+        variant = TILEABLE.get(name)
         if variant is None:
             raise NoiseImageError(f"--tile needs a periodic function; {name} has none (use "
                                   f"one of {', '.join(sorted(TILEABLE))})")
