@@ -6,7 +6,6 @@ the wall clock after ``ctx.finish()`` and reports the median of several runs.
 
 from __future__ import annotations
 
-import statistics
 import time
 from collections.abc import Callable
 
@@ -28,6 +27,3 @@ def time_gpu(ctx: moderngl.Context, work: Callable[[], object], repeats: int = 5
         times.append(time.perf_counter() - start)
     return times
 
-
-def median(values: list[float]) -> float:
-    return float(statistics.median(values))

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import statistics
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -218,13 +217,25 @@ class NoiseSampler:
         self.program(fn, p.hash, origin=safe is not None, grid=grid)
         return fn, p, pts, safe
 
-    def _run_chunk(self, vao: Any, chunk: np.ndarray) -> tuple[int, Any]:
+    def _upload(self, chunk: np.ndarray) -> tuple[int, Any, Any]:
+        """Pack ``chunk`` into the point texture: (rows used, point texture, output fbo)."""
         n = len(chunk)
         rows = math.ceil(n / CHUNK_WIDTH)
         src, _, fbo = self._ensure_targets(rows)
         texels = np.zeros((rows * CHUNK_WIDTH, 4), dtype=np.float32)
         texels[:n, : chunk.shape[1]] = chunk
         src.write(texels.tobytes(), viewport=(0, 0, CHUNK_WIDTH, rows))
+        return rows, src, fbo
+
+    @staticmethod
+    def _download(fbo: Any, rows: int, n: int, components: int) -> np.ndarray:
+        """The first ``n`` results, ``components`` each, as float64 (n, components)."""
+        raw = fbo.read(viewport=(0, 0, CHUNK_WIDTH, rows), components=4, dtype="f4")
+        values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4)
+        return values[:n, :components].astype(np.float64)
+
+    def _run_chunk(self, vao: Any, chunk: np.ndarray) -> tuple[int, Any]:
+        rows, src, fbo = self._upload(chunk)
         src.use(_POINTS_UNIT)
         fbo.use()
         fbo.viewport = (0, 0, CHUNK_WIDTH, rows)
@@ -248,9 +259,7 @@ class NoiseSampler:
         for start in range(0, len(pts), step):
             chunk = pts[start: start + step]
             rows, fbo = self._run_chunk(vao, chunk)
-            raw = fbo.read(viewport=(0, 0, CHUNK_WIDTH, rows), components=4, dtype="f4")
-            values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4)
-            out[start: start + len(chunk)] = values[: len(chunk), : fn.out]
+            out[start: start + len(chunk)] = self._download(fbo, rows, len(chunk), fn.out)
         return out[:, 0] if fn.out == 1 else out
 
     def time_evaluate(self, name: str | NoiseFunction, points: np.ndarray, repeats: int = 5,
@@ -274,19 +283,12 @@ class NoiseSampler:
         """Median seconds to upload the first chunk of ``points`` and read ``components``
         float32 results back (the part of :meth:`evaluate` that is not the pass)."""
         chunk = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
-        rows = math.ceil(len(chunk) / CHUNK_WIDTH)
-        src, _, fbo = self._ensure_targets(rows)
-        times = []
-        for _ in range(max(1, repeats)):
-            self.ctx.finish()
-            start = time.perf_counter()
-            texels = np.zeros((rows * CHUNK_WIDTH, 4), dtype=np.float32)
-            texels[: len(chunk), : chunk.shape[1]] = chunk
-            src.write(texels.tobytes(), viewport=(0, 0, CHUNK_WIDTH, rows))
-            raw = fbo.read(viewport=(0, 0, CHUNK_WIDTH, rows), components=4, dtype="f4")
-            values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4)[: len(chunk)]
-            _ = values[:, :components].astype(np.float64)
-            times.append(time.perf_counter() - start)
+
+        def move() -> None:
+            rows, _, fbo = self._upload(chunk)
+            self._download(fbo, rows, len(chunk), components)
+
+        times = time_gpu(self.ctx, move, max(1, repeats), warmup=0)
         return {"seconds": statistics.median(times), "samples": float(len(chunk))}
 
     def release(self) -> None:
