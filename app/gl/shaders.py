@@ -231,7 +231,7 @@ class ShaderCache:
             prog = self.ctx.program(**{s: p.source for s, p in pre.items()},
                                     varyings=tuple(varyings))
         except Exception as exc:  # moderngl.Error carries the driver log
-            raise _compile_error(str(exc), pre, self.root) from None
+            raise compile_error(str(exc), pre, _file_reader(self.root)) from None
         self._cache[key] = prog
         if self.on_build:
             self.on_build("program", "+".join(p for p in stages.values() if p), prog)
@@ -246,30 +246,36 @@ class ShaderCache:
         try:
             shader = self.ctx.compute_shader(pre.source)
         except Exception as exc:
-            raise _compile_error(str(exc), {"compute_shader": pre}, self.root) from None
+            raise compile_error(str(exc), {"compute_shader": pre},
+                                _file_reader(self.root)) from None
         self._cache[key] = shader
         if self.on_build:
             self.on_build("program", path, shader)
         return shader
 
 
-def _compile_error(log: str, pre: Mapping[str, Preprocessed], root: Path) -> ShaderError:
-    """Map a moderngl compile/link log onto the original files of the failing stage."""
+def compile_error(log: str, pre: Mapping[str, Preprocessed],
+                  read: Callable[[str], str], prefix: str = "") -> ShaderError:
+    """Map a moderngl compile/link log onto the original files of the failing stage.
+
+    ``pre`` maps moderngl stage names to their preprocessed sources; ``read`` gives a file's
+    text (for the offending source line); ``prefix`` starts the message (e.g. the function).
+    """
     stage = next((s for s in pre if s in log), None)
     candidates = [pre[stage]] if stage else list(pre.values())
     for p in candidates:
         located = map_driver_log(log, p)
         if located:
             file, line, message = located[0]
-            return ShaderError(message or "compile error", file, line,
-                               _source_line(root, file, line))
+            return ShaderError(prefix + (message or "compile error"), file, line,
+                               _source_line(read, file, line))
     first = next((ln for ln in log.splitlines() if ln.strip()), "link error")
-    return ShaderError(first.strip())
+    return ShaderError(prefix + first.strip())
 
 
-def _source_line(root: Path, file: str, line: int) -> str | None:
+def _source_line(read: Callable[[str], str], file: str, line: int) -> str | None:
     try:
-        lines = (root / file).read_text(encoding="utf-8").split("\n")
-    except OSError:
+        lines = read(file).split("\n")
+    except (OSError, KeyError):
         return None
     return lines[line - 1] if 0 < line <= len(lines) else None

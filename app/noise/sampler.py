@@ -24,7 +24,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from app.gl.shaders import ShaderError, map_driver_log, preprocess
+from app.gl.shaders import compile_error, preprocess
 from app.gl.timing import time_gpu
 from app.noise.origin import SafeInputs, safe_inputs
 from app.noise.params import MAX_OCTAVES, NoiseParams, normalize
@@ -101,7 +101,8 @@ class NoiseSampler:
             try:
                 prog = self.ctx.program(vertex_shader=vert.source, fragment_shader=frag.source)
             except Exception as exc:      # moderngl.Error carries the driver log
-                raise _shader_error(str(exc), frag, fn.name) from None
+                raise compile_error(str(exc), {"vertex_shader": vert, "fragment_shader": frag},
+                                    read, prefix=f"{fn.name}: ") from None
             vao = self.ctx.vertex_array(prog, [])
             self._programs[key] = (prog, vao)
             suffix = (":origin" if origin else "") + (":grid" if grid else "")
@@ -309,11 +310,3 @@ class NoiseSampler:
 def _resolve(name: str | NoiseFunction) -> NoiseFunction:
     return name if isinstance(name, NoiseFunction) else get(name)
 
-
-def _shader_error(log: str, pre: Any, name: str) -> ShaderError:
-    located = map_driver_log(log, pre)
-    if located:
-        file, line, message = located[0]
-        return ShaderError(f"{name}: {message or 'compile error'}", file, line)
-    first = next((ln for ln in log.splitlines() if ln.strip()), "link error")
-    return ShaderError(f"{name}: {first.strip()}")
