@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from app.noise import reference
 from app.noise.grid import GridSampler, grid_points
 from app.noise.image import ImageRequest, NoiseImageError, encode, render_noise
 from app.noise.registry import REGISTRY
@@ -30,6 +31,20 @@ def test_grid_equals_point_sampler_bit_for_bit(ctx, grids, name: str) -> None:
     pts = grid_points(fn.dim, SIZE, START, STEP)
     want = grids.sampler.evaluate(name, pts, hash=2).reshape(got.shape)
     assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("name", ["simplex3", "turbulence3", "simplex3_grad"])
+@pytest.mark.parametrize("width", [1, 5, 47])
+def test_grid_widths_not_a_multiple_of_four(ctx, grids, name: str, width: int) -> None:
+    """Scalar functions fill 4 columns per texel: ragged widths crop the last texel and keep
+    every column in place (against the point sampler bit for bit and the twin)."""
+    fn = REGISTRY[name]
+    got = grids.evaluate(name, (width, 3), START, STEP, hash=3)
+    pts = grid_points(fn.dim, (width, 3), START, STEP)
+    want = grids.sampler.evaluate(name, pts, hash=3).reshape(got.shape)
+    assert got.shape[:2] == (3, width) and np.array_equal(got, want)
+    twin = reference.evaluate(name, pts, hash=3).reshape(got.shape)
+    assert np.abs(got - twin).max() <= 2e-5 * (1 if fn.out == 1 else 10)
 
 
 def test_grid_far_origin(ctx, grids) -> None:

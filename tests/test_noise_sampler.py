@@ -84,6 +84,26 @@ def test_chunked_evaluation_of_2e6_points(ctx, gl):
         sampler.release()
 
 
+@pytest.mark.parametrize("name", ["simplex3", "fbm4", "curl3"])
+def test_packed_texels_keep_point_order(ctx, gl, name):
+    """Scalar functions pack 4 points per texel: counts that are not multiples of 4 and every
+    shift of the points within a texel give the same value per point (bit for bit), matching
+    the twin; vector functions (one point per texel) pass the same check."""
+    fn = get(name)
+    pts = np.random.default_rng(77).uniform(-20, 20, (4099, fn.dim))
+    sampler = NoiseSampler(gl.ctx)
+    try:
+        got = sampler.evaluate(name, pts, hash=3)
+        assert got.shape[0] == len(pts)
+        twin = reference.evaluate(name, pts.astype(np.float32).astype(np.float64), hash=3)
+        assert np.abs(got - twin).max() <= 2e-5
+        for shift in (1, 2, 3):
+            assert np.array_equal(sampler.evaluate(name, pts[shift:], hash=3), got[shift:])
+        assert np.array_equal(sampler.evaluate(name, pts[-1:], hash=3), got[-1:])
+    finally:
+        sampler.release()
+
+
 def test_gl_objects_are_made_only_when_needed(ctx, gl):
     sampler = NoiseSampler(gl.ctx)
     try:

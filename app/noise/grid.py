@@ -1,9 +1,11 @@
 """Noise over a regular grid, with the points made on the GPU from the pixel position.
 
-This is how effects and noise images sample noise: pixel (i, j) of a W x H pass evaluates the
-point ``start + (i * step_x, j * step_y, 0, 0)`` (further coordinates fixed by ``start``), so no
-point texture is read. :func:`grid_points` gives the same points in float64 (as the GPU forms
-them in float32) for the twin and for CPU peers in benchmarks.
+This is how noise images (and bulk bakes) sample noise: column i, row j of a W x H grid is the
+point ``start + (i * step_x, j * step_y, 0, 0)`` (further coordinates fixed by ``start``), made
+in the shader, so no point texture is read. Scalar functions evaluate 4 columns per texel of a
+``ceil(W / 4)`` x H RGBA32F target (see :func:`app.noise.sampler.points_per_texel`).
+:func:`grid_points` gives the same points in float64 (as the GPU forms them in float32) for the
+twin and for CPU peers in benchmarks.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import numpy as np
 
 from app.gl.timing import time_gpu
 from app.noise.registry import NoiseFunction, get
-from app.noise.sampler import NoiseSampler
+from app.noise.sampler import NoiseSampler, points_per_texel
 
 
 def grid_points(dim: int, size: tuple[int, int], start: Sequence[float],
@@ -41,14 +43,13 @@ class GridSampler:
         self.ctx: moderngl.Context = sampler.ctx
         self._target: tuple[tuple[int, int, int], Any, Any] | None = None
 
-    def _fbo(self, size: tuple[int, int], components: int) -> Any:
-        # scalar functions write R32F: a quarter of the memory traffic of RGBA32F
-        key = (size[0], size[1], components)
+    def _fbo(self, size: tuple[int, int]) -> Any:
+        key = (size[0], size[1], 4)
         if self._target is None or self._target[0] != key:
             old = self._target
-            tex = self.ctx.texture(size, components, dtype="f4")
+            tex = self.ctx.texture(size, 4, dtype="f4")
             self._target = (key, tex, self.ctx.framebuffer(color_attachments=[tex]))
-            self.sampler._note("texture", f"noise_grid:{size[0]}x{size[1]}x{components}", tex)
+            self.sampler._note("texture", f"noise_grid:{size[0]}x{size[1]}x4", tex)
             if old is not None:
                 self.ctx.detect_framebuffer(0).use()
                 old[2].release()
@@ -56,7 +57,8 @@ class GridSampler:
         return self._target[2]
 
     def _setup(self, name: str | NoiseFunction, size: tuple[int, int], start: Sequence[float],
-               step: tuple[float, float], params: dict[str, Any]) -> tuple[Any, Any, Any]:
+               step: tuple[float, float], params: dict[str, Any]
+               ) -> tuple[NoiseFunction, Any, Any, tuple[int, int]]:
         if min(size) < 1:
             raise ValueError(f"grid size must be positive, got {size}")
         dim = (name if isinstance(name, NoiseFunction) else get(name)).dim
@@ -68,27 +70,28 @@ class GridSampler:
         q[: fn.dim] = first[0]
         prog["u_grid_start"].value = tuple(float(v) for v in q)
         prog["u_grid_step"].value = (float(step[0]), float(step[1]))
-        fbo = self._fbo((int(size[0]), int(size[1])), 1 if fn.out == 1 else 4)
+        texels = (-(-int(size[0]) // points_per_texel(fn.out)), int(size[1]))
+        fbo = self._fbo(texels)
         fbo.use()
-        fbo.viewport = (0, 0, *size)
-        return fn, vao, fbo
+        fbo.viewport = (0, 0, *texels)
+        return fn, vao, fbo, texels
 
     def evaluate(self, name: str | NoiseFunction, size: tuple[int, int],
                  start: Sequence[float], step: tuple[float, float], **params: Any) -> np.ndarray:
         """(H, W) or (H, W, out) float64; row 0 is j = 0 (y = start[1]). Params as the sampler's
         ``evaluate`` (``origin`` = far-origin path, ``start`` then absolute)."""
-        fn, vao, fbo = self._setup(name, size, start, step, dict(params))
+        fn, vao, fbo, texels = self._setup(name, size, start, step, dict(params))
         vao.render(moderngl.TRIANGLES, vertices=3)
-        comps = 1 if fn.out == 1 else 4
-        raw = fbo.read(viewport=(0, 0, *size), components=comps, dtype="f4")
-        values = np.frombuffer(raw, dtype=np.float32).reshape(size[1], size[0], comps)
-        out = values[..., : fn.out].astype(np.float64)
+        raw = fbo.read(viewport=(0, 0, *texels), components=4, dtype="f4")
+        per = points_per_texel(fn.out)
+        values = np.frombuffer(raw, dtype=np.float32).reshape(size[1], texels[0] * per, 4 // per)
+        out = values[:, : size[0], : fn.out].astype(np.float64)
         return out[..., 0] if fn.out == 1 else out
 
     def time(self, name: str | NoiseFunction, size: tuple[int, int], start: Sequence[float],
              step: tuple[float, float], repeats: int = 5, **params: Any) -> dict[str, float]:
         """Median seconds of the pass alone (wall clock around ``ctx.finish()``)."""
-        _, vao, _ = self._setup(name, size, start, step, dict(params))
+        _, vao, _, _ = self._setup(name, size, start, step, dict(params))
         seconds = statistics.median(time_gpu(
             self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1))
         n = size[0] * size[1]

@@ -1,10 +1,15 @@
 #version 410 core
-// sample.frag - evaluates one registry noise function per texel (app/noise/sampler.py).
+// sample.frag - evaluates one registry noise function at NOISE_PACK points per texel
+// (app/noise/sampler.py, app/noise/grid.py).
 // Input: u_points (RGBA32F, one point per texel, texelFetch only; unused components 0), or with
-// NOISE_GRID the pixel's grid point u_grid_start + (i, j) * u_grid_step (no input texture).
-// Output: o_value (RGBA32F): the function's 1, 3 or 4 components, the rest 0.
+// NOISE_GRID the grid point u_grid_start + (column, row) * u_grid_step (no input texture).
+// Output: o_value (RGBA32F). NOISE_PACK 1: the function's 1, 3 or 4 components, the rest 0.
+// NOISE_PACK 4 (scalar functions): texel (i, j) holds the values of the 4 consecutive points
+// (4i .. 4i+3, j) of the input (or grid columns) - a quarter of the fragments, whose fixed cost
+// on CPU rasterizers is a large share of one sample's; grid points of one texel share y, z, w.
 // The sampler replaces the two marker lines below with the function's #include and its call
-// (an expression over `p`, or statements assigning `r`); NOISE_DIM / NOISE_OUT are defines.
+// (an expression over `p`, or statements assigning `r`); NOISE_DIM / NOISE_OUT / NOISE_PACK
+// are defines.
 //@NOISE_INCLUDE
 
 #if NOISE_DIM == 2
@@ -28,8 +33,15 @@
 #define NOISE_RESULT vec4
 #endif
 
+#ifndef NOISE_PACK
+#define NOISE_PACK 1
+#endif
+#if NOISE_PACK != 1 && (NOISE_PACK != 4 || NOISE_OUT != 1)
+#error "NOISE_PACK must be 1, or 4 for scalar functions"
+#endif
+
 #ifdef NOISE_GRID
-uniform vec4 u_grid_start;   // the point of pixel (0, 0); x and y advance by u_grid_step
+uniform vec4 u_grid_start;   // the point of column 0, row 0; x and y advance by u_grid_step
 uniform vec2 u_grid_step;
 #else
 uniform sampler2D u_points;
@@ -45,22 +57,40 @@ vec4 noise_pack(in vec2 v) { return vec4(v, 0.0, 0.0); }
 vec4 noise_pack(in vec3 v) { return vec4(v, 0.0); }
 vec4 noise_pack(in vec4 v) { return v; }
 
-void main()
+// the function at p (the pasted call)
+NOISE_RESULT noise_eval(in NOISE_POINT p)
 {
-    // fetch this texel's point
-#ifdef NOISE_GRID
-    vec4 q = u_grid_start;
-    q.xy += (gl_FragCoord.xy - 0.5) * u_grid_step;   // pixel centres are at i + 0.5
-    NOISE_POINT p = q.NOISE_SWIZZLE;
-#else
-    NOISE_POINT p = texelFetch(u_points, ivec2(gl_FragCoord.xy), 0).NOISE_SWIZZLE;
-#endif
-#ifdef NOISE_ORIGIN
-    noise_cell_offset = u_noise_cell_origin;   // fractal sums replace it per octave
-    p += u_noise_frac_origin.NOISE_SWIZZLE;
-#endif
-    // evaluate
     NOISE_RESULT r;
 //@NOISE_CALL
-    o_value = noise_pack(r);
+    return r;
+}
+
+// point k (0 .. NOISE_PACK-1) of this texel
+NOISE_POINT noise_point(in int k)
+{
+    ivec2 texel = ivec2(gl_FragCoord.xy);
+#ifdef NOISE_GRID
+    vec4 q = u_grid_start;
+    q.x += float(texel.x * NOISE_PACK + k) * u_grid_step.x;
+    q.y += float(texel.y) * u_grid_step.y;
+#else
+    vec4 q = texelFetch(u_points, ivec2(texel.x * NOISE_PACK + k, texel.y), 0);
+#endif
+#ifdef NOISE_ORIGIN
+    q += u_noise_frac_origin;
+#endif
+    return q.NOISE_SWIZZLE;
+}
+
+void main()
+{
+#ifdef NOISE_ORIGIN
+    noise_cell_offset = u_noise_cell_origin;   // fractal sums replace it per octave
+#endif
+#if NOISE_PACK == 4
+    o_value = vec4(noise_eval(noise_point(0)), noise_eval(noise_point(1)),
+                   noise_eval(noise_point(2)), noise_eval(noise_point(3)));
+#else
+    o_value = noise_pack(noise_eval(noise_point(0)));
+#endif
 }

@@ -71,6 +71,7 @@ uint noise_lattice_hash4(in ivec4 c)
 }
 
 vec3 noise_grad3(in uint h) { return u_noise_grad3[h & 15u].xyz; }
+float noise_grad3_dot(in uint h, in vec3 x) { return dot(u_noise_grad3[h & 15u].xyz, x); }
 vec4 noise_grad4(in uint h) { return u_noise_grad4[h & 31u]; }
 
 #else
@@ -112,6 +113,17 @@ vec3 noise_grad3(in uint h)
     vec3 v = h < 4u ? vec3(0.0, 1.0, 0.0)
            : ((h == 12u || h == 14u) ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 0.0, 1.0));
     return ((h & 1u) != 0u ? -u : u) + ((h & 2u) != 0u ? -v : v);
+}
+// dot(noise_grad3(h), x) without forming the vector: Perlin's grad() itself - pick two
+// components, flip their signs with h's bits 0 and 1 (xor of the float sign bit). Same value
+// as the dot (the zero component adds exactly 0); ~1.15-1.3x faster simplex3 on llvmpipe.
+float noise_grad3_dot(in uint h, in vec3 x)
+{
+    float u = (h & 8u) == 0u ? x.x : x.y;                                   // h & 15 < 8
+    float v = (h & 12u) == 0u ? x.y : ((h & 13u) == 12u ? x.x : x.z);       // < 4; 12, 14
+    u = uintBitsToFloat(floatBitsToUint(u) ^ (h << 31));                   // bit 0
+    v = uintBitsToFloat(floatBitsToUint(v) ^ ((h << 30) & 0x80000000u));   // bit 1
+    return u + v;
 }
 
 // grad4: the zero sits on axis (h >> 3) & 3, bit j of h negates the j-th non-zero component.
@@ -158,14 +170,16 @@ uint noise_lattice_hash4(in ivec4 c)
 
 #elif NOISE_HASH == 3
 // ---- back-end 3: pcg3d / pcg4d ----------------------------------------------------------------
-uvec3 noise_pcg3d(in uvec3 v)
+// pcg3d after its LCG step (split so corners sharing a coordinate share that step)
+uvec3 noise_pcg3d_mix(in uvec3 v)
 {
-    v = v * 1664525u + 1013904223u;          // LCG step per lane
     v.x += v.y * v.z; v.y += v.z * v.x; v.z += v.x * v.y;
     v ^= v >> 16u;                           // fold high bits down
     v.x += v.y * v.z; v.y += v.z * v.x; v.z += v.x * v.y;
     return v;
 }
+uvec3 noise_pcg3d_lcg(in uvec3 v) { return v * 1664525u + 1013904223u; }   // per lane
+uvec3 noise_pcg3d(in uvec3 v) { return noise_pcg3d_mix(noise_pcg3d_lcg(v)); }
 
 uvec4 noise_pcg4d(in uvec4 v)
 {
@@ -193,22 +207,53 @@ uint noise_lattice_hash4(in ivec4 c)
     v.w ^= noise_seed_key();
     return noise_pcg4d(v).x;
 }
+// noise_lattice_hash3 of the simplex corners c, c + o1, c + o2, c + 1 (o1, o2 in {0, 1}^3):
+// each axis takes only two values, so the LCG step runs 6 times instead of 12 (same hashes).
+#define NOISE_HASH3_CORNERS_DEFINED
+uvec3 noise_select(in uvec3 a, in uvec3 b, in bvec3 m)   // mix(a, b, m); GLSL 4.10 has none
+{
+    return uvec3(m.x ? b.x : a.x, m.y ? b.y : a.y, m.z ? b.z : a.z);
+}
+uvec4 noise_lattice_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
+{
+    uvec3 key = uvec3(0u, 0u, noise_seed_key());
+    uvec3 l0 = noise_pcg3d_lcg(uvec3(c) ^ key);
+    uvec3 l1 = noise_pcg3d_lcg((uvec3(c) + 1u) ^ key);
+    return uvec4(noise_pcg3d_mix(l0).x, noise_pcg3d_mix(noise_select(l0, l1, o1)).x,
+                 noise_pcg3d_mix(noise_select(l0, l1, o2)).x, noise_pcg3d_mix(l1).x);
+}
 
 #else
 #error "NOISE_HASH must be 1, 2 or 3"
 #endif
 #endif  // NOISE_HASH == 1
 
+#ifndef NOISE_HASH3_CORNERS_DEFINED
+// back-ends 1 and 2: the four corner hashes one by one
+uvec4 noise_lattice_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
+{
+    return uvec4(noise_lattice_hash3(c), noise_lattice_hash3(c + ivec3(o1)),
+                 noise_lattice_hash3(c + ivec3(o2)), noise_lattice_hash3(c + 1));
+}
+#endif
 // the entry points every noise function calls
 #ifdef NOISE_ORIGIN
 ivec4 noise_cell_offset;   // no initializer: the caller sets it (sample.frag, fractal octaves)
 uint noise_hash2(in ivec2 c) { return noise_lattice_hash2(c + noise_cell_offset.xy); }
 uint noise_hash3(in ivec3 c) { return noise_lattice_hash3(c + noise_cell_offset.xyz); }
 uint noise_hash4(in ivec4 c) { return noise_lattice_hash4(c + noise_cell_offset); }
+uvec4 noise_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
+{
+    return noise_lattice_hash3_corners(c + noise_cell_offset.xyz, o1, o2);
+}
 #else
 uint noise_hash2(in ivec2 c) { return noise_lattice_hash2(c); }
 uint noise_hash3(in ivec3 c) { return noise_lattice_hash3(c); }
 uint noise_hash4(in ivec4 c) { return noise_lattice_hash4(c); }
+uvec4 noise_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
+{
+    return noise_lattice_hash3_corners(c, o1, o2);
+}
 #endif
 
 #endif  // NOISE_HASH_GLSL

@@ -5,7 +5,7 @@
 //   (the sup over positions of the best-aligned choice from the 12 edge gradients; Perlin's
 //   reference scale, not normalised, so perlin3_improved equals his reference value for value).
 // Constants: fade 6t^5 - 15t^4 + 10t^3 (Perlin 2002) and 3t^2 - 2t^3 (Perlin 1985); gradients =
-//   noise_grad3 (Perlin 2002 grad(h & 15)), hashes from hash.glsl. Twin: app/noise/ref_perlin.py.
+//   noise_grad3_dot (Perlin 2002 grad(h & 15)), hashes: hash.glsl. Twin: app/noise/ref_perlin.py.
 // Also holds the lattice helpers shared by perlin_periodic.glsl and flow.glsl.
 #ifndef NOISE_PERLIN3D_GLSL
 #define NOISE_PERLIN3D_GLSL
@@ -42,14 +42,14 @@ float perlin3_cube(in ivec3 i0, in ivec3 i1, in vec3 f, in vec3 u)
 {
     // gradients . offsets at the 8 corners
     vec3 g = f - 1.0;
-    float n000 = dot(noise_grad3(noise_hash3(ivec3(i0.x, i0.y, i0.z))), vec3(f.x, f.y, f.z));
-    float n100 = dot(noise_grad3(noise_hash3(ivec3(i1.x, i0.y, i0.z))), vec3(g.x, f.y, f.z));
-    float n010 = dot(noise_grad3(noise_hash3(ivec3(i0.x, i1.y, i0.z))), vec3(f.x, g.y, f.z));
-    float n110 = dot(noise_grad3(noise_hash3(ivec3(i1.x, i1.y, i0.z))), vec3(g.x, g.y, f.z));
-    float n001 = dot(noise_grad3(noise_hash3(ivec3(i0.x, i0.y, i1.z))), vec3(f.x, f.y, g.z));
-    float n101 = dot(noise_grad3(noise_hash3(ivec3(i1.x, i0.y, i1.z))), vec3(g.x, f.y, g.z));
-    float n011 = dot(noise_grad3(noise_hash3(ivec3(i0.x, i1.y, i1.z))), vec3(f.x, g.y, g.z));
-    float n111 = dot(noise_grad3(noise_hash3(ivec3(i1.x, i1.y, i1.z))), vec3(g.x, g.y, g.z));
+    float n000 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i0.y, i0.z)), vec3(f.x, f.y, f.z));
+    float n100 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i0.y, i0.z)), vec3(g.x, f.y, f.z));
+    float n010 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i1.y, i0.z)), vec3(f.x, g.y, f.z));
+    float n110 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i1.y, i0.z)), vec3(g.x, g.y, f.z));
+    float n001 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i0.y, i1.z)), vec3(f.x, f.y, g.z));
+    float n101 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i0.y, i1.z)), vec3(g.x, f.y, g.z));
+    float n011 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i1.y, i1.z)), vec3(f.x, g.y, g.z));
+    float n111 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i1.y, i1.z)), vec3(g.x, g.y, g.z));
     // trilinear blend with the fade weights
     float y0 = perlin_lerp(u.y, perlin_lerp(u.x, n000, n100), perlin_lerp(u.x, n010, n110));
     float y1 = perlin_lerp(u.y, perlin_lerp(u.x, n001, n101), perlin_lerp(u.x, n011, n111));

@@ -29,32 +29,28 @@ void simplex3_skew(in vec3 p, out ivec3 cell, out vec3 u)
     u = v - cv;
 }
 
-// The simplex around p: its 4 lattice corners c[k] (plus `shift`, see below) and the unskewed
-// offsets x[k] from each corner to p.
-void simplex3_corners(in vec3 p, in ivec3 shift, out ivec3 c[4], out vec3 x[4])
+// The simplex around p: the hashes h[k] of its 4 lattice corners (plus `shift`, see below)
+// and the unskewed offsets x[k] from each corner to p.
+void simplex3_corners(in vec3 p, in ivec3 shift, out uvec4 h, out vec3 x[4])
 {
     // skewed lattice cell and local coordinates
     ivec3 cell;
     vec3 u;
     simplex3_skew(p, cell, u);
-    cell += shift;
 
     // simplex by magnitude sorting (the paper's Simplex3D). Its printed T = P.xyz >= P.yxz
     // compares z with itself; the comparisons its next two lines need are (x>=y, z>x, y>=z)
     // (P.xzy >= P.yxz, z>x strict so ties follow one total order: x before y before z).
     vec3 T = step(u.yxz, u.xzy);
     T.y = 1.0 - step(u.z, u.x);
-    vec3 s1 = vec3(greaterThan(T.xzy, T.yxz));      // 1 on the largest axis
-    vec3 s2 = vec3(lessThanEqual(T.yxz, T.xzy));    // 1 on all but the smallest axis
+    bvec3 o1 = greaterThan(T.xzy, T.yxz);      // the largest axis
+    bvec3 o2 = lessThanEqual(T.yxz, T.xzy);    // all but the smallest axis
 
-    // lattice corners and unskewed offsets to them
-    c[0] = cell;
-    c[1] = cell + ivec3(s1);
-    c[2] = cell + ivec3(s2);
-    c[3] = cell + 1;
+    // corners cell, cell + o1, cell + o2, cell + 1: hashed together (hash.glsl shares work)
+    h = noise_hash3_corners(cell + shift, o1, o2);
     x[0] = u - NOISE_G3 * (u.x + u.y + u.z);
-    x[1] = x[0] - s1 + NOISE_G3;
-    x[2] = x[0] - s2 + 2.0 * NOISE_G3;
+    x[1] = x[0] - vec3(o1) + NOISE_G3;
+    x[2] = x[0] - vec3(o2) + 2.0 * NOISE_G3;
     x[3] = x[0] - 1.0 + 3.0 * NOISE_G3;
 }
 
@@ -62,15 +58,15 @@ void simplex3_corners(in vec3 p, in ivec3 shift, out ivec3 c[4], out vec3 x[4])
 // p + unskew(shift), without rounding a shifted p; curl3 uses three shifts).
 float simplex3_shifted(in vec3 p, in ivec3 shift)
 {
-    ivec3 c[4];
+    uvec4 h;
     vec3 x[4];
-    simplex3_corners(p, shift, c, x);
-    // gradients, falloff t = max(0.5 - |x|^2, 0), sum of t^4 (g . x)
+    simplex3_corners(p, shift, h, x);
+    // falloff t = max(0.5 - |x|^2, 0), sum of t^4 (g . x)
     float n = 0.0;
     for (int k = 0; k < 4; ++k) {
         float t = max(0.5 - dot(x[k], x[k]), 0.0);
         t *= t;
-        n += t * t * dot(noise_grad3(noise_hash3(c[k])), x[k]);
+        n += t * t * noise_grad3_dot(h[k], x[k]);
     }
     return NOISE_SIMPLEX3_SCALE * n;
 }
@@ -78,13 +74,13 @@ float simplex3_shifted(in vec3 p, in ivec3 shift)
 // Value and analytic gradient: d/dp [t^4 (g . x)] = t^4 g - 8 t^3 (g . x) x.
 float simplex3_shifted_grad(in vec3 p, in ivec3 shift, out vec3 grad)
 {
-    ivec3 c[4];
+    uvec4 h;
     vec3 x[4];
-    simplex3_corners(p, shift, c, x);
+    simplex3_corners(p, shift, h, x);
     float n = 0.0;
     grad = vec3(0.0);
     for (int k = 0; k < 4; ++k) {
-        vec3 g = noise_grad3(noise_hash3(c[k]));
+        vec3 g = noise_grad3(h[k]);
         float t = max(0.5 - dot(x[k], x[k]), 0.0);
         float t2 = t * t;
         float gx = dot(g, x[k]);
