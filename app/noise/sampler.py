@@ -1,12 +1,14 @@
 """GPU evaluation of registered noise functions: ``NoiseSampler(ctx).evaluate(name, points)``.
 
 One fragment pass per chunk (the fastest path on llvmpipe): points go into an RGBA32F texture,
-one point per texel, row-major ``CHUNK_WIDTH`` wide; ``glsl/noise/sample.frag`` reads them with
+row-major, ``CHUNK_WIDTH`` points a row; ``glsl/noise/sample.frag`` reads them with
 ``texelFetch``, evaluates the function and writes RGBA32F. Scalar functions evaluate 4
-consecutive points per output texel (:func:`points_per_texel`) and write their values as RGBA:
-a quarter of the fragments, 1.4-1.9x faster on llvmpipe, where each fragment has a fixed cost.
-Others write the first ``out`` components of one point. Up to ``CHUNK_WIDTH * chunk_rows``
-points per pass (2^21 by default), so 10^7 points are a few passes with bounded memory.
+consecutive points per output texel (:func:`points_per_texel`) and write their values as RGBA
+(a quarter of the fragments: 1.4-1.9x faster on llvmpipe, where each fragment has a fixed
+cost); their points are stored coordinate-major (``dim`` texels per 4 points, fewer fetches).
+Others read one point per texel and write its first ``out`` components. Up to
+``CHUNK_WIDTH * chunk_rows`` points per pass (2^21 by default), so 10^7 points are a few passes
+with bounded memory.
 
 Programs are built on first use per (function, hash back-end), with the registry entry's include
 and call pasted into ``sample.frag`` through the GLSL loader (include-once, ``#line`` mapping,
@@ -227,14 +229,23 @@ class NoiseSampler:
         self.program(fn, p.hash, origin=safe is not None, grid=grid)
         return fn, p, pts, safe
 
-    def _upload(self, chunk: np.ndarray) -> tuple[int, Any, Any]:
-        """Pack ``chunk`` into the point texture: (rows used, point texture, output fbo)."""
-        n = len(chunk)
+    def _upload(self, chunk: np.ndarray, per_texel: int = 1) -> tuple[int, Any, Any]:
+        """Pack ``chunk`` into the point texture: (rows used, point texture, output fbo).
+
+        ``per_texel`` 1: one point per texel. 4: coordinate-major, as ``sample.frag`` reads it:
+        texel (dim * i + c, row) holds coordinate c of points 4i .. 4i+3 of that row.
+        """
+        n, dim = chunk.shape
         rows = math.ceil(n / CHUNK_WIDTH)
         src, _, fbo = self._ensure_targets(rows)
-        texels = np.zeros((rows * CHUNK_WIDTH, 4), dtype=np.float32)
-        texels[:n, : chunk.shape[1]] = chunk
-        src.write(texels.tobytes(), viewport=(0, 0, CHUNK_WIDTH, rows))
+        points = np.zeros((rows * CHUNK_WIDTH, dim if per_texel == 4 else 4), dtype=np.float32)
+        points[:n, :dim] = chunk
+        if per_texel == 4:
+            texels = points.reshape(rows, CHUNK_WIDTH // 4, 4, dim).transpose(0, 1, 3, 2)
+            width = CHUNK_WIDTH // 4 * dim
+        else:
+            texels, width = points, CHUNK_WIDTH
+        src.write(np.ascontiguousarray(texels).tobytes(), viewport=(0, 0, width, rows))
         return rows, src, fbo
 
     @staticmethod
@@ -250,7 +261,7 @@ class NoiseSampler:
         return values[:n, :components].astype(np.float64)
 
     def _run_chunk(self, vao: Any, chunk: np.ndarray, per_texel: int) -> tuple[int, Any]:
-        rows, src, fbo = self._upload(chunk)
+        rows, src, fbo = self._upload(chunk, per_texel)
         src.use(_POINTS_UNIT)
         fbo.use()
         fbo.viewport = (0, 0, CHUNK_WIDTH // per_texel, rows)
@@ -301,7 +312,7 @@ class NoiseSampler:
         chunk = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
 
         def move() -> None:
-            rows, _, fbo = self._upload(chunk)
+            rows, _, fbo = self._upload(chunk, points_per_texel(components))
             self._download(fbo, rows, len(chunk), components, points_per_texel(components))
 
         times = time_gpu(self.ctx, move, max(1, repeats), warmup=0)

@@ -1,8 +1,9 @@
 #version 410 core
 // sample.frag - evaluates one registry noise function at NOISE_PACK points per texel
 // (app/noise/sampler.py, app/noise/grid.py).
-// Input: u_points (RGBA32F, one point per texel, texelFetch only; unused components 0), or with
-// NOISE_GRID the grid point u_grid_start + (column, row) * u_grid_step (no input texture).
+// Input: u_points (RGBA32F, texelFetch only): NOISE_PACK 1 one point per texel (unused
+// components 0); NOISE_PACK 4 coordinate-major, see noise_points. Or with NOISE_GRID the grid
+// point u_grid_start + (column, row) * u_grid_step (no input texture).
 // Output: o_value (RGBA32F). NOISE_PACK 1: the function's 1, 3 or 4 components, the rest 0.
 // NOISE_PACK 4 (scalar functions): texel (i, j) holds the values of the 4 consecutive points
 // (4i .. 4i+3, j) of the input (or grid columns) - a quarter of the fragments, whose fixed cost
@@ -65,21 +66,35 @@ NOISE_RESULT noise_eval(in NOISE_POINT p)
     return r;
 }
 
-// point k (0 .. NOISE_PACK-1) of this texel
-NOISE_POINT noise_point(in int k)
+// the NOISE_PACK points of this texel
+void noise_points(out NOISE_POINT p[NOISE_PACK])
 {
     ivec2 texel = ivec2(gl_FragCoord.xy);
+    vec4 q[NOISE_PACK];
 #ifdef NOISE_GRID
-    vec4 q = u_grid_start;
-    q.x += float(texel.x * NOISE_PACK + k) * u_grid_step.x;
-    q.y += float(texel.y) * u_grid_step.y;
+    for (int k = 0; k < NOISE_PACK; ++k) {
+        q[k] = u_grid_start;
+        q[k].x += float(texel.x * NOISE_PACK + k) * u_grid_step.x;
+        q[k].y += float(texel.y) * u_grid_step.y;
+    }
+#elif NOISE_PACK == 4
+    // coordinate-major: texel (NOISE_DIM * i + c, j) holds coordinate c of the 4 points; a
+    // quarter fewer fetches than one point per texel (texel fetches are dear on llvmpipe)
+    mat4 m = mat4(0.0);
+    for (int c = 0; c < NOISE_DIM; ++c)
+        m[c] = texelFetch(u_points, ivec2(NOISE_DIM * texel.x + c, texel.y), 0);
+    m = transpose(m);
+    for (int k = 0; k < NOISE_PACK; ++k)
+        q[k] = m[k];
 #else
-    vec4 q = texelFetch(u_points, ivec2(texel.x * NOISE_PACK + k, texel.y), 0);
+    q[0] = texelFetch(u_points, texel, 0);
 #endif
+    for (int k = 0; k < NOISE_PACK; ++k) {
 #ifdef NOISE_ORIGIN
-    q += u_noise_frac_origin;
+        q[k] += u_noise_frac_origin;
 #endif
-    return q.NOISE_SWIZZLE;
+        p[k] = q[k].NOISE_SWIZZLE;
+    }
 }
 
 void main()
@@ -87,10 +102,11 @@ void main()
 #ifdef NOISE_ORIGIN
     noise_cell_offset = u_noise_cell_origin;   // fractal sums replace it per octave
 #endif
+    NOISE_POINT p[NOISE_PACK];
+    noise_points(p);
 #if NOISE_PACK == 4
-    o_value = vec4(noise_eval(noise_point(0)), noise_eval(noise_point(1)),
-                   noise_eval(noise_point(2)), noise_eval(noise_point(3)));
+    o_value = vec4(noise_eval(p[0]), noise_eval(p[1]), noise_eval(p[2]), noise_eval(p[3]));
 #else
-    o_value = noise_pack(noise_eval(noise_point(0)));
+    o_value = noise_pack(noise_eval(p[0]));
 #endif
 }
