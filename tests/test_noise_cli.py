@@ -65,9 +65,12 @@ def test_bench_noise_json_reports_rates_and_peer() -> None:
     assert "llvmpipe" in report["renderer"] or report["renderer"]
     (row,) = report["rows"]
     assert row["name"] == "simplex3" and row["hash"] == 3
-    for key in ("gpu_grid", "gpu_points", "twin", "peer_rate"):
+    for key in ("gpu_grid", "gpu_points", "twin", "peer_rate", "peer_random_rate"):
         assert row[key] > 0, key
     assert row["peer"] == "OpenSimplex2 3D"
+    assert row["ratio_gpu_grid_to_peer"] == pytest.approx(row["gpu_grid"] / row["peer_rate"])
+    assert row["ratio_gpu_points_to_peer"] == pytest.approx(
+        row["gpu_points"] / row["peer_random_rate"])
 
 
 def test_bench_precision_far_origin_beats_naive() -> None:

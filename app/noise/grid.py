@@ -17,7 +17,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from app.gl.timing import time_gpu
+from app.gl.timing import WARMUP_S, time_gpu
 from app.noise.registry import NoiseFunction, get
 from app.noise.sampler import NoiseSampler, points_per_texel
 
@@ -93,7 +93,8 @@ class GridSampler:
         """Median seconds of the pass alone (wall clock around ``ctx.finish()``)."""
         _, vao, _, _ = self._setup(name, size, start, step, dict(params))
         seconds = statistics.median(time_gpu(
-            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1))
+            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1,
+            warmup_s=WARMUP_S))
         n = size[0] * size[1]
         return {"seconds": seconds, "samples": float(n), "samples_per_s": n / seconds}
 

@@ -29,7 +29,7 @@ import moderngl
 import numpy as np
 
 from app.gl.shaders import compile_error, preprocess
-from app.gl.timing import time_gpu
+from app.gl.timing import WARMUP_S, time_gpu
 from app.noise.origin import SafeInputs, safe_inputs
 from app.noise.params import MAX_OCTAVES, NoiseParams, normalize
 from app.noise.permutation import gradient_block_bytes, perm_texture_data
@@ -300,7 +300,8 @@ class NoiseSampler:
         chunk = pts[: CHUNK_WIDTH * self.chunk_rows]
         self._run_chunk(vao, chunk, points_per_texel(fn.out))
         median = statistics.median(time_gpu(
-            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1))
+            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1,
+            warmup_s=WARMUP_S))
         rows = math.ceil(len(chunk) / CHUNK_WIDTH)
         texels = rows * CHUNK_WIDTH
         return {"seconds": median, "samples": float(texels), "samples_per_s": texels / median}

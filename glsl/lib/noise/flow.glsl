@@ -104,14 +104,16 @@ float flow3(in vec3 p)
     vec3 g = f - 1.0;
     vec3 u = perlin_fade5(f);
     // rotated gradients . offsets at the 8 corners
-    float n000 = dot(flow_grad3(noise_hash3(ivec3(i0.x, i0.y, i0.z))), vec3(f.x, f.y, f.z));
-    float n100 = dot(flow_grad3(noise_hash3(ivec3(i1.x, i0.y, i0.z))), vec3(g.x, f.y, f.z));
-    float n010 = dot(flow_grad3(noise_hash3(ivec3(i0.x, i1.y, i0.z))), vec3(f.x, g.y, f.z));
-    float n110 = dot(flow_grad3(noise_hash3(ivec3(i1.x, i1.y, i0.z))), vec3(g.x, g.y, f.z));
-    float n001 = dot(flow_grad3(noise_hash3(ivec3(i0.x, i0.y, i1.z))), vec3(f.x, f.y, g.z));
-    float n101 = dot(flow_grad3(noise_hash3(ivec3(i1.x, i0.y, i1.z))), vec3(g.x, f.y, g.z));
-    float n011 = dot(flow_grad3(noise_hash3(ivec3(i0.x, i1.y, i1.z))), vec3(f.x, g.y, g.z));
-    float n111 = dot(flow_grad3(noise_hash3(ivec3(i1.x, i1.y, i1.z))), vec3(g.x, g.y, g.z));
+    uvec4 lo, hi;
+    noise_hash3_cube(i0, i1, lo, hi);
+    float n000 = dot(flow_grad3(lo.x), vec3(f.x, f.y, f.z));
+    float n100 = dot(flow_grad3(lo.y), vec3(g.x, f.y, f.z));
+    float n010 = dot(flow_grad3(lo.z), vec3(f.x, g.y, f.z));
+    float n110 = dot(flow_grad3(lo.w), vec3(g.x, g.y, f.z));
+    float n001 = dot(flow_grad3(hi.x), vec3(f.x, f.y, g.z));
+    float n101 = dot(flow_grad3(hi.y), vec3(g.x, f.y, g.z));
+    float n011 = dot(flow_grad3(hi.z), vec3(f.x, g.y, g.z));
+    float n111 = dot(flow_grad3(hi.w), vec3(g.x, g.y, g.z));
     // trilinear blend, normalised to |flow3| <= 1
     float y0 = perlin_lerp(u.y, perlin_lerp(u.x, n000, n100), perlin_lerp(u.x, n010, n110));
     float y1 = perlin_lerp(u.y, perlin_lerp(u.x, n001, n101), perlin_lerp(u.x, n011, n111));

@@ -214,6 +214,19 @@ uvec3 noise_select(in uvec3 a, in uvec3 b, in bvec3 m)   // mix(a, b, m); GLSL 4
 {
     return uvec3(m.x ? b.x : a.x, m.y ? b.y : a.y, m.z ? b.z : a.z);
 }
+// noise_lattice_hash3 of the 8 cube corners (i0 or i1 per axis; i1 need not be i0 + 1 for
+// periodic noise): lo = z0 layer (x0y0, x1y0, x0y1, x1y1), hi = the same at z1. LCG step 6x.
+#define NOISE_HASH3_CUBE_DEFINED
+void noise_lattice_hash3_cube(in ivec3 i0, in ivec3 i1, out uvec4 lo, out uvec4 hi)
+{
+    uvec3 key = uvec3(0u, 0u, noise_seed_key());
+    uvec3 a = noise_pcg3d_lcg(uvec3(i0) ^ key);
+    uvec3 b = noise_pcg3d_lcg(uvec3(i1) ^ key);
+    lo = uvec4(noise_pcg3d_mix(uvec3(a.x, a.y, a.z)).x, noise_pcg3d_mix(uvec3(b.x, a.y, a.z)).x,
+               noise_pcg3d_mix(uvec3(a.x, b.y, a.z)).x, noise_pcg3d_mix(uvec3(b.x, b.y, a.z)).x);
+    hi = uvec4(noise_pcg3d_mix(uvec3(a.x, a.y, b.z)).x, noise_pcg3d_mix(uvec3(b.x, a.y, b.z)).x,
+               noise_pcg3d_mix(uvec3(a.x, b.y, b.z)).x, noise_pcg3d_mix(uvec3(b.x, b.y, b.z)).x);
+}
 uvec4 noise_lattice_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
 {
     uvec3 key = uvec3(0u, 0u, noise_seed_key());
@@ -236,6 +249,17 @@ uvec4 noise_lattice_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
                  noise_lattice_hash3(c + ivec3(o2)), noise_lattice_hash3(c + 1));
 }
 #endif
+#ifndef NOISE_HASH3_CUBE_DEFINED
+void noise_lattice_hash3_cube(in ivec3 i0, in ivec3 i1, out uvec4 lo, out uvec4 hi)
+{
+    lo = uvec4(noise_lattice_hash3(i0), noise_lattice_hash3(ivec3(i1.x, i0.y, i0.z)),
+               noise_lattice_hash3(ivec3(i0.x, i1.y, i0.z)),
+               noise_lattice_hash3(ivec3(i1.x, i1.y, i0.z)));
+    hi = uvec4(noise_lattice_hash3(ivec3(i0.x, i0.y, i1.z)),
+               noise_lattice_hash3(ivec3(i1.x, i0.y, i1.z)),
+               noise_lattice_hash3(ivec3(i0.x, i1.y, i1.z)), noise_lattice_hash3(i1));
+}
+#endif
 // the entry points every noise function calls
 #ifdef NOISE_ORIGIN
 ivec4 noise_cell_offset;   // no initializer: the caller sets it (sample.frag, fractal octaves)
@@ -246,6 +270,10 @@ uvec4 noise_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
 {
     return noise_lattice_hash3_corners(c + noise_cell_offset.xyz, o1, o2);
 }
+void noise_hash3_cube(in ivec3 i0, in ivec3 i1, out uvec4 lo, out uvec4 hi)
+{
+    noise_lattice_hash3_cube(i0 + noise_cell_offset.xyz, i1 + noise_cell_offset.xyz, lo, hi);
+}
 #else
 uint noise_hash2(in ivec2 c) { return noise_lattice_hash2(c); }
 uint noise_hash3(in ivec3 c) { return noise_lattice_hash3(c); }
@@ -253,6 +281,10 @@ uint noise_hash4(in ivec4 c) { return noise_lattice_hash4(c); }
 uvec4 noise_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
 {
     return noise_lattice_hash3_corners(c, o1, o2);
+}
+void noise_hash3_cube(in ivec3 i0, in ivec3 i1, out uvec4 lo, out uvec4 hi)
+{
+    noise_lattice_hash3_cube(i0, i1, lo, hi);
 }
 #endif
 

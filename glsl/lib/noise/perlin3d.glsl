@@ -42,14 +42,16 @@ float perlin3_cube(in ivec3 i0, in ivec3 i1, in vec3 f, in vec3 u)
 {
     // gradients . offsets at the 8 corners
     vec3 g = f - 1.0;
-    float n000 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i0.y, i0.z)), vec3(f.x, f.y, f.z));
-    float n100 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i0.y, i0.z)), vec3(g.x, f.y, f.z));
-    float n010 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i1.y, i0.z)), vec3(f.x, g.y, f.z));
-    float n110 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i1.y, i0.z)), vec3(g.x, g.y, f.z));
-    float n001 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i0.y, i1.z)), vec3(f.x, f.y, g.z));
-    float n101 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i0.y, i1.z)), vec3(g.x, f.y, g.z));
-    float n011 = noise_grad3_dot(noise_hash3(ivec3(i0.x, i1.y, i1.z)), vec3(f.x, g.y, g.z));
-    float n111 = noise_grad3_dot(noise_hash3(ivec3(i1.x, i1.y, i1.z)), vec3(g.x, g.y, g.z));
+    uvec4 lo, hi;
+    noise_hash3_cube(i0, i1, lo, hi);
+    float n000 = noise_grad3_dot(lo.x, vec3(f.x, f.y, f.z));
+    float n100 = noise_grad3_dot(lo.y, vec3(g.x, f.y, f.z));
+    float n010 = noise_grad3_dot(lo.z, vec3(f.x, g.y, f.z));
+    float n110 = noise_grad3_dot(lo.w, vec3(g.x, g.y, f.z));
+    float n001 = noise_grad3_dot(hi.x, vec3(f.x, f.y, g.z));
+    float n101 = noise_grad3_dot(hi.y, vec3(g.x, f.y, g.z));
+    float n011 = noise_grad3_dot(hi.z, vec3(f.x, g.y, g.z));
+    float n111 = noise_grad3_dot(hi.w, vec3(g.x, g.y, g.z));
     // trilinear blend with the fade weights
     float y0 = perlin_lerp(u.y, perlin_lerp(u.x, n000, n100), perlin_lerp(u.x, n010, n110));
     float y1 = perlin_lerp(u.y, perlin_lerp(u.x, n001, n101), perlin_lerp(u.x, n011, n111));
