@@ -264,6 +264,7 @@ def cmd_noise(args: argparse.Namespace) -> int:
     from app.capture import write_png_atomic
     from app.noise.grid import GridSampler
     from app.noise.image import ImageRequest, NoiseImageError, encode, render_noise
+    from app.noise.registry import REGISTRY
     from app.noise.sampler import NoiseSampler
 
     if args.out.suffix.lower() != ".png":
@@ -278,6 +279,9 @@ def cmd_noise(args: argparse.Namespace) -> int:
     params = {"seed": args.seed, "hash": args.hash}
     for key in ("octaves", "lacunarity", "weights"):
         if getattr(args, key) is not None:
+            if key not in REGISTRY[args.name].params:
+                takers = ", ".join(n for n, f in sorted(REGISTRY.items()) if key in f.params)
+                raise UsageError(f"--{key} does not apply to {args.name} (only to {takers})")
             params[key] = getattr(args, key)
     request = ImageRequest(args.name, args.size, args.scale, args.z, args.time, args.tile,
                            args.normalize, params)
