@@ -24,6 +24,7 @@ import statistics
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
+from functools import partial
 from typing import Any
 
 import moderngl
@@ -100,6 +101,11 @@ def _peer(name: str) -> tuple[str, Callable[[np.ndarray], np.ndarray]] | None:
     return label, noise.gen_from_coords
 
 
+def _columns(points: np.ndarray) -> np.ndarray:
+    """(dim, N) contiguous float32: the layout pyfastnoiselite's gen_from_coords takes."""
+    return np.ascontiguousarray(points.T.astype(np.float32))
+
+
 def _median_rate(n: int, work: Callable[[], object], repeats: int) -> float:
     times = []
     for _ in range(max(1, repeats)):
@@ -118,22 +124,17 @@ def bench(ctx: moderngl.Context, names: Sequence[str] | None = None,
     grids = GridSampler(sampler)
     rows = []
     rng = np.random.default_rng(2026)
-    nan = float("nan")
     try:
-        # the first passes after start-up run slow (threads, caches): warm up once, unmeasured
-        grids.time("simplex2", grid, START, STEP, repeats=3, hash=3)
         for name in names or list(REGISTRY):
             fn = get(name)
             points = grid_points(fn.dim, grid, START, STEP)
             randoms = rng.uniform(*RANDOM_BOX, (len(points), fn.dim)).astype(np.float32)
             peer = _peer(name)
-            peer_rate = peer_random = nan
+            peer_rate = peer_random = float("nan")
             if peer is not None:
-                for pts, key in ((points, "grid"), (randoms, "random")):
-                    coords = np.ascontiguousarray(pts.T.astype(np.float32))
-                    rate = _median_rate(len(pts), lambda c=coords, f=peer[1]: f(c), repeats)
-                    peer_rate, peer_random = ((rate, peer_random) if key == "grid"
-                                              else (peer_rate, rate))
+                cols = [_columns(pts) for pts in (points, randoms)]
+                peer_rate, peer_random = (_median_rate(c.shape[1], partial(peer[1], c), repeats)
+                                          for c in cols)
             for h in hashes:
                 if progress:
                     progress(f"{name} hash {h}")

@@ -41,14 +41,14 @@ class GridSampler:
     def __init__(self, sampler: NoiseSampler) -> None:
         self.sampler = sampler
         self.ctx: moderngl.Context = sampler.ctx
-        self._target: tuple[tuple[int, int, int], Any, Any] | None = None
+        self._target: tuple[tuple[int, int], Any, Any] | None = None
 
     def _fbo(self, size: tuple[int, int]) -> Any:
-        key = (size[0], size[1], 4)
-        if self._target is None or self._target[0] != key:
+        # one RGBA32F target: 4 values of a scalar function or 1-4 components of one point
+        if self._target is None or self._target[0] != size:
             old = self._target
             tex = self.ctx.texture(size, 4, dtype="f4")
-            self._target = (key, tex, self.ctx.framebuffer(color_attachments=[tex]))
+            self._target = (size, tex, self.ctx.framebuffer(color_attachments=[tex]))
             self.sampler._note("texture", f"noise_grid:{size[0]}x{size[1]}x4", tex)
             if old is not None:
                 self.ctx.detect_framebuffer(0).use()

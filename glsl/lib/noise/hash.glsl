@@ -17,6 +17,8 @@
 // the caller before evaluating: the integer lattice cell of a far-away origin, computed in
 // float64 on the CPU by app/noise/origin.py); the noise functions then see only the small
 // remainder, so no float32 coordinate is ever large. noise_hashN = lattice hash of c + offset.
+// Several corners at once (same values as noise_hash3 of each): noise_hash3_corners (the 4
+// simplex corners), noise_hash3_cube (the 8 cube corners); back-end 3 shares work between them.
 #ifndef NOISE_HASH_GLSL
 #define NOISE_HASH_GLSL
 
