@@ -4,7 +4,7 @@ One fragment pass per chunk (the fastest path on llvmpipe): points go into an RG
 row-major, ``CHUNK_WIDTH`` points a row; ``glsl/noise/sample.frag`` reads them with
 ``texelFetch``, evaluates the function and writes RGBA32F. Scalar functions evaluate 4
 consecutive points per output texel (:func:`points_per_texel`) and write their values as RGBA
-(a quarter of the fragments: 1.4-1.9x faster on llvmpipe, where each fragment has a fixed
+(a quarter of the fragments: 1.3-1.9x faster on llvmpipe, where each fragment has a fixed
 cost); their points are stored coordinate-major (``dim`` texels per 4 points, fewer fetches).
 Others read one point per texel and write its first ``out`` components. Up to
 ``CHUNK_WIDTH * chunk_rows`` points per pass (2^21 by default), so 10^7 points are a few passes

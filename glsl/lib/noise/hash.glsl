@@ -118,7 +118,7 @@ vec3 noise_grad3(in uint h)
 }
 // dot(noise_grad3(h), x) without forming the vector: Perlin's grad() itself - pick two
 // components, flip their signs with h's bits 0 and 1 (xor of the float sign bit). Same value
-// as the dot (the zero component adds exactly 0); ~1.15-1.3x faster simplex3 on llvmpipe.
+// as the dot (the zero component adds exactly 0); 1.1-1.3x faster simplex3 on llvmpipe.
 float noise_grad3_dot(in uint h, in vec3 x)
 {
     float u = (h & 8u) == 0u ? x.x : x.y;                                   // h & 15 < 8
