@@ -27,6 +27,16 @@ def test_registry_has_the_simplex_family_with_existing_includes():
     assert registry.REGISTRY is table
 
 
+@pytest.mark.parametrize("name", sorted(registry.registry()))
+def test_unsigned_flag_matches_the_twin(name):
+    """``unsigned`` (images show 0..1, precision uses abs-sums) holds exactly where the twin
+    never goes negative."""
+    fn = get(name)
+    pts = np.random.default_rng(9).uniform(-30, 30, (4000, fn.dim))
+    values = reference.evaluate(name, pts)
+    assert fn.unsigned == bool(np.all(values >= 0.0))
+
+
 def test_unknown_name_lists_known_ones():
     with pytest.raises(KeyError, match="simplex3"):
         get("simplex5")

@@ -48,7 +48,7 @@ def float64_reference(name: str, points: np.ndarray, **params: Any) -> np.ndarra
         periods = function_periods(base, h)
         return octave_sum(points, base.twin, seed=p.seed, hash=h, weights=p.weights,
                           lacunarity=p.lacunarity, octaves=p.octaves,
-                          absolute=name.startswith("turbulence"),
+                          absolute=fn.unsigned,
                           octave_point=lambda q, f: wrap(q * f, periods))
     return reference.evaluate(name, wrap(points, function_periods(fn, h)), **params)
 

@@ -21,9 +21,6 @@ import numpy as np
 
 from app.noise.registry import REGISTRY
 
-# functions whose output is >= 0 (abs-sum turbulence): shown 0..1 instead of -1..1
-_UNSIGNED_PREFIXES = ("turbulence",)
-
 
 class NoiseImageError(ValueError):
     """A bad request for a noise image (unknown name, period not an integer, ...)."""
@@ -94,7 +91,7 @@ def _map_scalar(image: np.ndarray, name: str, normalize: bool) -> np.ndarray:
     if normalize:
         lo, hi = float(image.min()), float(image.max())
         return (image - lo) / (hi - lo) if hi > lo else np.zeros_like(image)
-    if name.startswith(_UNSIGNED_PREFIXES):
+    if REGISTRY[name].unsigned:     # abs-sum turbulence: 0..1, not -1..1
         return np.clip(image, 0.0, 1.0)
     return np.clip(image * 0.5 + 0.5, 0.0, 1.0)
 

@@ -81,9 +81,9 @@ fbm4.__doc__ = "Signed fBm of 4D simplex noise, (N, 4) -> (N,) in [-sum w, sum w
 _INC = "lib/noise/fractal.glsl"
 ENTRIES: list[NoiseFunction] = [
     NoiseFunction("turbulence3", 3, 1, _INC, "turbulence3(p)", turbulence3, FRACTAL_PARAMS,
-                  doc="sum of weighted |simplex3| octaves (NoiseOctaves block)"),
+                  unsigned=True, doc="sum of weighted |simplex3| octaves (NoiseOctaves block)"),
     NoiseFunction("turbulence4", 4, 1, _INC, "turbulence4(p)", turbulence4, FRACTAL_PARAMS,
-                  doc="sum of weighted |simplex4| octaves (fire: time as w)"),
+                  unsigned=True, doc="sum of weighted |simplex4| octaves (fire: time as w)"),
     NoiseFunction("fbm3", 3, 1, _INC, "fbm3(p)", fbm3, FRACTAL_PARAMS,
                   doc="signed fBm: sum of weighted simplex3 octaves"),
     NoiseFunction("fbm4", 4, 1, _INC, "fbm4(p)", fbm4, FRACTAL_PARAMS,

@@ -42,6 +42,7 @@ class NoiseFunction:
     hashes: tuple[int, ...] = (1, 2, 3)    # back-ends supported
     doc: str = ""             # one line, for `noisefx noise --help` and the README gallery
     lattice: str = "simplex"  # "simplex" (skewed) or "cube": which period vectors wrap it
+    unsigned: bool = False    # output >= 0: an abs-sum (turbulence) of the lattice noise
 
     def __post_init__(self) -> None:
         if self.dim not in (2, 3, 4) or self.out not in (1, 2, 3, 4):
