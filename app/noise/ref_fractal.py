@@ -56,27 +56,26 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
     return total
 
 
-def _family(noise: Callable[..., np.ndarray], absolute: bool) -> Callable[..., np.ndarray]:
+def _family(noise: Callable[..., np.ndarray], absolute: bool, name: str, doc: str
+            ) -> Callable[..., np.ndarray]:
     def twin(points: np.ndarray, seed: int = 0, hash: int = 1,
              weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
              octaves: float | None = None) -> np.ndarray:
         return octave_sum(points, noise, seed=seed, hash=hash, weights=weights,
                           lacunarity=lacunarity, octaves=octaves, absolute=absolute)
+    twin.__name__ = twin.__qualname__ = name
+    twin.__doc__ = doc
     return twin
 
 
-turbulence3 = _family(simplex3, True)
-turbulence3.__name__ = turbulence3.__qualname__ = "turbulence3"
-turbulence3.__doc__ = "Abs-sum turbulence of 3D simplex noise, (N, 3) -> (N,) in [0, sum w]."
-turbulence4 = _family(simplex4, True)
-turbulence4.__name__ = turbulence4.__qualname__ = "turbulence4"
-turbulence4.__doc__ = "Abs-sum turbulence of 4D simplex noise, (N, 4) -> (N,) in [0, sum w]."
-fbm3 = _family(simplex3, False)
-fbm3.__name__ = fbm3.__qualname__ = "fbm3"
-fbm3.__doc__ = "Signed fBm of 3D simplex noise, (N, 3) -> (N,) in [-sum w, sum w]."
-fbm4 = _family(simplex4, False)
-fbm4.__name__ = fbm4.__qualname__ = "fbm4"
-fbm4.__doc__ = "Signed fBm of 4D simplex noise, (N, 4) -> (N,) in [-sum w, sum w]."
+turbulence3 = _family(simplex3, True, "turbulence3",
+                      "Abs-sum turbulence of 3D simplex noise, (N, 3) -> (N,) in [0, sum w].")
+turbulence4 = _family(simplex4, True, "turbulence4",
+                      "Abs-sum turbulence of 4D simplex noise, (N, 4) -> (N,) in [0, sum w].")
+fbm3 = _family(simplex3, False, "fbm3",
+               "Signed fBm of 3D simplex noise, (N, 3) -> (N,) in [-sum w, sum w].")
+fbm4 = _family(simplex4, False, "fbm4",
+               "Signed fBm of 4D simplex noise, (N, 4) -> (N,) in [-sum w, sum w].")
 
 _INC = "lib/noise/fractal.glsl"
 ENTRIES: list[NoiseFunction] = [
