@@ -196,12 +196,9 @@ uint noise_seed_key() { return u_noise_seed * 0x9E3779B9u; }
 
 uint noise_lattice_hash2(in ivec2 c) { return noise_pcg3d(uvec3(uvec2(c), noise_seed_key())).x; }
 
-uint noise_lattice_hash3(in ivec3 c)
-{
-    uvec3 v = uvec3(c);
-    v.z ^= noise_seed_key();
-    return noise_pcg3d(v).x;
-}
+// a 3D lattice point as pcg3d input: the seed key xor-ed into z
+uvec3 noise_pcg3d_input(in ivec3 c) { return uvec3(c) ^ uvec3(0u, 0u, noise_seed_key()); }
+uint noise_lattice_hash3(in ivec3 c) { return noise_pcg3d(noise_pcg3d_input(c)).x; }
 
 uint noise_lattice_hash4(in ivec4 c)
 {
@@ -221,9 +218,8 @@ uvec3 noise_select(in uvec3 a, in uvec3 b, in bvec3 m)   // mix(a, b, m); GLSL 4
 #define NOISE_HASH3_CUBE_DEFINED
 void noise_lattice_hash3_cube(in ivec3 i0, in ivec3 i1, out uvec4 lo, out uvec4 hi)
 {
-    uvec3 key = uvec3(0u, 0u, noise_seed_key());
-    uvec3 a = noise_pcg3d_lcg(uvec3(i0) ^ key);
-    uvec3 b = noise_pcg3d_lcg(uvec3(i1) ^ key);
+    uvec3 a = noise_pcg3d_lcg(noise_pcg3d_input(i0));
+    uvec3 b = noise_pcg3d_lcg(noise_pcg3d_input(i1));
     lo = uvec4(noise_pcg3d_mix(uvec3(a.x, a.y, a.z)).x, noise_pcg3d_mix(uvec3(b.x, a.y, a.z)).x,
                noise_pcg3d_mix(uvec3(a.x, b.y, a.z)).x, noise_pcg3d_mix(uvec3(b.x, b.y, a.z)).x);
     hi = uvec4(noise_pcg3d_mix(uvec3(a.x, a.y, b.z)).x, noise_pcg3d_mix(uvec3(b.x, a.y, b.z)).x,
@@ -231,9 +227,8 @@ void noise_lattice_hash3_cube(in ivec3 i0, in ivec3 i1, out uvec4 lo, out uvec4 
 }
 uvec4 noise_lattice_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
 {
-    uvec3 key = uvec3(0u, 0u, noise_seed_key());
-    uvec3 l0 = noise_pcg3d_lcg(uvec3(c) ^ key);
-    uvec3 l1 = noise_pcg3d_lcg((uvec3(c) + 1u) ^ key);
+    uvec3 l0 = noise_pcg3d_lcg(noise_pcg3d_input(c));
+    uvec3 l1 = noise_pcg3d_lcg(noise_pcg3d_input(c + 1));
     return uvec4(noise_pcg3d_mix(l0).x, noise_pcg3d_mix(noise_select(l0, l1, o1)).x,
                  noise_pcg3d_mix(noise_select(l0, l1, o2)).x, noise_pcg3d_mix(l1).x);
 }
