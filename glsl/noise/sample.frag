@@ -72,10 +72,11 @@ void noise_points(out NOISE_POINT p[NOISE_PACK])
     ivec2 texel = ivec2(gl_FragCoord.xy);
     vec4 q[NOISE_PACK];
 #ifdef NOISE_GRID
+    vec4 row = u_grid_start;
+    row.y += float(texel.y) * u_grid_step.y;
     for (int k = 0; k < NOISE_PACK; ++k) {
-        q[k] = u_grid_start;
+        q[k] = row;
         q[k].x += float(texel.x * NOISE_PACK + k) * u_grid_step.x;
-        q[k].y += float(texel.y) * u_grid_step.y;
     }
 #elif NOISE_PACK == 4
     // coordinate-major: texel (NOISE_DIM * i + c, j) holds coordinate c of the 4 points; a
