@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from app.paths import GLSL_ROOT
+from app import paths
 
 Define = str | int | float | bool
 LINE_STRIDE = 10000  # lines per file in the encoded #line numbers; files must be shorter
@@ -81,14 +81,15 @@ def format_define(name: str, value: Define) -> str:
 
 
 def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
-               root: Path = GLSL_ROOT, read: Callable[[str], str] | None = None) -> Preprocessed:
+               root: Path | None = None, read: Callable[[str], str] | None = None) -> Preprocessed:
     """Expand ``entry`` (a path relative to ``root``) into one compilable source string.
 
     ``read`` maps a relative path to its text (tests pass a dict lookup); by default files are read
-    from ``root``. Raises :class:`ShaderError` for a missing file, a path leaving the root, a cycle,
-    a missing ``#version`` or a ``#version`` inside an included file.
+    from ``root`` (default ``app.paths.GLSL_ROOT``, read at call time). Raises
+    :class:`ShaderError` for a missing file, a path leaving the root, a cycle, a missing
+    ``#version`` or a ``#version`` inside an included file.
     """
-    reader = read or _file_reader(root)
+    reader = read or _file_reader(root or paths.GLSL_ROOT)
     files: list[str] = []
     included: set[str] = set()
     out: list[str] = []
@@ -210,9 +211,11 @@ class ShaderCache:
     account for what it built.
     """
 
-    def __init__(self, ctx: Any, root: Path = GLSL_ROOT,
+    def __init__(self, ctx: Any, root: Path | None = None,
                  on_build: Callable[[str, str, Any], None] | None = None) -> None:
-        self.ctx, self.root, self.on_build = ctx, root, on_build
+        # the root is read when the cache is made (not at import), so a test can point
+        # ``app.paths.GLSL_ROOT`` at a mutated copy of glsl/
+        self.ctx, self.root, self.on_build = ctx, root or paths.GLSL_ROOT, on_build
         self._cache: dict[tuple, Any] = {}
 
     def program(self, *, vertex: str, fragment: str | None = None,
