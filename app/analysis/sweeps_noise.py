@@ -1,0 +1,321 @@
+"""The noise library's sweeps: ``noise-precision`` and ``noise-speed`` (see their docs below).
+
+Registered with :mod:`app.analysis.sweep` on import (the harness imports every ``sweeps_*``
+module). The GL-heavy imports happen inside the run functions, so ``noisefx report --list``
+stays cheap.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from app.analysis.precision import DEFAULT_FUNCTIONS, MAGNITUDES, POINTS, measure
+from app.analysis.sweep import Case, Row, Session, Sweep, register
+
+MI = 2**20
+
+# -- noise-precision ---------------------------------------------------------------------------
+
+PRECISION_SEED: int = inspect.signature(measure).parameters["seed"].default  # bench's seed
+PRECISION_FULL: dict[str, Any] = {"functions": DEFAULT_FUNCTIONS, "hashes": (1, 2),
+                                  "magnitudes": MAGNITUDES, "points": POINTS, "repeats": 5}
+PRECISION_QUICK: dict[str, Any] = {"functions": ("simplex3", "fbm3"), "hashes": (1,),
+                                   "magnitudes": (1e2, 1e5, 1e9), "points": 2000, "repeats": 3}
+
+
+class _TimedSampler:
+    """A :class:`NoiseSampler` stand-in for :func:`measure` that also times each evaluation.
+
+    Each ``evaluate`` call returns the sampler's first result (so the figures are exactly
+    ``measure``'s) and then appends the median wall time of ``repeats`` further identical calls
+    (each ended by ``ctx.finish()``) to :attr:`seconds`; the first call, which builds the
+    program, is not timed.
+    """
+
+    def __init__(self, sampler: Any, ctx: Any, repeats: int) -> None:
+        self.sampler, self.ctx, self.repeats = sampler, ctx, repeats
+        self.seconds: list[float] = []
+
+    def evaluate(self, name: str, points: np.ndarray, **params: Any) -> np.ndarray:
+        from app.gl.timing import time_gpu
+
+        values = self.sampler.evaluate(name, points, **params)
+        times = time_gpu(self.ctx, lambda: self.sampler.evaluate(name, points, **params),
+                         repeats=self.repeats, warmup=0)
+        self.seconds.append(statistics.median(times))
+        return values
+
+
+def _sampler(session: Session) -> Any:
+    from app.noise.sampler import NoiseSampler
+
+    return session.cached("sampler", lambda: NoiseSampler(session.ctx), NoiseSampler.release)
+
+
+def _precision_cases(quick: bool) -> list[Case]:
+    s = PRECISION_QUICK if quick else PRECISION_FULL
+    return [Case(name, {**s, "function": name}) for name in s["functions"]]
+
+
+def _run_precision(session: Session, case: Case) -> list[Row]:
+    s = case.settings
+    # one random stream for the whole run, drawn in bench precision's order (functions, then
+    # hashes, then magnitudes): the clusters - and so the figures - are bench precision's
+    rng = session.cached("rng", lambda: np.random.default_rng(PRECISION_SEED))
+    timed = _TimedSampler(_sampler(session), session.ctx, s["repeats"])
+    measured = measure(timed, [s["function"]], s["hashes"], s["magnitudes"], s["points"],
+                       seed=rng)   # default_rng(generator) continues that generator
+    assert len(timed.seconds) == 2 * len(measured)   # measure: naive, then far-origin per row
+    rows = []
+    for k, r in enumerate(measured):
+        for path, error, seconds in (("naive", r.naive, timed.seconds[2 * k]),
+                                     ("far-origin", r.safe, timed.seconds[2 * k + 1])):
+            rows.append(Row(f"{r.name} h{r.hash} {r.magnitude:.0e} {path}",
+                            {"function": r.name, "hash": r.hash, "magnitude": r.magnitude,
+                             "path": path}, seconds, error, {"points": s["points"]}))
+    return rows
+
+
+register(Sweep(
+    name="noise-precision",
+    doc="max |GPU - float64| at |x| = 1e2..1e9, raw float32 vs the far-origin path",
+    cases=_precision_cases,
+    run=_run_precision,
+    time_label="seconds of NoiseSampler.evaluate on one cluster (median)",
+    error_label="max |GPU - float64| over the cluster",
+    columns=("points",),
+    group_by="path",
+    notes=("One row per function, hash back-end, magnitude and path: a cluster of `points` "
+           "points within +-4 lattice units of a random centre of that magnitude "
+           "(app.analysis.precision.measure, the same seed and random stream as `noisefx bench "
+           "precision`, so the errors are that command's for the same functions and hashes). "
+           "Time: median wall time of `NoiseSampler.evaluate` on the cluster - upload, pass, "
+           "readback, and for far-origin the float64 origin split on the CPU - after a first "
+           "untimed call that also builds the program. Full: 7 functions x hashes 1,2 x 8 "
+           "magnitudes, 20000 points; --quick: simplex3, fbm3 x hash 1 x 1e2, 1e5, 1e9, "
+           "2000 points."),
+))
+
+# -- noise-speed -------------------------------------------------------------------------------
+
+SPEED_FULL: dict[str, Any] = {"functions": None, "hashes": (1, 2, 3), "grid": (2048, 1024),
+                              "repeats": 5, "error_points": 65536}
+SPEED_QUICK: dict[str, Any] = {"functions": ("simplex3",), "hashes": (1, 2, 3),
+                               "grid": (512, 256), "repeats": 3, "error_points": 16384}
+TARGET_FUNCTION = "simplex3"
+TARGET_POINTS = 4 * MI
+TARGET_BOX = (0.0, 200.0)
+TARGET_REPEATS = 3
+TARGET_SEED = 7
+RANDOM_SEED = 2026
+GPU_PATHS = ("gpu-grid", "gpu-points", "end-to-end")
+
+
+def _speed_cases(quick: bool) -> list[Case]:
+    from app.analysis.bench_noise import _peer
+    from app.noise.registry import REGISTRY
+
+    s = SPEED_QUICK if quick else SPEED_FULL
+    cases = [Case(f"target {TARGET_FUNCTION} end-to-end {TARGET_POINTS // MI}Mi vs peer",
+                  {"path": "target"})]
+    for name in s["functions"] or list(REGISTRY):
+        fn = REGISTRY[name]
+        if _peer(name) is not None:
+            cases += [Case(f"{name} {path}", {**s, "function": name, "path": path})
+                      for path in ("peer-grid", "peer-points")]
+        cases += [Case(f"{name} h{h} {path}", {**s, "function": name, "hash": h, "path": path})
+                  for h in s["hashes"] if h in fn.hashes for path in GPU_PATHS]
+    return cases
+
+
+def _median_seconds(work: Callable[[], object], repeats: int) -> float:
+    """Median wall seconds of ``work`` (CPU work: no GL), after one untimed call."""
+    work()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def _max_error(values: np.ndarray, name: str, points: np.ndarray, **params: Any) -> float:
+    """max |values - twin| over all components (points as the GPU saw them, in float64)."""
+    from app.noise import reference
+
+    ref = reference.evaluate(name, np.asarray(points, dtype=np.float64), **params)
+    n = len(ref)
+    return float(np.max(np.abs(np.asarray(values).reshape(n, -1) - ref.reshape(n, -1))))
+
+
+def default_hash(sampler: Any) -> int:
+    """The back-end ``sampler.evaluate`` uses when no ``hash`` is given (found by comparing
+    its simplex3 values with each back-end's twin: they differ by O(1), the match by ~1e-6)."""
+    from app.noise.registry import get
+
+    pts = np.random.default_rng(1).uniform(-50, 50, (256, 3)).astype(np.float32)
+    got = sampler.evaluate("simplex3", pts)
+    for h in get("simplex3").hashes:
+        if _max_error(got, "simplex3", pts, hash=h) < 1e-3:
+            return h
+    raise RuntimeError("the sampler's default hash matches no back-end's twin")
+
+
+def _points(session: Session, dim: int, n: int) -> np.ndarray:
+    """The run's random points: uniform in bench_noise.RANDOM_BOX, float32, seeded per dim."""
+    from app.analysis.bench_noise import RANDOM_BOX
+
+    def make() -> np.ndarray:
+        rng = np.random.default_rng([RANDOM_SEED, dim])
+        return rng.uniform(*RANDOM_BOX, (n, dim)).astype(np.float32)
+
+    return session.cached(f"points:{dim}:{n}", make)
+
+
+def _speed_row(case: Case, seconds: float, n: int, error: float, error_points: int,
+               **extra: Any) -> Row:
+    s = case.settings
+    settings = {"function": s["function"], "hash": s.get("hash", ""), "path": s["path"]}
+    return Row(case.label, settings, seconds / (n / MI), error,
+               {"points": n, "total_s": seconds, "msamples_per_s": n / seconds / 1e6,
+                "error_points": error_points if math.isfinite(error) else "", **extra})
+
+
+def _run_speed(session: Session, case: Case) -> Row | list[Row]:
+    from app.analysis.bench_noise import START, STEP, _columns, _peer
+    from app.gl.timing import WARMUP_S, time_gpu
+    from app.noise.grid import GridSampler, grid_points
+    from app.noise.registry import get
+
+    s = case.settings
+    if s["path"] == "target":
+        return _run_target(session, case)
+    name, path, repeats, grid = s["function"], s["path"], s["repeats"], s["grid"]
+    fn = get(name)
+    n = grid[0] * grid[1]
+    k = min(s["error_points"], n)
+    sampler = _sampler(session)
+    peers: dict[tuple[str, str], float] = session.cached("peer_seconds", dict)
+    if path.startswith("peer-"):
+        found = _peer(name)
+        if found is None:
+            raise RuntimeError(f"{name}: pyfastnoiselite has no peer (listed only where it has)")
+        label, peer = found
+        pts = (grid_points(fn.dim, grid, START, STEP) if path == "peer-grid"
+               else _points(session, fn.dim, n))
+        cols = _columns(pts)
+        seconds = _median_seconds(lambda: peer(cols), repeats)
+        peers[(name, path)] = seconds
+        return _speed_row(case, seconds, n, math.nan, 0, peer=label)
+    h = s["hash"]
+    grids = session.cached("grids", lambda: GridSampler(sampler), GridSampler.release)
+    if path == "gpu-grid":
+        seconds = grids.time(name, grid, START, STEP, repeats=repeats, hash=h)["seconds"]
+        rows = math.ceil(k / grid[0])
+        values = grids.evaluate(name, (grid[0], rows), START, STEP, hash=h)
+        error = _max_error(values, name, grid_points(fn.dim, (grid[0], rows), START, STEP),
+                           hash=h)
+        k = grid[0] * rows
+        peer_seconds = peers.get((name, "peer-grid"))
+    else:
+        pts = _points(session, fn.dim, n)
+        if path == "gpu-points":
+            timed = sampler.time_evaluate(name, pts, repeats=repeats, hash=h)
+            seconds = timed["seconds"] * n / timed["samples"]   # pass over n points (rounded up)
+            values = sampler.evaluate(name, pts[:k], hash=h)
+        else:   # end-to-end: numpy in, numpy out
+            values = sampler.evaluate(name, pts, hash=h)[:k]
+            seconds = statistics.median(time_gpu(
+                session.ctx, lambda: sampler.evaluate(name, pts, hash=h), repeats, warmup=0,
+                warmup_s=WARMUP_S))
+        error = _max_error(values, name, pts[:k], hash=h)
+        peer_seconds = peers.get((name, "peer-points"))
+    ratio = peer_seconds / seconds if peer_seconds else math.nan
+    return _speed_row(case, seconds, n, error, k, peer=_peer_label(name), vs_peer=ratio)
+
+
+def _peer_label(name: str) -> str:
+    from app.analysis.bench_noise import _peer
+
+    peer = _peer(name)
+    return peer[0] if peer else ""
+
+
+def _run_target(session: Session, case: Case) -> list[Row]:
+    """The issue's target: NoiseSampler.evaluate end-to-end on 4 Mi uniform random points in
+    [0, 200)^3 with the sampler's default hash, median of 3, vs pyfastnoiselite's OpenSimplex2
+    3D on the same points in the same run (its input columns prepared once, untimed)."""
+    from app.analysis.bench_noise import _columns, _peer
+    from app.gl.timing import WARMUP_S, time_gpu
+
+    sampler = _sampler(session)
+    h = default_hash(sampler)
+    rng = np.random.default_rng(TARGET_SEED)
+    top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: stay < 200
+    pts = np.minimum(rng.uniform(*TARGET_BOX, (TARGET_POINTS, 3)).astype(np.float32), top)
+    k = SPEED_QUICK["error_points"] if session.quick else SPEED_FULL["error_points"]
+    settings = {"function": TARGET_FUNCTION, "hash": h, "path": "target"}
+    rows = []
+    peer = _peer(TARGET_FUNCTION)
+    peer_seconds = math.nan
+    if peer is not None:
+        cols = _columns(pts)
+        peer_seconds = _median_seconds(lambda: peer[1](cols), TARGET_REPEATS)
+        rows.append(Row(f"target peer {peer[0]} {TARGET_POINTS // MI}Mi",
+                        {**settings, "hash": "", "path": "target-peer"},
+                        peer_seconds / (TARGET_POINTS / MI), math.nan,
+                        {"points": TARGET_POINTS, "total_s": peer_seconds,
+                         "msamples_per_s": TARGET_POINTS / peer_seconds / 1e6, "peer": peer[0],
+                         "error_points": ""}))
+    values = sampler.evaluate(TARGET_FUNCTION, pts)[:k]   # the default hash: none given
+    seconds = statistics.median(time_gpu(
+        session.ctx, lambda: sampler.evaluate(TARGET_FUNCTION, pts), TARGET_REPEATS, warmup=0,
+        warmup_s=WARMUP_S))
+    error = _max_error(values, TARGET_FUNCTION, pts[:k], hash=h)
+    rows.insert(0, Row(f"TARGET {TARGET_FUNCTION} h{h} end-to-end {TARGET_POINTS // MI}Mi",
+                       settings, seconds / (TARGET_POINTS / MI), error,
+                       {"points": TARGET_POINTS, "total_s": seconds,
+                        "msamples_per_s": TARGET_POINTS / seconds / 1e6,
+                        "peer": peer[0] if peer else "", "peer_total_s": peer_seconds,
+                        "vs_peer": peer_seconds / seconds, "error_points": k}))
+    return rows
+
+
+SPEED_COLUMNS: Sequence[str] = ("points", "total_s", "msamples_per_s", "error_points", "peer",
+                                "peer_total_s", "vs_peer")
+
+register(Sweep(
+    name="noise-speed",
+    doc="noise functions x hash back-ends: GPU pass, end-to-end and pyfastnoiselite, "
+        "with the 4 Mi-point end-to-end target",
+    cases=_speed_cases,
+    run=_run_speed,
+    time_label="seconds per 2^20 points (median)",
+    error_label="max |GPU - float64 twin| on a subset",
+    columns=tuple(SPEED_COLUMNS),
+    group_by="path",
+    highlight=lambda row: row.settings.get("path") == "target",
+    notes=("Paths: `gpu-grid` the pass that makes grid points from the pixel position "
+           "(~57 points per lattice unit); `gpu-points` the sampler's pass over random points "
+           "uniform in [-100, 100] per axis read from a texture (transfer excluded); "
+           "`end-to-end` `NoiseSampler.evaluate` on those points, numpy in, numpy out "
+           "(packing, upload, pass, readback); `peer-grid`/`peer-points` pyfastnoiselite "
+           "(single-threaded C, the `bench` extra) on the same points as float32 - a different "
+           "function, so no error; `target` the issue's target: `NoiseSampler.evaluate` on "
+           "4 Mi uniform random points in [0, 200)^3 with the sampler's default hash (found by "
+           "matching the twins), median of 3, vs pyfastnoiselite OpenSimplex2 3D on the same "
+           "points in the same run (`target-peer`). GPU times: wall clock around "
+           "`ctx.finish()` after a 0.25 s warm-up, peer times after one untimed call; `total_s` "
+           "is the median for all `points`, `seconds` the same per 2^20 points; `vs_peer` = "
+           "the peer's time / this time on the same points (> 1: faster than the peer). "
+           "Error: max abs difference against the float64 twin on the first `error_points` "
+           "points. Full: every function x hashes 1-3 on 2048x1024 points, median of 5; "
+           "--quick: simplex3 on 512x256 points, median of 3, and the target unchanged."),
+))
