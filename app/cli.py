@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from app import __version__
+from app.analysis import report_cli
 from app.gl.context import BACKENDS, ContextError, create_headless, gl_limits
 from app.gl.shaders import ShaderError
 from app.scene.config import SceneError, bundled_scenes, load_scene, with_overrides
@@ -100,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--screenshot-dir", type=Path, default=Path("."), metavar="DIR",
                       help="where F12 writes screenshots (default: .)")
     _add_noise_parsers(sub, backend_help)
+    report_cli.add_parser(sub, backend_help)
     return parser
 
 
@@ -184,7 +186,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         commands = {"info": cmd_info, "capture": cmd_capture, "demo": cmd_demo,
-                    "noise": cmd_noise, "bench": cmd_bench}
+                    "noise": cmd_noise, "bench": cmd_bench,
+                    "report": report_cli.run}
         return commands[args.command](args)
     except (SceneError, ContextError, UsageError) as exc:
         print(f"noisefx {args.command}: error: {exc}", file=sys.stderr)
