@@ -38,9 +38,9 @@ ensure_venv() {
     local stamp="$VENV/.noisefx-installed" want
     want="$(sha256sum "$ROOT/pyproject.toml" | cut -d' ' -f1)"
     if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-        say "installing noisefx (editable) and its test extras into $VENV"
+        say "installing noisefx (editable) and its test, bench and report extras into $VENV"
         "$VENV/bin/python" -m pip install -q --upgrade pip >&2
-        "$VENV/bin/python" -m pip install -q -e "$ROOT[test,bench]" >&2
+        "$VENV/bin/python" -m pip install -q -e "$ROOT[test,bench,report]" >&2
         echo "$want" > "$stamp"
     fi
 }
