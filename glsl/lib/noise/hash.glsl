@@ -77,36 +77,12 @@ float noise_grad3_dot(in uint h, in vec3 x) { return dot(u_noise_grad3[h & 15u].
 vec4 noise_grad4(in uint h) { return u_noise_grad4[h & 31u]; }
 
 #else
-// ---- back-ends 2 and 3: gradients as constants (same vectors as the NoiseGradients block) ----
+// ---- back-ends 2 and 3: gradients computed (same vectors as the NoiseGradients block) ----
 uniform uint u_noise_seed;
 
-const vec3 NOISE_GRAD3[16] = vec3[16](
-    vec3(1.0, 1.0, 0.0), vec3(-1.0, 1.0, 0.0), vec3(1.0, -1.0, 0.0), vec3(-1.0, -1.0, 0.0),
-    vec3(1.0, 0.0, 1.0), vec3(-1.0, 0.0, 1.0), vec3(1.0, 0.0, -1.0), vec3(-1.0, 0.0, -1.0),
-    vec3(0.0, 1.0, 1.0), vec3(0.0, -1.0, 1.0), vec3(0.0, 1.0, -1.0), vec3(0.0, -1.0, -1.0),
-    vec3(1.0, 1.0, 0.0), vec3(0.0, -1.0, 1.0), vec3(-1.0, 1.0, 0.0), vec3(0.0, -1.0, -1.0));
-
-// zero on axis k for indices 8k..8k+7; sign bit j set = j-th non-zero component negative
-const vec4 NOISE_GRAD4[32] = vec4[32](
-    vec4(0.0, 1.0, 1.0, 1.0), vec4(0.0, -1.0, 1.0, 1.0),
-    vec4(0.0, 1.0, -1.0, 1.0), vec4(0.0, -1.0, -1.0, 1.0),
-    vec4(0.0, 1.0, 1.0, -1.0), vec4(0.0, -1.0, 1.0, -1.0),
-    vec4(0.0, 1.0, -1.0, -1.0), vec4(0.0, -1.0, -1.0, -1.0),
-    vec4(1.0, 0.0, 1.0, 1.0), vec4(-1.0, 0.0, 1.0, 1.0),
-    vec4(1.0, 0.0, -1.0, 1.0), vec4(-1.0, 0.0, -1.0, 1.0),
-    vec4(1.0, 0.0, 1.0, -1.0), vec4(-1.0, 0.0, 1.0, -1.0),
-    vec4(1.0, 0.0, -1.0, -1.0), vec4(-1.0, 0.0, -1.0, -1.0),
-    vec4(1.0, 1.0, 0.0, 1.0), vec4(-1.0, 1.0, 0.0, 1.0),
-    vec4(1.0, -1.0, 0.0, 1.0), vec4(-1.0, -1.0, 0.0, 1.0),
-    vec4(1.0, 1.0, 0.0, -1.0), vec4(-1.0, 1.0, 0.0, -1.0),
-    vec4(1.0, -1.0, 0.0, -1.0), vec4(-1.0, -1.0, 0.0, -1.0),
-    vec4(1.0, 1.0, 1.0, 0.0), vec4(-1.0, 1.0, 1.0, 0.0),
-    vec4(1.0, -1.0, 1.0, 0.0), vec4(-1.0, -1.0, 1.0, 0.0),
-    vec4(1.0, 1.0, -1.0, 0.0), vec4(-1.0, 1.0, -1.0, 0.0),
-    vec4(1.0, -1.0, -1.0, 0.0), vec4(-1.0, -1.0, -1.0, 0.0));
-
-// The same vectors as the tables above, computed instead of looked up: dynamic indexing of a
-// const array is a memory gather per lane on CPU rasterizers (measured 1.2-1.4x slower there).
+// The NoiseGradients vectors (twin tables GRAD3, GRAD4 in app/noise/ref_hash.py) computed
+// instead of looked up: dynamic indexing of a const array is a memory gather per lane on CPU
+// rasterizers (measured 1.2-1.4x slower there).
 // grad3 is Ken Perlin's 2002 grad(): u = h < 8 ? x : y, v = h < 4 ? y : (h == 12|14 ? x : z).
 vec3 noise_grad3(in uint h)
 {
