@@ -163,3 +163,19 @@ def test_gpu_gradient_pickers_equal_tables(ctx, sampler, backend):
         got = sampler.evaluate(_grad_probe(dim), pts, hash=backend)
         expect = table[np.arange(64) % len(table)]
         assert np.array_equal(got[:, :dim], expect)
+
+
+@pytest.mark.parametrize("backend", [1, 2, 3])
+def test_gpu_grad3_dot_equals_the_table_dot(ctx, sampler, backend):
+    """noise_grad3_dot(h, x) == GRAD3[h & 15] . x bit for bit: the computed pick-two-and-flip
+    (back-ends 2, 3) adds the same two float32 terms as the dot (the zero term adds exactly 0);
+    h up to 2^20 checks that only bits 0-3 pick the gradient."""
+    probe = NoiseFunction("_grad3_dot_probe", 4, 1, "lib/noise/hash.glsl",
+                          "noise_grad3_dot(uint(p.x), p.yzw)", lambda p, **k: p)
+    rng = np.random.default_rng(1234)
+    h = np.concatenate([np.arange(256), rng.integers(256, 2**20, 3840)])
+    x = rng.uniform(-3.0, 3.0, (len(h), 3)).astype(np.float32)
+    got = sampler.evaluate(probe, np.column_stack([h + 0.25, x]), hash=backend)
+    terms = ref_hash.GRAD3[h & 15].astype(np.float32) * x   # exact: components are 0 or +-1
+    expect = terms.sum(axis=1, dtype=np.float32)           # one of the three terms is 0
+    assert np.array_equal(got, expect.astype(np.float64))
