@@ -249,3 +249,22 @@ def test_noise_speed_quick_has_the_target_row(tmp_path: Path, sampler: object) -
     paths = {r["path"] for r in rows}
     assert {"gpu-grid", "gpu-points", "end-to-end", "peer-grid", "peer-points"} <= paths
     assert all(float(r["error"]) <= 2e-5 for r in rows if r["error"])
+
+
+def test_noise_speed_target_measured_here_without_the_bench_function(
+        ctx: object, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The sweep's own target measurement (used while bench_noise has no end_to_end_target)."""
+    from app.analysis import bench_noise, sweeps_noise
+
+    monkeypatch.delattr(bench_noise, "end_to_end_target", raising=False)
+    session = Session(ctx, "test", quick=True)
+    try:
+        target, peer = sweeps_noise._run_target(session, Case("target", {"path": "target"}))
+        h = sweeps_noise.default_hash(sweeps_noise._sampler(session))
+    finally:
+        session.close()
+    assert target.extra["measured_by"] == "sweeps_noise"
+    assert target.settings == {"function": "simplex3", "hash": h, "path": "target"}
+    assert target.extra["points"] == peer.extra["points"] == 4 * 2**20
+    assert target.error <= 2e-5 and math.isnan(peer.error)
+    assert target.extra["vs_peer"] == pytest.approx(peer.seconds / target.seconds, rel=1e-9)

@@ -113,7 +113,7 @@ TARGET_FUNCTION = "simplex3"
 TARGET_POINTS = 4 * MI
 TARGET_BOX = (0.0, 200.0)
 TARGET_REPEATS = 3
-TARGET_SEED = 7
+TARGET_SEED = 2026
 RANDOM_SEED = 2026
 GPU_PATHS = ("gpu-grid", "gpu-points", "end-to-end")
 
@@ -248,48 +248,76 @@ def _peer_label(name: str) -> str:
     return peer[0] if peer else ""
 
 
-def _run_target(session: Session, case: Case) -> list[Row]:
-    """The issue's target: NoiseSampler.evaluate end-to-end on 4 Mi uniform random points in
-    [0, 200)^3 with the sampler's default hash, median of 3, vs pyfastnoiselite's OpenSimplex2
-    3D on the same points in the same run (its input columns prepared once, untimed)."""
+def _measure_target(session: Session, sampler: Any) -> dict[str, Any]:
+    """The target's timings: ``app.analysis.bench_noise.end_to_end_target`` where it exists
+    (the bench's own measurement: one number for both commands), else the same measurement
+    here. Returns points, hash, seconds, peer, peer_seconds, error_points (float32 (k, 3): the
+    first points of the same draw), and goal/met when the bench states a goal."""
+    from app.analysis import bench_noise
+
+    measured = getattr(bench_noise, "end_to_end_target", None)
+    k = SPEED_QUICK["error_points"] if session.quick else SPEED_FULL["error_points"]
+    if measured is not None:
+        r = measured(session.ctx, repeats=TARGET_REPEATS)
+        n = int(r["points"])
+        seed = inspect.signature(measured).parameters.get("seed")
+        rng = np.random.default_rng(TARGET_SEED if seed is None else seed.default)
+        box = getattr(bench_noise, "TARGET_BOX", TARGET_BOX)
+        return {"points": n, "hash": int(r["hash"]), "seconds": n / r["end_to_end"],
+                "peer": r["peer"], "peer_seconds": n / r["peer_rate"],
+                "error_points": rng.uniform(*box, (k, 3)).astype(np.float32),
+                "goal": r.get("target_ratio", math.nan), "met": r.get("met", ""),
+                "measured_by": "bench_noise.end_to_end_target"}
     from app.analysis.bench_noise import _columns, _peer
     from app.gl.timing import WARMUP_S, time_gpu
 
-    sampler = _sampler(session)
-    h = default_hash(sampler)
     rng = np.random.default_rng(TARGET_SEED)
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: stay < 200
     pts = np.minimum(rng.uniform(*TARGET_BOX, (TARGET_POINTS, 3)).astype(np.float32), top)
-    k = SPEED_QUICK["error_points"] if session.quick else SPEED_FULL["error_points"]
-    settings = {"function": TARGET_FUNCTION, "hash": h, "path": "target"}
-    rows = []
     peer = _peer(TARGET_FUNCTION)
     peer_seconds = math.nan
     if peer is not None:
         cols = _columns(pts)
         peer_seconds = _median_seconds(lambda: peer[1](cols), TARGET_REPEATS)
-        rows.append(Row(f"target peer {peer[0]} {TARGET_POINTS // MI}Mi",
-                        {**settings, "hash": "", "path": "target-peer"},
-                        peer_seconds / (TARGET_POINTS / MI), math.nan,
-                        {"points": TARGET_POINTS, "total_s": peer_seconds,
-                         "msamples_per_s": TARGET_POINTS / peer_seconds / 1e6, "peer": peer[0],
-                         "error_points": ""}))
-    values = sampler.evaluate(TARGET_FUNCTION, pts)[:k]   # the default hash: none given
+    sampler.evaluate(TARGET_FUNCTION, pts)   # warm-up; the default hash: none given
     seconds = statistics.median(time_gpu(
         session.ctx, lambda: sampler.evaluate(TARGET_FUNCTION, pts), TARGET_REPEATS, warmup=0,
         warmup_s=WARMUP_S))
-    error = _max_error(values, TARGET_FUNCTION, pts[:k], hash=h)
-    rows.insert(0, Row(f"TARGET {TARGET_FUNCTION} h{h} end-to-end {TARGET_POINTS // MI}Mi",
-                       settings, seconds / (TARGET_POINTS / MI), error,
-                       {"points": TARGET_POINTS, "total_s": seconds,
-                        "msamples_per_s": TARGET_POINTS / seconds / 1e6,
-                        "peer": peer[0] if peer else "", "peer_total_s": peer_seconds,
-                        "vs_peer": peer_seconds / seconds, "error_points": k}))
+    return {"points": TARGET_POINTS, "hash": default_hash(sampler), "seconds": seconds,
+            "peer": peer[0] if peer else "", "peer_seconds": peer_seconds,
+            "error_points": pts[:k], "goal": math.nan, "met": "",
+            "measured_by": "sweeps_noise"}
+
+
+def _run_target(session: Session, case: Case) -> list[Row]:
+    """The issue's target: NoiseSampler.evaluate end-to-end on 4 Mi uniform random points in
+    [0, 200)^3 with the sampler's default hash, median of 3, vs pyfastnoiselite's OpenSimplex2
+    3D on the same points in the same run (its input columns prepared once, untimed); the
+    error on the first ``error_points`` of those points against the float64 twin."""
+    sampler = _sampler(session)
+    t = _measure_target(session, sampler)
+    n, h, sub = t["points"], t["hash"], t["error_points"]
+    error = _max_error(sampler.evaluate(TARGET_FUNCTION, sub, hash=h), TARGET_FUNCTION, sub,
+                       hash=h)
+    settings = {"function": TARGET_FUNCTION, "hash": h, "path": "target"}
+    common = {"points": n, "peer": t["peer"], "measured_by": t["measured_by"]}
+    rows = [Row(f"TARGET {TARGET_FUNCTION} h{h} end-to-end {n // MI}Mi", settings,
+                t["seconds"] / (n / MI), error,
+                {**common, "total_s": t["seconds"], "msamples_per_s": n / t["seconds"] / 1e6,
+                 "error_points": len(sub), "peer_total_s": t["peer_seconds"],
+                 "vs_peer": t["peer_seconds"] / t["seconds"], "goal": t["goal"],
+                 "met": t["met"]})]
+    if t["peer"]:
+        rows.append(Row(f"target peer {t['peer']} {n // MI}Mi",
+                        {**settings, "hash": "", "path": "target-peer"},
+                        t["peer_seconds"] / (n / MI), math.nan,
+                        {**common, "total_s": t["peer_seconds"],
+                         "msamples_per_s": n / t["peer_seconds"] / 1e6, "error_points": ""}))
     return rows
 
 
 SPEED_COLUMNS: Sequence[str] = ("points", "total_s", "msamples_per_s", "error_points", "peer",
-                                "peer_total_s", "vs_peer")
+                                "peer_total_s", "vs_peer", "goal", "met", "measured_by")
 
 register(Sweep(
     name="noise-speed",
@@ -309,9 +337,11 @@ register(Sweep(
            "(packing, upload, pass, readback); `peer-grid`/`peer-points` pyfastnoiselite "
            "(single-threaded C, the `bench` extra) on the same points as float32 - a different "
            "function, so no error; `target` the issue's target: `NoiseSampler.evaluate` on "
-           "4 Mi uniform random points in [0, 200)^3 with the sampler's default hash (found by "
-           "matching the twins), median of 3, vs pyfastnoiselite OpenSimplex2 3D on the same "
-           "points in the same run (`target-peer`). GPU times: wall clock around "
+           "4 Mi uniform random points in [0, 200)^3 with the sampler's default hash, median "
+           "of 3, vs pyfastnoiselite OpenSimplex2 3D on the same points in the same run "
+           "(`target-peer`), measured by `app.analysis.bench_noise.end_to_end_target` where it "
+           "exists (`measured_by`; `goal`/`met`: its stated ratio), else here. GPU times: wall "
+           "clock around "
            "`ctx.finish()` after a 0.25 s warm-up, peer times after one untimed call; `total_s` "
            "is the median for all `points`, `seconds` the same per 2^20 points; `vs_peer` = "
            "the peer's time / this time on the same points (> 1: faster than the peer). "
