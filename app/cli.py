@@ -117,6 +117,7 @@ def _weights(text: str) -> tuple[float, ...]:
 
 
 def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> None:
+    from app.noise.params import DEFAULT_HASH
     from app.noise.registry import REGISTRY
 
     names = sorted(REGISTRY)
@@ -133,8 +134,9 @@ def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> No
     noise.add_argument("--scale", type=float, default=8.0, metavar="S",
                        help="lattice units across the image (default 8; the period with --tile)")
     noise.add_argument("--seed", type=_non_negative, default=0, metavar="N", help="seed")
-    noise.add_argument("--hash", type=int, choices=(1, 2, 3), default=1,
-                       help="hash back-end: 1 permutation texture, 2 mod 289, 3 pcg")
+    noise.add_argument("--hash", type=int, choices=(1, 2, 3), default=DEFAULT_HASH,
+                       help="hash back-end: 1 permutation texture, 2 mod 289, 3 pcg "
+                       f"(default {DEFAULT_HASH})")
     noise.add_argument("--octaves", type=float, metavar="F",
                        help="fractal sums: octave count, fractional allowed (0..16)")
     noise.add_argument("--lacunarity", type=float, metavar="L", help="fractal sums: "

@@ -52,17 +52,18 @@ def test_gpu_matches_twin_octave_settings(ctx, sampler, name, params):
 
 def test_single_octave_is_the_noise_or_its_magnitude():
     pts = _points(5000, 3)
-    n = simplex3(pts)
-    assert np.array_equal(reference.evaluate("fbm3", pts, weights=[1.0]), n)
-    assert np.array_equal(reference.evaluate("turbulence3", pts, weights=[1.0]), np.abs(n))
+    n = simplex3(pts, hash=3)
+    assert np.array_equal(reference.evaluate("fbm3", pts, hash=3, weights=[1.0]), n)
+    assert np.array_equal(reference.evaluate("turbulence3", pts, hash=3, weights=[1.0]),
+                          np.abs(n))
 
 
 def test_octave_sum_is_weighted_sum_of_scaled_noise():
     """Lacunarity 2 is exact in float32: fbm4 == sum_i w_i simplex4(2^i p)."""
     pts = _points(5000, 4, scale=100.0)
     w = [1.0, 0.5, 0.25, 0.125]
-    expect = sum(wi * simplex4(pts * 2.0**i) for i, wi in enumerate(w))
-    assert np.abs(reference.evaluate("fbm4", pts, weights=w) - expect).max() <= 1e-12
+    expect = sum(wi * simplex4(pts * 2.0**i, hash=3) for i, wi in enumerate(w))
+    assert np.abs(reference.evaluate("fbm4", pts, hash=3, weights=w) - expect).max() <= 1e-12
 
 
 @pytest.mark.parametrize("name", list(FRACTALS))

@@ -48,13 +48,14 @@ def test_grid_widths_not_a_multiple_of_four(ctx, grids, name: str, width: int) -
 
 
 def test_grid_far_origin(ctx, grids) -> None:
-    """The far-origin path on a grid: start ~1e8 away, local steps stay exact (<= 1e-4)."""
+    """The far-origin path on a grid: start ~1e8 away, local steps stay exact (<= 1e-4).
+    Back-end 1: the float64 reference reduces the points by its lattice period."""
     from app.analysis.precision import float64_reference
 
     start = (1.2e8 + 0.3, -3.4e8 + 0.1, 5.5e7)
-    got = grids.evaluate("simplex3", SIZE, start, STEP, origin=np.array(start))
+    got = grids.evaluate("simplex3", SIZE, start, STEP, origin=np.array(start), hash=1)
     local = grid_points(3, SIZE, (0.0, 0.0, 0.0), STEP)
-    ref = float64_reference("simplex3", local + np.array(start)).reshape(got.shape)
+    ref = float64_reference("simplex3", local + np.array(start), hash=1).reshape(got.shape)
     assert np.max(np.abs(got - ref)) <= 1e-4
 
 

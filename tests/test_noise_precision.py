@@ -45,7 +45,8 @@ def test_axis_shift_is_not_a_simplex_period(dim: int) -> None:
     shifted = x.copy()
     shifted[:, 0] += 256.0
     name = f"simplex{dim}"
-    assert np.max(np.abs(reference.evaluate(name, x) - reference.evaluate(name, shifted))) > 0.5
+    a, b = reference.evaluate(name, x, hash=1), reference.evaluate(name, shifted, hash=1)
+    assert np.max(np.abs(a - b)) > 0.5
 
 
 def test_pcg_has_no_period_vectors() -> None:
@@ -101,8 +102,8 @@ def test_naive_float32_path_fails_far_out(ctx, sampler) -> None:
     """Why the far-origin path exists: raw float32 at 1e5 is off by > 1e-3 (measured ~3e-2)."""
     rng = np.random.default_rng(RNG_SEED)
     _, points = cluster(3, 1e5, 4000, rng)
-    ref = float64_reference("simplex3", points)
-    assert np.max(np.abs(sampler.evaluate("simplex3", points) - ref)) > 1e-3
+    ref = float64_reference("simplex3", points, hash=1)
+    assert np.max(np.abs(sampler.evaluate("simplex3", points, hash=1) - ref)) > 1e-3
 
 
 def test_one_week_of_time_in_4d(ctx, sampler) -> None:
@@ -114,10 +115,10 @@ def test_one_week_of_time_in_4d(ctx, sampler) -> None:
     for t in (604800.0, 604800.0 + 1 / 60):
         pts = np.column_stack([xyz, np.full(len(xyz), 0.5 * t)])
         origin = np.array([0.0, 0.0, 0.0, 0.5 * t])
-        ref = float64_reference("simplex4", pts)
-        got = sampler.evaluate("simplex4", pts, origin=origin)
+        ref = float64_reference("simplex4", pts, hash=1)
+        got = sampler.evaluate("simplex4", pts, origin=origin, hash=1)
         assert np.max(np.abs(got - ref)) <= 1e-4
-        frames.append((got, sampler.evaluate("simplex4", pts)))
+        frames.append((got, sampler.evaluate("simplex4", pts, hash=1)))
     (safe0, naive0), (safe1, naive1) = frames
     assert np.mean(np.abs(safe1 - safe0)) > 1e-3       # the animation still moves
     assert np.mean(naive1 == naive0) > 0.9               # float32 time: frozen frames
@@ -128,9 +129,9 @@ def test_flow_noise_time_is_wrapped_on_the_far_path(ctx, sampler) -> None:
     rng = np.random.default_rng(RNG_SEED)
     centre, points = cluster(2, 1e7, 2000, rng)
     t0, t1 = 604800.0, 604800.0 + 1 / 60
-    a = sampler.evaluate("flow2", points, origin=centre, time=t0)
-    b = sampler.evaluate("flow2", points, origin=centre, time=t1)
-    assert np.max(np.abs(a - float64_reference("flow2", points, time=t0))) <= 1e-4
+    a = sampler.evaluate("flow2", points, origin=centre, time=t0, hash=1)
+    b = sampler.evaluate("flow2", points, origin=centre, time=t1, hash=1)
+    assert np.max(np.abs(a - float64_reference("flow2", points, time=t0, hash=1))) <= 1e-4
     assert np.mean(np.abs(b - a)) > 1e-4
 
 

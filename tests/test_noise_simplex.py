@@ -78,9 +78,9 @@ def test_gpu_gradient_relative_error_and_finite_differences(ctx, sampler, name):
     grad = gpu[:, 1:] if name == "simplex3_grad" else gpu
     value = getattr(ref_simplex, f"simplex{dim}")
     h = 1e-5
-    fd = np.column_stack([(value(pts + h * e) - value(pts - h * e)) / (2 * h)
+    fd = np.column_stack([(value(pts + h * e, hash=1) - value(pts - h * e, hash=1)) / (2 * h)
                           for e in np.eye(dim)])
-    twin = reference.evaluate(name, pts)
+    twin = reference.evaluate(name, pts, hash=1)
     twin = twin[:, 1:] if name == "simplex3_grad" else twin
     scale = np.abs(twin).max()
     assert np.abs(grad - twin).max() <= 1e-4 * scale

@@ -2,8 +2,19 @@
 
 Every value is rounded to what the GPU sees (float32 time, weights, lacunarity and octave count),
 so :mod:`app.noise.reference` and :mod:`app.noise.sampler` evaluate exactly the same function.
-Defaults: seed 0, hash back-end 1, time 0, period 16 per axis, the paper's / NVIDIA fire sample's
-five weights 1, 1/2, 1/4, 1/8, 1/16, lacunarity 2, octaves = number of weights given.
+Defaults: seed 0, hash back-end :data:`DEFAULT_HASH` (3, pcg), time 0, period 16 per axis, the
+paper's / NVIDIA fire sample's five weights 1, 1/2, 1/4, 1/8, 1/16, lacunarity 2, octaves =
+number of weights given.
+
+Why pcg (3) by default, for the twin, the GPU samplers, noise images and effects alike: on
+llvmpipe (where this project renders) it is 3-4x faster than the paper's permutation texture
+(1; texel fetches are dear there: simplex3 ~235 against ~72 M samples/s per pass) and ~1.7x
+faster than the mod-289 polynomial (2), with the best statistical quality of the three
+(pcg3d/pcg4d, Jarzynski & Olano 2020) and no period below 2^32, and the Python path's speed
+target is only reachable with it. What it lacks: a lattice period, so the float64 precision
+reference (``noisefx bench precision``) cannot reduce points by one (far origins still work:
+the cell is kept mod 2^32, exact to |x| ~ 1e8), and back-end 1 with seed 0 is what reproduces
+Perlin's 2002 reference values - ask for ``hash=1`` for those.
 """
 
 from __future__ import annotations
@@ -21,6 +32,7 @@ MAX_OCTAVES = 16
 DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)
 DEFAULT_PERIOD = (16, 16, 16)
 COMMON = frozenset({"seed", "hash"})
+DEFAULT_HASH = 3                      # pcg; see the module docstring for why
 
 
 def _f32(x: float) -> float:
@@ -32,7 +44,7 @@ class NoiseParams:
     """Validated parameters; ``weights`` always has 16 entries (zero-padded)."""
 
     seed: int = 0
-    hash: int = 1
+    hash: int = DEFAULT_HASH
     time: float = 0.0
     period: tuple[int, int, int] = DEFAULT_PERIOD
     weights: tuple[float, ...] = DEFAULT_WEIGHTS + (0.0,) * (MAX_OCTAVES - 5)
@@ -49,7 +61,7 @@ def normalize(fn: NoiseFunction, given: Mapping[str, Any]) -> NoiseParams:
     seed = int(given.get("seed", 0))
     if not 0 <= seed < 2**32:
         raise ValueError(f"seed must be in [0, 2**32), got {seed}")
-    backend = int(given.get("hash", 1))
+    backend = int(given.get("hash", DEFAULT_HASH))
     if backend not in fn.hashes:
         raise ValueError(f"{fn.name}: hash back-end {backend} not supported (use {fn.hashes})")
     time = _f32(float(given.get("time", 0.0)))
