@@ -8,6 +8,9 @@ integers survive near 1e7) and when time is a coordinate after days. The cure ha
    (``noise_cell_offset`` in ``glsl/lib/noise/hash.glsl``) and evaluates the noise at
    ``local + remainder``: every float32 it sees is small. Fractal sums split
    ``origin * f_i`` per octave, because octave i sees coordinates ``f_i`` times larger.
+   :func:`origin_split` splits an origin alone (a render pass: ``camera / noise_scale`` each
+   frame, with camera-relative local coordinates on the GPU); :func:`safe_inputs` also makes
+   the local coordinates of a point array (the samplers).
 2. **Reduce the cell by a true period** of the hash, so it fits an int32 and stays exact.
 
 True periods (rows of :func:`period_vectors`) for a hash of period ``P`` per lattice axis:
@@ -67,12 +70,30 @@ def split(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class OriginSplit:
+    """The origin part of the far-origin path: what a program needs besides local points.
+
+    Row i is for octave i of a fractal sum (``origin * f_i``); single-octave functions have one
+    row. :meth:`app.noise.bindings.NoiseBindings.bind` sends it as ``u_noise_cell_origin`` /
+    ``u_noise_frac_origin`` (one row) or ``u_noise_octave_cell`` / ``u_noise_octave_frac``.
+    """
+
+    cells: np.ndarray            # (octaves, dim) int32 lattice cells (hash offsets)
+    fracs: np.ndarray            # (octaves, dim) float64 remainders origin * f_i - cell_i
+
+
+@dataclass(frozen=True)
 class SafeInputs:
-    """What the GPU needs for the far-origin path of one function and origin."""
+    """What the GPU needs for the far-origin path of one function, origin and point set."""
 
     local: np.ndarray            # (N, dim) float64 points - origin (small; sent as float32)
     cells: np.ndarray            # (octaves, dim) int32 lattice cells (hash offsets)
     fracs: np.ndarray            # (octaves, dim) float64 remainders origin * f_i - cell_i
+
+    @property
+    def split(self) -> OriginSplit:
+        """The origin part alone (what :func:`origin_split` gives)."""
+        return OriginSplit(self.cells, self.fracs)
 
 
 SKEW_F = {n: (math.sqrt(n + 1.0) - 1.0) / n for n in (2, 3, 4)}
@@ -115,12 +136,14 @@ def octave_frequencies(lacunarity: float, octaves: int) -> np.ndarray:
     return freqs
 
 
-def safe_inputs(fn: Any, points: np.ndarray, origin: np.ndarray, hash: int,
-                lacunarity: float = 2.0, octaves: int = 16) -> SafeInputs:
-    """Split ``points`` (float64, possibly huge) into small local coordinates + origin cells.
+def origin_split(fn: Any, origin: np.ndarray, hash: int, lacunarity: float = 2.0,
+                 octaves: int = 16) -> OriginSplit:
+    """Split a float64 ``origin`` (e.g. ``camera_position / noise_scale``) for function ``fn``.
 
     Single-octave functions get one (cell, remainder); fractal sums one per octave, from
-    ``origin * f_i`` in float64 (each octave would otherwise see ``f_i`` times larger numbers).
+    ``origin * f_i`` in float64 (each octave would otherwise see ``f_i`` times larger numbers);
+    ``octaves`` rows are made (16 covers every octave count). The caller sends the GPU local
+    coordinates ``point - origin`` (small, float32), e.g. camera-relative ones in a render pass.
     """
     o = np.asarray(origin, dtype=np.float64).reshape(-1)
     if o.shape != (fn.dim,):
@@ -131,4 +154,13 @@ def safe_inputs(fn: Any, points: np.ndarray, origin: np.ndarray, hash: int,
         raise ValueError(f"{fn.name}: periodic variants tile a small domain; they take no origin")
     freqs = octave_frequencies(lacunarity, octaves) if "octaves" in fn.params else np.ones(1)
     cells, fracs = lattice_split(o[None, :] * freqs[:, None], fn.lattice, hash)
-    return SafeInputs(split(points, o), cells, fracs)
+    return OriginSplit(cells, fracs)
+
+
+def safe_inputs(fn: Any, points: np.ndarray, origin: np.ndarray, hash: int,
+                lacunarity: float = 2.0, octaves: int = 16) -> SafeInputs:
+    """Split ``points`` (float64, possibly huge) into small local coordinates + origin cells
+    (:func:`origin_split`, whose checks apply)."""
+    part = origin_split(fn, origin, hash, lacunarity, octaves)
+    local = split(points, np.asarray(origin, dtype=np.float64).reshape(-1))
+    return SafeInputs(local, part.cells, part.fracs)
