@@ -7,7 +7,7 @@ import pytest
 
 from app.gl.shaders import ShaderError, preprocess
 from app.noise import reference, registry
-from app.noise.params import DEFAULT_WEIGHTS, normalize
+from app.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, normalize
 from app.noise.registry import NoiseFunction, get
 from app.noise.sampler import CHUNK_WIDTH, FRAGMENT, NoiseSampler, fragment_source
 from app.paths import GLSL_ROOT
@@ -127,7 +127,7 @@ def test_gl_objects_are_made_only_when_needed(ctx, gl):
         sampler.evaluate("turbulence3", pts, hash=3)
         kinds = [name for _, name in sampler.built]
         assert kinds.count("noise_perm:seed4") == 1 and kinds.count("NoiseGradients") == 1
-        assert kinds.count("noise:simplex3:hash1") == 1 and "NoiseOctaves" in kinds
+        assert kinds.count("noise:simplex3:hash1") == 1 and "NoiseOctaves:1" in kinds
     finally:
         sampler.release()
 
@@ -160,3 +160,12 @@ def test_time_evaluate_reports_positive_rates(ctx, gl):
         assert result["seconds"] > 0 and result["samples_per_s"] > 0
     finally:
         sampler.release()
+
+
+def test_prepare_is_public_and_leaves_params_alone(ctx, sampler):
+    params = {"origin": np.array([1e6, 2e6, 3e6]), "hash": 1}
+    prep = sampler.prepare("simplex3", np.array([[1e6 + 0.5, 2e6 - 0.25, 3e6]]), params)
+    assert "origin" in params and prep.split is not None and prep.params.hash == 1
+    assert np.array_equal(prep.points, [[0.5, -0.25, 0.0]])     # local to the origin
+    assert prep.program is sampler.program("simplex3", 1, origin=True)
+    assert sampler.prepare("simplex3", np.zeros((1, 3)), {}).params.hash == DEFAULT_HASH

@@ -36,7 +36,9 @@ def grid_points(dim: int, size: tuple[int, int], start: Sequence[float],
 
 
 class GridSampler:
-    """Evaluates registry functions over pixel grids through a :class:`NoiseSampler`."""
+    """Evaluates registry functions over pixel grids through a :class:`NoiseSampler`: its
+    programs, its :class:`app.noise.bindings.NoiseBindings` (:meth:`NoiseSampler.prepare`) and
+    its accounting (:meth:`NoiseSampler.record`)."""
 
     def __init__(self, sampler: NoiseSampler) -> None:
         self.sampler = sampler
@@ -49,7 +51,7 @@ class GridSampler:
             old = self._target
             tex = self.ctx.texture(size, 4, dtype="f4")
             self._target = (size, tex, self.ctx.framebuffer(color_attachments=[tex]))
-            self.sampler._note("texture", f"noise_grid:{size[0]}x{size[1]}x4", tex)
+            self.sampler.record("texture", f"noise_grid:{size[0]}x{size[1]}x4", tex)
             if old is not None:
                 self.ctx.detect_framebuffer(0).use()
                 old[2].release()
@@ -64,23 +66,23 @@ class GridSampler:
         dim = (name if isinstance(name, NoiseFunction) else get(name)).dim
         first = np.zeros((1, dim))
         first[0, : min(dim, len(start))] = np.asarray(start, dtype=np.float64)[:dim]
-        fn, p, first, safe = self.sampler._prepare(name, first, params, grid=True)
-        prog, vao = self.sampler._bind(fn, p, safe, grid=True)
+        prep = self.sampler.prepare(name, first, params, grid=True)
+        fn, prog = prep.fn, prep.program
         q = np.zeros(4)
-        q[: fn.dim] = first[0]
+        q[: fn.dim] = prep.points[0]
         prog["u_grid_start"].value = tuple(float(v) for v in q)
         prog["u_grid_step"].value = (float(step[0]), float(step[1]))
         texels = (-(-int(size[0]) // points_per_texel(fn.out)), int(size[1]))
         fbo = self._fbo(texels)
         fbo.use()
         fbo.viewport = (0, 0, *texels)
-        return fn, vao, fbo, texels
+        return fn, prep.vao, fbo, texels
 
     def evaluate(self, name: str | NoiseFunction, size: tuple[int, int],
                  start: Sequence[float], step: tuple[float, float], **params: Any) -> np.ndarray:
         """(H, W) or (H, W, out) float64; row 0 is j = 0 (y = start[1]). Params as the sampler's
         ``evaluate`` (``origin`` = far-origin path, ``start`` then absolute)."""
-        fn, vao, fbo, texels = self._setup(name, size, start, step, dict(params))
+        fn, vao, fbo, texels = self._setup(name, size, start, step, params)
         vao.render(moderngl.TRIANGLES, vertices=3)
         raw = fbo.read(viewport=(0, 0, *texels), components=4, dtype="f4")
         per = points_per_texel(fn.out)
@@ -91,7 +93,7 @@ class GridSampler:
     def time(self, name: str | NoiseFunction, size: tuple[int, int], start: Sequence[float],
              step: tuple[float, float], repeats: int = 5, **params: Any) -> dict[str, float]:
         """Median seconds of the pass alone (wall clock around ``ctx.finish()``)."""
-        _, vao, _, _ = self._setup(name, size, start, step, dict(params))
+        _, vao, _, _ = self._setup(name, size, start, step, params)
         seconds = statistics.median(time_gpu(
             self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1,
             warmup_s=WARMUP_S))
@@ -99,6 +101,7 @@ class GridSampler:
         return {"seconds": seconds, "samples": float(n), "samples_per_s": n / seconds}
 
     def release(self) -> None:
+        """Release the grid target (the sampler's objects stay with the sampler)."""
         if self._target is not None:
             self.ctx.detect_framebuffer(0).use()
             self._target[2].release()

@@ -12,28 +12,33 @@ with bounded memory.
 
 Programs are built on first use per (function, hash back-end), with the registry entry's include
 and call pasted into ``sample.frag`` through the GLSL loader (include-once, ``#line`` mapping,
-driver errors as :class:`app.gl.shaders.ShaderError`). GL objects are made only when needed:
-the permutation texture (one per seed) and the ``NoiseGradients`` block only for back-end 1,
-the ``NoiseOctaves`` block only for programs that declare it. :attr:`NoiseSampler.built`
-lists what was made.
+driver errors as :class:`app.gl.shaders.ShaderError`). The noise GL state (permutation textures,
+``NoiseGradients`` and ``NoiseOctaves`` blocks, noise uniforms) is owned by
+:class:`app.noise.bindings.NoiseBindings`, made only when a program needs it; texture units and
+binding points come from :class:`app.gl.slots.Slots`. :attr:`NoiseSampler.built` lists every GL
+object made (the bindings' included).
+
+The default hash back-end is pcg (3, :data:`app.noise.params.DEFAULT_HASH`): on llvmpipe it is
+3-4x faster than the permutation texture (see :mod:`app.noise.params`).
 """
 
 from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import moderngl
 import numpy as np
 
 from app.gl.shaders import compile_error, preprocess
+from app.gl.slots import Slots
 from app.gl.timing import WARMUP_S, time_gpu
-from app.noise.origin import SafeInputs, safe_inputs
-from app.noise.params import MAX_OCTAVES, NoiseParams, normalize
-from app.noise.permutation import gradient_block_bytes, perm_texture_data
-from app.noise.ref_flow import wrap_time
+from app.noise.bindings import NoiseBindings, noise_params
+from app.noise.origin import OriginSplit, safe_inputs
+from app.noise.params import DEFAULT_HASH, MAX_OCTAVES, NoiseParams
 from app.noise.registry import NoiseFunction, get
 from app.paths import GLSL_ROOT
 
@@ -41,8 +46,7 @@ CHUNK_WIDTH = 2048
 CHUNK_ROWS = 1024
 VERTEX = "noise/sample.vert"
 FRAGMENT = "noise/sample.frag"
-_POINTS_UNIT, _PERM_UNIT = 0, 1
-_GRAD_BINDING, _OCTAVE_BINDING = 0, 1
+POINTS_SLOT = "noise_points"      # the Slots name of the point texture's unit
 
 
 def points_per_texel(out: int) -> int:
@@ -60,30 +64,49 @@ def fragment_source(fn: NoiseFunction) -> str:
             .replace("//@NOISE_CALL", "    " + body))
 
 
+@dataclass(frozen=True)
+class Prepared:
+    """A validated evaluation, its program built and bound (:meth:`NoiseSampler.prepare`)."""
+
+    fn: NoiseFunction
+    params: NoiseParams
+    points: np.ndarray            # as given, or local to the origin (float64) on the far path
+    split: OriginSplit | None     # the far-origin split, None on the plain path
+    program: Any
+    vao: Any
+
+
 class NoiseSampler:
-    """Evaluates registry functions on the GPU; see the module docstring."""
+    """Evaluates registry functions on the GPU; see the module docstring.
+
+    ``bindings``: share a :class:`NoiseBindings` (e.g. a scene host's) instead of making one;
+    a shared one is not released by :meth:`release` and its objects are not in :attr:`built`.
+    """
 
     def __init__(self, ctx: moderngl.Context, *, chunk_rows: int = CHUNK_ROWS,
-                 on_build: Callable[[str, str, Any], None] | None = None) -> None:
+                 on_build: Callable[[str, str, Any], None] | None = None,
+                 slots: Slots | None = None, bindings: NoiseBindings | None = None) -> None:
         self.ctx = ctx
         self.chunk_rows = int(chunk_rows)
         self.on_build = on_build
         self.built: list[tuple[str, str]] = []        # (kind, name) of every GL object made
+        self._own_bindings = bindings is None
+        self.bindings = bindings if bindings is not None else NoiseBindings(
+            ctx, slots, on_build=self.record)
+        self.slots = self.bindings.slots
         self._programs: dict[tuple[str, int, bool, bool], tuple[Any, Any]] = {}
-        self._perm: dict[int, Any] = {}
-        self._grad_ubo: Any = None
-        self._octave_ubo: Any = None
         self._targets: tuple[Any, Any, Any] | None = None   # points texture, output, fbo
         self._rows = 0
 
     # -- building ----------------------------------------------------------------------------
 
-    def _note(self, kind: str, name: str, obj: Any) -> None:
+    def record(self, kind: str, name: str, obj: Any) -> None:
+        """Account for a GL object made for this sampler (or a :class:`GridSampler` on it)."""
         self.built.append((kind, name))
         if self.on_build:
             self.on_build(kind, name, obj)
 
-    def program(self, name: str | NoiseFunction, hash: int = 1, origin: bool = False,
+    def program(self, name: str | NoiseFunction, hash: int = DEFAULT_HASH, origin: bool = False,
                 grid: bool = False) -> Any:
         """The linked program for ``name`` with hash back-end ``hash`` (built once).
 
@@ -94,10 +117,9 @@ class NoiseSampler:
         fn = _resolve(name)
         key = (fn.name, int(hash), bool(origin), bool(grid))
         if key not in self._programs:
-            defines = {"NOISE_HASH": int(hash), "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out,
-                       "NOISE_PACK": points_per_texel(fn.out)}
-            if origin:
-                defines["NOISE_ORIGIN"] = 1
+            defines: dict[str, int] = {
+                **self.bindings.defines(NoiseParams(hash=int(hash)), origin),
+                "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out, "NOISE_PACK": points_per_texel(fn.out)}
             if grid:
                 defines["NOISE_GRID"] = 1
             frag_text = fragment_source(fn)
@@ -117,33 +139,31 @@ class NoiseSampler:
             vao = self.ctx.vertex_array(prog, [])
             self._programs[key] = (prog, vao)
             suffix = (":origin" if origin else "") + (":grid" if grid else "")
-            self._note("program", f"noise:{fn.name}:hash{hash}{suffix}", prog)
+            self.record("program", f"noise:{fn.name}:hash{hash}{suffix}", prog)
         return self._programs[key][0]
 
-    def _perm_texture(self, seed: int) -> Any:
-        if seed not in self._perm:
-            tex = self.ctx.texture((256, 257), 1, perm_texture_data(seed).tobytes(), dtype="u1")
-            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
-            self._perm[seed] = tex
-            self._note("texture", f"noise_perm:seed{seed}", tex)
-        return self._perm[seed]
+    def prepare(self, name: str | NoiseFunction, points: np.ndarray,
+                params: Mapping[str, Any], grid: bool = False) -> Prepared:
+        """Validate ``params``, split off a far ``origin``, build and bind the program.
 
-    def _gradients(self) -> Any:
-        if self._grad_ubo is None:
-            self._grad_ubo = self.ctx.buffer(gradient_block_bytes())
-            self._note("buffer", "NoiseGradients", self._grad_ubo)
-        return self._grad_ubo
-
-    def _octaves(self, p: NoiseParams, size: int) -> Any:
-        data = np.zeros(max(size // 4, 20), dtype=np.float32)
-        data[:16] = p.weights
-        data[16], data[17] = p.lacunarity, p.octaves
-        if self._octave_ubo is None or self._octave_ubo.size != data.nbytes:
-            self._octave_ubo = self.ctx.buffer(data.tobytes())
-            self._note("buffer", "NoiseOctaves", self._octave_ubo)
-        else:
-            self._octave_ubo.write(data.tobytes())
-        return self._octave_ubo
+        ``points`` (N, dim); ``params`` as :meth:`evaluate` (not modified). ``grid`` selects the
+        program that makes its points from the pixel position (:class:`GridSampler`).
+        """
+        fn = _resolve(name)
+        given = dict(params)
+        origin = given.pop("origin", None)
+        p = noise_params(fn, given, far=origin is not None)
+        pts = np.asarray(points)
+        if pts.ndim != 2 or pts.shape[1] != fn.dim:
+            raise ValueError(f"{fn.name}: points must have shape (N, {fn.dim}), got {pts.shape}")
+        split = None
+        if origin is not None:
+            safe = safe_inputs(fn, pts, origin, p.hash, p.lacunarity, MAX_OCTAVES)
+            pts, split = safe.local, safe.split
+        prog = self.program(fn, p.hash, origin=split is not None, grid=grid)
+        vao = self._programs[(fn.name, p.hash, split is not None, grid)][1]
+        self.bindings.bind(prog, fn, p, split)
+        return Prepared(fn, p, pts, split, prog, vao)
 
     def _ensure_targets(self, rows: int) -> tuple[Any, Any, Any]:
         if self._targets is None or self._rows < rows:
@@ -158,7 +178,7 @@ class NoiseSampler:
             self._targets = (src, dst, self.ctx.framebuffer(color_attachments=[dst]))
             self._rows = rows
             self._drop_targets(old)
-            self._note("texture", f"noise_points:{CHUNK_WIDTH}x{rows}x2", src)
+            self.record("texture", f"noise_points:{CHUNK_WIDTH}x{rows}x2", src)
         return self._targets
 
     def _drop_targets(self, targets: tuple[Any, Any, Any] | None) -> None:
@@ -172,62 +192,6 @@ class NoiseSampler:
             obj.release()
 
     # -- evaluation --------------------------------------------------------------------------
-
-    def _bind(self, fn: NoiseFunction, p: NoiseParams, safe: SafeInputs | None = None,
-              grid: bool = False) -> tuple[Any, Any]:
-        prog, vao = self._programs[(fn.name, p.hash, safe is not None, grid)]
-        members = set(prog)
-        if safe is not None:
-            cells = np.zeros((len(safe.cells), 4), dtype=np.int32)
-            fracs = np.zeros((len(safe.cells), 4), dtype=np.float32)
-            cells[:, : fn.dim], fracs[:, : fn.dim] = safe.cells, safe.fracs
-            single = len(safe.cells) == 1
-            for name, data in (("u_noise_cell_origin" if single else "u_noise_octave_cell",
-                                cells), ("u_noise_frac_origin" if single else
-                                         "u_noise_octave_frac", fracs)):
-                if name in members:
-                    prog[name].write(data.tobytes())
-            if not single:   # fractal sums: the per-point origin is the octave's, not this one
-                for name in ("u_noise_cell_origin", "u_noise_frac_origin"):
-                    if name in members:
-                        prog[name].write(bytes(16))
-        if "u_points" in members:
-            prog["u_points"].value = _POINTS_UNIT
-        if "u_noise_perm" in members:
-            self._perm_texture(p.seed).use(_PERM_UNIT)
-            prog["u_noise_perm"].value = _PERM_UNIT
-        if "NoiseGradients" in members:
-            prog["NoiseGradients"].binding = _GRAD_BINDING
-            self._gradients().bind_to_uniform_block(_GRAD_BINDING)
-        if "NoiseOctaves" in members:
-            prog["NoiseOctaves"].binding = _OCTAVE_BINDING
-            self._octaves(p, prog["NoiseOctaves"].size).bind_to_uniform_block(_OCTAVE_BINDING)
-        if "u_noise_seed" in members:
-            prog["u_noise_seed"].value = p.seed
-        if "u_noise_time" in members:
-            prog["u_noise_time"].value = p.time
-        if "u_noise_period" in members:
-            prog["u_noise_period"].value = p.period
-        return prog, vao
-
-    def _prepare(self, name: str | NoiseFunction, points: np.ndarray, params: dict[str, Any],
-                 grid: bool = False
-                 ) -> tuple[NoiseFunction, NoiseParams, np.ndarray, SafeInputs | None]:
-        """Validate params, split off a far ``origin``, build the program (point or grid)."""
-        fn = _resolve(name)
-        origin = params.pop("origin", None)
-        if origin is not None and "time" in fn.params and "time" in params:
-            params["time"] = wrap_time(params["time"])   # rotation angles repeat every 256 s
-        p = normalize(fn, params)
-        pts = np.asarray(points)
-        if pts.ndim != 2 or pts.shape[1] != fn.dim:
-            raise ValueError(f"{fn.name}: points must have shape (N, {fn.dim}), got {pts.shape}")
-        safe = None
-        if origin is not None:
-            safe = safe_inputs(fn, pts, origin, p.hash, p.lacunarity, MAX_OCTAVES)
-            pts = safe.local
-        self.program(fn, p.hash, origin=safe is not None, grid=grid)
-        return fn, p, pts, safe
 
     def _upload(self, chunk: np.ndarray, per_texel: int = 1) -> tuple[int, Any, Any]:
         """Pack ``chunk`` into the point texture: (rows used, point texture, output fbo).
@@ -260,31 +224,37 @@ class NoiseSampler:
         values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4 // per_texel)
         return values[:n, :components].astype(np.float64)
 
-    def _run_chunk(self, vao: Any, chunk: np.ndarray, per_texel: int) -> tuple[int, Any]:
-        rows, src, fbo = self._upload(chunk, per_texel)
-        src.use(_POINTS_UNIT)
+    def _run_chunk(self, prep: Prepared, chunk: np.ndarray) -> tuple[int, Any]:
+        fn = prep.fn
+        rows, tex, fbo = self._upload(chunk, points_per_texel(fn.out))
+        unit = self.slots.texture_unit(POINTS_SLOT)
+        tex.use(unit)
+        member = prep.program.get("u_points", None)
+        if member is not None:
+            member.value = unit
         fbo.use()
-        fbo.viewport = (0, 0, CHUNK_WIDTH // per_texel, rows)
-        vao.render(moderngl.TRIANGLES, vertices=3)
+        fbo.viewport = (0, 0, CHUNK_WIDTH // points_per_texel(fn.out), rows)
+        prep.vao.render(moderngl.TRIANGLES, vertices=3)
         return rows, fbo
 
     def evaluate(self, name: str | NoiseFunction, points: np.ndarray, **params: Any
                  ) -> np.ndarray:
         """GPU values of ``name`` at (N, dim) points (sent as float32): (N,) or (N, out) float64.
 
-        ``params`` as :func:`app.noise.reference.evaluate`: seed, hash, time, period, weights,
-        lacunarity, octaves. ``origin`` (a float64 point near ``points``) selects the
-        precision-safe path: the GPU gets ``points - origin`` and the origin wrapped along true
-        lattice periods in float64 (per octave for fractal sums; time wrapped for flow noise),
-        see :mod:`app.noise.origin`. Leaves the sampler's framebuffer bound.
+        ``params`` as :func:`app.noise.reference.evaluate`: seed, hash (default
+        :data:`~app.noise.params.DEFAULT_HASH`), time, period, weights, lacunarity, octaves.
+        ``origin`` (a float64 point near ``points``) selects the precision-safe path: the GPU
+        gets ``points - origin`` and the origin wrapped along true lattice periods in float64
+        (per octave for fractal sums; time wrapped for flow noise), see :mod:`app.noise.origin`.
+        Leaves the sampler's framebuffer bound.
         """
-        fn, p, pts, safe = self._prepare(name, points, params)
+        prep = self.prepare(name, points, params)
+        fn, pts = prep.fn, prep.points
         out = np.empty((len(pts), fn.out), dtype=np.float64)
-        _, vao = self._bind(fn, p, safe)
         step = CHUNK_WIDTH * self.chunk_rows
         for start in range(0, len(pts), step):
             chunk = pts[start: start + step]
-            rows, fbo = self._run_chunk(vao, chunk, points_per_texel(fn.out))
+            rows, fbo = self._run_chunk(prep, chunk)
             out[start: start + len(chunk)] = self._download(fbo, rows, len(chunk), fn.out,
                                                             points_per_texel(fn.out))
         return out[:, 0] if fn.out == 1 else out
@@ -295,13 +265,12 @@ class NoiseSampler:
 
         Uses the first chunk of ``points``; returns seconds and samples per second.
         """
-        fn, p, pts, safe = self._prepare(name, points, params)
-        _, vao = self._bind(fn, p, safe)
-        chunk = pts[: CHUNK_WIDTH * self.chunk_rows]
-        self._run_chunk(vao, chunk, points_per_texel(fn.out))
+        prep = self.prepare(name, points, params)
+        chunk = prep.points[: CHUNK_WIDTH * self.chunk_rows]
+        self._run_chunk(prep, chunk)
         median = statistics.median(time_gpu(
-            self.ctx, lambda: vao.render(moderngl.TRIANGLES, vertices=3), repeats, warmup=1,
-            warmup_s=WARMUP_S))
+            self.ctx, lambda: prep.vao.render(moderngl.TRIANGLES, vertices=3), repeats,
+            warmup=1, warmup_s=WARMUP_S))
         rows = math.ceil(len(chunk) / CHUNK_WIDTH)
         texels = rows * CHUNK_WIDTH
         return {"seconds": median, "samples": float(texels), "samples_per_s": texels / median}
@@ -320,20 +289,17 @@ class NoiseSampler:
         return {"seconds": statistics.median(times), "samples": float(len(chunk))}
 
     def release(self) -> None:
-        """Release every GL object this sampler made."""
+        """Release every GL object this sampler made (its own bindings' included)."""
         for prog, vao in self._programs.values():
             vao.release()
             prog.release()
-        for obj in [*self._perm.values(), self._grad_ubo, self._octave_ubo]:
-            if obj is not None:
-                obj.release()
         self._drop_targets(self._targets)
+        if self._own_bindings:
+            self.bindings.release()
         self._programs.clear()
-        self._perm.clear()
-        self._grad_ubo = self._octave_ubo = self._targets = None
+        self._targets = None
         self._rows = 0
 
 
 def _resolve(name: str | NoiseFunction) -> NoiseFunction:
     return name if isinstance(name, NoiseFunction) else get(name)
-
