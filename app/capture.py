@@ -1,17 +1,24 @@
 """Headless frame capture: render frames of a scene and write them as PNGs, atomically.
 
-Each PNG is written to a temporary file in the output folder and renamed into place, so an
-interrupted run never leaves a half-written ``frame_NNNNN.png``. The output folder is created
-only after the scene validated and a context exists.
+Each PNG is written to a temporary file in the output folder and renamed into place, with
+SIGINT/SIGTERM held off for those few milliseconds, so an interrupted run (Ctrl-C, ``timeout``,
+a scheduler's SIGTERM: :func:`terminate_as_interrupt`) leaves only complete
+``frame_NNNNN.png`` files and no temporary ones. The output folder is created only after the
+scene validated and a context exists. ``stats_path`` gets the frame statistics of every frame
+written (also when interrupted).
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import signal
 import time
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from PIL import Image
@@ -21,6 +28,15 @@ from app.scene.config import SceneConfig
 from app.scene.host import SceneHost
 
 Progress = Callable[[int, int, Path], None]  # (done, total, last written path)
+_HELD = {signal.SIGINT, signal.SIGTERM}
+
+
+class CaptureError(Exception):
+    """The output cannot be written (a file in the way, no permission, disk full): one line."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so every cleanup path runs."""
 
 
 @dataclass(frozen=True)
@@ -30,6 +46,7 @@ class CaptureResult:
     backend: str
     renderer: str
     size: tuple[int, int]
+    stats: list[dict[str, Any]] = field(default_factory=list)
 
 
 def frame_name(index: int) -> str:
@@ -37,36 +54,110 @@ def frame_name(index: int) -> str:
     return f"frame_{index:05d}.png"
 
 
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Delay SIGINT/SIGTERM until the block is done (POSIX; elsewhere a no-op)."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
+    """``write(tmp)`` then rename ``tmp`` to ``path``; interrupts wait until it is done, and a
+    failure leaves neither a temporary file nor a partial ``path``."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with _signals_held():
+        try:
+            write(tmp)
+            os.replace(tmp, path)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+
+
 def write_png_atomic(path: Path, rgb: np.ndarray) -> None:
     """Write ``rgb`` (H, W, 3|4 uint8) to ``path`` via a temporary file and a rename."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    write_atomic(path, lambda tmp: Image.fromarray(rgb).save(tmp, format="PNG"))
+
+
+def write_json_atomic(path: Path, data: object) -> None:
+    write_atomic(path, lambda tmp: tmp.write_text(json.dumps(data, indent=1) + "\n"))
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """Within the block SIGTERM raises :class:`Terminated` (a KeyboardInterrupt)."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise Terminated()
+
     try:
-        Image.fromarray(rgb).save(tmp, format="PNG")
-        os.replace(tmp, path)
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:      # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _make_folder(out_dir: Path) -> None:
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CaptureError(f"cannot create the output folder {out_dir}: "
+                           f"{exc.strerror or exc}") from None
+    if not out_dir.is_dir():
+        raise CaptureError(f"{out_dir} exists and is not a folder")
 
 
 def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: str = "auto",
-            progress: Progress | None = None) -> CaptureResult:
+            progress: Progress | None = None, stats_path: Path | None = None) -> CaptureResult:
     """Render ``frames`` of ``config`` headless and write one PNG per frame into ``out_dir``."""
     gl = create_headless(backend)
+    stats: list[dict[str, Any]] = []
     try:
         host = SceneHost(gl.ctx, config)
-        out_dir.mkdir(parents=True, exist_ok=True)
+        host.collect_stats = stats_path is not None
+        _make_folder(out_dir)
         start = time.perf_counter()
         paths = []
-        for n, index in enumerate(frames, start=1):
-            host.frame(index)
-            path = out_dir / frame_name(index)
-            write_png_atomic(path, host.read_rgb())
-            paths.append(path)
-            if progress:
-                progress(n, len(frames), path)
+        try:
+            for n, index in enumerate(frames, start=1):
+                host.frame(index)
+                path = out_dir / frame_name(index)
+                try:
+                    write_png_atomic(path, host.read_rgb())
+                except OSError as exc:
+                    raise CaptureError(f"cannot write {path}: {exc.strerror or exc}") from None
+                paths.append(path)
+                if host.stats is not None:
+                    stats.append(host.stats.as_json())
+                if progress:
+                    progress(n, len(frames), path)
+        finally:
+            if stats_path is not None:
+                _write_stats(stats_path, config, gl.renderer, stats)
         elapsed = time.perf_counter() - start
-        result = CaptureResult(paths, elapsed, gl.backend, gl.renderer, host.size)
+        result = CaptureResult(paths, elapsed, gl.backend, gl.renderer, host.size, stats)
         host.release()
         return result
     finally:
         gl.release()
+
+
+def _write_stats(path: Path, config: SceneConfig, renderer: str,
+                 frames: list[dict[str, Any]]) -> None:
+    data = {"scene": str(config.source), "renderer": renderer,
+            "size": list(config.render.size), "frames": frames}
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(path, data)
+    except OSError as exc:
+        raise CaptureError(f"cannot write {path}: {exc.strerror or exc}") from None

@@ -15,9 +15,10 @@ from pathlib import Path
 
 from app import __version__
 from app.analysis import report_cli
+from app.capture import CaptureError, Terminated
 from app.gl.context import BACKENDS, ContextError, create_headless, gl_limits
 from app.gl.shaders import ShaderError
-from app.scene.config import SceneError, bundled_scenes, load_scene, with_overrides
+from app.scene.config import SceneError, apply_sets, bundled_scenes, load_scene, with_overrides
 
 DEFAULT_SCENE = "sky"
 
@@ -57,6 +58,25 @@ def _positive(text: str) -> int:
     return value
 
 
+def _fps(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def _add_scene_options(p: argparse.ArgumentParser, size_help: str) -> None:
+    """--size/--seed/--fps/--set: scene overrides, validated like the scene file."""
+    p.add_argument("--size", type=_parse_size, metavar="WxH", help=size_help)
+    p.add_argument("--seed", type=_non_negative, metavar="N", help="override render.seed "
+                   "(every pass derives its own seed from it)")
+    p.add_argument("--fps", type=_fps, metavar="F", help="override render.fps (the fixed clock "
+                   "and the simulation step 1/F)")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="SECTION.KEY=V",
+                   help="override any scene key, e.g. --set sky.sun_size=2 (repeatable; the "
+                   "value is read as TOML, else as a string; same checks as the file)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="noisefx", description="GPU Perlin/simplex noise effects: "
                      "render scenes headless or in a window.")
@@ -81,9 +101,11 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--frames", type=_positive, metavar="N", help="frames 0..N-1")
     group.add_argument("--frame", type=_non_negative, metavar="I", help="only frame I "
                        "(default 0)")
-    cap.add_argument("--size", type=_parse_size, metavar="WxH", help="override render.size")
+    _add_scene_options(cap, "override render.size")
     cap.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
                      help="output folder (default: out)")
+    cap.add_argument("--stats", type=Path, metavar="FILE.json",
+                     help="write frame statistics (ms per pass, primitives, counters) per frame")
     cap.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
 
     demo = sub.add_parser("demo", help="interactive window",
@@ -91,7 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "WASD (QE up/down) to fly, F12 screenshot, Esc quits.")
     demo.add_argument("scene", metavar="SCENE", nargs="?", default=DEFAULT_SCENE,
                       help=f"a scene .toml or a bundled name (default {DEFAULT_SCENE})")
-    demo.add_argument("--size", type=_parse_size, metavar="WxH", help="window size")
+    _add_scene_options(demo, "window size")
     demo.add_argument("--frame", type=_non_negative, metavar="I",
                       help="freeze scene time at frame I")
     demo.add_argument("--frames", type=_positive, metavar="N",
@@ -191,15 +213,16 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "noise": cmd_noise, "bench": cmd_bench,
                     "report": report_cli.run}
         return commands[args.command](args)
-    except (SceneError, ContextError, UsageError) as exc:
+    except (SceneError, ContextError, UsageError, CaptureError) as exc:
         print(f"noisefx {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except ShaderError as exc:
         print(f"noisefx {args.command}: shader error: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"noisefx {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        why = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        print(f"noisefx {args.command}: {why}", file=sys.stderr)
+        return 143 if isinstance(exc, Terminated) else 130
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -229,23 +252,42 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def _load(args: argparse.Namespace):
+    """The scene with --size/--seed/--fps and every --set applied (each validated)."""
     config = load_scene(args.scene)
-    if getattr(args, "size", None):
-        config = with_overrides(config, size=args.size)
-    return config
+    config = with_overrides(config, size=getattr(args, "size", None),
+                            fps=getattr(args, "fps", None), seed=getattr(args, "seed", None))
+    return apply_sets(config, getattr(args, "sets", []))
+
+
+def _check_output_file(path: Path, option: str, suffix: str) -> None:
+    if path.suffix.lower() != suffix:
+        raise UsageError(f"{option} must name a {suffix} file, got {path}")
+    if path.is_dir():
+        raise UsageError(f"{option} {path} is a folder; name a {suffix} file")
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"{option} {path}: {parent} is not a folder")
 
 
 def cmd_capture(args: argparse.Namespace) -> int:
-    from app.capture import capture
+    from app.capture import capture, terminate_as_interrupt
 
     config = _load(args)  # validate everything before anything touches the disk
     if args.out.exists() and not args.out.is_dir():
         raise UsageError(f"--out {args.out} exists and is not a folder")
+    if args.stats is not None:
+        _check_output_file(args.stats, "--stats", ".json")
     frames = list(range(args.frames)) if args.frames else [args.frame or 0]
     progress = _ProgressBar(len(frames)) if len(frames) > 1 else None
-    result = capture(config, frames, args.out, backend=args.backend, progress=progress)
-    if progress:
-        progress.close()
+    try:
+        with terminate_as_interrupt():
+            result = capture(config, frames, args.out, backend=args.backend, progress=progress,
+                             stats_path=args.stats)
+    finally:
+        if progress:
+            progress.close()
     w, h = result.size
     per = result.seconds / len(frames)
     print(f"wrote {len(result.paths)} frame(s) {w}x{h} to {args.out} in {result.seconds:.2f} s "

@@ -1,8 +1,12 @@
 """The interactive window: mouse orbit/zoom, WASD fly, Esc quits, F12 writes a screenshot.
 
-Scene time follows the wall clock (``--frame`` freezes it at a fixed frame for inspection).
-Until the user touches the mouse or keys, the camera follows the scene's camera path; after
-that the orbit camera takes over. The title shows frames per second.
+Scene time advances in whole frames of the fixed clock: a :class:`FrameAccumulator` turns wall
+time into frame indices, and the host renders exactly that frame (simulations stepped to it),
+so the window shows the same pixels that ``capture --frame N`` writes (``--frame`` freezes it at
+one frame). Until the user touches the mouse or keys, the camera follows the scene's camera
+path; after that the orbit camera takes over (simulations never see it). The title shows
+frames per second, the frame index and the slowest pass; on exit the last frame shown is
+reported.
 """
 
 from __future__ import annotations
@@ -15,8 +19,10 @@ from pathlib import Path
 from app.capture import write_png_atomic
 from app.gl.window import Window
 from app.scene.camera import OrbitCamera
+from app.scene.clock import FrameAccumulator
 from app.scene.config import SceneConfig
 from app.scene.host import SceneHost
+from app.scene.stats import FrameStats
 
 FLY_SPEED = 2.0  # world units per second at distance 1 (scaled by the orbit distance)
 
@@ -39,10 +45,15 @@ def run_demo(config: SceneConfig, options: DemoOptions,
     orbit: OrbitCamera | None = None
     state = {"drag": None, "shots": 0}
 
+    clock = FrameAccumulator(config.render.fps)
+
+    def shown_frame() -> int:
+        return options.fixed_frame if options.fixed_frame is not None else clock.frame
+
     def take_over() -> OrbitCamera:
         nonlocal orbit
         if orbit is None:
-            orbit = OrbitCamera.from_state(host.camera_at(scene_time()))
+            orbit = OrbitCamera.from_state(host.camera_at(host.clock.time(shown_frame())))
         return orbit
 
     def on_key(_w: object, key: int, _sc: int, action: int, _mods: int) -> None:
@@ -76,18 +87,14 @@ def run_demo(config: SceneConfig, options: DemoOptions,
     glfw.set_scroll_callback(window.handle, on_scroll)
 
     start = time.perf_counter()
-
-    def scene_time() -> float:
-        if options.fixed_frame is not None:
-            return host.clock.time(options.fixed_frame)
-        return time.perf_counter() - start
-
     drawn, last_title, last_frame_time, fps_frames = 0, start, start, 0
+    index = shown_frame()
     try:
         while not window.should_close():
             glfw.poll_events()
             now = time.perf_counter()
-            dt, last_frame_time = min(now - last_frame_time, 0.1), now
+            wall_dt, last_frame_time = now - last_frame_time, now
+            dt = min(wall_dt, 0.1)
             size = window.framebuffer_size()
             if min(size) <= 0:  # minimized: nothing to draw, don't spin
                 time.sleep(0.05)
@@ -98,11 +105,12 @@ def run_demo(config: SceneConfig, options: DemoOptions,
                 cam = take_over()
                 step = FLY_SPEED * dt * max(cam.distance, 0.5)
                 cam.fly(fly[0] * step, fly[1] * step, fly[2] * step)
-            t = scene_time()
-            index = options.fixed_frame if options.fixed_frame is not None else \
-                host.clock.frame_at(t)
-            host.render(index, t, orbit.state() if orbit else None)
-            window.present(host.target.fbo)
+            if drawn > 0:
+                clock.advance(wall_dt)
+            index = shown_frame()
+            host.collect_stats = now - last_title >= 0.5   # one measured frame per title
+            host.frame(index, orbit.state() if orbit else None)
+            window.present(host.targets.output_fbo)
             drawn += 1
             fps_frames += 1
             last = options.frames is not None and drawn >= options.frames
@@ -111,14 +119,23 @@ def run_demo(config: SceneConfig, options: DemoOptions,
             window.swap()
             if now - last_title >= 0.5:
                 fps = fps_frames / (now - last_title)
-                window.set_title(f"noisefx - {config.source.stem} - {fps:.1f} fps")
+                window.set_title(_title(config.source.stem, fps, index, host.stats))
                 last_title, fps_frames = now, 0
             if last:
                 break
     finally:
         host.release()
         window.close()
+    say(f"demo: {drawn} frame(s) drawn; last frame shown: {index}")
     return drawn
+
+
+def _title(stem: str, fps: float, index: int, stats: FrameStats | None) -> str:
+    text = f"noisefx - {stem} - {fps:.1f} fps - frame {index}"
+    slowest = stats.slowest() if stats is not None else None
+    if slowest is not None:
+        text += f" - {slowest.name} {slowest.ms:.1f} ms"
+    return text
 
 
 def _fly_input(glfw: object, handle: object) -> tuple[float, float, float]:

@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 
 from app import paths
+from app.passes.registry import BUILTIN
+from app.passes.sky import SkySettings as SkySection
 from app.scene.config import (
     CameraSection,
     Keyframe,
@@ -21,11 +23,11 @@ from app.scene.config import (
     RenderSection,
     SceneConfig,
     SceneError,
-    SkySection,
     bundled_scenes,
     load_scene,
     parse_scene,
     reference_markdown,
+    scene_decls,
     with_overrides,
 )
 from app.scene.schema import spec_fields
@@ -572,9 +574,10 @@ def test_reference_markdown_mentions_every_section_and_key() -> None:
 
 def test_reference_lists_every_section_of_scene_config() -> None:
     text = reference_markdown()
-    for f in dataclasses.fields(SceneConfig):
-        if "section" in f.metadata:
-            assert f"### `[{f.name}]`" in text
+    decls = scene_decls(BUILTIN)
+    assert [d.name for d in decls] == ["render", "camera", "light", *(s.name for s in BUILTIN)]
+    for d in decls:
+        assert f"### `[{d.name}]`" in text
 
 
 def _dot(a: tuple[float, ...] | list[float], b: tuple[float, ...] | list[float]) -> float:

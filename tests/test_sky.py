@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +12,7 @@ from PIL import Image
 from app.scene.config import load_scene, parse_scene, with_overrides
 from app.scene.host import SceneHost
 from tests.golden import check_golden
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli, xvfb_display
 
 
 def sky_host(ctx) -> SceneHost:
@@ -44,12 +43,15 @@ def test_sky_scene_builds_only_the_sky_program(ctx) -> None:
     host = sky_host(ctx)
     built = host.built()
     programs = [b.name for b in built if b.kind == "program"]
-    assert programs == ["common/fullscreen.vert+sky/sky.frag"]
+    assert programs == ["common/fullscreen.vert+sky/sky.frag",
+                        "common/fullscreen.vert+output/output.frag"]   # the host's output step
     textures = sorted(b.name for b in built if b.kind == "texture")
-    assert textures == ["target/color", "target/depth"]  # no gradient texture: none asked for
+    # no gradient texture (none asked for), no depth copy (no translucent pass), no noise tables
+    assert textures == ["target/depth", "target/hdr", "target/output"]
     assert [b.name for b in built if b.kind == "buffer"] == []
     w, h = GOLDEN_SIZE
-    assert host.res.total_bytes() == w * h * 4 * 2  # RGBA8 colour + 32-bit depth
+    # RGBA16F HDR + 32-bit depth + RGBA8 output
+    assert host.res.total_bytes() == w * h * (8 + 4 + 4)
     host.release()
 
 
@@ -58,10 +60,18 @@ def test_scene_without_sections_builds_no_program(ctx, tmp_path: Path) -> None:
                          tmp_path / "empty.toml")
     host = SceneHost(ctx, config)
     assert host.pass_names() == []
-    assert [b for b in host.built() if b.kind == "program"] == []
+    programs = [b.name for b in host.built() if b.kind == "program"]
+    assert programs == ["common/fullscreen.vert+output/output.frag"]  # only the output step
     host.frame(0)
     pixel = host.read_rgb()[0, 0]
-    assert tuple(pixel) == (128, 64, 255)  # background clear colour, 0.5 -> 127.5 rounds up
+    # the background is linear light like everything else: decode (gamma 2.2), tone map
+    # (identity below 0.8, shoulder above), encode; written out here, not by the shader
+    linear = np.array([0.5, 0.25, 1.0]) ** 2.2
+    mapped = np.where(linear < 0.8, linear, 0.8 + 0.2 * (1.0 - np.exp(-(linear - 0.8) / 0.2)))
+    expected = np.round(mapped ** (1 / 2.2) * 255)
+    assert np.abs(pixel.astype(float) - expected).max() <= 1, (pixel, expected)
+    # in-range colours come out as given (within the rounding of one 8-bit level)
+    assert np.abs(pixel[:2].astype(float) - [0.5 * 255, 0.25 * 255]).max() <= 1
     host.release()
 
 
@@ -93,33 +103,8 @@ def test_osmesa_renders_the_sky_scene(tmp_path: Path) -> None:
                  update=False)
 
 
-def _xvfb_display(tmp_path: Path):
-    """A DISPLAY to use: the current one, or a fresh Xvfb (None when Xvfb is not installed)."""
-    import subprocess
-    import time
-
-    if os.environ.get("DISPLAY"):
-        return os.environ["DISPLAY"], None
-    xvfb = shutil.which("Xvfb")
-    if not xvfb:
-        return None, None
-    for number in range(99, 120):
-        if Path(f"/tmp/.X11-unix/X{number}").exists() or Path(f"/tmp/.X{number}-lock").exists():
-            continue
-        proc = subprocess.Popen([xvfb, f":{number}", "-screen", "0", "1024x768x24", "-nolisten",
-                                 "tcp"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        for _ in range(100):
-            if Path(f"/tmp/.X11-unix/X{number}").exists():
-                return f":{number}", proc
-            if proc.poll() is not None:
-                break
-            time.sleep(0.05)
-        proc.kill()
-    return None, None
-
-
 def test_window_shows_the_same_pixels_as_headless(tmp_path: Path) -> None:
-    display, proc = _xvfb_display(tmp_path)
+    display, proc = xvfb_display()
     if display is None:
         if os.environ.get("NOISEFX_REQUIRE_XVFB"):
             pytest.fail("NOISEFX_REQUIRE_XVFB is set but Xvfb is not installed")
@@ -151,5 +136,7 @@ def test_resize_recreates_the_target_and_ignores_minimized(ctx) -> None:
     host.frame(0)
     assert host.read_rgb().shape == (50, 100, 3)
     targets = [b.name for b in host.built() if b.name.startswith("target/")]
-    assert sorted(targets) == ["target/color", "target/depth", "target/fbo"]  # old ones freed
+    # the old ones freed, the new ones made once
+    assert sorted(targets) == ["target/depth", "target/fbo", "target/hdr", "target/output",
+                               "target/output_fbo"]
     host.release()

@@ -21,6 +21,8 @@ from typing import Any
 
 import moderngl
 
+from app.gl.rawgl import remember_proc
+
 MIN_GL = 400  # tessellation shaders need OpenGL 4.0
 BACKENDS = ("auto", "egl", "osmesa")
 ENV_BACKEND = "NOISEFX_BACKEND"
@@ -47,6 +49,9 @@ class GLContext:
     backend: str                      # "egl", "osmesa" or "window"
     proc: Callable[[str], int]        # GL function pointer lookup
     _release: list[Callable[[], None]] = field(default_factory=list, repr=False)
+
+    def __post_init__(self) -> None:
+        remember_proc(self.ctx, self.proc)   # for app.gl.rawgl (clip control, float depth)
 
     @property
     def renderer(self) -> str:

@@ -7,6 +7,8 @@ built nothing.
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,6 +27,7 @@ class Built:
     kind: str    # "program", "buffer", "texture", "framebuffer", "vertex_array"
     name: str    # who made it and what for, e.g. "sky/sky.frag" or "target/color"
     bytes: int   # GPU memory it holds (0 for programs and framebuffers)
+    owner: str = ""  # the pass it was made for ("" = the host: targets, output step)
 
 
 class Resources:
@@ -34,16 +37,38 @@ class Resources:
         self.ctx = ctx
         self.items: list[tuple[Built, Any]] = []
         self.shaders = ShaderCache(ctx, on_build=self._record_program)
+        self.owner = ""
+
+    @contextlib.contextmanager
+    def owned_by(self, owner: str) -> Iterator[None]:
+        """Objects made inside the block are recorded as ``owner``'s (a pass name)."""
+        previous, self.owner = self.owner, owner
+        try:
+            yield
+        finally:
+            self.owner = previous
 
     def _record_program(self, kind: str, name: str, obj: Any) -> None:
-        self.items.append((Built(kind, name, 0), obj))
+        self.items.append((Built(kind, name, 0, self.owner), obj))
+
+    def record(self, kind: str, name: str, obj: Any) -> None:
+        """Take over an object made elsewhere (e.g. by the noise bindings): it is listed in
+        :meth:`built`, counted in :meth:`total_bytes` and released with the rest."""
+        nbytes = 0
+        if kind == "buffer":
+            nbytes = obj.size
+        elif kind == "texture":
+            w, h = obj.size
+            nbytes = w * h * obj.components * _TEXTURE_BYTES.get(obj.dtype, 4)
+        self._add(kind, name, nbytes, obj)
 
     def _add(self, kind: str, name: str, nbytes: int, obj: Any) -> Any:
-        self.items.append((Built(kind, name, int(nbytes)), obj))
+        self.items.append((Built(kind, name, int(nbytes), self.owner), obj))
         return obj
 
     def program(self, **stages: Any) -> moderngl.Program:
-        """See :meth:`ShaderCache.program`; cached programs are recorded once."""
+        """See :meth:`ShaderCache.program` (stage files, ``defines``, ``varyings``,
+        ``search``); cached programs are recorded once."""
         return self.shaders.program(**stages)
 
     def buffer(self, name: str, data: bytes | None = None, reserve: int = 0) -> moderngl.Buffer:

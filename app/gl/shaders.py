@@ -81,11 +81,13 @@ def format_define(name: str, value: Define) -> str:
 
 
 def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
-               root: Path | None = None, read: Callable[[str], str] | None = None) -> Preprocessed:
+               root: Path | Sequence[Path] | None = None,
+               read: Callable[[str], str] | None = None) -> Preprocessed:
     """Expand ``entry`` (a path relative to ``root``) into one compilable source string.
 
     ``read`` maps a relative path to its text (tests pass a dict lookup); by default files are read
-    from ``root`` (default ``app.paths.GLSL_ROOT``, read at call time). Raises
+    from ``root`` (default ``app.paths.GLSL_ROOT``, read at call time; a sequence of folders is
+    searched in order, each file taken from the first that has it). Raises
     :class:`ShaderError` for a missing file, a path leaving the root, a cycle, a missing
     ``#version`` or a ``#version`` inside an included file.
     """
@@ -156,14 +158,15 @@ def map_driver_log(log: str, pre: Preprocessed) -> list[tuple[str, int, str]]:
     return found
 
 
-def _file_reader(root: Path) -> Callable[[str], str]:
-    base = root.resolve()
+def _file_reader(root: Path | Sequence[Path]) -> Callable[[str], str]:
+    bases = [r.resolve() for r in ([root] if isinstance(root, Path) else root)]
 
     def read(name: str) -> str:
-        path = (base / name).resolve()
-        if base not in path.parents:
-            raise FileNotFoundError(name)
-        return path.read_text(encoding="utf-8")
+        for base in bases:
+            path = (base / name).resolve()
+            if base in path.parents and path.is_file():
+                return path.read_text(encoding="utf-8")
+        raise FileNotFoundError(name)
 
     return read
 
@@ -221,20 +224,23 @@ class ShaderCache:
     def program(self, *, vertex: str, fragment: str | None = None,
                 tess_control: str | None = None, tess_evaluation: str | None = None,
                 geometry: str | None = None, defines: Mapping[str, Define] | None = None,
-                varyings: Sequence[str] = ()) -> Any:
-        """A linked ``moderngl.Program`` for the given stage files (paths relative to glsl/)."""
+                varyings: Sequence[str] = (), search: Sequence[Path] = ()) -> Any:
+        """A linked ``moderngl.Program`` for the given stage files (paths relative to glsl/;
+        the folders in ``search`` are tried first, for passes that ship their own GLSL)."""
         stages = dict(zip(_STAGES, (vertex, tess_control, tess_evaluation, geometry, fragment),
                           strict=True))
-        key = (tuple(stages.values()), tuple(sorted((defines or {}).items())), tuple(varyings))
+        roots = (*search, self.root)
+        key = (tuple(stages.values()), tuple(sorted((defines or {}).items())), tuple(varyings),
+               tuple(search))
         if key in self._cache:
             return self._cache[key]
-        pre = {stage: preprocess(path, defines, root=self.root)
+        pre = {stage: preprocess(path, defines, root=roots)
                for stage, path in stages.items() if path}
         try:
             prog = self.ctx.program(**{s: p.source for s, p in pre.items()},
                                     varyings=tuple(varyings))
         except Exception as exc:  # moderngl.Error carries the driver log
-            raise compile_error(str(exc), pre, _file_reader(self.root)) from None
+            raise compile_error(str(exc), pre, _file_reader(roots)) from None
         self._cache[key] = prog
         if self.on_build:
             self.on_build("program", "+".join(p for p in stages.values() if p), prog)

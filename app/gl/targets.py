@@ -1,31 +1,86 @@
-"""The offscreen render target every scene draws into, and its readback.
+"""The shared render targets of a scene: linear HDR colour + depth, the depth copy, the output.
 
-RGBA8 colour plus a depth *texture* (later passes read the occluders' depth). Window and
-headless both render here; the window only blits it, so both produce the same pixels.
+* ``hdr`` (RGBA16F, linear light) and ``depth`` (32-bit float under reversed-Z, see
+  :mod:`app.gl.depth`) form ``fbo``: every phase draws there.
+* ``depth_copy``: after the opaque phase the host blits depth into this sampled texture, so
+  translucent passes can read what was drawn before them (reading ``depth`` itself while it is
+  attached would be a feedback loop). Made only when the scene has a translucent pass.
+* ``output`` (RGBA8, display-encoded) is what the output step writes and what capture reads back
+  and the window blits, so both show the same pixels.
+
+:meth:`SceneTargets.resize` re-creates everything at a new size; the object stays the same, so
+passes read ``frame.targets.<texture>`` each frame and never keep a texture across frames.
 """
 
 from __future__ import annotations
 
+import moderngl
 import numpy as np
 
+from app.gl.depth import DepthConvention
+from app.gl.rawgl import RawGL
 from app.gl.resources import Resources
 
 
-class OffscreenTarget:
-    """A colour + depth framebuffer of a fixed size."""
+class SceneTargets:
+    """HDR colour + depth, the optional depth copy, and the 8-bit output, of one size."""
 
-    def __init__(self, res: Resources, size: tuple[int, int]) -> None:
-        self.size = (int(size[0]), int(size[1]))
-        self.color = res.texture("target/color", self.size, 4)
-        self.depth = res.depth_texture("target/depth", self.size)
-        self.fbo = res.framebuffer("target/fbo", [self.color], self.depth)
+    def __init__(self, res: Resources, size: tuple[int, int], depth: DepthConvention,
+                 raw: RawGL | None, depth_copy: bool) -> None:
+        self.res, self.convention, self.raw, self.wants_copy = res, depth, raw, depth_copy
+        self.size = (0, 0)
+        self._make((int(size[0]), int(size[1])))
+
+    def _depth_texture(self, name: str, size: tuple[int, int]) -> moderngl.Texture:
+        tex = self.res.depth_texture(name, size)
+        if self.convention.float_depth and not (self.raw and self.raw.make_depth32f(tex)):
+            raise RuntimeError("could not allocate a 32-bit float depth buffer")
+        tex.repeat_x = tex.repeat_y = False
+        return tex
+
+    def _make(self, size: tuple[int, int]) -> None:
+        self.size = size
+        self.hdr = self.res.texture("target/hdr", size, 4, dtype="f2")
+        self.hdr.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.depth = self._depth_texture("target/depth", size)
+        self.fbo = self.res.framebuffer("target/fbo", [self.hdr], self.depth)
+        self.depth_copy: moderngl.Texture | None = None
+        self._copy_fbo: moderngl.Framebuffer | None = None
+        if self.wants_copy:
+            self.depth_copy = self._depth_texture("target/depth_copy", size)
+            self.depth_copy.compare_func = ""   # sampled as plain depth values, not a shadow
+            self.depth_copy.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._copy_fbo = self.res.framebuffer("target/depth_copy_fbo", [], self.depth_copy)
+        self.output = self.res.texture("target/output", size, 4)
+        self.output_fbo = self.res.framebuffer("target/output_fbo", [self.output])
 
     def use(self) -> None:
+        """Bind the HDR + depth framebuffer with a full viewport."""
         self.fbo.use()
         self.fbo.viewport = (0, 0, *self.size)
 
+    def copy_depth(self) -> None:
+        """Depth so far -> ``depth_copy`` (leaves ``fbo`` bound)."""
+        if self._copy_fbo is None:
+            raise RuntimeError("this scene has no depth copy (no translucent pass)")
+        if self.raw is not None:
+            self.raw.blit_depth(self.fbo, self._copy_fbo, self.size)
+        else:   # no raw GL: moderngl copies only between framebuffers of equal attachments
+            raise RuntimeError("depth copy needs the context's GL function pointers")
+        self.use()
+
+    def resize(self, size: tuple[int, int]) -> None:
+        self.res.release_prefix("target/")
+        self._make((int(size[0]), int(size[1])))
+
     def read_rgb(self) -> np.ndarray:
-        """The colour buffer as (height, width, 3) uint8, top row first."""
-        data = self.fbo.read(components=3, alignment=1)
+        """The output image as (height, width, 3) uint8, top row first."""
+        data = self.output_fbo.read(components=3, alignment=1)
         img = np.frombuffer(data, dtype=np.uint8).reshape(self.size[1], self.size[0], 3)
+        return np.ascontiguousarray(img[::-1])
+
+    def read_depth(self) -> np.ndarray:
+        """The depth buffer as (height, width) float32 window depths, top row first."""
+        data = self.depth.read(alignment=4)
+        img = np.frombuffer(data, dtype=np.float32).reshape(self.size[1], self.size[0])
         return np.ascontiguousarray(img[::-1])

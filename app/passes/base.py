@@ -1,37 +1,151 @@
-"""What every pass receives per frame, and the interface a pass implements.
+"""The interfaces between the scene host and its passes.
 
-A pass is built from its own config section; it allocates only through :class:`Resources` and
-never reaches into another pass. Shared inputs (camera, time, light) arrive in
-:class:`FrameInputs`.
+A pass is made by its spec's factory from a :class:`BuildContext` and its settings; it
+allocates only through ``build.res`` and never reaches into another pass. Each frame it gets
+:class:`FrameInputs`: the fixed clock, the camera (float64 position, absolute and
+camera-relative matrices), the light, the shared targets and the depth convention. A pass may
+declare ``state`` (:class:`GLState`; default: its phase's), ``simulation`` (a
+:class:`Simulation` the host steps), and ``counters()`` (numbers for the frame statistics).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from app.gl.resources import Resources
+from app.passes.spec import Phase
 from app.scene.camera import CameraState
+
+if TYPE_CHECKING:
+    import moderngl
+
+    from app.gl.depth import DepthConvention
+    from app.gl.slots import Slots
+    from app.gl.targets import SceneTargets
+    from app.noise.bindings import NoiseBindings
+    from app.noise.origin import OriginSplit
+    from app.noise.params import NoiseParams
+    from app.noise.registry import NoiseFunction
+    from app.scene.config import RenderSection
+
+
+@dataclass(frozen=True)
+class GLState:
+    """The GL state a pass draws with; the host sets it before the pass and restores the
+    defaults after (so nothing leaks into the next pass or frame).
+
+    ``blend``: None, "additive" (ONE, ONE), "premultiplied" (ONE, ONE_MINUS_SRC_ALPHA) or
+    "alpha" (SRC_ALPHA, ONE_MINUS_SRC_ALPHA). ``cull``: None, "back" or "front". The depth
+    comparison follows the host's depth convention (reversed-Z: GREATER).
+    """
+
+    depth_test: bool = False
+    depth_write: bool = False
+    blend: str | None = None
+    cull: str | None = None
+    program_point_size: bool = False
+
+    def __post_init__(self) -> None:
+        if self.blend not in (None, "additive", "premultiplied", "alpha"):
+            raise ValueError(f"unknown blend mode {self.blend!r}")
+        if self.cull not in (None, "back", "front"):
+            raise ValueError(f"unknown cull mode {self.cull!r}")
+
+
+PHASE_STATE = {
+    Phase.BACKGROUND: GLState(),
+    Phase.OPAQUE: GLState(depth_test=True, depth_write=True),
+    Phase.TRANSLUCENT: GLState(depth_test=True, depth_write=False, blend="premultiplied"),
+}
+
+
+def check_state(phase: Phase, state: GLState, name: str) -> None:
+    """Reject a state its phase forbids: only opaque passes write depth, opaque passes do not
+    blend (they are drawn before the depth copy and must stay order-independent)."""
+    if state.depth_write and phase is not Phase.OPAQUE:
+        raise ValueError(f"pass {name}: only opaque passes may write depth")
+    if state.blend is not None and phase is Phase.OPAQUE:
+        raise ValueError(f"pass {name}: opaque passes do not blend (use the translucent phase)")
+
+
+@dataclass(frozen=True)
+class BuildContext:
+    """What a pass factory gets: where to allocate, the render settings, its own seed (from
+    ``render.seed`` and its name: :func:`app.passes.spec.pass_seed`), the noise bindings, the
+    texture-unit/binding allocator, the shared targets (read them from the frame inputs each
+    frame: a resize replaces the textures) and the depth convention."""
+
+    name: str
+    res: Resources
+    render: RenderSection
+    seed: int
+    noise: NoiseBindings
+    slots: Slots
+    targets: SceneTargets
+    depth: DepthConvention
+    glsl_search: tuple[Path, ...] = ()
+
+    @property
+    def ctx(self) -> moderngl.Context:
+        return self.res.ctx
+
+    def program(self, **stages: Any) -> moderngl.Program:
+        """A program from GLSL files (see :meth:`app.gl.shaders.ShaderCache.program`); the
+        pass's own GLSL folder is searched first."""
+        return self.res.program(search=self.glsl_search, **stages)
 
 
 @dataclass(frozen=True)
 class FrameInputs:
-    """Everything shared that a pass may use to draw one frame."""
+    """Everything shared that a pass may use to draw one frame.
+
+    Matrices are float32 in pyrr's layout (their bytes upload as GLSL ``mat4``). The
+    ``*_relative`` ones put the camera at the origin: effects send positions relative to the
+    camera (``world - camera_position`` computed in float64) and evaluate noise at
+    camera-relative coordinates through the far-origin path (:meth:`noise_origin`), so no
+    float32 ever holds a large coordinate.
+    """
 
     index: int
-    time: float                      # seconds, double precision, = index / fps in capture
+    time: float                      # seconds, = index / fps (double precision)
+    dt: float                        # 1 / fps, the simulation step
     size: tuple[int, int]
     camera: CameraState
-    view: np.ndarray                 # float32 4x4, pyrr layout (uploads as GLSL mat4)
+    camera_position: np.ndarray      # float64 (3,)
+    view: np.ndarray
     projection: np.ndarray
     view_projection: np.ndarray
     inverse_view_projection: np.ndarray
+    view_relative: np.ndarray        # rotation only
+    view_projection_relative: np.ndarray
+    inverse_view_projection_relative: np.ndarray
     light_direction: tuple[float, float, float]   # unit, towards the sun
-    light_color: tuple[float, float, float]
+    light_color: tuple[float, float, float]       # sRGB as given (shaders decode)
     light_intensity: float
     ambient: float
+    targets: SceneTargets
+    depth: DepthConvention
+
+    def relative(self, points: Any) -> np.ndarray:
+        """World points (float64, any shape (..., 3)) relative to the camera, as float32."""
+        return (np.asarray(points, dtype=np.float64) - self.camera_position).astype(np.float32)
+
+    def noise_origin(self, fn: NoiseFunction, params: NoiseParams, scale: float,
+                     extra: tuple[float, ...] = ()) -> OriginSplit:
+        """The far-origin split of the camera in noise space (``camera_position / scale``,
+        then ``extra`` components, e.g. time as w), per octave for fractal sums: bind it with
+        the program's noise (:meth:`app.noise.bindings.NoiseBindings.bind`) and evaluate
+        noise at ``(world - camera) / scale``."""
+        from app.noise.origin import origin_split
+        from app.noise.params import MAX_OCTAVES
+
+        origin = np.concatenate([self.camera_position / float(scale),
+                                 np.asarray(extra, dtype=np.float64)])[: fn.dim]
+        return origin_split(fn, origin, params.hash, params.lacunarity, MAX_OCTAVES)
 
 
 def set_uniforms(program: Any, values: dict[str, Any]) -> None:
@@ -42,13 +156,35 @@ def set_uniforms(program: Any, values: dict[str, Any]) -> None:
             member.value = value
 
 
+@dataclass(frozen=True)
+class StepInputs:
+    """One simulation step: from state ``index`` to ``index + 1``, starting at ``time``."""
+
+    index: int
+    time: float     # index * dt
+    dt: float
+
+
+class Simulation(Protocol):
+    """State a pass keeps between frames, advanced only by the host's fixed steps.
+
+    Frame ``i`` shows the state after steps ``0 .. i-1`` (``reset`` then ``i`` calls of
+    ``step``), whatever was rendered before; it never depends on the camera or the wall clock.
+    ``snapshot`` returns an opaque copy that ``restore`` brings back exactly.
+    """
+
+    def reset(self, seed: int) -> None: ...
+
+    def step(self, step: StepInputs) -> None: ...
+
+    def snapshot(self) -> Any: ...
+
+    def restore(self, snapshot: Any) -> None: ...
+
+
 class Pass(Protocol):
-    """A renderable effect built from one scene section."""
+    """A renderable effect; see the module docstring for the optional members."""
 
     name: str
 
     def render(self, frame: FrameInputs) -> None: ...
-
-
-class PassFactory(Protocol):
-    def __call__(self, res: Resources, section: Any) -> Pass: ...

@@ -25,8 +25,12 @@ class CameraState:
     far: float
 
     def view(self) -> np.ndarray:
-        return matrix44.create_look_at(Vector3(self.position), Vector3(self.target),
-                                       Vector3(self.up), dtype=np.float32)
+        """The view matrix, computed in float64 (the view direction stays exact far from the
+        origin; the host drops the translation for the camera-relative matrices)."""
+        return matrix44.create_look_at(Vector3(self.position, dtype=np.float64),
+                                       Vector3(self.target, dtype=np.float64),
+                                       Vector3(self.up, dtype=np.float64),
+                                       dtype=np.float64).astype(np.float32)
 
     def projection(self, aspect: float) -> np.ndarray:
         return matrix44.create_perspective_projection(self.fov, aspect, self.near, self.far,

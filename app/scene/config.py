@@ -1,55 +1,60 @@
 """Scene files: TOML in ``assets/scenes/`` -> one frozen, validated :class:`SceneConfig`.
 
-Each ``[table]`` of the file is a frozen dataclass below whose fields are declared with
-:func:`~app.scene.schema.setting` (kind, doc, default); the generic validator in
-:mod:`app.scene.schema` walks them. To add a section: write its dataclass here and add one
-``section(...)`` line to :class:`SceneConfig` (``is_pass=True`` for an effect the host builds
-only when the table is present). The README's scene-file reference is
-:func:`reference_markdown`, generated from the same declarations.
+The fixed sections (``[render]``, ``[camera]``, ``[light]``) are declared here; every pass adds
+one optional section, declared beside the pass (its settings dataclass in its
+:class:`~app.passes.spec.PassSpec`; the list is :mod:`app.passes.registry`). Fields are made
+with :func:`~app.scene.schema.setting` (kind, doc, default) and checked by the generic
+validator in :mod:`app.scene.schema`. ``--set section.key=value`` overrides
+(:func:`apply_sets`) are merged into the parsed document and validated again with the same
+checks and messages. The README's scene-file reference is :func:`reference_markdown`,
+generated from the same declarations.
 """
 
-# setting()/section() return dataclasses.Field objects (like field()); RUF009 cannot see that.
+# setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
 # ruff: noqa: RUF009
 
 from __future__ import annotations
 
 import bisect
-import dataclasses
+import copy
 import math
 import tomllib
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, ClassVar
 
 from app import paths
-from app.scene.schema import (
+from app.passes.registry import BUILTIN, active_specs, draw_order
+from app.passes.spec import PassSpec
+from app.scene.kinds import (
     REQUIRED,
-    Asset,
     Choice,
     Context,
-    Differ,
     Float,
-    Greater,
-    Increasing,
     Int,
-    NotParallel,
-    Rule,
     SceneError,
     Tables,
     Vec,
-    markdown_reference,
-    section,
-    section_fields,
-    setting,
     suggest,
+)
+from app.scene.reference import markdown_reference
+from app.scene.schema import (
+    Differ,
+    Greater,
+    Increasing,
+    NotParallel,
+    Rule,
+    SectionDecl,
+    setting,
     validate_document,
-    validate_section,
 )
 
 __all__ = [
     "CameraSection", "Keyframe", "LightSection", "RenderSection", "SceneConfig", "SceneError",
-    "SkySection", "bundled_scenes", "load_scene", "parse_scene", "reference_markdown",
-    "with_overrides",
+    "apply_sets", "bundled_scenes", "load_scene", "parse_scene", "reference_markdown",
+    "scene_decls", "with_overrides",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -63,14 +68,21 @@ FOV = Float(1.0, 179.0)
 
 @dataclass(frozen=True)
 class RenderSection:
-    """Output image and fixed clock (frame ``i`` is rendered at ``t = i / fps``)."""
+    """Output image, fixed clock (frame `i` is rendered at `t = i / fps`; simulations step by
+    `1 / fps`) and the output step."""
 
     size: tuple[int, int] = setting((640, 360), Vec(2, Int(16, 8192)),
                                     "image width and height in pixels")
     fps: float = setting(30.0, Float(1.0, 240.0), "frames per second of the fixed clock")
-    seed: int = setting(0, Int(0, 2**31 - 1), "seed of every random source (jitter, particles)")
+    seed: int = setting(0, Int(0, 2**31 - 1),
+                        "scene seed: every pass derives its own from it and its name")
     background: Vec3 = setting((0.0, 0.0, 0.0), RGB,
                                "sRGB colour behind everything when no pass covers a pixel")
+    exposure: float = setting(1.0, Float(0.01, 16.0),
+                              "output step: scale on the linear image before tone mapping")
+    snapshot_every: int = setting(0, Int(0, 100_000),
+                                  "simulation snapshots every N frames (0: none); rendering "
+                                  "an earlier frame then replays at most N steps")
 
 
 @dataclass(frozen=True)
@@ -182,39 +194,58 @@ class LightSection:
     ambient: float = setting(0.15, Float(0.0, 1.0), "share of uniform sky light in shading")
 
 
-@dataclass(frozen=True)
-class SkySection:
-    """Gradient sky with a sun disc drawn where ``light.direction`` points."""
-
-    zenith: Vec3 = setting((0.18, 0.36, 0.72), RGB, "colour straight up")
-    horizon: Vec3 = setting((0.70, 0.80, 0.92), RGB, "colour at the horizon")
-    ground: Vec3 = setting((0.30, 0.28, 0.25), RGB, "colour below the horizon")
-    sun_size: float = setting(1.5, Float(0.05, 20.0), "angular radius of the sun disc, degrees")
-    sun_glow: float = setting(0.35, Float(0.0, 1.0), "strength of the halo around the sun")
-    sun_intensity: float = setting(4.0, Float(0.0, 100.0), "brightness of the disc (x color)")
-    exposure: float = setting(1.0, Float(0.01, 16.0), "scale applied before tone mapping")
-    gradient: Path | None = setting(
-        "", Asset((".png",)),
-        "PNG whose column 0 (top to bottom) replaces the zenith-to-horizon blend")
 
 
 @dataclass(frozen=True)
 class SceneConfig:
-    """A whole scene, validated once. Pass sections are None when their table is absent."""
+    """A whole scene, validated once.
+
+    ``passes`` holds the present pass sections by name, in draw order (phase, then registry
+    order); ``config.<pass name>`` is that pass's settings, or None when its table is absent.
+    ``specs`` is the pass list the scene was validated against; ``raw`` the TOML document
+    (with ``--set`` overrides merged), kept so overrides are validated like the file.
+    """
 
     source: Path
-    render: RenderSection = section(RenderSection)
-    camera: CameraSection = section(CameraSection)
-    light: LightSection = section(LightSection)
-    sky: SkySection | None = section(SkySection, is_pass=True)
+    render: RenderSection = field(default_factory=RenderSection)
+    camera: CameraSection = field(default_factory=CameraSection)
+    light: LightSection = field(default_factory=LightSection)
+    passes: Mapping[str, Any] = field(default_factory=dict)
+    specs: tuple[PassSpec, ...] = field(default=BUILTIN, compare=False, repr=False)
+    raw: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
-    def pass_sections(self) -> dict[str, object]:
-        """The present pass sections, by name, in the fixed order declared above (draw order).
+    def __getattr__(self, name: str) -> Any:
+        # only called for names that are not fields: pass sections by name
+        if name.startswith("__"):
+            raise AttributeError(name)
+        specs = self.__dict__.get("specs", ())
+        if any(s.name == name for s in specs):
+            return self.__dict__["passes"].get(name)
+        raise AttributeError(f"{type(self).__name__} has no section or pass {name!r}")
 
-        The order does not depend on the order of tables in the file.
-        """
-        return {f.name: getattr(self, f.name) for f in section_fields(type(self))
-                if f.metadata["is_pass"] and getattr(self, f.name) is not None}
+    def pass_sections(self) -> dict[str, Any]:
+        """The present pass sections, by name, in draw order (not the order in the file)."""
+        return dict(self.passes)
+
+    def spec(self, name: str) -> PassSpec:
+        return next(s for s in self.specs if s.name == name)
+
+
+FIXED: tuple[SectionDecl, ...] = (
+    SectionDecl("render", RenderSection),
+    SectionDecl("camera", CameraSection),
+    SectionDecl("light", LightSection),
+)
+
+
+def scene_decls(specs: Sequence[PassSpec]) -> tuple[SectionDecl, ...]:
+    """The document's sections: the fixed ones, then one optional section per pass spec."""
+    phase = {0: "background", 1: "opaque", 2: "translucent"}
+    return FIXED + tuple(
+        SectionDecl(s.name, s.settings, optional=True,
+                    intro=f"Optional: when the table is present the pass is built "
+                    f"({phase[int(s.phase)]} phase), when absent it is not.")
+        for s in specs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -226,16 +257,28 @@ def _context(source: Path, label: str | None = None) -> Context:
     return Context(label or str(source), base, (base, paths.ASSETS_ROOT))
 
 
-def parse_scene(text: str, source: Path) -> SceneConfig:
-    """Parse and validate scene TOML; relative asset paths resolve from ``source``'s folder."""
+def _build(raw: dict[str, Any], ctx: Context, source: Path,
+           specs: tuple[PassSpec, ...]) -> SceneConfig:
+    values = validate_document(scene_decls(specs), raw, ctx)
+    passes = {s.name: values[s.name] for s in draw_order(specs) if values[s.name] is not None}
+    return SceneConfig(source=source, render=values["render"], camera=values["camera"],
+                       light=values["light"], passes=MappingProxyType(passes), specs=specs,
+                       raw=MappingProxyType(raw))
+
+
+def parse_scene(text: str, source: Path, specs: Sequence[PassSpec] | None = None
+                ) -> SceneConfig:
+    """Parse and validate scene TOML; relative asset paths resolve from ``source``'s folder.
+
+    ``specs``: the passes the scene may use (default: :func:`app.passes.registry.active_specs`).
+    """
     source = Path(source)
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(str(source), "", None, f"TOML syntax error: {exc}") from None
-    cfg: SceneConfig = validate_document(SceneConfig, raw, _context(source),
-                                         source=source.resolve())
-    return cfg
+    chosen = active_specs() if specs is None else tuple(specs)
+    return _build(raw, _context(source), source.resolve(), chosen)
 
 
 def bundled_scenes() -> list[str]:
@@ -243,7 +286,7 @@ def bundled_scenes() -> list[str]:
     return sorted(p.stem for p in paths.SCENES_ROOT.glob("*.toml") if p.is_file())
 
 
-def load_scene(ref: str | Path) -> SceneConfig:
+def load_scene(ref: str | Path, specs: Sequence[PassSpec] | None = None) -> SceneConfig:
     """Load a scene from a ``.toml`` path, or by bundled name (``"sky"``).
 
     A ``Path``, or a string that ends in ``.toml`` or contains a path separator, is a file; any
@@ -271,20 +314,82 @@ def load_scene(ref: str | Path) -> SceneConfig:
         raise SceneError(str(path), "", None, f"not UTF-8 text ({exc.reason})") from None
     except OSError as exc:
         raise SceneError(str(path), "", None, f"cannot read: {exc.strerror}") from None
-    return parse_scene(text, path)
+    return parse_scene(text, path, specs)
+
+
+# ---------------------------------------------------------------------------------------------
+# overrides
+
+
+def parse_set(text: str) -> tuple[list[str], object]:
+    """``"section.key=value"`` -> (key path, value). The value is read as a TOML value
+    (``2``, ``true``, ``[256, 144]``, ``"x"``); anything that is not one is a plain string, so
+    ``fire.variant=flow3`` works without quotes."""
+    key, sep, value_text = text.partition("=")
+    parts = key.strip().split(".")
+    if not sep or len(parts) < 2 or not all(p.strip() for p in parts):
+        raise SceneError("--set", "", text, "expected section.key=value, e.g. sky.sun_size=2")
+    if any(not p.replace("_", "").isalnum() for p in parts):
+        raise SceneError("--set", key.strip(), value_text, "keys are names like sky.sun_size "
+                         "(arrays of tables such as camera.path cannot be set one entry at a "
+                         "time)")
+    try:
+        value = tomllib.loads(f"v = {value_text.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = value_text.strip()
+    return [p.strip() for p in parts], value
+
+
+def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> SceneConfig:
+    """``cfg`` with ``section.key=value`` overrides, validated exactly like the file (same
+    kinds, rules and messages; errors name the key and ``<label>`` as the file)."""
+    if not sets:
+        return cfg
+    raw = copy.deepcopy(_plain(cfg.raw))
+    for text in sets:
+        path, value = parse_set(text)
+        section = path[0]
+        known = [d.name for d in scene_decls(cfg.specs)]
+        if section not in known:
+            near = suggest(section, known)
+            tail = f"did you mean '{near}'?" if near else "sections: " + ", ".join(known)
+            raise SceneError(label, ".".join(path), value, f"unknown section; {tail}")
+        if any(d.name == section and d.optional for d in scene_decls(cfg.specs)) \
+                and section not in raw:
+            raise SceneError(label, ".".join(path), value,
+                             f"this scene has no [{section}] table; add one to the scene file "
+                             "to build that pass")
+        table = raw.setdefault(section, {})
+        for part in path[1:-1]:
+            sub = table.get(part)
+            table = table.setdefault(part, {}) if sub is None else sub
+            if not isinstance(table, dict):
+                raise SceneError(label, ".".join(path), value, f"{part} is not a table")
+        table[path[-1]] = value
+    return _build(raw, _context(cfg.source, label), cfg.source, cfg.specs)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
 
 
 def with_overrides(cfg: SceneConfig, *, size: tuple[int, int] | None = None,
                    fps: float | None = None, seed: int | None = None) -> SceneConfig:
     """``cfg`` with ``[render]`` values replaced (e.g. from the command line), validated like
     file values; errors name ``render.<key>`` and the file as ``<source> (override)``."""
-    raw: dict[str, Any] = {k: v for k, v in (("size", size), ("fps", fps), ("seed", seed))
-                           if v is not None}
-    if not raw:
-        return cfg
-    ctx = _context(cfg.source, f"{cfg.source} (override)")
-    render = validate_section(RenderSection, raw, ctx, "render", base=cfg.render)
-    return dataclasses.replace(cfg, render=render)
+    sets = [f"render.{k}={_toml(v)}" for k, v in (("size", size), ("fps", fps), ("seed", seed))
+            if v is not None]
+    return apply_sets(cfg, sets, label=f"{cfg.source} (override)")
+
+
+def _toml(value: object) -> str:
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    if isinstance(value, float) and not math.isfinite(value):
+        return {math.inf: "inf", -math.inf: "-inf"}.get(value, "nan")
+    return repr(value) if isinstance(value, float) else str(value)
 
 
 _PREAMBLE = """
@@ -295,9 +400,15 @@ rejected; arrays must have exactly the listed length; unknown keys and tables ar
 Asset paths resolve relative to the scene file's folder, then the bundled assets folder,
 and must stay inside one of them (no `../` or symlink escapes). Colours are sRGB (display)
 values 0..1, as a colour picker shows them; passes decode them to linear light.
+`noisefx capture|demo|report --set section.key=value` (repeatable) overrides any key with the
+same checks and messages; the value is read as TOML (`2`, `true`, `[256, 144]`), else as a
+string.
 """
 
 
 def reference_markdown() -> str:
-    """The README's scene-file reference (every section and key), generated from the schema."""
-    return markdown_reference(SceneConfig, _PREAMBLE)
+    """The README's scene-file reference (every section and key of the built-in passes)."""
+    from app.noise.settings import TABLE_TITLE, NoiseSettings
+
+    return markdown_reference(scene_decls(BUILTIN), _PREAMBLE,
+                              shared_tables=[(TABLE_TITLE, NoiseSettings)])

@@ -1,38 +1,96 @@
 """The scene host: builds exactly the passes a scene asks for and renders frames offscreen.
 
-``SceneHost(ctx, config)`` -> one pass per present section (in the registry's order) -> each
-``frame(i)`` sets the fixed clock (``t = i / fps``), computes the camera with pyrr and renders all
-passes into the offscreen target. ``built()`` lists every GL object the scene allocated.
+``SceneHost(ctx, config)`` -> one pass per present section, from the pass specs
+(:mod:`app.passes.registry`), each made from a :class:`~app.passes.base.BuildContext` (its seed,
+the noise bindings, the texture-unit allocator, the shared targets). ``frame(i)`` then:
+
+1. sets the fixed clock (``t = i / fps``) and brings every simulation to step ``i``
+   (:class:`~app.scene.simulation.Stepper`: forward, or rewind to a snapshot / reset and
+   replay; never the camera, never the wall clock);
+2. renders the phases into one linear HDR target with one depth buffer: background (no depth),
+   opaque (depth test + write), the depth copy (only if a translucent pass exists),
+   translucent (depth test, no write, blending), each pass with its declared GL state set
+   before it and GL's defaults restored after it;
+3. runs the output step (``render.exposure``, tone map, sRGB) into the 8-bit image that capture
+   reads back and the window blits.
+
+Depth follows :mod:`app.gl.depth` (reversed-Z with float depth where GL 4.5 allows).
+``built()`` lists every GL object the scene allocated; ``stats`` (when enabled) the last
+frame's :class:`~app.scene.stats.FrameStats`.
 """
 
 from __future__ import annotations
+
+import time
+from typing import Any
 
 import moderngl
 import numpy as np
 from pyrr import matrix44
 
+from app.gl import state as gl_state
+from app.gl.depth import STANDARD, DepthConvention
+from app.gl.rawgl import RawGL
 from app.gl.resources import Built, Resources
-from app.gl.targets import OffscreenTarget
-from app.passes.base import FrameInputs, Pass
-from app.passes.registry import ORDER, PASSES
+from app.gl.slots import Slots
+from app.gl.targets import SceneTargets
+from app.noise.bindings import NoiseBindings
+from app.passes.base import PHASE_STATE, BuildContext, FrameInputs, GLState, Pass, check_state
+from app.passes.spec import PassSpec, Phase, pass_seed
 from app.scene.camera import CameraState
 from app.scene.clock import FixedClock
 from app.scene.config import SceneConfig
+from app.scene.simulation import Stepper
+from app.scene.stats import FrameStats, PassStats
+
+
+def _linear(srgb: tuple[float, float, float]) -> tuple[float, float, float]:
+    """sRGB colour -> linear light, as ``lib/color.glsl`` decodes (gamma 2.2)."""
+    r, g, b = (max(c, 0.0) ** 2.2 for c in srgb)
+    return r, g, b
 
 
 class SceneHost:
-    """Owns the passes and the render target of one scene on one context."""
+    """Owns the passes, simulations and render targets of one scene on one context."""
 
     def __init__(self, ctx: moderngl.Context, config: SceneConfig,
                  size: tuple[int, int] | None = None) -> None:
         self.ctx, self.config = ctx, config
         self.clock = FixedClock(config.render.fps)
         self.res = Resources(ctx)
-        sections = config.pass_sections()
-        self.passes: list[Pass] = [PASSES[name](self.res, sections[name])
-                                   for name in ORDER if name in sections]
-        self.size = tuple(size or config.render.size)
-        self.target = OffscreenTarget(self.res, self.size)
+        self.slots = Slots.for_context(ctx)
+        self.noise = NoiseBindings(ctx, self.slots, on_build=self.res.record)
+        self.raw = RawGL.of(ctx)
+        self.depth = (DepthConvention(reversed=True, float_depth=True)
+                      if self.raw is not None and self.raw.has_clip_control else STANDARD)
+        self.size = tuple(int(v) for v in (size or config.render.size))
+        specs = [config.spec(name) for name in config.passes]
+        translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)
+        self.targets = SceneTargets(self.res, self.size, self.depth, self.raw, translucent)
+        self.passes: list[tuple[PassSpec, Pass, GLState]] = []
+        for spec in specs:
+            with self.res.owned_by(spec.name):
+                made = spec.factory(self._build_context(spec), config.passes[spec.name])
+            state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
+            check_state(spec.phase, state, spec.name)
+            self.passes.append((spec, made, state))
+        sims = [(sim, pass_seed(config.render.seed, spec.name)) for spec, p, _ in self.passes
+                if (sim := getattr(p, "simulation", None)) is not None]
+        self.stepper = Stepper(sims, 1.0 / config.render.fps, config.render.snapshot_every)
+        self.output = self.res.program(vertex="common/fullscreen.vert",
+                                       fragment="output/output.frag")
+        self._output_vao = self.res.vertex_array("output/fullscreen", self.output)
+        self.collect_stats = False
+        self.stats: FrameStats | None = None
+        self._queries: dict[str, Any] = {}
+
+    def _build_context(self, spec: PassSpec) -> BuildContext:
+        search = (spec.glsl_root,) if spec.glsl_root else ()
+        return BuildContext(spec.name, self.res, self.config.render,
+                            pass_seed(self.config.render.seed, spec.name), self.noise,
+                            self.slots, self.targets, self.depth, search)
+
+    # -- frames --------------------------------------------------------------------------------
 
     def camera_at(self, t: float) -> CameraState:
         cam = self.config.camera
@@ -40,48 +98,119 @@ class SceneHost:
         return CameraState(tuple(position), tuple(target), tuple(up), fov, cam.near, cam.far)
 
     def frame(self, index: int, camera: CameraState | None = None) -> None:
-        """Render frame ``index`` (at ``t = index / fps``) into :attr:`target`."""
-        self.render(index, self.clock.time(index), camera)
+        """Render frame ``index`` (scene time ``index / fps``, simulations after ``index``
+        steps) into the targets; ``camera`` overrides the scene's camera (the demo's orbit)."""
+        start = time.perf_counter()
+        t = self.clock.time(index)
+        self.targets.use()          # a complete framebuffer bound, also for transform feedback
+        steps = self.stepper.advance_to(index)
+        gl_state.restore(self.ctx, self.targets.fbo)
+        if self.collect_stats:
+            self.ctx.finish()
+        step_ms = (time.perf_counter() - start) * 1000.0
+        inputs = self.inputs(index, t, camera or self.camera_at(t))
+        if self.raw is not None and self.depth.reversed:
+            self.raw.clip_control(zero_to_one=True)
+        try:
+            stats = self._draw(inputs)
+        finally:
+            if self.raw is not None and self.depth.reversed:
+                self.raw.clip_control(zero_to_one=False)
+            gl_state.restore(self.ctx, self.targets.fbo)
+        if self.collect_stats:
+            self.ctx.finish()
+            total = (time.perf_counter() - start) * 1000.0
+            self.stats = FrameStats(index, t, total, steps.steps, step_ms, tuple(stats))
 
-    def render(self, index: int, t: float, camera: CameraState | None = None) -> None:
-        """Render scene time ``t`` into :attr:`target` (``camera`` overrides the scene's)."""
-        state = camera or self.camera_at(t)
+    def inputs(self, index: int, t: float, state: CameraState) -> FrameInputs:
+        """The per-frame inputs of every pass for ``state`` at scene time ``t``."""
         aspect = self.size[0] / self.size[1]
-        view, proj = state.view(), state.projection(aspect)
-        view_proj = matrix44.multiply(view, proj)
+        view = state.view()
+        proj = self.depth.projection(state.fov, aspect, state.near, state.far)
+        rel = view.copy()
+        rel[3, :3] = 0.0                                  # rotation only: camera at the origin
+        vp, vp_rel = matrix44.multiply(view, proj), matrix44.multiply(rel, proj)
         light = self.config.light
-        inputs = FrameInputs(
-            index=index, time=t, size=self.size, camera=state, view=view, projection=proj,
-            view_projection=view_proj,
-            inverse_view_projection=matrix44.inverse(view_proj).astype(np.float32),
+        return FrameInputs(
+            index=index, time=t, dt=1.0 / self.config.render.fps, size=self.size, camera=state,
+            camera_position=np.asarray(state.position, dtype=np.float64),
+            view=view, projection=proj, view_projection=vp,
+            inverse_view_projection=_inverse(vp), view_relative=rel,
+            view_projection_relative=vp_rel, inverse_view_projection_relative=_inverse(vp_rel),
             light_direction=tuple(light.direction), light_color=tuple(light.color),
-            light_intensity=light.intensity, ambient=light.ambient)
-        self.target.use()
-        self.ctx.depth_mask = True
-        self.ctx.clear(*self.config.render.background, 1.0, depth=1.0)
-        for p in self.passes:
+            light_intensity=light.intensity, ambient=light.ambient, targets=self.targets,
+            depth=self.depth)
+
+    def _draw(self, inputs: FrameInputs) -> list[PassStats]:
+        ctx, stats = self.ctx, []
+        self.targets.use()
+        ctx.clear(*_linear(self.config.render.background), 1.0, depth=self.depth.clear)
+        copied = False
+        for spec, p, state in self.passes:
+            if spec.phase is Phase.TRANSLUCENT and not copied:
+                self.targets.copy_depth()
+                copied = True
+            self.targets.use()
+            gl_state.apply(ctx, self.targets.fbo, state, self.depth)
+            with self.res.owned_by(spec.name):   # noise tables a pass's first bind makes
+                if self.collect_stats:
+                    stats.append(self._measured(spec.name, p, inputs))
+                else:
+                    p.render(inputs)
+            gl_state.restore(ctx, self.targets.fbo)
+        self._output_step()
+        return stats
+
+    def _measured(self, name: str, p: Pass, inputs: FrameInputs) -> PassStats:
+        query = self._queries.get(name)
+        if query is None:
+            query = self._queries[name] = self.ctx.query(primitives=True)
+        self.ctx.finish()
+        start = time.perf_counter()
+        with query:
             p.render(inputs)
+        self.ctx.finish()
+        ms = (time.perf_counter() - start) * 1000.0
+        counters = getattr(p, "counters", None)
+        return PassStats(name, ms, int(query.primitives),
+                         dict(counters()) if counters is not None else {})
+
+    def _output_step(self) -> None:
+        unit = self.slots.texture_unit("output/hdr")
+        self.targets.output_fbo.use()
+        self.targets.output_fbo.viewport = (0, 0, *self.size)
+        self.targets.hdr.use(unit)
+        self.output["u_hdr"].value = unit
+        self.output["u_exposure"].value = self.config.render.exposure
+        self._output_vao.render(moderngl.TRIANGLES, vertices=3)
+
+    # -- output, size, accounting ------------------------------------------------------------
 
     def read_rgb(self) -> np.ndarray:
         """The last frame as (height, width, 3) uint8, top row first."""
-        return self.target.read_rgb()
+        return self.targets.read_rgb()
 
     def resize(self, size: tuple[int, int]) -> None:
-        """Re-create the target at a new size (the window's framebuffer changed)."""
+        """Re-create the targets at a new size (the window's framebuffer changed)."""
         size = (int(size[0]), int(size[1]))
         if size == self.size or min(size) <= 0:
             return
-        self.res.release_prefix("target/")
         self.size = size
-        self.target = OffscreenTarget(self.res, size)
+        self.targets.resize(size)
 
     def built(self) -> list[Built]:
         """Every GL object this scene allocated: programs, buffers, textures, framebuffers."""
         return self.res.built()
 
     def pass_names(self) -> list[str]:
-        return [p.name for p in self.passes]
+        return [spec.name for spec, _, _ in self.passes]
 
     def release(self) -> None:
+        """Release every GL object of the scene (the noise bindings' ones included: they were
+        recorded in :attr:`res`)."""
+        self._queries.clear()
         self.res.release()
 
+
+def _inverse(m: np.ndarray) -> np.ndarray:
+    return np.linalg.inv(m.astype(np.float64)).astype(np.float32)

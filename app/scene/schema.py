@@ -1,373 +1,38 @@
-"""Generic field specs and validation for the scene file (TOML -> frozen dataclasses).
+"""Section fields, rules and validation of the scene file (TOML -> frozen dataclasses).
 
 A section is a frozen dataclass whose fields are made by :func:`setting`; each field carries a
-:class:`Spec` (a value *kind*, a one-line doc, the TOML default) in its metadata. Cross-field
-constraints are declared as :class:`Rule` objects in the class attribute ``RULES``. The
-validator (:func:`validate_section`, :func:`validate_document`) only walks those fields, kinds
-and rules; it knows no key by name. The scene-file reference is generated from the same
-metadata (:func:`markdown_reference`), so the documentation cannot drift from the checks.
+:class:`Spec` (a value *kind* from :mod:`app.scene.kinds`, a one-line doc, the TOML default) in
+its metadata. Constraints between fields of one section are :class:`Rule` objects in the class
+attribute ``RULES``; constraints that span sections (a key that needs another section present)
+are :class:`SceneRule` objects in ``SCENE_RULES``. The validator (:func:`validate_section`,
+:func:`validate_document`) only walks those fields, kinds and rules; it knows no key by name.
+The scene-file reference (:mod:`app.scene.reference`) is generated from the same metadata, so
+the documentation cannot drift from the checks.
 
-Every failure is a :class:`SceneError` whose message is one line:
-``<file>: <key.path> = <value>: <what is allowed>``.
+A document is a list of :class:`SectionDecl`: the fixed sections (render, camera, light) and
+one optional section per registered pass (``app.passes.registry``).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import datetime
-import difflib
 import math
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, ClassVar, Protocol
-
-_REPR_LIMIT = 80  # longest value repr shown in a message; the full value stays on the error
-
-
-class _Missing:
-    """Marker for a required key that is absent (shown as ``<missing>``)."""
-
-    def __repr__(self) -> str:
-        return "<missing>"
-
-
-MISSING: Any = _Missing()
-REQUIRED: Any = _Missing()  # pass as ``setting(REQUIRED, ...)`` for a key with no default
-
-
-def show(value: object) -> str:
-    """A value as the message shows it: TOML-like (tuples as lists, paths as strings), clipped."""
-
-    def plain(v: object) -> object:
-        if isinstance(v, (tuple, list)):
-            return [plain(x) for x in v]
-        if isinstance(v, dict):
-            return {k: plain(x) for k, x in v.items()}
-        if isinstance(v, Path):
-            return str(v)
-        return v
-
-    text = repr(plain(value)).replace("\n", " ")
-    return text if len(text) <= _REPR_LIMIT else text[: _REPR_LIMIT - 3] + "..."
-
-
-class SceneError(Exception):
-    """A scene file (or override) that cannot be used; ``str(err)`` is one line.
-
-    ``file`` is the scene file (as given), ``key`` the dotted key path (``camera.path[2].time``;
-    empty for whole-file problems such as TOML syntax), ``value`` the offending value and
-    ``allowed`` what would have been accepted.
-    """
-
-    def __init__(self, file: str, key: str, value: object, allowed: str) -> None:
-        self.file, self.key, self.value, self.allowed = str(file), key, value, allowed
-        if key:
-            message = f"{self.file}: {key} = {show(value)}: {allowed}"
-        else:
-            message = f"{self.file}: {allowed}"
-        super().__init__(" ".join(message.splitlines()))
-
-    def __reduce__(self) -> tuple[type, tuple[str, str, object, str]]:
-        return (SceneError, (self.file, self.key, self.value, self.allowed))
-
-
-class KindError(Exception):
-    """Raised by a kind's ``coerce``; the argument says what is allowed (caller adds the key)."""
-
-
-@dataclass(frozen=True)
-class Context:
-    """Where values come from: the file name for messages and the folders asset paths may use."""
-
-    file: str
-    base_dir: Path  # the scene file's folder: relative asset paths resolve from here first
-    roots: tuple[Path, ...]  # every asset must resolve inside one of these (scene folder, assets)
-
-
-def suggest(word: str, choices: Iterable[str]) -> str | None:
-    """The closest of ``choices`` to a misspelt ``word`` (difflib), or None when none is close."""
-    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
-    return close[0] if close else None
-
-
-def type_label(value: object) -> str:
-    """The TOML name of a Python value's type, for "got ..." in messages."""
-    if isinstance(value, bool):
-        return "boolean"
-    if isinstance(value, int):
-        return "integer"
-    if isinstance(value, float):
-        return "float"
-    if isinstance(value, str):
-        return "string"
-    if isinstance(value, (list, tuple)):
-        return "array"
-    if isinstance(value, dict):
-        return "table"
-    if isinstance(value, (datetime.date, datetime.time)):
-        return "date/time"
-    return type(value).__name__
-
-
-def fmt_num(x: float) -> str:
-    """A bound as the docs print it: ints exactly, floats short (``30``, ``0.05``, ``1e6``)."""
-    if isinstance(x, int):
-        return str(x)
-    return f"{x:g}".replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
-
-
-def toml_literal(value: object) -> str:
-    """A Python default written as TOML (for the reference tables)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, (tuple, list)):
-        return "[" + ", ".join(toml_literal(v) for v in value) + "]"
-    return str(value)
-
-
-# ---------------------------------------------------------------------------------------------
-# value kinds
-
-
-class Kind(Protocol):
-    """A value type: how it is named in docs, what it allows, and how a TOML value is checked."""
-
-    type_name: str
-
-    def allowed(self) -> str:
-        """What is accepted, as a noun phrase ("a finite number in 1..240")."""
-        ...
-
-    def coerce(self, value: object, ctx: Context | None) -> object:
-        """The stored value for a TOML value; raises :class:`KindError` when it is not allowed."""
-        ...
-
-
-@dataclass(frozen=True)
-class Float:
-    """A finite number (TOML float or integer; never a boolean, NaN or ±inf), optionally bounded."""
-
-    lo: float | None = None
-    hi: float | None = None
-    lo_open: bool = False  # True: lo itself is excluded (``> lo``)
-    type_name: ClassVar[str] = "float"
-
-    def range_text(self) -> str:
-        if self.lo is not None and self.hi is not None and not self.lo_open:
-            return f"{fmt_num(self.lo)}..{fmt_num(self.hi)}"
-        parts = []
-        if self.lo is not None:
-            parts.append(f"{'>' if self.lo_open else '>='} {fmt_num(self.lo)}")
-        if self.hi is not None:
-            parts.append(f"<= {fmt_num(self.hi)}")
-        return " and ".join(parts) or "any"
-
-    def allowed(self) -> str:
-        text = self.range_text()
-        if text == "any":
-            return "a finite number"
-        return f"a finite number {'in ' if '..' in text else ''}{text}"
-
-    def coerce(self, value: object, ctx: Context | None) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise KindError(f"{self.allowed()} (got {type_label(value)})")
-        try:
-            x = float(value)
-        except OverflowError:
-            raise KindError(f"{self.allowed()} (too large)") from None
-        if not math.isfinite(x):
-            raise KindError(f"{self.allowed()} (NaN and inf are not allowed)")
-        too_low = self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)
-        if too_low or (self.hi is not None and x > self.hi):
-            raise KindError(self.allowed())
-        return x
-
-
-@dataclass(frozen=True)
-class Int:
-    """A TOML integer (never a float, even ``3.0``, nor a boolean) in ``lo..hi``."""
-
-    lo: int
-    hi: int
-    type_name: ClassVar[str] = "int"
-
-    def range_text(self) -> str:
-        return f"{self.lo}..{self.hi}"
-
-    def allowed(self) -> str:
-        return f"an integer in {self.range_text()}"
-
-    def coerce(self, value: object, ctx: Context | None) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise KindError(f"{self.allowed()} (got {type_label(value)})")
-        if not self.lo <= value <= self.hi:
-            raise KindError(self.allowed())
-        return value
-
-
-@dataclass(frozen=True)
-class Choice:
-    """One of a fixed set of strings."""
-
-    values: tuple[str, ...]
-    type_name: ClassVar[str] = "string"
-
-    def range_text(self) -> str:
-        return ", ".join(f'"{v}"' for v in self.values)
-
-    def allowed(self) -> str:
-        return f"one of {self.range_text()}"
-
-    def coerce(self, value: object, ctx: Context | None) -> str:
-        if not isinstance(value, str):
-            raise KindError(f"{self.allowed()} (got {type_label(value)})")
-        if value not in self.values:
-            near = suggest(value, self.values)
-            raise KindError(self.allowed() + (f"; did you mean '{near}'?" if near else ""))
-        return value
-
-
-@dataclass(frozen=True)
-class Vec:
-    """A TOML array of exactly ``n`` elements of one kind, stored as a tuple.
-
-    ``nonzero`` rejects the zero vector; ``normalize`` stores it scaled to length 1 (computed
-    without overflow, so huge or tiny components are fine).
-    """
-
-    n: int
-    elem: Float | Int
-    nonzero: bool = False
-    normalize: bool = False
-    label: str = ""  # e.g. "RGB": shown as the type instead of "array of 3 floats"
-
-    @property
-    def type_name(self) -> str:
-        plural = f"{self.n} {self.elem.type_name}s"
-        return f"{self.label} ({plural})" if self.label else f"array of {plural}"
-
-    def range_text(self) -> str:
-        text = self.elem.range_text()
-        extra = "non-zero" + (", stored normalized" if self.normalize else "")
-        if text == "any":
-            return extra if self.nonzero else "any"
-        return f"each {text}" + (f"; {extra}" if self.nonzero else "")
-
-    def allowed(self) -> str:
-        text = f"an array of {self.n} elements, each {self.elem.allowed()}"
-        return text + ("; not the zero vector" if self.nonzero else "")
-
-    def coerce(self, value: object, ctx: Context | None) -> tuple[Any, ...]:
-        if not isinstance(value, (list, tuple)):
-            raise KindError(f"{self.allowed()} (got {type_label(value)})")
-        if len(value) != self.n:
-            raise KindError(f"{self.allowed()} (got {len(value)} elements)")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(self.elem.coerce(item, ctx))
-            except KindError as exc:
-                inner, base = str(exc), self.elem.allowed()
-                why = inner[len(base):].strip(" ()") if inner.startswith(base) else inner
-                raise KindError(f"{self.allowed()} (element [{i}] = {show(item)} is not"
-                                f"{'; ' + why if why else ''})") from None
-        if self.nonzero or self.normalize:
-            scale = max(abs(c) for c in out)
-            if scale == 0:
-                raise KindError(self.allowed())
-            if self.normalize:
-                scaled = [c / scale for c in out]
-                length = math.sqrt(sum(c * c for c in scaled))
-                out = [c / length for c in scaled]
-        return tuple(out)
-
-
-@dataclass(frozen=True)
-class Asset:
-    """A path to a data file shipped with a scene, stored as the resolved absolute Path.
-
-    A relative path is looked up in the scene file's folder, then in the bundled assets folder;
-    an absolute one is taken as is. Whatever it names must resolve (symlinks followed) inside one
-    of those folders, exist as a file, end in one of ``exts``, and (for ``.png``) start with the
-    PNG signature. ``""`` means "none" and is stored as None.
-    """
-
-    exts: tuple[str, ...]
-    type_name: ClassVar[str] = "asset path"
-
-    _PNG_SIGNATURE: ClassVar[bytes] = b"\x89PNG\r\n\x1a\n"
-
-    def range_text(self) -> str:
-        return (f"{'/'.join(self.exts)} file in the scene's folder or the bundled assets "
-                f'folder; "" = none')
-
-    def allowed(self) -> str:
-        return f'a {self.range_text()}'
-
-    def coerce(self, value: object, ctx: Context | None) -> Path | None:
-        if not isinstance(value, str):
-            raise KindError(f"{self.allowed()} (got {type_label(value)})")
-        if value == "":
-            return None
-        if ctx is None or "\x00" in value:
-            raise KindError(self.allowed())
-        given = Path(value)
-        if given.suffix.lower() not in self.exts:
-            raise KindError(f"a path ending in {' or '.join(self.exts)}")
-        resolved = self._find(given, ctx)
-        if resolved.suffix.lower() == ".png":
-            try:
-                with resolved.open("rb") as fh:
-                    head = fh.read(len(self._PNG_SIGNATURE))
-            except OSError as exc:
-                raise KindError(f"a readable PNG file ({exc.strerror})") from None
-            if head != self._PNG_SIGNATURE:
-                raise KindError(f"a PNG file ({resolved} is not one)")
-        return resolved
-
-    @staticmethod
-    def _find(given: Path, ctx: Context) -> Path:
-        roots = [r.resolve() for r in ctx.roots]
-        bases = [ctx.base_dir.resolve(), *roots]
-        candidates = [given] if given.is_absolute() else [b / given for b in dict.fromkeys(bases)]
-        escaped: list[Path] = []  # candidates that resolve outside every root
-        for cand in candidates:
-            try:
-                real = cand.resolve()
-            except (OSError, RuntimeError):  # symlink loop
-                continue
-            inside = any(real.is_relative_to(r) for r in roots)
-            if inside and real.is_file():
-                return real
-            if not inside:
-                escaped.append(real)
-        where = " and ".join(str(r) for r in roots)
-        if any(p.exists() for p in escaped) or len(escaped) == len(candidates):
-            raise KindError(f"a file inside {where} (this resolves to {escaped[0]})")
-        raise KindError(f"an existing file (not found in {where})")
-
-
-@dataclass(frozen=True)
-class Tables:
-    """A TOML array of tables (``[[camera.path]]``), each validated as the section ``cls``."""
-
-    cls: type
-    type_name: ClassVar[str] = "array of tables"
-
-    def range_text(self) -> str:
-        return "see the [[...]] table below"
-
-    def allowed(self) -> str:
-        return "an array of tables"
-
-    def coerce(self, value: object, ctx: Context | None) -> tuple[Any, ...]:
-        raise NotImplementedError  # validate_section handles Tables itself (needs the key path)
-
+from typing import Any
+
+from app.scene.kinds import (
+    MISSING,
+    REQUIRED,
+    Context,
+    KindError,
+    SceneError,
+    Table,
+    Tables,
+    show,
+    suggest,
+    type_label,
+)
 
 # ---------------------------------------------------------------------------------------------
 # fields, rules
@@ -391,24 +56,17 @@ def setting(default: object, kind: Any, doc: str, *, default_doc: str = "") -> A
     """A section field: ``default`` is the TOML value (checked by ``kind`` here, at import).
 
     ``REQUIRED`` makes the key mandatory; ``None`` makes it optional with no value (the code
-    using it supplies one, described by ``default_doc``).
+    using it supplies one, described by ``default_doc``). A :class:`Table` field's default is
+    always its kind's ``default`` instance (pass ``None``).
     """
+    if isinstance(kind, Table):
+        default = kind.default
     spec = Spec(kind, doc, default, default_doc)
     if default is REQUIRED:
         return dataclasses.field(metadata={"spec": spec})
-    stored = default if default is None or isinstance(kind, Tables) else kind.coerce(default, None)
+    nested = isinstance(kind, (Tables, Table))
+    stored = default if default is None or nested else kind.coerce(default, None)
     return dataclasses.field(default=stored, metadata={"spec": spec})
-
-
-def section(cls: type, *, is_pass: bool = False) -> Any:
-    """A top-level table of the document: always present (defaults) or, for a pass, optional.
-
-    A pass section is None when its table is absent: the host then builds no pass for it.
-    """
-    meta = {"section": cls, "is_pass": is_pass}
-    if is_pass:
-        return dataclasses.field(default=None, metadata=meta)
-    return dataclasses.field(default_factory=cls, metadata=meta)
 
 
 class Rule:
@@ -514,6 +172,35 @@ class NotParallel(Rule):
         return f"`{self.axis}` not parallel to `{self.to} - {self.frm}`{also}"
 
 
+
+class SceneRule:
+    """A constraint between sections of one scene; ``check`` gets every present section by
+    name (absent pass sections are missing from the mapping) and yields (key, value, allowed),
+    the key relative to the section that declares the rule."""
+
+    def check(self, section: Any, sections: Mapping[str, Any]) -> Iterator[tuple[str, object, str]]:
+        raise NotImplementedError
+
+    def doc(self) -> str:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Needs(SceneRule):
+    """When the boolean ``key`` is true, the section ``other`` must be in the scene."""
+
+    key: str
+    other: str
+
+    def check(self, section: Any, sections: Mapping[str, Any]) -> Iterator[tuple[str, object, str]]:
+        value = getattr(section, self.key)
+        if value and sections.get(self.other) is None:
+            yield self.key, value, f"needs a [{self.other}] section in the scene"
+
+    def doc(self) -> str:
+        return f"`{self.key}` = true needs a `[{self.other}]` section"
+
+
 # ---------------------------------------------------------------------------------------------
 # validation
 
@@ -562,6 +249,13 @@ def validate_section(cls: type, raw: object, ctx: Context, prefix: str, base: An
             values[f.name] = tuple(validate_section(spec.kind.cls, item, ctx, f"{key}[{i}]")
                                    for i, item in enumerate(value))
             continue
+        if isinstance(spec.kind, Table):
+            start = getattr(base, f.name) if base is not None else spec.kind.default
+            obj = validate_section(spec.kind.cls, value, ctx, key, base=start)
+            for rel, bad, allowed in spec.kind.check(obj) if spec.kind.check else ():
+                raise SceneError(ctx.file, f"{key}.{rel}", bad, allowed)
+            values[f.name] = obj
+            continue
         try:
             values[f.name] = spec.kind.coerce(value, ctx)
         except KindError as exc:
@@ -573,78 +267,47 @@ def validate_section(cls: type, raw: object, ctx: Context, prefix: str, base: An
     return obj
 
 
-def section_fields(root: type) -> list[dataclasses.Field[Any]]:
-    """The fields of the document class that are sections, in declaration order."""
-    return [f for f in dataclasses.fields(root) if "section" in f.metadata]
+@dataclass(frozen=True)
+class SectionDecl:
+    """One top-level table of a scene document.
+
+    ``optional`` sections (passes) are None when their table is absent, and then nothing of
+    them is built; the others are always present (defaults apply). ``intro`` is the sentence
+    the reference adds after the section's docstring.
+    """
+
+    name: str
+    cls: type
+    optional: bool = False
+    intro: str = ""
 
 
-def validate_document(root: type, raw: dict[str, Any], ctx: Context, **extra: Any) -> Any:
-    """Build the document class ``root`` from a parsed TOML file: each section in turn.
+def validate_document(decls: Sequence[SectionDecl], raw: dict[str, Any], ctx: Context
+                      ) -> dict[str, Any]:
+    """Every declared section of a parsed TOML document, by name (None: absent optional one).
 
     Unknown top-level names are rejected (with a hint when the name is a key of some section,
-    e.g. ``fps`` -> ``render.fps``). ``extra`` fills the non-section fields (e.g. ``source``).
+    e.g. ``fps`` -> ``render.fps``). After every section validated on its own, the sections'
+    ``SCENE_RULES`` are checked against the whole document.
     """
-    secs = section_fields(root)
-    names = [f.name for f in secs]
+    names = [d.name for d in decls]
     hints = {}
-    for f in reversed(secs):
-        for sf in spec_fields(f.metadata["section"]):
-            hints[sf.name] = f"{f.name}.{sf.name}"
+    for d in reversed(decls):
+        for sf in spec_fields(d.cls):
+            hints[sf.name] = f"{d.name}.{sf.name}"
     _reject_unknown(raw, names, ctx, "", what="section", hints=hints)
-    values = {f.name: validate_section(f.metadata["section"], raw[f.name], ctx, f.name)
-              for f in secs if f.name in raw}
-    return root(**extra, **values)
-
-
-# ---------------------------------------------------------------------------------------------
-# reference
-
-
-def _first_paragraph(cls: type) -> str:
-    doc = (cls.__doc__ or "").strip().split("\n\n")[0]
-    return " ".join(doc.split()).replace("``", "`")
-
-
-def _table_md(cls: type, title: str, intro: str) -> list[str]:
-    lines = [f"### `{title}`", "", _first_paragraph(cls) + (f" {intro}" if intro else ""), "",
-             "| key | type | default | allowed | description |",
-             "|---|---|---|---|---|"]
-    nested = []
-    for f in spec_fields(cls):
-        spec: Spec = f.metadata["spec"]
-        if spec.required:
-            default = "required"
-        elif spec.default_doc:
-            default = spec.default_doc
-        elif spec.default is None:
-            default = "none"
+    values: dict[str, Any] = {}
+    for d in decls:
+        if d.name in raw:
+            values[d.name] = validate_section(d.cls, raw[d.name], ctx, d.name)
         else:
-            default = f"`{toml_literal(spec.default)}`"
-        allowed = spec.kind.range_text()
-        if isinstance(spec.kind, Tables):
-            sub = f"{title.strip('[]')}.{f.name}"
-            allowed = f"see `[[{sub}]]`"
-            nested.append((spec.kind.cls, f"[[{sub}]]"))
-        lines.append(f"| `{f.name}` | {spec.kind.type_name} | {default} | {allowed} | "
-                     f"{spec.doc} |")
-    rules = [r.doc() for r in getattr(cls, "RULES", ())]
-    if rules:
-        lines += ["", "Also: " + "; ".join(rules) + "."]
-    lines.append("")
-    for sub_cls, sub_title in nested:
-        lines += _table_md(sub_cls, sub_title, "")
-    return lines
-
-
-def markdown_reference(root: type, preamble: str = "") -> str:
-    """The scene-file reference for ``root``: one table per section (and nested array of tables).
-
-    Generated from the field metadata, so it always matches what the validator accepts.
-    """
-    lines = [preamble.strip(), ""] if preamble else []
-    for f in section_fields(root):
-        cls = f.metadata["section"]
-        intro = ("Optional: when the table is present the pass is built, when absent it is not."
-                 if f.metadata["is_pass"] else "Always present; defaults apply when absent.")
-        lines += _table_md(cls, f"[{f.name}]", intro)
-    return "\n".join(lines).rstrip() + "\n"
+            values[d.name] = None if d.optional else d.cls()
+    present = {k: v for k, v in values.items() if v is not None}
+    for d in decls:
+        section = values[d.name]
+        if section is None:
+            continue
+        for rule in getattr(d.cls, "SCENE_RULES", ()):
+            for rel, value, allowed in rule.check(section, present):
+                raise SceneError(ctx.file, f"{d.name}.{rel}", value, allowed)
+    return values

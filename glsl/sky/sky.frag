@@ -1,15 +1,16 @@
 #version 410 core
 // Gradient sky with a sun disc and glow: the background of every scene.
-// in: v_ndc; out: display-encoded colour. The view ray comes from the inverse view-projection.
-// Colour uniforms arrive as sRGB and are decoded here; elevation e = ray.y: zenith..horizon
-// above the horizon, horizon..ground below. The glow lobes (exponents 256 and 24) are tuned by eye.
+// in: v_ndc; out: linear HDR radiance (x u_exposure; the host's output step tone-maps and
+// encodes). The view ray comes from the camera-relative inverse view-projection (camera at the
+// origin). Colour uniforms arrive as sRGB and are decoded here; elevation e = ray.y:
+// zenith..horizon above the horizon, horizon..ground below. The glow lobes (exponents 256 and
+// 24) are tuned by eye.
 #include "lib/color.glsl"
 
 in vec2 v_ndc;
 out vec4 f_color;
 
-uniform mat4 u_inverse_view_projection;
-uniform vec3 u_camera_position;
+uniform mat4 u_inverse_view_projection;   // camera-relative
 uniform vec3 u_sun_direction;     // unit, towards the sun
 uniform vec3 u_sun_color;
 uniform float u_sun_intensity;
@@ -37,9 +38,9 @@ vec3 sky_color(in vec3 ray) {
 }
 
 void main() {
-    // view ray through this pixel
-    vec4 far_point = u_inverse_view_projection * vec4(v_ndc, 1.0, 1.0);
-    vec3 ray = normalize(far_point.xyz / far_point.w - u_camera_position);
+    // view ray through this pixel (any point on it: the camera sits at the origin)
+    vec4 point = u_inverse_view_projection * vec4(v_ndc, 1.0, 1.0);
+    vec3 ray = normalize(point.xyz / point.w);
 
     vec3 color = sky_color(ray);
 
@@ -51,5 +52,5 @@ void main() {
     float glow = u_sun_glow * (pow(c, 256.0) + 0.25 * pow(c, 24.0));
     color += decode_srgb(u_sun_color) * (disc * u_sun_intensity + glow);
 
-    f_color = vec4(encode_srgb(tonemap(color, u_exposure)), 1.0);
+    f_color = vec4(color * u_exposure, 1.0);
 }

@@ -1,0 +1,71 @@
+"""The host's fixed-step clock for simulations: frame ``i`` shows the state after ``i`` steps.
+
+Every simulation of a scene advances together, one step of ``dt = 1 / fps`` at a time, from a
+reset with its pass's seed. :meth:`Stepper.advance_to` brings them to any frame: forward by
+stepping; backward by restoring the latest snapshot at or before it (taken every
+``snapshot_every`` steps, when that is > 0) or by resetting and replaying. So a frame's state
+never depends on which frames were rendered before it, nor on the camera or the wall clock.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from app.passes.base import Simulation, StepInputs
+
+
+@dataclass
+class StepReport:
+    """What the last :meth:`Stepper.advance_to` did (for the frame statistics)."""
+
+    steps: int = 0            # steps run
+    restored: int | None = None   # the snapshot step it rewound to, if any
+    reset: bool = False
+    seconds: float = 0.0      # wall time (the caller finishes the GPU when it measures)
+
+
+@dataclass
+class Stepper:
+    sims: Sequence[tuple[Simulation, int]]   # (simulation, seed to reset it with)
+    dt: float
+    snapshot_every: int = 0
+    step: int | None = None                  # current state index; None before the first reset
+    snapshots: dict[int, list[Any]] = field(default_factory=dict)
+    last: StepReport = field(default_factory=StepReport)
+
+    def advance_to(self, frame: int) -> StepReport:
+        """Bring every simulation to the state of ``frame`` (after ``frame`` steps)."""
+        if frame < 0:
+            raise ValueError(f"frame index must be >= 0, got {frame}")
+        report = StepReport()
+        start = time.perf_counter()
+        if self.sims:
+            if self.step is None or frame < self.step:
+                self._rewind(frame, report)
+            while self.step < frame:
+                k = self.step
+                for sim, _ in self.sims:
+                    sim.step(StepInputs(k, k * self.dt, self.dt))
+                self.step = k + 1
+                report.steps += 1
+                if self.snapshot_every > 0 and self.step % self.snapshot_every == 0 \
+                        and self.step not in self.snapshots:
+                    self.snapshots[self.step] = [sim.snapshot() for sim, _ in self.sims]
+        report.seconds = time.perf_counter() - start
+        self.last = report
+        return report
+
+    def _rewind(self, frame: int, report: StepReport) -> None:
+        usable = [k for k in self.snapshots if k <= frame]
+        if usable:
+            k = max(usable)
+            for (sim, _), snap in zip(self.sims, self.snapshots[k], strict=True):
+                sim.restore(snap)
+            self.step, report.restored = k, k
+            return
+        for sim, seed in self.sims:
+            sim.reset(seed)
+        self.step, report.reset = 0, True

@@ -1,0 +1,168 @@
+"""capture/demo with scene overrides (--seed, --fps, --set), frame statistics, output paths
+that cannot be made, SIGTERM during a capture, and the demo's window showing exactly the frame
+capture writes (the counter simulation under Xvfb)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.cli import main
+from tests.scenes import ROOT, read_png, run_cli, xvfb_display
+
+COUNTER = str(Path(__file__).parent / "scenes" / "test_counter.toml")
+PLUGINS = {"NOISEFX_PASS_MODULES": "tests.fixture_passes"}
+
+
+def test_seed_and_set_on_the_command_line(tmp_path: Path) -> None:
+    code = main(["capture", "sky", "--seed", "7", "--set", "sky.sun_size=2", "--frame", "3",
+                 "--size", "64x36", "--out", str(tmp_path / "a")])
+    assert code == 0
+    bigger = read_png(tmp_path / "a" / "frame_00003.png")
+    main(["capture", "sky", "--frame", "3", "--size", "64x36", "--out", str(tmp_path / "b")])
+    plain = read_png(tmp_path / "b" / "frame_00003.png")
+    assert bigger.shape == (36, 64, 3) and not np.array_equal(bigger, plain)   # a larger sun
+    code = main(["capture", "sky", "--set", "render.size=[48, 20]", "--set", "render.fps=10",
+                 "--frame", "3", "--out", str(tmp_path / "c")])
+    assert code == 0 and read_png(tmp_path / "c" / "frame_00003.png").shape == (20, 48, 3)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--set", "sky.nope=1"], "sky.nope"),
+    (["--set", "sky.sun_size=abc"], "sky.sun_size"),
+    (["--set", "sky.sun_size=90"], "sky.sun_size"),
+    (["--set", "sky.sun_size=true"], "sky.sun_size"),
+    (["--set", "render.size=[64]"], "render.size"),
+    (["--set", "skye.sun_size=2"], "did you mean 'sky'"),
+    (["--set", "sky.sun_size"], "section.key=value"),
+    (["--set", "camera.path[0].time=1"], "camera.path[0].time"),
+    (["--fps", "0"], "render.fps"),
+    (["--fps", "fast"], "--fps"),
+    (["--seed", "-3"], "--seed"),
+    (["--stats", "s.txt"], ".json"),
+])
+def test_bad_overrides_exit_2_with_one_line_naming_the_key(
+        args: list[str], needle: str, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    try:
+        code = main(["capture", "sky", "--out", str(out), *args])
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.count("\n") == 1, err
+    assert needle in err
+    assert not out.exists()
+
+
+def test_set_messages_are_the_scene_files(capsys: pytest.CaptureFixture[str],
+                                          tmp_path: Path) -> None:
+    scene = tmp_path / "s.toml"
+    scene.write_text("[sky]\nsun_size = 90\n")
+    assert main(["capture", str(scene), "--out", str(tmp_path / "o")]) == 2
+    from_file = capsys.readouterr().err.split(": ", 2)[-1]
+    assert main(["capture", "sky", "--set", "sky.sun_size=90", "--out", str(tmp_path / "o")]) == 2
+    from_set = capsys.readouterr().err.split(": ", 2)[-1]
+    assert from_file.split(": ", 1)[1] == from_set.split(": ", 1)[1]   # same "= 90: allowed"
+    assert "--set" in from_set or "--set" in capsys.readouterr().err
+
+
+def test_set_on_a_section_the_scene_lacks(capsys: pytest.CaptureFixture[str],
+                                          tmp_path: Path) -> None:
+    scene = tmp_path / "s.toml"
+    scene.write_text("[render]\nsize = [32, 16]\n")
+    assert main(["capture", str(scene), "--set", "sky.sun_size=2",
+                 "--out", str(tmp_path / "o")]) == 2
+    assert "has no [sky] table" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("where", ["file", "proc"])
+def test_out_that_cannot_be_created_is_one_line(where: str, tmp_path: Path) -> None:
+    if where == "file":
+        (tmp_path / "a_file").write_text("x")
+        out = tmp_path / "a_file" / "frames"
+    else:
+        out = Path("/proc/noisefx_cannot_be_here")
+    result = run_cli("capture", "sky", "--size", "32x16", "--out", str(out))
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    assert str(out) in result.stderr
+    assert not out.exists()
+
+
+def test_stats_file_has_every_frame_and_pass(tmp_path: Path) -> None:
+    stats = tmp_path / "deep" / "stats.json"
+    result = run_cli("capture", COUNTER, "--frames", "3", "--out", str(tmp_path / "f"),
+                     "--stats", str(stats), env=PLUGINS)
+    assert result.returncode == 0, result.stderr
+    data = json.loads(stats.read_text())
+    assert data["renderer"] and len(data["frames"]) == 3
+    assert [f["index"] for f in data["frames"]] == [0, 1, 2]
+    assert [f["steps"] for f in data["frames"]] == [0, 1, 1]
+    last = data["frames"][-1]
+    assert [p["name"] for p in last["passes"]] == ["sky", "test_counter"]
+    assert last["passes"][1]["primitives"] == 48
+    assert last["passes"][1]["counters"] == {"steps_taken": 2.0}
+    assert all(p["ms"] > 0 for f in data["frames"] for p in f["passes"])
+
+
+def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
+    out = tmp_path / "frames"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "app", "capture", "sky", "--frames", "2000",
+                             "--size", "320x180", "--out", str(out)], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(out.glob("frame_*.png"))) < 3:
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert "terminated" in err.splitlines()[-1]
+    assert "Traceback" not in err
+    assert list(out.glob(".*")) == []          # no temporary files
+    frames = sorted(out.glob("frame_*.png"))
+    assert 3 <= len(frames) < 2000
+    for path in frames:                        # every frame written is a complete PNG
+        with Image.open(path) as img:
+            img.load()
+            assert img.size == (320, 180)
+
+
+def test_demo_window_shows_the_frame_capture_writes(tmp_path: Path) -> None:
+    display, proc = xvfb_display()
+    if display is None:
+        if os.environ.get("NOISEFX_REQUIRE_XVFB"):
+            pytest.fail("NOISEFX_REQUIRE_XVFB is set but Xvfb is not installed")
+        pytest.skip("no display and no Xvfb for the window path")
+    shot = tmp_path / "window.png"
+    try:
+        windowed = run_cli("demo", COUNTER, "--size", "128x72", "--frames", "12",
+                           "--screenshot", str(shot), env={**PLUGINS, "DISPLAY": display})
+        assert windowed.returncode == 0, windowed.stderr
+    finally:
+        if proc is not None:
+            proc.terminate()
+            proc.wait(10)
+    shown = int(re.search(r"last frame shown: (\d+)", windowed.stderr).group(1))
+    assert shown > 0   # the accumulator advanced the simulation with wall time
+    headless = run_cli("capture", COUNTER, "--size", "128x72", "--frame", str(shown),
+                       "--out", str(tmp_path), env=PLUGINS)
+    assert headless.returncode == 0, headless.stderr
+    assert np.array_equal(read_png(shot), read_png(tmp_path / f"frame_{shown:05d}.png"))
+    before = run_cli("capture", COUNTER, "--size", "128x72", "--frame", str(shown - 1),
+                     "--out", str(tmp_path / "prev"), env=PLUGINS)
+    assert before.returncode == 0
+    assert not np.array_equal(read_png(shot),
+                              read_png(tmp_path / "prev" / f"frame_{shown - 1:05d}.png"))

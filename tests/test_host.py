@@ -1,0 +1,184 @@
+"""The scene host: pass specs, phases over shared targets, GL state, seeds, the far-origin
+inputs and simulations - generated for every registered pass, and proved with the test passes
+(``tests/fixture_passes.py``) before any effect exists."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from app.passes.base import PHASE_STATE, GLState, check_state
+from app.passes.registry import BUILTIN, check_specs, draw_order, plugin_specs
+from app.passes.spec import Phase
+from app.scene.config import apply_sets, load_scene, parse_scene, scene_decls
+from app.scene.host import SceneHost
+from tests import fixture_passes
+from tests.golden import check_golden
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
+
+ALL = BUILTIN + fixture_passes.SPECS
+LEAKY = (fixture_passes.LEAK, *ALL)
+SIZE = GOLDEN_SIZE
+
+
+def scene_of(spec, specs=ALL, sets: tuple[str, ...] = ()):
+    """The spec's own scene at the golden size, with ``sets`` applied."""
+    cfg = load_scene(spec.scene_name, specs=specs)
+    return apply_sets(cfg, [f"render.size=[{SIZE[0]}, {SIZE[1]}]", *sets])
+
+
+def render(ctx, cfg, frames=(GOLDEN_FRAME,)) -> np.ndarray:
+    host = SceneHost(ctx, cfg)
+    try:
+        for i in frames:
+            host.frame(i)
+        return host.read_rgb()
+    finally:
+        host.release()
+
+
+def same(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and bool(np.array_equal(a, b))
+
+
+# ---------------------------------------------------------------------------------------------
+# the one list
+
+
+def test_schema_and_draw_order_come_from_the_spec_list() -> None:
+    decls = scene_decls(ALL)
+    assert [d.name for d in decls if d.optional] == [s.name for s in ALL]
+    assert all(d.cls is s.settings for d, s in zip(decls[3:], ALL, strict=True))
+    order = [s.name for s in draw_order(ALL)]
+    assert order == ["sky", "test_box", "test_counter", "test_quad"]   # by phase, then list
+    text = "".join(f"[{s.name}]\n" for s in reversed(ALL))            # file order is ignored
+    cfg = parse_scene(text, Path("/x/s.toml"), specs=ALL)
+    assert list(cfg.passes) == order
+    assert list(cfg.pass_sections()) == order
+
+
+def test_spec_names_are_unique_and_not_fixed_sections() -> None:
+    with pytest.raises(ValueError, match="taken"):
+        check_specs((*BUILTIN, BUILTIN[0]))
+    with pytest.raises(ValueError, match="taken"):
+        check_specs((dataclasses.replace(BUILTIN[0], name="render"),))
+    with pytest.raises(ValueError, match="cannot import"):
+        plugin_specs("no_such_module_here")
+    assert plugin_specs("tests.fixture_passes") == fixture_passes.SPECS
+
+
+def test_every_builtin_pass_has_a_bundled_scene_and_a_golden() -> None:
+    from app.scene.config import bundled_scenes
+
+    golden = Path(__file__).parent / "golden"
+    for spec in BUILTIN:
+        assert spec.scene_name in bundled_scenes(), spec.name
+        assert (golden / f"{spec.name}.png").is_file(), spec.name
+        assert spec.name in load_scene(spec.scene_name).passes
+
+
+@pytest.mark.parametrize("spec", BUILTIN, ids=lambda s: s.name)
+def test_golden_of_every_builtin_pass(ctx, gl, spec, update_goldens: bool) -> None:
+    check_golden(spec.name, render(ctx, scene_of(spec, BUILTIN)), gl.renderer, update_goldens)
+
+
+def test_phase_states_and_what_they_forbid() -> None:
+    assert PHASE_STATE[Phase.BACKGROUND] == GLState()
+    assert PHASE_STATE[Phase.OPAQUE] == GLState(depth_test=True, depth_write=True)
+    assert not PHASE_STATE[Phase.TRANSLUCENT].depth_write
+    assert PHASE_STATE[Phase.TRANSLUCENT].blend is not None
+    with pytest.raises(ValueError, match="only opaque passes may write depth"):
+        check_state(Phase.TRANSLUCENT, GLState(depth_test=True, depth_write=True), "x")
+    with pytest.raises(ValueError, match="do not blend"):
+        check_state(Phase.OPAQUE, GLState(blend="additive"), "x")
+    with pytest.raises(ValueError):
+        GLState(blend="multiply")
+
+
+# ---------------------------------------------------------------------------------------------
+# generated for every registered pass
+
+
+@pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
+def test_absent_section_builds_nothing_of_the_pass(ctx, spec) -> None:
+    cfg = scene_of(spec)
+    others = {k: v for k, v in cfg.raw.items() if k != spec.name}
+    host = SceneHost(ctx, parse_scene(_toml(others), cfg.source, specs=ALL))
+    try:
+        assert spec.name not in host.pass_names()
+        assert [b for b in host.built() if b.owner == spec.name] == []
+        host.frame(1)
+        assert [b for b in host.built() if b.owner == spec.name] == []
+    finally:
+        host.release()
+    host = SceneHost(ctx, cfg)
+    try:
+        assert spec.name in host.pass_names()
+        assert [b for b in host.built() if b.owner == spec.name]     # it did build something
+    finally:
+        host.release()
+
+
+@pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
+def test_frame_is_the_same_fresh_after_a_later_frame_and_twice(ctx, spec) -> None:
+    cfg = scene_of(spec)
+    fresh = render(ctx, cfg, (12,))
+    assert same(fresh, render(ctx, cfg, (30, 12)))        # a later frame first (rewind)
+    assert same(fresh, render(ctx, cfg, (12, 12)))        # twice
+    assert same(fresh, render(ctx, cfg, (5, 12)))         # an earlier frame first (forward)
+
+
+@pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
+def test_no_gl_state_leaks_into_a_pass_or_the_next_scene(ctx, spec) -> None:
+    cfg = scene_of(spec, sets=("render.background=[0.3, 0.4, 0.5]",))
+    alone = render(ctx, cfg)
+    # a pass that changes blending, culling, depth and wireframe behind the host's back, drawn
+    # first: the host restores GL's defaults after it, so the image is the same
+    leaky = load_scene(spec.scene_name, specs=LEAKY)
+    leaky = apply_sets(dataclasses.replace(leaky, raw={**leaky.raw, "test_leak": {}}),
+                       [f"render.size=[{SIZE[0]}, {SIZE[1]}]",
+                        "render.background=[0.3, 0.4, 0.5]"])
+    host = SceneHost(ctx, leaky)
+    assert host.pass_names()[0] == "test_leak"
+    host.frame(GOLDEN_FRAME)
+    with_leak = host.read_rgb()
+    host.release()
+    assert same(alone, with_leak)
+    # and another scene rendered on the same context in between changes nothing
+    other = scene_of(ALL[(ALL.index(spec) + 1) % len(ALL)])
+    render(ctx, other)
+    assert same(alone, render(ctx, cfg))
+
+
+def _toml(raw: dict) -> str:
+    """A parsed TOML document written back (tables of scalars, arrays and sub-tables)."""
+    lines: list[str] = []
+
+    def value(v: object) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, str):
+            return '"' + v + '"'
+        if isinstance(v, (list, tuple)):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+
+    def table(prefix: str, body: dict) -> None:
+        scalars = {k: v for k, v in body.items() if not isinstance(v, dict)
+                   and not (isinstance(v, list) and v and isinstance(v[0], dict))}
+        lines.append(f"[{prefix}]")
+        lines.extend(f"{k} = {value(v)}" for k, v in scalars.items())
+        for k, v in body.items():
+            if isinstance(v, dict):
+                table(f"{prefix}.{k}", v)
+            elif isinstance(v, list) and v and isinstance(v[0], dict):
+                for item in v:
+                    lines.append(f"[[{prefix}.{k}]]")
+                    lines.extend(f"{a} = {value(b)}" for a, b in item.items())
+
+    for name, body in raw.items():
+        table(name, dict(body))
+    return "\n".join(lines) + "\n"
