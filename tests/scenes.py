@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,6 +37,34 @@ def write_scene(folder: Path, text: str, name: str = "scene.toml") -> Path:
     path = folder / name
     path.write_text(text)
     return path
+
+
+@contextlib.contextmanager
+def xvfb() -> Iterator[str]:
+    """A DISPLAY for the window path for the duration of the block: the current one or a fresh
+    Xvfb (stopped after). Skips without one, fails if ``NOISEFX_REQUIRE_XVFB`` is set (CI)."""
+    display, proc = xvfb_display()
+    if display is None:
+        if os.environ.get("NOISEFX_REQUIRE_XVFB"):
+            pytest.fail("NOISEFX_REQUIRE_XVFB is set but Xvfb is not installed")
+        pytest.skip("no display and no Xvfb (apt-get install xvfb) for the window path")
+    try:
+        yield display
+    finally:
+        if proc is not None:
+            proc.terminate()
+            proc.wait(10)
+
+
+def main_exit(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
+    """``noisefx ARGV`` in-process: (exit code, stderr), argparse's SystemExit included."""
+    from app.cli import main
+
+    try:
+        code = main(argv)
+    except SystemExit as exc:
+        code = int(exc.code or 0)
+    return code, capsys.readouterr().err
 
 
 def xvfb_display() -> tuple[str | None, subprocess.Popen[bytes] | None]:

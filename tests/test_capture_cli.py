@@ -18,7 +18,7 @@ import pytest
 from PIL import Image
 
 from app.cli import main
-from tests.scenes import ROOT, read_png, run_cli, xvfb_display
+from tests.scenes import ROOT, main_exit, read_png, run_cli, xvfb
 
 COUNTER = str(Path(__file__).parent / "scenes" / "test_counter.toml")
 PLUGINS = {"NOISEFX_PASS_MODULES": "tests.fixture_passes"}
@@ -55,11 +55,7 @@ def test_bad_overrides_exit_2_with_one_line_naming_the_key(
         args: list[str], needle: str, tmp_path: Path,
         capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
-    try:
-        code = main(["capture", "sky", "--out", str(out), *args])
-    except SystemExit as exc:
-        code = exc.code
-    err = capsys.readouterr().err
+    code, err = main_exit(["capture", "sky", "--out", str(out), *args], capsys)
     assert code == 2, err
     assert err.count("\n") == 1, err
     assert needle in err
@@ -141,20 +137,11 @@ def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
 
 
 def test_demo_window_shows_the_frame_capture_writes(tmp_path: Path) -> None:
-    display, proc = xvfb_display()
-    if display is None:
-        if os.environ.get("NOISEFX_REQUIRE_XVFB"):
-            pytest.fail("NOISEFX_REQUIRE_XVFB is set but Xvfb is not installed")
-        pytest.skip("no display and no Xvfb for the window path")
     shot = tmp_path / "window.png"
-    try:
+    with xvfb() as display:
         windowed = run_cli("demo", COUNTER, "--size", "128x72", "--frames", "12",
                            "--screenshot", str(shot), env={**PLUGINS, "DISPLAY": display})
-        assert windowed.returncode == 0, windowed.stderr
-    finally:
-        if proc is not None:
-            proc.terminate()
-            proc.wait(10)
+    assert windowed.returncode == 0, windowed.stderr
     shown = int(re.search(r"last frame shown: (\d+)", windowed.stderr).group(1))
     assert shown > 0   # the accumulator advanced the simulation with wall time
     headless = run_cli("capture", COUNTER, "--size", "128x72", "--frame", str(shown),

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from app.cli import main
-from tests.scenes import read_png, run_cli, write_scene
+from tests.scenes import main_exit, read_png, run_cli, write_scene
 
 COMMANDS = [["info"], ["capture"], ["demo"], ["noise"], ["bench"], ["bench", "noise"],
             ["bench", "precision"]]
@@ -103,11 +103,7 @@ def test_bad_scene_exits_2_with_one_line_and_writes_nothing(
 def test_bad_arguments_exit_2_one_line(args: list[str], needle: str, tmp_path: Path,
                                        capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
-    try:
-        code = main([*args, "--out", str(out)] if args[0] == "capture" else args)
-    except SystemExit as exc:
-        code = exc.code
-    err = capsys.readouterr().err
+    code, err = main_exit([*args, "--out", str(out)] if args[0] == "capture" else args, capsys)
     assert code == 2
     assert err.count("\n") == 1, err
     assert needle in err

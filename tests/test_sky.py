@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
-import pytest
 from PIL import Image
 
 from app.scene.config import load_scene, parse_scene, with_overrides
 from app.scene.host import SceneHost
 from tests.golden import check_golden
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli, xvfb_display
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli, xvfb
 
 
 def sky_host(ctx) -> SceneHost:
@@ -104,21 +102,12 @@ def test_osmesa_renders_the_sky_scene(tmp_path: Path) -> None:
 
 
 def test_window_shows_the_same_pixels_as_headless(tmp_path: Path) -> None:
-    display, proc = xvfb_display()
-    if display is None:
-        if os.environ.get("NOISEFX_REQUIRE_XVFB"):
-            pytest.fail("NOISEFX_REQUIRE_XVFB is set but Xvfb is not installed")
-        pytest.skip("no display and no Xvfb (apt-get install xvfb) for the window path")
     size = "x".join(map(str, GOLDEN_SIZE))
-    try:
-        shot = tmp_path / "window.png"
+    shot = tmp_path / "window.png"
+    with xvfb() as display:
         windowed = run_cli("demo", "sky", "--size", size, "--frame", str(GOLDEN_FRAME),
                            "--frames", "2", "--screenshot", str(shot), env={"DISPLAY": display})
-        assert windowed.returncode == 0, windowed.stderr
-    finally:
-        if proc is not None:
-            proc.terminate()
-            proc.wait(10)
+    assert windowed.returncode == 0, windowed.stderr
     headless = run_cli("capture", "sky", "--size", size, "--frame", str(GOLDEN_FRAME),
                        "--out", str(tmp_path))
     assert headless.returncode == 0, headless.stderr

@@ -229,6 +229,21 @@ class Choice:
         return value
 
 
+def _elements(elem: Float | Int, value: list[Any] | tuple[Any, ...], ctx: Context | None,
+              allowed: str) -> list[Any]:
+    """Each element of an array coerced by ``elem``; the error names the element."""
+    out = []
+    for i, item in enumerate(value):
+        try:
+            out.append(elem.coerce(item, ctx))
+        except KindError as exc:
+            inner, base = str(exc), elem.allowed()
+            why = inner[len(base):].strip(" ()") if inner.startswith(base) else inner
+            raise KindError(f"{allowed} (element [{i}] = {show(item)} is not"
+                            f"{'; ' + why if why else ''})") from None
+    return out
+
+
 @dataclass(frozen=True)
 class Vec:
     """A TOML array of exactly ``n`` elements of one kind, stored as a tuple.
@@ -264,15 +279,7 @@ class Vec:
             raise KindError(f"{self.allowed()} (got {type_label(value)})")
         if len(value) != self.n:
             raise KindError(f"{self.allowed()} (got {len(value)} elements)")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(self.elem.coerce(item, ctx))
-            except KindError as exc:
-                inner, base = str(exc), self.elem.allowed()
-                why = inner[len(base):].strip(" ()") if inner.startswith(base) else inner
-                raise KindError(f"{self.allowed()} (element [{i}] = {show(item)} is not"
-                                f"{'; ' + why if why else ''})") from None
+        out = _elements(self.elem, value, ctx, self.allowed())
         if self.nonzero or self.normalize:
             scale = max(abs(c) for c in out)
             if scale == 0:
@@ -409,14 +416,7 @@ class List:
             raise KindError(f"{self.allowed()} (got {type_label(value)})")
         if not self.lo <= len(value) <= self.hi:
             raise KindError(f"{self.allowed()} (got {len(value)} elements)")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(self.elem.coerce(item, ctx))
-            except KindError as exc:
-                raise KindError(f"{self.allowed()} (element [{i}] = {show(item)}: {exc})"
-                                ) from None
-        return tuple(out)
+        return tuple(_elements(self.elem, value, ctx, self.allowed()))
 
 
 @dataclass(frozen=True)
