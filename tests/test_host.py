@@ -182,3 +182,20 @@ def _toml(raw: dict) -> str:
     for name, body in raw.items():
         table(name, dict(body))
     return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
+def test_targets_survive_a_resize(ctx, spec) -> None:
+    cfg = scene_of(spec)
+    host = SceneHost(ctx, cfg)
+    try:
+        host.frame(3)
+        host.resize((100, 60))
+        host.frame(GOLDEN_FRAME)
+        resized = host.read_rgb()
+        names = sorted(b.name for b in host.built() if b.name.startswith("target/"))
+        assert len(names) == len(set(names))          # the old targets were released
+    finally:
+        host.release()
+    fresh = render(ctx, apply_sets(cfg, ["render.size=[100, 60]"]))
+    assert same(resized, fresh)
