@@ -94,11 +94,12 @@ def test_chunked_evaluation_of_2e6_points(ctx, gl):
         sampler.release()
 
 
-@pytest.mark.parametrize("name", ["simplex3", "fbm4", "curl3"])
+@pytest.mark.parametrize("name", ["simplex2", "simplex3", "fbm4", "curl3", "simplex4_grad"])
 def test_packed_texels_keep_point_order(ctx, gl, name):
-    """Scalar functions pack 4 points per texel: counts that are not multiples of 4 and every
-    shift of the points within a texel give the same value per point (bit for bit), matching
-    the twin; vector functions (one point per texel) pass the same check."""
+    """Scalar functions pack 4 points per texel (point-major, dim 2, 3 and 4): counts that are
+    not multiples of 4 and every shift of the points within a texel give the same value per
+    point (bit for bit), matching the twin; vector functions (one point per texel of a
+    dim-component texture) pass the same check."""
     fn = get(name)
     pts = np.random.default_rng(77).uniform(-20, 20, (4099, fn.dim))
     sampler = NoiseSampler(gl.ctx)
@@ -162,6 +163,28 @@ def test_time_evaluate_reports_positive_rates(ctx, gl):
         sampler.release()
 
 
+@pytest.mark.parametrize("name", ["simplex3", "curl3"])
+def test_input_layouts_and_result_dtype_give_the_same_values(ctx, sampler, name):
+    """float32 C-contiguous points (uploaded without a copy), float64 points, a strided view
+    and a Fortran-ordered copy give identical values; dtype=float32 returns the same numbers
+    without the float64 copy. Ragged tails (not a whole 2048-point row) included."""
+    fn = get(name)
+    pts = np.random.default_rng(12).uniform(-50, 50, (2 * CHUNK_WIDTH + 777, fn.dim))
+    f32 = pts.astype(np.float32)
+    want = sampler.evaluate(name, f32)
+    assert want.dtype == np.float64
+    twin = reference.evaluate(name, f32.astype(np.float64))
+    assert np.abs(want - twin).max() <= 2e-5 * (1 if fn.out == 1 else 10)
+    wide = np.zeros((len(pts), fn.dim + 2), dtype=np.float32)
+    wide[:, 1: 1 + fn.dim] = f32
+    for variant in (f32.astype(np.float64), wide[:, 1: 1 + fn.dim], np.asfortranarray(f32)):
+        assert np.array_equal(sampler.evaluate(name, variant), want)
+    single = sampler.evaluate(name, f32, dtype=np.float32)
+    assert single.dtype == np.float32 and np.array_equal(single.astype(np.float64), want)
+    with pytest.raises(ValueError, match="dtype"):
+        sampler.evaluate(name, f32, dtype=np.int32)
+
+
 def test_prepare_is_public_and_leaves_params_alone(ctx, sampler):
     params = {"origin": np.array([1e6, 2e6, 3e6]), "hash": 1}
     prep = sampler.prepare("simplex3", np.array([[1e6 + 0.5, 2e6 - 0.25, 3e6]]), params)
@@ -169,3 +192,13 @@ def test_prepare_is_public_and_leaves_params_alone(ctx, sampler):
     assert np.array_equal(prep.points, [[0.5, -0.25, 0.0]])     # local to the origin
     assert prep.program is sampler.program("simplex3", 1, origin=True)
     assert sampler.prepare("simplex3", np.zeros((1, 3)), {}).params.hash == DEFAULT_HASH
+
+
+def test_time_end_to_end_reports_positive_rates(ctx, gl):
+    sampler = NoiseSampler(gl.ctx)
+    try:
+        result = sampler.time_end_to_end("simplex3", np.zeros((CHUNK_WIDTH + 5, 3)), repeats=1)
+        assert set(result) == {"seconds", "samples", "samples_per_s"}
+        assert result["samples"] == CHUNK_WIDTH + 5 and result["samples_per_s"] > 0
+    finally:
+        sampler.release()

@@ -1,14 +1,16 @@
 """GPU evaluation of registered noise functions: ``NoiseSampler(ctx).evaluate(name, points)``.
 
-One fragment pass per chunk (the fastest path on llvmpipe): points go into an RGBA32F texture,
-row-major, ``CHUNK_WIDTH`` points a row; ``glsl/noise/sample.frag`` reads them with
-``texelFetch``, evaluates the function and writes RGBA32F. Scalar functions evaluate 4
-consecutive points per output texel (:func:`points_per_texel`) and write their values as RGBA
-(a quarter of the fragments: 1.3-1.9x faster on llvmpipe, where each fragment has a fixed
-cost); their points are stored coordinate-major (``dim`` texels per 4 points, fewer fetches).
-Others read one point per texel and write its first ``out`` components. Up to
-``CHUNK_WIDTH * chunk_rows`` points per pass (2^21 by default), so 10^7 points are a few passes
-with bounded memory.
+One fragment pass per chunk (the fastest path on llvmpipe): points go into a float32 texture,
+``CHUNK_WIDTH`` points a row, exactly in numpy's (N, dim) row order, so a float32 C-contiguous
+array is uploaded as it is (no copy; only a ragged last row is padded). ``glsl/noise/sample.frag``
+reads them with ``texelFetch``, evaluates the function and writes RGBA32F. Scalar functions
+evaluate 4 consecutive points per output texel (:func:`points_per_texel`) and write their values
+as RGBA (a quarter of the fragments: 1.3-1.9x faster on llvmpipe, where each fragment has a
+fixed cost); their points are read from an RGBA32F texture, ``dim`` texels per 4 points
+(point-major: float ``k * dim + c`` of a row is coordinate c of point k). Others read one point
+per texel of a ``dim``-component texture and write their first ``out`` components. Results are
+read back into a preallocated array (only the rows used). Up to ``CHUNK_WIDTH * chunk_rows``
+points per pass (2^21 by default), so 10^7 points are a few passes with bounded memory.
 
 Programs are built on first use per (function, hash back-end), with the registry entry's include
 and call pasted into ``sample.frag`` through the GLSL loader (include-once, ``#line`` mapping,
@@ -26,6 +28,7 @@ from __future__ import annotations
 
 import math
 import statistics
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -53,6 +56,15 @@ def points_per_texel(out: int) -> int:
     """Points per output texel for a function of ``out`` components: 4 for scalar functions
     (RGBA holds 4 values), else 1."""
     return 4 if out == 1 else 1
+
+
+def input_layout(dim: int, out: int) -> tuple[int, int]:
+    """(texels per row, components) of the point texture for ``dim``-point functions: scalar
+    functions RGBA32F, ``CHUNK_WIDTH * dim / 4`` texels a row; others ``dim`` components, one
+    point per texel. Either way a row is ``CHUNK_WIDTH`` points in numpy's row order."""
+    if points_per_texel(out) == 4:
+        return CHUNK_WIDTH * dim // 4, 4
+    return CHUNK_WIDTH, dim
 
 
 def fragment_source(fn: NoiseFunction) -> str:
@@ -95,8 +107,9 @@ class NoiseSampler:
             ctx, slots, on_build=self.record)
         self.slots = self.bindings.slots
         self._programs: dict[tuple[str, int, bool, bool], tuple[Any, Any]] = {}
-        self._targets: tuple[Any, Any, Any] | None = None   # points texture, output, fbo
-        self._rows = 0
+        self._inputs: dict[tuple[int, int], tuple[int, Any]] = {}   # layout -> (rows, texture)
+        self._output: tuple[int, Any, Any] | None = None          # rows, texture, fbo
+        self._staging = np.empty(0, dtype=np.float32)
 
     # -- building ----------------------------------------------------------------------------
 
@@ -165,98 +178,123 @@ class NoiseSampler:
         self.bindings.bind(prog, fn, p, split)
         return Prepared(fn, p, pts, split, prog, vao)
 
-    def _ensure_targets(self, rows: int) -> tuple[Any, Any, Any]:
-        if self._targets is None or self._rows < rows:
-            old = self._targets
-            size = (CHUNK_WIDTH, rows)
-            src = self.ctx.texture(size, 4, dtype="f4")
-            dst = self.ctx.texture(size, 4, dtype="f4")
-            for tex in (src, dst):
-                tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    def _input_texture(self, dim: int, out: int, rows: int) -> Any:
+        layout = input_layout(dim, out)
+        have = self._inputs.get(layout)
+        if have is None or have[0] < rows:
+            if have is not None:
+                have[1].release()
+            tex = self.ctx.texture((layout[0], rows), layout[1], dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+            self._inputs[layout] = (rows, tex)
+            self.record("texture", f"noise_points:{layout[0]}x{rows}x{layout[1]}", tex)
+        return self._inputs[layout][1]
+
+    def _output_fbo(self, rows: int) -> Any:
+        if self._output is None or self._output[0] < rows:
+            old = self._output
+            tex = self.ctx.texture((CHUNK_WIDTH, rows), 4, dtype="f4")
+            tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             # make the new framebuffer before dropping the old one: moderngl rebinds the
             # previously bound framebuffer after creating one, which must still exist
-            self._targets = (src, dst, self.ctx.framebuffer(color_attachments=[dst]))
-            self._rows = rows
-            self._drop_targets(old)
-            self.record("texture", f"noise_points:{CHUNK_WIDTH}x{rows}x2", src)
-        return self._targets
+            self._output = (rows, tex, self.ctx.framebuffer(color_attachments=[tex]))
+            self._drop_output(old)
+            self.record("texture", f"noise_values:{CHUNK_WIDTH}x{rows}x4", tex)
+        return self._output[2]
 
-    def _drop_targets(self, targets: tuple[Any, Any, Any] | None) -> None:
-        if targets is None:
+    def _drop_output(self, output: tuple[int, Any, Any] | None) -> None:
+        if output is None:
             return
-        if self.ctx.fbo is targets[2]:
+        if self.ctx.fbo is output[2]:
             # moderngl re-binds ctx.fbo after making any framebuffer: never leave it on a
             # deleted one (GL_INVALID_OPERATION later); framebuffer 0 is always valid
             self.ctx.detect_framebuffer(0).use()
-        for obj in targets:
-            obj.release()
+        output[2].release()
+        output[1].release()
 
     # -- evaluation --------------------------------------------------------------------------
 
-    def _upload(self, chunk: np.ndarray, per_texel: int = 1) -> tuple[int, Any, Any]:
-        """Pack ``chunk`` into the point texture: (rows used, point texture, output fbo).
+    def _upload(self, chunk: np.ndarray, out: int) -> tuple[int, Any]:
+        """Write ``chunk`` (n, dim) into the point texture: (rows used, texture).
 
-        ``per_texel`` 1: one point per texel. 4: coordinate-major, as ``sample.frag`` reads it:
-        texel (dim * i + c, row) holds coordinate c of points 4i .. 4i+3 of that row.
+        float32 C-contiguous rows go in as they are; only a ragged last row is copied (padded).
         """
-        n, dim = chunk.shape
+        data = np.ascontiguousarray(chunk, dtype=np.float32)
+        n, dim = data.shape
         rows = math.ceil(n / CHUNK_WIDTH)
-        src, _, fbo = self._ensure_targets(rows)
-        points = np.zeros((rows * CHUNK_WIDTH, dim if per_texel == 4 else 4), dtype=np.float32)
-        points[:n, :dim] = chunk
-        if per_texel == 4:
-            texels = points.reshape(rows, CHUNK_WIDTH // 4, 4, dim).transpose(0, 1, 3, 2)
-            width = CHUNK_WIDTH // 4 * dim
-        else:
-            texels, width = points, CHUNK_WIDTH
-        src.write(np.ascontiguousarray(texels).tobytes(), viewport=(0, 0, width, rows))
-        return rows, src, fbo
+        tex = self._input_texture(dim, out, rows)
+        width = input_layout(dim, out)[0]
+        full = n // CHUNK_WIDTH
+        if full:
+            tex.write(data[: full * CHUNK_WIDTH], viewport=(0, 0, width, full))
+        if full < rows:
+            tail = np.zeros((CHUNK_WIDTH, dim), dtype=np.float32)
+            tail[: n - full * CHUNK_WIDTH] = data[full * CHUNK_WIDTH:]
+            tex.write(tail, viewport=(0, full, width, 1))
+        return rows, tex
 
-    @staticmethod
-    def _download(fbo: Any, rows: int, n: int, components: int, per_texel: int = 1
-                  ) -> np.ndarray:
-        """The first ``n`` results, ``components`` each, as float64 (n, components).
+    def _download(self, fbo: Any, rows: int, dest: np.ndarray, per_texel: int) -> None:
+        """Read the first ``len(dest)`` results into ``dest`` (n, components), any float dtype.
 
-        ``per_texel`` 4: packed scalar results, 4 points' values per texel.
+        float32 destinations take the whole rows directly; others go through one float32
+        staging array (then one converting copy).
         """
+        n, comps = dest.shape
         width = CHUNK_WIDTH // per_texel
-        raw = fbo.read(viewport=(0, 0, width, rows), components=4, dtype="f4")
-        values = np.frombuffer(raw, dtype=np.float32).reshape(-1, 4 // per_texel)
-        return values[:n, :components].astype(np.float64)
+        texel = 4 if per_texel == 4 else comps      # components read per texel
+        row = CHUNK_WIDTH * comps                    # floats per row
+        flat = dest.reshape(-1)                      # a view: dest is a C-contiguous slice
+        full = n // CHUNK_WIDTH if dest.dtype == np.float32 else 0
+        if full:
+            fbo.read_into(flat[: full * row], viewport=(0, 0, width, full), components=texel,
+                          dtype="f4")
+        if full < rows:
+            need = (rows - full) * row
+            if self._staging.size < need:
+                self._staging = np.empty(need, dtype=np.float32)
+            fbo.read_into(self._staging, viewport=(0, full, width, rows - full),
+                          components=texel, dtype="f4")
+            flat[full * row:] = self._staging[: n * comps - full * row]
 
     def _run_chunk(self, prep: Prepared, chunk: np.ndarray) -> tuple[int, Any]:
         fn = prep.fn
-        rows, tex, fbo = self._upload(chunk, points_per_texel(fn.out))
+        rows, tex = self._upload(chunk, fn.out)
         unit = self.slots.texture_unit(POINTS_SLOT)
         tex.use(unit)
         member = prep.program.get("u_points", None)
         if member is not None:
             member.value = unit
+        fbo = self._output_fbo(rows)
         fbo.use()
         fbo.viewport = (0, 0, CHUNK_WIDTH // points_per_texel(fn.out), rows)
         prep.vao.render(moderngl.TRIANGLES, vertices=3)
         return rows, fbo
 
-    def evaluate(self, name: str | NoiseFunction, points: np.ndarray, **params: Any
-                 ) -> np.ndarray:
-        """GPU values of ``name`` at (N, dim) points (sent as float32): (N,) or (N, out) float64.
+    def evaluate(self, name: str | NoiseFunction, points: np.ndarray, *,
+                 dtype: Any = np.float64, **params: Any) -> np.ndarray:
+        """GPU values of ``name`` at (N, dim) points (sent as float32): (N,) or (N, out).
 
         ``params`` as :func:`app.noise.reference.evaluate`: seed, hash (default
         :data:`~app.noise.params.DEFAULT_HASH`), time, period, weights, lacunarity, octaves.
         ``origin`` (a float64 point near ``points``) selects the precision-safe path: the GPU
         gets ``points - origin`` and the origin wrapped along true lattice periods in float64
         (per octave for fractal sums; time wrapped for flow noise), see :mod:`app.noise.origin`.
-        Leaves the sampler's framebuffer bound.
+        ``dtype``: of the result, float64 by default (the documented contract; the GPU computes
+        float32, so ``np.float32`` loses nothing and skips one converting copy). Fastest with
+        float32 C-contiguous points (uploaded without a copy). Leaves the sampler's
+        framebuffer bound.
         """
+        kind = np.dtype(dtype)
+        if kind not in (np.float32, np.float64):
+            raise ValueError(f"dtype must be float32 or float64, got {kind}")
         prep = self.prepare(name, points, params)
         fn, pts = prep.fn, prep.points
-        out = np.empty((len(pts), fn.out), dtype=np.float64)
+        out = np.empty((len(pts), fn.out), dtype=kind)
         step = CHUNK_WIDTH * self.chunk_rows
         for start in range(0, len(pts), step):
             chunk = pts[start: start + step]
             rows, fbo = self._run_chunk(prep, chunk)
-            out[start: start + len(chunk)] = self._download(fbo, rows, len(chunk), fn.out,
-                                                            points_per_texel(fn.out))
+            self._download(fbo, rows, out[start: start + len(chunk)], points_per_texel(fn.out))
         return out[:, 0] if fn.out == 1 else out
 
     def time_evaluate(self, name: str | NoiseFunction, points: np.ndarray, repeats: int = 5,
@@ -278,27 +316,53 @@ class NoiseSampler:
     def time_transfer(self, points: np.ndarray, components: int = 1, repeats: int = 3
                       ) -> dict[str, float]:
         """Median seconds to upload the first chunk of ``points`` and read ``components``
-        float32 results back (the part of :meth:`evaluate` that is not the pass)."""
+        results per point back as float64 (what :meth:`evaluate` does besides the pass)."""
         chunk = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
+        dest = np.empty((len(chunk), components), dtype=np.float64)
+        fbo = self._output_fbo(math.ceil(len(chunk) / CHUNK_WIDTH))
 
         def move() -> None:
-            rows, _, fbo = self._upload(chunk, points_per_texel(components))
-            self._download(fbo, rows, len(chunk), components, points_per_texel(components))
+            rows, _ = self._upload(chunk, components)
+            self._download(fbo, rows, dest, points_per_texel(components))
 
         times = time_gpu(self.ctx, move, max(1, repeats), warmup=0)
         return {"seconds": statistics.median(times), "samples": float(len(chunk))}
+
+    def time_end_to_end(self, name: str | NoiseFunction, points: np.ndarray, repeats: int = 3,
+                        **params: Any) -> dict[str, float]:
+        """Median wall time of :meth:`evaluate` over all ``points``, uploads, readbacks and the
+        result array included (float64 unless ``dtype=np.float32`` is among ``params``), after
+        warm-up calls on the first chunk for :data:`app.gl.timing.WARMUP_S` (compiles, sizes
+        the targets, wakes llvmpipe's threads). Returns seconds, samples, samples_per_s."""
+        warm = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
+        start = time.perf_counter()
+        while True:     # compile, allocate the targets, wake llvmpipe's threads
+            self.evaluate(name, warm, **params)
+            if time.perf_counter() - start >= WARMUP_S:
+                break
+        times = []
+        for _ in range(max(1, repeats)):
+            t0 = time.perf_counter()
+            self.evaluate(name, points, **params)
+            times.append(time.perf_counter() - t0)
+        seconds = statistics.median(times)
+        n = float(len(points))
+        return {"seconds": seconds, "samples": n, "samples_per_s": n / seconds}
 
     def release(self) -> None:
         """Release every GL object this sampler made (its own bindings' included)."""
         for prog, vao in self._programs.values():
             vao.release()
             prog.release()
-        self._drop_targets(self._targets)
+        for _, tex in self._inputs.values():
+            tex.release()
+        self._drop_output(self._output)
         if self._own_bindings:
             self.bindings.release()
         self._programs.clear()
-        self._targets = None
-        self._rows = 0
+        self._inputs.clear()
+        self._output = None
+        self._staging = np.empty(0, dtype=np.float32)
 
 
 def _resolve(name: str | NoiseFunction) -> NoiseFunction:

@@ -1,13 +1,18 @@
 #version 410 core
 // sample.frag - evaluates one registry noise function at NOISE_PACK points per texel
 // (app/noise/sampler.py, app/noise/grid.py).
-// Input: u_points (RGBA32F, texelFetch only): NOISE_PACK 1 one point per texel (unused
-// components 0); NOISE_PACK 4 coordinate-major, see noise_points. Or with NOISE_GRID the grid
-// point u_grid_start + (column, row) * u_grid_step (no input texture).
+// Input: u_points (float32, texelFetch only), each row CHUNK_WIDTH points in numpy's (N, dim)
+// row order (the sampler uploads the array as it is): NOISE_PACK 1 a NOISE_DIM-component
+// texture, one point per texel; NOISE_PACK 4 RGBA32F, NOISE_DIM texels per 4 points
+// (point-major: float k * NOISE_DIM + c of the texels is coordinate c of point k), see
+// noise_points. Or with NOISE_GRID the grid point u_grid_start + (column, row) * u_grid_step
+// (no input texture).
 // Output: o_value (RGBA32F). NOISE_PACK 1: the function's 1, 3 or 4 components, the rest 0.
 // NOISE_PACK 4 (scalar functions): texel (i, j) holds the values of the 4 consecutive points
 // (4i .. 4i+3, j) of the input (or grid columns) - a quarter of the fragments, whose fixed cost
 // on CPU rasterizers is a large share of one sample's; grid points of one texel share y, z, w.
+// Far origins (NOISE_ORIGIN): points are local; u_noise_frac_origin is added to them and
+// u_noise_cell_origin offsets the hash (app/noise/bindings.py sets both).
 // The sampler replaces the two marker lines below with the function's #include and its call
 // (an expression over `p`, or statements assigning `r`); NOISE_DIM / NOISE_OUT / NOISE_PACK
 // are defines.
@@ -79,14 +84,28 @@ void noise_points(out NOISE_POINT p[NOISE_PACK])
         q[k].x += float(texel.x * NOISE_PACK + k) * u_grid_step.x;
     }
 #elif NOISE_PACK == 4
-    // coordinate-major: texel (NOISE_DIM * i + c, j) holds coordinate c of the 4 points; a
-    // quarter fewer fetches than one point per texel (texel fetches are dear on llvmpipe)
-    mat4 m = mat4(0.0);
-    for (int c = 0; c < NOISE_DIM; ++c)
-        m[c] = texelFetch(u_points, ivec2(NOISE_DIM * texel.x + c, texel.y), 0);
-    m = transpose(m);
-    for (int k = 0; k < NOISE_PACK; ++k)
-        q[k] = m[k];
+    // point-major: the 4 points' 4 * NOISE_DIM floats fill NOISE_DIM texels from
+    // (NOISE_DIM * i, j) on, in numpy's row order (no transpose on the CPU or here)
+    int x = NOISE_DIM * texel.x;
+    vec4 a = texelFetch(u_points, ivec2(x, texel.y), 0);
+    vec4 b = texelFetch(u_points, ivec2(x + 1, texel.y), 0);
+#if NOISE_DIM == 2
+    q[0] = vec4(a.xy, 0.0, 0.0);
+    q[1] = vec4(a.zw, 0.0, 0.0);
+    q[2] = vec4(b.xy, 0.0, 0.0);
+    q[3] = vec4(b.zw, 0.0, 0.0);
+#elif NOISE_DIM == 3
+    vec4 c = texelFetch(u_points, ivec2(x + 2, texel.y), 0);
+    q[0] = vec4(a.xyz, 0.0);
+    q[1] = vec4(a.w, b.xy, 0.0);
+    q[2] = vec4(b.zw, c.x, 0.0);
+    q[3] = vec4(c.yzw, 0.0);
+#else
+    q[0] = a;
+    q[1] = b;
+    q[2] = texelFetch(u_points, ivec2(x + 2, texel.y), 0);
+    q[3] = texelFetch(u_points, ivec2(x + 3, texel.y), 0);
+#endif
 #else
     q[0] = texelFetch(u_points, texel, 0);
 #endif
