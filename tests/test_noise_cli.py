@@ -67,12 +67,15 @@ def test_bench_noise_json_reports_rates_and_peer() -> None:
     assert "llvmpipe" in report["renderer"] or report["renderer"]
     (row,) = report["rows"]
     assert row["name"] == "simplex3" and row["hash"] == 3
-    for key in ("gpu_grid", "gpu_points", "twin", "peer_rate", "peer_random_rate"):
+    for key in ("gpu_grid", "gpu_points", "gpu_end_to_end", "twin", "peer_rate",
+                "peer_random_rate"):
         assert row[key] > 0, key
     assert row["peer"] == "OpenSimplex2 3D"
     assert row["ratio_gpu_grid_to_peer"] == pytest.approx(row["gpu_grid"] / row["peer_rate"])
     assert row["ratio_gpu_points_to_peer"] == pytest.approx(
         row["gpu_points"] / row["peer_random_rate"])
+    assert row["ratio_gpu_end_to_end_to_peer"] == pytest.approx(
+        row["gpu_end_to_end"] / row["peer_random_rate"])
 
 
 def test_bench_precision_far_origin_beats_naive() -> None:
@@ -82,3 +85,34 @@ def test_bench_precision_far_origin_beats_naive() -> None:
     assert [r["magnitude"] for r in rows] == [1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9]
     assert all(r["safe"] <= 1e-4 for r in rows)
     assert all(r["naive"] > 1e-2 for r in rows if r["magnitude"] >= 1e5)
+
+
+def test_bench_noise_table_has_the_end_to_end_columns() -> None:
+    from app.analysis.bench_noise import BenchReport, BenchRow, table
+
+    rows = [BenchRow("simplex3", 3, 3e8, 2e8, 2.5, 3e6, "OpenSimplex2 3D", 4e7, 2e7, 1e8),
+            BenchRow("curl3", 3, 8e7, 7e7, 3.0, 1e6, "", float("nan"), float("nan"), 5e7)]
+    text = table(BenchReport("test renderer", (64, 32), rows)).splitlines()
+    head = [c.strip() for c in text[2].strip("|").split("|")]
+    first = dict(zip(head, [c.strip() for c in text[4].strip("|").split("|")], strict=True))
+    assert first["GPU end-to-end"] == "100.0" and first["end-to-end ratio"] == "5.0x"
+    second = dict(zip(head, [c.strip() for c in text[5].strip("|").split("|")], strict=True))
+    assert second["GPU end-to-end"] == "50.0" and second["end-to-end ratio"] == "-"
+
+
+def test_end_to_end_target_reports_the_issue_numbers(ctx, monkeypatch) -> None:
+    """The target measurement's keys and consistency (a smaller point count; no timing claims)."""
+    from app.analysis import bench_noise
+
+    monkeypatch.setattr(bench_noise, "TARGET_POINTS", 3 * 2048 + 11)
+    result = bench_noise.end_to_end_target(ctx, repeats=1)
+    assert result["function"] == "simplex3" and result["points"] == 3 * 2048 + 11
+    from app.noise.params import DEFAULT_HASH
+
+    assert result["hash"] == DEFAULT_HASH and result["renderer"] == ctx.info["GL_RENDERER"]
+    for key in ("gpu_pass", "transfer_ms_per_m", "end_to_end", "end_to_end_float32",
+                "peer_rate"):
+        assert result[key] > 0, key
+    assert result["ratio"] == pytest.approx(result["end_to_end"] / result["peer_rate"])
+    assert result["target_ratio"] == 4.0
+    assert result["met"] == (result["ratio"] >= 4.0)
