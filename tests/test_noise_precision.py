@@ -1,4 +1,8 @@
-"""Far origins: true lattice periods, and the float64-split GPU path from |x| = 1e2 to 1e9."""
+"""Far origins: true lattice periods, and the float64-split GPU path from |x| = 1e2 to 1e9.
+
+Tests name ``hash`` explicitly: the float64 reference reduces points by a lattice period, which
+the default back-end (pcg) does not have.
+"""
 
 from __future__ import annotations
 

@@ -6,15 +6,17 @@ Defaults: seed 0, hash back-end :data:`DEFAULT_HASH` (3, pcg), time 0, period 16
 paper's / NVIDIA fire sample's five weights 1, 1/2, 1/4, 1/8, 1/16, lacunarity 2, octaves =
 number of weights given.
 
-Why pcg (3) by default, for the twin, the GPU samplers, noise images and effects alike: on
-llvmpipe (where this project renders) it is 3-4x faster than the paper's permutation texture
-(1; texel fetches are dear there: simplex3 ~235 against ~72 M samples/s per pass) and ~1.7x
-faster than the mod-289 polynomial (2), with the best statistical quality of the three
-(pcg3d/pcg4d, Jarzynski & Olano 2020) and no period below 2^32, and the Python path's speed
-target is only reachable with it. What it lacks: a lattice period, so the float64 precision
-reference (``noisefx bench precision``) cannot reduce points by one (far origins still work:
-the cell is kept mod 2^32, exact to |x| ~ 1e8), and back-end 1 with seed 0 is what reproduces
-Perlin's 2002 reference values - ask for ``hash=1`` for those.
+Why pcg (3) by default, for :func:`app.noise.reference.evaluate`, the GPU samplers, noise
+images and effects alike (one default, so twin and GPU agree): on llvmpipe (where this project
+renders) it is 2-6x faster than the paper's permutation texture (1; texel fetches are dear
+there: simplex3 ~240 against ~72 M samples/s per pass) and 1.1-2.6x faster than the mod-289
+polynomial (2), with the best statistical quality of the three
+(pcg3d/pcg4d, Jarzynski & Olano 2020) and no period below 2^32; the Python path's target
+(``NoiseSampler.evaluate`` >= 4x pyfastnoiselite, transfers included) is only reachable with
+it (simplex3: ~4.2-5.3x with pcg, ~2.2-2.8x with back-end 1). What it lacks: a lattice period,
+so the float64 precision reference (``noisefx bench precision``) cannot reduce points by one
+(far origins still work: the cell is kept mod 2^32, exact to |x| ~ 1e8), and back-end 1 with
+seed 0 is what reproduces Perlin's 2002 reference values - ask for ``hash=1`` for those.
 """
 
 from __future__ import annotations

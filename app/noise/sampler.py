@@ -21,7 +21,7 @@ binding points come from :class:`app.gl.slots.Slots`. :attr:`NoiseSampler.built`
 object made (the bindings' included).
 
 The default hash back-end is pcg (3, :data:`app.noise.params.DEFAULT_HASH`): on llvmpipe it is
-3-4x faster than the permutation texture (see :mod:`app.noise.params`).
+2-6x faster than the permutation texture (simplex3 ~3.3x; see :mod:`app.noise.params`).
 """
 
 from __future__ import annotations
