@@ -215,15 +215,15 @@ def test_curl_is_divergence_free_and_is_the_curl_of_the_potential():
     pts = _points(5000, 3, scale=50.0)
     h = 1e-5
     eye = np.eye(3)
-    jac = np.stack([(curl3(pts + h * e) - curl3(pts - h * e)) / (2 * h) for e in eye], axis=2)
+    jac = np.stack([(curl3(pts + h * e, hash=1) - curl3(pts - h * e, hash=1)) / (2 * h) for e in eye], axis=2)
     div = jac[:, 0, 0] + jac[:, 1, 1] + jac[:, 2, 2]
     assert np.abs(div).max() <= 1e-6 * np.abs(jac).max()
-    psi = [lambda q: ref_simplex.simplex3(q)]
+    psi = [lambda q: ref_simplex.simplex3(q, hash=1)]
     for shift in ((137, 59, -211), (-83, 191, 47)):
         psi.append(lambda q, s=shift: simplex_value_grad(q, 0, 1, 3, shift=s)[0])
     d = np.array([[(f(pts + h * e) - f(pts - h * e)) / (2 * h) for e in eye] for f in psi])
     fd_curl = np.column_stack([d[2, 1] - d[1, 2], d[0, 2] - d[2, 0], d[1, 0] - d[0, 1]])
-    assert np.abs(curl3(pts) - fd_curl).max() <= 1e-6 * np.abs(fd_curl).max()
+    assert np.abs(curl3(pts, hash=1) - fd_curl).max() <= 1e-6 * np.abs(fd_curl).max()
 
 
 def test_lattice_shift_equals_offset_point():

@@ -35,7 +35,8 @@ def main(out: Path) -> None:
     draw = ImageDraw.Draw(sheet)
     for k, name in enumerate(names):
         tile = name in ("perlin2_periodic", "perlin3_periodic")
-        request = ImageRequest(name, (TILE, TILE), scale=6.0, z=0.5, w=0.25, tile=tile)
+        request = ImageRequest(name, (TILE, TILE), scale=6.0, z=0.5, w=0.25, tile=tile,
+                               params={"hash": 1, "seed": 0})
         pixels = encode(render_noise(grids, request), 8)
         image = Image.fromarray(pixels).convert("RGB")
         x, y = (k % COLUMNS) * TILE, (k // COLUMNS) * (TILE + LABEL)

@@ -18,7 +18,7 @@ import numpy as np
 
 from app.noise import reference
 from app.noise.origin import function_periods, wrap
-from app.noise.params import normalize
+from app.noise.params import DEFAULT_HASH, normalize
 from app.noise.ref_fractal import octave_sum
 from app.noise.registry import get
 
@@ -41,7 +41,7 @@ class PrecisionRow:
 def float64_reference(name: str, points: np.ndarray, **params: Any) -> np.ndarray:
     """The function at float64 ``points`` of any size (see the module docstring)."""
     fn = get(name)
-    h = int(params.get("hash", 1))
+    h = int(params.get("hash", DEFAULT_HASH))   # pcg (the default) has no period: refused below
     if "octaves" in fn.params:
         base = get("simplex3" if fn.dim == 3 else "simplex4")
         p = normalize(fn, params)

@@ -28,13 +28,13 @@ from typing import Any
 
 import numpy as np
 
+from app.noise.ref_hash import DEFAULT_HASH  # pcg; see the module docstring for why
 from app.noise.registry import NoiseFunction
 
 MAX_OCTAVES = 16
 DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)
 DEFAULT_PERIOD = (16, 16, 16)
 COMMON = frozenset({"seed", "hash"})
-DEFAULT_HASH = 3                      # pcg; see the module docstring for why
 
 
 def _f32(x: float) -> float:

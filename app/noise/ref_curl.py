@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app.noise.ref_hash import DEFAULT_HASH
 from app.noise.ref_simplex import simplex_value_grad
 from app.noise.registry import NoiseFunction
 
@@ -19,7 +20,7 @@ SHIFT_A = (137, 59, -211)
 SHIFT_B = (-83, 191, 47)
 
 
-def curl3(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def curl3(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """Curl noise of (N, 3) points -> (N, 3)."""
     _, g0 = simplex_value_grad(points, seed, hash, 3)
     _, ga = simplex_value_grad(points, seed, hash, 3, shift=SHIFT_A)

@@ -39,6 +39,7 @@ from collections.abc import Callable
 import numpy as np
 
 from app.noise import ref_hash
+from app.noise.ref_hash import DEFAULT_HASH
 from app.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, wrap32
 from app.noise.registry import NoiseFunction
 
@@ -107,12 +108,14 @@ def _flow(points: np.ndarray, dim: int,
     return lattice_blend(i0, wrap32(i0 + 1), p - pf, fade5(p - pf), gradient)
 
 
-def flow2(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
+def flow2(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+          time: float = 0.0) -> np.ndarray:
     """2D flow noise at points (N, 2) and ``time`` seconds -> (N,), |n| <= 1."""
     return FLOW2_SCALE * _flow(points, 2, lambda c: flow_grad2(ref_hash.hash2(c, seed, hash), time))
 
 
-def flow3(points: np.ndarray, seed: int = 0, hash: int = 1, time: float = 0.0) -> np.ndarray:
+def flow3(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+          time: float = 0.0) -> np.ndarray:
     """3D flow noise at points (N, 3) and ``time`` seconds -> (N,), |n| <= 1."""
     return FLOW3_SCALE * _flow(points, 3, lambda c: flow_grad3(ref_hash.hash3(c, seed, hash), time))
 

@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from app.noise.params import DEFAULT_WEIGHTS, MAX_OCTAVES
+from app.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, MAX_OCTAVES
 from app.noise.ref_simplex import simplex3, simplex4
 from app.noise.registry import NoiseFunction
 
@@ -26,7 +26,7 @@ FRACTAL_PARAMS = frozenset({"weights", "lacunarity", "octaves"})
 
 
 def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: int = 0,
-               hash: int = 1, weights: Sequence[float] = DEFAULT_WEIGHTS,
+               hash: int = DEFAULT_HASH, weights: Sequence[float] = DEFAULT_WEIGHTS,
                lacunarity: float = 2.0, octaves: float | None = None,
                absolute: bool = False,
                octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None
@@ -58,7 +58,7 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
 
 def _family(noise: Callable[..., np.ndarray], absolute: bool, name: str, doc: str
             ) -> Callable[..., np.ndarray]:
-    def twin(points: np.ndarray, seed: int = 0, hash: int = 1,
+    def twin(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
              weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
              octaves: float | None = None) -> np.ndarray:
         return octave_sum(points, noise, seed=seed, hash=hash, weights=weights,

@@ -30,6 +30,10 @@ import numpy as np
 
 from app.noise.permutation import perm_texture_data
 
+# the back-end every twin, sampler and effect uses unless told otherwise (why:
+# app/noise/params.py); the GPU side gets it through NoiseBindings.defines
+DEFAULT_HASH = 3
+
 BACKENDS = (1, 2, 3)
 PERIOD = {1: 256, 2: 289, 3: None}   # per lattice axis; None = 2**32 (no useful period)
 SEED_KEY = 0x9E3779B9   # back-end 3: golden-ratio multiplier, odd so seed -> key is 1:1

@@ -34,6 +34,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from app.noise import ref_hash
+from app.noise.ref_hash import DEFAULT_HASH
 from app.noise.registry import NoiseFunction
 
 IMPROVED3_BOUND = 1.0363538112119   # sup |perlin3_improved|, at (0.35526, 0.48149, 0.5) + sym.
@@ -144,19 +145,19 @@ def _cell(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lattice_cell(pf), p - pf
 
 
-def perlin3_improved(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def perlin3_improved(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """Improved Perlin noise (2002) at points (N, 3) -> (N,); |n| <= 1.0363538."""
     i0, f = _cell(as_points(points, 3))
     return cube3(i0, wrap32(i0 + 1), f, fade5(f), seed, hash)
 
 
-def perlin3_classic(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def perlin3_classic(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """Classic Perlin noise (1985 cubic fade) at points (N, 3) -> (N,); |n| <= 1.0449052."""
     i0, f = _cell(as_points(points, 3))
     return cube3(i0, wrap32(i0 + 1), f, fade3(f), seed, hash)
 
 
-def perlin3_periodic(points: np.ndarray, seed: int = 0, hash: int = 1,
+def perlin3_periodic(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
                      period: int | Sequence[int] | None = DEFAULT_PERIOD) -> np.ndarray:
     """Tileable improved Perlin 3D: lattice indices mod ``period`` (per axis, <= 0: off)."""
     c, f = _cell(as_points(points, 3))
@@ -167,7 +168,7 @@ def perlin3_periodic(points: np.ndarray, seed: int = 0, hash: int = 1,
     return cube3(i0, i1, f, fade5(f), seed, hash)
 
 
-def perlin2_periodic(points: np.ndarray, seed: int = 0, hash: int = 1,
+def perlin2_periodic(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
                      period: int | Sequence[int] | None = DEFAULT_PERIOD) -> np.ndarray:
     """Tileable improved Perlin 2D (period .xy of ``period``); |n| <= 0.70710677."""
     c, f = _cell(as_points(points, 2))

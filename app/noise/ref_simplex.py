@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from app.noise.ref_hash import grad2, grad3, grad4, hash2, hash3, hash4
+from app.noise.ref_hash import DEFAULT_HASH, grad2, grad3, grad4, hash2, hash3, hash4
 from app.noise.registry import NoiseFunction
 
 RADIUS2 = 0.5
@@ -79,7 +79,8 @@ def simplex_corners(u: np.ndarray) -> list[np.ndarray]:
     return [(rank >= n - k).astype(np.int64) for k in range(n)] + [zero + 1]
 
 
-def simplex_value_grad(points: np.ndarray, seed: int = 0, hash: int = 1, dim: int | None = None,
+def simplex_value_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+                       dim: int | None = None,
                        shift: tuple[int, ...] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Simplex noise of (N, n) points and its gradient: ``(value (N,), grad (N, n))``.
 
@@ -112,28 +113,28 @@ def simplex_value_grad(points: np.ndarray, seed: int = 0, hash: int = 1, dim: in
     return SCALE[n] * value, SCALE[n] * grad
 
 
-def simplex2(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def simplex2(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """2D simplex noise in [-1, 1] of (N, 2) points."""
     return simplex_value_grad(points, seed, hash, 2)[0]
 
 
-def simplex3(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def simplex3(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """3D simplex noise in [-1, 1] of (N, 3) points."""
     return simplex_value_grad(points, seed, hash, 3)[0]
 
 
-def simplex4(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def simplex4(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """4D simplex noise in [-1, 1] of (N, 4) points."""
     return simplex_value_grad(points, seed, hash, 4)[0]
 
 
-def simplex3_grad(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def simplex3_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """(N, 4): value, d/dx, d/dy, d/dz of 3D simplex noise (GLSL ``vec4 simplex3_grad(vec3)``)."""
     value, grad = simplex_value_grad(points, seed, hash, 3)
     return np.column_stack([value, grad])
 
 
-def simplex4_grad(points: np.ndarray, seed: int = 0, hash: int = 1) -> np.ndarray:
+def simplex4_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """(N, 4): the 4 derivatives of 4D simplex noise (GLSL ``simplex4_grad(p, out grad)``)."""
     return simplex_value_grad(points, seed, hash, 4)[1]
 
