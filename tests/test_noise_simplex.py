@@ -215,7 +215,8 @@ def test_curl_is_divergence_free_and_is_the_curl_of_the_potential():
     pts = _points(5000, 3, scale=50.0)
     h = 1e-5
     eye = np.eye(3)
-    jac = np.stack([(curl3(pts + h * e, hash=1) - curl3(pts - h * e, hash=1)) / (2 * h) for e in eye], axis=2)
+    jac = np.stack([(curl3(pts + h * e, hash=1) - curl3(pts - h * e, hash=1)) / (2 * h)
+                    for e in eye], axis=2)
     div = jac[:, 0, 0] + jac[:, 1, 1] + jac[:, 2, 2]
     assert np.abs(div).max() <= 1e-6 * np.abs(jac).max()
     psi = [lambda q: ref_simplex.simplex3(q, hash=1)]
