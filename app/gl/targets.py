@@ -27,6 +27,9 @@ class SceneTargets:
 
     def __init__(self, res: Resources, size: tuple[int, int], depth: DepthConvention,
                  raw: RawGL | None, depth_copy: bool) -> None:
+        if depth_copy and raw is None:
+            raise RuntimeError("the depth copy needs the context's GL function pointers: make "
+                               "the context with app.gl.context (create_headless or Window)")
         self.res, self.convention, self.raw, self.wants_copy = res, depth, raw, depth_copy
         self.size = (0, 0)
         self._make((int(size[0]), int(size[1])))
@@ -61,12 +64,10 @@ class SceneTargets:
 
     def copy_depth(self) -> None:
         """Depth so far -> ``depth_copy`` (leaves ``fbo`` bound)."""
-        if self._copy_fbo is None:
+        if self._copy_fbo is None or self.raw is None:
             raise RuntimeError("this scene has no depth copy (no translucent pass)")
-        if self.raw is not None:
-            self.raw.blit_depth(self.fbo, self._copy_fbo, self.size)
-        else:   # no raw GL: moderngl copies only between framebuffers of equal attachments
-            raise RuntimeError("depth copy needs the context's GL function pointers")
+        # a raw blit: moderngl copies only between framebuffers with equal colour attachments
+        self.raw.blit_depth(self.fbo, self._copy_fbo, self.size)
         self.use()
 
     def resize(self, size: tuple[int, int]) -> None:

@@ -18,10 +18,6 @@ class FixedClock:
             raise ValueError(f"frame index must be >= 0, got {frame}")
         return frame / self.fps
 
-    def frame_at(self, t: float) -> int:
-        """The last frame whose time is <= ``t``."""
-        return int(t * self.fps + 1e-9)
-
 
 @dataclass
 class FrameAccumulator:

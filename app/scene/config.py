@@ -346,16 +346,15 @@ def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> S
     if not sets:
         return cfg
     raw = copy.deepcopy(_plain(cfg.raw))
+    decls = {d.name: d for d in scene_decls(cfg.specs)}
     for text in sets:
         path, value = parse_set(text)
         section = path[0]
-        known = [d.name for d in scene_decls(cfg.specs)]
-        if section not in known:
-            near = suggest(section, known)
-            tail = f"did you mean '{near}'?" if near else "sections: " + ", ".join(known)
+        if section not in decls:
+            near = suggest(section, decls)
+            tail = f"did you mean '{near}'?" if near else "sections: " + ", ".join(decls)
             raise SceneError(label, ".".join(path), value, f"unknown section; {tail}")
-        if any(d.name == section and d.optional for d in scene_decls(cfg.specs)) \
-                and section not in raw:
+        if decls[section].optional and section not in raw:
             raise SceneError(label, ".".join(path), value,
                              f"this scene has no [{section}] table; add one to the scene file "
                              "to build that pass")

@@ -68,14 +68,16 @@ class SceneHost:
         translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)
         self.targets = SceneTargets(self.res, self.size, self.depth, self.raw, translucent)
         self.passes: list[tuple[PassSpec, Pass, GLState]] = []
+        sims = []
         for spec in specs:
+            build = self._build_context(spec)
             with self.res.owned_by(spec.name):
-                made = spec.factory(self._build_context(spec), config.passes[spec.name])
+                made = spec.factory(build, config.passes[spec.name])
             state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
             check_state(spec.phase, state, spec.name)
             self.passes.append((spec, made, state))
-        sims = [(sim, pass_seed(config.render.seed, spec.name)) for spec, p, _ in self.passes
-                if (sim := getattr(p, "simulation", None)) is not None]
+            if (sim := getattr(made, "simulation", None)) is not None:
+                sims.append((sim, build.seed))      # reset with the pass's own seed
         self.stepper = Stepper(sims, 1.0 / config.render.fps, config.render.snapshot_every)
         self.output = self.res.program(vertex="common/fullscreen.vert",
                                        fragment="output/output.frag")
@@ -109,12 +111,12 @@ class SceneHost:
             self.ctx.finish()
         step_ms = (time.perf_counter() - start) * 1000.0
         inputs = self.inputs(index, t, camera or self.camera_at(t))
-        if self.raw is not None and self.depth.reversed:
+        if self.depth.reversed:     # only chosen when raw GL has glClipControl
             self.raw.clip_control(zero_to_one=True)
         try:
             stats = self._draw(inputs)
         finally:
-            if self.raw is not None and self.depth.reversed:
+            if self.depth.reversed:
                 self.raw.clip_control(zero_to_one=False)
             gl_state.restore(self.ctx, self.targets.fbo)
         if self.collect_stats:
