@@ -94,7 +94,7 @@ class BenchReport:
                          for r in self.rows]}
 
 
-def _peer(name: str) -> tuple[str, Callable[[np.ndarray], np.ndarray]] | None:
+def peer_function(name: str) -> tuple[str, Callable[[np.ndarray], np.ndarray]] | None:
     """pyfastnoiselite's closest function to ``name``: (label, f(coords (dim, N) float32))."""
     try:
         from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
@@ -119,7 +119,7 @@ def _peer(name: str) -> tuple[str, Callable[[np.ndarray], np.ndarray]] | None:
     return label, noise.gen_from_coords
 
 
-def _columns(points: np.ndarray) -> np.ndarray:
+def peer_columns(points: np.ndarray) -> np.ndarray:
     """(dim, N) contiguous float32: the layout pyfastnoiselite's gen_from_coords takes."""
     return np.ascontiguousarray(points.T.astype(np.float32))
 
@@ -147,10 +147,10 @@ def bench(ctx: moderngl.Context, names: Sequence[str] | None = None,
             fn = get(name)
             points = grid_points(fn.dim, grid, START, STEP)
             randoms = rng.uniform(*RANDOM_BOX, (len(points), fn.dim)).astype(np.float32)
-            peer = _peer(name)
+            peer = peer_function(name)
             peer_rate = peer_random = float("nan")
             if peer is not None:
-                cols = [_columns(pts) for pts in (points, randoms)]
+                cols = [peer_columns(pts) for pts in (points, randoms)]
                 peer_rate, peer_random = (_median_rate(c.shape[1], partial(peer[1], c), repeats)
                                           for c in cols)
             for h in hashes:
@@ -216,8 +216,8 @@ def end_to_end_target(ctx: moderngl.Context, repeats: int = 3, seed: int = 2026
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: < 200
     points = np.minimum(np.random.default_rng(seed).uniform(*TARGET_BOX, (TARGET_POINTS, 3))
                         .astype(np.float32), top)
-    peer = _peer(name)
-    cols = _columns(points) if peer is not None else None
+    peer = peer_function(name)
+    cols = peer_columns(points) if peer is not None else None
     sampler = NoiseSampler(ctx)
     e2e, e2e32, peer_times = [], [], []
     try:

@@ -119,7 +119,7 @@ GPU_PATHS = ("gpu-grid", "gpu-points", "end-to-end")
 
 
 def _speed_cases(quick: bool) -> list[Case]:
-    from app.analysis.bench_noise import _peer
+    from app.analysis.bench_noise import peer_function
     from app.noise.registry import REGISTRY
 
     s = SPEED_QUICK if quick else SPEED_FULL
@@ -127,7 +127,7 @@ def _speed_cases(quick: bool) -> list[Case]:
                   {"path": "target"})]
     for name in s["functions"] or list(REGISTRY):
         fn = REGISTRY[name]
-        if _peer(name) is not None:
+        if peer_function(name) is not None:
             cases += [Case(f"{name} {path}", {**s, "function": name, "path": path})
                       for path in ("peer-grid", "peer-points")]
         cases += [Case(f"{name} h{h} {path}", {**s, "function": name, "hash": h, "path": path})
@@ -189,7 +189,7 @@ def _speed_row(case: Case, seconds: float, n: int, error: float, error_points: i
 
 
 def _run_speed(session: Session, case: Case) -> Row | list[Row]:
-    from app.analysis.bench_noise import START, STEP, _columns, _peer
+    from app.analysis.bench_noise import START, STEP, peer_columns, peer_function
     from app.gl.timing import WARMUP_S, time_gpu
     from app.noise.grid import GridSampler, grid_points
     from app.noise.registry import get
@@ -204,13 +204,13 @@ def _run_speed(session: Session, case: Case) -> Row | list[Row]:
     sampler = _sampler(session)
     peers: dict[tuple[str, str], float] = session.cached("peer_seconds", dict)
     if path.startswith("peer-"):
-        found = _peer(name)
+        found = peer_function(name)
         if found is None:
             raise RuntimeError(f"{name}: pyfastnoiselite has no peer (listed only where it has)")
         label, peer = found
         pts = (grid_points(fn.dim, grid, START, STEP) if path == "peer-grid"
                else _points(session, fn.dim, n))
-        cols = _columns(pts)
+        cols = peer_columns(pts)
         seconds = _median_seconds(lambda: peer(cols), repeats)
         peers[(name, path)] = seconds
         return _speed_row(case, seconds, n, math.nan, 0, peer=label)
@@ -242,9 +242,9 @@ def _run_speed(session: Session, case: Case) -> Row | list[Row]:
 
 
 def _peer_label(name: str) -> str:
-    from app.analysis.bench_noise import _peer
+    from app.analysis.bench_noise import peer_function
 
-    peer = _peer(name)
+    peer = peer_function(name)
     return peer[0] if peer else ""
 
 
@@ -268,16 +268,16 @@ def _measure_target(session: Session, sampler: Any) -> dict[str, Any]:
                 "error_points": rng.uniform(*box, (k, 3)).astype(np.float32),
                 "goal": r.get("target_ratio", math.nan), "met": r.get("met", ""),
                 "measured_by": "bench_noise.end_to_end_target"}
-    from app.analysis.bench_noise import _columns, _peer
+    from app.analysis.bench_noise import peer_columns, peer_function
     from app.gl.timing import WARMUP_S, time_gpu
 
     rng = np.random.default_rng(TARGET_SEED)
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: stay < 200
     pts = np.minimum(rng.uniform(*TARGET_BOX, (TARGET_POINTS, 3)).astype(np.float32), top)
-    peer = _peer(TARGET_FUNCTION)
+    peer = peer_function(TARGET_FUNCTION)
     peer_seconds = math.nan
     if peer is not None:
-        cols = _columns(pts)
+        cols = peer_columns(pts)
         peer_seconds = _median_seconds(lambda: peer[1](cols), TARGET_REPEATS)
     sampler.evaluate(TARGET_FUNCTION, pts)   # warm-up; the default hash: none given
     seconds = statistics.median(time_gpu(
