@@ -82,7 +82,8 @@ class RenderSection:
                               "output step: scale on the linear image before tone mapping")
     snapshot_every: int = setting(0, Int(0, 100_000),
                                   "simulation snapshots every N frames (0: none); rendering "
-                                  "an earlier frame then replays at most N steps")
+                                  "an earlier frame then replays at most N steps (every "
+                                  "snapshot is kept: memory grows with the frames reached)")
 
 
 @dataclass(frozen=True)
