@@ -1,18 +1,17 @@
 """Headless frame capture: render frames of a scene and write them as PNGs, atomically.
 
 Each PNG is written to a temporary file in the output folder and renamed into place, with
-SIGINT/SIGTERM held off for those few milliseconds, so an interrupted run (Ctrl-C, ``timeout``,
-a scheduler's SIGTERM: :func:`terminate_as_interrupt`) leaves only complete
-``frame_NNNNN.png`` files and no temporary ones. The output folder is created only after the
-scene validated and a context exists. ``stats_path`` gets the frame statistics of every frame
-written (also when interrupted).
+SIGINT/SIGTERM held off for those few milliseconds (:mod:`app.atomic`), so an interrupted
+run (Ctrl-C, ``timeout``, a scheduler's SIGTERM: :func:`terminate_as_interrupt`) leaves only
+complete ``frame_NNNNN.png`` files and no temporary ones. The output folder is created only
+after the scene validated and a context exists. ``stats_path`` gets the frame statistics of
+every frame written (also when interrupted).
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
-import os
 import signal
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -23,14 +22,12 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+from app.atomic import write_atomic
 from app.gl.context import create_headless
 from app.scene.config import SceneConfig
 from app.scene.host import SceneHost
 
 Progress = Callable[[int, int, Path], None]  # (done, total, last written path)
-_HELD = {signal.SIGINT, signal.SIGTERM}
-
-
 class CaptureError(Exception):
     """The output cannot be written (a file in the way, no permission, disk full): one line."""
 
@@ -52,32 +49,6 @@ class CaptureResult:
 def frame_name(index: int) -> str:
     """File name of frame ``index``: ``frame_00042.png``."""
     return f"frame_{index:05d}.png"
-
-
-@contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """Delay SIGINT/SIGTERM until the block is done (POSIX; elsewhere a no-op)."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
-def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """``write(tmp)`` then rename ``tmp`` to ``path``; interrupts wait until it is done, and a
-    failure leaves neither a temporary file nor a partial ``path``."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with _signals_held():
-        try:
-            write(tmp)
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
 
 
 def write_png_atomic(path: Path, rgb: np.ndarray) -> None:

@@ -26,6 +26,7 @@ from app.analysis.sweep import (
     run_sweep,
     unregister,
 )
+from app.atomic import write_bytes_atomic
 from app.cli import main
 from tests.scenes import run_cli
 
@@ -150,7 +151,7 @@ def test_interrupted_write_leaves_the_old_file_whole(tmp_path: Path,
 
     monkeypatch.setattr(Path, "write_bytes", half_then_interrupt)
     with pytest.raises(KeyboardInterrupt):
-        report.write_atomic(target, b"new content " * 100)
+        write_bytes_atomic(target, b"new content " * 100)
     assert target.read_bytes() == b"old, complete\n"
     assert [p.name for p in tmp_path.iterdir()] == ["x.csv"]   # no temporary file left
 

@@ -22,24 +22,13 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 from pathlib import Path
 from typing import Any
 
 from app.analysis.sweep import Row, SweepResult
+from app.atomic import write_bytes_atomic
 
 NO_MATPLOTLIB = "matplotlib is not installed (pip install 'noisefx[report]'): no plot"
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and a rename."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
 
 
 def columns(result: SweepResult) -> list[str]:
@@ -192,7 +181,7 @@ def write_report(result: SweepResult, out: Path) -> tuple[list[Path], list[str]]
         files.append((out / f"{name}.png", png))
     out.mkdir(parents=True, exist_ok=True)
     for path, data in files:
-        write_atomic(path, data)
+        write_bytes_atomic(path, data)
     return [p for p, _ in files], notes
 
 
