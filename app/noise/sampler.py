@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 import statistics
-import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -335,16 +334,10 @@ class NoiseSampler:
         warm-up calls on the first chunk for :data:`app.gl.timing.WARMUP_S` (compiles, sizes
         the targets, wakes llvmpipe's threads). Returns seconds, samples, samples_per_s."""
         warm = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
-        start = time.perf_counter()
-        while True:     # compile, allocate the targets, wake llvmpipe's threads
-            self.evaluate(name, warm, **params)
-            if time.perf_counter() - start >= WARMUP_S:
-                break
-        times = []
-        for _ in range(max(1, repeats)):
-            t0 = time.perf_counter()
-            self.evaluate(name, points, **params)
-            times.append(time.perf_counter() - t0)
+        time_gpu(self.ctx, lambda: self.evaluate(name, warm, **params), repeats=0,
+                 warmup_s=WARMUP_S)
+        times = time_gpu(self.ctx, lambda: self.evaluate(name, points, **params),
+                         max(1, repeats), warmup=0)
         seconds = statistics.median(times)
         n = float(len(points))
         return {"seconds": seconds, "samples": n, "samples_per_s": n / seconds}
