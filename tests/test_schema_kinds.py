@@ -88,6 +88,15 @@ def test_noise_table_errors_name_the_key(text: str, key: str, needle: str) -> No
     assert needle in error(text, key)
 
 
+def test_noise_params_wrap_flow_time_for_the_far_origin_path() -> None:
+    from app.noise.ref_flow import wrap_time
+
+    week = 7 * 86400.25
+    p = noise_table(("flow3",)).default.params(0, time=week)
+    assert p.time == normalize(get("flow3"), {"time": wrap_time(week)}).time
+    assert 0.0 <= p.time < 256.0
+
+
 def test_noise_table_checks_its_own_defaults() -> None:
     with pytest.raises(ValueError, match="defaults"):
         noise_table(("simplex3",), octaves=3.0)

@@ -19,6 +19,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from app.noise.bindings import noise_params
 from app.noise.params import DEFAULT_WEIGHTS, MAX_OCTAVES, NoiseParams, normalize
 from app.noise.registry import REGISTRY, get
 from app.scene.kinds import Choice, Float, Int, List, Table
@@ -57,9 +58,10 @@ class NoiseSettings:
                            "world units per noise lattice unit (the size of the features)")
 
     def params(self, pass_seed: int, **extra: Any) -> NoiseParams:
-        """The validated :class:`NoiseParams` (seed falls back to ``pass_seed``; ``extra``:
-        e.g. ``time`` for flow noise)."""
-        return normalize(get(self.function), self._given(pass_seed, extra))
+        """The validated :class:`NoiseParams` for the far-origin path effects use (seed falls
+        back to ``pass_seed``; ``extra``: e.g. ``time`` for flow noise, wrapped in float64 by
+        :func:`app.noise.bindings.noise_params` so it stays exact after days)."""
+        return noise_params(get(self.function), self._given(pass_seed, extra), far=True)
 
     def _given(self, pass_seed: int, extra: dict[str, Any]) -> dict[str, Any]:
         fn = get(self.function)
