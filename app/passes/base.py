@@ -103,11 +103,12 @@ class BuildContext:
 class FrameInputs:
     """Everything shared that a pass may use to draw one frame.
 
-    Matrices are float32 in pyrr's layout (their bytes upload as GLSL ``mat4``). The
-    ``*_relative`` ones put the camera at the origin: effects send positions relative to the
-    camera (``world - camera_position`` computed in float64) and evaluate noise at
-    camera-relative coordinates through the far-origin path (:meth:`noise_origin`), so no
-    float32 ever holds a large coordinate.
+    Matrices are float32 in pyrr's layout (their bytes upload as GLSL ``mat4``), and all but
+    the projection are camera-relative (the camera at the origin; there are no absolute ones on
+    purpose): effects send positions relative to the camera (``world - camera_position``
+    computed in float64, :meth:`relative`) and evaluate noise at camera-relative coordinates
+    through the far-origin path (:meth:`noise_origin`), so no float32 ever holds a large
+    coordinate.
     """
 
     index: int
@@ -116,10 +117,7 @@ class FrameInputs:
     size: tuple[int, int]
     camera: CameraState
     camera_position: np.ndarray      # float64 (3,)
-    view: np.ndarray
-    projection: np.ndarray
-    view_projection: np.ndarray
-    inverse_view_projection: np.ndarray
+    projection: np.ndarray           # the host's depth convention (reversed-Z where it can)
     view_relative: np.ndarray        # rotation only
     view_projection_relative: np.ndarray
     inverse_view_projection_relative: np.ndarray

@@ -127,17 +127,15 @@ class SceneHost:
     def inputs(self, index: int, t: float, state: CameraState) -> FrameInputs:
         """The per-frame inputs of every pass for ``state`` at scene time ``t``."""
         aspect = self.size[0] / self.size[1]
-        view = state.view()
         proj = self.depth.projection(state.fov, aspect, state.near, state.far)
-        rel = view.copy()
+        rel = state.view()
         rel[3, :3] = 0.0                                  # rotation only: camera at the origin
-        vp, vp_rel = matrix44.multiply(view, proj), matrix44.multiply(rel, proj)
+        vp_rel = matrix44.multiply(rel, proj)
         light = self.config.light
         return FrameInputs(
             index=index, time=t, dt=1.0 / self.config.render.fps, size=self.size, camera=state,
             camera_position=np.asarray(state.position, dtype=np.float64),
-            view=view, projection=proj, view_projection=vp,
-            inverse_view_projection=_inverse(vp), view_relative=rel,
+            projection=proj, view_relative=rel,
             view_projection_relative=vp_rel, inverse_view_projection_relative=_inverse(vp_rel),
             light_direction=tuple(light.direction), light_color=tuple(light.color),
             light_intensity=light.intensity, ambient=light.ambient, targets=self.targets,
