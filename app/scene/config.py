@@ -344,12 +344,17 @@ def parse_set(text: str) -> tuple[list[str], object]:
 def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> SceneConfig:
     """``cfg`` with ``section.key=value`` overrides, validated exactly like the file (same
     kinds, rules and messages; errors name the key and ``<label>`` as the file)."""
-    if not sets:
+    return _override(cfg, [parse_set(text) for text in sets], label)
+
+
+def _override(cfg: SceneConfig, items: Sequence[tuple[list[str], object]], label: str
+              ) -> SceneConfig:
+    """``cfg`` with each (key path, value) merged into its TOML document, validated again."""
+    if not items:
         return cfg
     raw = copy.deepcopy(_plain(cfg.raw))
     decls = {d.name: d for d in scene_decls(cfg.specs)}
-    for text in sets:
-        path, value = parse_set(text)
+    for path, value in items:
         section = path[0]
         if section not in decls:
             near = suggest(section, decls)
@@ -379,17 +384,9 @@ def with_overrides(cfg: SceneConfig, *, size: tuple[int, int] | None = None,
                    fps: float | None = None, seed: int | None = None) -> SceneConfig:
     """``cfg`` with ``[render]`` values replaced (e.g. from the command line), validated like
     file values; errors name ``render.<key>`` and the file as ``<source> (override)``."""
-    sets = [f"render.{k}={_toml(v)}" for k, v in (("size", size), ("fps", fps), ("seed", seed))
-            if v is not None]
-    return apply_sets(cfg, sets, label=f"{cfg.source} (override)")
-
-
-def _toml(value: object) -> str:
-    if isinstance(value, (tuple, list)):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    if isinstance(value, float) and not math.isfinite(value):
-        return {math.inf: "inf", -math.inf: "-inf"}.get(value, "nan")
-    return repr(value) if isinstance(value, float) else str(value)
+    items = [(["render", k], v) for k, v in (("size", size), ("fps", fps), ("seed", seed))
+             if v is not None]
+    return _override(cfg, items, label=f"{cfg.source} (override)")
 
 
 _PREAMBLE = """
