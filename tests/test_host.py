@@ -13,7 +13,7 @@ import pytest
 from app.passes.base import PHASE_STATE, GLState, check_state
 from app.passes.registry import BUILTIN, check_specs, draw_order, plugin_specs
 from app.passes.spec import Phase
-from app.scene.config import apply_sets, load_scene, parse_scene, scene_decls
+from app.scene.config import apply_sets, load_scene, parse_document, parse_scene, scene_decls
 from app.scene.host import SceneHost
 from tests import fixture_passes
 from tests.golden import check_golden
@@ -106,7 +106,7 @@ def test_phase_states_and_what_they_forbid() -> None:
 def test_absent_section_builds_nothing_of_the_pass(ctx, spec) -> None:
     cfg = scene_of(spec)
     others = {k: v for k, v in cfg.raw.items() if k != spec.name}
-    host = SceneHost(ctx, parse_scene(_toml(others), cfg.source, specs=ALL))
+    host = SceneHost(ctx, parse_document(others, cfg.source, specs=ALL))
     try:
         assert spec.name not in host.pass_names()
         assert [b for b in host.built() if b.owner == spec.name] == []
@@ -137,8 +137,8 @@ def test_no_gl_state_leaks_into_a_pass_or_the_next_scene(ctx, spec) -> None:
     alone = render(ctx, cfg)
     # a pass that changes blending, culling, depth and wireframe behind the host's back, drawn
     # first: the host restores GL's defaults after it, so the image is the same
-    leaky = load_scene(spec.scene_name, specs=LEAKY)
-    leaky = apply_sets(dataclasses.replace(leaky, raw={**leaky.raw, "test_leak": {}}),
+    base = load_scene(spec.scene_name, specs=LEAKY)
+    leaky = apply_sets(parse_document({**base.raw, "test_leak": {}}, base.source, LEAKY),
                        [f"render.size=[{SIZE[0]}, {SIZE[1]}]",
                         "render.background=[0.3, 0.4, 0.5]"])
     host = SceneHost(ctx, leaky)
@@ -151,37 +151,6 @@ def test_no_gl_state_leaks_into_a_pass_or_the_next_scene(ctx, spec) -> None:
     other = scene_of(ALL[(ALL.index(spec) + 1) % len(ALL)])
     render(ctx, other)
     assert same(alone, render(ctx, cfg))
-
-
-def _toml(raw: dict) -> str:
-    """A parsed TOML document written back (tables of scalars, arrays and sub-tables)."""
-    lines: list[str] = []
-
-    def value(v: object) -> str:
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return '"' + v + '"'
-        if isinstance(v, (list, tuple)):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(v)
-
-    def table(prefix: str, body: dict) -> None:
-        scalars = {k: v for k, v in body.items() if not isinstance(v, dict)
-                   and not (isinstance(v, list) and v and isinstance(v[0], dict))}
-        lines.append(f"[{prefix}]")
-        lines.extend(f"{k} = {value(v)}" for k, v in scalars.items())
-        for k, v in body.items():
-            if isinstance(v, dict):
-                table(f"{prefix}.{k}", v)
-            elif isinstance(v, list) and v and isinstance(v[0], dict):
-                for item in v:
-                    lines.append(f"[[{prefix}.{k}]]")
-                    lines.extend(f"{a} = {value(b)}" for a, b in item.items())
-
-    for name, body in raw.items():
-        table(name, dict(body))
-    return "\n".join(lines) + "\n"
 
 
 @pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)

@@ -53,7 +53,8 @@ from app.scene.schema import (
 
 __all__ = [
     "CameraSection", "Keyframe", "LightSection", "RenderSection", "SceneConfig", "SceneError",
-    "apply_sets", "bundled_scenes", "load_scene", "parse_scene", "reference_markdown",
+    "apply_sets", "bundled_scenes", "load_scene", "parse_document", "parse_scene",
+    "reference_markdown",
     "scene_decls", "with_overrides",
 ]
 
@@ -278,6 +279,13 @@ def parse_scene(text: str, source: Path, specs: Sequence[PassSpec] | None = None
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(str(source), "", None, f"TOML syntax error: {exc}") from None
+    return parse_document(raw, source, specs)
+
+
+def parse_document(raw: dict[str, Any], source: Path, specs: Sequence[PassSpec] | None = None
+                   ) -> SceneConfig:
+    """Validate an already parsed TOML document (as :func:`parse_scene` does with text)."""
+    source = Path(source)
     chosen = active_specs() if specs is None else tuple(specs)
     return _build(raw, _context(source), source.resolve(), chosen)
 
