@@ -33,7 +33,7 @@ def test_noise_writes_8_and_16_bit_pngs(tmp_path: Path) -> None:
     (["noise", "fbm3", "--octaves", "17"], "octaves"),
     (["noise", "fbm3", "--weights", "1,x"], "weights"),
     (["noise", "simplex3", "--octaves", "3"], "does not apply to simplex3"),
-    (["noise", "perlin3_improved", "--lacunarity", "2"], "only to fbm3"),
+    (["noise", "perlin3_improved", "--lacunarity", "2"], "apply to perlin3_improved (only to fbm"),
     (["noise", "simplex3", "--scale", "0"], "--scale"),
     (["noise", "simplex3", "--size", "0x4"], "--size"),
     (["bench", "noise", "--functions", "nope"], "unknown function"),

@@ -128,6 +128,12 @@ def simplex4(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.
     return simplex_value_grad(points, seed, hash, 4)[0]
 
 
+def simplex2_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
+    """(N, 3): value, d/dx, d/dy of 2D simplex noise (GLSL ``vec3 simplex2_grad(vec2)``)."""
+    value, grad = simplex_value_grad(points, seed, hash, 2)
+    return np.column_stack([value, grad])
+
+
 def simplex3_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH) -> np.ndarray:
     """(N, 4): value, d/dx, d/dy, d/dz of 3D simplex noise (GLSL ``vec4 simplex3_grad(vec3)``)."""
     value, grad = simplex_value_grad(points, seed, hash, 3)
@@ -146,6 +152,8 @@ ENTRIES: list[NoiseFunction] = [
                   doc="3D simplex noise in [-1, 1], 12 cube-edge gradients (the paper's)"),
     NoiseFunction("simplex4", 4, 1, "lib/noise/simplex4d.glsl", "simplex4(p)", simplex4,
                   doc="4D simplex noise in [-1, 1], 32 4-cube-edge gradients"),
+    NoiseFunction("simplex2_grad", 2, 3, "lib/noise/simplex2d.glsl", "simplex2_grad(p)",
+                  simplex2_grad, doc="2D simplex value and analytic gradient (value, dx, dy)"),
     NoiseFunction("simplex3_grad", 3, 4, "lib/noise/simplex3d.glsl", "simplex3_grad(p)",
                   simplex3_grad, doc="3D simplex value and analytic gradient (value, dx, dy, dz)"),
     NoiseFunction("simplex4_grad", 4, 4, "lib/noise/simplex4d.glsl", "simplex4_grad(p, r);",

@@ -1,5 +1,6 @@
 // fractal.glsl - turbulence (abs-sum) and fBm (signed sum) of simplex octaves, 3D and 4D.
-// Inputs: vec3/vec4 p; the NoiseOctaves block: 16 weights, lacunarity, fractional octave count.
+// Inputs: vec3/vec4 p; the NoiseOctaves block (lib/noise/octaves.glsl): 16 weights, lacunarity,
+// fractional octave count.
 // Output: float; turbulence in [0, sum w_i fade_i], fbm in [-sum, +sum] (|w| for negatives).
 // Octave i (0..15) has frequency lacunarity^i (accumulated in float32) and weight
 // w_i * clamp(octaves - i, 0, 1): octave floor(octaves) fades in with fract(octaves).
@@ -14,30 +15,7 @@
 
 #include "lib/noise/simplex3d.glsl"
 #include "lib/noise/simplex4d.glsl"
-
-layout(std140) uniform NoiseOctaves {
-    vec4 u_noise_weights[4];   // weight of octave i = u_noise_weights[i / 4][i % 4]
-    float u_noise_lacunarity;  // frequency ratio between octaves
-    float u_noise_octaves;     // fractional count in [0, 16]
-};
-
-#ifdef NOISE_ORIGIN
-uniform ivec4 u_noise_octave_cell[16];   // lattice cell of origin * f_i (float64 on the CPU)
-uniform vec4 u_noise_octave_frac[16];    // origin * f_i - that cell: small
-#define NOISE_OCTAVE_BEGIN(i) noise_cell_offset = u_noise_octave_cell[i]
-#define NOISE_OCTAVE_OFFSET3(i) u_noise_octave_frac[i].xyz
-#define NOISE_OCTAVE_OFFSET4(i) u_noise_octave_frac[i]
-#else
-#define NOISE_OCTAVE_BEGIN(i)
-#define NOISE_OCTAVE_OFFSET3(i) vec3(0.0)
-#define NOISE_OCTAVE_OFFSET4(i) vec4(0.0)
-#endif
-
-// weight of octave i including the fade-in of the last, fractional octave
-float noise_octave_weight(in int i)
-{
-    return u_noise_weights[i >> 2][i & 3] * clamp(u_noise_octaves - float(i), 0.0, 1.0);
-}
+#include "lib/noise/octaves.glsl"
 
 float noise_octaves3(in vec3 p, in bool absolute)
 {

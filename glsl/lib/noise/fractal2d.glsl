@@ -1,0 +1,64 @@
+// fractal2d.glsl - turbulence (abs-sum) and fBm (signed sum) of 2D simplex octaves, with
+// analytic gradients and a caller-given (level-of-detail) octave count: heightfields h(x, z).
+// Inputs: vec2 p; count (fractional, e.g. per vertex/pixel from the distance; the sum uses
+// c = min(count, u_noise_octaves)); absolute (turbulence); the NoiseOctaves block
+// (lib/noise/octaves.glsl): 16 weights, lacunarity, fractional octave count.
+// Outputs: noise_octaves2 / fbm2 / turbulence2 -> float; noise_octaves2_grad / fbm2_grad /
+// turbulence2_grad -> vec3(sum, d sum/d p.x, d sum/d p.y) (the .x is the float variant's
+// value). Range: turbulence in [0, sum w_i fade_i], fbm in [-sum, +sum] (|w| for negatives).
+// Octave i (0..15) has frequency f_i = lacunarity^i (accumulated in float32) and weight
+// w_i * clamp(c - i, 0, 1): octave floor(c) fades in with fract(c), octaves i >= c are skipped
+// (the loop stops). Gradient: sum_i weight_i * f_i * grad simplex2(p * f_i); for turbulence
+// sign(n_i) * grad n_i (0 where n_i == 0; |n| has a kink there).
+// fbm2, turbulence2 and their _grad variants use count = u_noise_octaves (they pass 16).
+// Constants: none beyond the block. Far origins (#define NOISE_ORIGIN): as fractal.glsl, per
+// octave (NOISE_OCTAVE_BEGIN / NOISE_OCTAVE_OFFSET2, lib/noise/octaves.glsl).
+// Twin: app/noise/ref_fractal.py (rounds p * f_i to float32 exactly as done here).
+#ifndef NOISE_FRACTAL2D_GLSL
+#define NOISE_FRACTAL2D_GLSL
+
+#include "lib/noise/simplex2d.glsl"
+#include "lib/noise/octaves.glsl"
+
+float noise_octaves2(in vec2 p, in float count, in bool absolute)
+{
+    float c = min(count, u_noise_octaves);
+    float sum = 0.0;
+    float freq = 1.0;
+    for (int i = 0; i < 16; ++i) {
+        if (float(i) >= c) break;
+        // `precise`: the octave coordinate is one rounded float32 product (no fma fusion)
+        NOISE_OCTAVE_BEGIN(i);
+        precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
+        float n = simplex2(q);
+        sum += noise_octave_weight(i, c) * (absolute ? abs(n) : n);
+        freq *= u_noise_lacunarity;
+    }
+    return sum;
+}
+
+vec3 noise_octaves2_grad(in vec2 p, in float count, in bool absolute)
+{
+    float c = min(count, u_noise_octaves);
+    vec3 sum = vec3(0.0);
+    float freq = 1.0;
+    for (int i = 0; i < 16; ++i) {
+        if (float(i) >= c) break;
+        NOISE_OCTAVE_BEGIN(i);
+        precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
+        vec3 n = simplex2_grad(q);
+        // |n| and sign(n) * grad n (sign(0) = 0: zero value, zero gradient)
+        if (absolute) n *= sign(n.x);
+        // d/dp n(p * f_i) = f_i * grad n
+        sum += noise_octave_weight(i, c) * vec3(n.x, n.yz * freq);
+        freq *= u_noise_lacunarity;
+    }
+    return sum;
+}
+
+float turbulence2(in vec2 p) { return noise_octaves2(p, 16.0, true); }
+float fbm2(in vec2 p) { return noise_octaves2(p, 16.0, false); }
+vec3 turbulence2_grad(in vec2 p) { return noise_octaves2_grad(p, 16.0, true); }
+vec3 fbm2_grad(in vec2 p) { return noise_octaves2_grad(p, 16.0, false); }
+
+#endif  // NOISE_FRACTAL2D_GLSL
