@@ -43,12 +43,13 @@ def float64_reference(name: str, points: np.ndarray, **params: Any) -> np.ndarra
     fn = get(name)
     h = int(params.get("hash", DEFAULT_HASH))   # pcg (the default) has no period: refused below
     if "octaves" in fn.params:
-        base = get("simplex3" if fn.dim == 3 else "simplex4")
+        gradient = fn.out > 1          # fbm2_grad, turbulence2_grad: (sum, gradient)
+        base = get(f"simplex{fn.dim}_grad" if gradient else f"simplex{fn.dim}")
         p = normalize(fn, params)
         periods = function_periods(base, h)
         return octave_sum(points, base.twin, seed=p.seed, hash=h, weights=p.weights,
                           lacunarity=p.lacunarity, octaves=p.octaves,
-                          absolute=fn.unsigned,
+                          absolute=fn.name.startswith("turbulence"), gradient=gradient,
                           octave_point=lambda q, f: wrap(q * f, periods))
     return reference.evaluate(name, wrap(points, function_periods(fn, h)), **params)
 

@@ -56,6 +56,7 @@ class RawGL:
         self._level = fn("glGetTexLevelParameteriv", _u, _i, _u, ctypes.POINTER(_i))
         self._bind_fb = fn("glBindFramebuffer", _u, _u)
         self._blit = fn("glBlitFramebuffer", _i, _i, _i, _i, _i, _i, _i, _i, _u, _u)
+        self._get_int = fn("glGetIntegerv", _u, ctypes.POINTER(_i))
 
     @classmethod
     def of(cls, ctx: moderngl.Context) -> RawGL | None:
@@ -70,6 +71,16 @@ class RawGL:
         """Depth range of NDC: [0, 1] (reversed-Z) or GL's default [-1, 1]."""
         if self._clip is not None:
             self._clip(GL_LOWER_LEFT, GL_ZERO_TO_ONE if zero_to_one else GL_NEGATIVE_ONE_TO_ONE)
+
+    def integer(self, enum: int, default: int) -> int:
+        """``glGetIntegerv(enum)`` (limits moderngl's ``ctx.info`` lacks), ``default`` when the
+        driver does not know the enum."""
+        if self._get_int is None:
+            return default
+        value = _i(-1)
+        self._get_int(enum, ctypes.byref(value))
+        _ = self.ctx.error            # clear a GL_INVALID_ENUM
+        return value.value if value.value > 0 else default
 
     def make_depth32f(self, texture: moderngl.Texture) -> bool:
         """Re-specify a moderngl depth texture's storage as 32-bit float; True on success."""

@@ -41,6 +41,7 @@ class Slots:
         self.reserved_units = frozenset(int(u) for u in reserved_units)
         self._units: dict[str, int] = {}
         self._bindings: dict[str, int] = {}
+        self._storage: dict[str, int] = {}
 
     @classmethod
     def for_context(cls, ctx: Any) -> Slots:
@@ -78,8 +79,16 @@ class Slots:
             self._bindings[name] = len(self._bindings)
         return self._bindings[name]
 
+    def storage_binding(self, name: str) -> int:
+        """The shader-storage-block binding point for ``name`` (allocated on first ask; GL 4.3
+        guarantees 8 per stage, far more than our passes use)."""
+        if name not in self._storage:
+            self._storage[name] = len(self._storage)
+        return self._storage[name]
+
     def table(self) -> dict[str, int]:
         """Everything allocated so far: ``"texture:<name>"`` -> unit and
-        ``"uniform:<name>"`` -> binding point, in allocation order."""
+        ``"uniform:<name>"`` / ``"storage:<name>"`` -> binding point, in allocation order."""
         return {**{f"texture:{n}": u for n, u in self._units.items()},
-                **{f"uniform:{n}": b for n, b in self._bindings.items()}}
+                **{f"uniform:{n}": b for n, b in self._bindings.items()},
+                **{f"storage:{n}": b for n, b in self._storage.items()}}

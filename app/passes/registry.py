@@ -14,11 +14,12 @@ import importlib
 import os
 from collections.abc import Sequence
 
-from app.passes import sky
+from app.passes import landscape, sky
 from app.passes.spec import PassSpec
 
 BUILTIN: tuple[PassSpec, ...] = (
     sky.SPEC,
+    landscape.SPEC,
 )
 
 ENV_MODULES = "NOISEFX_PASS_MODULES"

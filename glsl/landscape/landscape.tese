@@ -1,0 +1,33 @@
+#version 410 core
+// Landscape evaluation shader: a tessellated vertex at grid-local origin + uv * patch size
+// (exact on shared edges), displaced by the fractal height with the distance's octave count.
+// Out: the Surface block: camera-relative position, grid-local xz (per-pixel normals).
+#include "landscape/common.glsl"
+
+layout(quads, fractional_odd_spacing, ccw) in;
+
+patch in vec2 tc_origin;
+uniform float u_patch_size;
+uniform mat4 u_view_projection;   // camera-relative
+
+out Surface {
+    vec3 rel;             // camera-relative position, metres
+    vec2 local;           // grid-local xz, metres
+#ifdef LANDSCAPE_WIREFRAME
+    float level;          // the patch's larger inner level
+#endif
+} te;
+
+void main()
+{
+    vec2 local = tc_origin + gl_TessCoord.xy * u_patch_size;
+    float h = landscape_height(local, landscape_octaves(u_octave_k,
+                                                        landscape_lod_distance(local)));
+    vec2 rel = landscape_rel(local);
+    te.rel = vec3(rel.x, h - u_camera_height, rel.y);
+    te.local = local;
+#ifdef LANDSCAPE_WIREFRAME
+    te.level = max(gl_TessLevelInner[0], gl_TessLevelInner[1]);
+#endif
+    gl_Position = u_view_projection * vec4(te.rel, 1.0);
+}

@@ -1,0 +1,30 @@
+"""Golden image of the grazing landscape scene (the flight's golden is rendered for every
+built-in pass by tests/test_host.py), and its wireframe overlay."""
+
+from __future__ import annotations
+
+import pytest
+
+from app.scene.config import apply_sets, load_scene
+from app.scene.host import SceneHost
+from tests.golden import check_golden
+from tests.scenes import GOLDEN_SIZE
+
+
+def _render(ctx, sets: tuple[str, ...] = ()):
+    cfg = apply_sets(load_scene("landscape_grazing"),
+                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
+    host = SceneHost(ctx, cfg)
+    try:
+        host.frame(0)
+        return host.read_rgb()
+    finally:
+        host.release()
+
+
+@pytest.mark.parametrize("name, sets", [
+    ("landscape_grazing", ()),
+    ("landscape_grazing_wireframe", ("landscape.wireframe=true",)),
+])
+def test_grazing_golden(ctx, gl, name, sets, update_goldens: bool) -> None:
+    check_golden(name, _render(ctx, sets), gl.renderer, update_goldens)
