@@ -1,0 +1,641 @@
+"""The landscape pass through the scene host: no cracks, culling, the two levels of detail, no
+popping, extreme settings, far origins, what gets built, and depth.
+
+Renders are 320x180 (the grazing scene is 640x360 on disk) and every tolerance below was
+measured on llvmpipe (Mesa 22.3.6, LLVM 15) first; the measured values are in the comments.
+Images are compared as 8-bit sRGB (``rms``: root mean square over every channel, ``max``: the
+largest channel difference); background tests read the linear HDR target, where the clear
+colour is exact.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+import pytest
+
+from app.gl.rawgl import RawGL
+from app.noise import ref_fractal
+from app.noise.origin import period_vectors
+from app.passes.landscape import lod
+from app.passes.landscape.grid import grid_centre
+from app.passes.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
+from app.scene.camera import CameraState
+from app.scene.config import SceneConfig, apply_sets, load_scene, parse_document
+from app.scene.host import SceneHost
+from app.scene.kinds import SceneError
+
+SIZE = (320, 180)
+GRAZING = "landscape_grazing"
+FLIGHT = "landscape"
+MAGENTA = "render.background=[1.0, 0.0, 1.0]"     # linear (1, 0, 1): no terrain colour
+
+
+# ---------------------------------------------------------------------------------------------
+# helpers
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def scene(name: str, *sets: str, sky: bool = True, size: tuple[int, int] = SIZE) -> SceneConfig:
+    """Bundled scene ``name`` at ``size`` with ``sets``; ``sky=False`` drops its [sky] table
+    from the document before it is validated (the pass is then not built at all)."""
+    base = load_scene(name)
+    raw = _plain(base.raw)
+    if not sky:
+        raw.pop("sky", None)
+    cfg = parse_document(raw, base.source)
+    return apply_sets(cfg, [f"render.size=[{size[0]}, {size[1]}]", *sets])
+
+
+@dataclasses.dataclass
+class Shot:
+    """One rendered frame: 8-bit output, linear HDR (float32), window depth, landscape stats."""
+
+    rgb: np.ndarray
+    hdr: np.ndarray
+    depth: np.ndarray
+    primitives: int
+    counters: dict[str, float]
+
+    def distance(self, host: SceneHost, camera: CameraState) -> np.ndarray:
+        return host.depth.distance(self.depth, camera.near, camera.far)
+
+
+def shoot(host: SceneHost, camera: CameraState | None = None, index: int = 0) -> Shot:
+    host.frame(index, camera=camera)
+    w, h = host.size
+    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)[::-1]
+    stats = {p.name: p for p in host.stats.passes} if host.stats else {}
+    land = stats.get("landscape")
+    return Shot(host.read_rgb(), hdr[..., :3].astype(np.float32), host.targets.read_depth(),
+                land.primitives if land else 0, dict(land.counters) if land else {})
+
+
+@contextmanager
+def hosted(ctx, cfg: SceneConfig) -> Iterator[SceneHost]:
+    host = SceneHost(ctx, cfg)
+    host.collect_stats = True
+    try:
+        yield host
+    finally:
+        host.release()
+
+
+def render(ctx, cfg: SceneConfig, camera: CameraState | None = None, index: int = 0) -> Shot:
+    with hosted(ctx, cfg) as host:
+        return shoot(host, camera, index)
+
+
+def landscape_pass(host: SceneHost) -> Any:
+    return next(p for spec, p, _ in host.passes if spec.name == "landscape")
+
+
+def rgb_diff(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
+    """(rms, max, fraction of pixels with any channel different) of two 8-bit images."""
+    d = a.astype(np.float64) - b.astype(np.float64)
+    return (float(np.sqrt(np.mean(d * d))), float(np.abs(d).max()),
+            float((np.abs(d).max(-1) > 0).mean()))
+
+
+def moved(cam: CameraState, offset: Any) -> CameraState:
+    """``cam`` translated by ``offset`` (position and target together: the same view)."""
+    o = np.asarray(offset, dtype=np.float64)
+    return dataclasses.replace(cam, position=tuple(np.asarray(cam.position) + o),
+                               target=tuple(np.asarray(cam.target) + o))
+
+
+def pitched(xz: tuple[float, float], height: float, pitch_deg: float, fov: float, near: float,
+            far: float) -> CameraState:
+    """A camera at ``height`` over ``xz`` looking towards -z, ``pitch_deg`` below level."""
+    p = math.radians(pitch_deg)
+    pos = (xz[0], height, xz[1])
+    return CameraState(pos, (xz[0], height - math.sin(p), xz[1] - math.cos(p)),
+                       (0.0, 1.0, 0.0), fov, near, far)
+
+
+def background(hdr: np.ndarray) -> np.ndarray:
+    """Pixels that are exactly the magenta clear colour."""
+    return (hdr[..., 0] == 1.0) & (hdr[..., 1] == 0.0) & (hdr[..., 2] == 1.0)
+
+
+def holes_below_terrain(bg: np.ndarray) -> int:
+    """Background pixels below the topmost terrain pixel of their column.
+
+    With a level camera every image column is a vertical plane through the eye, and a height
+    field seen from above it is then covered from its topmost pixel down: a ray below one that
+    meets the terrain meets it too, nearer. A background pixel below the top is a crack."""
+    terrain = ~bg
+    top = np.where(terrain.any(0), np.argmax(terrain, axis=0), bg.shape[0])
+    rows = np.arange(bg.shape[0])[:, None]
+    return int((bg & (rows > top[None, :])).sum())
+
+
+def twin_height(cfg: SceneConfig, params: Any, x: np.ndarray, z: np.ndarray,
+                count: float) -> np.ndarray:
+    """float64 twin of the GPU height (grid centre at the origin) with ``count`` octaves."""
+    s = cfg.landscape
+    pts = np.column_stack([np.ravel(x), np.ravel(z)]) / s.noise.scale
+    return s.height_scale * ref_fractal.noise_octaves2(
+        pts, count, seed=params.seed, hash=params.hash, weights=params.weights,
+        lacunarity=params.lacunarity, octaves=params.octaves)
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. no cracks
+
+
+def test_hole_detector_finds_a_hole_and_ignores_the_sky() -> None:
+    bg = np.zeros((6, 4), dtype=bool)
+    bg[:2] = True                       # sky above the terrain in every column
+    bg[:, 3] = True                     # a column with no terrain at all: nothing below it
+    assert holes_below_terrain(bg) == 0
+    bg[4, 1] = True                     # one background pixel inside the terrain
+    assert holes_below_terrain(bg) == 1
+
+
+@pytest.mark.parametrize("lod_set", ["landscape.target_px=3.0", "landscape.target_px=7.3",
+                                     "landscape.target_px=10.0", "landscape.target_px=23.7",
+                                     "landscape.uniform_level=5"])
+def test_no_cracks_in_the_grazing_scene(ctx, lod_set: str) -> None:
+    """The grazing scene without its sky over pure magenta: zero background pixels below the
+    terrain's top in any column, at whole and fractional levels (7.3, 23.7 make fractional
+    edge levels everywhere) and at a uniform level. Tolerance 0: a crack is a crack. (Measured:
+    0 holes at each; terrain in all 320 columns, its top at rows 18..89.)"""
+    shot = render(ctx, scene(GRAZING, MAGENTA, lod_set, sky=False))
+    bg = background(shot.hdr)
+    assert (~bg).any(0).all()                     # terrain in every column
+    assert bg[0].any()                            # and background above it
+    assert holes_below_terrain(bg) == 0
+
+
+def test_no_cracks_at_fine_levels(ctx, gl) -> None:
+    """target_px = 2 (near NVIDIA's 3): measured 200 holes on llvmpipe (Mesa 22.3.6), and 0
+    with the same shaders when the draw is split into calls of <= 16 patches (and at
+    target_px 1.0 / 1.3 / 1.8, likewise), so the holes come from the driver batching many
+    high-level patches, not from the edge levels: xfail there, must pass elsewhere."""
+    shot = render(ctx, scene(GRAZING, MAGENTA, "landscape.target_px=2.0", sky=False))
+    holes = holes_below_terrain(background(shot.hdr))
+    if holes and "llvmpipe" in gl.renderer:
+        pytest.xfail(f"llvmpipe tessellation corruption: {holes} holes at target_px 2")
+    assert holes == 0
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. culling
+
+
+def test_camera_looking_up_draws_no_primitives(ctx) -> None:
+    """From 500 m (the grazing terrain's height bound is +-140 m) looking straight up every
+    patch box lies behind the near plane: all 16384 patches culled, 0 primitives."""
+    cfg = scene(GRAZING, sky=False)
+    up = CameraState((0.0, 500.0, 0.0), (0.0, 1000.0, 0.0), (0.0, 0.0, -1.0), 40.0, 0.1,
+                     20000.0)
+    with hosted(ctx, cfg) as host:
+        assert landscape_pass(host).height_hi < up.position[1]
+        shot = shoot(host, up)
+    assert shot.primitives == 0
+    assert shot.counters["patches_culled"] == shot.counters["patches"] == 128 ** 2
+    assert math.isnan(shot.counters["min_level"])     # no patch drawn, no level recorded
+
+
+def test_culling_changes_nothing_on_screen(ctx) -> None:
+    """Above the terrain looking down at ~30 degrees: culling on and off give bit-identical
+    colour and depth (0 differing pixels); measured 13032 of 16384 patches culled, 13040 vs
+    65520 primitives."""
+    down = CameraState((100.0, 400.0, 200.0), (600.0, 100.0, -500.0), (0.0, 1.0, 0.0), 40.0,
+                       0.1, 20000.0)
+    on = render(ctx, scene(GRAZING, "landscape.culling=true", sky=False), down)
+    off = render(ctx, scene(GRAZING, "landscape.culling=false", sky=False), down)
+    assert np.array_equal(on.rgb, off.rgb)
+    assert np.array_equal(on.depth, off.depth)
+    assert on.counters["patches_culled"] > 0
+    assert off.counters["patches_culled"] == 0
+    assert on.primitives < off.primitives
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. levels of detail
+
+
+def test_primitives_fall_as_the_camera_rises(ctx) -> None:
+    """Flight scene, target_px 3, pitched down 30 degrees, from just above the highest
+    possible terrain (447 m) up: strictly fewer primitives at each height. Measured 73142,
+    66442, 57862, 51240 at 450, 600, 900, 1200 m (max level 11.5 .. 5.1). Higher still, every
+    edge clamps at level 1 and the count becomes 2 per patch in view, which grows again as the
+    footprint widens (2400 m > 1200 m at target_px 10): the rule holds only above level 1."""
+    cfg = scene(FLIGHT, "landscape.target_px=3.0", sky=False)
+    cam = cfg.camera
+    counts = []
+    with hosted(ctx, cfg) as host:
+        assert landscape_pass(host).height_hi < 450.0
+        for height in (450.0, 600.0, 900.0, 1200.0):
+            shot = shoot(host, pitched((-1000.0, 2600.0), height, 30.0, cam.fov, cam.near,
+                                       cam.far))
+            assert shot.counters["max_level"] > 1.0
+            counts.append(shot.primitives)
+    assert all(a > b for a, b in itertools.pairwise(counts)), counts
+
+
+@pytest.mark.parametrize("max_level", [64, 20])
+def test_tessellation_level_is_clamped(ctx, max_level: int) -> None:
+    """target_px = 0.01 asks for levels in the thousands: every drawn edge is clamped to
+    min(max_level, GL_MAX_TESS_GEN_LEVEL) (64 on llvmpipe). A 4 x 4 patch grid keeps it cheap
+    (measured 55566 primitives at 64)."""
+    cfg = scene(GRAZING, "landscape.target_px=0.01", "landscape.extent=256.0",
+                f"landscape.max_level={max_level}", sky=False)
+    with hosted(ctx, cfg) as host:
+        raw = RawGL.of(ctx)
+        gl_max = raw.integer(GL_MAX_TESS_GEN_LEVEL, 64) if raw is not None else 64
+        limit = float(min(max_level, gl_max))
+        assert landscape_pass(host).max_level == limit
+        shot = shoot(host)
+    assert shot.counters["max_level"] == limit
+    assert shot.counters["min_level"] == limit      # every visible edge wants more
+    assert np.isfinite(shot.hdr).all()
+
+
+def _far_count(cfg: SceneConfig) -> tuple[float, float]:
+    """(clamped, unclamped) octave count at the far plane, the scene's values and size."""
+    s, cam = cfg.landscape, cfg.camera
+    focal = lod.focal_px(cam.fov, cfg.render.size[1])
+    kw = dict(scale=s.noise.scale, focal=focal, octave_px=s.octave_px,
+              lacunarity=s.lacunarity())
+    clamped = float(lod.octave_count(cam.far, lo=s.min_octaves, hi=s.octaves, **kw))
+    free = float(lod.octave_count(cam.far, lo=-math.inf, hi=math.inf, **kw))
+    return clamped, free
+
+
+@pytest.mark.parametrize("name", [FLIGHT, GRAZING])
+def test_octave_count_formula_and_its_clamp(name: str) -> None:
+    """lod.octave_count with the scene's values: the count falls by one per doubling of the
+    distance, and is clamped to [min_octaves, octaves]; beyond k / lac^(min_octaves - 1) it is
+    exactly min_octaves."""
+    cfg = load_scene(name)
+    s, cam = cfg.landscape, cfg.camera
+    focal = lod.focal_px(cam.fov, cfg.render.size[1])
+    kw = dict(scale=s.noise.scale, focal=focal, octave_px=s.octave_px,
+              lacunarity=s.lacunarity(), lo=s.min_octaves, hi=s.octaves)
+    k = lod.octave_constant(s.noise.scale, focal, s.octave_px)
+    d_min = k / s.lacunarity() ** (s.min_octaves - 1.0)       # where the formula hits min
+    d_max = k / s.lacunarity() ** (s.octaves - 1.0)           # and where it hits octaves
+    assert lod.octave_count(0.5 * d_max, **kw) == s.octaves
+    assert lod.octave_count(d_min * 1.001, **kw) == s.min_octaves
+    assert lod.octave_count(1e9, **kw) == s.min_octaves
+    mid = math.sqrt(d_min * d_max)
+    assert lod.octave_count(2.0 * mid, **kw) == pytest.approx(lod.octave_count(mid, **kw) - 1.0)
+    clamped, free = _far_count(cfg)
+    assert clamped == min(max(free, s.min_octaves), s.octaves)
+
+
+@pytest.mark.xfail(strict=True, reason="settings.py documents min_octaves as 'the far plane's "
+                   "count', but in both bundled scenes the far plane is nearer than where the "
+                   "count reaches min_octaves (flight: 4.94 at 9 km, min 3 from 34.6 km; "
+                   "grazing: 4.63 at 20 km, min 3 from 61.8 km): reported")
+@pytest.mark.parametrize("name", [FLIGHT, GRAZING])
+def test_octave_count_at_the_far_plane_is_min_octaves(name: str) -> None:
+    cfg = load_scene(name)
+    clamped, free = _far_count(cfg)
+    assert free <= cfg.landscape.min_octaves        # it is the clamp that decides
+    assert clamped == cfg.landscape.min_octaves
+
+
+def test_octave_lod_keeps_near_terrain_and_thins_far_terrain(ctx) -> None:
+    """Grazing scene, octave LOD on vs off. Within 30 m (all 12 octaves kept to ~60 m at
+    320x180) measured 6 of 16855 pixels differ, by 1 level (triangles reaching past 60 m);
+    tolerance <= 0.2 % of those pixels and <= 2 levels. 240 m .. 1 km: measured 85-90 % of the
+    pixels differ, mean 1.9-2.1 levels; asserted > 50 % and mean > 1."""
+    cfg_on = scene(GRAZING, "landscape.octave_lod=true", sky=False)
+    with hosted(ctx, cfg_on) as host:
+        cam = host.camera_at(0.0)
+        on = shoot(host)
+        dist = on.distance(host, cam)
+    off = render(ctx, scene(GRAZING, "landscape.octave_lod=false", sky=False))
+    d = np.abs(on.rgb.astype(int) - off.rgb.astype(int)).max(-1)
+    terrain = on.depth > 0
+    near = terrain & (dist < 30.0)
+    far = terrain & (dist > 240.0) & (dist < 1000.0)
+    assert near.sum() > 10000 and far.sum() > 3000
+    assert (d[near] > 0).mean() <= 0.002
+    assert d[near].max() <= 2
+    assert (d[far] > 0).mean() > 0.5
+    assert d[far].mean() > 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. no pop
+
+
+def test_small_camera_step_changes_little(ctx) -> None:
+    """Flight scene at t = 200/30 s: moving 0.5 m along the view vs the frame 1 s later.
+    Measured rms 1.74 (max 89) vs 17.36 (max 126); 1 cm: rms 0.30; 10 um: 0 pixels differ
+    (at t = 60/30 and 400/30: 0.59 / 1.59 vs 11.3 / 39.4, 10 um: <= 0.02 % pixels, 1 level).
+    Asserted: 0.5 m < 0.2 x one second, 1 cm < 0.5 m, and a 10 um step at most 0.1 %
+    pixels (a popping level or octave would flip whole triangles at any step). With the sky,
+    as seen: over a flat background the silhouettes dominate every difference."""
+    cfg = scene(FLIGHT)
+    with hosted(ctx, cfg) as host:
+        cam = host.camera_at(200 / 30)
+        p, t = np.asarray(cam.position), np.asarray(cam.target)
+        fwd = (t - p) / np.linalg.norm(t - p)
+        base = shoot(host, cam).rgb
+        rms_half, _, _ = rgb_diff(base, shoot(host, moved(cam, 0.5 * fwd)).rgb)
+        rms_cm, _, _ = rgb_diff(base, shoot(host, moved(cam, 0.01 * fwd)).rgb)
+        _, _, frac_tiny = rgb_diff(base, shoot(host, moved(cam, 1e-5 * fwd)).rgb)
+        rms_second, _, _ = rgb_diff(base, shoot(host, None, 230).rgb)
+    assert rms_half < 0.2 * rms_second, (rms_half, rms_second)
+    assert rms_cm < rms_half, (rms_cm, rms_half)
+    assert frac_tiny <= 0.001
+
+
+def test_one_frame_step_is_smaller_than_one_second(ctx) -> None:
+    """Flight scene frames 60 -> 61 vs 60 -> 90 (the camera flies ~9 m per frame here).
+    Measured rms 2.85 vs 11.33 (also 6.87 vs 17.36 at frame 200, 14.1 vs 39.4 at 400);
+    asserted < 0.5 x."""
+    with hosted(ctx, scene(FLIGHT)) as host:
+        a, b, c = (shoot(host, None, i).rgb for i in (60, 61, 90))
+    step, second = rgb_diff(a, b)[0], rgb_diff(a, c)[0]
+    assert step < 0.5 * second, (step, second)
+
+
+@pytest.mark.parametrize("name", [GRAZING, FLIGHT])
+def test_grid_recentring_across_a_patch_boundary_is_invisible(ctx, name: str) -> None:
+    """Camera x = 32 m -+ 1 mm: the grid centre jumps a whole 64 m patch, the terrain stays.
+    Compared with 2 mm moves that stay on one side (31.997 -> 31.999, 32.001 -> 32.003).
+    Measured rms across / same sides: grazing 0.10 / 0.11, 0.10 (max 5 / 15, 3); flight
+    0.26 / 0.10, 0.47 (max 68 / 3, 133: silhouette pixels). Asserted rms < 0.6 and <= 2 x
+    the larger same-side move + 0.05."""
+    cfg = scene(name)
+    patch = cfg.landscape.patch_size
+    assert patch == 64.0
+    half = 0.5 * patch
+    below, above = half - 1e-3, half + 1e-3
+    assert grid_centre([below, 0.0], patch)[0] == 0.0
+    assert grid_centre([above, 0.0], patch)[0] == patch
+    with hosted(ctx, cfg) as host:
+        cam = host.camera_at(0.0)
+        x0 = cam.position[0]
+        a, b, c, d = (shoot(host, moved(cam, (x - x0, 0.0, 0.0))).rgb
+                      for x in (below, above, above + 2e-3, below - 2e-3))
+    across = rgb_diff(a, b)[0]
+    same = max(rgb_diff(b, c)[0], rgb_diff(d, a)[0])
+    assert across < 0.6, across
+    assert across <= 2.0 * same + 0.05, (across, same)
+
+
+# ---------------------------------------------------------------------------------------------
+# 5. stiff and extreme
+
+
+def _finite(shot: Shot) -> None:
+    assert np.isfinite(shot.hdr).all()
+    assert np.isfinite(shot.depth).all()
+    assert shot.depth.min() >= 0.0 and shot.depth.max() <= 1.0
+
+
+def test_camera_below_the_surface(ctx) -> None:
+    """60 m under the origin (the terrain is 0 there): the underside is drawn (no back-face
+    culling), finite colour and depth (measured 22092 primitives)."""
+    cfg = scene(GRAZING, sky=False)
+    with hosted(ctx, cfg) as host:
+        params = landscape_pass(host).params
+        cam = moved(host.camera_at(0.0), (0.0, -63.0, 0.0))
+        shot = shoot(host, cam)
+    assert twin_height(cfg, params, np.array([0.0]), np.array([0.0]), 12.0)[0] > \
+        cam.position[1]
+    _finite(shot)
+    assert shot.primitives > 0
+
+
+def test_camera_at_10_km(ctx) -> None:
+    """10 km up looking straight down (fov 40: a 3.6 km radius footprint inside the 4 km
+    grid): finite, every drawn edge at level 1 (measured 29696 primitives, 1536 patches
+    culled, terrain on 63 % of the pixels)."""
+    cam = CameraState((0.0, 10000.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, -1.0), 40.0, 0.1,
+                      20000.0)
+    shot = render(ctx, scene(GRAZING, sky=False), cam)
+    _finite(shot)
+    assert shot.primitives > 0
+    assert shot.counters["max_level"] == 1.0
+    assert (shot.depth > 0).mean() > 0.5          # terrain fills most of the view
+
+
+@pytest.mark.parametrize("target_px", ["0.01", "10000.0"])
+def test_extreme_target_px(ctx, target_px: str) -> None:
+    """The range ends of target_px: finite, levels at the clamps (64 / 1). 0.01 on a 4 x 4
+    grid (the full grid at level 64 is 25M triangles on llvmpipe)."""
+    extent = ("landscape.extent=256.0",) if target_px == "0.01" else ()
+    shot = render(ctx, scene(GRAZING, f"landscape.target_px={target_px}", *extent, sky=False))
+    _finite(shot)
+    assert shot.counters["max_level"] == (64.0 if target_px == "0.01" else 1.0)
+
+
+def test_octaves_zero_is_the_flat_plane_and_sixteen_renders(ctx) -> None:
+    """octaves = 0 (with min_octaves = 0) is bit-identical to all weights zero; 16 octaves
+    (past the scene's 12 weights: the rest are zero) is bit-identical to 12 (measured:
+    octaves 12-15 weigh nothing, and adding 0.0 changes no sum)."""
+    zero = render(ctx, scene(GRAZING, "landscape.octaves=0.0", "landscape.min_octaves=0.0",
+                             sky=False))
+    flat = render(ctx, scene(GRAZING, "landscape.noise.weights=[0.0]", sky=False))
+    sixteen = render(ctx, scene(GRAZING, "landscape.octaves=16.0", sky=False))
+    twelve = render(ctx, scene(GRAZING, sky=False))
+    for shot in (zero, flat, sixteen):
+        _finite(shot)
+    assert np.array_equal(zero.rgb, flat.rgb)
+    assert np.array_equal(sixteen.rgb, twelve.rgb)
+
+
+def test_min_octaves_above_octaves_is_rejected() -> None:
+    with pytest.raises(SceneError, match="min_octaves"):
+        scene(GRAZING, "landscape.octaves=0.0", sky=False)       # min_octaves stays 3
+
+
+def test_flat_plane_depth_and_colour(ctx) -> None:
+    """All weights zero: a plane at y = 0 under the level camera 3 m up. Its view distance per
+    row is 3 / (-ndc_y tan(fov / 2)); the depth buffer agrees within 1e-4 relative (measured
+    1.7e-5 on the row next to the horizon at 1.5 km, <= 1.4e-6 from 70 m in). Above the
+    horizon nothing is drawn. Each row within 100 m is one colour across (measured range <= 1
+    level per channel; fog uses the Euclidean distance, which varies along a row)."""
+    cfg = scene(GRAZING, "landscape.noise.weights=[0.0]", sky=False)
+    with hosted(ctx, cfg) as host:
+        cam = host.camera_at(0.0)
+        shot = shoot(host, cam)
+        dist = shot.distance(host, cam)
+    h = SIZE[1]
+    ndc_y = 1.0 - 2.0 * (np.arange(h) + 0.5) / h
+    ground = ndc_y < 0.0
+    assert cam.position[1] == 3.0 and cam.target[1] == 3.0
+    assert (shot.depth[~ground] == 0.0).all()
+    assert (shot.depth[ground] > 0.0).all()
+    predicted = 3.0 / (-ndc_y[ground] * math.tan(math.radians(cam.fov) / 2.0))
+    rel = np.abs(dist[ground] / predicted[:, None] - 1.0)
+    assert rel.max() < 1e-4, rel.max()
+    near_rows = np.where(ground)[0][predicted < 100.0]
+    assert len(near_rows) > 50
+    spread = np.ptp(shot.rgb[near_rows].astype(int), axis=1)    # per row and channel
+    assert spread.max() <= 2, spread.max()
+
+
+# ---------------------------------------------------------------------------------------------
+# 6. far origin
+
+
+def _shift(a: int, b: int, scale: float) -> np.ndarray:
+    """World xz of the period combination a v1 + b v2 of 2D simplex noise with hash 2."""
+    v = period_vectors("simplex", 2, 2)
+    return (a * v[0] + b * v[1]) * scale
+
+
+def test_far_origin_whole_patch_period_is_bit_identical(ctx) -> None:
+    """hash = 2 (mod 289): 16 (v1 - v2) = 16 * 289 (1, -1) lattice units = (+1.39e7, -1.39e7)
+    m, a whole number of 64 m patches, so the grid samples the same terrain points: the image
+    must be bit-identical to the view near the origin (measured: identical). The camera is
+    off the patch corners (17.3, -5.1) so the float64 grid offset is exercised."""
+    cfg = scene(GRAZING, "landscape.noise.hash=2", sky=False)
+    shift = _shift(16, -16, cfg.landscape.noise.scale)
+    assert shift[0] == pytest.approx(1.3872e7) and shift[1] == pytest.approx(-1.3872e7)
+    assert np.all(np.mod(shift, cfg.landscape.patch_size) == 0.0)
+    with hosted(ctx, cfg) as host:
+        near = moved(host.camera_at(0.0), (17.3, 0.0, -5.1))
+        a = shoot(host, near)
+        b = shoot(host, moved(near, (shift[0], 0.0, shift[1])))
+    assert np.array_equal(a.rgb, b.rgb)
+    assert np.array_equal(a.depth, b.depth)
+
+
+def test_far_origin_off_grid_period_within_tolerance(ctx) -> None:
+    """hash = 2, shift 20 (v1 + v2) = (1.0011e7, 1.0011e7) m: the same terrain, but 10.3 m off
+    the patch grid, so the tessellation samples other points. Measured rms 3.23 (max 186 on
+    silhouettes, 0.10 % pixels > 32 levels) at target_px 10 and rms 2.32 at target_px 3 (it
+    falls with finer triangles: sampling, not precision); the pcg hash (no period) gives
+    rms 34.3 for the same shift. Asserted: rms < 6, <= 0.5 % pixels > 32 levels, finer
+    tessellation closer, pcg far off."""
+    results = {}
+    for key, sets in (("h2", ("landscape.noise.hash=2",)),
+                      ("h2fine", ("landscape.noise.hash=2", "landscape.target_px=3.0")),
+                      ("pcg", ())):
+        cfg = scene(GRAZING, *sets, sky=False)
+        shift = _shift(20, 20, cfg.landscape.noise.scale)
+        with hosted(ctx, cfg) as host:
+            near = host.camera_at(0.0)
+            a = shoot(host, near).rgb
+            b = shoot(host, moved(near, (shift[0], 0.0, shift[1]))).rgb
+        d = np.abs(a.astype(int) - b.astype(int)).max(-1)
+        results[key] = (rgb_diff(a, b)[0], float((d > 32).mean()))
+    assert 0.9e7 < shift[0] < 1.1e7
+    assert np.mod(shift, 64.0).min() > 1.0          # really off the patch grid
+    assert results["h2"][0] < 6.0, results
+    assert results["h2"][1] <= 0.005, results
+    assert results["h2fine"][0] < results["h2"][0], results
+    assert results["pcg"][0] > 4.0 * results["h2"][0], results
+
+
+def test_raw_float32_coordinates_fail_far_out() -> None:
+    """The float64 twin shows what the split avoids: at 16 * 289 (1, -1) lattice units the
+    periodic hash gives the same heights (measured 1.7e-9 m), but float32 absolute coordinates
+    (what the GPU would see without the split) are off by up to 0.89 m (rms 0.29 m) with the
+    grazing scene's 70 m height scale: the fine octaves land on the wrong lattice points."""
+    rng = np.random.default_rng(3)
+    local = rng.uniform(-50.0, 50.0, (200, 2)) / 3000.0
+    shift = 16 * (period_vectors("simplex", 2, 2)[0] - period_vectors("simplex", 2, 2)[1])
+    kw = dict(seed=12345, hash=2, lacunarity=2.0,
+              weights=[1.0, 0.5, 0.25, 0.13, 0.06, 0.03, 0.015, 0.008, 0.004, 0.002, 0.001,
+                       0.0005])
+
+    def exact(p: np.ndarray, f: float) -> np.ndarray:
+        return p * f
+
+    near = ref_fractal.octave_sum(local, ref_fractal.simplex2, octave_point=exact, **kw)
+    far64 = ref_fractal.octave_sum(local + shift, ref_fractal.simplex2, octave_point=exact,
+                                   **kw)
+    far32 = ref_fractal.octave_sum((local + shift).astype(np.float32).astype(np.float64),
+                                   ref_fractal.simplex2, **kw)
+    assert 70.0 * np.abs(far64 - near).max() < 1e-6
+    assert 70.0 * np.abs(far32 - near).max() > 0.1
+
+
+# ---------------------------------------------------------------------------------------------
+# 7. what gets built
+
+
+def test_sky_only_scene_builds_nothing_of_the_landscape(ctx) -> None:
+    cfg = apply_sets(load_scene("sky"), ["render.size=[64, 36]"])
+    assert cfg.landscape is None
+    host = SceneHost(ctx, cfg)
+    try:
+        host.frame(0)
+        built = host.built()
+        assert "landscape" not in host.pass_names()
+        assert [b for b in built if b.owner == "landscape"] == []
+        assert [b for b in built if "landscape" in b.name] == []
+        assert not any("landscape" in b.name for b in built if b.kind == "program")
+    finally:
+        host.release()
+
+
+# ---------------------------------------------------------------------------------------------
+# 8. depth precision
+
+
+def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
+    """The grazing scene (with its sky: it writes no depth). Reversed-Z float depth -> view
+    distance is finite; up each column the terrain's distance never decreases (a height field
+    under a level camera; measured: no decrease at all, asserted within 1e-6 relative); at
+    near-ground pixels a float64 ray cast through the twin height field (12 octaves: kept to
+    ~60 m) agrees within 1 % (measured 0.30 %, 0.12 %, 0.04 % at 13.6, 15.5, 23.7 m: the
+    tessellated triangles are ~1 m there)."""
+    cfg = scene(GRAZING)
+    with hosted(ctx, cfg) as host:
+        cam = host.camera_at(0.0)
+        shot = shoot(host, cam)
+        dist = shot.distance(host, cam)
+        params = landscape_pass(host).params
+    assert np.isfinite(dist).all()
+    terrain = shot.depth > 0.0
+    for col in range(SIZE[0]):
+        rows = np.where(terrain[:, col])[0][::-1]            # bottom up
+        seq = dist[rows, col]
+        assert (seq[1:] >= seq[:-1] * (1.0 - 1e-6)).all(), col
+    # the view basis of the level camera, and a ray through pixel (row, col)
+    w, h = SIZE
+    fwd = np.subtract(cam.target, cam.position)
+    fwd = fwd / np.linalg.norm(fwd)
+    right = np.cross(fwd, (0.0, 1.0, 0.0))
+    right = right / np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    tan_half = math.tan(math.radians(cam.fov) / 2.0)
+    s = cfg.landscape
+    k = lod.octave_constant(s.noise.scale, lod.focal_px(cam.fov, h), s.octave_px)
+    full_to = k / s.lacunarity() ** (s.octaves - 1.0)       # all octaves nearer than this
+    eye = np.asarray(cam.position)
+    for row, col in ((h - 1, w // 2), (h - 10, w // 2), (h - 30, w // 2)):
+        ndc = (2.0 * (col + 0.5) / w - 1.0, 1.0 - 2.0 * (row + 0.5) / h)
+        ray = fwd + ndc[0] * tan_half * (w / h) * right + ndc[1] * tan_half * up
+        ts = np.linspace(0.1, 60.0, 1200)                     # view depth along the ray
+        pts = eye + ts[:, None] * ray
+        above = pts[:, 1] > twin_height(cfg, params, pts[:, 0], pts[:, 2], s.octaves)
+        first = int(np.argmin(above))
+        assert first > 0 and not above[first]
+        lo_t, hi_t = ts[first - 1], ts[first]
+        for _ in range(30):
+            mid = 0.5 * (lo_t + hi_t)
+            q = eye + mid * ray
+            if q[1] > twin_height(cfg, params, q[:1], q[2:], s.octaves)[0]:
+                lo_t = mid
+            else:
+                hi_t = mid
+        predicted = 0.5 * (lo_t + hi_t)
+        assert np.linalg.norm(predicted * ray) < full_to
+        assert dist[row, col] == pytest.approx(predicted, rel=0.01), (row, col)
