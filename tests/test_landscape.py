@@ -181,16 +181,15 @@ def test_no_cracks_in_the_grazing_scene(ctx, lod_set: str) -> None:
     assert holes_below_terrain(bg) == 0
 
 
-def test_no_cracks_at_fine_levels(ctx, gl) -> None:
-    """target_px = 2 (near NVIDIA's 3): measured 200 holes on llvmpipe (Mesa 22.3.6), and 0
-    with the same shaders when the draw is split into calls of <= 16 patches (and at
-    target_px 1.0 / 1.3 / 1.8, likewise), so the holes come from the driver batching many
-    high-level patches, not from the edge levels: xfail there, must pass elsewhere."""
-    shot = render(ctx, scene(GRAZING, MAGENTA, "landscape.target_px=2.0", sky=False))
-    holes = holes_below_terrain(background(shot.hdr))
-    if holes and "llvmpipe" in gl.renderer:
-        pytest.xfail(f"llvmpipe tessellation corruption: {holes} holes at target_px 2")
-    assert holes == 0
+@pytest.mark.parametrize("target", [1.0, 1.3, 1.8, 2.0])
+def test_no_cracks_at_fine_levels(ctx, target) -> None:
+    """Fine levels (up to 64 near the camera): before the pass split its draw on llvmpipe
+    (Mesa 22.3.6) these gave 280 / 1495 / 3882 / 200 holes and, with culling off, a stray
+    screen-filling triangle - the driver corrupts draws with too many tessellated vertices;
+    with calls of <= 2^16 / (max_level + 1)^2 patches (app.passes.landscape.landscape
+    .draw_chunk) they give 0."""
+    shot = render(ctx, scene(GRAZING, MAGENTA, f"landscape.target_px={target}", sky=False))
+    assert holes_below_terrain(background(shot.hdr)) == 0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -300,12 +299,10 @@ def test_octave_count_formula_and_its_clamp(name: str) -> None:
     assert clamped == min(max(free, s.min_octaves), s.octaves)
 
 
-@pytest.mark.xfail(strict=True, reason="settings.py documents min_octaves as 'the far plane's "
-                   "count', but in both bundled scenes the far plane is nearer than where the "
-                   "count reaches min_octaves (flight: 4.94 at 9 km, min 3 from 34.6 km; "
-                   "grazing: 4.63 at 20 km, min 3 from 61.8 km): reported")
 @pytest.mark.parametrize("name", [FLIGHT, GRAZING])
 def test_octave_count_at_the_far_plane_is_min_octaves(name: str) -> None:
+    """The bundled scenes set min_octaves = 5: the formula gives 4.94 (flight, 9 km) and 4.63
+    (grazing, 20 km) at the far plane, so the clamp decides there."""
     cfg = load_scene(name)
     clamped, free = _far_count(cfg)
     assert free <= cfg.landscape.min_octaves        # it is the clamp that decides
@@ -459,7 +456,7 @@ def test_octaves_zero_is_the_flat_plane_and_sixteen_renders(ctx) -> None:
 
 def test_min_octaves_above_octaves_is_rejected() -> None:
     with pytest.raises(SceneError, match="min_octaves"):
-        scene(GRAZING, "landscape.octaves=0.0", sky=False)       # min_octaves stays 3
+        scene(GRAZING, "landscape.octaves=0.0", sky=False)       # min_octaves stays 5
 
 
 def test_flat_plane_depth_and_colour(ctx) -> None:

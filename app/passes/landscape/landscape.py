@@ -33,6 +33,16 @@ BREAK_OCTAVE = 5          # the octave whose frequency breaks up the material tr
 _NO_LEVEL = 0xFFFFFFFF
 
 
+def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
+    """Patches per draw call. llvmpipe (Mesa 22.3) corrupts draws whose tessellated vertices
+    can exceed ~2^16 (holes and stray screen-filling triangles at levels >= ~32, measured in
+    tests/test_landscape.py; 16 patches per call at level 64 were clean): there the grid is
+    drawn in chunks of at most 2^16 / (max_level + 1)^2 patches. Other drivers: one call."""
+    if "llvmpipe" not in str(renderer):
+        return patches
+    return max(1, min(patches, 65536 // int(max_level + 1.0) ** 2))
+
+
 def _linear(rgb: Any) -> tuple[float, float, float]:
     r, g, b = (max(float(c), 0.0) ** 2.2 for c in rgb)
     return r, g, b
@@ -73,6 +83,8 @@ class LandscapePass:
                                           [(self.vbo, "2f", "in_local")],
                                           index_buffer=self.ibo, index_element_size=4)
         self.patch_count = s.patches ** 2
+        self.chunk = draw_chunk(ctx.info.get("GL_RENDERER", ""), self.max_level,
+                                self.patch_count)
         self.counter_buffer = None
         if self.counting:
             self.counter_buffer = build.res.buffer("landscape/counters", reserve=16)
@@ -141,7 +153,9 @@ class LandscapePass:
             self._counted = True
         ctx = prog.ctx
         ctx.patch_vertices = 4
-        self.vao.render(moderngl.PATCHES)
+        for first in range(0, self.patch_count, self.chunk):
+            count = min(self.chunk, self.patch_count - first)
+            self.vao.render(moderngl.PATCHES, vertices=4 * count, first=4 * first)
 
     def counters(self) -> dict[str, float]:
         """Patches drawn and culled and the level range of the last frame (GL 4.3+)."""

@@ -82,8 +82,9 @@ class LandscapeSettings:
         "per lattice unit of octave 0")
     octaves: float = setting(11.0, Float(0.0, float(MAX_OCTAVES)),
                              "octaves near the camera (fractional: the last fades in)")
-    min_octaves: float = setting(3.0, Float(0.0, float(MAX_OCTAVES)),
-                                 "octaves kept at any distance (the far plane's count)")
+    min_octaves: float = setting(5.0, Float(0.0, float(MAX_OCTAVES)),
+                                 "octaves kept at any distance (the count at the far plane "
+                                 "when the cut-off would drop below it there)")
     octave_lod: bool = setting(True, Bool(),
                                "drop octaves whose wavelength on screen is below `octave_px`")
     octave_px: float = setting(6.0, Float(0.01, 1e4),
