@@ -126,7 +126,9 @@ def run_demo(config: SceneConfig, options: DemoOptions,
     finally:
         host.release()
         window.close()
-    say(f"demo: {drawn} frame(s) drawn; last frame shown: {index}")
+    elapsed = time.perf_counter() - start
+    rate = f" in {elapsed:.1f} s ({drawn / elapsed:.1f} fps)" if drawn and elapsed > 0 else ""
+    say(f"demo: {drawn} frame(s) drawn{rate}; last frame shown: {index}")
     return drawn
 
 

@@ -28,7 +28,8 @@ from app.scene.host import SceneHost
 SCENE = "landscape"
 FRAME = 180
 GOAL_PRIMITIVES, GOAL_TIME = 3.0, 2.0
-UNIFORM_FULL = (1, 2, 3, 4, 6, 8, 12, 16, 24)   # 32+ take minutes per frame here
+GOAL_ERROR_PX = 2.0     # the goal is judged on the LOD rows at most this p95 error
+UNIFORM_FULL = (1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64)
 UNIFORM_QUICK = (2, 4, 8, 16)
 TARGETS_FULL = (2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0, 30.0)
 TARGETS_QUICK = (4.0, 10.0, 20.0)
@@ -155,25 +156,22 @@ def _compare(session: Session, row: Row) -> Row:
 
 
 def _goal(session: Session) -> Row:
-    """The default-settings LOD row against its uniform peer, and how many LOD rows meet the
-    goal (>= 3x fewer primitives and >= 2x less time)."""
-    base = _base(session).passes["landscape"]
-    rows = [r for r in session.state.get("rows", []) if r.settings["kind"] in ("lod", "octaves")
-            and "prim_ratio" in r.extra]
+    """The goal (>= 3x fewer primitives and >= 2x less time than the cheapest uniform level
+    reaching the same p95 error) over the target-size rows with p95 <= GOAL_ERROR_PX; the row
+    shown is the one with the smallest time ratio (the closest call)."""
+    rows = [r for r in session.state.get("rows", []) if r.settings["kind"] == "lod"
+            and "prim_ratio" in r.extra and r.error <= GOAL_ERROR_PX]
     if not rows:
-        return Row("GOAL", {"kind": "goal"}, math.nan, math.nan, {"goal": "no LOD rows"})
-    default = min(rows, key=lambda r: abs(r.settings.get("target_px", base.target_px)
-                                          - base.target_px)
-                  + abs(r.settings.get("octave_px", base.octave_px) - base.octave_px)
-                  + (10.0 if r.settings.get("octave_lod") is False else 0.0))
+        return Row("GOAL", {"kind": "goal"}, math.nan, math.nan,
+                   {"goal": f"no LOD row with p95 <= {GOAL_ERROR_PX:g} px"})
     meets = [r for r in rows if r.extra["prim_ratio"] >= GOAL_PRIMITIVES
              and r.extra["time_ratio"] >= GOAL_TIME]
-    return Row(f"GOAL (at {default.label})", {"kind": "goal"}, default.seconds, default.error,
-               {**default.extra,
-                "goal": f">= {GOAL_PRIMITIVES:g}x fewer primitives, >= {GOAL_TIME:g}x less "
-                        f"time; {len(meets)}/{len(rows)} LOD rows meet it",
-                "met": bool(default.extra["prim_ratio"] >= GOAL_PRIMITIVES
-                            and default.extra["time_ratio"] >= GOAL_TIME)})
+    worst = min(rows, key=lambda r: r.extra["time_ratio"])
+    return Row(f"GOAL (closest: {worst.label})", {"kind": "goal"}, worst.seconds, worst.error,
+               {**worst.extra,
+                "goal": f">= {GOAL_PRIMITIVES:g}x fewer primitives and >= {GOAL_TIME:g}x less "
+                        f"time at p95 <= {GOAL_ERROR_PX:g} px: {len(meets)}/{len(rows)} rows",
+                "met": len(meets) == len(rows)})
 
 
 register(Sweep(
@@ -195,13 +193,12 @@ register(Sweep(
            "wavelength at the scene's target; `reference`: patches 4x smaller, target 0.5 px, "
            "levels up to 64, every octave (its own error shows how well it resolves the "
            "field). `seconds`: the landscape pass's wall time around `ctx.finish()` (median "
-           "of 3, 1 for levels >= 16 and in --quick; levels >= 32 are left out: minutes per "
-           "frame on llvmpipe; `frame_ms` the whole frame); error: 95th "
+           "of 3, 1 for levels >= 16 and in --quick; `frame_ms` the whole frame); error: 95th "
            "percentile of the screen-space distance between the rendered surface and the "
            "float64 height field with every octave (vertical segment projected to the "
            "screen; silhouette pixels count their column's coverage difference), `max_px` "
            "its maximum; `rmse`: 8-bit RGB RMSE against the reference image. `vs_uniform`: "
            "the fastest uniform row whose p95 error is at most this row's; `prim_ratio` and "
-           "`time_ratio`: its primitives and time / this row's. GOAL: the scene's default "
-           "LOD settings against that uniform row."),
+           "`time_ratio`: its primitives and time / this row's. GOAL: every `lod` row with "
+           "p95 <= 2 px against its uniform row (shown: the smallest time ratio)."),
 ))

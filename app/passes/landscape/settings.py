@@ -3,7 +3,7 @@
 screen), culling, materials, fog and the wireframe overlay.
 
 Defaults are chosen for llvmpipe (2 cores, 640x360, >= 10 fps in the demo): 64 m patches on a
-6 km grid, 10 px target triangles, and octaves kept down to a 6 px projected wavelength. A
+6 km grid, 6 px target triangles, and octaves kept down to a 6 px projected wavelength. A
 real GPU takes ``target_px = 3`` (NVIDIA's default), ``max_level = 64`` and smaller octave
 cut-offs (README, "The landscape").
 """
@@ -92,7 +92,7 @@ class LandscapeSettings:
                                "the geometry")
     normal_px: float = setting(1.5, Float(0.01, 1e4),
                                "the same cut-off for the per-pixel normals (shading)")
-    target_px: float = setting(10.0, Float(0.01, 1e4),
+    target_px: float = setting(6.0, Float(0.01, 1e4),
                                "target triangle edge on screen, px (NVIDIA: 3 on GPUs); an "
                                "edge's level = its projected size / target_px")
     max_level: int = setting(32, Int(1, 64),
