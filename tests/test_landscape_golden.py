@@ -28,3 +28,18 @@ def _render(ctx, sets: tuple[str, ...] = ()):
 ])
 def test_grazing_golden(ctx, gl, name, sets, update_goldens: bool) -> None:
     check_golden(name, _render(ctx, sets), gl.renderer, update_goldens)
+
+
+@pytest.mark.parametrize("wireframe", [False, True])
+def test_only_the_chosen_variant_is_compiled(ctx, wireframe: bool) -> None:
+    """The wireframe geometry shader is part of the program only when the key asks for it."""
+    cfg = apply_sets(load_scene("landscape_grazing"),
+                     ["render.size=[64, 36]", f"landscape.wireframe={str(wireframe).lower()}"])
+    host = SceneHost(ctx, cfg)
+    try:
+        programs = [b.name for b in host.built() if b.kind == "program"]
+    finally:
+        host.release()
+    landscape = [name for name in programs if "landscape/landscape.tese" in name]
+    assert len(landscape) == 1
+    assert ("landscape/wire.geom" in landscape[0]) is wireframe

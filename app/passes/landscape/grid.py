@@ -10,8 +10,6 @@ same numbers from frame to frame; when the grid steps, only its far border chang
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 
@@ -35,12 +33,3 @@ def patch_points(patches: int, patch_size: float) -> tuple[np.ndarray, np.ndarra
     v00 = j * (n + 1) + i
     quad = np.column_stack([v00, v00 + 1, v00 + n + 1, v00 + n + 2]).astype(np.uint32)
     return corners, quad.ravel()
-
-
-def patch_count_for(extent: float, patch_size: float) -> int:
-    return round(extent / patch_size)
-
-
-def max_patch_distance(patches: int, patch_size: float) -> float:
-    """Distance from the grid centre to its corner (how far terrain can reach)."""
-    return math.sqrt(2.0) * 0.5 * patches * patch_size
