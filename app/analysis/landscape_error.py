@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from app.gl.depth import DepthConvention
+from app.noise.params import twin_kwargs
 from app.noise.registry import get
 
 
@@ -70,9 +71,7 @@ def true_heights(world_xz: np.ndarray, settings, seed: int) -> np.ndarray:
     s = settings
     params = s.noise.params(seed, octaves=s.octaves)
     fn = get(s.noise.function)
-    return s.height_scale * fn.twin(world_xz / s.noise.scale, seed=params.seed,
-                                    hash=params.hash, weights=params.weights,
-                                    lacunarity=params.lacunarity, octaves=params.octaves)
+    return s.height_scale * fn.twin(world_xz / s.noise.scale, **twin_kwargs(fn, params))
 
 
 def geometric_error(depth: np.ndarray, reference_depth: np.ndarray, view: ViewInfo,

@@ -102,27 +102,30 @@ def _render(session: Session, cfg, repeats: int) -> dict[str, Any]:
         host.release()
 
 
-def _reference(session: Session) -> dict[str, Any]:
+def _case_config(session: Session, case: Case):
     base = _base(session)
-    cfg = apply_sets(base, _sets_for(Case("reference", {"kind": "reference"}), base))
-    return session.cached("reference", lambda: _render(session, cfg, 1))
+    return apply_sets(base, _sets_for(case, base))
+
+
+def _reference(session: Session) -> dict[str, Any]:
+    case = Case("reference", {"kind": "reference"})
+    return session.cached("reference",
+                          lambda: _render(session, _case_config(session, case), 1))
 
 
 def _run(session: Session, case: Case) -> Row | list[Row]:
     kind = case.settings["kind"]
     if kind == "goal":
         return _goal(session)
-    base = _base(session)
     ref = _reference(session)
+    cfg = _case_config(session, case)
     if kind == "reference":
         got = ref
     else:
-        cfg = apply_sets(base, _sets_for(case, base))
         heavy = kind == "uniform" and case.settings["uniform_level"] >= 16
         got = _render(session, cfg, 1 if session.quick or heavy else 3)
-    seed = pass_seed(base.render.seed, "landscape")
-    land = apply_sets(base, _sets_for(case, base)).passes["landscape"]
-    geo = geometric_error(got["depth"], ref["depth"], got["view"], land, seed)
+    seed = pass_seed(cfg.render.seed, "landscape")
+    geo = geometric_error(got["depth"], ref["depth"], got["view"], cfg.passes["landscape"], seed)
     extra: dict[str, Any] = {
         "primitives": got["primitives"], "max_px": geo["max_px"],
         "p95_px": geo["p95_px"], "rmse": image_rmse(got["rgb"], ref["rgb"]),

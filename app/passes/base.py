@@ -146,6 +146,13 @@ class FrameInputs:
         return origin_split(fn, origin, params.hash, params.lacunarity, MAX_OCTAVES)
 
 
+def linear_rgb(srgb: Any) -> tuple[float, float, float]:
+    """sRGB colour (as scene files give it) -> linear light, as ``lib/color.glsl`` decodes
+    (gamma 2.2; negatives clamp to 0)."""
+    r, g, b = (max(float(c), 0.0) ** 2.2 for c in srgb)
+    return r, g, b
+
+
 def set_uniforms(program: Any, values: dict[str, Any]) -> None:
     """Set each uniform the program has; the compiler may drop ones a variant does not use."""
     for name, value in values.items():

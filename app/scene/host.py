@@ -35,19 +35,21 @@ from app.gl.resources import Built, Resources
 from app.gl.slots import Slots
 from app.gl.targets import SceneTargets
 from app.noise.bindings import NoiseBindings
-from app.passes.base import PHASE_STATE, BuildContext, FrameInputs, GLState, Pass, check_state
+from app.passes.base import (
+    PHASE_STATE,
+    BuildContext,
+    FrameInputs,
+    GLState,
+    Pass,
+    check_state,
+    linear_rgb,
+)
 from app.passes.spec import PassSpec, Phase, pass_seed
 from app.scene.camera import CameraState
 from app.scene.clock import FixedClock
 from app.scene.config import SceneConfig
 from app.scene.simulation import Stepper
 from app.scene.stats import FrameStats, PassStats
-
-
-def _linear(srgb: tuple[float, float, float]) -> tuple[float, float, float]:
-    """sRGB colour -> linear light, as ``lib/color.glsl`` decodes (gamma 2.2)."""
-    r, g, b = (max(c, 0.0) ** 2.2 for c in srgb)
-    return r, g, b
 
 
 class SceneHost:
@@ -144,7 +146,7 @@ class SceneHost:
     def _draw(self, inputs: FrameInputs) -> list[PassStats]:
         ctx, stats = self.ctx, []
         self.targets.use()
-        ctx.clear(*_linear(self.config.render.background), 1.0, depth=self.depth.clear)
+        ctx.clear(*linear_rgb(self.config.render.background), 1.0, depth=self.depth.clear)
         copied = False
         for spec, p, state in self.passes:
             if spec.phase is Phase.TRANSLUCENT and not copied:

@@ -23,7 +23,7 @@ import numpy as np
 from app.gl.rawgl import RawGL
 from app.noise.origin import octave_frequencies, origin_split
 from app.noise.registry import get
-from app.passes.base import BuildContext, FrameInputs, set_uniforms
+from app.passes.base import BuildContext, FrameInputs, linear_rgb, set_uniforms
 from app.passes.landscape import lod
 from app.passes.landscape.grid import grid_centre, patch_points
 from app.passes.landscape.settings import LandscapeSettings
@@ -41,11 +41,6 @@ def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
     if "llvmpipe" not in str(renderer):
         return patches
     return max(1, min(patches, 65536 // int(max_level + 1.0) ** 2))
-
-
-def _linear(rgb: Any) -> tuple[float, float, float]:
-    r, g, b = (max(float(c), 0.0) ** 2.2 for c in rgb)
-    return r, g, b
 
 
 class LandscapePass:
@@ -91,7 +86,9 @@ class LandscapePass:
             self.counter_binding = build.slots.storage_binding("landscape/counters")
         lo, hi = lod.height_bounds(self.params.weights, s.octaves, s.absolute)
         self.height_lo, self.height_hi = s.height_scale * lo, s.height_scale * hi
-        self.break_freq = float(octave_frequencies(s.lacunarity(), BREAK_OCTAVE + 1)[-1])
+        lac = self.params.lacunarity          # the value the NoiseOctaves block carries
+        self.break_freq = float(octave_frequencies(lac, BREAK_OCTAVE + 1)[-1])
+        self.inv_log2_lac = 1.0 / math.log2(lac)
         self._counted = False
 
     # -- per frame -----------------------------------------------------------------------------
@@ -113,7 +110,7 @@ class LandscapePass:
             "u_inv_noise_scale": 1.0 / scale,
             "u_octaves": s.octaves,
             "u_min_octaves": s.min_octaves,
-            "u_inv_log2_lac": 1.0 / s.log_lacunarity(),
+            "u_inv_log2_lac": self.inv_log2_lac,
             "u_octave_k": lod.octave_constant(scale, focal, s.octave_px),
             "u_normal_k": lod.octave_constant(scale, focal, s.normal_px),
             "u_focal_px": focal,
@@ -127,13 +124,13 @@ class LandscapePass:
             "u_patch_size": s.patch_size,
             "u_sun_direction": frame.light_direction,
             "u_sun_color": tuple(c * frame.light_intensity
-                                 for c in _linear(frame.light_color)),
+                                 for c in linear_rgb(frame.light_color)),
             "u_ambient": frame.ambient,
-            "u_fog_color": _linear(s.fog_color),
+            "u_fog_color": linear_rgb(s.fog_color),
             "u_fog_end": s.fog_end,
-            "u_grass": _linear(s.grass),
-            "u_rock": _linear(s.rock),
-            "u_snow": _linear(s.snow),
+            "u_grass": linear_rgb(s.grass),
+            "u_rock": linear_rgb(s.rock),
+            "u_snow": linear_rgb(s.snow),
             "u_rock_slope": s.rock_slope,
             "u_snow_line": s.snow_line,
             "u_break_freq": self.break_freq,

@@ -13,7 +13,6 @@ cut-offs (README, "The landscape").
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -134,6 +133,3 @@ class LandscapeSettings:
 
     def lacunarity(self) -> float:
         return self.noise.lacunarity if self.noise.lacunarity is not None else 2.0
-
-    def log_lacunarity(self) -> float:
-        return math.log2(self.lacunarity())
