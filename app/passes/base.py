@@ -5,7 +5,8 @@ allocates only through ``build.res`` and never reaches into another pass. Each f
 :class:`FrameInputs`: the fixed clock, the camera (float64 position, absolute and
 camera-relative matrices), the light, the shared targets and the depth convention. A pass may
 declare ``state`` (:class:`GLState`; default: its phase's), ``simulation`` (a
-:class:`Simulation` the host steps), and ``counters()`` (numbers for the frame statistics).
+:class:`Simulation` the host steps), ``counters()`` (numbers for the frame statistics) and
+``lights(frame)`` (the point lights it emits this frame: :mod:`app.passes.lights`).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ if TYPE_CHECKING:
     from app.noise.origin import OriginSplit
     from app.noise.params import NoiseParams
     from app.noise.registry import NoiseFunction
+    from app.passes.lights import PointLight
     from app.scene.config import RenderSection
 
 
@@ -77,7 +79,8 @@ class BuildContext:
     """What a pass factory gets: where to allocate, the render settings, its own seed (from
     ``render.seed`` and its name: :func:`app.passes.spec.pass_seed`), the noise bindings, the
     texture-unit/binding allocator, the shared targets (read them from the frame inputs each
-    frame: a resize replaces the textures) and the depth convention."""
+    frame: a resize replaces the textures), the depth convention and how many point lights
+    the scene's passes emit (receivers compile light code only when > 0)."""
 
     name: str
     res: Resources
@@ -88,6 +91,7 @@ class BuildContext:
     targets: SceneTargets
     depth: DepthConvention
     glsl_search: tuple[Path, ...] = ()
+    point_lights: int = 0       # lights the scene's passes emit (array size; app.passes.lights)
 
     @property
     def ctx(self) -> moderngl.Context:
@@ -127,6 +131,7 @@ class FrameInputs:
     ambient: float
     targets: SceneTargets
     depth: DepthConvention
+    point_lights: tuple[PointLight, ...] = ()     # this frame's, from the emitting passes
 
     def relative(self, points: Any) -> np.ndarray:
         """World points (float64, any shape (..., 3)) relative to the camera, as float32."""

@@ -39,7 +39,8 @@ class PassSpec:
     ``settings`` is the frozen dataclass of its scene section ``[name]`` (fields made with
     :func:`app.scene.schema.setting`); ``factory(build, settings)`` makes the pass. ``scene``
     names the bundled scene that shows it (tests render its golden); ``glsl_root`` is an extra
-    folder searched for its shaders before ``glsl/`` (passes that live outside the package).
+    folder searched for its shaders before ``glsl/`` (passes that live outside the package);
+    ``point_lights(settings)`` is how many point lights the pass emits (the fire).
     """
 
     name: str
@@ -48,6 +49,12 @@ class PassSpec:
     phase: Phase
     scene: str = ""
     glsl_root: Path | None = None
+    point_lights: Callable[[Any], int] | None = None
+
+    def lights_of(self, settings: Any) -> int:
+        """How many point lights this pass emits with ``settings`` (0 unless it declares
+        ``point_lights``; see :mod:`app.passes.lights`)."""
+        return int(self.point_lights(settings)) if self.point_lights is not None else 0
 
     @property
     def scene_name(self) -> str:

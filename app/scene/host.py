@@ -21,6 +21,7 @@ frame's :class:`~app.scene.stats.FrameStats`.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Any
 
@@ -44,6 +45,7 @@ from app.passes.base import (
     check_state,
     linear_rgb,
 )
+from app.passes.lights import point_light_count
 from app.passes.spec import PassSpec, Phase, pass_seed
 from app.scene.camera import CameraState
 from app.scene.clock import FixedClock
@@ -67,6 +69,8 @@ class SceneHost:
                       if self.raw is not None and self.raw.has_clip_control else STANDARD)
         self.size = tuple(int(v) for v in (size or config.render.size))
         specs = [config.spec(name) for name in config.passes]
+        self.point_lights = point_light_count(
+            sum(s.lights_of(config.passes[s.name]) for s in specs))
         translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)
         self.targets = SceneTargets(self.res, self.size, self.depth, self.raw, translucent)
         self.passes: list[tuple[PassSpec, Pass, GLState]] = []
@@ -92,7 +96,7 @@ class SceneHost:
         search = (spec.glsl_root,) if spec.glsl_root else ()
         return BuildContext(spec.name, self.res, self.config.render,
                             pass_seed(self.config.render.seed, spec.name), self.noise,
-                            self.slots, self.targets, self.depth, search)
+                            self.slots, self.targets, self.depth, search, self.point_lights)
 
     # -- frames --------------------------------------------------------------------------------
 
@@ -113,6 +117,7 @@ class SceneHost:
             self.ctx.finish()
         step_ms = (time.perf_counter() - start) * 1000.0
         inputs = self.inputs(index, t, camera or self.camera_at(t))
+        inputs = self.with_lights(inputs)
         if self.depth.reversed:     # only chosen when raw GL has glClipControl
             self.raw.clip_control(zero_to_one=True)
         try:
@@ -142,6 +147,14 @@ class SceneHost:
             light_direction=tuple(light.direction), light_color=tuple(light.color),
             light_intensity=light.intensity, ambient=light.ambient, targets=self.targets,
             depth=self.depth)
+
+    def with_lights(self, inputs: FrameInputs) -> FrameInputs:
+        """``inputs`` with this frame's point lights from every pass that emits them."""
+        if not self.point_lights:
+            return inputs
+        lights = [light for _, p, _ in self.passes if hasattr(p, "lights")
+                  for light in p.lights(inputs)]
+        return dataclasses.replace(inputs, point_lights=tuple(lights[: self.point_lights]))
 
     def _draw(self, inputs: FrameInputs) -> list[PassStats]:
         ctx, stats = self.ctx, []
