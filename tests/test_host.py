@@ -53,7 +53,7 @@ def test_schema_and_draw_order_come_from_the_spec_list() -> None:
     assert [d.name for d in decls if d.optional] == [s.name for s in ALL]
     assert all(d.cls is s.settings for d, s in zip(decls[3:], ALL, strict=True))
     order = [s.name for s in draw_order(ALL)]
-    assert order == ["sky", "landscape", "test_box", "test_counter", "test_quad"]  # phase, list
+    assert order == ["sky", "landscape", "test_box", "test_counter", "fire", "test_quad"]  # phase, list
     text = "".join(f"[{s.name}]\n" for s in reversed(ALL))            # file order is ignored
     cfg = parse_scene(text, Path("/x/s.toml"), specs=ALL)
     assert list(cfg.passes) == order

@@ -1,0 +1,215 @@
+"""The fire pass (translucent phase): each unit's box is rasterized (back faces, so the camera
+may be inside) and its fragment shader marches the view ray through the revolved flame
+profile, offset by turbulence, integrating emission-absorption (``glsl/fire/fire.frag``).
+
+Only the chosen variant's noise is compiled (``FIRE_VARIANT``), and jitter, adaptive stepping
+and the additive mode are ``#define``s. Noise is evaluated at camera-relative points through
+the far-origin path: per unit the CPU splits ``(camera - rise t axis) / scale`` (and
+``t speed`` as w) in float64, so t = 1e6 s animates as smoothly as t = 0. Units draw back to
+front (by the distance of their centres; overlapping units composite in that order, an
+approximation a single joint march would avoid). Each unit with ``light > 0`` also emits a
+flickering point light (:meth:`lights`): its colour is the profile's mean, its strength the
+turbulence twin at the unit's centre.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import moderngl
+import numpy as np
+
+from app.noise.origin import origin_split
+from app.noise.ref_flow import wrap_time
+from app.noise.registry import get
+from app.passes.base import BuildContext, FrameInputs, GLState, set_uniforms
+from app.passes.fire.profile import load_profile, profile_stats
+from app.passes.fire.settings import VARIANTS, FireSettings, FireUnit
+from app.passes.lights import PointLight
+
+FLICKER_SAMPLES = 64     # times averaged for the turbulence mean the flicker is relative to
+LIGHT_HEIGHT = 0.35      # the light sits this far up the unit (unit heights)
+
+
+def rotation_matrix(degrees: tuple[float, float, float]) -> np.ndarray:
+    """float64 R = Rz Ry Rx for rotations about x, y, z in degrees (columns: local axes)."""
+    ax, ay, az = (math.radians(float(a)) for a in degrees)
+    cx, sx, cy, sy, cz, sz = (math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay),
+                              math.cos(az), math.sin(az))
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]], dtype=np.float64)
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]], dtype=np.float64)
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]], dtype=np.float64)
+    return rz @ ry @ rx
+
+
+def cube_corners() -> np.ndarray:
+    """36 vertices of the [-1, 1]^3 cube, counter-clockwise seen from outside."""
+    tris = []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            u, v = (axis + 1) % 3, (axis + 2) % 3
+            quad = []
+            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = np.zeros(3)
+                p[axis], p[u], p[v] = sign, a, b
+                quad.append(p)
+            if sign < 0:
+                quad.reverse()
+            tris += [quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]]
+    return np.asarray(tris, dtype=np.float32)
+
+
+class FirePass:
+    name = "fire"
+
+    def __init__(self, build: BuildContext, settings: FireSettings) -> None:
+        s = self.settings = settings
+        self.noise = build.noise
+        self.variant = VARIANTS.index(s.variant)
+        base = "turbulence4" if self.variant == 0 else "turbulence3"
+        self.params = s.noise.params(build.seed)     # weights etc.; the variant's base noise
+        self.fn = get(base)
+        if self.variant == 1:       # flow noise sits on the cube lattice
+            self.fn = SimpleNamespace(name="fire_flow3", dim=3, params=self.fn.params,
+                                      lattice="cube")
+        self.units = list(s.drawn)
+        self.state = GLState(depth_test=False, depth_write=False, cull="front",
+                             blend="premultiplied")
+        self.program = None
+        if not self.units:
+            return                  # intensity 0 or no unit with a size: build nothing
+        defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
+                                   **build.depth.define, "FIRE_VARIANT": self.variant}
+        for key, on in (("FIRE_JITTER", s.jitter), ("FIRE_ADAPTIVE", s.adaptive),
+                        ("FIRE_ADDITIVE", s.integration == "additive")):
+            if on:
+                defines[key] = 1
+        self.program = build.program(vertex="fire/fire.vert", fragment="fire/fire.frag",
+                                     defines=defines)
+        self.vbo = build.res.buffer("fire/cube", cube_corners().tobytes())
+        self.vao = build.res.vertex_array("fire/box", self.program,
+                                          [(self.vbo, "3f", "in_corner")])
+        self.depth_unit = build.slots.texture_unit("fire/depth_copy")
+        self.profile_unit = build.slots.texture_unit("fire/profile")
+        self.textures: dict[Path, moderngl.Texture] = {}
+        self.colors: dict[Path, tuple[float, float, float]] = {}
+        for unit in self.units:
+            if unit.profile_path not in self.textures:
+                self.textures[unit.profile_path] = self._profile_texture(build, unit.profile_path)
+        self.rotations = [rotation_matrix(u.rotation) for u in self.units]
+        self.flicker_mean = self._flicker_mean()
+
+    def _profile_texture(self, build: BuildContext, path: Path) -> moderngl.Texture:
+        data = load_profile(path)
+        rgb, alpha = profile_stats(data)
+        self.colors[path] = tuple(float(c) * float(alpha) for c in rgb)
+        tex = build.res.texture(f"fire/profile:{path.name}", (data.shape[1], data.shape[0]), 4,
+                                np.ascontiguousarray(data, dtype=np.float32).tobytes(),
+                                dtype="f4")
+        tex.repeat_x = tex.repeat_y = False
+        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        return tex
+
+    # -- noise time and origin ---------------------------------------------------------------
+
+    def _noise_time(self, unit: FireUnit, t: float) -> float:
+        return float(t) + unit.time_offset
+
+    def split(self, frame: FrameInputs, index: int) -> Any:
+        """The far-origin split of unit ``index``'s noise: (camera - rise t axis) / scale,
+        then t speed as w for the 4D variant (all float64)."""
+        s, unit = self.settings, self.units[index]
+        t = self._noise_time(unit, frame.time)
+        axis = self.rotations[index][:, 1]
+        origin = (frame.camera_position - s.rise * t * axis) / s.noise.scale
+        if self.variant == 0:
+            origin = np.concatenate([origin, [t * s.speed]])
+        return origin_split(self.fn, origin, self.params.hash, self.params.lacunarity)
+
+    def turbulence_at(self, points: np.ndarray, unit_index: int, t: float) -> np.ndarray:
+        """The float64 twin of the GPU turbulence at world ``points`` (N, 3) for a unit at
+        scene time ``t`` (exact for the simplex variants; the flow variant's light uses the
+        4D one)."""
+        s, unit = self.settings, self.units[unit_index]
+        tt = self._noise_time(unit, t)
+        axis = self.rotations[unit_index][:, 1]
+        p = (np.asarray(points, dtype=np.float64) - s.rise * tt * axis) / s.noise.scale
+        name = "turbulence3" if self.variant == 2 else "turbulence4"
+        fn = get(name)
+        if name == "turbulence4":
+            p = np.concatenate([p, np.full((len(p), 1), tt * s.speed)], axis=1)
+        from app.noise.params import twin_kwargs
+        return fn.twin(p, **twin_kwargs(fn, self.params))
+
+    def _flicker_mean(self) -> float:
+        """The turbulence's mean over time at a fixed point (the flicker's 1.0)."""
+        pts = np.zeros((1, 3))
+        values = [self.turbulence_at(pts, 0, k * 0.731) for k in range(FLICKER_SAMPLES)] \
+            if self.units else [1.0]
+        return max(float(np.mean(values)), 1e-6)
+
+    # -- per frame -----------------------------------------------------------------------------
+
+    def lights(self, frame: FrameInputs) -> list[PointLight]:
+        """One flickering point light per unit with ``light > 0``."""
+        s, out = self.settings, []
+        for i, unit in enumerate(self.units):
+            if unit.light <= 0.0:
+                continue
+            centre = np.asarray(unit.position, dtype=np.float64) \
+                + self.rotations[i][:, 1] * (LIGHT_HEIGHT * unit.size)
+            n = float(self.turbulence_at(centre[None, :], i, frame.time)[0])
+            flicker = max(0.0, 1.0 + s.flicker * (n / self.flicker_mean - 1.0))
+            power = s.intensity * unit.intensity * unit.light * unit.size ** 2 * flicker
+            color = tuple(c * power for c in self.colors[unit.profile_path])
+            out.append(PointLight(tuple(centre), color, unit.radius))
+        return out
+
+    def render(self, frame: FrameInputs) -> None:
+        if self.program is None:
+            return
+        s, prog = self.settings, self.program
+        prog["u_view_projection"].write(frame.view_projection_relative.tobytes())
+        forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
+        frame.targets.depth_copy.use(self.depth_unit)
+        shift = 5.588238 * (frame.index % 64) if s.animate_jitter else 0.0
+        set_uniforms(prog, {
+            "u_forward": tuple(forward / np.linalg.norm(forward)),
+            "u_depth_copy": self.depth_unit, "u_profile": self.profile_unit,
+            "u_depth_near": frame.camera.near, "u_depth_far": frame.camera.far,
+            "u_density": s.density, "u_roughness": s.roughness,
+            "u_inv_scale": 1.0 / s.noise.scale, "u_jitter_shift": shift,
+        })
+        order = sorted(range(len(self.units)), key=lambda i: -self._distance(frame, i))
+        for i in order:
+            self._draw_unit(frame, i)
+
+    def _distance(self, frame: FrameInputs, i: int) -> float:
+        unit = self.units[i]
+        centre = np.asarray(unit.position) + self.rotations[i][:, 1] * (0.5 * unit.size)
+        return float(np.linalg.norm(centre - frame.camera_position))
+
+    def _draw_unit(self, frame: FrameInputs, i: int) -> None:
+        s, unit, prog, rot = self.settings, self.units[i], self.program, self.rotations[i]
+        base = np.asarray(unit.position, dtype=np.float64)
+        origin_local = rot.T @ (frame.camera_position - base) / unit.size
+        t = self._noise_time(unit, frame.time)
+        self.textures[unit.profile_path].use(self.profile_unit)
+        prog["u_rotation"].write(rot.T.astype(np.float32).tobytes())   # column-major
+        set_uniforms(prog, {
+            "u_offset": tuple(frame.relative(base)),
+            "u_origin_local": tuple(origin_local.astype(np.float32)),
+            "u_height": unit.size, "u_width": unit.width,
+            "u_step": 2.0 * unit.width * unit.size / s.steps,
+            "u_intensity": s.intensity * unit.intensity,
+        })
+        self.noise.bind(prog, self.fn, self.params, self.split(frame, i))
+        if self.variant == 1 and prog.get("u_noise_time", None) is not None:
+            prog["u_noise_time"].value = wrap_time(t * s.speed)
+        self.vao.render(moderngl.TRIANGLES)
+
+    def counters(self) -> dict[str, float]:
+        return {"units": float(len(self.units))}
