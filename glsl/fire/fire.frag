@@ -17,11 +17,15 @@ out vec4 f_color;
 
 uniform sampler2D u_depth_copy;
 uniform sampler2D u_profile;        // RGBA32F, linear colour + density, row 0 = the base
+uniform sampler2D u_occupancy;      // R32F, nearest: 0 where no lookup can be dense
+                                    // (app/passes/fire/occupancy.py)
 uniform vec3 u_forward;             // camera forward (camera-relative, unit)
 uniform mat3 u_rotation;            // local -> world
 uniform vec3 u_origin_local;        // R^T (camera - base) / H (float64 on the CPU)
 uniform float u_height;             // H, metres
 uniform float u_width;              // radius / H
+uniform float u_box_width;          // half side of the marched box / H (<= u_width: the
+                                    // profile's non-empty radius)
 uniform float u_step;               // metres
 uniform float u_density;
 uniform float u_roughness;
@@ -44,13 +48,14 @@ float fire_jitter()
 #endif
 }
 
-// the box [-w, w] x [0, 1] x [-w, w] along o + s dl: (entry, exit), entry clamped to 0
+// the box [-b, b] x [0, 1] x [-b, b] (b = u_box_width) along o + s dl: (entry, exit), entry
+// clamped to 0 (the camera inside)
 vec2 fire_box(in vec3 o, in vec3 dl)
 {
     vec3 safe = mix(dl, vec3(1e-30), lessThan(abs(dl), vec3(1e-30)));
     vec3 inv = 1.0 / safe;
-    vec3 t0 = (vec3(-u_width, 0.0, -u_width) - o) * inv;
-    vec3 t1 = (vec3(u_width, 1.0, u_width) - o) * inv;
+    vec3 t0 = (vec3(-u_box_width, 0.0, -u_box_width) - o) * inv;
+    vec3 t1 = (vec3(u_box_width, 1.0, u_box_width) - o) * inv;
     vec3 lo = min(t0, t1);
     vec3 hi = max(t0, t1);
     return vec2(max(max(lo.x, lo.y), max(lo.z, 0.0)), min(min(hi.x, hi.y), hi.z));
@@ -90,6 +95,7 @@ void main()
         vec3 q = o + s * dl;
         float rho = length(q.xz) / u_width;
         if (rho > 1.0) continue;                // outside the revolved profile: empty
+        if (texture(u_occupancy, vec2(rho, q.y)).r == 0.0) continue;   // empty for any noise
         float turb = fire_turbulence((s * d) * u_inv_scale);
         float v = q.y - u_roughness * turb * sqrt(0.5 + max(q.y, 0.0));
         if (v > 1.0) continue;

@@ -26,6 +26,7 @@ from app.noise.origin import origin_split
 from app.noise.ref_flow import wrap_time
 from app.noise.registry import get
 from app.passes.base import BuildContext, FrameInputs, GLState, set_uniforms
+from app.passes.fire.occupancy import occupancy, radius_bound
 from app.passes.fire.profile import load_profile, profile_stats
 from app.passes.fire.settings import VARIANTS, FireSettings, FireUnit
 from app.passes.lights import PointLight
@@ -94,24 +95,39 @@ class FirePass:
                                           [(self.vbo, "3f", "in_corner")])
         self.depth_unit = build.slots.texture_unit("fire/depth_copy")
         self.profile_unit = build.slots.texture_unit("fire/profile")
-        self.textures: dict[Path, moderngl.Texture] = {}
+        self.occupancy_unit = build.slots.texture_unit("fire/occupancy")
+        count = math.ceil(self.params.octaves)
+        self.max_turbulence = float(np.abs(np.asarray(self.params.weights[:count])).sum())
+        self.textures: dict[Path, tuple[moderngl.Texture, moderngl.Texture]] = {}
         self.colors: dict[Path, tuple[float, float, float]] = {}
+        self.radius: dict[Path, float] = {}
         for unit in self.units:
             if unit.profile_path not in self.textures:
-                self.textures[unit.profile_path] = self._profile_texture(build, unit.profile_path)
+                self.textures[unit.profile_path] = self._profile_textures(build,
+                                                                          unit.profile_path)
         self.rotations = [rotation_matrix(u.rotation) for u in self.units]
         self.flicker_mean = self._flicker_mean()
 
-    def _profile_texture(self, build: BuildContext, path: Path) -> moderngl.Texture:
+    def _profile_textures(self, build: BuildContext, path: Path
+                          ) -> tuple[moderngl.Texture, moderngl.Texture]:
+        """The profile (RGBA32F, linear filtering) and its occupancy (R32F, nearest)."""
         data = load_profile(path)
         rgb, alpha = profile_stats(data)
         self.colors[path] = tuple(float(c) * float(alpha) for c in rgb)
-        tex = build.res.texture(f"fire/profile:{path.name}", (data.shape[1], data.shape[0]), 4,
+        self.radius[path] = radius_bound(data[..., 3])
+        size = (data.shape[1], data.shape[0])
+        tex = build.res.texture(f"fire/profile:{path.name}", size, 4,
                                 np.ascontiguousarray(data, dtype=np.float32).tobytes(),
                                 dtype="f4")
         tex.repeat_x = tex.repeat_y = False
         tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        return tex
+        occ = occupancy(data[..., 3], self.settings.roughness, self.max_turbulence)
+        otex = build.res.texture(f"fire/occupancy:{path.name}", size, 1,
+                                 np.ascontiguousarray(occ, dtype=np.float32).tobytes(),
+                                 dtype="f4")
+        otex.repeat_x = otex.repeat_y = False
+        otex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        return tex, otex
 
     # -- noise time and origin ---------------------------------------------------------------
 
@@ -179,6 +195,7 @@ class FirePass:
         set_uniforms(prog, {
             "u_forward": tuple(forward / np.linalg.norm(forward)),
             "u_depth_copy": self.depth_unit, "u_profile": self.profile_unit,
+            "u_occupancy": self.occupancy_unit,
             "u_depth_near": frame.camera.near, "u_depth_far": frame.camera.far,
             "u_density": s.density, "u_roughness": s.roughness,
             "u_inv_scale": 1.0 / s.noise.scale, "u_jitter_shift": shift,
@@ -197,12 +214,15 @@ class FirePass:
         base = np.asarray(unit.position, dtype=np.float64)
         origin_local = rot.T @ (frame.camera_position - base) / unit.size
         t = self._noise_time(unit, frame.time)
-        self.textures[unit.profile_path].use(self.profile_unit)
+        profile, occ = self.textures[unit.profile_path]
+        profile.use(self.profile_unit)
+        occ.use(self.occupancy_unit)
         prog["u_rotation"].write(rot.T.astype(np.float32).tobytes())   # column-major
         set_uniforms(prog, {
             "u_offset": tuple(frame.relative(base)),
             "u_origin_local": tuple(origin_local.astype(np.float32)),
             "u_height": unit.size, "u_width": unit.width,
+            "u_box_width": unit.width * self.radius[unit.profile_path],
             "u_step": 2.0 * unit.width * unit.size / s.steps,
             "u_intensity": s.intensity * unit.intensity,
         })
