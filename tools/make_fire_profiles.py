@@ -30,6 +30,7 @@ from PIL import Image
 
 ROOT = Path(__file__).resolve().parents[1]
 WIDTH, HEIGHT = 128, 256
+HEADROOM = 0.62     # the undisplaced flame's share of the height (the box's top is headroom)
 
 # sRGB colour ramp over temperature t in [0, 1] (stops, colours)
 FIRE_RAMP = (
@@ -83,10 +84,14 @@ class Profile:
     radius: Callable[[np.ndarray], np.ndarray]
     alpha: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
     colour: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    top: float = HEADROOM
 
     def render(self) -> np.ndarray:
-        """RGBA uint8 image (HEIGHT, WIDTH, 4), top row first (as PNG stores it)."""
+        """RGBA uint8 image (HEIGHT, WIDTH, 4), top row first (as PNG stores it); the flame
+        fills the lower ``top`` of the height, the rest is headroom for the turbulence to pull
+        tongues into."""
         r, y = grid()
+        y = y / self.top
         e = r / self.radius(y)
         alpha = np.clip(self.alpha(r, y, e), 0.0, 1.0)
         rgb = np.clip(self.colour(r, y, e), 0.0, 1.0)

@@ -97,7 +97,7 @@ void main()
         if (rho > 1.0) continue;                // outside the revolved profile: empty
         if (texture(u_occupancy, vec2(rho, q.y)).r == 0.0) continue;   // empty for any noise
         float turb = fire_turbulence((s * d) * u_inv_scale);
-        float v = q.y - u_roughness * turb * sqrt(0.5 + max(q.y, 0.0));
+        float v = q.y - u_roughness * turb * sqrt(max(q.y, 0.0));
         if (v > 1.0) continue;
         vec4 texel = texture(u_profile, vec2(rho, max(v, 0.0)));
         float tau = u_density * texel.a * len / u_height;

@@ -1,8 +1,8 @@
 """Empty-space skipping for the fire march: where a sample cannot be anything but empty.
 
 A sample at local height ``y`` and radius ``rho`` looks the profile up at
-``(rho, v)`` with ``v = y - roughness * turb * sqrt(0.5 + y)`` and ``0 <= turb <= sum |w_i|``,
-so ``v`` lies in ``[y - D(y), y]`` (``D(y) = roughness * sum|w| * sqrt(0.5 + y)``; ``v < 0``
+``(rho, v)`` with ``v = y - roughness * turb * sqrt(y)`` and ``0 <= turb <= sum |w_i|``,
+so ``v`` lies in ``[y - D(y), y]`` (``D(y) = roughness * sum|w| * sqrt(y)``; ``v < 0``
 reads the base row). The occupancy texel ``(X, Y)`` holds the largest profile alpha the
 bilinear lookup can see from any point of that texel: over columns ``X - 1 .. X + 1`` and the
 rows that ``[y - D(y), y]`` can reach from the texel's height range, one row of margin each
@@ -27,7 +27,7 @@ def occupancy(alpha: np.ndarray, roughness: float, max_turbulence: float) -> np.
     # rows: running max from the bottom, so prefix[k] = max over rows 0..k
     out = np.zeros_like(a)
     y_top = (np.arange(rows) + 1.0) / rows                 # top of each texel row
-    reach = roughness * max_turbulence * np.sqrt(0.5 + y_top)
+    reach = roughness * max_turbulence * np.sqrt(y_top)
     lo = np.floor((np.arange(rows) / rows - reach) * rows).astype(int) - 1
     hi = np.minimum(np.arange(rows) + 1, rows - 1)
     lo = np.clip(lo, 0, rows - 1)

@@ -6,7 +6,10 @@ Units: a unit's ``size`` is its height H in metres and ``width`` its radius as a
 H; ``steps`` counts samples per unit *diameter* (step = 2 width H / steps), so a candle and a
 house at the same ``steps`` look equally resolved. ``density`` is the optical depth of one unit
 height of profile alpha 1; ``roughness`` is how far (in unit heights) turbulence pulls the
-profile lookup down, growing with height as ``sqrt(0.5 + height)`` (the paper's sample).
+profile lookup down, growing with height as ``sqrt(height)`` (the NVIDIA sample uses
+``sqrt(0.5 + height)``; from 0 at the base the flame stays attached to its fuel instead of
+smearing the base row into a column). The shipped profiles keep the top ~40 % of their
+height empty: headroom for the tongues the turbulence pulls up.
 """
 
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
@@ -126,9 +129,9 @@ class FireSettings:
                                "additive (the NVIDIA sample)")
     density: float = setting(6.0, Float(0.0, 1e4),
                              "optical depth of one unit height at profile alpha 1")
-    roughness: float = setting(0.45, Float(0.0, 1e4),
+    roughness: float = setting(0.7, Float(0.0, 1e4),
                                "how far turbulence pulls the profile lookup down, in unit "
-                               "heights (x sqrt(0.5 + height))")
+                               "heights (x sqrt(height))")
     speed: float = setting(0.6, Float(0.0, 1e4),
                            "noise time per second (w of the 4D noise, flow noise's clock)")
     rise: float = setting(0.6, Float(-1e4, 1e4),
@@ -136,7 +139,7 @@ class FireSettings:
                           "unit's axis)")
     flicker: float = setting(0.5, Float(0.0, 1.0),
                              "how much the point lights follow the noise (0: steady)")
-    noise: NoiseSettings = setting(None, noise_table(("turbulence4",), scale=0.35,
+    noise: NoiseSettings = setting(None, noise_table(("turbulence4",), scale=0.4,
                                                      weights=FIRE_WEIGHTS),
                                    "turbulence octaves, scale (metres per lattice unit), hash, "
                                    "seed; the base noise comes from `variant`")
