@@ -159,10 +159,15 @@ def linear_rgb(srgb: Any) -> tuple[float, float, float]:
 
 
 def set_uniforms(program: Any, values: dict[str, Any]) -> None:
-    """Set each uniform the program has; the compiler may drop ones a variant does not use."""
+    """Set each uniform the program has; the compiler may drop ones a variant does not use.
+    numpy arrays are written as their bytes (uniform arrays of any length, also 1)."""
     for name, value in values.items():
         member = program.get(name, None)
-        if member is not None:
+        if member is None:
+            continue
+        if isinstance(value, np.ndarray):
+            member.write(np.ascontiguousarray(value).tobytes())
+        else:
             member.value = value
 
 

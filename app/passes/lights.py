@@ -48,6 +48,6 @@ def point_light_uniforms(lights: Sequence[PointLight], camera_position: np.ndarr
         col[i, 3] = max(float(light.radius), 1e-6) ** 2
     return {
         "u_point_count": len(used),
-        "u_point_position": [tuple(map(float, p)) for p in pos.astype(np.float32)],
-        "u_point_color": [tuple(map(float, c)) for c in col.astype(np.float32)],
+        "u_point_position": pos.astype(np.float32),
+        "u_point_color": col.astype(np.float32),
     }
