@@ -311,22 +311,99 @@ def test_turbulence_callable_gets_world_points_and_moves_the_lookup() -> None:
                                march(unit, origins, dirs)[0], rtol=1e-15)
 
 
+@pytest.mark.parametrize("bias", [0.0, 0.5])
 @pytest.mark.parametrize(("height", "roughness", "turb"),
                          [(0.75, 1.0, 0.1), (0.75, 2.0, 0.1), (0.3, 1.0, -0.2), (0.1, 1.0, 0.5)])
 def test_turbulence_offset_grows_with_sqrt_height(height: float, roughness: float,
-                                                  turb: float) -> None:
+                                                  turb: float, bias: float) -> None:
     # two rows: red 0 at the base row, 1 at the top row -> red(v) = clamp((v - 1/4) / (1/2));
-    # along a horizontal chord the lookup height is v = y - roughness turb sqrt(0.5 + y)
+    # along a horizontal chord the lookup height is v = y - roughness turb sqrt(bias + y)
+    # (bias 0: the pass's shader; 0.5: the NVIDIA sample)
     prof = np.zeros((2, 3, 4))
     prof[1, :, 0] = 1.0
     prof[..., 3] = 0.5
-    unit = UnitParams(prof, size=2.0, width=0.4, density=2.0, roughness=roughness, steps=6.0)
+    unit = UnitParams(prof, size=2.0, width=0.4, density=2.0, roughness=roughness, steps=6.0,
+                      height_bias=bias)
     origins, dirs = np.array([[-3.0, height * 2.0, 0.0]]), np.array([[1.0, 0.0, 0.0]])
     rad, alpha = march(unit, origins, dirs, turbulence=lambda p: np.full(len(p), turb))
-    v = height - roughness * turb * np.sqrt(0.5 + height)
+    v = height - roughness * turb * np.sqrt(bias + height)
     red = np.clip((v - 0.25) / 0.5, 0.0, 1.0)
     assert alpha[0] == pytest.approx(1.0 - np.exp(-2.0 * 0.5 * 0.8), rel=1e-12)
     np.testing.assert_allclose(rad[0], (red * alpha[0], 0.0, 0.0), rtol=1e-12, atol=1e-15)
+
+
+def test_turbulence_offset_vanishes_at_the_base() -> None:
+    # the pass's law sqrt(y): a ray along the base row reads the base whatever the noise;
+    # the NVIDIA law sqrt(0.5 + y) pulls it up to v = sqrt(0.5) (turb -1, roughness 1)
+    prof = np.zeros((2, 3, 4))
+    prof[1, :, 0] = 1.0
+    prof[..., 3] = 0.5
+    origins, dirs = np.array([[-3.0, 1e-9, 0.0]]), np.array([[1.0, 0.0, 0.0]])
+    for bias, red in ((0.0, 0.0), (0.5, (np.sqrt(0.5) - 0.25) / 0.5)):
+        unit = UnitParams(prof, width=0.4, roughness=1.0, height_bias=bias)
+        rad, alpha = march(unit, origins, dirs, turbulence=lambda p: -np.ones(len(p)))
+        assert rad[0, 0] == pytest.approx(red * alpha[0], abs=1e-7) and alpha[0] > 0.5
+
+
+@pytest.mark.parametrize("steps", [2.0, 5.5, 16.0])
+def test_smaller_box_is_exact_on_constant_density(steps: float) -> None:
+    # the pass marches a box shrunk to the profile's radius: chord 2 b H across, rho = |x| / w
+    unit = UnitParams(constant_profile(), position=P, size=H, width=W, density=3.0,
+                      steps=steps, box_width=0.6 * W)
+    origins = np.array([at(-5.0, 0.5 * H, 0.0), at(0.0, -3.0, 0.59 * W * H)])
+    dirs = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    chord = np.array([2 * 0.6 * W * H, H])
+    entry, exit_ = box_interval(unit, origins, dirs)
+    np.testing.assert_allclose(exit_ - entry, chord, rtol=1e-12)
+    _, alpha = march(unit, origins, dirs, jitter=0.3)
+    np.testing.assert_allclose(alpha, 1.0 - np.exp(-3.0 * A * chord / H), rtol=1e-12)
+    # beside the smaller box (but inside the full one): nothing
+    _, alpha = march(unit, [at(0.0, -3.0, 0.8 * W * H)], [[0.0, 1.0, 0.0]])
+    assert alpha[0] == 0.0
+    with pytest.raises(ValueError, match="box_width"):
+        UnitParams(constant_profile(), width=W, box_width=1.1 * W)
+
+
+def test_smaller_box_keeps_rho_and_step_of_the_full_width() -> None:
+    # two columns, red 0 | 1: red(rho) = clamp((rho - 1/4) / (1/2)); box b = w / 2, so across
+    # it rho = |x| / (w H) only reaches 1/2. steps 8 -> D = w H / 4 puts segment boundaries on
+    # the kinks (|x| = w H / 4), so the midpoint sum is exact: integral of red over the chord
+    # = 2 w H * integral_{1/4}^{1/2} 2 (u - 1/4) du = w H / 8
+    prof = np.zeros((2, 2, 4))
+    prof[:, 1, 0] = 1.0
+    prof[..., 3] = 0.5
+    unit = UnitParams(prof, size=H, width=W, density=3.0, steps=8.0, box_width=0.5 * W,
+                      mode="additive", roughness=1.0)
+    seen: list[np.ndarray] = []
+
+    def record(points: np.ndarray) -> np.ndarray:
+        seen.append(points)
+        return np.zeros(len(points))
+
+    rad, _ = march(unit, [[-5.0, 0.5 * H, 0.0]], [[1.0, 0.0, 0.0]], turbulence=record)
+    assert rad[0, 0] == pytest.approx(3.0 * 0.5 * (W * H / 8.0) / H, rel=1e-12)
+    assert len(seen[0]) == 4                    # the w H chord in steps of 2 w H / 8
+
+
+def test_sample_cap_lengthens_the_steps() -> None:
+    # a needle (w = 0.01) marched up its axis at 4096 steps per diameter: D = 4.9e-6 H, so
+    # 204800 samples; the shader caps at 8192 equal steps of H / 8192 instead
+    unit = UnitParams(constant_profile(), width=0.01, steps=4096.0, roughness=1.0)
+    seen: list[np.ndarray] = []
+
+    def record(points: np.ndarray) -> np.ndarray:
+        seen.append(points)
+        return np.zeros(len(points))
+
+    origins, dirs = np.array([[0.0, -1.0, 0.0]]), np.array([[0.0, 1.0, 0.0]])
+    _, alpha = march(unit, origins, dirs, turbulence=record, jitter=0.0)
+    y = np.concatenate(seen)[:, 1]
+    assert len(y) == 8192
+    np.testing.assert_allclose(np.diff(y), 1.0 / 8192, rtol=1e-9)
+    assert alpha[0] == pytest.approx(1.0 - np.exp(-6.0 * A), rel=1e-12)
+    seen.clear()
+    march(unit, origins, dirs, turbulence=record, max_samples=None)
+    assert len(np.concatenate(seen)) == 204800
 
 
 def test_early_exit_mirrors_the_gpu_break() -> None:

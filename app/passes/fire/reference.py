@@ -2,20 +2,26 @@
 
 Vectorised numpy over a batch of rays, for tests and the error sweep. Turbulence is zero unless
 a callable ``turbulence(points_world (N, 3)) -> (N,)`` is given (a noise twin; it closes over
-time and its own parameters).
+time and its own parameters, and maps world points to its noise input: the shader feeds the
+camera-relative sample position / noise scale through the far-origin split).
 
 Model (the GPU's, step for step):
 
 - Unit: base centre P (world, metres), height H (``size``), radius ratio w (radius w H),
   rotation R (3x3, local -> world; its columns are the local axes). Local coordinates
-  q(x) = R^T (x - P) / H; the unit's box |q.x| <= w, 0 <= q.y <= 1, |q.z| <= w.
+  q(x) = R^T (x - P) / H; the marched box |q.x| <= b, 0 <= q.y <= 1, |q.z| <= b with b = w,
+  or ``box_width`` < w where the pass shrinks it to the profile's non-empty radius (the step
+  and rho still use w; a smaller box moves where the segments start).
 - Ray: origin C, direction d (normalised here), distance s in metres. [s0, s1]: the box
   interval from a slab test in local space, s0 = max(entry, 0), s1 = min(exit, s_occ) (s_occ:
   the opaque surface along the ray, inf if none). A miss or s1 <= s0 gives L = 0, alpha = 0.
 - Step D = 2 w H / steps (``steps`` = samples per unit diameter, >= 1); n = ceil((s1 - s0) / D)
   segments [a_k, b_k] = [s0 + k D, min(s0 + (k + 1) D, s1)], len_k = b_k - a_k, one sample
-  each at s = a_k + j len_k (j in [0, 1): the ray's jitter; 0.5 = none).
-- Sample at x: q = q(x), rho = |q.xz| / w, v = q.y - roughness turb(x) sqrt(0.5 + max(q.y, 0));
+  each at s = a_k + j len_k (j in [0, 1): the ray's jitter; 0.5 = none). Where n would pass
+  ``max_samples`` (the shader's FIRE_MAX_SAMPLES, 8192) n = max_samples and D = (s1 - s0) / n.
+- Sample at x: q = q(x), rho = |q.xz| / w,
+  v = q.y - roughness turb(x) sqrt(height_bias + max(q.y, 0)) (``height_bias`` 0: the pass's
+  shader, the offset vanishing at the base; 0.5: the NVIDIA sample's sqrt(0.5 + y));
   texel = GL_LINEAR + CLAMP_TO_EDGE lookup of the (H, W, 4) bottom-up profile at (rho, v)
   (texel centres at (i + 0.5) / W), zero if rho > 1 or v > 1, v < 0 read as v = 0 (which
   CLAMP_TO_EDGE alone would also give: both read the base row).
@@ -44,6 +50,7 @@ import numpy as np
 
 MODES = ("absorb", "additive")
 CHUNK_SAMPLES = 1 << 20          # rays x segments evaluated at once (memory bound)
+MAX_SAMPLES = 8192               # glsl/fire/fire.frag FIRE_MAX_SAMPLES
 
 
 class Turbulence(Protocol):
@@ -66,6 +73,8 @@ class UnitParams:
     mode: str = "absorb"
     steps: float = 16.0
     adaptive: bool = True
+    height_bias: float = 0.0                  # v offset grows as sqrt(height_bias + y)
+    box_width: float | None = None            # marched box's half side / H (None: width)
 
     def __post_init__(self) -> None:
         prof = np.asarray(self.profile, dtype=np.float64)
@@ -80,6 +89,8 @@ class UnitParams:
             raise ValueError(f"steps must be >= 1, got {self.steps}")
         if not (self.size > 0.0 and self.width > 0.0):
             raise ValueError("size and width must be > 0")
+        if self.box_width is not None and not 0.0 < self.box_width <= self.width:
+            raise ValueError(f"box_width must lie in (0, width], got {self.box_width}")
         object.__setattr__(self, "profile", prof)
         object.__setattr__(self, "rotation", rot)
         object.__setattr__(self, "position", np.asarray(self.position, dtype=np.float64))
@@ -88,6 +99,11 @@ class UnitParams:
     def step(self) -> float:
         """Step length D in metres."""
         return 2.0 * self.width * self.size / self.steps
+
+    @property
+    def half_side(self) -> float:
+        """Half side of the marched box in unit heights (b)."""
+        return self.width if self.box_width is None else self.box_width
 
     def local(self, points: np.ndarray) -> np.ndarray:
         """World points (..., 3) -> unit-local q = R^T (x - P) / H."""
@@ -128,8 +144,9 @@ def box_interval(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray
     local space); entry > exit where a ray misses. Entry may be negative (origin inside)."""
     o = unit.local(origins)
     d = np.asarray(dirs, dtype=np.float64) @ unit.rotation / unit.size
-    lo = np.array([-unit.width, 0.0, -unit.width])
-    hi = np.array([unit.width, 1.0, unit.width])
+    b = unit.half_side
+    lo = np.array([-b, 0.0, -b])
+    hi = np.array([b, 1.0, b])
     with np.errstate(divide="ignore", invalid="ignore"):
         t1 = (lo - o) / d
         t2 = (hi - o) / d
@@ -144,13 +161,14 @@ def box_interval(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray
 
 def march(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray,
           s_occ: np.ndarray | float | None = None, jitter: np.ndarray | float = 0.5,
-          turbulence: Turbulence | None = None, t_min: float = 0.0
-          ) -> tuple[np.ndarray, np.ndarray]:
+          turbulence: Turbulence | None = None, t_min: float = 0.0,
+          max_samples: int | None = MAX_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
     """Radiance L (N, 3) and alpha (N,) of N rays through one unit (the model above).
 
     ``origins``, ``dirs``: (N, 3) world; ``s_occ``: (N,) or scalar distance to the opaque
     surface (None / inf: none); ``jitter``: (N,) or scalar in [0, 1); ``t_min``: mirror the
-    GPU's early exit (1e-4) or 0 for none. Radiance is premultiplied (what the blend adds).
+    GPU's early exit (1e-4) or 0 for none; ``max_samples``: the shader's cap on samples per
+    ray (None: none). Radiance is premultiplied (what the blend adds).
     """
     origins = np.atleast_2d(np.asarray(origins, dtype=np.float64))
     dirs = np.atleast_2d(np.asarray(dirs, dtype=np.float64))
@@ -168,6 +186,11 @@ def march(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray,
     hit = (entry <= exit_) & (s1 > s0)
     s0, s1 = np.where(hit, s0, 0.0), np.where(hit, s1, 0.0)     # finite for every ray
     count = np.ceil((s1 - s0) / unit.step).astype(np.int64)     # n segments, 0 on a miss
+    step = np.full(n_rays, unit.step)
+    if max_samples is not None:
+        capped = count > max_samples                    # longer steps, the same integral
+        count = np.where(capped, max_samples, count)
+        step = np.where(capped, (s1 - s0) / max_samples, step)
 
     radiance = np.zeros((n_rays, 3))
     alpha = np.zeros(n_rays)
@@ -181,19 +204,19 @@ def march(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray,
         if count[idx].max() > 0:
             radiance[idx], alpha[idx] = _march_chunk(
                 unit, origins[idx], dirs[idx], s0[idx], s1[idx], occ[idx], jit[idx],
-                count[idx], turbulence, t_min)
+                count[idx], step[idx], turbulence, t_min)
         start = stop
     return radiance, alpha
 
 
 def _march_chunk(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray, s0: np.ndarray,
                  s1: np.ndarray, occ: np.ndarray, jit: np.ndarray, count: np.ndarray,
-                 turbulence: Turbulence | None, t_min: float) -> tuple[np.ndarray, np.ndarray]:
+                 step: np.ndarray, turbulence: Turbulence | None, t_min: float
+                 ) -> tuple[np.ndarray, np.ndarray]:
     """One batch of rays as a (rays, segments) grid; unused cells get zero weight."""
-    step = unit.step
     k = np.arange(int(count.max()), dtype=np.float64)[None, :]
-    a = s0[:, None] + k * step
-    b = np.minimum(s0[:, None] + (k + 1.0) * step, s1[:, None])
+    a = s0[:, None] + k * step[:, None]
+    b = np.minimum(s0[:, None] + (k + 1.0) * step[:, None], s1[:, None])
     length = b - a
     s = a + jit[:, None] * length
     taken = k < count[:, None]
@@ -207,7 +230,7 @@ def _march_chunk(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray, s0: np
     if turbulence is not None and unit.roughness != 0.0:
         turb = np.zeros(taken.shape)
         turb[taken] = np.asarray(turbulence(x[taken]), dtype=np.float64)
-        v = v - unit.roughness * turb * np.sqrt(0.5 + np.maximum(q[..., 1], 0.0))
+        v = v - unit.roughness * turb * np.sqrt(unit.height_bias + np.maximum(q[..., 1], 0.0))
     texel = profile_lookup(unit.profile, rho, v)
     rgb = texel[..., :3] * unit.intensity
     sigma = unit.density * texel[..., 3]
@@ -230,6 +253,8 @@ def continuous(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray,
                turbulence: Turbulence | None = None, steps: float = 16384.0
                ) -> tuple[np.ndarray, np.ndarray]:
     """The continuous integral the discrete march converges to: the same model with a very
-    fine step (``steps`` per diameter, adaptive: clipped exactly at the surface, no jitter)."""
+    fine step (``steps`` per diameter, adaptive: clipped exactly at the surface, no jitter,
+    no sample cap)."""
     fine = replace(unit, steps=float(steps), adaptive=True)
-    return march(fine, origins, dirs, s_occ=s_occ, jitter=0.5, turbulence=turbulence)
+    return march(fine, origins, dirs, s_occ=s_occ, jitter=0.5, turbulence=turbulence,
+                 max_samples=None)
