@@ -176,7 +176,7 @@ def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> No
                        help="8 or 16 bits per channel (16: grayscale only)")
     noise.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
 
-    bench = sub.add_parser("bench", help="benchmarks (noise speed, noise precision)",
+    bench = sub.add_parser("bench", help="benchmarks (noise speed, noise precision, scenes)",
                            description="Measure on this renderer; print a table (--json: JSON).")
     what = bench.add_subparsers(dest="bench", metavar="WHAT", parser_class=_Parser)
     what.required = True
@@ -201,7 +201,18 @@ def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> No
                            "curl3, fbm3, turbulence4)")
     precision.add_argument("--hashes", type=lambda t: tuple(int(v) for v in t.split(",")),
                            default=(1,), metavar="1,2", help="hash back-ends 1 and/or 2")
-    for p in (speed, precision):
+    scenes = what.add_parser("scenes", help="ms per frame of whole scenes (median, per pass)",
+                             description="Render each scene offscreen and print the median "
+                             "frame and per-pass ms after a warm-up (the README's preset "
+                             "figures).")
+    scenes.add_argument("scenes", nargs="+", metavar="SCENE",
+                        help="scene .toml files or bundled names")
+    scenes.add_argument("--frames", type=_positive, default=20, help="timed frames per scene")
+    scenes.add_argument("--start", type=int, default=0, help="first frame index (default 0)")
+    scenes.add_argument("--size", type=_parse_size, help="override render.size")
+    scenes.add_argument("--set", dest="sets", action="append", default=[],
+                        metavar="SECTION.KEY=V", help="override a key in every scene")
+    for p in (speed, precision, scenes):
         p.add_argument("--json", action="store_true", help="print JSON")
         p.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
 
@@ -356,8 +367,36 @@ def cmd_noise(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_scenes(args: argparse.Namespace) -> int:
+    from app.analysis.bench_scene import bench_scene, table
+
+    configs = []
+    for name in args.scenes:     # validate every scene before rendering any
+        config = with_overrides(load_scene(name), size=args.size)
+        configs.append((name, apply_sets(config, args.sets)))
+    if args.start < 0:
+        raise UsageError(f"--start must be >= 0, got {args.start}")
+    gl = create_headless(args.backend)
+    try:
+        timings = []
+        for name, config in configs:
+            print(f"  {name}", file=sys.stderr)
+            timings.append(bench_scene(gl.ctx, name, config, args.frames, start=args.start))
+        if args.json:
+            print(json.dumps({"renderer": gl.renderer,
+                              "scenes": [t.as_json() for t in timings]}, indent=2))
+        else:
+            print(table(timings, gl.renderer))
+        return 0
+    finally:
+        gl.release()
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from app.noise.registry import REGISTRY
+
+    if args.bench == "scenes":
+        return cmd_bench_scenes(args)
 
     for name in getattr(args, "functions", None) or []:
         if name not in REGISTRY:

@@ -161,10 +161,15 @@ class FirePass:
         return fn.twin(p, **twin_kwargs(fn, self.params))
 
     def _flicker_mean(self) -> float:
-        """The turbulence's mean over time at a fixed point (the flicker's 1.0)."""
-        pts = np.zeros((1, 3))
-        values = [self.turbulence_at(pts, 0, k * 0.731) for k in range(FLICKER_SAMPLES)] \
-            if self.units else [1.0]
+        """The turbulence's mean (the flicker's 1.0): over FLICKER_SAMPLES seeded points
+        spread over 16 lattice units and 100 s (a spatial mean too, so a frozen fire, speed
+        = rise = 0, still has a sensible one)."""
+        if not self.units:
+            return 1.0
+        rng = np.random.default_rng(12345)
+        pts = rng.uniform(-8.0, 8.0, (FLICKER_SAMPLES, 3)) * self.settings.noise.scale
+        values = [self.turbulence_at(pts[k: k + 1], 0, float(rng.uniform(0.0, 100.0)))[0]
+                  for k in range(FLICKER_SAMPLES)]
         return max(float(np.mean(values)), 1e-6)
 
     # -- per frame -----------------------------------------------------------------------------
