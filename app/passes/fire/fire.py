@@ -26,6 +26,7 @@ from app.noise.origin import origin_split
 from app.noise.ref_flow import wrap_time
 from app.noise.registry import get
 from app.passes.base import BuildContext, FrameInputs, GLState, set_uniforms
+from app.passes.fire.half import HalfResolution
 from app.passes.fire.occupancy import occupancy, radius_bound
 from app.passes.fire.profile import load_profile, profile_stats
 from app.passes.fire.settings import VARIANTS, FireSettings, FireUnit
@@ -90,10 +91,12 @@ class FirePass:
                 defines[key] = 1
         self.program = build.program(vertex="fire/fire.vert", fragment="fire/fire.frag",
                                      defines=defines)
+        self.half = HalfResolution(build) if s.resolution == "half" else None
         self.vbo = build.res.buffer("fire/cube", cube_corners().tobytes())
         self.vao = build.res.vertex_array("fire/box", self.program,
                                           [(self.vbo, "3f", "in_corner")])
         self.depth_unit = build.slots.texture_unit("fire/depth_copy")
+        self.march_depth_unit = build.slots.texture_unit("fire/march_depth")
         self.profile_unit = build.slots.texture_unit("fire/profile")
         self.occupancy_unit = build.slots.texture_unit("fire/occupancy")
         count = math.ceil(self.params.octaves)
@@ -195,11 +198,16 @@ class FirePass:
         s, prog = self.settings, self.program
         prog["u_view_projection"].write(frame.view_projection_relative.tobytes())
         forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
-        frame.targets.depth_copy.use(self.depth_unit)
+        if self.half is not None:
+            self.half.begin(frame, self.depth_unit).use(self.march_depth_unit)
+            depth_unit = self.march_depth_unit
+        else:
+            frame.targets.depth_copy.use(self.depth_unit)
+            depth_unit = self.depth_unit
         shift = 5.588238 * (frame.index % 64) if s.animate_jitter else 0.0
         set_uniforms(prog, {
             "u_forward": tuple(forward / np.linalg.norm(forward)),
-            "u_depth_copy": self.depth_unit, "u_profile": self.profile_unit,
+            "u_depth_copy": depth_unit, "u_profile": self.profile_unit,
             "u_occupancy": self.occupancy_unit,
             "u_depth_near": frame.camera.near, "u_depth_far": frame.camera.far,
             "u_density": s.density, "u_roughness": s.roughness,
@@ -208,6 +216,8 @@ class FirePass:
         order = sorted(range(len(self.units)), key=lambda i: -self._distance(frame, i))
         for i in order:
             self._draw_unit(frame, i)
+        if self.half is not None:
+            self.half.finish(frame, self.depth_unit)
 
     def _distance(self, frame: FrameInputs, i: int) -> float:
         unit = self.units[i]

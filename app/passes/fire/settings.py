@@ -124,6 +124,9 @@ class FireSettings:
     variant: str = setting("simplex4", Choice(VARIANTS),
                            "noise of the turbulence: 4D simplex with time as w, 3D flow "
                            "noise (rotating gradients) or 3D simplex scrolled by `rise`")
+    resolution: str = setting("full", Choice(("full", "half")),
+                              "march every pixel, or a quarter of them (half width and "
+                              "height) upsampled with depth-aware weights: ~4x faster")
     integration: str = setting("absorb", Choice(("absorb", "additive")),
                                "emission-absorption (exact per step) or emission only, "
                                "additive (the NVIDIA sample)")
