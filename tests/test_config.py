@@ -30,7 +30,7 @@ from app.scene.config import (
     scene_decls,
     with_overrides,
 )
-from app.scene.schema import spec_fields
+from app.scene.schema import items_kind, spec_fields
 
 PALETTE = paths.ASSETS_ROOT / "palettes" / "sky_default.png"
 PNG_BYTES = PALETTE.read_bytes()
@@ -577,7 +577,8 @@ def test_reference_lists_every_section_of_scene_config() -> None:
     decls = scene_decls(BUILTIN)
     assert [d.name for d in decls] == ["render", "camera", "light", *(s.name for s in BUILTIN)]
     for d in decls:
-        assert f"### `[{d.name}]`" in text
+        title = f"[[{d.name}]]" if items_kind(d.cls) is not None else f"[{d.name}]"
+        assert f"### `{title}`" in text
 
 
 def _dot(a: tuple[float, ...] | list[float], b: tuple[float, ...] | list[float]) -> float:

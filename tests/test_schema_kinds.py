@@ -1,5 +1,6 @@
 """The schema's bool, variable-length list and nested-table kinds, the shared noise sub-table
-(validated through app.noise.params), rules across sections, and ``--set`` parsing."""
+(validated through app.noise.params), rules across sections, sections written as top-level
+arrays of tables, and ``--set`` parsing."""
 
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
 
@@ -16,8 +17,15 @@ from app.noise.registry import get
 from app.noise.settings import NoiseSettings, noise_table
 from app.passes.registry import BUILTIN
 from app.passes.spec import PassSpec, Phase
-from app.scene.config import apply_sets, parse_scene, parse_set, reference_markdown
-from app.scene.kinds import Bool, Float, KindError, List, SceneError
+from app.scene.config import (
+    apply_sets,
+    parse_scene,
+    parse_set,
+    reference_markdown,
+    scene_decls,
+)
+from app.scene.kinds import Bool, Float, KindError, List, SceneError, Tables
+from app.scene.reference import markdown_reference
 from app.scene.schema import Needs, SceneRule, setting
 from tests import fixture_passes
 
@@ -151,3 +159,38 @@ def test_reference_documents_the_noise_table_once() -> None:
     for key in ("function", "hash", "seed", "weights", "lacunarity", "octaves", "scale"):
         assert f"| `{key}` |" in text
     assert "test_quad" not in text      # test passes never reach the README
+
+
+@dataclass(frozen=True)
+class Dot:
+    """One dot (test)."""
+
+    r: float = setting(1.0, Float(0.0, 10.0, lo_open=True), "radius")
+
+
+@dataclass(frozen=True)
+class Dots:
+    """Dots, one [[dots]] table each (test): a section written as a top-level array."""
+
+    items: tuple[Dot, ...] = setting((), Tables(Dot, most=3), "the dots", default_doc="none")
+    ITEMS: ClassVar[str] = "items"
+
+
+def test_section_written_as_a_top_level_array_of_tables() -> None:
+    specs = (*SPECS, PassSpec("dots", Dots, fixture_passes.BoxPass, Phase.OPAQUE))
+    cfg = parse("[[dots]]\nr = 2.0\n[[dots]]\n", specs)
+    assert cfg.dots == Dots(items=(Dot(2.0), Dot(1.0)))
+    assert parse("dots = []\n", specs).dots == Dots() and "dots" in parse("dots = []\n",
+                                                                          specs).passes
+    assert parse("", specs).dots is None
+    assert "> 0" in error("[[dots]]\n[[dots]]\nr = 0\n", "dots[1].r", specs)   # no ".items"
+    assert "at most 3 [[dots]] tables (got 4)" in error("[[dots]]\n" * 4, "dots", specs)
+    assert "one [[dots]] table per entry" in error("[dots]\nr = 1\n", "dots", specs)
+    assert "allowed: " in error("r = 1\n", "r", specs)          # no hint towards dots.items
+    with pytest.raises(SceneError, match="array of tables"):
+        apply_sets(cfg, ["dots.r=3"])
+    text = markdown_reference(scene_decls(specs))
+    part = text.split("### `[[dots]]`", 1)[1].split("\n### ", 1)[0]
+    assert "Dots, one [[dots]] table each" in part and "At most 3 tables." in part
+    assert "| `r` |" in part and "`dots = []`" in part
+    assert "[dots]`" not in text and "dots.items" not in text

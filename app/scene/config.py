@@ -47,6 +47,7 @@ from app.scene.schema import (
     NotParallel,
     Rule,
     SectionDecl,
+    items_kind,
     setting,
     validate_document,
 )
@@ -243,11 +244,17 @@ FIXED: tuple[SectionDecl, ...] = (
 def scene_decls(specs: Sequence[PassSpec]) -> tuple[SectionDecl, ...]:
     """The document's sections: the fixed ones, then one optional section per pass spec."""
     phase = {0: "background", 1: "opaque", 2: "translucent"}
-    return FIXED + tuple(
-        SectionDecl(s.name, s.settings, optional=True,
-                    intro=f"Optional: when the table is present the pass is built "
-                    f"({phase[int(s.phase)]} phase), when absent it is not.")
-        for s in specs)
+
+    def intro(s: PassSpec) -> str:
+        if items_kind(s.settings) is not None:     # written as [[name]], one table per entry
+            return (f"Optional: when the array is present the pass is built "
+                    f"({phase[int(s.phase)]} phase; `{s.name} = []` builds it with none), "
+                    f"when absent it is not.")
+        return (f"Optional: when the table is present the pass is built "
+                f"({phase[int(s.phase)]} phase), when absent it is not.")
+
+    return FIXED + tuple(SectionDecl(s.name, s.settings, optional=True, intro=intro(s))
+                         for s in specs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -373,6 +380,10 @@ def _override(cfg: SceneConfig, items: Sequence[tuple[list[str], object]], label
                              f"this scene has no [{section}] table; add one to the scene file "
                              "to build that pass")
         table = raw.setdefault(section, {})
+        if not isinstance(table, dict):
+            raise SceneError(label, ".".join(path), value,
+                             f"[[{section}]] is an array of tables: change its entries in the "
+                             "scene file")
         for part in path[1:-1]:
             sub = table.get(part)
             table = table.setdefault(part, {}) if sub is None else sub

@@ -358,16 +358,20 @@ class Asset:
 
 @dataclass(frozen=True)
 class Tables:
-    """A TOML array of tables (``[[camera.path]]``), each validated as the section ``cls``."""
+    """A TOML array of tables (``[[camera.path]]``), each validated as the section ``cls``;
+    ``most`` bounds how many there may be (None: any number)."""
 
     cls: type
+    most: int | None = None
     type_name: ClassVar[str] = "array of tables"
 
     def range_text(self) -> str:
-        return "see the [[...]] table below"
+        limit = f"; at most {self.most}" if self.most is not None else ""
+        return "see the [[...]] table below" + limit
 
     def allowed(self) -> str:
-        return "an array of tables"
+        return "an array of tables" + (f" (at most {self.most})" if self.most is not None
+                                       else "")
 
     def coerce(self, value: object, ctx: Context | None) -> tuple[Any, ...]:
         raise NotImplementedError  # validate_section handles Tables itself (needs the key path)

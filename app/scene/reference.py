@@ -1,8 +1,10 @@
 """The scene-file reference (README "Scene files"), generated from the section declarations.
 
-One Markdown table per section, one per nested array of tables (``[[camera.path]]``) and one
-per *shared* nested table (every pass's ``noise`` sub-table is documented once, under its
-``doc_title``), so the documentation always matches what the validator accepts.
+One Markdown table per section (a section written as a top-level array of tables, ``ITEMS``
+in :mod:`app.scene.schema`, is documented as that table: ``[[occluders]]``), one per nested
+array of tables (``[[camera.path]]``) and one per *shared* nested table (every pass's
+``noise`` sub-table is documented once, under its ``doc_title``), so the documentation always
+matches what the validator accepts.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from app.scene.kinds import Table, Tables, toml_literal
-from app.scene.schema import SectionDecl, Spec, spec_fields
+from app.scene.schema import SectionDecl, Spec, items_kind, spec_fields
 
 
 def _first_paragraph(cls: type) -> str:
@@ -39,9 +41,12 @@ def _inline_changes(cls: type, value: Any) -> str:
     return f"`{{{', '.join(changed)}}}`" if changed else "the table's defaults"
 
 
-def _table_md(cls: type, title: str, intro: str, shared: dict[str, type]) -> list[str]:
+def _table_md(cls: type, title: str, intro: str, shared: dict[str, type],
+              about: type | None = None) -> list[str]:
+    """``cls``'s keys as one Markdown table; the paragraph is ``about``'s docstring (default
+    ``cls``'s) and ``intro``; rules of both are listed."""
     lines = [f"### `{title}`" if title.startswith("[") else f"### {title}", "",
-             _first_paragraph(cls) + (f" {intro}" if intro else ""), "",
+             _first_paragraph(about or cls) + (f" {intro}" if intro else ""), "",
              "| key | type | default | allowed | description |",
              "|---|---|---|---|---|"]
     nested = []
@@ -61,8 +66,9 @@ def _table_md(cls: type, title: str, intro: str, shared: dict[str, type]) -> lis
                 nested.append((spec.kind.cls, sub))
         lines.append(f"| `{f.name}` | {spec.kind.type_name} | {_default_text(spec)} | "
                      f"{allowed} | {spec.doc} |")
-    rules = [r.doc() for r in getattr(cls, "RULES", ())]
-    rules += [r.doc() for r in getattr(cls, "SCENE_RULES", ())]
+    owners = (about, cls) if about is not None else (cls,)
+    rules = [r.doc() for c in owners for r in getattr(c, "RULES", ())]
+    rules += [r.doc() for c in owners for r in getattr(c, "SCENE_RULES", ())]
     if rules:
         lines += ["", "Also: " + "; ".join(rules) + "."]
     lines.append("")
@@ -84,6 +90,12 @@ def markdown_reference(decls: Sequence[SectionDecl], preamble: str = "",
         default_intro = ("Optional: when the table is present the pass is built, when absent "
                          "it is not." if d.optional
                          else "Always present; defaults apply when absent.")
+        items = items_kind(d.cls)
+        if items is not None:       # a top-level array of tables: its entries' keys
+            limit = f" At most {items.most} tables." if items.most is not None else ""
+            lines += _table_md(items.cls, f"[[{d.name}]]", (d.intro or default_intro) + limit,
+                               shared, about=d.cls)
+            continue
         lines += _table_md(d.cls, f"[{d.name}]", d.intro or default_intro, shared)
     for title, cls in shared.items():
         lines += _table_md(cls, title, "", {})

@@ -10,7 +10,10 @@ The scene-file reference (:mod:`app.scene.reference`) is generated from the same
 the documentation cannot drift from the checks.
 
 A document is a list of :class:`SectionDecl`: the fixed sections (render, camera, light) and
-one optional section per registered pass (``app.passes.registry``).
+one optional section per registered pass (``app.passes.registry``). A section whose class names
+one of its :class:`~app.scene.kinds.Tables` fields in the class attribute ``ITEMS`` is written
+as a top-level array of tables (``[[occluders]]``, one table per item): the array given for the
+section becomes that field, and its entries' keys are ``occluders[i].key``.
 """
 
 from __future__ import annotations
@@ -210,6 +213,18 @@ def spec_fields(cls: type) -> list[dataclasses.Field[Any]]:
     return [f for f in dataclasses.fields(cls) if "spec" in f.metadata]
 
 
+def items_kind(cls: type) -> Tables | None:
+    """The :class:`Tables` kind of the field a section names in ``ITEMS`` (a section written
+    as a top-level array of tables), or None for an ordinary section."""
+    name = getattr(cls, "ITEMS", None)
+    if name is None:
+        return None
+    kind = next(f.metadata["spec"].kind for f in spec_fields(cls) if f.name == name)
+    if not isinstance(kind, Tables):
+        raise TypeError(f"{cls.__name__}.ITEMS names {name!r}, which is not a Tables field")
+    return kind
+
+
 def _reject_unknown(raw: dict[str, Any], allowed: list[str], ctx: Context, prefix: str,
                     what: str = "key", hints: dict[str, str] | None = None) -> None:
     for name, value in raw.items():
@@ -229,6 +244,7 @@ def validate_section(cls: type, raw: object, ctx: Context, prefix: str, base: An
     """
     fields = spec_fields(cls)
     names = [f.name for f in fields]
+    items = getattr(cls, "ITEMS", None)
     if not isinstance(raw, dict):
         raise SceneError(ctx.file, prefix, raw,
                          f"a table with keys {', '.join(names)} (got {type_label(raw)})")
@@ -236,7 +252,7 @@ def validate_section(cls: type, raw: object, ctx: Context, prefix: str, base: An
     values: dict[str, Any] = {}
     for f in fields:
         spec: Spec = f.metadata["spec"]
-        key = f"{prefix}.{f.name}"
+        key = prefix if f.name == items else f"{prefix}.{f.name}"
         if f.name not in raw:
             if spec.required and base is None:
                 raise SceneError(ctx.file, key, MISSING, f"required: {spec.kind.allowed()}")
@@ -246,6 +262,10 @@ def validate_section(cls: type, raw: object, ctx: Context, prefix: str, base: An
             if not isinstance(value, (list, tuple)):
                 raise SceneError(ctx.file, key, value,
                                  f"an array of tables [[{key}]] (got {type_label(value)})")
+            if spec.kind.most is not None and len(value) > spec.kind.most:
+                raise SceneError(ctx.file, key, value,
+                                 f"at most {spec.kind.most} [[{key}]] tables "
+                                 f"(got {len(value)})")
             values[f.name] = tuple(validate_section(spec.kind.cls, item, ctx, f"{key}[{i}]")
                                    for i, item in enumerate(value))
             continue
@@ -293,13 +313,16 @@ def validate_document(decls: Sequence[SectionDecl], raw: dict[str, Any], ctx: Co
     names = [d.name for d in decls]
     hints = {}
     for d in reversed(decls):
+        if items_kind(d.cls) is not None:
+            continue            # its only field is the array itself
         for sf in spec_fields(d.cls):
             hints[sf.name] = f"{d.name}.{sf.name}"
     _reject_unknown(raw, names, ctx, "", what="section", hints=hints)
     values: dict[str, Any] = {}
     for d in decls:
         if d.name in raw:
-            values[d.name] = validate_section(d.cls, raw[d.name], ctx, d.name)
+            values[d.name] = validate_section(d.cls, _section_table(d, raw[d.name], ctx), ctx,
+                                              d.name)
         else:
             values[d.name] = None if d.optional else d.cls()
     present = {k: v for k, v in values.items() if v is not None}
@@ -311,3 +334,16 @@ def validate_document(decls: Sequence[SectionDecl], raw: dict[str, Any], ctx: Co
             for rel, value, allowed in rule.check(section, present):
                 raise SceneError(ctx.file, f"{d.name}.{rel}", value, allowed)
     return values
+
+
+def _section_table(decl: SectionDecl, value: object, ctx: Context) -> object:
+    """A section's TOML value as the table its class validates: an array-of-tables section
+    (``ITEMS``) takes the array (``[[name]]`` tables, or ``name = []`` for none) as that
+    field; an ordinary section is the table itself."""
+    if items_kind(decl.cls) is None:
+        return value
+    if not isinstance(value, (list, tuple)):
+        raise SceneError(ctx.file, decl.name, value,
+                         f"an array of tables: one [[{decl.name}]] table per entry, or "
+                         f"{decl.name} = [] for none (got {type_label(value)})")
+    return {decl.cls.ITEMS: value}
