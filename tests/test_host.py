@@ -15,6 +15,7 @@ from app.passes.registry import BUILTIN, check_specs, draw_order, plugin_specs
 from app.passes.spec import Phase
 from app.scene.config import apply_sets, load_scene, parse_document, parse_scene, scene_decls
 from app.scene.host import SceneHost
+from app.scene.schema import items_kind
 from tests import fixture_passes
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
@@ -53,8 +54,13 @@ def test_schema_and_draw_order_come_from_the_spec_list() -> None:
     assert [d.name for d in decls if d.optional] == [s.name for s in ALL]
     assert all(d.cls is s.settings for d, s in zip(decls[3:], ALL, strict=True))
     order = [s.name for s in draw_order(ALL)]
-    assert order == ["sky", "landscape", "test_box", "test_counter", "fire", "test_quad"]  # phase, list
-    text = "".join(f"[{s.name}]\n" for s in reversed(ALL))            # file order is ignored
+    assert order == ["sky", "landscape", "occluders", "test_box", "test_counter", "fire",
+                     "test_quad"]  # phase, list
+    # file order is ignored; array-of-tables sections ([[occluders]]) given empty, first (TOML
+    # wants top-level keys before any table)
+    arrays = [s for s in ALL if items_kind(s.settings) is not None]
+    text = "".join(f"{s.name} = []\n" for s in reversed(arrays)) + "".join(
+        f"[{s.name}]\n" for s in reversed(ALL) if s not in arrays)
     cfg = parse_scene(text, Path("/x/s.toml"), specs=ALL)
     assert list(cfg.passes) == order
     assert list(cfg.pass_sections()) == order

@@ -14,12 +14,13 @@ import importlib
 import os
 from collections.abc import Sequence
 
-from app.passes import fire, landscape, sky
+from app.passes import fire, landscape, occluders, sky
 from app.passes.spec import PassSpec
 
 BUILTIN: tuple[PassSpec, ...] = (
     sky.SPEC,
     landscape.SPEC,
+    occluders.SPEC,
     fire.SPEC,
 )
 

@@ -1,0 +1,547 @@
+"""The occluders pass: the [[occluders]] section and its errors, the float64 geometry twin, the
+GLSL signed distance field against it, rendered depth against the float64 ray casts (both
+depth conventions), the camera inside a solid, meeting the landscape, what gets built. (The
+plain golden is rendered for every built-in pass by tests/test_host.py.)
+
+Every tolerance below was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first; the measured
+values are in the comments.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import moderngl
+import numpy as np
+import pytest
+
+from app.cli import main
+from app.gl.rawgl import RawGL
+from app.gl.resources import Resources
+from app.passes.occluders import MAX_OCCLUDERS, Solid
+from app.passes.occluders import geometry as geo
+from app.passes.registry import BUILTIN
+from app.scene.camera import CameraState
+from app.scene.config import (
+    SceneConfig,
+    apply_sets,
+    load_scene,
+    parse_document,
+    parse_scene,
+    reference_markdown,
+)
+from app.scene.host import SceneHost
+from app.scene.kinds import SceneError
+from app.scene.schema import spec_fields
+from tests import fixture_passes
+from tests.scenes import write_scene
+
+SPECS = BUILTIN + fixture_passes.SPECS
+GLSL = Path(__file__).parent / "glsl"
+RNG_SEED = 20261215
+
+# three solids of every shape, rotated, for the SDF and the depth tests
+SOLIDS = """
+[[occluders]]
+shape = "sphere"
+center = [-1.1, 0.6, 0.0]
+radius = 0.55
+color = [0.8, 0.3, 0.2]
+[[occluders]]
+shape = "box"
+center = [0.2, 0.5, -0.4]
+size = [0.8, 0.6, 1.1]
+rotation = [10.0, 35.0, -20.0]
+color = [0.2, 0.4, 0.8]
+[[occluders]]
+shape = "capsule"
+center = [0.9, 0.9, 0.8]
+length = 1.0
+radius = 0.25
+rotation = [0.0, -40.0, 25.0]
+color = [0.9, 0.8, 0.3]
+"""
+CAMERA = """
+[render]
+size = [160, 90]
+[camera]
+position = [0.3, 1.2, 4.0]
+target = [0.0, 0.6, 0.0]
+fov = 50.0
+near = 0.1
+far = 50.0
+[light]
+direction = [-0.4, 0.8, 0.5]
+"""
+
+
+def parse(text: str, specs=SPECS) -> SceneConfig:
+    return parse_scene(text, Path("/x/occluders_test.toml"), specs=specs)
+
+
+def error(text: str, key: str) -> SceneError:
+    """Parse ``text`` expecting a one-line SceneError about ``key``."""
+    with pytest.raises(SceneError) as info:
+        parse(text)
+    err = info.value
+    message = str(err)
+    assert "\n" not in message
+    assert err.key == key, message
+    assert f": {key} = " in message, message
+    return err
+
+
+@contextmanager
+def hosted(ctx, cfg: SceneConfig) -> Iterator[SceneHost]:
+    host = SceneHost(ctx, cfg)
+    try:
+        yield host
+    finally:
+        host.release()
+
+
+def hdr_of(host: SceneHost) -> np.ndarray:
+    """The linear HDR target as (h, w, 3) float32, top row first."""
+    w, h = host.size
+    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)[::-1]
+    return hdr[..., :3].astype(np.float32)
+
+
+def pixel_rays(cam: CameraState, size: tuple[int, int]) -> np.ndarray:
+    """(h, w, 3) float64 unit world directions through the pixel centres, top row first, and
+    the unit forward vector."""
+    w, h = size
+    fwd = np.subtract(cam.target, cam.position).astype(np.float64)
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, cam.up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    tan_half = math.tan(math.radians(cam.fov) / 2.0)
+    x = (2.0 * (np.arange(w) + 0.5) / w - 1.0) * tan_half * w / h
+    y = (1.0 - 2.0 * (np.arange(h) + 0.5) / h) * tan_half
+    d = fwd + x[None, :, None] * right + y[:, None, None] * up
+    return d / np.linalg.norm(d, axis=-1, keepdims=True), fwd
+
+
+def interior(index: np.ndarray) -> np.ndarray:
+    """Pixels whose 3x3 neighbourhood sees the same solid (or no solid): away from
+    silhouettes, where a sub-pixel difference in the ray changes the hit completely."""
+    pad = np.pad(index, 1, mode="edge")
+    same = np.ones(index.shape, dtype=bool)
+    h, w = index.shape
+    for dy in (0, 1, 2):
+        for dx in (0, 1, 2):
+            same &= pad[dy:dy + h, dx:dx + w] == index
+    return same
+
+
+def program_of(host: SceneHost, name: str) -> moderngl.Program:
+    return next(p for spec, p, _ in host.passes if spec.name == name).program
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. the section
+
+
+def test_solids_parse_in_file_order_with_defaults() -> None:
+    cfg = parse(SOLIDS)
+    shapes = [s.shape for s in cfg.occluders.solids]
+    assert shapes == ["sphere", "box", "capsule"]
+    box = cfg.occluders.solids[1]
+    assert box.size == (0.8, 0.6, 1.1) and box.rotation == (10.0, 35.0, -20.0)
+    assert box.radius == Solid().radius          # a key the box does not use keeps its default
+    one = parse("[[occluders]]\n").occluders.solids
+    assert one == (Solid(),)
+    assert list(parse("[[occluders]]\n").passes) == ["occluders"]
+
+
+def test_zero_solids_is_an_empty_array() -> None:
+    cfg = parse("occluders = []\n")
+    assert cfg.occluders.solids == ()
+    assert "occluders" in cfg.passes
+    assert parse("").occluders is None
+
+
+@pytest.mark.parametrize("text, key, needle", [
+    ('[[occluders]]\nshape = "cube"', "occluders[0].shape", '"sphere", "box", "capsule"'),
+    ('[[occluders]]\nshape = "capsul"', "occluders[0].shape", "did you mean 'capsule'"),
+    ('[[occluders]]\n[[occluders]]\nradius = 0.0', "occluders[1].radius", "> 0"),
+    ('[[occluders]]\nradius = -1', "occluders[0].radius", "> 0"),
+    ('[[occluders]]\nradius = "big"', "occluders[0].radius", "got string"),
+    ('[[occluders]]\nsize = [1.0, 0.0, 1.0]', "occluders[0].size", "element [1]"),
+    ('[[occluders]]\nlength = -0.5', "occluders[0].length", "0..100000"),
+    ('[[occluders]]\ncenter = [1.0, 2.0]', "occluders[0].center", "got 2 elements"),
+    ('[[occluders]]\ncenter = 3', "occluders[0].center", "got integer"),
+    ('[[occluders]]\nrotation = "x"', "occluders[0].rotation", "got string"),
+    ('[[occluders]]\ncolor = [1.5, 0.0, 0.0]', "occluders[0].color", "0..1"),
+    ('[[occluders]]\nshape = 1', "occluders[0].shape", "got integer"),
+    ('[[occluders]]\nradious = 1', "occluders[0].radious", "did you mean 'radius'"),
+    ("occluders = [1]", "occluders[0]", "a table with keys shape"),
+    ('[occluders]\nshape = "box"', "occluders", "one [[occluders]] table per entry"),
+    ("occluders = 3", "occluders", "got integer"),
+])
+def test_bad_solids_name_the_key(text: str, key: str, needle: str) -> None:
+    assert needle in str(error(text, key))
+
+
+def test_at_most_sixteen_solids_and_the_message_names_the_limit() -> None:
+    assert MAX_OCCLUDERS == 16
+    assert len(parse("[[occluders]]\n" * 16).occluders.solids) == 16
+    err = error("[[occluders]]\n" * 17, "occluders")
+    assert "at most 16" in str(err) and "got 17" in str(err)
+
+
+def test_set_cannot_reach_into_the_array() -> None:
+    cfg = parse(SOLIDS)
+    with pytest.raises(SceneError, match="array of tables"):
+        apply_sets(cfg, ["occluders.radius=2"])
+    with pytest.raises(SceneError, match="cannot be set one entry at a time"):
+        apply_sets(cfg, ["occluders[0].radius=2"])
+    assert apply_sets(cfg, ["render.size=[64, 36]"]).occluders == cfg.occluders
+
+
+def test_bad_solid_exits_2_with_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]
+                                         ) -> None:
+    scene = write_scene(tmp_path, CAMERA + '[[occluders]]\nshape = "sphere"\nradius = 0\n')
+    out = tmp_path / "out"
+    assert main(["capture", str(scene), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "occluders[0].radius" in err, err
+    assert not out.exists()
+
+
+def test_reference_documents_the_array_with_every_key() -> None:
+    text = reference_markdown()
+    section = text.split("### `[[occluders]]`", 1)[1].split("\n### ", 1)[0]
+    assert "At most 16 tables" in section and "`occluders = []`" in section
+    for f in spec_fields(Solid):
+        assert f"| `{f.name}` |" in section, f.name
+        assert f.metadata["spec"].doc in section
+    assert "### `[occluders]`" not in text and "occluders.solids" not in text
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. the float64 twin
+
+
+def test_rotation_is_rz_ry_rx_in_degrees() -> None:
+    r = geo.rotation_matrix
+    assert np.allclose(r((0, 0, 90)) @ [1, 0, 0], [0, 1, 0])
+    assert np.allclose(r((0, 90, 0)) @ [1, 0, 0], [0, 0, -1])
+    assert np.allclose(r((90, 0, 0)) @ [0, 1, 0], [0, 0, 1])
+    # x first, then y: local y -> z (about x) -> x (about y); the other order gives z
+    assert np.allclose(r((90, 90, 0)) @ [0, 1, 0], [1, 0, 0])
+    m = r((10, 35, -20))
+    assert np.allclose(m @ m.T, np.eye(3)) and np.isclose(np.linalg.det(m), 1.0)
+
+
+def test_twin_distances_of_known_points() -> None:
+    a = geo.solid_arrays(parse(SOLIDS).occluders.solids)
+    sphere, box, capsule = (a.center[i] for i in range(3))
+    assert geo.solid_sdf(a, sphere + np.array([0.0, 0.55 + 0.25, 0.0]))[0] == pytest.approx(0.25)
+    assert geo.solid_sdf(a, sphere)[0] == pytest.approx(-0.55)
+    # the box: 0.1 m outside its local +y face, and its centre (0.3 m from the nearest face)
+    assert geo.solid_sdf(a, box + a.axes[1] @ [0.0, 0.4, 0.0])[1] == pytest.approx(0.1)
+    assert geo.solid_sdf(a, box)[1] == pytest.approx(-0.3)
+    # outside a box corner the distance is Euclidean
+    corner = box + a.axes[1] @ np.array([0.4 + 0.03, 0.3 + 0.04, 0.55])
+    assert geo.solid_sdf(a, corner)[1] == pytest.approx(0.05)
+    # the capsule: beyond the end of its segment, and beside its middle
+    end = capsule + a.axes[2] @ [0.5 + 0.25 + 0.2, 0.0, 0.0]
+    assert geo.solid_sdf(a, end)[2] == pytest.approx(0.2)
+    assert geo.solid_sdf(a, capsule + a.axes[2] @ [0.1, 0.0, 0.6])[2] == pytest.approx(0.35)
+    assert geo.occluders_sdf([], np.zeros((4, 3))).tolist() == [geo.FAR] * 4
+
+
+def test_twin_normal_is_the_gradient_of_the_twin_sdf() -> None:
+    """Central differences (h = 1e-6 m) of the float64 SDF match the analytic unit gradient
+    within 1e-6 at random points off the kinks (where two solids or two box faces are within
+    1e-3 m of nearest, the gradient jumps)."""
+    a = geo.solid_arrays(parse(SOLIDS).occluders.solids)
+    rng = np.random.default_rng(RNG_SEED)
+    pts = rng.uniform([-2.0, -0.5, -1.5], [2.0, 2.0, 2.0], size=(3000, 3))
+    per = geo.solid_sdf(a, pts)
+    gap = np.sort(per, axis=0)
+    ok = gap[1] - gap[0] > 1e-3
+    box_q = np.abs(geo.to_local(a, 1, pts)) - a.params[1, :3]
+    top2 = np.sort(box_q, axis=-1)
+    ok &= ~((per.argmin(axis=0) == 1) & (top2[:, 2] - top2[:, 1] < 1e-3) & (top2[:, 2] < 0))
+    h = 1e-6
+    grad = np.stack([(geo.occluders_sdf(a, pts + h * e) - geo.occluders_sdf(a, pts - h * e))
+                     / (2 * h) for e in np.eye(3)], axis=-1)
+    normal = geo.occluders_normal(a, pts)
+    assert ok.sum() > 2500
+    assert np.abs(grad - normal)[ok].max() < 1e-6
+    assert np.allclose(np.linalg.norm(normal, axis=-1), 1.0)
+
+
+def test_twin_ray_hits_lie_on_the_surface_and_nothing_is_crossed_before() -> None:
+    a = geo.solid_arrays(parse(SOLIDS).occluders.solids)
+    origin = np.array([0.3, 1.2, 4.0])
+    rng = np.random.default_rng(RNG_SEED)
+    target = rng.uniform([-2.0, -0.2, -1.2], [2.0, 1.8, 1.5], size=(4000, 3))
+    d = target - origin
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    t, index = geo.ray_hits(a, origin, d)
+    hit = np.isfinite(t)
+    assert hit.sum() > 500 and (~hit).sum() > 500
+    assert set(np.unique(index[hit])) == {0, 1, 2}
+    points = origin + t[hit, None] * d[hit]
+    assert np.abs(geo.occluders_sdf(a, points)).max() < 1e-9
+    # march each ray up to its hit: the field stays positive (no solid crossed earlier)
+    for u in np.linspace(0.0, 0.999, 40):
+        assert (geo.occluders_sdf(a, origin + (u * t[hit])[:, None] * d[hit]) > 0.0).all()
+    # missing rays stay outside every solid out to 10 m
+    for u in np.linspace(0.0, 10.0, 200):
+        assert (geo.occluders_sdf(a, origin + u * d[~hit]) > 0.0).all()
+
+
+def test_twin_ray_from_inside_returns_the_exit() -> None:
+    box = Solid(shape="box", center=(0.0, 0.0, 0.0), size=(2.0, 4.0, 6.0))
+    t, index = geo.ray_hits([box], [0.0, 0.0, 0.0], np.eye(3))
+    assert t.tolist() == [1.0, 2.0, 3.0] and index.tolist() == [0, 0, 0]
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. the GLSL field against the twin
+
+
+def gpu_field(ctx, solids: Any, camera: np.ndarray, rel: np.ndarray) -> np.ndarray:
+    """(n, 4) float32 (sdf, normal) of lib/occluders.glsl at camera-relative points ``rel``
+    (n = w * h, float32), uniforms from occluder_uniforms."""
+    w = 64
+    h = len(rel) // w
+    res = Resources(ctx)
+    try:
+        prog = res.program(vertex="common/fullscreen.vert",
+                           fragment="test_occluders/sdf_probe.frag", search=(GLSL,))
+        vao = res.vertex_array("probe", prog)
+        pts = np.zeros((h, w, 4), dtype=np.float32)
+        pts[..., :3] = rel.reshape(h, w, 3)
+        tex = res.texture("points", (w, h), 4, pts.tobytes(), dtype="f4")
+        tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        out = res.texture("out", (w, h), 4, dtype="f4")
+        fbo = res.framebuffer("probe", [out])
+        fbo.use()
+        fbo.viewport = (0, 0, w, h)
+        tex.use(0)
+        prog["u_points"].value = 0
+        for name, value in geo.occluder_uniforms(solids, camera).items():
+            member = prog.get(name, None)
+            if member is not None:
+                member.value = value
+        vao.render(moderngl.TRIANGLES, vertices=3)
+        return np.frombuffer(out.read(), dtype=np.float32).reshape(h * w, 4).copy()
+    finally:
+        res.release()
+
+
+def test_glsl_sdf_and_normal_match_the_float64_twin(ctx) -> None:
+    """4096 random points around the three solids, the camera away from the origin (uniforms
+    camera-relative), half of them within 1.3x a solid's bounding box. |sdf| within 2e-5 m
+    (float32 over coordinates of a few metres; measured 1.6e-6), the normal within 2e-4 off
+    the kinks (measured 5.6e-5: normalizing short offsets near a centre or the capsule's
+    segment), unit length within 1e-5."""
+    solids = parse(SOLIDS).occluders.solids
+    a = geo.solid_arrays(solids)
+    camera = np.array([12.5, -3.25, 40.0])
+    rng = np.random.default_rng(RNG_SEED)
+    # half the points anywhere around the solids, half within 1.3x each one's bounding box
+    spread = rng.uniform([-2.2, -0.5, -1.6], [2.2, 2.0, 2.0], size=(2048, 3))
+    near = [a.center[i] + (rng.uniform(-1.3, 1.3, size=(683, 3)) * a.bounds()[i]) @ a.axes[i].T
+            for i in range(3)]
+    world = np.concatenate([spread, *near])[:4096]
+    rel = (world - camera).astype(np.float32)
+    world = camera + rel.astype(np.float64)           # the points the GPU evaluates, exactly
+    gpu = gpu_field(ctx, solids, camera, rel)
+    sdf = geo.occluders_sdf(a, world)
+    normal = geo.occluders_normal(a, world)
+    err = np.abs(gpu[:, 0] - sdf)
+    print(f"sdf max error {err.max():.2e} m")
+    assert err.max() < 2e-5
+    assert (sdf < 0).sum() > 500 and (sdf > 0).sum() > 2000          # inside and outside
+    per = geo.solid_sdf(a, world)
+    gap = np.sort(per, axis=0)
+    ok = gap[1] - gap[0] > 1e-3
+    q = np.abs(geo.to_local(a, 1, world)) - a.params[1, :3]
+    top2 = np.sort(q, axis=-1)
+    ok &= ~((per.argmin(axis=0) == 1) & (top2[:, 2] - top2[:, 1] < 1e-3) & (top2[:, 2] < 0))
+    nerr = np.abs(gpu[:, 1:] - normal).max(axis=-1)
+    print(f"normal max error {nerr[ok].max():.2e} over {ok.sum()} points")
+    assert ok.sum() > 3500
+    assert nerr[ok].max() < 2e-4
+    assert np.allclose(np.linalg.norm(gpu[:, 1:], axis=-1), 1.0, atol=1e-5)
+
+
+def test_glsl_field_without_solids(ctx) -> None:
+    rel = np.zeros((64, 3), dtype=np.float32)
+    gpu = gpu_field(ctx, [], np.zeros(3), rel)
+    assert np.all(gpu[:, 0] == np.float32(geo.FAR))
+    assert np.all(gpu[:, 1:] == [0.0, 1.0, 0.0])
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. rendered depth against the float64 ray casts
+
+
+@pytest.fixture(params=["reversed", "standard"])
+def convention(request, monkeypatch) -> str:
+    """The host's depth convention: reversed-Z (clip control, float depth: llvmpipe's) or GL's
+    standard one (as on a driver without GL 4.5), forced by hiding glClipControl."""
+    if request.param == "standard":
+        monkeypatch.setattr(RawGL, "has_clip_control", property(lambda self: False))
+    return request.param
+
+
+def depth_shot(ctx, text: str) -> tuple[SceneHost, np.ndarray, np.ndarray, CameraState]:
+    """(host's depth convention, view distances, HDR, camera) of frame 0 of ``text``."""
+    cfg = parse(text)
+    with hosted(ctx, cfg) as host:
+        cam = host.camera_at(0.0)
+        host.frame(0)
+        depth = host.targets.read_depth()
+        hdr = hdr_of(host)
+        convention = host.depth
+    return convention, depth, hdr, cam
+
+
+# relative tolerance of view distances from the depth buffer: float32 NDC z (a few ulps of
+# ~1) becomes ~1e-7 z / near relative in distance with standard depth (24-bit too), far less
+# with reversed-Z float depth
+DEPTH_RTOL = {"reversed": 1e-5, "standard": 5e-5}
+
+
+def test_rendered_depth_matches_the_float64_ray_cast(ctx, convention: str) -> None:
+    """Every pixel whose 3x3 neighbourhood the twin sees on one solid: view distance within
+    DEPTH_RTOL (measured: reversed 3.4e-6, standard 4.9e-6); pixels whose neighbourhood
+    sees none keep the clear depth; the solids cover the pixels the twin says, each solid to
+    within its silhouette (measured 0 interior pixels differ)."""
+    conv, depth, hdr, cam = depth_shot(ctx, CAMERA + SOLIDS)
+    assert conv.reversed is (convention == "reversed")
+    a = geo.solid_arrays(parse(SOLIDS).occluders.solids)
+    rays, fwd = pixel_rays(cam, (160, 90))
+    t, index = geo.ray_hits(a, cam.position, rays)
+    keep = interior(index)
+    drawn = depth != conv.clear
+    assert (drawn == (index >= 0))[keep].all()
+    hit = keep & (index >= 0)
+    for i in range(3):
+        assert (hit & (index == i)).sum() > 100, i
+    expected = t * (rays @ fwd)                         # distance along the view axis
+    got = conv.distance(depth, cam.near, cam.far)
+    rel = np.abs(got - expected)[hit] / expected[hit]
+    print(f"{convention}: max relative depth error {rel.max():.2e} over {hit.sum()} px")
+    assert rel.max() < DEPTH_RTOL[convention]
+    assert np.isfinite(hdr).all()
+
+
+def test_camera_inside_a_box_sees_its_walls(ctx, convention: str) -> None:
+    """The camera inside a box (and a ball inside it too): every pixel is covered, by the inner
+    walls or the ball, at the twin's distances (exit for the walls; within DEPTH_RTOL,
+    measured reversed 2.2e-6, standard 1.35e-5); radiance finite and non-zero; the conftest
+    checks no GL error."""
+    text = CAMERA + """
+[[occluders]]
+shape = "box"
+center = [0.0, 1.0, 0.5]
+size = [6.0, 4.0, 9.0]
+rotation = [0.0, 20.0, 0.0]
+color = [0.6, 0.6, 0.6]
+[[occluders]]
+shape = "sphere"
+center = [0.0, 0.6, 0.0]
+radius = 0.5
+"""
+    conv, depth, hdr, cam = depth_shot(ctx, text)
+    a = geo.solid_arrays(parse(text).occluders.solids)
+    rays, fwd = pixel_rays(cam, (160, 90))
+    t, index = geo.ray_hits(a, cam.position, rays)
+    assert (index >= 0).all() and (index == 1).sum() > 100
+    assert (depth != conv.clear).all()
+    assert np.isfinite(hdr).all() and (hdr.max(axis=-1) > 0.0).all()
+    keep = interior(index)
+    got = conv.distance(depth, cam.near, cam.far)
+    expected = t * (rays @ fwd)
+    rel = np.abs(got - expected)[keep] / expected[keep]
+    print(f"{convention}: inside, max relative depth error {rel.max():.2e}")
+    assert rel.max() < DEPTH_RTOL[convention]
+
+
+def test_occluders_meet_the_landscape_by_depth(ctx) -> None:
+    """A ball half in the ground of the grazing landscape: the depth of the scene with both is
+    exactly the nearer of the two passes' depths at every pixel (the ball's ray-cast depth and
+    the terrain's rasterized depth compare in one buffer), and each wins somewhere (measured:
+    the ball shows on 1018 pixels, the terrain hides 346 of its pixels)."""
+    base = load_scene("landscape_grazing")
+    raw = _plain(base.raw)
+    size = ["render.size=[160, 90]"]
+
+    def depth_of(doc: dict[str, Any]) -> tuple[np.ndarray, Any]:
+        with hosted(ctx, apply_sets(parse_document(doc, base.source), size)) as host:
+            host.frame(0)
+            return host.targets.read_depth(), host.depth
+
+    land, conv = depth_of(raw)
+    # the ball's centre on the terrain point seen at pixel (row 80, column 50), ~10 m away
+    cam = load_scene("landscape_grazing").camera
+    state = CameraState(cam.position, cam.target, cam.up, cam.fov, cam.near, cam.far)
+    rays, fwd = pixel_rays(state, (160, 90))
+    view = conv.distance(land[80, 50], cam.near, cam.far)
+    centre = np.asarray(cam.position) + view / (rays[80, 50] @ fwd) * rays[80, 50]
+    ball = {"shape": "sphere", "center": centre.tolist(), "radius": 1.5}
+    only = depth_of({**{k: v for k, v in raw.items() if k != "landscape"}, "occluders": [ball]})[0]
+    both = depth_of({**raw, "occluders": [ball]})[0]
+    nearer = np.maximum(land, only) if conv.reversed else np.minimum(land, only)
+    assert np.array_equal(both, nearer)
+    on_ball = only != conv.clear
+    shown = on_ball & (both == only) & (both != land)
+    hidden = on_ball & (both == land) & (land != only)
+    print(f"ball pixels {on_ball.sum()}: shown {shown.sum()}, hidden by terrain {hidden.sum()}")
+    assert shown.sum() > 100 and hidden.sum() > 50
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+# ---------------------------------------------------------------------------------------------
+# 5. what gets built
+
+
+def test_occluders_only_scene_builds_nothing_of_the_landscape(ctx) -> None:
+    cfg = parse(CAMERA + SOLIDS)
+    assert cfg.landscape is None
+    with hosted(ctx, cfg) as host:
+        host.frame(0)
+        built = host.built()
+        assert host.pass_names() == ["occluders"]
+        assert [b for b in built if b.owner == "landscape"] == []
+        assert not any("landscape" in b.name for b in built)
+        programs = [b.name for b in built if b.kind == "program" and b.owner == "occluders"]
+        assert programs == ["occluders/occluders.vert+occluders/occluders.frag"]
+
+
+def test_no_solids_compiles_and_draws_nothing(ctx) -> None:
+    cfg = parse("occluders = []\n" + CAMERA)
+    with hosted(ctx, cfg) as host:
+        host.frame(0)
+        assert host.pass_names() == ["occluders"]
+        assert [b for b in host.built() if b.owner == "occluders"] == []
+        assert (host.targets.read_depth() == host.depth.clear).all()
+
+
+def test_counters_report_the_solids(ctx) -> None:
+    with hosted(ctx, parse(CAMERA + SOLIDS)) as host:
+        host.collect_stats = True
+        host.frame(0)
+        stats = {p.name: p for p in host.stats.passes}
+    assert stats["occluders"].counters == {"solids": 3.0}
+    assert stats["occluders"].primitives == 3 * 12
