@@ -1,0 +1,709 @@
+"""The fire pass through the scene host: step-count independence, the march against its float64
+twin (``app.passes.fire.reference``), cameras inside and units off screen, occluders cutting the
+flame, adaptive against fixed stepping, stiff and extreme settings, jitter determinism, the
+noise variants, what gets built, and bad inputs.
+
+Scenes are built in-process as parsed documents (no files but the bad-input ones) over a black
+background without a sky, so the linear HDR target holds exactly what the fire adds: with
+premultiplied blending over black, the HDR pixel is the march's radiance ``L``. The HDR target is
+RGBA16F and is read back as float16 (row 0 = the bottom row, as ``gl_FragCoord``); each pixel's
+ray is built from the host's camera-relative inverse view-projection through the pixel centre,
+as the rasterizer interpolates the unit box's back face. Renders are 160x90; every tolerance was
+measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values are in the docstrings.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.passes.fire import reference
+from app.passes.fire.fire import rotation_matrix
+from app.passes.fire.profile import load_profile
+from app.scene.camera import CameraState
+from app.scene.config import SceneConfig, load_scene, parse_document, parse_scene
+from app.scene.host import SceneHost
+from app.scene.kinds import SceneError
+
+SIZE = (160, 90)
+FPS = 30.0
+SOURCE = Path(__file__).parent / "scenes" / "fire_test.toml"   # not a file: assets resolve here
+CAMERA = {"position": [0.3, 0.8, 2.2], "target": [0.0, 0.5, 0.0], "fov": 45.0,
+          "near": 0.05, "far": 100.0}
+UNIT = {"position": [0.1, -0.1, 0.0], "size": 1.1, "light": 0.0}
+FLAT = {"weights": [0.0]}               # all octave weights zero: the undisplaced profile
+
+# |GPU - twin| <= REL |L| + ABS per channel. The HDR target stores float16: round-to-nearest
+# is within 2^-11 relative, and llvmpipe's float -> half conversion was measured at up to one
+# ulp (4.9e-4 at L = 0.93, i.e. up to 2^-10 = 9.8e-4 relative just above a power of two); the
+# float32 march itself (box slab test, exp, bilinear lookup) adds ~1e-6 relative. ABS covers
+# the float32 rounding of the faintest pixels (the subnormal float16 range starts at 6e-5).
+REL, ABS = 2e-3, 2e-5
+
+
+# ---------------------------------------------------------------------------------------------
+# scenes and renders
+
+
+def document(fire: dict[str, Any] | None = None, units: list[dict[str, Any]] | None = None,
+             noise: dict[str, Any] | None = None, camera: dict[str, Any] | None = None,
+             occluders: list[dict[str, Any]] | None = None, size: tuple[int, int] = SIZE
+             ) -> dict[str, Any]:
+    """A scene document: black background, no sky, one [fire] section (keys ``fire``, its
+    ``units`` (default: one :data:`UNIT`) and ``[fire.noise]``), optional ``[[occluders]]``."""
+    section: dict[str, Any] = {"steps": 16, "jitter": False, **(fire or {})}
+    section["units"] = copy.deepcopy(units if units is not None else [UNIT])
+    if noise is not None:
+        section["noise"] = dict(noise)
+    raw: dict[str, Any] = {
+        "render": {"size": list(size), "fps": FPS, "seed": 5, "background": [0.0, 0.0, 0.0]},
+        "camera": dict(camera or CAMERA),
+        "fire": section,
+    }
+    if occluders is not None:
+        raw["occluders"] = copy.deepcopy(occluders)
+    return raw
+
+
+def config(**kwargs: Any) -> SceneConfig:
+    return parse_document(document(**kwargs), SOURCE)
+
+
+@contextmanager
+def hosted(ctx, cfg: SceneConfig) -> Iterator[SceneHost]:
+    host = SceneHost(ctx, cfg)
+    try:
+        yield host
+    finally:
+        host.release()
+
+
+def fire_pass(host: SceneHost) -> Any:
+    return next(p for spec, p, _ in host.passes if spec.name == "fire")
+
+
+def read_hdr(host: SceneHost) -> np.ndarray:
+    """The HDR target's RGB as float64 (h, w, 3), row 0 = the bottom row."""
+    w, h = host.size
+    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
+    return hdr[..., :3].astype(np.float64)
+
+
+@dataclass
+class Shot:
+    """One frame: HDR radiance and window depth (both bottom row first), the camera."""
+
+    hdr: np.ndarray
+    depth: np.ndarray
+    camera: CameraState
+
+
+def shoot(host: SceneHost, index: int = 0) -> Shot:
+    host.frame(index)
+    cam = host.camera_at(host.clock.time(index))
+    return Shot(read_hdr(host), host.targets.read_depth()[::-1].astype(np.float64), cam)
+
+
+def render(ctx, cfg: SceneConfig, index: int = 0) -> Shot:
+    with hosted(ctx, cfg) as host:
+        return shoot(host, index)
+
+
+def mean_brightness(hdr: np.ndarray) -> float:
+    return float(hdr.mean())
+
+
+# ---------------------------------------------------------------------------------------------
+# the twin: rays, jitter, occluder distances, units
+
+
+def pixel_rays(host: SceneHost, cam: CameraState) -> tuple[np.ndarray, np.ndarray]:
+    """Unit world directions (h*w, 3) through every pixel centre (row 0 = bottom) and the
+    camera forward, from the host's camera-relative view-projection (float64 inverse)."""
+    frame = host.inputs(0, 0.0, cam)
+    inv = np.linalg.inv(frame.view_projection_relative.astype(np.float64))
+    w, h = host.size
+    ys, xs = np.mgrid[0:h, 0:w]
+    ndc = np.stack([(xs + 0.5) / w * 2.0 - 1.0, (ys + 0.5) / h * 2.0 - 1.0,
+                    np.full(xs.shape, 0.5), np.ones(xs.shape)], axis=-1).reshape(-1, 4)
+    p = ndc @ inv                                       # pyrr: row vectors
+    d = p[:, :3] / p[:, 3:4]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
+    forward /= np.linalg.norm(forward)
+    assert (d @ forward > 0.0).all()                    # in front of the camera
+    return d, forward
+
+
+def ign(size: tuple[int, int], shift: float = 0.0, dtype: Any = np.float64) -> np.ndarray:
+    """Interleaved gradient noise of every pixel (h*w,), row 0 = bottom:
+    fract(52.9829189 fract(dot(floor(frag_xy) + shift, (0.06711056, 0.00583715))))."""
+    w, h = size
+    ys, xs = np.mgrid[0:h, 0:w]
+    x, y = xs.ravel().astype(dtype) + dtype(shift), ys.ravel().astype(dtype) + dtype(shift)
+    f = x * dtype(0.06711056) + y * dtype(0.00583715)
+    f = f - np.floor(f)
+    g = dtype(52.9829189) * f
+    return (g - np.floor(g)).astype(np.float64)
+
+
+def jitter_of(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(jitter, usable): the float64 IGN and where float32 evaluation agrees with it (a value
+    within float32 rounding of the fract wrap could read 0.99999 on one side, 0 on the other)."""
+    j64, j32 = ign(size), ign(size, dtype=np.float32)
+    return j64, np.abs(j64 - j32) < 1e-3
+
+
+def occluder_distance(host: SceneHost, shot: Shot, dirs: np.ndarray, forward: np.ndarray
+                      ) -> np.ndarray:
+    """Distance along each ray to the opaque surface, from the depth buffer as the shader
+    computes it (view distance / cos); inf where the depth is the clear value."""
+    cam = shot.camera
+    view = host.depth.distance(shot.depth.ravel(), cam.near, cam.far)
+    s = view / np.maximum(dirs @ forward, 1e-6)
+    return np.where(shot.depth.ravel() == host.depth.clear, np.inf, s)
+
+
+def twin_unit(host: SceneHost, cfg: SceneConfig, index: int = 0, **over: Any
+              ) -> reference.UnitParams:
+    """The reference's parameters of unit ``index`` of ``cfg`` (``over`` replaces fields);
+    the marched box's half side is the pass's (the profile's non-empty radius)."""
+    s = cfg.fire
+    u = s.units[index]
+    values = dict(profile=load_profile(u.profile_path), position=np.asarray(u.position),
+                  size=u.size, width=u.width, rotation=rotation_matrix(u.rotation),
+                  roughness=s.roughness, density=s.density, intensity=s.intensity * u.intensity,
+                  mode=s.integration, steps=s.steps, adaptive=s.adaptive,
+                  box_width=u.width * fire_pass(host).radius[u.profile_path])
+    values.update(over)
+    return reference.UnitParams(**values)
+
+
+def twin_march(host: SceneHost, cfg: SceneConfig, shot: Shot, *, index: int = 0,
+               turbulence: bool = False, occluded: bool = False, jitter: bool | None = None,
+               alpha: bool = False, turbulence_shift: float = 0.0, **over: Any) -> Any:
+    """(L (h, w, 3), usable (h, w)) of the reference for every pixel of ``shot`` (with
+    ``alpha``: (L, alpha (h, w), usable)): the host's rays, the IGN jitter when ``jitter``
+    (default ``fire.jitter``), the occluder distance from the depth buffer when ``occluded``,
+    the pass's float64 turbulence twin (plus ``turbulence_shift``) when ``turbulence``.
+    ``usable`` drops the pixels whose jitter sits at its fract wrap."""
+    w, h = host.size
+    dirs, forward = pixel_rays(host, shot.camera)
+    origins = np.broadcast_to(np.asarray(shot.camera.position, dtype=np.float64), dirs.shape)
+    jittered = cfg.fire.jitter if jitter is None else jitter
+    j, usable = jitter_of(host.size) if jittered else (0.5, np.ones(w * h, bool))
+    s_occ = occluder_distance(host, shot, dirs, forward) if occluded else None
+    turb = None
+    if turbulence:
+        p, t = fire_pass(host), host.clock.time(0)
+
+        def turb(points: np.ndarray) -> np.ndarray:
+            return p.turbulence_at(points, index, t) + turbulence_shift
+    unit = twin_unit(host, cfg, index, **over)
+    radiance, opacity = reference.march(unit, origins, dirs, s_occ=s_occ, jitter=j,
+                                        turbulence=turb, t_min=1e-4)
+    if alpha:
+        return radiance.reshape(h, w, 3), opacity.reshape(h, w), usable.reshape(h, w)
+    return radiance.reshape(h, w, 3), usable.reshape(h, w)
+
+
+def twin_error(gpu: np.ndarray, twin: np.ndarray, usable: np.ndarray) -> tuple[float, float]:
+    """(largest |gpu - twin| / (REL |twin| + ABS), largest |gpu - twin|) over usable pixels."""
+    err = np.abs(gpu - twin)[usable]
+    return float((err / (REL * np.abs(twin[usable]) + ABS)).max()), float(err.max())
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. step-count independence
+
+
+@pytest.mark.parametrize("jitter", [False, True])
+def test_brightness_is_independent_of_the_step_count(ctx, jitter: bool) -> None:
+    """The default turbulence (five octaves, roughness 0.7) over black: the fire's mean HDR
+    brightness at 16 and 64 steps is within 5 % of that at 256 steps, jitter on and off.
+    (Measured: ratios 16/256 and 64/256 of 0.997-1.003.)"""
+    means = {}
+    for steps in (16, 64, 256):
+        shot = render(ctx, config(fire={"steps": steps, "jitter": jitter}), index=12)
+        assert np.isfinite(shot.hdr).all()
+        means[steps] = mean_brightness(shot.hdr)
+    ratios = {k: v / means[256] for k, v in means.items()}
+    print(f"jitter {jitter}: means {means}, ratios to 256 steps {ratios}")
+    assert means[256] > 1e-3                            # the flame is on screen
+    for steps in (16, 64):
+        assert abs(ratios[steps] - 1.0) <= 0.05, ratios
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. the undisplaced profile against the float64 twin
+
+
+@pytest.mark.parametrize("integration", ["absorb", "additive"])
+@pytest.mark.parametrize("jitter", [False, True])
+@pytest.mark.parametrize("rotation", [(0.0, 0.0, 0.0), (20.0, 35.0, -15.0)])
+def test_zero_weights_match_the_reference_march(ctx, integration, jitter, rotation) -> None:
+    """fire.noise.weights = [0.0]: no displacement, the march of the revolved profile. Every
+    pixel's HDR radiance equals the float64 twin along the same ray (same unit, steps, jitter
+    per pixel, early exit) within REL |L| + ABS (float16 storage). (Measured: worst
+    error / tolerance 0.26, largest absolute error 4.9e-4 at L = 0.93.)"""
+    unit = {**UNIT, "rotation": list(rotation)}
+    cfg = config(fire={"integration": integration, "jitter": jitter}, units=[unit], noise=FLAT)
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host)
+        twin, usable = twin_march(host, cfg, shot)
+    ratio, worst = twin_error(shot.hdr, twin, usable)
+    lit = int((twin.max(-1) > 1e-3).sum())
+    print(f"{integration} jitter={jitter} rot={rotation}: {lit} lit px, L max {twin.max():.3f},"
+          f" max |err| {worst:.2e}, err/tol {ratio:.3f}")
+    assert lit > 300
+    assert ratio <= 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. cameras inside and units off screen
+
+
+INSIDE = {"position": [0.05, 0.35, 0.02], "target": [0.6, 0.55, -0.3], "fov": 60.0,
+          "near": 0.01, "far": 100.0}
+
+
+@pytest.mark.parametrize("weights", [[0.0], [1.0, 0.5, 0.25, 0.125, 0.0625]])
+def test_camera_inside_the_volume(ctx, weights) -> None:
+    """The camera inside the unit's box (and inside the flame), looking out sideways: every
+    pixel is drawn (the box's back faces cover the screen), finite, and the image matches the
+    twin marched from the same point - flat, and with the default turbulence through the pass's
+    float64 noise twin (float32 noise differs by ~1e-6, far below the float16 storage).
+    (Measured: flat err/tol 0.46, turbulent 0.47; mean brightness ratio 1.0000.)"""
+    unit = {"position": [0.0, 0.0, 0.0], "size": 1.0, "light": 0.0}
+    cfg = config(units=[unit], camera=INSIDE, noise={"weights": weights},
+                 fire={"jitter": True})
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host)
+        twin, usable = twin_march(host, cfg, shot, turbulence=len(weights) > 1)
+        b = twin_unit(host, cfg).box_width
+    assert np.all(np.abs(np.asarray(INSIDE["position"][::2])) < b)     # inside the box
+    assert np.isfinite(shot.hdr).all()
+    ratio, worst = twin_error(shot.hdr, twin, usable)
+    brightness = mean_brightness(shot.hdr) / mean_brightness(twin)
+    lit = float((shot.hdr.max(-1) > 1e-3).mean())
+    print(f"inside, weights {weights}: lit share {lit:.2f}, brightness GPU/twin "
+          f"{brightness:.4f}, max |err| {worst:.2e}, err/tol {ratio:.3f}")
+    assert lit > 0.5                                    # the flame all around the camera
+    assert ratio <= 1.0
+    assert abs(brightness - 1.0) < 0.01
+
+
+def test_unit_partly_off_screen(ctx) -> None:
+    """A unit straddling the image's left edge: finite, the flame reaches column 0, and the
+    on-screen pixels equal the twin's rays (with turbulence and jitter). (Measured: err/tol
+    0.46; 24 of 90 rows lit in column 0.)"""
+    camera = {**CAMERA, "position": [-0.9, 0.6, 2.2], "target": [0.84, 0.6, 1.21]}
+    cfg = config(camera=camera, fire={"jitter": True}, noise={"weights": [1.0, 0.5]})
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host)
+        twin, usable = twin_march(host, cfg, shot, turbulence=True)
+    assert np.isfinite(shot.hdr).all()
+    ratio, worst = twin_error(shot.hdr, twin, usable)
+    edge = int((shot.hdr[:, 0].max(-1) > 1e-3).sum())
+    print(f"off screen: {edge} rows lit in column 0, max |err| {worst:.2e}, err/tol {ratio:.3f}")
+    assert edge > 5
+    assert (twin[:, -1] == 0.0).all()                   # cut by the edge, not shifted in
+    assert ratio <= 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# 4. occluders
+
+
+BALL = {"shape": "sphere", "center": [0.12, 0.25, -0.08], "radius": 0.1,
+        "color": [0.6, 0.5, 0.4]}
+# a thin black wall through the unit's axis, facing the camera: it cuts every lit ray
+WALL = {"shape": "box", "center": [0.1, 0.45, 0.0], "size": [1.0, 1.4, 0.02],
+        "rotation": [0.0, math.degrees(math.atan2(0.3, 2.2)), 0.0], "color": [0.0, 0.0, 0.0]}
+
+
+def ray_box(host: SceneHost, cfg: SceneConfig, shot: Shot) -> tuple[np.ndarray, np.ndarray]:
+    """(entry, exit) of every pixel's ray through unit 0's marched box, (h, w) each."""
+    dirs, _ = pixel_rays(host, shot.camera)
+    origins = np.broadcast_to(np.asarray(shot.camera.position, dtype=np.float64), dirs.shape)
+    entry, exit_ = reference.box_interval(twin_unit(host, cfg), origins, dirs)
+    return entry.reshape(host.size[::-1]), exit_.reshape(host.size[::-1])
+
+
+@pytest.mark.parametrize("adaptive", [True, False])
+def test_occluder_inside_the_volume_cuts_the_fire(ctx, adaptive: bool) -> None:
+    """A lit ball inside the flame: behind it the fire keeps only the part in front of its
+    surface. The HDR pixel is the twin's march clipped at the distance read from the depth
+    buffer (adaptive: the last segment ends on the surface; fixed: the march stops at the first
+    sample behind it), composited over the ball as rendered without fire: L + (1 - alpha) ball.
+    Over the ball the fire keeps only part of its light. (Measured: err/tol 0.46 adaptive and
+    fixed; over the ball's 71 pixels the fire keeps 56 % / 58 % of its light.)"""
+    fire = {"adaptive": adaptive, "jitter": True}
+    cfg = config(fire=fire, noise=FLAT, occluders=[BALL])
+    ball = render(ctx, config(fire={**fire, "intensity": 0.0}, noise=FLAT, occluders=[BALL]))
+    free = render(ctx, config(fire=fire, noise=FLAT, occluders=[]))
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host)
+        twin, opacity, usable = twin_march(host, cfg, shot, occluded=True, alpha=True)
+        entry, exit_ = ray_box(host, cfg, shot)
+    assert np.isfinite(shot.hdr).all()
+    hit = ball.depth != host.depth.clear                # the ball's pixels
+    assert hit.sum() > 50
+    assert np.array_equal(shot.depth, ball.depth)       # the fire writes no depth
+    expected = twin + (1.0 - opacity)[..., None] * ball.hdr
+    ratio, worst = twin_error(shot.hdr, expected, usable)
+    fire_light = shot.hdr - (1.0 - opacity)[..., None] * ball.hdr      # the GPU's L
+    kept = fire_light[hit].sum() / free.hdr[hit].sum()
+    print(f"adaptive {adaptive}: ball {int(hit.sum())} px, the fire keeps {kept:.2f} of its "
+          f"light there, max |err| {worst:.2e}, err/tol {ratio:.3f}")
+    s_occ = occluder_distance(host, shot, *pixel_rays(host, shot.camera)).reshape(hit.shape)
+    assert ((s_occ > entry) & (s_occ < exit_))[hit].all()      # the ball is inside the box
+    assert ratio <= 1.0
+    assert 0.05 < kept < 0.75
+
+
+def test_adaptive_stepping_converges_faster_at_an_occluder(ctx) -> None:
+    """A black wall through the flame cuts every lit ray. In those pixels the error against the
+    1024-step adaptive twin (no jitter) is smaller with adaptive stepping than with fixed at 8,
+    16 and 32 steps. Without jitter the adaptive error falls ~1/N^2 (the clipped last segment
+    is weighted by its length), the fixed one ~1/N (a whole step lost or kept); with jitter
+    both per-pixel errors are jitter noise of ~1/N, but the bias of the mean is still smaller
+    adaptive. (Measured, mean |error| without jitter, adaptive / fixed: 5.2e-3 / 3.6e-2,
+    8.6e-4 / 1.1e-2, 1.8e-4 / 5.7e-3; with jitter 2.0e-2 / 2.5e-2, 1.06e-2 / 1.15e-2,
+    5.4e-3 / 5.6e-3, bias ratio fixed / adaptive 2.3, 7.2, 6.7.)"""
+    errors: dict[tuple[bool, bool, int], tuple[float, float]] = {}
+    limit = cut = None
+    for jitter in (False, True):
+        for steps in (8, 16, 32):
+            for adaptive in (True, False):
+                cfg = config(fire={"adaptive": adaptive, "steps": steps, "jitter": jitter},
+                             noise=FLAT, occluders=[WALL])
+                with hosted(ctx, cfg) as host:
+                    shot = shoot(host)
+                    if limit is None:
+                        limit, _ = twin_march(host, cfg, shot, occluded=True, jitter=False,
+                                              steps=1024.0, adaptive=True)
+                        entry, exit_ = ray_box(host, cfg, shot)
+                        s_occ = occluder_distance(host, shot, *pixel_rays(host, shot.camera))
+                        s_occ = s_occ.reshape(entry.shape)
+                        cut = (s_occ > entry) & (s_occ < exit_) & (limit.max(-1) > 1e-3)
+                diff = (shot.hdr - limit)[cut]
+                errors[jitter, adaptive, steps] = (float(np.abs(diff).mean()),
+                                                   abs(float(diff.mean())))
+    print(f"{int(cut.sum())} cut pixels; (mean |err|, |bias|) by (jitter, adaptive, steps):")
+    for key, value in errors.items():
+        print(f"  {key}: {value[0]:.2e} {value[1]:.2e}")
+    assert cut.sum() > 200
+    for jitter in (False, True):
+        for steps in (8, 16, 32):
+            adaptive, fixed = errors[jitter, True, steps], errors[jitter, False, steps]
+            assert adaptive[0] < fixed[0], (jitter, steps)
+            if jitter:
+                assert adaptive[1] < fixed[1], steps
+    drop = {a: errors[False, a, 8][0] / errors[False, a, 32][0] for a in (True, False)}
+    assert drop[True] > 2.0 * drop[False], drop         # faster, not just smaller
+
+
+# ---------------------------------------------------------------------------------------------
+# 5. two units
+
+
+def test_two_overlapping_units(ctx) -> None:
+    """Two units whose boxes overlap (one a little behind and beside the other): finite,
+    brighter than either alone, and the image does not depend on their order in the file
+    (units draw back to front by distance: bit-identical). (Measured: mean brightness 5.0e-3
+    and 4.1e-3 alone, 8.0e-3 together.)"""
+    a = {**UNIT, "position": [0.0, -0.1, 0.0]}
+    b = {**UNIT, "position": [0.2, -0.1, -0.25], "size": 0.9, "rotation": [0.0, 0.0, 10.0],
+         "time_offset": 7.0}
+    fire = {"jitter": True}
+    alone = [render(ctx, config(fire=fire, units=[u])).hdr for u in (a, b)]
+    ab = render(ctx, config(fire=fire, units=[a, b])).hdr
+    ba = render(ctx, config(fire=fire, units=[b, a])).hdr
+    means = [mean_brightness(x) for x in (*alone, ab)]
+    overlap = ((alone[0].max(-1) > 1e-3) & (alone[1].max(-1) > 1e-3)).sum()
+    print(f"two units: mean alone {means[0]:.3e} {means[1]:.3e}, together {means[2]:.3e}, "
+          f"{int(overlap)} px overlap on screen")
+    assert np.isfinite(ab).all()
+    assert overlap > 50
+    assert means[2] > max(means[:2])
+    assert means[2] < sum(means[:2])                    # the nearer one absorbs some
+    assert np.array_equal(ab, ba)
+
+
+# ---------------------------------------------------------------------------------------------
+# 6. stiff and extreme
+
+
+def frame_change(ctx, cfg: SceneConfig, index: int) -> float:
+    """Mean |HDR(index + 1) - HDR(index)| on one host."""
+    with hosted(ctx, cfg) as host:
+        a = shoot(host, index).hdr
+        b = shoot(host, index + 1).hdr
+    assert np.isfinite(a).all() and np.isfinite(b).all()
+    return float(np.abs(b - a).mean())
+
+
+@pytest.mark.parametrize("variant", ["simplex4", "flow3", "simplex3"])
+def test_a_million_seconds_animates_like_time_zero(ctx, variant: str) -> None:
+    """Frame 3e7 at 30 fps is t = 1e6 s: consecutive frames still differ, and by about as much
+    as frames 0 and 1 (within a factor 3): the noise time and the rise scroll go through the
+    float64 far-origin split, not a float32 that would freeze or jump. (Measured change ratio
+    t = 1e6 / t = 0: simplex4 1.0, flow3 1.0, simplex3 1.0.)"""
+    cfg = config(fire={"variant": variant, "jitter": True})
+    start = frame_change(ctx, cfg, 0)
+    late = frame_change(ctx, cfg, 30_000_000)
+    print(f"{variant}: change per frame at t = 0 {start:.3e}, at t = 1e6 {late:.3e}, "
+          f"ratio {late / start:.2f}")
+    assert start > 0.0 and late > 0.0
+    assert 1.0 / 3.0 < late / start < 3.0
+
+
+EXTREMES = {
+    "roughness 100": ({"roughness": 100.0}, [UNIT]),
+    "steps 1": ({"steps": 1}, [UNIT]),
+    "steps 4096, tiny unit": ({"steps": 4096}, [{**UNIT, "size": 0.2}]),
+    "zero-size unit": ({}, [{**UNIT, "size": 0.0}]),
+    "unit behind the camera": ({}, [{**UNIT, "position": [0.5, 0.3, 5.0]}]),
+    "intensity 0": ({"intensity": 0.0}, [UNIT]),
+    "huge density": ({"density": 1e4}, [UNIT]),
+}
+
+
+@pytest.mark.parametrize("name", list(EXTREMES))
+def test_extreme_settings_render_finite(ctx, name: str) -> None:
+    """Each extreme case renders (no hang, no GL error: the ctx fixture checks), finite and
+    non-negative; the cases that cannot draw anything leave the image black and build no fire
+    program at all. (The 4096-step unit is 0.2 m tall: ~20 pixels, ~4096 samples each.)"""
+    fire, units = EXTREMES[name]
+    cfg = config(fire={**fire, "jitter": True}, units=units, noise={"weights": [1.0, 0.5]})
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host, 3)
+        programs = [b.name for b in host.built() if b.kind == "program" and "fire/" in b.name]
+    assert ctx.error == "GL_NO_ERROR"
+    assert np.isfinite(shot.hdr).all() and (shot.hdr >= 0.0).all()
+    lit = int((shot.hdr.max(-1) > 0.0).sum())
+    print(f"{name}: {lit} lit px, max {shot.hdr.max():.3g}, fire programs {programs}")
+    if name in ("zero-size unit", "intensity 0"):
+        assert programs == []
+        assert lit == 0
+    elif name == "unit behind the camera":
+        assert lit == 0
+    else:
+        assert lit > 0
+
+
+@pytest.mark.parametrize("name", ["steps 1", "steps 4096, tiny unit", "roughness 100",
+                                  "huge density"])
+def test_extreme_settings_match_the_twin(ctx, name: str) -> None:
+    """The drawable extremes against the float64 twin, pixel for pixel (jitter on, two octaves
+    of turbulence through the pass's noise twin): one step per diameter, 4096, a lookup pulled
+    down by 100 unit heights x turbulence (the occupancy grid then skips nothing), density 1e4
+    (the early exit at T < 1e-4 after the first dense sample).
+
+    Roughness 100 multiplies the GPU's float32 noise error (~3e-6 at these |p| <= 8 lattice
+    units) by 100 sqrt(y) in the lookup height, so there the tolerance adds the twin's own
+    change when every turbulence value moves by +-1e-5. (Measured err/tol: steps 1 0.79,
+    4096 0.41, density 0.68; roughness 100 1.42 without the noise term (one pixel, 4.9e-3 vs
+    4.95e-3), 0.4 with it.)"""
+    fire, units = EXTREMES[name]
+    cfg = config(fire={**fire, "jitter": True}, units=units, noise={"weights": [1.0, 0.5]})
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host)
+        twin, usable = twin_march(host, cfg, shot, turbulence=True)
+        noise_term = np.zeros_like(twin)
+        if name == "roughness 100":
+            for shift in (-1e-5, 1e-5):
+                moved, _ = twin_march(host, cfg, shot, turbulence=True, turbulence_shift=shift)
+                noise_term = np.maximum(noise_term, np.abs(moved - twin))
+    ratio, worst = twin_error(shot.hdr, twin, usable)
+    err = np.abs(shot.hdr - twin)[usable]
+    with_noise = float((err / (REL * np.abs(twin[usable]) + ABS + noise_term[usable])).max())
+    print(f"{name}: {int((twin.max(-1) > 1e-3).sum())} lit px, max |err| {worst:.2e}, "
+          f"err/tol {ratio:.3f}, with the noise term {with_noise:.3f}")
+    assert with_noise <= 1.0
+
+
+def test_a_zero_size_unit_beside_another_changes_nothing(ctx) -> None:
+    """size = 0 is not drawn: a scene with it and a normal unit is bit-identical to the
+    normal unit alone."""
+    one = render(ctx, config(fire={"jitter": True}, units=[UNIT])).hdr
+    two = render(ctx, config(fire={"jitter": True},
+                             units=[{**UNIT, "size": 0.0, "position": [0.1, 0.2, 0.3]},
+                                    UNIT])).hdr
+    assert np.array_equal(one, two)
+
+
+# ---------------------------------------------------------------------------------------------
+# 7. jitter determinism
+
+
+def test_the_same_frame_twice_is_bit_identical(ctx) -> None:
+    """Frame 7 twice on one host, after another frame, and on a fresh host: bit-identical
+    (animated jitter and turbulence on)."""
+    cfg = config(fire={"jitter": True, "animate_jitter": True})
+    with hosted(ctx, cfg) as host:
+        first = shoot(host, 7).hdr
+        shoot(host, 20)
+        again = shoot(host, 7).hdr
+    fresh = render(ctx, cfg, 7).hdr
+    assert first.max() > 0.0
+    assert np.array_equal(first, again)
+    assert np.array_equal(first, fresh)
+
+
+@pytest.mark.parametrize("animate", [False, True])
+def test_frames_differ_only_by_the_noise_time_unless_the_jitter_animates(ctx, animate) -> None:
+    """Frame 1 (t = 1/30 s) against frame 0 of the same scene with the unit's time_offset =
+    1/30 s: the same noise time, so with animate_jitter false the frames are bit-identical
+    (the jitter does not change with the frame index), with it true they differ. (The
+    static camera and light = 0 leave nothing else depending on time.)"""
+    fire = {"jitter": True, "animate_jitter": animate}
+    later = render(ctx, config(fire=fire), 1).hdr
+    shifted = render(ctx, config(fire=fire, units=[{**UNIT, "time_offset": 1.0 / FPS}]), 0).hdr
+    plain = render(ctx, config(fire=fire), 0).hdr
+    assert not np.array_equal(later, plain)             # the noise moved
+    assert np.array_equal(later, shifted) is (not animate)
+
+
+@pytest.mark.parametrize("animate", [False, True])
+def test_a_frozen_fire_changes_only_with_animated_jitter(ctx, animate: bool) -> None:
+    """speed = rise = 0: the turbulence stands still, so consecutive frames are bit-identical
+    with animate_jitter false and differ with it true (only the jitter moved)."""
+    cfg = config(fire={"jitter": True, "animate_jitter": animate, "speed": 0.0, "rise": 0.0})
+    with hosted(ctx, cfg) as host:
+        frames = [shoot(host, i).hdr for i in (4, 5)]
+    assert frames[0].max() > 0.0
+    assert np.array_equal(frames[0], frames[1]) is (not animate)
+
+
+# ---------------------------------------------------------------------------------------------
+# 8. noise variants
+
+
+def variant_render(ctx, variant: str) -> tuple[np.ndarray, Any]:
+    cfg = config(fire={"variant": variant, "jitter": True})
+    with hosted(ctx, cfg) as host:
+        hdr = shoot(host, 9).hdr
+        program = fire_pass(host).program
+        members = {name for name in program}
+        fire_programs = [b.name for b in host.built() if b.kind == "program"
+                         and "fire/" in b.name]
+    return hdr, (members, fire_programs)
+
+
+def test_variants_compile_render_and_differ(ctx) -> None:
+    """flow3 and simplex3 compile and render finite images that differ from simplex4's; only
+    the chosen variant's noise is compiled: flow noise's clock u_noise_time exists in the flow3
+    program only, and each scene builds one fire program. (Measured mean |difference| to
+    simplex4: flow3 ~3e-3, simplex3 ~2e-3, against means of ~5e-3.)"""
+    images, members = {}, {}
+    for variant in ("simplex4", "flow3", "simplex3"):
+        images[variant], (members[variant], programs) = variant_render(ctx, variant)
+        assert np.isfinite(images[variant]).all()
+        assert mean_brightness(images[variant]) > 1e-3
+        assert len(programs) == 1, programs
+    for variant in ("flow3", "simplex3"):
+        diff = float(np.abs(images[variant] - images["simplex4"]).mean())
+        print(f"{variant}: mean |diff| to simplex4 {diff:.2e}")
+        assert diff > 0.05 * mean_brightness(images["simplex4"])
+    assert "u_noise_time" in members["flow3"]
+    assert "u_noise_time" not in members["simplex4"]
+    assert "u_noise_time" not in members["simplex3"]
+
+
+# ---------------------------------------------------------------------------------------------
+# 9. what gets built
+
+
+def fire_objects(host: SceneHost) -> list[Any]:
+    return [b for b in host.built() if b.owner == "fire" or b.name.startswith("fire")
+            or (b.kind == "program" and "fire/" in b.name)]
+
+
+def test_landscape_only_scene_builds_nothing_of_the_fire(ctx) -> None:
+    """The bundled landscape scene (sky + landscape): no fire pass, and no program, buffer or
+    texture named or owned by the fire."""
+    base = load_scene("landscape")
+    raw = {**copy.deepcopy(dict(base.raw)), "render": {**base.raw["render"], "size": [64, 36]}}
+    cfg = parse_document(raw, base.source)
+    assert "fire" not in cfg.passes and "landscape" in cfg.passes
+    with hosted(ctx, cfg) as host:
+        host.frame(0)
+        assert "fire" not in host.pass_names()
+        assert fire_objects(host) == []
+
+
+def test_fire_only_scene_builds_nothing_of_the_landscape(ctx) -> None:
+    with hosted(ctx, config()) as host:
+        host.frame(0)
+        assert host.pass_names() == ["fire"]
+        built = host.built()
+        assert fire_objects(host)                   # the fire's own objects are listed
+    assert [b for b in built if b.owner == "landscape" or "landscape" in b.name] == []
+
+
+def test_intensity_zero_builds_no_fire_objects(ctx) -> None:
+    """fire.intensity = 0 keeps the pass (the section is there) but it compiles no program and
+    makes no buffer or texture."""
+    with hosted(ctx, config(fire={"intensity": 0.0})) as host:
+        host.frame(0)
+        assert "fire" in host.pass_names()
+        assert fire_objects(host) == []
+
+
+# ---------------------------------------------------------------------------------------------
+# 10. bad inputs
+
+
+def scene_error(text: str, key: str, source: Path) -> SceneError:
+    """Parse ``text`` as ``source``, expecting a one-line SceneError naming ``key``."""
+    with pytest.raises(SceneError) as info:
+        parse_scene(text, source)
+    err = info.value
+    message = str(err)
+    assert "\n" not in message
+    assert err.key == key, message
+    assert f": {key} = " in message, message
+    return err
+
+
+def unit_with_profile(name: str) -> str:
+    return f'[fire]\n[[fire.units]]\nprofile = "{name}"\n'
+
+
+@pytest.mark.parametrize("name, write, reason", [
+    ("rgb.png", lambda p: Image.new("RGB", (8, 8), (200, 90, 20)).save(p), "alpha"),
+    ("one.png", lambda p: Image.new("RGBA", (1, 1), (200, 90, 20, 255)).save(p), "1x1"),
+    ("fake.png", lambda p: p.write_text("not an image at all"), "PNG"),
+])
+def test_bad_profiles_are_scene_errors(tmp_path: Path, name: str, write, reason: str) -> None:
+    write(tmp_path / name)
+    err = scene_error(unit_with_profile(name), "fire.units[0].profile", tmp_path / "s.toml")
+    assert reason in str(err), str(err)
+
+
+@pytest.mark.parametrize("text, key", [
+    ('[fire]\nvariant = "perlin4"\n', "fire.variant"),
+    ("[fire]\nsteps = 0\n", "fire.steps"),
+    ("[fire]\nsteps = 5000\n", "fire.steps"),
+    ("[fire]\n" + "[[fire.units]]\n" * 33, "fire.units"),
+    ('[fire]\nintegration = "emit"\n', "fire.integration"),
+    ("[fire]\n[[fire.units]]\nsize = -1.0\n", "fire.units[0].size"),
+])
+def test_bad_fire_settings_are_scene_errors(tmp_path: Path, text: str, key: str) -> None:
+    scene_error(text, key, tmp_path / "s.toml")
+
+
+def test_thirty_two_units_are_accepted(tmp_path: Path) -> None:
+    cfg = parse_scene("[fire]\n" + "[[fire.units]]\n" * 32, tmp_path / "s.toml")
+    assert len(cfg.fire.units) == 32
