@@ -6,6 +6,8 @@ noise bindings and simulation stepping before any effect exists.
   by seeded noise at camera-relative points (far-origin path), faded in front of the depth copy.
 * ``test_counter`` (opaque, depth off): a simulation of ``cells`` values stepped by transform
   feedback (order-dependent hash per step), drawn as grey bars along the bottom.
+* ``test_lamp`` (translucent, draws nothing): emits one point light from its settings, so the
+  receivers (landscape, occluders) can be tested before the fire exists.
 
 Used in-process (``SPECS`` passed to ``parse_scene``/``load_scene``) and by CLI subprocesses
 through ``NOISEFX_PASS_MODULES=tests.fixture_passes``. Their GLSL lives in ``tests/glsl/``.
@@ -26,6 +28,7 @@ import numpy as np
 from app.noise.registry import get
 from app.noise.settings import NoiseSettings, noise_table
 from app.passes.base import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+from app.passes.lights import PointLight
 from app.passes.spec import PassSpec, Phase
 from app.scene.kinds import Bool, Choice, Float, Int, Vec
 from app.scene.schema import setting
@@ -216,6 +219,31 @@ class LeakPass:
             self.texture.use(unit)
 
 
+@dataclass(frozen=True)
+class LampSettings:
+    """One point light (test pass: emits light, draws nothing)."""
+
+    position: Vec3 = setting((0.0, 1.0, 0.0), POINT, "light position, world")
+    color: Vec3 = setting((1.0, 0.6, 0.3), Vec(3, Float(0.0, 1e4)),
+                          "linear RGB irradiance at 1 m facing the light")
+    radius: float = setting(0.1, Float(0.0, 100.0, lo_open=True),
+                            "source radius, metres (falloff 1 / (d^2 + r^2))")
+
+
+class LampPass:
+    name = "test_lamp"
+
+    def __init__(self, build: BuildContext, settings: LampSettings) -> None:
+        self.light = PointLight(tuple(settings.position), tuple(settings.color),
+                                settings.radius)
+
+    def lights(self, frame: FrameInputs) -> tuple[PointLight, ...]:
+        return (self.light,)
+
+    def render(self, frame: FrameInputs) -> None:
+        pass
+
+
 LEAK = PassSpec("test_leak", LeakSettings, LeakPass, Phase.BACKGROUND, glsl_root=GLSL)
 
 SPECS: tuple[PassSpec, ...] = (
@@ -225,4 +253,6 @@ SPECS: tuple[PassSpec, ...] = (
              scene=str(SCENES / "test_quad.toml"), glsl_root=GLSL),
     PassSpec("test_counter", CounterSettings, CounterPass, Phase.OPAQUE,
              scene=str(SCENES / "test_counter.toml"), glsl_root=GLSL),
+    PassSpec("test_lamp", LampSettings, LampPass, Phase.TRANSLUCENT,
+             scene=str(SCENES / "test_lamp.toml"), point_lights=lambda s: 1),
 )

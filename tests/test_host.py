@@ -55,7 +55,7 @@ def test_schema_and_draw_order_come_from_the_spec_list() -> None:
     assert all(d.cls is s.settings for d, s in zip(decls[3:], ALL, strict=True))
     order = [s.name for s in draw_order(ALL)]
     assert order == ["sky", "landscape", "occluders", "test_box", "test_counter", "fire",
-                     "test_quad"]  # phase, list
+                     "test_quad", "test_lamp"]  # phase, list
     # file order is ignored; array-of-tables sections ([[occluders]]) given empty, first (TOML
     # wants top-level keys before any table)
     arrays = [s for s in ALL if items_kind(s.settings) is not None]
@@ -123,7 +123,10 @@ def test_absent_section_builds_nothing_of_the_pass(ctx, spec) -> None:
     host = SceneHost(ctx, cfg)
     try:
         assert spec.name in host.pass_names()
-        assert [b for b in host.built() if b.owner == spec.name]     # it did build something
+        built = [b for b in host.built() if b.owner == spec.name]
+        # it did build something (a pass that only emits light, test_lamp, builds nothing of
+        # its own: its output is the light)
+        assert built or spec.lights_of(cfg.passes[spec.name]) > 0
     finally:
         host.release()
 

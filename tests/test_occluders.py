@@ -1,7 +1,7 @@
 """The occluders pass: the [[occluders]] section and its errors, the float64 geometry twin, the
 GLSL signed distance field against it, rendered depth against the float64 ray casts (both
-depth conventions), the camera inside a solid, meeting the landscape, what gets built. (The
-plain golden is rendered for every built-in pass by tests/test_host.py.)
+depth conventions), the camera inside a solid, what gets built, point lights on the occluders
+and on the landscape (with the test emitter ``test_lamp``), and a lit golden.
 
 Every tolerance below was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first; the measured
 values are in the comments.
@@ -9,6 +9,7 @@ values are in the comments.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -22,6 +23,7 @@ import pytest
 from app.cli import main
 from app.gl.rawgl import RawGL
 from app.gl.resources import Resources
+from app.passes.base import linear_rgb
 from app.passes.occluders import MAX_OCCLUDERS, Solid
 from app.passes.occluders import geometry as geo
 from app.passes.registry import BUILTIN
@@ -38,7 +40,8 @@ from app.scene.host import SceneHost
 from app.scene.kinds import SceneError
 from app.scene.schema import spec_fields
 from tests import fixture_passes
-from tests.scenes import write_scene
+from tests.golden import check_golden
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, write_scene
 
 SPECS = BUILTIN + fixture_passes.SPECS
 GLSL = Path(__file__).parent / "glsl"
@@ -545,3 +548,109 @@ def test_counters_report_the_solids(ctx) -> None:
         stats = {p.name: p for p in host.stats.passes}
     assert stats["occluders"].counters == {"solids": 3.0}
     assert stats["occluders"].primitives == 3 * 12
+
+
+# ---------------------------------------------------------------------------------------------
+# 6. point lights
+
+
+LAMP = """
+[test_lamp]
+position = [0.2, 0.5, 1.2]
+color = [3.0, 2.0, 1.0]
+radius = 0.05
+"""
+GROUND = """
+[[occluders]]
+shape = "box"
+center = [0.0, -0.25, 0.0]
+size = [8.0, 0.5, 8.0]
+color = [0.7, 0.7, 0.7]
+"""
+
+
+def test_lamp_lights_the_ground_as_the_formula_says(ctx) -> None:
+    """Ground pixels (top face, normal +y) gain albedo * colour * cos / (d^2 + r^2) from the
+    lamp, compared with the same scene without it: within 2e-3 x (lit + dark) (RGBA16F rounds
+    each image to 2^-11 relative, float32 shading adds a little; measured 7.8e-4 x); nothing
+    darker; and no light code at all without the lamp."""
+    text = CAMERA + GROUND
+    with hosted(ctx, parse(text)) as host:
+        host.frame(0)
+        dark = hdr_of(host)
+        assert program_of(host, "occluders").get("u_point_count", None) is None
+        assert host.point_lights == 0
+    with hosted(ctx, parse(text + LAMP)) as host:
+        cam = host.camera_at(0.0)
+        host.frame(0)
+        lit = hdr_of(host)
+        assert program_of(host, "occluders").get("u_point_count", None) is not None
+    ground = geo.solid_arrays(parse(GROUND).occluders.solids)
+    rays, _ = pixel_rays(cam, (160, 90))
+    t, index = geo.ray_hits(ground, cam.position, rays)
+    keep = interior(index) & (index == 0)
+    points = np.asarray(cam.position) + np.where(keep, t, 0.0)[..., None] * rays
+    to = np.array([0.2, 0.5, 1.2]) - points
+    d2 = np.sum(to * to, axis=-1)
+    cos = np.maximum(to[..., 1] / np.sqrt(d2), 0.0)
+    albedo = np.array(linear_rgb((0.7, 0.7, 0.7)))
+    expected = albedo * np.array([3.0, 2.0, 1.0]) * (cos / (d2 + 0.05 ** 2))[..., None]
+    gained = lit - dark
+    err = np.abs(gained - expected)[keep] / (lit + dark)[keep]
+    print(f"lamp on the ground: max error {err.max():.2e} x (lit + dark) over {keep.sum()} px, "
+          f"largest gain {gained.max():.2f}")
+    assert keep.sum() > 3000
+    assert err.max() < 2e-3
+    assert (gained[keep] >= 0.0).all() and gained.max() > 1.0
+
+
+def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
+    """The grazing landscape with a lamp 8 m ahead, 1.5 m up: by the distance of each pixel's
+    terrain point (from the depth buffer) to the lamp, the mean gain falls bin by bin
+    (measured 0.39, 0.19, 0.068, 0.031, 0.0058 for 0-2, 2-3, 3-4, 4-6, 6-10 m); terrain more
+    than 300 m away changes by < 2e-3 (float16 rounding; measured 1.2e-4); without the emitter
+    the landscape program has no light uniforms, with it has them."""
+    base = load_scene("landscape_grazing")
+    lamp_at = np.array([500.0, 0.0, -866.0]) / 1000.0 * 8.0 + [0.0, 1.5, 0.0]
+    lamp = {"position": lamp_at.tolist(), "color": [20.0, 14.0, 8.0], "radius": 0.1}
+    raw = _plain(base.raw)
+    size = ["render.size=[160, 90]"]
+    with hosted(ctx, apply_sets(parse_document(raw, base.source, specs=SPECS), size)) as host:
+        cam = host.camera_at(0.0)
+        host.frame(0)
+        dark = hdr_of(host)
+        view = host.depth.distance(host.targets.read_depth(), cam.near, cam.far)
+        assert program_of(host, "landscape").get("u_point_count", None) is None
+    lit_doc = {**raw, "test_lamp": lamp}
+    with hosted(ctx, apply_sets(parse_document(lit_doc, base.source, specs=SPECS), size)) as host:
+        host.frame(0)
+        lit = hdr_of(host)
+        assert program_of(host, "landscape").get("u_point_count", None) is not None
+    rays, fwd = pixel_rays(cam, (160, 90))
+    points = np.asarray(cam.position) + (view / (rays @ fwd))[..., None] * rays
+    to_lamp = np.linalg.norm(points - lamp_at, axis=-1)
+    gain = (lit - dark).mean(axis=-1)
+    means = [float(gain[(to_lamp >= lo) & (to_lamp < hi)].mean())
+             for lo, hi in ((0, 2), (2, 3), (3, 4), (4, 6), (6, 10))]
+    far = (view > 300.0) & (view < 0.9 * cam.far)
+    change = float(np.abs(lit - dark)[far].max())
+    print(f"landscape: mean gain by distance {np.round(means, 4)}, far change {change:.1e}")
+    assert means[0] > 0.2
+    assert all(a > b for a, b in itertools.pairwise(means))
+    assert far.sum() > 500 and change < 2e-3
+
+
+# ---------------------------------------------------------------------------------------------
+# 7. golden: the bundled scene lit by a lamp between the ball and the capsule
+
+
+def test_occluders_lamp_golden(ctx, gl, update_goldens: bool) -> None:
+    base = load_scene("occluders", specs=SPECS)
+    lamp = {"position": [-0.5, 0.3, 1.3], "color": [1.6, 0.9, 0.4], "radius": 0.05}
+    cfg = apply_sets(parse_document({**_plain(base.raw), "test_lamp": lamp}, base.source,
+                                    specs=SPECS),
+                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]"])
+    with hosted(ctx, cfg) as host:
+        host.frame(GOLDEN_FRAME)
+        image = host.read_rgb()
+    check_golden("occluders_lamp", image, gl.renderer, update_goldens)

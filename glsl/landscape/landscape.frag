@@ -3,10 +3,12 @@
 // octave LOD, finer than the geometry's: the geometric normal would shimmer as fractional
 // tessellation slides vertices), slope/height materials with noise-broken transitions, sun
 // plus sky light, distance fog to the horizon colour, and the optional wireframe overlay
-// (edges coloured by tessellation level, blue = 1 to red = 64 on a log scale).
+// (edges coloured by tessellation level, blue = 1 to red = 64 on a log scale). With
+// POINT_LIGHTS > 0 the scene's point lights (the fire's) add their diffuse light before fog.
 // Out: linear HDR radiance (the host's output step tone-maps).
 #include "landscape/common.glsl"
 #include "lib/color.glsl"
+#include "lib/point_lights.glsl"
 
 in Surface {
     vec3 rel;
@@ -68,6 +70,9 @@ void main()
     vec3 light = u_sun_color * max(dot(n, u_sun_direction), 0.0)
                + u_ambient * u_fog_color * (0.6 + 0.4 * n.y);
     vec3 color = albedo * light;
+#if defined(POINT_LIGHTS) && POINT_LIGHTS > 0
+    color += albedo * point_lights_diffuse(s.rel, n);
+#endif
 
     // fog: 99.5 % at u_fog_end, so the grid's edge meets the horizon
     float fog = 1.0 - exp(-5.3 * (d / u_fog_end) * (d / u_fog_end));

@@ -6,8 +6,9 @@ feed the edge metric and the culling box); the control shader sets one level per
 projected size and drops patches outside the frustum; the evaluation shader displaces every
 new vertex with the octave count its distance allows; the fragment shader computes the normal
 per pixel from the analytic gradient and shades. Variants are compiled by ``#define`` from the
-settings (turbulence or fBm, octave LOD, uniform level, culling, wireframe, counters), so only
-what the scene uses is compiled. Counters (patches reaching the control shader, patches
+settings (turbulence or fBm, octave LOD, uniform level, culling, wireframe, counters, and
+``POINT_LIGHTS`` when the scene's passes emit point lights), so only what the scene uses is
+compiled. Counters (patches reaching the control shader, patches
 culled, smallest and largest level) need GL 4.3 storage buffers; without them the pass draws
 the same and reports none.
 """
@@ -27,6 +28,7 @@ from app.passes.base import BuildContext, FrameInputs, linear_rgb, set_uniforms
 from app.passes.landscape import lod
 from app.passes.landscape.grid import grid_centre, patch_points
 from app.passes.landscape.settings import LandscapeSettings
+from app.passes.lights import point_light_uniforms
 
 GL_MAX_TESS_GEN_LEVEL = 0x8E7E
 BREAK_OCTAVE = 5          # the octave whose frequency breaks up the material transitions
@@ -59,6 +61,9 @@ class LandscapePass:
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
                                    "LANDSCAPE_ABS": int(s.absolute),
                                    "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+        self.point_lights = build.point_lights
+        if self.point_lights > 0:        # none in the scene: no light code, as before
+            defines["POINT_LIGHTS"] = self.point_lights
         for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
                         ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
                         ("LANDSCAPE_CULLING", s.culling),
@@ -138,6 +143,9 @@ class LandscapePass:
 
     def render(self, frame: FrameInputs) -> None:
         values, centre = self.uniforms(frame)
+        if self.point_lights > 0:
+            values.update(point_light_uniforms(frame.point_lights, frame.camera_position,
+                                               self.point_lights))
         prog = self.program
         set_uniforms(prog, values)
         prog["u_view_projection"].write(frame.view_projection_relative.tobytes())
