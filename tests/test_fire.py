@@ -230,7 +230,7 @@ def twin_error(gpu: np.ndarray, twin: np.ndarray, usable: np.ndarray) -> tuple[f
 def test_brightness_is_independent_of_the_step_count(ctx, jitter: bool) -> None:
     """The default turbulence (five octaves, roughness 0.7) over black: the fire's mean HDR
     brightness at 16 and 64 steps is within 5 % of that at 256 steps, jitter on and off.
-    (Measured: ratios 16/256 and 64/256 of 0.997-1.003.)"""
+    (Measured: 16/256 and 64/256 steps 1.0015, 1.0002 without jitter, 0.9983, 1.0002 with.)"""
     means = {}
     for steps in (16, 64, 256):
         shot = render(ctx, config(fire={"steps": steps, "jitter": jitter}), index=12)
@@ -253,8 +253,9 @@ def test_brightness_is_independent_of_the_step_count(ctx, jitter: bool) -> None:
 def test_zero_weights_match_the_reference_march(ctx, integration, jitter, rotation) -> None:
     """fire.noise.weights = [0.0]: no displacement, the march of the revolved profile. Every
     pixel's HDR radiance equals the float64 twin along the same ray (same unit, steps, jitter
-    per pixel, early exit) within REL |L| + ABS (float16 storage). (Measured: worst
-    error / tolerance 0.26, largest absolute error 4.9e-4 at L = 0.93.)"""
+    per pixel, early exit) within REL |L| + ABS (float16 storage). (Measured: err/tol
+    0.435-0.473; largest |error| 4.9e-4 absorb (L up to 0.77), 9.7e-4 additive (L up to 1.6):
+    one float16 ulp.)"""
     unit = {**UNIT, "rotation": list(rotation)}
     cfg = config(fire={"integration": integration, "jitter": jitter}, units=[unit], noise=FLAT)
     with hosted(ctx, cfg) as host:
@@ -282,7 +283,7 @@ def test_camera_inside_the_volume(ctx, weights) -> None:
     pixel is drawn (the box's back faces cover the screen), finite, and the image matches the
     twin marched from the same point - flat, and with the default turbulence through the pass's
     float64 noise twin (float32 noise differs by ~1e-6, far below the float16 storage).
-    (Measured: flat err/tol 0.46, turbulent 0.47; mean brightness ratio 1.0000.)"""
+    (Measured: flat err/tol 0.445, turbulent 0.473; mean brightness ratio 0.9996, 0.9997.)"""
     unit = {"position": [0.0, 0.0, 0.0], "size": 1.0, "light": 0.0}
     cfg = config(units=[unit], camera=INSIDE, noise={"weights": weights},
                  fire={"jitter": True})
@@ -305,7 +306,7 @@ def test_camera_inside_the_volume(ctx, weights) -> None:
 def test_unit_partly_off_screen(ctx) -> None:
     """A unit straddling the image's left edge: finite, the flame reaches column 0, and the
     on-screen pixels equal the twin's rays (with turbulence and jitter). (Measured: err/tol
-    0.46; 24 of 90 rows lit in column 0.)"""
+    0.464; 49 of 90 rows lit in column 0.)"""
     camera = {**CAMERA, "position": [-0.9, 0.6, 2.2], "target": [0.84, 0.6, 1.21]}
     cfg = config(camera=camera, fire={"jitter": True}, noise={"weights": [1.0, 0.5]})
     with hosted(ctx, cfg) as host:
@@ -420,8 +421,8 @@ def test_adaptive_stepping_converges_faster_at_an_occluder(ctx) -> None:
 def test_two_overlapping_units(ctx) -> None:
     """Two units whose boxes overlap (one a little behind and beside the other): finite,
     brighter than either alone, and the image does not depend on their order in the file
-    (units draw back to front by distance: bit-identical). (Measured: mean brightness 5.0e-3
-    and 4.1e-3 alone, 8.0e-3 together.)"""
+    (units draw back to front by distance: bit-identical). (Measured: mean brightness 4.8e-3
+    and 3.4e-3 alone, 7.7e-3 together, 184 pixels where both are lit.)"""
     a = {**UNIT, "position": [0.0, -0.1, 0.0]}
     b = {**UNIT, "position": [0.2, -0.1, -0.25], "size": 0.9, "rotation": [0.0, 0.0, 10.0],
          "time_offset": 7.0}
@@ -458,7 +459,8 @@ def test_a_million_seconds_animates_like_time_zero(ctx, variant: str) -> None:
     """Frame 3e7 at 30 fps is t = 1e6 s: consecutive frames still differ, and by about as much
     as frames 0 and 1 (within a factor 3): the noise time and the rise scroll go through the
     float64 far-origin split, not a float32 that would freeze or jump. (Measured change ratio
-    t = 1e6 / t = 0: simplex4 1.0, flow3 1.0, simplex3 1.0.)"""
+    t = 1e6 / t = 0: simplex4 0.80, flow3 1.46, simplex3 0.93 - the last two with the include
+    fix of glsl/fire/turbulence.glsl, which they need to compile.)"""
     cfg = config(fire={"variant": variant, "jitter": True})
     start = frame_change(ctx, cfg, 0)
     late = frame_change(ctx, cfg, 30_000_000)
@@ -605,7 +607,8 @@ def test_variants_compile_render_and_differ(ctx) -> None:
     """flow3 and simplex3 compile and render finite images that differ from simplex4's; only
     the chosen variant's noise is compiled: flow noise's clock u_noise_time exists in the flow3
     program only, and each scene builds one fire program. (Measured mean |difference| to
-    simplex4: flow3 ~3e-3, simplex3 ~2e-3, against means of ~5e-3.)"""
+    simplex4, with the include fix of glsl/fire/turbulence.glsl: flow3 2.3e-3, simplex3
+    3.6e-3, against a mean of 5e-3.)"""
     images, members = {}, {}
     for variant in ("simplex4", "flow3", "simplex3"):
         images[variant], (members[variant], programs) = variant_render(ctx, variant)
@@ -707,3 +710,31 @@ def test_bad_fire_settings_are_scene_errors(tmp_path: Path, text: str, key: str)
 def test_thirty_two_units_are_accepted(tmp_path: Path) -> None:
     cfg = parse_scene("[fire]\n" + "[[fire.units]]\n" * 32, tmp_path / "s.toml")
     assert len(cfg.fire.units) == 32
+
+
+# ---------------------------------------------------------------------------------------------
+# 11. half resolution
+
+
+@pytest.mark.parametrize("size", [(160, 90), (161, 91)])
+def test_half_resolution_is_built_only_when_asked_and_keeps_the_brightness(ctx, size) -> None:
+    """fire.resolution = "half" (also at an odd size: the half target rounds up): finite, and
+    the fire's mean brightness stays within 5 % of the full-resolution march (the flame is
+    soft; the depth-aware upsample loses detail, not light); with "full" nothing of the
+    half-resolution path is built. (Measured ratio half / full with a black ball inside the
+    flame: 0.970 at 160x90, 1.006 at 161x91; 0.997 at 320x180; the flame is ~20 px wide.)"""
+    shots, built = {}, {}
+    black_ball = {**BALL, "color": [0.0, 0.0, 0.0]}     # the HDR holds the fire's light only
+    for resolution in ("full", "half"):
+        cfg = config(fire={"resolution": resolution, "jitter": True}, occluders=[black_ball],
+                     size=size)
+        with hosted(ctx, cfg) as host:
+            shots[resolution] = shoot(host, 3).hdr
+            built[resolution] = [b.name for b in fire_objects(host)]
+    full, half = (mean_brightness(shots[r]) for r in ("full", "half"))
+    print(f"half / full mean fire brightness {half / full:.4f}; half-resolution objects "
+          f"{sorted(set(built['half']) - set(built['full']))}")
+    assert np.isfinite(shots["half"]).all()
+    assert abs(half / full - 1.0) < 0.05
+    assert not any("half" in name or "composite" in name for name in built["full"])
+    assert any("half" in name for name in built["half"])
