@@ -1,8 +1,9 @@
 """The fire pass (translucent phase): each unit's box is rasterized (back faces, so the camera
 may be inside) and its fragment shader marches the view ray through the revolved flame
-profile, offset by turbulence, integrating emission-absorption (``glsl/fire/fire.frag``).
+profile, offset by turbulence, integrating emission-absorption (``glsl/fire/march.glsl``).
 
-Only the chosen variant's noise is compiled (``FIRE_VARIANT``), and jitter, adaptive stepping
+Only the chosen variant's noise is compiled (one fragment entry per variant,
+``glsl/fire/<variant>.frag``), and jitter, adaptive stepping
 and the additive mode are ``#define``s. Noise is evaluated at camera-relative points through
 the far-origin path: per unit the CPU splits ``(camera - rise t axis) / scale`` (and
 ``t speed`` as w) in float64, so t = 1e6 s animates as smoothly as t = 0. Units draw back to
@@ -84,13 +85,13 @@ class FirePass:
         if not self.units:
             return                  # intensity 0 or no unit with a size: build nothing
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
-                                   **build.depth.define, "FIRE_VARIANT": self.variant}
+                                   **build.depth.define}
         for key, on in (("FIRE_JITTER", s.jitter), ("FIRE_ADAPTIVE", s.adaptive),
                         ("FIRE_ADDITIVE", s.integration == "additive")):
             if on:
                 defines[key] = 1
-        self.program = build.program(vertex="fire/fire.vert", fragment="fire/fire.frag",
-                                     defines=defines)
+        self.program = build.program(vertex="fire/fire.vert",
+                                     fragment=f"fire/{s.variant}.frag", defines=defines)
         self.half = HalfResolution(build) if s.resolution == "half" else None
         self.vbo = build.res.buffer("fire/cube", cube_corners().tobytes())
         self.vao = build.res.vertex_array("fire/box", self.program,

@@ -50,7 +50,7 @@ import numpy as np
 
 MODES = ("absorb", "additive")
 CHUNK_SAMPLES = 1 << 20          # rays x segments evaluated at once (memory bound)
-MAX_SAMPLES = 8192               # glsl/fire/fire.frag FIRE_MAX_SAMPLES
+MAX_SAMPLES = 8192               # glsl/fire/march.glsl FIRE_MAX_SAMPLES
 
 
 class Turbulence(Protocol):

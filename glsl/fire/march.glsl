@@ -1,5 +1,5 @@
-#version 410 core
-// Fire unit: march the view ray between its entry into and exit from the unit's box (and the
+// fire/march.glsl - the fire unit's ray march (fragment stage).
+// March the view ray between its entry into and exit from the unit's box (and the
 // opaque surface behind, from the depth copy), offset each sample's profile lookup by
 // turbulence, and integrate emission-absorption exactly per step (Hillaire 2015):
 //   L += T * rgb * (1 - exp(-tau)),  T *= exp(-tau),  tau = density * alpha * len / H
@@ -9,8 +9,9 @@
 // stops at the occluder, so the last segment ends on its surface, shortened; otherwise the
 // march stops at the first sample behind it (the sample's banding). Out: premultiplied
 // (L, 1 - T) in linear HDR. Twin: app/passes/fire/reference.py.
+// Included by one entry per variant (fire/simplex4.frag, flow3.frag, simplex3.frag) after its
+// fire_turbulence(p) (fire/turbulence_*.glsl), so only the chosen noise is compiled.
 #include "lib/depth.glsl"
-#include "fire/turbulence.glsl"
 
 in vec3 v_rel;
 out vec4 f_color;
