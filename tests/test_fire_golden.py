@@ -1,0 +1,34 @@
+"""Golden images of the fire presets (fire_campfire's is rendered for every built-in pass by
+tests/test_host.py) and of a unit cut by occluders, adaptive and fixed stepping."""
+
+from __future__ import annotations
+
+import pytest
+
+from app.scene.config import apply_sets, load_scene
+from app.scene.host import SceneHost
+from tests.golden import check_golden
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
+
+
+def _render(ctx, scene: str, sets: tuple[str, ...] = ()):
+    cfg = apply_sets(load_scene(scene),
+                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
+    host = SceneHost(ctx, cfg)
+    try:
+        host.frame(GOLDEN_FRAME)
+        return host.read_rgb()
+    finally:
+        host.release()
+
+
+@pytest.mark.parametrize("name, scene, sets", [
+    ("fire_match", "fire_match", ()),
+    ("fire_candle", "fire_candle", ()),
+    ("fire_house", "fire_house", ()),
+    ("fire_occluder", "fire_occluder", ()),
+    ("fire_occluder_fixed", "fire_occluder", ("fire.adaptive=false",)),
+    ("fire_campfire_full", "fire_campfire", ('fire.resolution="full"',)),
+])
+def test_fire_golden(ctx, gl, name, scene, sets, update_goldens: bool) -> None:
+    check_golden(name, _render(ctx, scene, sets), gl.renderer, update_goldens)
