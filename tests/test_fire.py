@@ -459,8 +459,7 @@ def test_a_million_seconds_animates_like_time_zero(ctx, variant: str) -> None:
     """Frame 3e7 at 30 fps is t = 1e6 s: consecutive frames still differ, and by about as much
     as frames 0 and 1 (within a factor 3): the noise time and the rise scroll go through the
     float64 far-origin split, not a float32 that would freeze or jump. (Measured change ratio
-    t = 1e6 / t = 0: simplex4 0.80, flow3 1.46, simplex3 0.93 - the last two with the include
-    fix of glsl/fire/turbulence.glsl, which they need to compile.)"""
+    t = 1e6 / t = 0: simplex4 0.80, flow3 1.46, simplex3 0.93.)"""
     cfg = config(fire={"variant": variant, "jitter": True})
     start = frame_change(ctx, cfg, 0)
     late = frame_change(ctx, cfg, 30_000_000)
@@ -607,8 +606,9 @@ def test_variants_compile_render_and_differ(ctx) -> None:
     """flow3 and simplex3 compile and render finite images that differ from simplex4's; only
     the chosen variant's noise is compiled: flow noise's clock u_noise_time exists in the flow3
     program only, and each scene builds one fire program. (Measured mean |difference| to
-    simplex4, with the include fix of glsl/fire/turbulence.glsl: flow3 2.3e-3, simplex3
-    3.6e-3, against a mean of 5e-3.)"""
+    simplex4: flow3 2.3e-3, simplex3 3.6e-3, against a mean of 5e-3. Before be8098d flow3
+    and simplex3 did not compile: the loader's include-once ignored the #if around their
+    includes.)"""
     images, members = {}, {}
     for variant in ("simplex4", "flow3", "simplex3"):
         images[variant], (members[variant], programs) = variant_render(ctx, variant)
