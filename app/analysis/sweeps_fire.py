@@ -60,8 +60,10 @@ def _cases(quick: bool) -> list[Case]:
     occ = OCCLUDER_STEPS_QUICK if quick else OCCLUDER_STEPS_FULL
     flicker = FLICKER_STEPS_QUICK if quick else FLICKER_STEPS_FULL
     cases = [Case("reference", {"kind": "reference", "steps": REFERENCE_STEPS, "jitter": False})]
+    # interleaved (each step count with, then without jitter): the machine's load drifts,
+    # neighbours in time see about the same
     cases += [Case(f"steps {n} {_jit(j)}", {"kind": "steps", "steps": n, "jitter": j})
-              for j in (True, False) for n in steps]
+              for n in steps for j in (True, False)]
     if _occluders_available():
         cases.append(Case("occluder reference", {"kind": "occluder", "steps": REFERENCE_STEPS,
                                                  "jitter": False, "adaptive": True}))
