@@ -87,3 +87,15 @@ def xvfb_display() -> tuple[str | None, subprocess.Popen[bytes] | None]:
             time.sleep(0.05)
         proc.kill()
     return None, None
+
+
+@contextlib.contextmanager
+def hosted(ctx, cfg) -> Iterator:
+    """A SceneHost for ``cfg`` on ``ctx``, released after the block."""
+    from app.scene.host import SceneHost
+
+    host = SceneHost(ctx, cfg)
+    try:
+        yield host
+    finally:
+        host.release()

@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,12 +25,13 @@ import pytest
 from PIL import Image
 
 from app.passes.fire import reference
-from app.passes.fire.fire import rotation_matrix
 from app.passes.fire.profile import load_profile
+from app.passes.transform import rotation_matrix
 from app.scene.camera import CameraState
 from app.scene.config import SceneConfig, load_scene, parse_document, parse_scene
 from app.scene.host import SceneHost
 from app.scene.kinds import SceneError
+from tests.scenes import hosted
 
 SIZE = (160, 90)
 FPS = 30.0
@@ -76,15 +75,6 @@ def document(fire: dict[str, Any] | None = None, units: list[dict[str, Any]] | N
 
 def config(**kwargs: Any) -> SceneConfig:
     return parse_document(document(**kwargs), SOURCE)
-
-
-@contextmanager
-def hosted(ctx, cfg: SceneConfig) -> Iterator[SceneHost]:
-    host = SceneHost(ctx, cfg)
-    try:
-        yield host
-    finally:
-        host.release()
 
 
 def fire_pass(host: SceneHost) -> Any:

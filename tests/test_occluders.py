@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +40,7 @@ from app.scene.kinds import SceneError
 from app.scene.schema import spec_fields
 from tests import fixture_passes
 from tests.golden import check_golden
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, write_scene
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, hosted, write_scene
 
 SPECS = BUILTIN + fixture_passes.SPECS
 GLSL = Path(__file__).parent / "glsl"
@@ -96,15 +95,6 @@ def error(text: str, key: str) -> SceneError:
     assert err.key == key, message
     assert f": {key} = " in message, message
     return err
-
-
-@contextmanager
-def hosted(ctx, cfg: SceneConfig) -> Iterator[SceneHost]:
-    host = SceneHost(ctx, cfg)
-    try:
-        yield host
-    finally:
-        host.release()
 
 
 def hdr_of(host: SceneHost) -> np.ndarray:

@@ -237,7 +237,7 @@ def occluder_mask(depth: np.ndarray, view: ViewInfo, units: Sequence[Any],
 def _intersection(session: Session) -> dict[str, Any]:
     """The occluder reference and its mask: surface inside the box, fire in front of it."""
     def make():
-        from app.passes.fire.fire import rotation_matrix
+        from app.passes.transform import rotation_matrix
 
         ref = _reference(session, OCCLUDER_SCENE)
         units = _base(session, OCCLUDER_SCENE).passes["fire"].drawn

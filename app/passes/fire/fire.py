@@ -32,20 +32,10 @@ from app.passes.fire.occupancy import occupancy, radius_bound
 from app.passes.fire.profile import load_profile, profile_stats
 from app.passes.fire.settings import VARIANTS, FireSettings, FireUnit
 from app.passes.lights import PointLight
+from app.passes.transform import rotation_matrix
 
 FLICKER_SAMPLES = 64     # times averaged for the turbulence mean the flicker is relative to
 LIGHT_HEIGHT = 0.35      # the light sits this far up the unit (unit heights)
-
-
-def rotation_matrix(degrees: tuple[float, float, float]) -> np.ndarray:
-    """float64 R = Rz Ry Rx for rotations about x, y, z in degrees (columns: local axes)."""
-    ax, ay, az = (math.radians(float(a)) for a in degrees)
-    cx, sx, cy, sy, cz, sz = (math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay),
-                              math.cos(az), math.sin(az))
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]], dtype=np.float64)
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]], dtype=np.float64)
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]], dtype=np.float64)
-    return rz @ ry @ rx
 
 
 def cube_corners() -> np.ndarray:

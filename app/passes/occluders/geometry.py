@@ -15,7 +15,6 @@ their programs that include ``lib/occluders.glsl`` and use the twins here in the
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -23,20 +22,10 @@ from typing import Any
 import numpy as np
 
 from app.passes.occluders.settings import MAX_OCCLUDERS, Solid
+from app.passes.transform import rotation_matrix
 
 SPHERE, BOX, CAPSULE = 0, 1, 2          # = SHAPES.index(...), the OCCLUDER_* ids in GLSL
 FAR = 1e30                              # occluders_sdf() with no solids (OCCLUDERS_FAR)
-
-
-def rotation_matrix(degrees: Sequence[float]) -> np.ndarray:
-    """R = Rz Ry Rx for angles (x, y, z) in degrees: world-from-local, columns = local axes."""
-    ax, ay, az = (math.radians(float(a)) for a in degrees)
-    cx, sx, cy, sy, cz, sz = (math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay),
-                              math.cos(az), math.sin(az))
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])
-    ry = np.array([[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]])
-    rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-    return rz @ ry @ rx
 
 
 @dataclass(frozen=True)
