@@ -82,6 +82,16 @@ class Resources:
         nbytes = size[0] * size[1] * components * _TEXTURE_BYTES.get(dtype, 4)
         return self._add("texture", name, nbytes, tex)
 
+    def texture3d(self, name: str, size: tuple[int, int, int], components: int,
+                  data: bytes | None = None, dtype: str = "f4") -> moderngl.Texture3D:
+        tex = self.ctx.texture3d(size, components, data, dtype=dtype)
+        nbytes = size[0] * size[1] * size[2] * components * _TEXTURE_BYTES.get(dtype, 4)
+        return self._add("texture", name, nbytes, tex)
+
+    def compute(self, path: str, defines: Any = None) -> moderngl.ComputeShader:
+        """A compute shader (see :meth:`ShaderCache.compute`), recorded like programs."""
+        return self.shaders.compute(path, defines)
+
     def depth_texture(self, name: str, size: tuple[int, int]) -> moderngl.Texture:
         tex = self.ctx.depth_texture(size)
         return self._add("texture", name, size[0] * size[1] * 4, tex)

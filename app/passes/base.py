@@ -11,7 +11,8 @@ declare ``state`` (:class:`GLState`; default: its phase's), ``simulation`` (a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -92,6 +93,13 @@ class BuildContext:
     depth: DepthConvention
     glsl_search: tuple[Path, ...] = ()
     point_lights: int = 0       # lights the scene's passes emit (array size; app.passes.lights)
+    sections: Mapping[str, Any] = field(default_factory=dict)  # every present pass section
+
+    def section(self, name: str) -> Any:
+        """Another pass's settings (read-only data, e.g. the particles read `occluders` to
+        keep out of the solids), or None when the scene has no such section. Passes share
+        scene data this way, never GL objects."""
+        return self.sections.get(name)
 
     @property
     def ctx(self) -> moderngl.Context:
@@ -101,6 +109,10 @@ class BuildContext:
         """A program from GLSL files (see :meth:`app.gl.shaders.ShaderCache.program`); the
         pass's own GLSL folder is searched first."""
         return self.res.program(search=self.glsl_search, **stages)
+
+    def compute(self, path: str, defines: Any = None) -> moderngl.ComputeShader:
+        """A compute shader from a GLSL file (``#version 430`` or later; GL 4.3)."""
+        return self.res.compute(path, defines)
 
 
 @dataclass(frozen=True)

@@ -96,7 +96,8 @@ class SceneHost:
         search = (spec.glsl_root,) if spec.glsl_root else ()
         return BuildContext(spec.name, self.res, self.config.render,
                             pass_seed(self.config.render.seed, spec.name), self.noise,
-                            self.slots, self.targets, self.depth, search, self.point_lights)
+                            self.slots, self.targets, self.depth, search, self.point_lights,
+                            self.config.passes)
 
     # -- frames --------------------------------------------------------------------------------
 
