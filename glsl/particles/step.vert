@@ -1,0 +1,168 @@
+#version 430 core
+// One simulation step of one particle, captured by transform feedback into the other buffer.
+// State: position (simulation coordinates, metres) + age, velocity + lifetime, generation.
+// 1. Age by u_dt (the host's step, clamped to max_dt). Unborn (age < 0): parked, not moved.
+//    Dead (age >= life): respawn at its emitter from particles_random(seed, index, gen + 1),
+//    age -= life. A NaN/Inf state: respawn too, counted in the Counters block.
+// 2. Advance by the time lived in this step, T = min(u_dt, age), in n substeps,
+//    n = clamp(ceil(|u(x, t0)| T / u_cfl_length), 1, u_max_substeps) (speed * h * finest
+//    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (0 Euler, 1 RK2 midpoint,
+//    2 RK4) through particles_field(x, dt_offset).
+// 3. After every substep: inside a solid (occluders_sdf < 0) -> pushed out along the
+//    gradient to the surface (+ PARTICLES_SKIN) and the velocity's inward part removed.
+// Twin: app/passes/particles/twin.py (the same step in float64 numpy).
+#include "particles/random.glsl"
+#include "particles/field.glsl"
+
+layout(location = 0) in vec4 in_pos_age;
+layout(location = 1) in vec4 in_vel_life;
+layout(location = 2) in uint in_gen;
+
+out vec4 out_pos_age;
+out vec4 out_vel_life;
+out uint out_gen;
+
+#define MAX_EMITTERS 8
+#define PARTICLES_SKIN 1e-4
+
+uniform float u_dt;                 // this step, clamped
+uniform uint u_seed;
+uniform float u_cfl_length;         // cfl / finest frequency (metres); 0: no substeps
+uniform int u_max_substeps;
+uniform int u_emitter_count;
+uniform int u_emitter_first[MAX_EMITTERS];   // first particle index of each emitter
+uniform int u_emitter_shape[MAX_EMITTERS];   // 0 point, 1 disk, 2 sphere
+uniform vec3 u_emitter_center[MAX_EMITTERS]; // simulation coordinates
+uniform vec3 u_emitter_normal[MAX_EMITTERS];
+uniform float u_emitter_radius[MAX_EMITTERS];
+
+layout(std430) buffer ParticleCounters {
+    uint nan_respawns;
+    uint max_substeps_used;
+    uint substeps_total;
+};
+
+int particle_emitter(in int index)
+{
+    int k = 0;
+    for (int e = 1; e < MAX_EMITTERS; ++e)
+        if (e < u_emitter_count && index >= u_emitter_first[e]) k = e;
+    return k;
+}
+
+vec3 spawn_position(in int k, in uint index, in uint gen)
+{
+    float a = particles_random(u_seed, index, gen, 0u);
+    float b = particles_random(u_seed, index, gen, 1u);
+    float c = particles_random(u_seed, index, gen, 2u);
+    vec3 centre = u_emitter_center[k];
+    float r = u_emitter_radius[k];
+    if (u_emitter_shape[k] == 1) {          // disk: uniform over the area
+        vec3 n = u_emitter_normal[k];
+        vec3 t = normalize(abs(n.y) < 0.9 ? cross(n, vec3(0.0, 1.0, 0.0))
+                                          : cross(n, vec3(1.0, 0.0, 0.0)));
+        vec3 s = cross(n, t);
+        float phi = 6.28318530718 * a;
+        return centre + r * sqrt(b) * (cos(phi) * t + sin(phi) * s);
+    }
+    if (u_emitter_shape[k] == 2) {          // sphere: uniform over the volume
+        float z = 2.0 * a - 1.0;
+        float phi = 6.28318530718 * b;
+        vec3 dir = vec3(sqrt(max(1.0 - z * z, 0.0)) * vec2(cos(phi), sin(phi)), z);
+        return centre + r * pow(c, 1.0 / 3.0) * dir;
+    }
+    return centre;
+}
+
+// one substep from x at offset t; k1 = the field at (x, t), already evaluated
+vec3 advance(in vec3 x, in float t, in float h, in vec3 k1)
+{
+#if PARTICLES_INTEGRATOR == 0
+    return x + h * k1;
+#elif PARTICLES_INTEGRATOR == 1
+    vec3 k2 = particles_field(x + 0.5 * h * k1, t + 0.5 * h);
+    return x + h * k2;
+#else
+    vec3 k2 = particles_field(x + 0.5 * h * k1, t + 0.5 * h);
+    vec3 k3 = particles_field(x + 0.5 * h * k2, t + 0.5 * h);
+    vec3 k4 = particles_field(x + h * k3, t + h);
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+#endif
+}
+
+// keep x out of the solids; removes the inward part of v
+void collide(inout vec3 x, inout vec3 v)
+{
+    if (u_occluder_count == 0) return;
+    float d = occluders_sdf(x);
+    if (d < 0.0) {
+        vec3 n = occluders_normal(x);
+        x -= (d - PARTICLES_SKIN) * n;
+        v -= min(dot(v, n), 0.0) * n;
+    }
+}
+
+bool finite3(in vec3 v) { return !(any(isnan(v)) || any(isinf(v))); }
+
+void main()
+{
+    int i = gl_VertexID;
+    uint index = uint(i);
+    int k = particle_emitter(i);
+    vec3 x = in_pos_age.xyz;
+    vec3 v = in_vel_life.xyz;
+    float life = in_vel_life.w;
+    float age = in_pos_age.w + u_dt;
+    uint gen = in_gen;
+    bool born_now = in_pos_age.w < 0.0 && age >= 0.0;
+    if (!(finite3(x) && finite3(v)) || isnan(age)) {
+        atomicAdd(nan_respawns, 1u);
+        gen += 1u;
+        age = 0.0;
+        x = spawn_position(k, index, gen);
+        v = vec3(0.0);
+    } else if (age >= life) {
+        gen += 1u;
+        age = life > 0.0 ? mod(age, life) : 0.0;
+        x = spawn_position(k, index, gen);
+        v = vec3(0.0);
+    } else if (born_now) {
+        x = spawn_position(k, index, gen);
+        v = vec3(0.0);
+    }
+    if (age >= 0.0) {
+        float lived = min(u_dt, age);            // time since birth within this step
+        float t = u_dt - lived;                  // offset of the start within the step
+        if (lived > 0.0) {
+            vec3 start = x;
+            vec3 k1 = particles_field(x, t);      // also the first substep's first stage
+            float speed = length(k1);
+            int n = 1;
+            if (u_cfl_length > 0.0) {
+                float want = ceil(speed * lived / u_cfl_length);
+                n = int(clamp(want, 1.0, float(u_max_substeps)));
+            }
+            float h = lived / float(n);
+            for (int s = 0; s < 64; ++s) {
+                if (s >= n) break;
+                float ts = t + float(s) * h;
+                if (s > 0) k1 = particles_field(x, ts);
+                x = advance(x, ts, h, k1);
+                collide(x, v);
+            }
+            v = (x - start) / lived;
+            atomicMax(max_substeps_used, uint(n));
+            atomicAdd(substeps_total, uint(n));
+            if (!(finite3(x) && finite3(v))) {
+                atomicAdd(nan_respawns, 1u);
+                gen += 1u;
+                age = 0.0;
+                x = spawn_position(k, index, gen);
+                v = vec3(0.0);
+            }
+        }
+    }
+    out_pos_age = vec4(x, age);
+    out_vel_life = vec4(v, life);
+    out_gen = gen;
+}
