@@ -23,7 +23,7 @@ from app.noise.registry import get
 
 RNG_SEED = 1234
 PERIODIC = ["simplex2", "simplex3", "simplex4", "simplex3_grad", "curl3", "perlin3_improved",
-            "perlin3_classic", "flow2", "flow3"]
+            "perlin3_classic", "flow2", "flow3", "flow3_grad"]
 
 
 @pytest.mark.parametrize("hash", [1, 2])

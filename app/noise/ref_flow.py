@@ -40,7 +40,7 @@ import numpy as np
 
 from app.noise import ref_hash
 from app.noise.ref_hash import DEFAULT_HASH
-from app.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, wrap32
+from app.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, lerp, wrap32
 from app.noise.registry import NoiseFunction
 
 FLOW_PERIOD = 256.0                      # seconds; every rate is m whole turns per period
@@ -88,15 +88,41 @@ def flow_grad2(h: np.ndarray, time: float) -> np.ndarray:
     return np.stack([c * g[:, 0] - s * g[:, 1], s * g[:, 0] + c * g[:, 1]], axis=1)
 
 
-def flow_grad3(h: np.ndarray, time: float) -> np.ndarray:
-    """``noise_grad3(h)`` rotated within its per-point plane by 2 pi turns -> (N, 3)."""
+def wrap_times(t: float | np.ndarray) -> np.ndarray:
+    """:func:`wrap_time` of every element (float64 array; the same values, element-wise)."""
+    w = np.fmod(np.asarray(t, dtype=np.float64), FLOW_PERIOD)
+    w = np.where(w < 0.0, w + FLOW_PERIOD, w)
+    return np.where(w >= FLOW_PERIOD, 0.0, w)
+
+
+def flow_turns_at(h: np.ndarray, times: float | np.ndarray) -> np.ndarray:
+    """:func:`flow_turns` with one time per hash (or one for all), the GLSL ``flow_turns_at``
+    (equal to :func:`flow_turns` wherever the times are equal)."""
+    t = wrap_times(times)
+    m = flow_rate(h)
+    ti = np.floor(t)
+    whole = ((ti.astype(np.int64) * m) & 255) / 256.0
+    return np.mod(whole + (t - ti) * m / 256.0, 1.0)
+
+
+def _rotate3(h: np.ndarray, turns: np.ndarray) -> np.ndarray:
     g0 = ref_hash.grad3(h)
     n = (g0 == 0.0).astype(np.float64)
     k = ((np.asarray(h, dtype=np.uint64) * np.uint64(PLANE_MULTIPLIER)) & np.uint64(0xFFFFFFFF))
     cs = _PLANES[(k >> np.uint64(30)).astype(np.int64)]
     v = cs[:, :1] * np.cross(n, g0) + (cs[:, 1:] * _SQRT2) * n
-    a = 2.0 * math.pi * flow_turns(h, time)
+    a = 2.0 * math.pi * turns
     return np.cos(a)[:, None] * g0 + np.sin(a)[:, None] * v
+
+
+def flow_grad3(h: np.ndarray, time: float) -> np.ndarray:
+    """``noise_grad3(h)`` rotated within its per-point plane by 2 pi turns -> (N, 3)."""
+    return _rotate3(h, flow_turns(h, time))
+
+
+def flow_grad3_at(h: np.ndarray, times: float | np.ndarray) -> np.ndarray:
+    """:func:`flow_grad3` with one time per hash (GLSL ``flow_grad3_at``)."""
+    return _rotate3(h, flow_turns_at(h, times))
 
 
 def _flow(points: np.ndarray, dim: int,
@@ -120,11 +146,66 @@ def flow3(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
     return FLOW3_SCALE * _flow(points, 3, lambda c: flow_grad3(ref_hash.hash3(c, seed, hash), time))
 
 
+def flow3_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+               time: float | np.ndarray = 0.0,
+               shift: tuple[int, int, int] | np.ndarray | None = None) -> np.ndarray:
+    """flow3 and its analytic gradient at points (N, 3) -> (N, 4): value, d/dx, d/dy, d/dz
+    (GLSL ``flow3_grad``; ``flow3_grad_at(p, time, shift)`` with ``time`` one per point and
+    ``shift`` (3,) or (N, 3) ints added to the lattice cell before hashing, wrapped like GLSL
+    int arithmetic: the field of p + shift without rounding the shifted point).
+
+    The value is :func:`flow3`'s, bit for bit (the same blend in the same order). The gradient
+    of ``sum_c W_c(u) (g_c . d_c)`` is the same blend of the corner gradients ``g_c`` plus
+    ``fade'(f) = 30 f^2 (f - 1)^2`` times the blend of the corner values' differences along
+    each axis (lattice_blend's x, then y, then z order).
+    """
+    p = as_points(points, 3)
+    pf = np.floor(p)
+    i0 = lattice_cell(pf)
+    if shift is not None:
+        i0 = wrap32(i0 + np.asarray(shift, dtype=np.int64))
+    i1 = wrap32(i0 + 1)
+    f = p - pf
+    g = f - 1.0
+    u = fade5(f)
+    du = 30.0 * f * f * g * g
+    times = np.broadcast_to(np.asarray(time, dtype=np.float64), (len(p),))
+    grads, values = [], []
+    for bits in range(8):      # corner bits: x = bit 0, y = bit 1, z = bit 2 (lattice_blend)
+        sel = [(bits >> k) & 1 for k in range(3)]
+        c = np.stack([(i1 if s else i0)[:, k] for k, s in enumerate(sel)], axis=1)
+        d = np.stack([(g if s else f)[:, k] for k, s in enumerate(sel)], axis=1)
+        gc = (flow_grad3(ref_hash.hash3(c, seed, hash), float(time)) if np.ndim(time) == 0
+              else flow_grad3_at(ref_hash.hash3(c, seed, hash), times))
+        grads.append(gc)
+        values.append(np.sum(gc * d, axis=1))
+    n000, n100, n010, n110, n001, n101, n011, n111 = values
+    x00, x10 = lerp(u[:, 0], n000, n100), lerp(u[:, 0], n010, n110)
+    x01, x11 = lerp(u[:, 0], n001, n101), lerp(u[:, 0], n011, n111)
+    y0, y1 = lerp(u[:, 1], x00, x10), lerp(u[:, 1], x01, x11)
+    value = lerp(u[:, 2], y0, y1)
+    blend = grads
+    for axis in range(3):
+        w = u[:, axis:axis + 1]
+        blend = [lerp(w, blend[k], blend[k + 1]) for k in range(0, len(blend), 2)]
+    grad = blend[0].copy()
+    grad[:, 0] += du[:, 0] * lerp(u[:, 2], lerp(u[:, 1], n100 - n000, n110 - n010),
+                                  lerp(u[:, 1], n101 - n001, n111 - n011))
+    grad[:, 1] += du[:, 1] * lerp(u[:, 2], x10 - x00, x11 - x01)
+    grad[:, 2] += du[:, 2] * (y1 - y0)
+    return FLOW3_SCALE * np.column_stack([value, grad])
+
+
 ENTRIES: list[NoiseFunction] = [
     NoiseFunction("flow2", 2, 1, "lib/noise/flow.glsl", "flow2(p)", flow2, frozenset({"time"}),
                   doc="2D flow noise: Perlin gradients rotating with time (wrap_time!), |n| <= 1",
                   lattice="cube"),
     NoiseFunction("flow3", 3, 1, "lib/noise/flow.glsl", "flow3(p)", flow3, frozenset({"time"}),
                   doc="3D flow noise: gradients rotating in per-point planes, |n| <= 1",
+                  lattice="cube"),
+    NoiseFunction("flow3_grad", 3, 4, "lib/noise/flow.glsl", "flow3_grad(p)", flow3_grad,
+                  frozenset({"time"}),
+                  doc="flow3 and its analytic gradient (value, dx, dy, dz); "
+                      "flow3_grad_at(p, time, shift) in GLSL",
                   lattice="cube"),
 ]
