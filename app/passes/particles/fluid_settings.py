@@ -76,7 +76,7 @@ class FluidSettings:
                               "upward acceleration per unit of temperature above `ambient`, "
                               "m/s^2 (temperatures in the emitters' units, 1 = a hot plume; "
                               "in kelvin use g / T0 = 0.0335, Boussinesq air at 293 K)")
-    cooling: float = setting(0.8, Float(0.0, 1e4),
+    cooling: float = setting(0.3, Float(0.0, 1e4),
                              "rate temperature relaxes to `ambient` (T - ambient decays as "
                              "exp(-cooling t)), 1/s")
     dissipation: float = setting(0.1, Float(0.0, 1e4),
