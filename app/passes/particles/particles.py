@@ -180,7 +180,7 @@ class ParticleSimulation:
 
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed,
                                     **vortex_uniforms(self.settings.vortex, step.time,
-                                                      self.seed)})
+                                                      self.seed, self.origin)})
         self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
         src = self.current
         self.vaos[src].transform(self.buffers[1 - src], moderngl.POINTS,
