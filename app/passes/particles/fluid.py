@@ -117,7 +117,7 @@ class FluidGrid:
             tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
             tex.repeat_x = tex.repeat_y = tex.repeat_z = False
         self.info = res.texture3d(f"{name}/cells", self.size, 4, dtype="f4")
-        self.div = res.texture3d(f"{name}/divergence", self.cells, 1, dtype="f4")
+        self.div = res.texture3d(f"{name}/divergence", self.cells, 2, dtype="f4")
         self.pressure = [res.texture3d(f"{name}/pressure", self.cells, 1, dtype="f4")]
         if s.solver == "jacobi":
             self.pressure.append(res.texture3d(f"{name}/pressure2", self.cells, 1, dtype="f4"))
@@ -208,7 +208,7 @@ class FluidGrid:
         self._run("divergence", self.cells, {STATE: (self.state, "r"), INFO: (self.info, "r"),
                                              DIV: (self.div, "w"), PRESSURE: (p[0], "w")},
                   u_zero_pressure=int(not self.settings.warm_start))
-        common = {INFO: (self.info, "r"), DIV: (self.div, "r")}
+        common = {DIV: (self.div, "r")}
         nx, ny, nz = self.cells
         for _ in range(max(iterations, 0)):
             if len(p) == 2:
@@ -290,7 +290,7 @@ class FluidGrid:
                                              PRESSURE: (self.pressure[0], "w")},
                   u_zero_pressure=0)
         div = np.abs(np.frombuffer(self.div.read(), dtype=np.float32).reshape(
-            self.cells[::-1]).astype(np.float64))
+            *self.cells[::-1], 2)[..., 0].astype(np.float64))
         fluid = self._fluid
         if not fluid.any():
             return 0.0, 0.0

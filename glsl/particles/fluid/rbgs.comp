@@ -4,11 +4,10 @@
 // (i + j + k) % 2 == u_parity, whose six neighbours all have the other colour, so the result
 // does not depend on the order the invocations run in. Invocation x covers every other cell
 // (half the threads of a full grid). In place on the pressure (binding 4); in: divergence
-// (3), cell info (2).
+// (3).
 #include "particles/fluid/grid.glsl"
-#include "particles/fluid/info.glsl"
 
-layout(r32f, binding = 3) uniform readonly image3D u_div;
+layout(rg32f, binding = 3) uniform readonly image3D u_div;
 layout(r32f, binding = 4) uniform image3D u_p;
 
 #include "particles/fluid/pressure.glsl"
