@@ -55,6 +55,7 @@ def test_schema_and_draw_order_come_from_the_spec_list() -> None:
     assert all(d.cls is s.settings for d, s in zip(decls[3:], ALL, strict=True))
     order = [s.name for s in draw_order(ALL)]
     assert order == ["sky", "landscape", "occluders", "test_box", "test_counter", "fire",
+                     "particles",
                      "test_quad", "test_lamp"]  # phase, list
     # file order is ignored; array-of-tables sections ([[occluders]]) given empty, first (TOML
     # wants top-level keys before any table)

@@ -14,7 +14,7 @@ import importlib
 import os
 from collections.abc import Sequence
 
-from app.passes import fire, landscape, occluders, sky
+from app.passes import fire, landscape, occluders, particles, sky
 from app.passes.spec import PassSpec
 
 BUILTIN: tuple[PassSpec, ...] = (
@@ -22,6 +22,7 @@ BUILTIN: tuple[PassSpec, ...] = (
     landscape.SPEC,
     occluders.SPEC,
     fire.SPEC,
+    particles.SPEC,
 )
 
 ENV_MODULES = "NOISEFX_PASS_MODULES"
