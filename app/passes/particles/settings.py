@@ -94,5 +94,17 @@ class ParticlesSettings:
     brightness: float = setting(0.05, Float(0.0, 1e6), "emission of one sprite (linear)")
     smoke: Vec3 = setting((0.08, 0.07, 0.065), RGB,
                           "linear colour particles fade to at the end of their life")
+    voxel_cells: tuple[int, int, int] = setting(
+        (64, 96, 64), Vec(3, Int(4, 256)),
+        "render = \"voxels\": voxels along x, y, z of the grid the particles are splatted "
+        "into; it spans the fluid's box (`fluid.lo` .. `fluid.hi`)")
+    voxel_density: float = setting(
+        1e-5, Float(0.0, 1e3),
+        "render = \"voxels\": extinction cross-section of one particle, m^2 (sigma = this x "
+        "particles per m^3)")
+    voxel_emission: float = setting(
+        1.0, Float(0.0, 1e6),
+        "render = \"voxels\": radiance of an optically thick cloud, x the particles' colour "
+        "(linear)")
 
     RULES: ClassVar[tuple[Rule, ...]] = (HasEmitters(),)
