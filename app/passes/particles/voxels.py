@@ -6,19 +6,24 @@ Each frame, :class:`VoxelRenderer`:
 1. **splats** the current state buffer (bound as a storage buffer) into a grid of
    ``voxel_cells`` over the fluid's box (``fluid.lo`` .. ``fluid.hi``, simulation coordinates):
    a compute shader (``glsl/particles/voxel_splat.comp``) adds each live particle's mass (one
-   fixed-point :attr:`unit`) to the 8 voxels around it with trilinear weights, and its colour
-   (the emitter's fading to ``smoke`` with age / life, as the sprites) in proportion; integer
-   ``atomicAdd`` into a storage buffer, so the sums are exact and order-independent (frames
-   stay bit-identical), and the shares are split in integers so they sum to the unit exactly;
-   it also records the range of voxels touched;
-2. **resolves** the sums into an RGBA32F 3D texture (sigma * colour, sigma; sigma = mass x
-   ``voxel_density`` / voxel volume, 1/m) and zeroes them for the next frame;
+   fixed-point :attr:`unit`) to the 8 voxels around it with trilinear weights; its colour (the
+   emitter's fading to ``smoke`` with age / life, as the sprites) is kept as how much of the
+   mass is which emitter colour and how much smoke (a voxel holds one sum per distinct
+   emitter colour + the smoke's: 2 atomics per voxel, half of an rgb splat's). Integer
+   ``atomicAdd`` into a storage buffer: exact, order-independent sums (bit-identical frames);
+   the shares are split in integers so they sum to the unit exactly. It also records the
+   range of voxels touched;
+2. **resolves** that range (+ 2 voxels; an indirect dispatch sized on the GPU) into an
+   RGBA32F 3D texture (sigma * colour, sigma; sigma = mass x ``voxel_density`` / voxel
+   volume, 1/m), zeroes the sums for the next frame and marks the 4^3-voxel bricks whose
+   samples can see density;
 3. **marches** it: the touched voxels' box is rasterized by its back faces (front culled, so
    also with the camera inside) and ``glsl/particles/voxel_march.frag`` integrates
    emission-absorption exactly per step like the fire (``glsl/fire/march.glsl``), one jittered
    trilinear sample per step of one voxel, clipped by the depth copy (last step shortened onto
-   the surface); out premultiplied (L, 1 - T) in linear HDR, L = ``voxel_emission`` x colour x
-   (1 - e^-tau) weighted by the transmittance.
+   the surface), skipping the samples in unmarked bricks (the image does not change); out
+   premultiplied (L, 1 - T) in linear HDR, L = ``voxel_emission`` x colour x (1 - e^-tau)
+   weighted by the transmittance.
 
 Positions are camera-relative: the grid corner's offset from the camera and the camera in grid
 coordinates are float64 differences on the CPU. Particles outside the grid add nothing.
