@@ -74,7 +74,9 @@ def test_particles_report_quick_writes_the_rows_and_goals(tmp_path: Path) -> Non
         assert float(row["seconds"]) > 0 and float(row["error"]) == float(row["mean_err"]) > 0
         assert float(row["max_err"]) >= float(row["mean_err"])
         assert by[f"turning: {i} dt 0.1"]["seconds"] == ""          # not plotted
-        order = float(by[f"turning: {i} dt 0.2"]["order"])
+        fitted = [r for r in rows if r["case"].startswith(f"turning: {i} ") and r["fit"] == "True"]
+        assert len(fitted) == sp.FIT_POINTS
+        order = float(fitted[0]["order"])
         assert abs(order - sp.EXPECTED_ORDER[i]) <= sp.ORDER_TOL
     assert by["GOAL orders turning"]["met"] == "True"
     assert 2.7 < float(by["GOAL orders scene"]["order"]) < 3.7        # C1 field: RK4 -> 3

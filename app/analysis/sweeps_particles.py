@@ -61,9 +61,11 @@ from app.passes.particles import twin
 
 T = 2.0                                      # seconds of every convergence run
 LIFE = 100.0                                 # lifetimes (s): nobody respawns within T
-CONVERGENCE_DTS = {False: (0.2, 0.1, 0.05, 0.025, 0.0125), True: (0.2, 0.1, 0.05)}
+# steps over T (dt = T / n, about sqrt(2) apart): dt 0.2 .. 0.0125 s (--quick 0.2 .. 0.05)
+CONVERGENCE_STEPS = {False: (10, 14, 20, 28, 40, 57, 80, 113, 160), True: (10, 14, 20, 28, 40)}
+CONVERGENCE_DTS = {q: tuple(T / n for n in steps) for q, steps in CONVERGENCE_STEPS.items()}
 CONVERGENCE_COUNT = {False: 4096, True: 1024}
-TIMING_COUNT = {False: 200_000, True: 50_000}
+TIMING_COUNT = {False: 200_000, True: 20_000}
 TIMING_STEPS = {False: (3, 10), True: (1, 3)}   # warm-up, timed
 FIT_POINTS = 3
 FLOOR_MARGIN = 10.0
@@ -71,8 +73,8 @@ EXPECTED_ORDER = {"euler": 1.0, "rk2": 2.0, "rk4": 4.0}
 ORDER_TOL = 0.3
 INTEGRATORS = ("euler", "rk2", "rk4")
 FRAME_DT = 1.0 / 30.0
-STIFF_COUNT = {False: 200_000, True: 50_000}
-STIFF_T = {False: 2.0, True: 1.0}
+STIFF_COUNT = {False: 200_000, True: 30_000}
+STIFF_T = {False: 2.0, True: 0.5}
 STIFF_SUBSTEPS, STIFF_CFL = 8, 0.5
 BOUNDED_ERROR, BOUNDED_INDEX = 0.1, 1.2
 FLUID_COUNTS = {False: (0, 5, 10, 20, 40, 80), True: (0, 5, 20)}
@@ -262,7 +264,7 @@ def _cases(quick: bool) -> list[Case]:
     for field in ("scene", "turning"):
         for i in INTEGRATORS:
             for dt in CONVERGENCE_DTS[quick]:
-                cases.append(Case(f"{field}: {i} dt {dt:g}",
+                cases.append(Case(f"{field}: {i} dt {dt:.4g}",
                                   {"kind": "convergence", "field": field, "integrator": i,
                                    "dt": dt, "substeps": 1}))
     for i in INTEGRATORS:
@@ -373,7 +375,8 @@ def _goal_orders(session: Session, case: Case) -> Row:
     parts, ok = [], True
     for i in INTEGRATORS:
         order, idx = study["order"][i], study["fit"][i]
-        span = f"dt {min(dts[k] for k in idx):g}-{max(dts[k] for k in idx):g}" if idx else "-"
+        span = (f"dt {min(dts[k] for k in idx):.3g}-{max(dts[k] for k in idx):.3g}" if idx
+                else "-")
         parts.append(f"{i} {order:.2f} ({span})")
         ok &= math.isfinite(order) and abs(order - EXPECTED_ORDER[i]) <= ORDER_TOL
     want = f"orders within +-{ORDER_TOL:g} of 1, 2, 4 in the {field} field"
@@ -437,7 +440,7 @@ register(Sweep(
     cases=_cases,
     run=_run,
     time_label=f"seconds to simulate T = {T:g} s of the pool (ms per step x T / dt; "
-               "200,000 particles, --quick 50,000)",
+               "200,000 particles, --quick 20,000)",
     error_label="mean position error after T against RK4 at dt_min / 16, metres "
                 "(scene vortex field)",
     columns=COLUMNS,
