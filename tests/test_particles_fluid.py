@@ -81,7 +81,7 @@ def test_settings_defaults_every_key_documented() -> None:
     s = parse({})
     assert s == FluidSettings()
     assert s.enabled and s.cells == (32, 48, 32) and s.solver == "rbgs"
-    assert s.iterations == 20 and s.warm_start and s.open_top and s.vorticity == 0.0
+    assert s.iterations == 10 and s.warm_start and s.open_top and s.vorticity == 0.0
     assert s.cell_size == (0.0625, 0.0625, 0.0625)
     for f in spec_fields(FluidSettings):
         assert len(f.metadata["spec"].doc) > 20, f.name
@@ -231,14 +231,14 @@ def test_a_hot_source_rises_and_stays_finite_for_200_steps(build) -> None:
     assert f.t[above].mean() > SMALL.ambient + 0.05       # heat carried up (measured 0.22)
     assert np.abs(st[..., :3]).max() <= SMALL.max_speed * 1.5
     top, mean = g.divergence()
-    # 1/s, against velocity gradients of ~10 1/s (measured 0.0035 / 0.0011)
+    # 1/s, against velocity gradients of ~10 1/s (measured 0.0033 / 0.0011)
     assert top < 0.02 and mean < 5e-3
 
 
 def test_no_flow_into_a_solid_sphere(build) -> None:
     """A sphere over the plume: every face of a solid cell has zero normal velocity (free
     slip: nothing holds the tangential flow beside it), solid cells stay at ambient, the
-    plume goes around (warm air beside the sphere's equator, measured 0.07-0.09 with the
+    plume goes around (warm air beside the sphere's equator, measured 0.059 with the
     source at 1 after 8 s; slow cooling, so that it gets there)."""
     s = dataclasses.replace(SMALL, cooling=0.2)
     sphere = (Solid(shape="sphere", center=(0.0, 1.2, 0.0), radius=0.4),)

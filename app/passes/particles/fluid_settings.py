@@ -9,7 +9,10 @@ box walls are closed (free-slip) except the top when ``open_top``. See
 :mod:`app.passes.particles.fluid`.
 
 Defaults are sized for llvmpipe (2 cores): 32 x 48 x 32 cells of 6.25 cm over a 2 x 3 x 2 m
-box, 20 red-black Gauss-Seidel iterations (README, "The particles' fluid").
+box and 10 warm-started red-black Gauss-Seidel iterations, ~9 ms a step unloaded (advection
+~3 ms, an iteration ~0.4 ms). In a rising plume they leave max |div u| ~0.1 1/s (mean 0.004)
+against velocity gradients up to 9 1/s; 20 iterations leave 0.035 (0.0015). A GPU affords
+64-128 cells per axis and more iterations.
 """
 
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
@@ -63,9 +66,10 @@ class FluidSettings:
                        "the grid box's lower corner in simulation coordinates (world minus "
                        "the pass's origin), metres")
     hi: Vec3 = setting((1.0, 3.0, 1.0), BOX, "the grid box's upper corner, metres")
-    iterations: int = setting(20, Int(0, MAX_ITERATIONS),
-                              "pressure iterations per step (from a zero guess; 0: no "
-                              "projection); each costs about one pass over the cells")
+    iterations: int = setting(10, Int(0, MAX_ITERATIONS),
+                              "pressure iterations per step, each about one pass over the "
+                              "cells (0: none; the last step's pressure gradient is still "
+                              "subtracted with `warm_start`)")
     warm_start: bool = setting(True, Bool(),
                                "start each projection from the last step's pressure (false: "
                                "from 0; the pressure then is no state)")
