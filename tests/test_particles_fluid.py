@@ -44,6 +44,7 @@ SPHERE = (Solid(shape="sphere", center=(1000.3, 6.0, -1999.8), radius=0.45),)
 BOX = (Solid(shape="box", center=(999.5, 5.6, -2000.0), size=(0.5, 0.4, 0.7),
              rotation=(10.0, 30.0, -20.0)),)
 DT = 1.0 / 30.0
+COUNTS = (0, 5, 20, 80)
 
 
 @pytest.fixture
@@ -82,6 +83,7 @@ def test_settings_defaults_every_key_documented() -> None:
     assert s == FluidSettings()
     assert s.enabled and s.cells == (32, 48, 32) and s.solver == "rbgs"
     assert s.iterations == 10 and s.warm_start and s.open_top and s.vorticity == 0.0
+    assert s.relaxation == 1.6
     assert s.cell_size == (0.0625, 0.0625, 0.0625)
     for f in spec_fields(FluidSettings):
         assert len(f.metadata["spec"].doc) > 20, f.name
@@ -96,6 +98,7 @@ def test_settings_defaults_every_key_documented() -> None:
     ({"solver": "gauss"}, "particles.fluid.solver", '"jacobi", "rbgs"'),
     ({"iterations": -1}, "particles.fluid.iterations", "0..1000"),
     ({"max_speed": 0.0}, "particles.fluid.max_speed", "> 0"),
+    ({"relaxation": 2.0}, "particles.fluid.relaxation", "1..1.95"),
 ])
 def test_bad_settings_name_the_key(raw: dict, key: str, needle: str) -> None:
     with pytest.raises(SceneError) as err:
@@ -142,6 +145,7 @@ CASES = {
                            warm_start=False),
     "jacobi": dict(solver="jacobi"),
     "rbgs": dict(solver="rbgs"),
+    "rbgs plain": dict(solver="rbgs", relaxation=1.0),
     "jacobi vorticity": dict(solver="jacobi", vorticity=2.0),
     "rbgs vorticity closed": dict(solver="rbgs", vorticity=2.0, open_top=False),
     "rbgs dt 1 s": dict(solver="rbgs", vorticity=1.0),
@@ -185,21 +189,26 @@ def test_one_step_matches_the_float64_twin(build, case: str) -> None:
 def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(ctx) -> None:
     """One step from the same plume state (30 steps in, 16 x 24 x 16 cells), projected from
     p = 0 by 0, 5, 20, 80 iterations: |div u| (max and mean over the fluid cells) falls with
-    every count for both solvers, and red-black Gauss-Seidel ends lower than Jacobi at the
-    same count (measured max 0.336 -> 0.043 / 0.015 / 0.0040 Jacobi, 0.048 / 0.011 / 0.0026
-    red-black; mean 2.1e-3 -> 6.5e-4 Jacobi, 4.3e-4 red-black at 80)."""
+    every count for Jacobi, plain red-black Gauss-Seidel and the default over-relaxed one;
+    Gauss-Seidel ends lower than Jacobi at every count (mean; the max from 20), and
+    over-relaxation (1.6) lowers the max further. Measured max 0.381 -> 0.063 / 0.026 /
+    0.0071 Jacobi, 0.068 / 0.018 / 0.0042 Gauss-Seidel, 0.024 / 0.0052 / 0.0020 SOR."""
     s = dataclasses.replace(SMALL, warm_start=False)
-    rows = fl.divergence_rows(ctx, s, counts=(0, 5, 20, 80), repeats=1, warm_steps=30)
+    rows = fl.divergence_rows(ctx, dataclasses.replace(s, relaxation=1.0), counts=COUNTS,
+                              repeats=1, warm_steps=30)
+    rows += [dict(r, solver="sor") for r in fl.divergence_rows(
+        ctx, s, counts=COUNTS, solvers=("rbgs",), repeats=1, warm_steps=30)]
     by = {(r["solver"], r["iterations"]): r for r in rows}
-    for solver in ("jacobi", "rbgs"):
+    for solver in ("jacobi", "rbgs", "sor"):
         for key in ("max_div", "mean_div"):
-            seq = [by[solver, n][key] for n in (0, 5, 20, 80)]
+            seq = [by[solver, n][key] for n in COUNTS]
             assert all(a > b for a, b in itertools.pairwise(seq)), (solver, key, seq)
         assert by[solver, 80]["max_div"] < 0.02 * by[solver, 0]["max_div"]
     for n in (5, 20, 80):
         assert by["rbgs", n]["mean_div"] < by["jacobi", n]["mean_div"]
+        assert by["sor", n]["max_div"] < 0.7 * by["rbgs", n]["max_div"]
     for n in (20, 80):
-        assert by["rbgs", n]["max_div"] < by["jacobi", n]["max_div"]
+        assert by["rbgs", n]["max_div"] < 0.8 * by["jacobi", n]["max_div"]
 
 
 def test_warm_start_leaves_less_divergence(ctx) -> None:

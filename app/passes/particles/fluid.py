@@ -12,7 +12,8 @@ j + 1/2, k), temperature of cell (i, j, k)); entries outside an array's own rang
 One :meth:`FluidGrid.step`: advection (semi-Lagrangian, explicit Euler back-trace, trilinear,
 clamped) with velocity decay and cooling -> sources, buoyancy, speed clamp, boundaries ->
 vorticity confinement (``vorticity > 0``) -> divergence -> ``iterations`` Jacobi or red-black
-Gauss-Seidel sweeps from p = 0 -> u -= grad p. Between steps the state is the projected one.
+(over-relaxed) Gauss-Seidel sweeps from the last step's pressure (``warm_start``; else 0)
+-> u -= grad p. Between steps the state is the projected one.
 
 Boundaries: cells whose centre lies inside an occluder (``occluders_sdf < 0``) are solid; the
 faces beside them and on closed walls are fixed at zero normal velocity (free-slip: nothing
@@ -218,7 +219,8 @@ class FluidGrid:
             else:
                 for parity in (0, 1):
                     self._run("rbgs", ((nx + 1) // 2, ny, nz),
-                              {**common, PRESSURE: (p[0], "rw")}, u_parity=parity)
+                              {**common, PRESSURE: (p[0], "rw")}, u_parity=parity,
+                              u_omega=self.settings.relaxation)
         self._run("gradient", self.size, {STATE: (self.state, "rw"), INFO: (self.info, "r"),
                                           PRESSURE: (p[0], "r")})
 

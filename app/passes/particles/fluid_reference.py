@@ -304,12 +304,14 @@ def relax(p: np.ndarray, div: np.ndarray, geo: Geometry) -> np.ndarray:
     return (total - div) * geo.inv_diag
 
 
-def red_black(p: np.ndarray, div: np.ndarray, geo: Geometry) -> np.ndarray:
-    """One red-black Gauss-Seidel iteration (rbgs.comp): parity 0, then 1."""
+def red_black(p: np.ndarray, div: np.ndarray, geo: Geometry, omega: float = 1.0
+              ) -> np.ndarray:
+    """One red-black Gauss-Seidel iteration over-relaxed by ``omega`` (rbgs.comp): parity 0,
+    then 1."""
     i, j, k = np.meshgrid(*(np.arange(n) for n in geo.cells), indexing="ij")
     parity = (i + j + k) % 2
     for colour in (0, 1):
-        p = np.where(parity == colour, relax(p, div, geo), p)
+        p = np.where(parity == colour, p + omega * (relax(p, div, geo) - p), p)
     return p
 
 
@@ -340,6 +342,7 @@ def step(state: np.ndarray, geo: Geometry, s: FluidSettings, dt: float, spheres:
     div = divergence(f, geo)
     p = np.zeros(geo.cells) if pressure is None or not s.warm_start else pressure.copy()
     for _ in range(s.iterations if iterations is None else iterations):
-        p = relax(p, div, geo) if s.solver == "jacobi" else red_black(p, div, geo)
+        p = relax(p, div, geo) if s.solver == "jacobi" else red_black(p, div, geo,
+                                                                       s.relaxation)
     f = subtract(f, p, geo)
     return to_state(f, s.ambient), p

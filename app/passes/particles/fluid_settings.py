@@ -9,10 +9,11 @@ box walls are closed (free-slip) except the top when ``open_top``. See
 :mod:`app.passes.particles.fluid`.
 
 Defaults are sized for llvmpipe (2 cores): 32 x 48 x 32 cells of 6.25 cm over a 2 x 3 x 2 m
-box and 10 warm-started red-black Gauss-Seidel iterations, ~9 ms a step unloaded (advection
-~3 ms, an iteration ~0.4 ms). In a rising plume they leave max |div u| ~0.1 1/s (mean 0.004)
-against velocity gradients up to 9 1/s; 20 iterations leave 0.035 (0.0015). A GPU affords
-64-128 cells per axis and more iterations.
+box and 10 warm-started red-black Gauss-Seidel iterations over-relaxed by 1.6, ~9 ms a step
+unloaded (advection ~3 ms, an iteration ~0.4 ms). In a rising plume they leave max |div u|
+~0.02 1/s against velocity gradients up to 9 1/s (plain Gauss-Seidel: 0.13; 20 iterations:
+0.008). The mean (~0.002 1/s) hardly falls with more iterations: the smooth error modes of
+the pressure need a multigrid. A GPU affords 64-128 cells per axis and more iterations.
 """
 
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
@@ -74,8 +75,13 @@ class FluidSettings:
                                "start each projection from the last step's pressure (false: "
                                "from 0; the pressure then is no state)")
     solver: str = setting("rbgs", Choice(SOLVERS),
-                          "pressure solver: jacobi, or rbgs (red-black Gauss-Seidel: the same "
-                          "cost per iteration, faster convergence)")
+                          "pressure solver: jacobi, or rbgs (red-black Gauss-Seidel, "
+                          "over-relaxed by `relaxation`: ~1.3x the cost per iteration on "
+                          "llvmpipe, several times the convergence)")
+    relaxation: float = setting(1.6, Float(1.0, 1.95),
+                                "rbgs over-relaxation factor omega (p += omega (p_GS - p); 1: "
+                                "plain Gauss-Seidel); 1.6 needs ~4x fewer iterations than 1 "
+                                "for the same largest |div u| at 10-20 iterations here")
     buoyancy: float = setting(2.0, Float(-1e4, 1e4),
                               "upward acceleration per unit of temperature above `ambient`, "
                               "m/s^2 (temperatures in the emitters' units, 1 = a hot plume; "
