@@ -39,7 +39,7 @@ uniform float u_emitter_radius[MAX_EMITTERS];
 layout(std430) buffer ParticleCounters {
     uint nan_respawns;
     uint max_substeps_used;
-    uint substeps_total;
+    uint substeps_total;            // substeps beyond the first, summed
 };
 
 int particle_emitter(in int index)
@@ -151,8 +151,10 @@ void main()
                 collide(x, v);
             }
             v = (x - start) / lived;
-            atomicMax(max_substeps_used, uint(n));
-            atomicAdd(substeps_total, uint(n));
+            if (n > 1) {                // atomics cost ~8 ms per 200k on llvmpipe: only
+                atomicMax(max_substeps_used, uint(n));     // the particles that substep
+                atomicAdd(substeps_total, uint(n - 1));    // count (extra substeps)
+            }
             if (!(finite3(x) && finite3(v))) {
                 atomicAdd(nan_respawns, 1u);
                 gen += 1u;

@@ -9,7 +9,8 @@ as point sprites (``render = "sprites"``) or hands it to the voxel renderer (``"
 only the chosen path is built.
 
 Per-step counters (GL 4.3 storage buffer, summed over the steps since the last frame
-statistics): NaN/Inf states respawned, the largest and the total substep count.
+statistics): NaN/Inf states respawned, the largest substep count and the substeps beyond the
+first, summed over the particles.
 """
 
 from __future__ import annotations
@@ -96,6 +97,14 @@ class ParticleSimulation:
         from app.passes.particles.vortex import vortex_defines
 
         defines.update(vortex_defines(s.vortex))
+        self.bake = None
+        if s.vortex.baked:
+            from app.passes.occluders.geometry import occluder_uniforms
+            from app.passes.particles.vortex_bake import VortexBake
+
+            self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
+                                   occluder_uniforms(solids, self.origin), self.fluid)
+            defines["VORTEX_BAKED"] = 1
         self.program = build.program(vertex="particles/step.vert", defines=defines,
                                      varyings=VARYINGS)
         self.buffers = [build.res.buffer(f"particles/state{i}", reserve=nbytes)
@@ -175,12 +184,16 @@ class ParticleSimulation:
         dt = min(float(step.dt), self.settings.max_dt)
         if self.fluid is not None:
             self.fluid.step(dt, self.sources())
-            self.fluid.bind(self.program)
+            if self.bake is None:
+                self.fluid.bind(self.program)
         from app.passes.particles.vortex import vortex_uniforms
 
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed,
                                     **vortex_uniforms(self.settings.vortex, step.time,
                                                       self.seed, self.origin)})
+        if self.bake is not None:
+            self.bake.step(step.time, self.seed, self.origin)
+            self.bake.bind(self.program)
         self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
         src = self.current
         self.vaos[src].transform(self.buffers[1 - src], moderngl.POINTS,
@@ -209,8 +222,8 @@ class ParticleSimulation:
         """The counters since the last call (then zeroed)."""
         nan, top, total, _ = np.frombuffer(self.counter_buffer.read(), dtype=np.uint32)
         self.counter_buffer.write(np.zeros(4, dtype=np.uint32).tobytes())
-        return {"nan_respawns": float(nan), "max_substeps": float(top),
-                "substeps": float(total)}
+        return {"nan_respawns": float(nan), "max_substeps": float(max(top, 1)),
+                "extra_substeps": float(total)}
 
 
 class ParticlesPass:

@@ -54,7 +54,7 @@ import numpy as np
 
 from app.noise.ref_flow import flow3_grad, wrap_time, wrap_times
 from app.passes.occluders import geometry as geo
-from app.scene.kinds import Bool, Float, Int
+from app.scene.kinds import Bool, Float, Int, Vec
 from app.scene.schema import setting
 
 MAX_OCTAVES = 4                  # VORTEX_MAX_OCTAVES in glsl/particles/vortex.glsl
@@ -94,10 +94,22 @@ class VortexSettings:
                                    "ramped so the flow goes around it (speeds there grow like "
                                    "scale / d0: keep it >= scale / 2)")
 
+    grid: tuple[int, int, int] = setting((0, 0, 0), Vec(3, Int(0, 256)),
+                                         "bake the field once per step on this many cells "
+                                         "over the fluid box and sample it trilinearly "
+                                         "(0, 0, 0: evaluate it exactly at every particle "
+                                         "and RK stage); frozen over the step, not exactly "
+                                         "divergence-free: the interactive scenes' trade")
+
     @property
     def active(self) -> bool:
         """Whether the field moves anything (compiled in)."""
         return self.enabled and self.amplitude > 0.0
+
+    @property
+    def baked(self) -> bool:
+        """Whether the particles sample a baked grid instead of the exact field."""
+        return self.active and min(self.grid) > 0
 
 
 def finest_frequency(settings: VortexSettings) -> float:
