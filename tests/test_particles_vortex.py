@@ -181,7 +181,8 @@ def divergence_fd(points: np.ndarray, h: float, **kw) -> np.ndarray:
 
 def test_settings_keys_defaults_and_documentation() -> None:
     names = [f.name for f in spec_fields(vx.VortexSettings)]
-    assert names == ["enabled", "scale", "amplitude", "speed", "octaves", "ramp_distance"]
+    assert names == ["enabled", "scale", "amplitude", "speed", "octaves", "ramp_distance",
+                     "grid"]
     for f in spec_fields(vx.VortexSettings):
         assert len(f.metadata["spec"].doc) > 20, f.name
     ctx = Context("scene.toml", Path("."), (Path("."),))
