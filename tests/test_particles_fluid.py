@@ -7,8 +7,9 @@ Tolerances and why:
   1e-7. Float32 rounding (6e-8 relative) through the ~20 dependent operations of a
   back-trace and a trilinear sample, a few source / buoyancy terms and 7 pressure iterations
   (each a contraction, so errors do not grow); the twin gets the float32 state and source
-  uniforms the GPU gets. Measured <= 7e-7 of the largest velocity and 2.3e-7 of the largest
-  temperature.
+  uniforms the GPU gets. Measured <= 6e-7 of the largest velocity at dt = 0.1 s, 1.4e-6 at
+  dt = 1 s (back-traces across the grid), 2.3e-7 of the largest temperature, 5e-7 of the
+  largest pressure.
 * the cells' pressure diagonal: 1e-6 relative (one float32 division; measured 2.6e-8).
 * fluid_sample.glsl vs the twin's trilinear sampler of the same state: 2e-6 x max |u| on
   llvmpipe (it filters float textures with float weights; measured ~1e-7); elsewhere 5e-3 x

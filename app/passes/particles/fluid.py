@@ -9,11 +9,12 @@ j + 1/2, k), temperature of cell (i, j, k)); entries outside an array's own rang
 (0, temperature ambient). Particles sample it with ``glsl/particles/fluid_sample.glsl``
 (:meth:`FluidGrid.bind`).
 
-One :meth:`FluidGrid.step`: advection (semi-Lagrangian, explicit Euler back-trace, trilinear,
-clamped) with velocity decay and cooling -> sources, buoyancy, speed clamp, boundaries ->
-vorticity confinement (``vorticity > 0``) -> divergence -> ``iterations`` Jacobi or red-black
-(over-relaxed) Gauss-Seidel sweeps from the last step's pressure (``warm_start``; else 0)
--> u -= grad p. Between steps the state is the projected one.
+One :meth:`FluidGrid.step` (3 dispatches, 5 with vorticity, plus the iterations): advection
+(semi-Lagrangian, explicit Euler back-trace, trilinear, clamped) with velocity decay and
+cooling, buoyancy from the temperature at the step's start, the sources, the speed clamp and
+the boundaries, in one pass -> vorticity confinement (``vorticity > 0``) -> divergence ->
+``iterations`` Jacobi or red-black (over-relaxed) Gauss-Seidel sweeps from the last step's
+pressure (``warm_start``; else 0) -> u -= grad p. Between steps the state is the projected one.
 
 Boundaries: cells whose centre lies inside an occluder (``occluders_sdf < 0``) are solid; the
 faces beside them and on closed walls are fixed at zero normal velocity (free-slip: nothing
@@ -44,7 +45,7 @@ from app.passes.occluders.settings import Solid
 from app.passes.particles.fluid_settings import FluidSettings
 
 GROUP = (8, 4, 2)                # local_size of every kernel (glsl/particles/fluid/grid.glsl)
-MAX_FLUID_SOURCES = 32           # uniform array size in glsl/particles/fluid/forces.comp
+MAX_FLUID_SOURCES = 32           # uniform array size in glsl/particles/fluid/advect.comp
 MAX_TEMPERATURE = 1e30           # source temperatures are clamped to +- this (float32 safe)
 MAX_DT = 1e6                     # seconds; a longer step is an error, not a clamp
 SHADERS = ("advect", "divergence", "gradient")
