@@ -90,13 +90,11 @@ class Standalone:
     def params(self, dt: float | None = None) -> twin.StepParams:
         return twin.StepParams.of_simulation(self.sim, self.dt if dt is None else dt)
 
-    def field(self, index: int, dt: float | None = None, fluid: bool = True) -> twin.Field:
-        """The twin's field for step ``index`` (the fluid as the GPU step sampled it: call
-        after that step, the grid does not change until the next)."""
+    def field(self, index: int, dt: float | None = None) -> twin.Field:
+        """The twin's field for step ``index`` (the fluid and a baked grid as the GPU step
+        sampled them: call after that step, they do not change until the next)."""
         dt = self.dt if dt is None else dt
-        sampler = twin.FluidSampler.of(self.sim.fluid) if fluid and self.sim.fluid else None
-        return twin.scene_field(self.settings, index * dt, self.sim.seed, self.solids,
-                                fluid=sampler)
+        return twin.simulation_field(self.sim, index * dt)
 
     def twin_step(self, state: np.ndarray, index: int, dt: float | None = None,
                   **kwargs: Any) -> twin.StepResult:

@@ -114,7 +114,7 @@ void main()
     float life = in_vel_life.w;
     float age = in_pos_age.w + u_dt;
     uint gen = in_gen;
-    bool born_now = in_pos_age.w < 0.0 && age >= 0.0;
+    bool born_now = in_pos_age.w <= 0.0 && age >= 0.0;   // <=: born at t = 0 (age -0) too
     if (!(finite3(x) && finite3(v)) || isnan(age)) {
         atomicAdd(nan_respawns, 1u);
         gen += 1u;

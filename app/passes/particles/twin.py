@@ -11,7 +11,8 @@
    Euler, midpoint RK2 or classic RK4 through ``field(points, dt_offset)``, the push-out of the
    solids after every substep (the float64 SDF and normal of
    :mod:`app.passes.occluders.geometry`), and the velocity output ``(x - start) / T``;
-4. the counters (NaN/Inf respawns, the largest and the total substep count).
+4. the counters (NaN/Inf respawns, the largest substep count, the substeps beyond the first
+   summed over the particles: the shader counts only particles that substep).
 
 Positions, velocities and the field are float64; the decisions the shader takes in float32
 (``age = age + dt``, ``age >= life``, ``mod(age, life)``, the disk's basis branch, the substep
@@ -21,9 +22,12 @@ at an exact integer boundary).
 
 The field is a callable ``field(points (N, 3), dt_offset (N,) or float) -> (N, 3)`` in
 simulation coordinates (metres from the pass's origin), ``dt_offset`` seconds after the step's
-start; :func:`scene_field` builds the one the pass uses (drift + the vortex twin
+start; :func:`scene_field` builds the exact one (drift + the vortex twin
 :func:`app.passes.particles.vortex.vortex_velocity` + the grid fluid sampled from its velocity
-texture when one is given).
+texture when one is given), :func:`simulation_field` the one a
+:class:`~app.passes.particles.particles.ParticleSimulation` steps with, also when it bakes
+vortex + fluid on a grid (``[particles.vortex] grid``: the baked texture read back, sampled
+as GL LINEAR with clamp-to-edge, frozen over the step).
 """
 
 from __future__ import annotations
@@ -256,8 +260,9 @@ class StepResult:
     x: np.ndarray
     v: np.ndarray
     nan_respawns: int
-    max_substeps: int
-    substeps: int
+    max_substeps: int              # as the pass reports it: at least 1
+    substeps: int                  # all substeps taken
+    extra_substeps: int            # beyond the first, summed (the shader's counter)
     substep_counts: np.ndarray     # per particle (0: not advanced)
 
 
@@ -278,7 +283,7 @@ def step(state: np.ndarray, p: StepParams, field: Field,
     with np.errstate(invalid="ignore", over="ignore"):
         age = w + dt32
     gen = state["gen"].astype(_U32)
-    born_now = (w < 0) & (age >= 0)
+    born_now = (w <= 0) & (age >= 0)            # the shader: <= (age -0: born at t = 0)
     bad = ~(np.isfinite(pa[:, :3]).all(axis=1) & np.isfinite(vl[:, :3]).all(axis=1)) \
         | np.isnan(age)
     with np.errstate(invalid="ignore"):
@@ -326,7 +331,8 @@ def step(state: np.ndarray, p: StepParams, field: Field,
         out["vel_life"][:, :3] = v
     out["vel_life"][:, 3] = vl[:, 3]
     out["gen"] = gen
-    return StepResult(out, x, v, nan, int(counts.max(initial=0)), int(counts.sum()), counts)
+    return StepResult(out, x, v, nan, int(counts.max(initial=1)), int(counts.sum()),
+                      int(np.maximum(counts - 1, 0).sum()), counts)
 
 
 # -- the scene's field ---------------------------------------------------------------------------
@@ -354,6 +360,61 @@ def scene_field(settings: Any, time: float, seed: int, solids: Sequence[Any] = (
         return u
 
     return field
+
+
+def simulation_field(sim: Any, time: float) -> Field:
+    """The field ``sim`` (a :class:`ParticleSimulation`) advects by in the step starting at
+    scene time ``time``, read after that step: with a baked grid, drift + the grid (read back);
+    otherwise the exact field with the grid fluid's texture (read back) if it has one."""
+    if getattr(sim, "bake", None) is not None:
+        drift = np.asarray(sim.settings.drift, dtype=np.float64)
+        grid = BakedSampler.of(sim.bake)
+
+        def baked(points: np.ndarray, dt_offset: Any) -> np.ndarray:
+            return drift + grid(points)
+        return baked
+    fluid = FluidSampler.of(sim.fluid) if sim.fluid is not None else None
+    return scene_field(sim.settings, time, sim.seed, sim.solids, fluid=fluid)
+
+
+@dataclass(frozen=True)
+class BakedSampler:
+    """``particles_field`` with VORTEX_BAKED (``glsl/particles/field.glsl``) minus the drift:
+    the baked grid (z, y, x, 3) at uvw = (p - lo) / (hi - lo), GL LINEAR between texel centres
+    = cell centres, clamped to the edge texels beyond the box."""
+
+    values: np.ndarray         # (nz, ny, nx, 3)
+    lo: np.ndarray
+    hi: np.ndarray
+
+    @classmethod
+    def of(cls, bake: Any) -> BakedSampler:
+        """From a :class:`~app.passes.particles.vortex_bake.VortexBake` (reads it back)."""
+        f32 = lambda x: np.asarray(x, dtype=np.float32).astype(np.float64)  # noqa: E731
+        return cls(bake.values().astype(np.float64), f32(bake.lo), f32(bake.hi))
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        uvw = (np.asarray(points, dtype=np.float64) - self.lo) / (self.hi - self.lo)
+        size = np.array(self.values.shape[2::-1], dtype=np.float64)       # (nx, ny, nz)
+        return trilinear(self.values, uvw * size)
+
+
+def trilinear(texture: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """GL ``LINEAR`` filtering of a 3D texture with CLAMP_TO_EDGE: ``texture`` (D, H, W, C)
+    (z, y, x as GL stores it), ``coords`` (N, 3) texel-space positions (x, y, z), texel (i, j,
+    k)'s centre at (i + 0.5, j + 0.5, k + 0.5); float64 weights."""
+    tex = np.asarray(texture, dtype=np.float64)
+    top = np.array(tex.shape[2::-1], dtype=np.int64) - 1                    # (W, H, D) - 1
+    g = np.asarray(coords, dtype=np.float64) - 0.5
+    i0 = np.floor(g).astype(np.int64)
+    f = g - i0
+    out = np.zeros((len(g), tex.shape[3]))
+    for corner in range(8):
+        d = np.array([corner & 1, (corner >> 1) & 1, (corner >> 2) & 1])
+        i = np.clip(i0 + d, 0, top)
+        w = np.prod(np.where(d == 1, f, 1.0 - f), axis=1)
+        out += w[:, None] * tex[i[:, 2], i[:, 1], i[:, 0]]
+    return out
 
 
 @dataclass(frozen=True)
