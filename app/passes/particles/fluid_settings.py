@@ -80,8 +80,8 @@ class FluidSettings:
                           "llvmpipe, several times the convergence)")
     relaxation: float = setting(1.6, Float(1.0, 1.95),
                                 "rbgs over-relaxation factor omega (p += omega (p_GS - p); 1: "
-                                "plain Gauss-Seidel); 1.6 needs ~4x fewer iterations than 1 "
-                                "for the same largest |div u| at 10-20 iterations here")
+                                "plain Gauss-Seidel); in a plume on the default grid 10 "
+                                "iterations at 1.6 leave less divergence than 40 at 1")
     buoyancy: float = setting(2.0, Float(-1e4, 1e4),
                               "upward acceleration per unit of temperature above `ambient`, "
                               "m/s^2 (temperatures in the emitters' units, 1 = a hot plume; "
