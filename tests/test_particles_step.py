@@ -12,6 +12,7 @@ ulp, generations and the hash bit for bit.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from pathlib import Path
 
 import moderngl
@@ -186,7 +187,7 @@ def test_one_step_equals_the_twin_in_every_state(mixed, integrator: str) -> None
     compare(gpu, res, start)
     assert counters["nan_respawns"] == res.nan_respawns == np.count_nonzero(kind == 5)
     assert counters["max_substeps"] == res.max_substeps == 4          # the cap is reached
-    assert abs(counters["substeps"] - res.substeps) <= 1e-3 * res.substeps
+    assert abs(counters["extra_substeps"] - res.extra_substeps) <= 1e-3 * res.substeps
     assert 1.2 < res.substeps / np.count_nonzero(res.substep_counts) < 4.0
     # the states did what they should
     age = gpu["pos_age"][:, 3]
@@ -228,6 +229,72 @@ def test_one_step_with_the_grid_fluid_equals_the_twin(ctx) -> None:
     compare(gpu, res, start, 1.0 / 30.0)
     assert counters["nan_respawns"] == res.nan_respawns == 0
     assert counters["max_substeps"] == res.max_substeps
+
+
+BAKED_FLUID = FluidSettings(cells=(16, 24, 16), lo=(-1.6, 0.0, -1.6), hi=(1.6, 4.8, 1.6),
+                            iterations=10)
+
+
+def baked_settings(**kw) -> ParticlesSettings:
+    return settings(integrator="rk2", max_dt=0.1, fluid=BAKED_FLUID,
+                    vortex=VortexSettings(scale=0.6, amplitude=0.7, grid=(16, 24, 16)),
+                    emitters=(dataclasses.replace(EMITTERS[0], temperature=40.0),
+                              *EMITTERS[1:]), **kw)
+
+
+def test_one_step_with_the_baked_grid_equals_the_twin(ctx) -> None:
+    """vortex.grid bakes vortex + fluid once per step: the baked texture equals the exact
+    twin (vortex + fluid sampler) at the cell centres, and one step sampling it (GL LINEAR,
+    clamped beyond the box, frozen over the step) equals the twin's."""
+    with Standalone(ctx, baked_settings(), SOLIDS, seed=3, dt=1.0 / 30.0) as sa:
+        for _ in range(30):
+            sa.step()
+        start = sa.state()
+        sa.counters()
+        sa.step()
+        gpu = sa.state()
+        counters = sa.counters()
+        res = sa.twin_step(start, 30)
+        sim = sa.sim
+        want = twin.bake(sim.settings, 30 / 30.0, sim.seed, sim.solids,
+                         fluid=twin.FluidSampler.of(sim.fluid)).values
+        values = sim.bake.values().astype(np.float64)
+    assert np.abs(values - want).max() <= 2e-5 * np.abs(want).max()
+    compare(gpu, res, start, 1.0 / 30.0)
+    assert counters["nan_respawns"] == res.nan_respawns == 0
+    assert counters["max_substeps"] == res.max_substeps
+
+
+def test_the_baked_field_is_not_exactly_divergence_free(ctx) -> None:
+    """Trilinear interpolation of the divergence-free vortex on the particles scene's grid
+    (32 x 48 x 32 cells of 0.1 m over its fluid box; its vortex: scale 0.6 m, 2 octaves):
+    div u relative to |grad u| (RMS over 4000 points inside the box; central differences
+    h = 1e-4 m on the float64 twins): exact field 1.2e-7, baked 0.135 (0.245 with 0.2 m
+    cells, 0.066 with 0.05 m: first order in the cell size) - a pool advected through the
+    baked field is not incompressible."""
+    s = settings(integrator="rk2", vortex=VortexSettings(scale=0.6, amplitude=0.7,
+                                                         grid=(32, 48, 32)),
+                 fluid=dataclasses.replace(BAKED_FLUID, enabled=False))
+    with Standalone(ctx, s, (), seed=3, dt=1.0 / 30.0) as sa:
+        sa.step()
+        baked = twin.BakedSampler.of(sa.sim.bake)
+        exact = twin.scene_field(s, 0.0, sa.sim.seed)
+    rng = np.random.default_rng(9)
+    lo, hi = np.asarray(BAKED_FLUID.lo), np.asarray(BAKED_FLUID.hi)
+    x = rng.uniform(lo + 0.3, hi - 0.3, (4000, 3))
+    h = 1e-4
+
+    def gradient(f) -> np.ndarray:
+        cols = [(f(x + h * e) - f(x - h * e)) / (2 * h) for e in np.eye(3)]
+        return np.stack(cols, axis=-1)                       # [n, component, axis]
+
+    ratios = {}
+    for name, f in (("exact", lambda p: exact(p, 0.0)), ("baked", baked)):
+        g = gradient(f)
+        div = np.trace(g, axis1=1, axis2=2)
+        ratios[name] = float(np.sqrt(np.mean(div ** 2) / np.mean(np.sum(g ** 2, axis=(1, 2)))))
+    assert ratios["exact"] < 1e-5
+    assert 0.05 < ratios["baked"] < 0.3, ratios
 
 
 def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
@@ -280,3 +347,255 @@ def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
     assert np.all(np.abs(np.sum(d[disk] * p.normal[k[disk]], axis=1)) < 1e-6)
     assert np.all(r[p.shape[k] == 0] < 1e-6)
     assert set(np.unique(k)) == {0, 1, 2, 3}
+
+
+# -- convergence -------------------------------------------------------------------------------
+
+def test_convergence_orders_on_the_gpu(ctx) -> None:
+    """Euler, RK2, RK4 through transform feedback against RK4 at dt_min / 16 over T = 2 s
+    from the same start (1024 particles, vortex only, no respawn, no solids, no substeps).
+    ``turning`` field (scale 1 m, 0.3 m/s, clock speed 8: particles move a tenth of a noise
+    cell): orders 1, 2, 4 within 0.3, fitted over the 3 smallest of dt = 2 s / (10, 14, 20,
+    28, 40) whose error is >= 10x the float32 floor (RK4 at dt_min / 8 against the reference,
+    7e-7 m): Euler and RK2 over dt 0.05-0.1, RK4 over 0.071-0.14 (at 0.05 it is within 4x
+    the floor); measured 1.00, 2.00, 3.95. ``scene`` field (the particles scene's vortex,
+    exact, 0.7 m/s: particles cross many noise cells), dt = 2 s / (20 .. 80): RK2 2 within
+    0.3 (measured 1.82 over dt 0.025-0.05), RK4 limited to ~3 (measured 3.36) - the curl of
+    C2 noise is C1 and every lattice plane a step crosses costs O(h^3) (the float64 twin: 3.6
+    -> 3.0 from dt 0.2 to 0.006 in a 0.4 m/s field)."""
+    from app.analysis import sweeps_particles as sp
+
+    dts = [sp.T / n for n in sp.CONVERGENCE_STEPS[True]]
+    turning = sp.convergence(ctx, "turning", 1024, dts)
+    for i, want in sp.EXPECTED_ORDER.items():
+        assert abs(turning["order"][i] - want) <= sp.ORDER_TOL, (i, turning["order"][i])
+        assert len(turning["fit"][i]) == sp.FIT_POINTS
+        errors = turning["errors"][i]
+        assert all(b < a for a, b in itertools.pairwise(errors))
+    assert turning["floor"] < 1e-5
+    scene = sp.convergence(ctx, "scene", 1024, [sp.T / n for n in (20, 28, 40, 57, 80)],
+                           integrators=("rk2", "rk4"))
+    assert abs(scene["order"]["rk2"] - 2.0) <= sp.ORDER_TOL
+    assert 2.7 <= scene["order"]["rk4"] <= 3.7
+
+
+# -- scenes through the host -------------------------------------------------------------------
+
+def scene_text(count: int = 20_000, rate: float = 5000.0, extra: str = "") -> str:
+    """The bundled particles scene with a smaller pool (the same 4 s lifetimes)."""
+    from app import paths
+
+    text = (paths.SCENES_ROOT / "particles.toml").read_text()
+    assert "count = 200000" in text and "rate = 50000.0" in text
+    text = text.replace("count = 200000", f"count = {count}")
+    text = text.replace("rate = 50000.0", f"rate = {rate!r}")
+    return text.replace("size = [640, 360]", "size = [96, 54]") + extra
+
+
+def load_text(tmp_path: Path, text: str, name: str = "scene.toml"):
+    from app.scene.config import load_scene
+
+    path = tmp_path / name
+    path.write_text(text)
+    return load_scene(str(path)), path
+
+
+def particles_pass(host):
+    return next(p for spec, p, _ in host.passes if spec.name == "particles")
+
+
+def test_after_500_steps_no_particle_is_inside_an_occluder_and_they_pass_the_ball(
+        ctx, tmp_path: Path) -> None:
+    """The particles scene (10,000 particles, its fluid, baked vortex, ball and ground)
+    stepped 500 times (16.7 s): every born particle outside both solids (SDF >= -1e-4 m), and
+    the plume goes around the ball: particles beside it at its height and above its top
+    (with 20,000: ~2900 above 1.9 m at frame 500, nearly all off the axis - a wake)."""
+    from tests.scenes import hosted
+
+    cfg, _ = load_text(tmp_path, scene_text(count=10_000, rate=2500.0))
+    with hosted(ctx, cfg) as host:
+        host.frame(500)
+        sim = particles_pass(host).simulation
+        state = sim.state()
+        counters = particles_pass(host).counters()
+    born = state["pos_age"][:, 3] >= 0
+    x = state["pos_age"][born, :3].astype(np.float64)
+    assert np.isfinite(x).all() and born.mean() > 0.99
+    sdf = geo.occluders_sdf(twin.relative_solids(sim.solids, sim.origin), x)
+    assert sdf.min() >= -1e-4, sdf.min()
+    r = np.hypot(x[:, 0], x[:, 2])
+    above = x[:, 1] > 1.9                                  # higher than the ball's top
+    beside = (np.abs(x[:, 1] - 1.5) < 0.2) & (r > 0.4) & (r < 0.8)
+    assert above.sum() > 500 and beside.sum() > 500, (above.sum(), beside.sum())
+    assert counters["nan_respawns"] == 0
+
+
+def test_frame_n_is_the_same_whatever_came_before(ctx, tmp_path: Path) -> None:
+    """Frame 24's pool after frames 0..23, alone from a reset, and rewound from a snapshot
+    (snapshot_every = 8: frames 24, then 13, then 24 again) is the same bit for bit, and so
+    is its image; the demo shows host.frame's state (the same code path)."""
+    from tests.scenes import hosted
+
+    cfg, _ = load_text(tmp_path, scene_text())
+    with hosted(ctx, cfg) as host:
+        for i in range(25):
+            host.frame(i)
+        seq, seq_rgb = particles_pass(host).simulation.state(), host.read_rgb()
+    with hosted(ctx, cfg) as host:
+        host.frame(24)
+        alone, alone_rgb = particles_pass(host).simulation.state(), host.read_rgb()
+    cfg8, _ = load_text(tmp_path, scene_text(extra="").replace(
+        "seed = 13", "seed = 13\nsnapshot_every = 8"), "snap.toml")
+    with hosted(ctx, cfg8) as host:
+        host.frame(24)
+        host.frame(13)
+        assert host.stepper.last.restored == 8
+        mid = particles_pass(host).simulation.state()
+        host.frame(24)
+        assert host.stepper.last.restored is None and host.stepper.last.steps == 11
+        snap = particles_pass(host).simulation.state()
+    with hosted(ctx, cfg) as host:
+        host.frame(13)
+        assert mid.tobytes() == particles_pass(host).simulation.state().tobytes()
+    assert seq.tobytes() == alone.tobytes() == snap.tobytes()
+    assert np.array_equal(seq_rgb, alone_rgb)
+    assert (seq["pos_age"][:, 3] >= 0).sum() > 1000          # something was simulated
+
+
+def test_frame_n_is_the_same_in_two_processes(ctx, tmp_path: Path) -> None:
+    """``noisefx capture --frame 20`` in two subprocesses writes the same PNG, equal to the
+    frame rendered here."""
+    from tests.scenes import hosted, read_png, run_cli
+
+    cfg, path = load_text(tmp_path, scene_text())
+    images = []
+    for k in range(2):
+        out = tmp_path / f"out{k}"
+        result = run_cli("capture", str(path), "--frame", "20", "--out", str(out))
+        assert result.returncode == 0, result.stderr
+        images.append(read_png(out / "frame_00020.png"))
+    with hosted(ctx, cfg) as host:
+        host.frame(20)
+        here = host.read_rgb()
+    assert np.array_equal(images[0], images[1])
+    assert np.array_equal(images[0], here)
+    assert images[0].max() > images[0].min()
+
+
+# -- stiff and extreme -------------------------------------------------------------------------
+
+def test_dt_zero_moves_and_ages_nothing(mixed) -> None:
+    """A step of dt = 0 leaves a finite pool (every state but NaN/Inf) bit for bit as it was
+    and counts nothing."""
+    sa = mixed()
+    pool, kind = mixed_state(sa)
+    bad = kind == 5
+    pool["pos_age"][bad] = (0.1, 0.5, -0.2, 0.3)
+    pool["vel_life"][bad, :3] = 0.0
+    sa.write(pool)
+    sa.counters()
+    sa.step(0.0, index=3)
+    assert sa.state().tobytes() == pool.tobytes()
+    assert sa.counters() == {"nan_respawns": 0.0, "max_substeps": 1.0, "extra_substeps": 0.0}
+
+
+def test_dt_one_second_is_clamped_to_max_dt(ctx, tmp_path: Path) -> None:
+    """fps = 1: the host steps 1 s, the particles 0.1 s (max_dt): ages, births and the
+    motion match the twin's step of 0.1 s."""
+    from tests.scenes import hosted
+
+    cfg, _ = load_text(tmp_path, scene_text(count=2000, rate=500.0).replace(
+        "fps = 30.0", "fps = 1.0"))
+    with hosted(ctx, cfg) as host:
+        host.frame(3)
+        sim = particles_pass(host).simulation
+        start = sim.state()
+        host.frame(4)
+        got = sim.state()
+        field = twin.simulation_field(sim, 3.0)
+        res = twin.step(start, twin.StepParams.of_simulation(sim, 1.0), field)
+    assert twin.StepParams.of_simulation(sim, 1.0).dt == pytest.approx(0.1)
+    alive = start["pos_age"][:, 3] >= 0
+    assert np.all(got["pos_age"][alive, 3] - start["pos_age"][alive, 3] <= 0.1 + 1e-6)
+    compare(got, res, start, 0.1)
+    assert np.isfinite(got["pos_age"]).all()
+
+
+def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:
+    """drift [1e4, 0, 0] m/s: every particle finite, moved ~1e4 m/s x its time, substeps at
+    max_substeps, and equal to the twin."""
+    sa = mixed(drift=(1e4, 0.0, 0.0))
+    start, _ = mixed_state(sa)
+    sa.write(start)
+    sa.counters()
+    sa.step(DT, index=2)
+    got, counters = sa.state(), sa.counters()
+    res = sa.twin_step(start, 2, DT)
+    assert np.isfinite(got["pos_age"][:, :3]).all() and np.isfinite(got["vel_life"]).all()
+    assert counters["max_substeps"] == 4 == res.max_substeps
+    moved = res.substep_counts > 0
+    assert np.all(res.substep_counts[moved] == 4)
+    vx = got["vel_life"][moved, 0]
+    assert np.all(np.abs(vx - 1e4) < 50.0)            # + the vortex, the solids' push-out
+    compare(got, res, start)
+
+
+def test_nan_in_the_buffer_is_respawned_and_counted_by_the_pass(ctx, tmp_path: Path) -> None:
+    from tests.scenes import hosted
+
+    cfg, _ = load_text(tmp_path, scene_text(count=5000, rate=1250.0))
+    with hosted(ctx, cfg) as host:
+        host.frame(10)
+        p = particles_pass(host)
+        p.counters()
+        state = p.simulation.state()
+        hit = np.array([3, 17, 1000, 4999])
+        state["pos_age"][hit[:2], 0] = np.nan
+        state["vel_life"][hit[2], 2] = np.inf
+        state["pos_age"][hit[3], 3] = np.nan
+        p.simulation.buffers[p.simulation.current].write(state.tobytes())
+        host.frame(11)
+        counters = p.counters()
+        after = p.simulation.state()
+    assert counters["nan_respawns"] == len(hit)
+    assert np.isfinite(after["pos_age"]).all() and np.isfinite(after["vel_life"]).all()
+    assert np.all(after["gen"][hit] == state["gen"][hit] + 1)
+    assert np.all(after["pos_age"][hit, 3] == 0.0)
+
+
+def test_one_particle(ctx) -> None:
+    s = settings(count=1, emitters=(Emitter(shape="sphere", center=ORIGIN, radius=0.2,
+                                            rate=10.0),))
+    with Standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
+        for _ in range(40):
+            start = sa.state()
+            sa.step()
+        got = sa.state()
+        res = sa.twin_step(start, 39)
+    assert np.isfinite(got["pos_age"]).all() and got["pos_age"][0, 3] >= 0
+    compare(got, res, start, 1 / 30)
+
+
+def test_two_million_particles(ctx) -> None:
+    """The largest pool (2,000,000, 72 MB per state buffer) builds and steps (the exact
+    vortex: one step takes ~1 s on llvmpipe); a pool over the buffer limit is a
+    ParticleError naming it."""
+    from app.passes.particles import particles as pp
+
+    s = settings(count=2_000_000, vortex=VortexSettings(scale=0.6, amplitude=0.35))
+    with Standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
+        for _ in range(3):
+            sa.step()
+        got = sa.state()
+        counters = sa.counters()
+    born = got["pos_age"][:, 3] >= 0
+    # born in 3 steps of 1/30 s at 6000 particles/s (+ the first of each emitter, at t = 0)
+    assert abs(born.sum() - 600) <= 8 and np.isfinite(got["pos_age"]).all()
+    assert counters["nan_respawns"] == 0 and counters["max_substeps"] >= 1
+    limit = pp.MAX_BUFFER_BYTES
+    try:
+        pp.MAX_BUFFER_BYTES = 1 << 26                      # 64 MiB: 2M particles need 68
+        with pytest.raises(pp.ParticleError, match="64 MiB"):
+            Standalone(ctx, s, SOLIDS)
+    finally:
+        pp.MAX_BUFFER_BYTES = limit

@@ -399,6 +399,30 @@ class BakedSampler:
         return trilinear(self.values, uvw * size)
 
 
+def bake_centres(cells: Sequence[int], lo: Any, hi: Any) -> np.ndarray:
+    """Simulation coordinates of the baked grid's cell centres, (nz * ny * nx, 3) in the
+    texture's order (x fastest): ``lo + (c + 1/2) / cells (hi - lo)``."""
+    nx, ny, nz = (int(c) for c in cells)
+    k, j, i = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    c = np.stack([i, j, k], axis=-1).reshape(-1, 3) + 0.5
+    lo, hi = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
+    return lo + c / np.asarray([nx, ny, nz], dtype=np.float64) * (hi - lo)
+
+
+def bake(settings: Any, time: float, seed: int, solids: Sequence[Any] = (),
+         fluid: Callable[[np.ndarray], np.ndarray] | None = None) -> BakedSampler:
+    """The twin of ``glsl/particles/vortex_bake.comp``: the exact vortex (+ ``fluid``) at the
+    cell centres of ``settings.vortex.grid`` over the fluid box at the step's start."""
+    s = settings
+    centres = bake_centres(s.vortex.grid, s.fluid.lo, s.fluid.hi)
+    exact = scene_field(dataclasses.replace(s, drift=(0.0, 0.0, 0.0)), time, seed, solids,
+                        fluid=fluid)
+    nx, ny, nz = s.vortex.grid
+    return BakedSampler(exact(centres, 0.0).reshape(nz, ny, nx, 3),
+                        np.asarray(s.fluid.lo, dtype=np.float64),
+                        np.asarray(s.fluid.hi, dtype=np.float64))
+
+
 def trilinear(texture: np.ndarray, coords: np.ndarray) -> np.ndarray:
     """GL ``LINEAR`` filtering of a 3D texture with CLAMP_TO_EDGE: ``texture`` (D, H, W, C)
     (z, y, x as GL stores it), ``coords`` (N, 3) texel-space positions (x, y, z), texel (i, j,
