@@ -7,12 +7,13 @@ convergence order (expect ~ 1, 2, 4). A stiff case (high-frequency, high-amplitu
 field): Euler without substeps drifts or blows up, the adaptive scheme stays bounded - both in
 the table. Also fluid: divergence after projection against iteration count and ms."
 
-Convergence (``kind = convergence``): particles start uniform in [-1, 1]^3 (age 0, lifetimes
+Convergence (``kind = convergence``): particles start uniform in [-1, 1]^3 (alive, lifetimes
 far beyond T: nobody respawns), are stepped through transform feedback by dt for T = 2 s
 (no substeps: ``max_substeps = 1``, so the integrator alone is measured) in a vortex-only
 field (no drift, no fluid, no solids), and compared with the reference: the GPU's RK4 at
 dt_min / 16 from the same start (:data:`CONVERGENCE_DTS`). Two fields: ``scene`` = the
-``particles`` scene's vortex (scale 0.6 m, amplitude 0.35 m/s, 2 octaves, clock speed 1), and
+``particles`` scene's vortex, exact (not baked; scale 0.6 m, amplitude 0.7 m/s, 2 octaves,
+clock speed 1), and
 ``turning`` (scale 1 m, amplitude 0.3 m/s, clock speed 8: eddies turning fast in place, so
 the error comes from the field's change in time more than from particles crossing noise
 cells). The flow noise is C2 in space (quintic fade), so the velocity (its curl) is only C1:
@@ -46,6 +47,7 @@ step with each solver and iteration count; max/mean |div u| after it and the ste
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import statistics
@@ -85,11 +87,16 @@ COLUMNS = ("ms_step", "steps", "mean_err", "max_err", "floor", "fit", "order",
 
 
 def field_settings(name: str) -> Any:
-    """The vortex of each study (``scene``, ``turning``, ``stiff``)."""
+    """The vortex of each study: ``scene`` (the bundled particles scene's, exact: not baked),
+    ``turning``, ``stiff``."""
     from app.passes.particles.vortex import VortexSettings
 
-    return {"scene": VortexSettings(scale=0.6, amplitude=0.35, octaves=2, speed=1.0),
-            "turning": VortexSettings(scale=1.0, amplitude=0.3, octaves=2, speed=8.0),
+    if name == "scene":
+        from app.scene.config import load_scene
+
+        vortex = load_scene("particles").passes["particles"].vortex
+        return dataclasses.replace(vortex, grid=(0, 0, 0))
+    return {"turning": VortexSettings(scale=1.0, amplitude=0.3, octaves=2, speed=8.0),
             "stiff": VortexSettings(scale=0.2, amplitude=2.0, octaves=2, speed=1.0)}[name]
 
 
@@ -107,11 +114,12 @@ def pool_settings(vortex: Any, integrator: str, count: int, max_substeps: int = 
 
 
 def start_state(count: int, half: float = 1.0, seed: int = 3) -> np.ndarray:
-    """``count`` particles uniform in [-half, half]^3, age 0 (moving from the first step),
-    lifetime LIFE."""
+    """``count`` particles uniform in [-half, half]^3, alive (age 1 s: an age <= 0 means not
+    placed yet - the step spawns them at the emitter), lifetime LIFE."""
     rng = np.random.default_rng(seed)
     state = np.zeros(count, dtype=twin.STATE_DTYPE)
     state["pos_age"][:, :3] = rng.uniform(-half, half, (count, 3))
+    state["pos_age"][:, 3] = 1.0
     state["vel_life"][:, 3] = LIFE
     return state
 
@@ -236,7 +244,7 @@ def stiff(ctx: Any, integrator: str, adaptive: bool, count: int, duration: float
            "dispersion": dispersion_index(x, lam / 2), "start_dispersion":
            dispersion_index(start["pos_age"][:, :3].astype(np.float64), lam / 2),
            "nan_respawns": int(counters["nan_respawns"]), "finite": bool(np.isfinite(x).all()),
-           "substeps_mean": counters["substeps"] / moving,
+           "substeps_mean": 1.0 + counters["extra_substeps"] / moving,
            "substeps_max": int(counters["max_substeps"])}
     out["bounded"] = bool(out["err1_mean_lambda"] <= BOUNDED_ERROR
                           and out["dispersion"] <= BOUNDED_INDEX
@@ -451,8 +459,9 @@ register(Sweep(
         "(app.analysis.bench_particles.Standalone; renderer in the header). Convergence rows "
         f"(`kind = convergence`): {CONVERGENCE_COUNT[False]} particles (--quick "
         f"{CONVERGENCE_COUNT[True]}) uniform in [-1, 1]^3, T = {T:g} s, no substeps, "
-        "vortex only; `field` `scene` = the particles scene's vortex (scale 0.6 m, amplitude "
-        "0.35 m/s, 2 octaves), `turning` = scale 1 m, amplitude 0.3 m/s, clock speed 8. "
+        "vortex only; `field` `scene` = the particles scene's vortex, exact (scale 0.6 m, "
+        "amplitude 0.7 m/s, 2 octaves; its `grid` bake is left out), `turning` = scale 1 m, "
+        "amplitude 0.3 m/s, clock speed 8. "
         "`mean_err` / `max_err`: |x - x_ref| over the particles, metres, against RK4 at "
         "dt_min / 16 (the `reference` row); `floor`: RK4 at dt_min / 8 against it (float32 "
         f"round-off); `fit`: the row is one of the {FIT_POINTS} smallest dts with error >= "
