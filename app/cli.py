@@ -176,7 +176,8 @@ def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> No
                        help="8 or 16 bits per channel (16: grayscale only)")
     noise.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
 
-    bench = sub.add_parser("bench", help="benchmarks (noise speed, noise precision, scenes)",
+    bench = sub.add_parser("bench", help="benchmarks (noise speed, noise precision, scenes, "
+                           "particles)",
                            description="Measure on this renderer; print a table (--json: JSON).")
     what = bench.add_subparsers(dest="bench", metavar="WHAT", parser_class=_Parser)
     what.required = True
@@ -212,7 +213,19 @@ def _add_noise_parsers(sub: argparse._SubParsersAction, backend_help: str) -> No
     scenes.add_argument("--size", type=_parse_size, help="override render.size")
     scenes.add_argument("--set", dest="sets", action="append", default=[],
                         metavar="SECTION.KEY=V", help="override a key in every scene")
-    for p in (speed, precision, scenes):
+    particles = what.add_parser("particles", help="ms per step of the particle pool: "
+                                "transform feedback vs the numpy twin",
+                                description="Step the particles scene's pool through transform "
+                                "feedback and through the same step vectorised in numpy "
+                                "(app/passes/particles/twin.py: same field, same integrator) "
+                                "and print both ms per step and their ratio.")
+    particles.add_argument("--count", type=_positive, default=200_000,
+                           help="particles in the pool (default 200000)")
+    particles.add_argument("--no-fluid", dest="fluid", action="store_false",
+                           help="only the exact vortex row (no rows with the grid fluid)")
+    particles.add_argument("--set", dest="sets", action="append", default=[],
+                           metavar="SECTION.KEY=V", help="override a key of the particles scene")
+    for p in (speed, precision, scenes, particles):
         p.add_argument("--json", action="store_true", help="print JSON")
         p.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
 
@@ -392,11 +405,27 @@ def cmd_bench_scenes(args: argparse.Namespace) -> int:
         gl.release()
 
 
+def cmd_bench_particles(args: argparse.Namespace) -> int:
+    from app.analysis.bench_particles import bench, scene_settings, table
+
+    scene_settings(args.count, args.fluid, sets=args.sets)   # validate before making a context
+    gl = create_headless(args.backend)
+    try:
+        report = bench(gl.ctx, gl.renderer, args.count, args.sets, args.fluid,
+                       progress=lambda text: print(f"  {text}", file=sys.stderr))
+        print(json.dumps(report.as_json(), indent=2) if args.json else table(report))
+        return 0
+    finally:
+        gl.release()
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from app.noise.registry import REGISTRY
 
     if args.bench == "scenes":
         return cmd_bench_scenes(args)
+    if args.bench == "particles":
+        return cmd_bench_particles(args)
 
     for name in getattr(args, "functions", None) or []:
         if name not in REGISTRY:

@@ -3,13 +3,15 @@ against the same step vectorised in numpy (:mod:`app.passes.particles.twin`) on 
 machine, in one run.
 
 Both sides step the same pool in the same field with the same integrator: the scene
-``particles`` pool (200,000 particles on its disk emitter, RK2, up to 4 CFL substeps), in
-the vortex field + drift and, for a second row, with the grid fluid as well (its velocity
-texture read back once for the twin, sampled trilinearly; the grid's own step is not timed on
-either side - it is the same work for both). Each side starts from the same state: the pool
-after ``warm`` GPU steps (so every particle is born and moving). GPU: wall clock around
-``ctx.finish()`` per step, median; numpy: wall clock per :func:`twin.step`, median (the twin
-is float64 and single-threaded numpy).
+``particles`` pool (200,000 particles on its disk emitter, RK2, up to 4 CFL substeps, its ball
+and ground), in three fields (:data:`ROWS`): the scene's own (vortex + grid fluid baked on a
+grid once per step, one trilinear fetch per RK stage; the twin bakes the same grid from the
+exact float64 field), the exact vortex + the grid fluid (its velocity texture read back once
+for the twin), and the exact vortex alone. The grid fluid's own step is timed on neither
+side (the same work for both; ``noisefx report particles`` has its ms). Each side starts from
+the same state: the pool after ``warm`` GPU steps (every particle born and moving). GPU: wall
+clock around ``ctx.finish()`` per step, median; numpy: wall clock per :func:`twin.step`
+(after :func:`twin.bake` for the baked field), median (float64, single-threaded numpy).
 
 :class:`Standalone` is also what the particles' tests and sweep use: a
 :class:`ParticleSimulation` outside a scene (its own resources, a framebuffer bound for the
@@ -140,10 +142,15 @@ class BenchReport:
                 "rows": [r.as_json() for r in self.rows]}
 
 
-def scene_settings(count: int | None = None, fluid: bool = True, sets: Sequence[str] = ()
-                   ) -> tuple[Any, tuple[Any, ...], float]:
-    """The bundled ``particles`` scene's (settings, solids, dt), ``count`` particles, the
-    fluid on or off."""
+ROWS = (("scene: baked vortex + fluid", True, True),     # (name, fluid, baked)
+        ("exact vortex + fluid", True, False),
+        ("exact vortex", False, False))
+
+
+def scene_settings(count: int | None = None, fluid: bool = True, baked: bool | None = None,
+                   sets: Sequence[str] = ()) -> tuple[Any, tuple[Any, ...], float]:
+    """The bundled ``particles`` scene's (settings, solids, dt) with ``count`` particles, the
+    fluid on or off, the vortex baked on its grid or exact (None: as the scene says)."""
     from app.scene.config import apply_sets, load_scene
 
     cfg = apply_sets(load_scene("particles"), list(sets))
@@ -152,6 +159,8 @@ def scene_settings(count: int | None = None, fluid: bool = True, sets: Sequence[
         s = dataclasses.replace(s, count=int(count))
     if not fluid:
         s = dataclasses.replace(s, fluid=dataclasses.replace(s.fluid, enabled=False))
+    if baked is False:
+        s = dataclasses.replace(s, vortex=dataclasses.replace(s.vortex, grid=(0, 0, 0)))
     occ = cfg.passes.get("occluders")
     return s, tuple(occ.solids) if occ is not None else (), 1.0 / cfg.render.fps
 
@@ -170,13 +179,18 @@ def _median_ms(work: Callable[[], object], repeats: int, finish: Callable[[], No
 def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: float,
               gpu_steps: int = GPU_STEPS, numpy_steps: int = NUMPY_STEPS,
               warm: int = WARM_STEPS) -> BenchRow:
-    """GPU and numpy ms per step of ``settings``' pool, from the state after ``warm`` steps."""
+    """GPU and numpy ms per step of ``settings``' pool, from the state after ``warm`` steps.
+
+    Both sides do the particles' step: with a baked grid that includes the bake (the GPU's
+    compute pass; the twin's exact field at the cell centres, :func:`twin.bake`); the grid
+    fluid's own step is left out of both (its texture is read once for the twin)."""
     with Standalone(ctx, settings, solids, seed=7, dt=dt) as sa:
         for _ in range(warm):
             sa.step()
         ctx.finish()
         start, index = sa.state(), sa.index
-        fluid = sa.sim.fluid
+        sim = sa.sim
+        fluid = sim.fluid
         if fluid is not None:                      # the grid's step is not what is compared
             fluid_step = fluid.step
             fluid.step = lambda *a, **k: None      # type: ignore[method-assign]
@@ -185,10 +199,21 @@ def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: flo
         finally:
             if fluid is not None:
                 fluid.step = fluid_step            # type: ignore[method-assign]
-        params, field = sa.params(), sa.field(index)
+        params = sa.params()
+        t = index * dt
+        sampler = twin.FluidSampler.of(fluid) if fluid is not None else None
         results: list[twin.StepResult] = []
-        cpu = _median_ms(lambda: results.append(twin.step(start, params, field)), numpy_steps,
-                         lambda: None)
+
+        def numpy_step() -> None:
+            if sim.bake is not None:
+                grid = twin.bake(settings, t, sim.seed, solids, fluid=sampler)
+                drift = np.asarray(settings.drift, dtype=np.float64)
+                field: twin.Field = lambda p, off: drift + grid(p)  # noqa: E731
+            else:
+                field = twin.scene_field(settings, t, sim.seed, solids, fluid=sampler)
+            results.append(twin.step(start, params, field))
+
+        cpu = _median_ms(numpy_step, numpy_steps, lambda: None)
         counts = results[-1].substep_counts
         moving = counts[counts > 0]
         return BenchRow(name, settings.count, settings.integrator, gpu, cpu,
@@ -197,13 +222,16 @@ def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: flo
 
 def bench(ctx: Any, renderer: str, count: int = 200_000, sets: Sequence[str] = (),
           fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
-    """The rows: vortex + drift, and (``fluid``) vortex + drift + the grid fluid."""
+    """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
     rows = []
-    for with_fluid in (False, True) if fluid else (False,):
-        name = "vortex + fluid" if with_fluid else "vortex"
+    for name, with_fluid, baked in ROWS:
+        if with_fluid and not fluid:
+            continue
         if progress:
             progress(name)
-        s, solids, dt = scene_settings(count, with_fluid, sets)
+        s, solids, dt = scene_settings(count, with_fluid, None if baked else False, sets)
+        if baked and not s.vortex.baked:
+            continue                                # the scene (or --set) does not bake
         rows.append(bench_row(ctx, name, s, solids, dt))
     return BenchReport(renderer, rows)
 
