@@ -2,8 +2,9 @@
 // One simulation step of one particle, captured by transform feedback into the other buffer.
 // State: position (simulation coordinates, metres) + age, velocity + lifetime, generation.
 // 1. Age by u_dt (the host's step, clamped to max_dt). Unborn (age < 0): parked, not moved.
-//    Dead (age >= life): respawn at its emitter from particles_random(seed, index, gen + 1),
-//    age -= life. A NaN/Inf state: respawn too, counted in the Counters block.
+//    Born this step, dead (age >= life: age -= life) or NaN/Inf (counted in the Counters
+//    block): (re)spawned at its emitter from particles_random(seed, index, gen + 1), gen + 1.
+//    A state that turns NaN/Inf during the step goes back to that same spawn (gen + 1 once).
 // 2. Advance by the time lived in this step, T = min(u_dt, age), in n substeps,
 //    n = clamp(ceil(|u(x, t0)| T / u_cfl_length), 1, u_max_substeps) (speed * h * finest
 //    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (0 Euler, 1 RK2 midpoint,
@@ -115,19 +116,20 @@ void main()
     float age = in_pos_age.w + u_dt;
     uint gen = in_gen;
     bool born_now = in_pos_age.w <= 0.0 && age >= 0.0;   // <=: born at t = 0 (age -0) too
-    if (!(finite3(x) && finite3(v)) || isnan(age)) {
+    // one spawn position per step (generation gen + 1) for whichever rule needs it: llvmpipe's
+    // vertex stage runs every branch for every particle, so each call site costs ~3 ms/200k
+    vec3 fresh = spawn_position(k, index, gen + 1u);
+    bool bad = !(finite3(x) && finite3(v)) || isnan(age);
+    bool dead = !bad && age >= life;
+    if (bad) {
         atomicAdd(nan_respawns, 1u);
-        gen += 1u;
         age = 0.0;
-        x = spawn_position(k, index, gen);
-        v = vec3(0.0);
-    } else if (age >= life) {
+    }
+    if (dead) age = life > 0.0 ? mod(age, life) : 0.0;
+    bool renewed = bad || dead || born_now;
+    if (renewed) {
         gen += 1u;
-        age = life > 0.0 ? mod(age, life) : 0.0;
-        x = spawn_position(k, index, gen);
-        v = vec3(0.0);
-    } else if (born_now) {
-        x = spawn_position(k, index, gen);
+        x = fresh;
         v = vec3(0.0);
     }
     if (age >= 0.0) {
@@ -155,11 +157,11 @@ void main()
                 atomicMax(max_substeps_used, uint(n));     // the particles that substep
                 atomicAdd(substeps_total, uint(n - 1));    // count (extra substeps)
             }
-            if (!(finite3(x) && finite3(v))) {
+            if (!(finite3(x) && finite3(v))) {       // broke: back to the same fresh spawn
                 atomicAdd(nan_respawns, 1u);
-                gen += 1u;
+                if (!renewed) gen += 1u;
                 age = 0.0;
-                x = spawn_position(k, index, gen);
+                x = fresh;
                 v = vec3(0.0);
             }
         }

@@ -138,8 +138,10 @@ class ParticleSimulation:
             "u_emitter_center": np.array(pad([tuple(np.asarray(e.center) - self.origin)
                                               for e in s.emitters], (0.0, 0.0, 0.0)),
                                          dtype=np.float32),
-            "u_emitter_normal": np.array(pad([tuple(e.normal) for e in s.emitters],
-                                             (0.0, 1.0, 0.0)), dtype=np.float32),
+            "u_emitter_normal": np.array(pad([tuple(np.asarray(e.normal, dtype=np.float64)
+                                                    / np.linalg.norm(e.normal))
+                                              for e in s.emitters], (0.0, 1.0, 0.0)),
+                                         dtype=np.float32),      # unit (scene files are)
             "u_emitter_radius": np.array(pad([e.radius for e in s.emitters], 0.0),
                                          dtype=np.float32),
             "u_max_substeps": s.max_substeps,

@@ -121,7 +121,7 @@ class StepParams:
             first=np.array(lay.first, dtype=np.int64),
             shape=np.array([SHAPES[e.shape] for e in em], dtype=np.int64),
             center=f32([np.asarray(e.center, dtype=np.float64) - origin for e in em]),
-            normal=f32([e.normal for e in em]),
+            normal=f32([np.asarray(e.normal, float) / np.linalg.norm(e.normal) for e in em]),
             radius=f32([e.radius for e in em]),
             solids=relative_solids(solids, origin))
 
@@ -289,18 +289,20 @@ def step(state: np.ndarray, p: StepParams, field: Field,
     with np.errstate(invalid="ignore"):
         dead = ~bad & (age >= life)
     born = ~bad & ~dead & born_now
-    renew = bad | dead
+    renew = bad | dead | born
+    gen_in = gen
     with np.errstate(over="ignore"):
         gen = np.where(renew, gen + _U32(1), gen).astype(_U32)
+        gen_next = (gen_in + _U32(1)).astype(_U32)   # the step's one spawn generation
     age = np.where(bad, np.float32(0.0), age)
     if dead.any():
         a, lf = age[dead], life[dead]
         with np.errstate(invalid="ignore", divide="ignore"):
             m = (a - lf * np.floor(a / lf)).astype(np.float32)     # GLSL mod
         age[dead] = np.where(lf > 0, m, np.float32(0.0))
-    fresh = renew | born
+    fresh = renew
     if fresh.any():
-        x[fresh] = spawn_positions(p, k[fresh], index[fresh], gen[fresh])
+        x[fresh] = spawn_positions(p, k[fresh], index[fresh], gen_next[fresh])
         v[fresh] = 0.0
     counts = np.zeros(n_all, dtype=np.int64)
     nan = int(bad.sum())
@@ -319,10 +321,9 @@ def step(state: np.ndarray, p: StepParams, field: Field,
         broke[move] = ~(_finite(end) & _finite(vel))
         if broke.any():
             nan += int(broke.sum())
-            with np.errstate(over="ignore"):
-                gen = np.where(broke, gen + _U32(1), gen).astype(_U32)
+            gen = np.where(broke, gen_next, gen).astype(_U32)     # gen + 1 once per step
             age = np.where(broke, np.float32(0.0), age)
-            x[broke] = spawn_positions(p, k[broke], index[broke], gen[broke])
+            x[broke] = spawn_positions(p, k[broke], index[broke], gen_next[broke])
             v[broke] = 0.0
     out = np.zeros(n_all, dtype=STATE_DTYPE)
     with np.errstate(over="ignore", invalid="ignore"):
