@@ -115,7 +115,7 @@ void main()
     float life = in_vel_life.w;
     float age = in_pos_age.w + u_dt;
     uint gen = in_gen;
-    bool born_now = in_pos_age.w <= 0.0 && age >= 0.0;   // <=: born at t = 0 (age -0) too
+    bool born_now = in_pos_age.w < 0.0 && age >= 0.0;
     // one spawn position per step (generation gen + 1) for whichever rule needs it: llvmpipe's
     // vertex stage runs every branch for every particle, so each call site costs ~3 ms/200k
     vec3 fresh = spawn_position(k, index, gen + 1u);

@@ -65,7 +65,7 @@ class EmitterLayout:
         for first, count, life, rate in zip(self.first, self.count, self.life, rates,
                                             strict=True):
             j = np.arange(count, dtype=np.float64)
-            state["pos_age"][first:first + count, 3] = -j / rate
+            state["pos_age"][first:first + count, 3] = -np.maximum(j / rate, 1e-30)  # not -0.0
             state["vel_life"][first:first + count, 3] = life
         return state
 

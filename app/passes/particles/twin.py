@@ -283,7 +283,7 @@ def step(state: np.ndarray, p: StepParams, field: Field,
     with np.errstate(invalid="ignore", over="ignore"):
         age = w + dt32
     gen = state["gen"].astype(_U32)
-    born_now = (w <= 0) & (age >= 0)            # the shader: <= (age -0: born at t = 0)
+    born_now = (w < 0) & (age >= 0)
     bad = ~(np.isfinite(pa[:, :3]).all(axis=1) & np.isfinite(vl[:, :3]).all(axis=1)) \
         | np.isnan(age)
     with np.errstate(invalid="ignore"):
