@@ -114,8 +114,7 @@ def pool_settings(vortex: Any, integrator: str, count: int, max_substeps: int = 
 
 
 def start_state(count: int, half: float = 1.0, seed: int = 3) -> np.ndarray:
-    """``count`` particles uniform in [-half, half]^3, alive (age 1 s: an age <= 0 means not
-    placed yet - the step spawns them at the emitter), lifetime LIFE."""
+    """``count`` particles uniform in [-half, half]^3, alive (age 1 s), lifetime LIFE."""
     rng = np.random.default_rng(seed)
     state = np.zeros(count, dtype=twin.STATE_DTYPE)
     state["pos_age"][:, :3] = rng.uniform(-half, half, (count, 3))
