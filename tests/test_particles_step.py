@@ -599,3 +599,43 @@ def test_two_million_particles(ctx) -> None:
             Standalone(ctx, s, SOLIDS)
     finally:
         pp.MAX_BUFFER_BYTES = limit
+
+
+def test_the_first_particle_of_each_emitter_starts_at_its_emitter(mixed) -> None:
+    """Particle j of an emitter is born at j / rate; j = 0 (age -1e-30 in the initial pool:
+    a -0.0 read as alive and it lived its first life from the simulation origin) is spawned
+    in step 0 like the others, generation 1."""
+    sa = mixed(drift=(0.0, 0.0, 0.0))
+    start = sa.state()
+    first = np.array(sa.sim.layout.first)
+    assert np.all(start["pos_age"][first, 3] < 0)
+    sa.step(DT, index=0)
+    got = sa.state()
+    compare(got, sa.twin_step(start, 0, DT), start)
+    p = sa.params()
+    d = np.linalg.norm(got["pos_age"][first, :3] - p.center, axis=1)
+    reach = p.radius + 3.0 * DT * FAST.amplitude * 4          # the emitter + a step's motion
+    assert np.all(got["gen"][first] == 1) and np.all(d <= reach), d
+    assert np.all(np.linalg.norm(got["pos_age"][first, :3], axis=1) > 0.1)  # not at 0
+
+
+def test_a_respawned_particle_keeps_its_spawn_the_next_step(mixed) -> None:
+    """A NaN respawn leaves age 0 at the spawn of gen + 1; the next step moves it from
+    there (no second birth), and a dt = 0 step leaves it as it is."""
+    sa = mixed()
+    pool, _ = mixed_state(sa)
+    pool["pos_age"][:, 3] = 0.5
+    pool["pos_age"][:10, 0] = np.nan
+    sa.write(pool)
+    sa.step(DT, index=0)
+    once = sa.state()
+    assert np.all(once["pos_age"][:10, 3] == 0) and np.all(once["gen"][:10] == pool["gen"][:10] + 1)
+    sa.step(0.0, index=1)
+    assert sa.state().tobytes() == once.tobytes()
+    sa.step(DT, index=1)
+    twice = sa.state()
+    assert np.array_equal(twice["gen"][:10], once["gen"][:10])
+    assert np.allclose(twice["pos_age"][:10, 3], DT)
+    moved = np.linalg.norm(twice["pos_age"][:10, :3] - once["pos_age"][:10, :3], axis=1)
+    speed = np.linalg.norm(twice["vel_life"][:10, :3], axis=1)
+    assert np.allclose(moved, speed * DT, rtol=1e-4, atol=1e-6)

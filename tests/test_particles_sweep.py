@@ -90,3 +90,22 @@ def test_particles_report_quick_writes_the_rows_and_goals(tmp_path: Path) -> Non
     assert float(by["fluid: rbgs 20 iterations"]["max_div"]) < float(
         by["fluid: rbgs 0 iterations"]["max_div"])
     assert "| GOAL stiff |" in (tmp_path / "particles.md").read_text()
+
+
+def test_bench_particles_prints_both_timings_and_their_ratio() -> None:
+    """``noisefx bench particles`` on a small pool: the renderer, both ms and the ratio
+    (a benchmark: no timing is asserted)."""
+    import json
+
+    result = run_cli("bench", "particles", "--count", "2000", "--no-fluid", "--json",
+                     timeout=300)
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["renderer"] and report["goal_ratio"] == 5.0
+    rows = report["rows"]
+    assert [r["name"] for r in rows] == ["exact vortex"]
+    r = rows[0]
+    assert r["count"] == 2000 and r["gpu_ms"] > 0 and r["numpy_ms"] > 0
+    assert r["ratio"] == pytest.approx(r["numpy_ms"] / r["gpu_ms"])
+    bad = run_cli("bench", "particles", "--set", "particles.count=0")
+    assert bad.returncode == 2 and "particles.count" in bad.stderr
