@@ -27,6 +27,9 @@ from app.scene.stats import FrameStats
 FLY_SPEED = 2.0  # world units per second at distance 1 (scaled by the orbit distance)
 
 
+SIM_CATCH_UP = 2          # most simulation steps per shown frame
+
+
 @dataclass
 class DemoOptions:
     frames: int | None = None          # quit after this many frames (scripted runs)
@@ -45,7 +48,12 @@ def run_demo(config: SceneConfig, options: DemoOptions,
     orbit: OrbitCamera | None = None
     state = {"drag": None, "shots": 0}
 
-    clock = FrameAccumulator(config.render.fps)
+    # with a simulation every shown frame costs its steps: at most SIM_CATCH_UP steps per shown
+    # frame, so a machine that cannot keep up shows slow motion instead of spiralling into ever
+    # longer bursts of steps (the frames shown are still exactly capture's)
+    fps = config.render.fps
+    max_step = min(0.25, SIM_CATCH_UP / fps) if host.stepper.sims else 0.25
+    clock = FrameAccumulator(fps, max_step=max_step)
 
     def shown_frame() -> int:
         return options.fixed_frame if options.fixed_frame is not None else clock.frame
