@@ -99,3 +99,20 @@ def hosted(ctx, cfg) -> Iterator:
         yield host
     finally:
         host.release()
+
+
+def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
+                        frame: int = GOLDEN_FRAME) -> np.ndarray:
+    """Frame ``frame`` of bundled ``scene`` at GOLDEN_SIZE with ``sets`` applied, as the
+    8-bit RGB a golden compares (a fresh host, released after)."""
+    from app.scene.config import apply_sets, load_scene
+    from app.scene.host import SceneHost
+
+    cfg = apply_sets(load_scene(scene),
+                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
+    host = SceneHost(ctx, cfg)
+    try:
+        host.frame(frame)
+        return host.read_rgb()
+    finally:
+        host.release()

@@ -5,21 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from app.scene.config import apply_sets, load_scene
-from app.scene.host import SceneHost
 from tests.golden import check_golden
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
-
-
-def _render(ctx, scene: str, sets: tuple[str, ...] = ()):
-    cfg = apply_sets(load_scene(scene),
-                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
-    host = SceneHost(ctx, cfg)
-    try:
-        host.frame(GOLDEN_FRAME)
-        return host.read_rgb()
-    finally:
-        host.release()
+from tests.scenes import render_golden_frame
 
 
 @pytest.mark.parametrize("name, scene, sets", [
@@ -31,4 +18,4 @@ def _render(ctx, scene: str, sets: tuple[str, ...] = ()):
     ("fire_campfire_full", "fire_campfire", ('fire.resolution="full"',)),
 ])
 def test_fire_golden(ctx, gl, name, scene, sets, update_goldens: bool) -> None:
-    check_golden(name, _render(ctx, scene, sets), gl.renderer, update_goldens)
+    check_golden(name, render_golden_frame(ctx, scene, sets), gl.renderer, update_goldens)

@@ -32,27 +32,10 @@ from app.passes.fire.occupancy import occupancy, radius_bound
 from app.passes.fire.profile import load_profile, profile_stats
 from app.passes.fire.settings import VARIANTS, FireSettings, FireUnit
 from app.passes.lights import PointLight
-from app.passes.transform import rotation_matrix
+from app.passes.transform import cube_corners, rotation_matrix
 
 FLICKER_SAMPLES = 64     # times averaged for the turbulence mean the flicker is relative to
 LIGHT_HEIGHT = 0.35      # the light sits this far up the unit (unit heights)
-
-
-def cube_corners() -> np.ndarray:
-    """36 vertices of the [-1, 1]^3 cube, counter-clockwise seen from outside."""
-    tris = []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            u, v = (axis + 1) % 3, (axis + 2) % 3
-            quad = []
-            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                p = np.zeros(3)
-                p[axis], p[u], p[v] = sign, a, b
-                quad.append(p)
-            if sign < 0:
-                quad.reverse()
-            tris += [quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]]
-    return np.asarray(tris, dtype=np.float32)
 
 
 class FirePass:

@@ -38,6 +38,7 @@ import moderngl
 import numpy as np
 
 from app.passes.base import BuildContext, FrameInputs, set_uniforms
+from app.passes.transform import cube_corners
 
 SPLAT_GROUP = 128              # local_size_x of the splat kernel
 MAX_GROUPS = 65535             # per dispatch dimension (GL minimum)
@@ -75,23 +76,6 @@ def split_shares(unit: int, frac: np.ndarray) -> np.ndarray:
         for y, my in enumerate(split(mx, f[1])):
             out[x, y] = split(my, f[2])
     return out
-
-
-def box_corners() -> np.ndarray:
-    """36 vertices of the [-1, 1]^3 cube, counter-clockwise seen from outside."""
-    tris = []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            u, v = (axis + 1) % 3, (axis + 2) % 3
-            quad = []
-            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                p = np.zeros(3)
-                p[axis], p[u], p[v] = sign, a, b
-                quad.append(p)
-            if sign < 0:
-                quad.reverse()
-            tris += [quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]]
-    return np.asarray(tris, dtype=np.float32)
 
 
 class VoxelRenderer:
@@ -144,7 +128,7 @@ class VoxelRenderer:
         self.bricks = build.res.texture3d(f"{name}/voxel_bricks", self.brick_cells, 1,
                                           bytes(int(np.prod(self.brick_cells))), dtype="u1")
         self.bricks.filter = (moderngl.NEAREST, moderngl.NEAREST)
-        self.vbo = build.res.buffer(f"{name}/voxel_box", box_corners().tobytes())
+        self.vbo = build.res.buffer(f"{name}/voxel_box", cube_corners().tobytes())
         self.vao = build.res.vertex_array(f"{name}/voxel_march", self.program,
                                           [(self.vbo, "3f", "in_corner")])
 
