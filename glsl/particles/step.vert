@@ -10,7 +10,8 @@
 //    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (0 Euler, 1 RK2 midpoint,
 //    2 RK4) through particles_field(x, dt_offset).
 // 3. After every substep: inside a solid (occluders_sdf < 0) -> pushed out along the
-//    gradient to the surface (+ PARTICLES_SKIN) and the velocity's inward part removed.
+//    gradient to the surface (+ PARTICLES_SKIN). The velocity written is the step's
+//    displacement / time lived, so it carries no motion into the solid either.
 // Twin: app/passes/particles/twin.py (the same step in float64 numpy).
 #include "particles/random.glsl"
 #include "particles/field.glsl"
@@ -91,16 +92,12 @@ vec3 advance(in vec3 x, in float t, in float h, in vec3 k1)
 #endif
 }
 
-// keep x out of the solids; removes the inward part of v
-void collide(inout vec3 x, inout vec3 v)
+// keep x out of the solids: pushed out along the SDF gradient to the surface + skin
+void collide(inout vec3 x)
 {
     if (u_occluder_count == 0) return;
     float d = occluders_sdf(x);
-    if (d < 0.0) {
-        vec3 n = occluders_normal(x);
-        x -= (d - PARTICLES_SKIN) * n;
-        v -= min(dot(v, n), 0.0) * n;
-    }
+    if (d < 0.0) x -= (d - PARTICLES_SKIN) * occluders_normal(x);
 }
 
 bool finite3(in vec3 v) { return !(any(isnan(v)) || any(isinf(v))); }
@@ -119,7 +116,7 @@ void main()
     // one spawn position per step (generation gen + 1) for whichever rule needs it: llvmpipe's
     // vertex stage runs every branch for every particle, so each call site costs ~3 ms/200k
     vec3 fresh = spawn_position(k, index, gen + 1u);
-    bool bad = !(finite3(x) && finite3(v)) || isnan(age);
+    bool bad = !(finite3(x) && finite3(v)) || isnan(age) || isinf(age);
     bool dead = !bad && age >= life;
     if (bad) {
         atomicAdd(nan_respawns, 1u);
@@ -150,7 +147,7 @@ void main()
                 float ts = t + float(s) * h;
                 if (s > 0) k1 = particles_field(x, ts);
                 x = advance(x, ts, h, k1);
-                collide(x, v);
+                collide(x);
             }
             v = (x - start) / lived;
             if (n > 1) {                // atomics cost ~8 ms per 200k on llvmpipe: only

@@ -285,7 +285,7 @@ def step(state: np.ndarray, p: StepParams, field: Field,
     gen = state["gen"].astype(_U32)
     born_now = (w < 0) & (age >= 0)
     bad = ~(np.isfinite(pa[:, :3]).all(axis=1) & np.isfinite(vl[:, :3]).all(axis=1)) \
-        | np.isnan(age)
+        | ~np.isfinite(age)
     with np.errstate(invalid="ignore"):
         dead = ~bad & (age >= life)
     born = ~bad & ~dead & born_now
