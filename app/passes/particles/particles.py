@@ -22,6 +22,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from app.gl.context import ContextError
 from app.passes.base import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
 from app.passes.particles.settings import ParticlesSettings
 
@@ -33,8 +34,9 @@ INTEGRATOR_IDS = {"euler": 0, "rk2": 1, "rk4": 2}
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
 
-class ParticleError(ValueError):
-    """A pool the context cannot hold (a clear message naming the limit)."""
+class ParticleError(ContextError, ValueError):
+    """A pool this context cannot hold or step (one line naming the limit; the CLI prints it
+    and exits 2, as for any context that lacks what a scene needs)."""
 
 
 @dataclass(frozen=True)
