@@ -24,6 +24,7 @@ import moderngl
 import numpy as np
 
 from app.noise.origin import origin_split
+from app.noise.params import twin_kwargs
 from app.noise.ref_flow import wrap_time
 from app.noise.registry import get
 from app.passes.base import BuildContext, FrameInputs, GLState, set_uniforms
@@ -122,19 +123,20 @@ class FirePass:
             origin = np.concatenate([origin, [t * s.speed]])
         return origin_split(self.fn, origin, self.params.hash, self.params.lacunarity)
 
-    def turbulence_at(self, points: np.ndarray, unit_index: int, t: float) -> np.ndarray:
+    def turbulence_at(self, points: np.ndarray, unit_index: int, t: Any) -> np.ndarray:
         """The float64 twin of the GPU turbulence at world ``points`` (N, 3) for a unit at
-        scene time ``t`` (exact for the simplex variants; the flow variant's light uses the
-        4D one)."""
+        scene time ``t`` (a float, or one per point; exact for the simplex variants; the flow
+        variant's light uses the 4D one)."""
         s, unit = self.settings, self.units[unit_index]
-        tt = self._noise_time(unit, t)
+        pts = np.asarray(points, dtype=np.float64)
+        tt = np.broadcast_to(np.asarray(t, dtype=np.float64) + unit.time_offset,
+                             (len(pts),))[:, None]
         axis = self.rotations[unit_index][:, 1]
-        p = (np.asarray(points, dtype=np.float64) - s.rise * tt * axis) / s.noise.scale
+        p = (pts - s.rise * tt * axis) / s.noise.scale
         name = "turbulence3" if self.variant == 2 else "turbulence4"
         fn = get(name)
         if name == "turbulence4":
-            p = np.concatenate([p, np.full((len(p), 1), tt * s.speed)], axis=1)
-        from app.noise.params import twin_kwargs
+            p = np.concatenate([p, tt * s.speed], axis=1)
         return fn.twin(p, **twin_kwargs(fn, self.params))
 
     def _flicker_mean(self) -> float:
@@ -145,9 +147,8 @@ class FirePass:
             return 1.0
         rng = np.random.default_rng(12345)
         pts = rng.uniform(-8.0, 8.0, (FLICKER_SAMPLES, 3)) * self.settings.noise.scale
-        values = [self.turbulence_at(pts[k: k + 1], 0, float(rng.uniform(0.0, 100.0)))[0]
-                  for k in range(FLICKER_SAMPLES)]
-        return max(float(np.mean(values)), 1e-6)
+        times = rng.uniform(0.0, 100.0, FLICKER_SAMPLES)
+        return max(float(np.mean(self.turbulence_at(pts, 0, times))), 1e-6)
 
     # -- per frame -----------------------------------------------------------------------------
 
