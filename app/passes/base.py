@@ -145,6 +145,13 @@ class FrameInputs:
     depth: DepthConvention
     point_lights: tuple[PointLight, ...] = ()     # this frame's, from the emitting passes
 
+    @property
+    def focal_px(self) -> float:
+        """The camera's focal length in pixels (:func:`app.scene.camera.focal_px`)."""
+        from app.scene.camera import focal_px
+
+        return focal_px(self.camera.fov, self.size[1])
+
     def relative(self, points: Any) -> np.ndarray:
         """World points (float64, any shape (..., 3)) relative to the camera, as float32."""
         return (np.asarray(points, dtype=np.float64) - self.camera_position).astype(np.float32)

@@ -13,6 +13,12 @@ import numpy as np
 from pyrr import Vector3, matrix44
 
 
+def focal_px(fov_deg: float, height_px: int) -> float:
+    """Pixels per unit of (lateral size / distance) at the image centre, for a vertical field
+    of view ``fov_deg`` over ``height_px`` rows."""
+    return 0.5 * height_px / math.tan(math.radians(fov_deg) / 2.0)
+
+
 @dataclass(frozen=True)
 class CameraState:
     """Where the camera is for one frame."""

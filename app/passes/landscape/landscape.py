@@ -102,7 +102,7 @@ class LandscapePass:
         """The values every stage reads (camera-relative) and the grid centre (float64 xz,
         the noise origin: split per octave by the noise bindings)."""
         s, cam = self.settings, frame.camera
-        focal = lod.focal_px(cam.fov, frame.size[1])
+        focal = frame.focal_px
         cam_xz = frame.camera_position[[0, 2]]
         centre = grid_centre(cam_xz, s.patch_size)
         cam_y = float(frame.camera_position[1])

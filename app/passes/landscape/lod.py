@@ -20,10 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-
-def focal_px(fov_deg: float, height_px: int) -> float:
-    """Pixels per unit of (lateral size / distance) at the image centre."""
-    return 0.5 * height_px / math.tan(math.radians(fov_deg) / 2.0)
+from app.scene.camera import focal_px as focal_px  # the LOD formulas' focal length
 
 
 def edge_level(a: np.ndarray, b: np.ndarray, focal: float, target_px: float,

@@ -15,7 +15,6 @@ first, summed over the particles.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -273,11 +272,10 @@ class ParticlesPass:
             self.voxels.render(frame)
             return
         s = self.settings
-        focal = 0.5 * frame.size[1] / math.tan(math.radians(frame.camera.fov) / 2.0)
         self.program["u_view_projection"].write(frame.view_projection_relative.tobytes())
         set_uniforms(self.program, {
             "u_offset": tuple(frame.relative(self.simulation.origin)),
-            "u_size_px": s.size * focal,
+            "u_size_px": s.size * frame.focal_px,
         })
         self.vaos[self.simulation.current].render(moderngl.POINTS, vertices=s.count)
 
