@@ -88,6 +88,10 @@ class ParticleSimulation:
         self.layout = EmitterLayout.of(s)
         self.rates = tuple(e.rate for e in s.emitters)
         self.solids = solids
+        from app.passes.occluders.geometry import occluder_uniforms
+
+        # the solids relative to the simulation origin, for the step and the bake alike
+        self.occluder_values = occluder_uniforms(solids, self.origin)
         self.fluid = None
         defines: dict[str, int] = {"PARTICLES_INTEGRATOR": INTEGRATOR_IDS[s.integrator]}
         if s.fluid.enabled:
@@ -100,11 +104,10 @@ class ParticleSimulation:
         defines.update(vortex_defines(s.vortex))
         self.bake = None
         if s.vortex.baked:
-            from app.passes.occluders.geometry import occluder_uniforms
             from app.passes.particles.vortex_bake import VortexBake
 
             self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
-                                   occluder_uniforms(solids, self.origin), self.fluid)
+                                   self.occluder_values, self.fluid)
             defines["VORTEX_BAKED"] = 1
         self.program = build.program(vertex="particles/step.vert", defines=defines,
                                      varyings=VARYINGS)
@@ -124,8 +127,6 @@ class ParticleSimulation:
         self._static_uniforms()
 
     def _static_uniforms(self) -> None:
-        from app.passes.occluders.geometry import occluder_uniforms
-
         s, lay = self.settings, self.layout
         n = len(s.emitters)
 
@@ -149,7 +150,7 @@ class ParticleSimulation:
             "u_cfl_length": self.cfl_length(),
             "u_drift": tuple(s.drift),
         }
-        values.update(occluder_uniforms(self.solids, self.origin))
+        values.update(self.occluder_values)
         set_uniforms(self.program, values)
 
     def cfl_length(self) -> float:
