@@ -116,3 +116,18 @@ def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
         return host.read_rgb()
     finally:
         host.release()
+
+
+def expect_scene_error(parse, key: str):
+    """Call ``parse()`` expecting a SceneError about ``key`` with a one-line message of the
+    form ``file: key = value: allowed``; returns the error for further checks."""
+    from app.scene.kinds import SceneError
+
+    with pytest.raises(SceneError) as info:
+        parse()
+    err = info.value
+    message = str(err)
+    assert "\n" not in message
+    assert err.key == key, message
+    assert f": {key} = " in message, message
+    return err

@@ -31,6 +31,7 @@ from app.scene.config import (
     with_overrides,
 )
 from app.scene.schema import items_kind, spec_fields
+from tests.scenes import expect_scene_error
 
 PALETTE = paths.ASSETS_ROOT / "palettes" / "sky_default.png"
 PNG_BYTES = PALETTE.read_bytes()
@@ -42,14 +43,8 @@ def parse(text: str, source: Path | None = None) -> SceneConfig:
 
 def error(text: str, key: str, source: Path | None = None) -> SceneError:
     """Parse ``text``, expecting a SceneError about ``key``; checks the message shape."""
-    with pytest.raises(SceneError) as info:
-        parse(text, source)
-    err = info.value
-    message = str(err)
-    assert "\n" not in message
-    assert err.key == key, message
-    assert f": {key} = " in message, message
-    assert message.startswith(err.file + ": ")
+    err = expect_scene_error(lambda: parse(text, source), key)
+    assert str(err).startswith(err.file + ": ")
     return err
 
 

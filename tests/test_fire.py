@@ -31,7 +31,7 @@ from app.scene.camera import CameraState
 from app.scene.config import SceneConfig, load_scene, parse_document, parse_scene
 from app.scene.host import SceneHost
 from app.scene.kinds import SceneError
-from tests.scenes import hosted
+from tests.scenes import expect_scene_error, hosted
 
 SIZE = (160, 90)
 FPS = 30.0
@@ -660,14 +660,7 @@ def test_intensity_zero_builds_no_fire_objects(ctx) -> None:
 
 def scene_error(text: str, key: str, source: Path) -> SceneError:
     """Parse ``text`` as ``source``, expecting a one-line SceneError naming ``key``."""
-    with pytest.raises(SceneError) as info:
-        parse_scene(text, source)
-    err = info.value
-    message = str(err)
-    assert "\n" not in message
-    assert err.key == key, message
-    assert f": {key} = " in message, message
-    return err
+    return expect_scene_error(lambda: parse_scene(text, source), key)
 
 
 def unit_with_profile(name: str) -> str:

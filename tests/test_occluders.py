@@ -40,7 +40,7 @@ from app.scene.kinds import SceneError
 from app.scene.schema import spec_fields
 from tests import fixture_passes
 from tests.golden import check_golden
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, hosted, write_scene
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, hosted, write_scene
 
 SPECS = BUILTIN + fixture_passes.SPECS
 GLSL = Path(__file__).parent / "glsl"
@@ -87,14 +87,7 @@ def parse(text: str, specs=SPECS) -> SceneConfig:
 
 def error(text: str, key: str) -> SceneError:
     """Parse ``text`` expecting a one-line SceneError about ``key``."""
-    with pytest.raises(SceneError) as info:
-        parse(text)
-    err = info.value
-    message = str(err)
-    assert "\n" not in message
-    assert err.key == key, message
-    assert f": {key} = " in message, message
-    return err
+    return expect_scene_error(lambda: parse(text), key)
 
 
 def hdr_of(host: SceneHost) -> np.ndarray:
