@@ -109,8 +109,15 @@ class FirePass:
 
     # -- noise time and origin ---------------------------------------------------------------
 
-    def _noise_time(self, unit: FireUnit, t: float) -> float:
-        return float(t) + unit.time_offset
+    def _noise_time(self, unit: FireUnit, t: Any) -> Any:
+        """Scene time(s) -> the unit's noise time (its time_offset added)."""
+        return t + unit.time_offset
+
+    def _axis_point(self, i: int, height: float) -> np.ndarray:
+        """The world point ``height`` unit heights up unit ``i``'s axis (float64)."""
+        unit = self.units[i]
+        return np.asarray(unit.position, dtype=np.float64) \
+            + self.rotations[i][:, 1] * (height * unit.size)
 
     def split(self, frame: FrameInputs, index: int) -> Any:
         """The far-origin split of unit ``index``'s noise: (camera - rise t axis) / scale,
@@ -129,7 +136,7 @@ class FirePass:
         variant's light uses the 4D one)."""
         s, unit = self.settings, self.units[unit_index]
         pts = np.asarray(points, dtype=np.float64)
-        tt = np.broadcast_to(np.asarray(t, dtype=np.float64) + unit.time_offset,
+        tt = np.broadcast_to(self._noise_time(unit, np.asarray(t, dtype=np.float64)),
                              (len(pts),))[:, None]
         axis = self.rotations[unit_index][:, 1]
         p = (pts - s.rise * tt * axis) / s.noise.scale
@@ -158,8 +165,7 @@ class FirePass:
         for i, unit in enumerate(self.units):
             if unit.light <= 0.0:
                 continue
-            centre = np.asarray(unit.position, dtype=np.float64) \
-                + self.rotations[i][:, 1] * (LIGHT_HEIGHT * unit.size)
+            centre = self._axis_point(i, LIGHT_HEIGHT)
             n = float(self.turbulence_at(centre[None, :], i, frame.time)[0])
             flicker = max(0.0, 1.0 + s.flicker * (n / self.flicker_mean - 1.0))
             power = s.intensity * unit.intensity * unit.light * unit.size ** 2 * flicker
@@ -195,9 +201,7 @@ class FirePass:
             self.half.finish(frame, self.depth_unit)
 
     def _distance(self, frame: FrameInputs, i: int) -> float:
-        unit = self.units[i]
-        centre = np.asarray(unit.position) + self.rotations[i][:, 1] * (0.5 * unit.size)
-        return float(np.linalg.norm(centre - frame.camera_position))
+        return float(np.linalg.norm(self._axis_point(i, 0.5) - frame.camera_position))
 
     def _draw_unit(self, frame: FrameInputs, i: int) -> None:
         s, unit, prog, rot = self.settings, self.units[i], self.program, self.rotations[i]
