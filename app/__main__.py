@@ -1,7 +1,7 @@
-"""``python -m app`` runs the same command line as the ``noisefx`` script."""
+"""``python -m noisefx`` runs the same command line as the ``noisefx`` script."""
 
 import sys
 
-from app.cli import main
+from noisefx.cli.main import main
 
 sys.exit(main())

@@ -1,7 +1,7 @@
 """Headless frame capture: render frames of a scene and write them as PNGs, atomically.
 
 Each PNG is written to a temporary file in the output folder and renamed into place, with
-SIGINT/SIGTERM held off for those few milliseconds (:mod:`app.atomic`), so an interrupted
+SIGINT/SIGTERM held off for those few milliseconds (:mod:`noisefx.atomic`), so an interrupted
 run (Ctrl-C, ``timeout``, a scheduler's SIGTERM: :func:`terminate_as_interrupt`) leaves only
 complete ``frame_NNNNN.png`` files and no temporary ones. The output folder is created only
 after the scene validated and a context exists. ``stats_path`` gets the frame statistics of
@@ -20,12 +20,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from noisefx.atomic import write_atomic
+from noisefx.gl.context import create_headless
+from noisefx.scene.config import SceneConfig
+from noisefx.scene.host import SceneHost
 from PIL import Image
-
-from app.atomic import write_atomic
-from app.gl.context import create_headless
-from app.scene.config import SceneConfig
-from app.scene.host import SceneHost
 
 Progress = Callable[[int, int, Path], None]  # (done, total, last written path)
 class CaptureError(Exception):

@@ -10,8 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-
-from app.gl.context import GLContext, create_headless
+from noisefx.gl.context import GLContext, create_headless
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -39,7 +38,7 @@ def ctx(gl: GLContext) -> Iterator[object]:
 @pytest.fixture(scope="session")
 def sampler(gl: GLContext) -> Iterator[object]:
     """One GPU noise sampler for the session (programs compile once per function)."""
-    from app.noise.sampler import NoiseSampler
+    from noisefx.noise.sampler import NoiseSampler
 
     s = NoiseSampler(gl.ctx)
     yield s

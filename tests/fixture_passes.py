@@ -24,14 +24,13 @@ from typing import Any
 
 import moderngl
 import numpy as np
-
-from app.noise.registry import get
-from app.noise.settings import NoiseSettings, noise_table
-from app.passes.base import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
-from app.passes.lights import PointLight
-from app.passes.spec import PassSpec, Phase
-from app.scene.kinds import Bool, Choice, Float, Int, Vec
-from app.scene.schema import setting
+from noisefx.noise.registry import get
+from noisefx.noise.settings import NoiseSettings, noise_table
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+from noisefx.passes.lights import PointLight
+from noisefx.passes.spec import PassSpec, Phase
+from noisefx.schema.fields import setting
+from noisefx.schema.kinds import Bool, Choice, Float, Int, Vec
 
 GLSL = Path(__file__).parent / "glsl"
 SCENES = Path(__file__).parent / "scenes"

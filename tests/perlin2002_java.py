@@ -1,7 +1,7 @@
 # ruff: noqa: N806  (Perlin's own variable names X, Y, Z, A, AA, ... are kept on purpose)
 """Ken Perlin's 2002 ``ImprovedNoise`` reference, transcribed line by line into scalar Python.
 
-The independent check for ``app.noise.ref_perlin.perlin3_improved`` (hash back-end 1, seed 0):
+The independent check for ``noisefx.noise.ref_perlin.perlin3_improved`` (hash back-end 1, seed 0):
 this file imports nothing from ``app`` and keeps Perlin's own structure - his permutation table
 doubled to 512 entries, ``fade``, ``lerp`` and the bit-twiddling ``grad(hash & 15)`` - so a
 mistake in the twin's table, hash nesting or gradient table cannot cancel out here.

@@ -22,10 +22,10 @@ GOLDEN_FRAME = 45  # t = 1.5 s at the sky scene's 30 fps: mid-pan, sun in view
 
 def run_cli(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None,
             timeout: float = 120) -> subprocess.CompletedProcess[str]:
-    """``python -m app ARGS`` in a subprocess (its own GL context), text output captured."""
+    """``python -m noisefx ARGS`` in a subprocess (its own GL context), text output captured."""
     full_env = {**os.environ, **(env or {})}
     full_env["PYTHONPATH"] = str(ROOT) + os.pathsep + full_env.get("PYTHONPATH", "")
-    return subprocess.run([sys.executable, "-m", "app", *args], capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-m", "noisefx", *args], capture_output=True, text=True,
                           env=full_env, cwd=cwd or ROOT, timeout=timeout)
 
 
@@ -58,7 +58,7 @@ def xvfb() -> Iterator[str]:
 
 def main_exit(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
     """``noisefx ARGV`` in-process: (exit code, stderr), argparse's SystemExit included."""
-    from app.cli import main
+    from noisefx.cli import main
 
     try:
         code = main(argv)
@@ -92,7 +92,7 @@ def xvfb_display() -> tuple[str | None, subprocess.Popen[bytes] | None]:
 @contextlib.contextmanager
 def hosted(ctx, cfg) -> Iterator:
     """A SceneHost for ``cfg`` on ``ctx``, released after the block."""
-    from app.scene.host import SceneHost
+    from noisefx.scene.host import SceneHost
 
     host = SceneHost(ctx, cfg)
     try:
@@ -105,8 +105,8 @@ def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
                         frame: int = GOLDEN_FRAME) -> np.ndarray:
     """Frame ``frame`` of bundled ``scene`` at GOLDEN_SIZE with ``sets`` applied, as the
     8-bit RGB a golden compares (a fresh host, released after)."""
-    from app.scene.config import apply_sets, load_scene
-    from app.scene.host import SceneHost
+    from noisefx.scene.config import apply_sets, load_scene
+    from noisefx.scene.host import SceneHost
 
     cfg = apply_sets(load_scene(scene),
                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
@@ -121,7 +121,7 @@ def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
 def expect_scene_error(parse, key: str):
     """Call ``parse()`` expecting a SceneError about ``key`` with a one-line message of the
     form ``file: key = value: allowed``; returns the error for further checks."""
-    from app.scene.kinds import SceneError
+    from noisefx.schema.kinds import SceneError
 
     with pytest.raises(SceneError) as info:
         parse()

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from noisefx.cli import main
 from PIL import Image
 
-from app.cli import main
 from tests.scenes import ROOT, main_exit, read_png, run_cli, xvfb
 
 COUNTER = str(Path(__file__).parent / "scenes" / "test_counter.toml")
@@ -116,7 +116,7 @@ def test_stats_file_has_every_frame_and_pass(tmp_path: Path) -> None:
 def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
     out = tmp_path / "frames"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen([sys.executable, "-m", "app", "capture", "sky", "--frames", "2000",
+    proc = subprocess.Popen([sys.executable, "-m", "noisefx", "capture", "sky", "--frames", "2000",
                              "--size", "320x180", "--out", str(out)], cwd=ROOT, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60

@@ -12,11 +12,9 @@ import pickle
 from pathlib import Path
 
 import pytest
-
-from app import paths
-from app.passes.registry import BUILTIN
-from app.passes.sky import SkySettings as SkySection
-from app.scene.config import (
+from noisefx import paths
+from noisefx.effects.sky import SkySettings as SkySection
+from noisefx.scene.config import (
     CameraSection,
     Keyframe,
     LightSection,
@@ -30,7 +28,9 @@ from app.scene.config import (
     scene_decls,
     with_overrides,
 )
-from app.scene.schema import items_kind, spec_fields
+from noisefx.scene.registry import BUILTIN
+from noisefx.schema.fields import items_kind, spec_fields
+
 from tests.scenes import expect_scene_error
 
 PALETTE = paths.ASSETS_ROOT / "palettes" / "sky_default.png"

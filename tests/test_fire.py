@@ -1,7 +1,7 @@
 """The fire pass through the scene host: step-count independence, the march against its float64
-twin (``app.passes.fire.reference``), cameras inside and units off screen, occluders cutting the
-flame, adaptive against fixed stepping, stiff and extreme settings, jitter determinism, the
-noise variants, what gets built, and bad inputs.
+twin (``noisefx.effects.fire.reference``), cameras inside and units off screen, occluders
+cutting the flame, adaptive against fixed stepping, stiff and extreme settings, jitter
+determinism, the noise variants, what gets built, and bad inputs.
 
 Scenes are built in-process as parsed documents (no files but the bad-input ones) over a black
 background without a sky, so the linear HDR target holds exactly what the fire adds: with
@@ -22,15 +22,15 @@ from typing import Any
 
 import numpy as np
 import pytest
+from noisefx.effects.fire import reference
+from noisefx.effects.fire.profile import load_profile
+from noisefx.passes.camera import CameraState
+from noisefx.passes.transform import rotation_matrix
+from noisefx.scene.config import SceneConfig, load_scene, parse_document, parse_scene
+from noisefx.scene.host import SceneHost
+from noisefx.schema.kinds import SceneError
 from PIL import Image
 
-from app.passes.fire import reference
-from app.passes.fire.profile import load_profile
-from app.passes.transform import rotation_matrix
-from app.scene.camera import CameraState
-from app.scene.config import SceneConfig, load_scene, parse_document, parse_scene
-from app.scene.host import SceneHost
-from app.scene.kinds import SceneError
 from tests.scenes import expect_scene_error, hosted
 
 SIZE = (160, 90)

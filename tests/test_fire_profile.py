@@ -9,10 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from noisefx.effects.fire.profile import ProfileError, check_profile, load_profile, profile_stats
+from noisefx.paths import ASSETS_ROOT
 from PIL import Image
-
-from app.passes.fire.profile import ProfileError, check_profile, load_profile, profile_stats
-from app.paths import ASSETS_ROOT
 
 SHIPPED = ("flame", "candle", "blaze")
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""The float64 fire march (app.passes.fire.reference): exactness on constant density, the
+"""The float64 fire march (noisefx.effects.fire.reference): exactness on constant density, the
 sampler, the occluder modes, misses and cameras inside, rotation, convergence, early exit."""
 
 from __future__ import annotations
@@ -7,9 +7,8 @@ import itertools
 
 import numpy as np
 import pytest
-
-from app.passes.fire.profile import load_profile
-from app.passes.fire.reference import (
+from noisefx.effects.fire.profile import load_profile
+from noisefx.effects.fire.reference import (
     UnitParams,
     bilinear,
     box_interval,
@@ -17,7 +16,7 @@ from app.passes.fire.reference import (
     march,
     profile_lookup,
 )
-from app.paths import ASSETS_ROOT
+from noisefx.paths import ASSETS_ROOT
 
 C = np.array([0.9, 0.5, 0.2])
 A = 0.6

@@ -8,8 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from app.analysis.image_metrics import (
+from noisefx.passes.metrics import (
     K1,
     K2,
     LUMA,
@@ -20,6 +19,7 @@ from app.analysis.image_metrics import (
     ssim,
     ssim_map,
 )
+
 from tests.scenes import run_cli
 
 
@@ -144,7 +144,7 @@ def test_luma_weights() -> None:
 # -- the sweep ---------------------------------------------------------------------------------
 
 def test_fire_sweep_is_registered_and_takes_sets() -> None:
-    from app.analysis.sweep import get_sweep
+    from noisefx.analysis.sweep import get_sweep
 
     sweep = get_sweep("fire")
     assert sweep.takes_sets and sweep.needs_gl
@@ -155,8 +155,8 @@ def test_fire_sweep_is_registered_and_takes_sets() -> None:
 
 
 def test_fire_report_quick_writes_the_rows_and_columns(tmp_path: Path) -> None:
-    from app.analysis.report import read_csv
-    from app.analysis.sweeps_fire import COLUMNS, _cases
+    from noisefx.analysis.report import read_csv
+    from noisefx.effects.fire.sweep import COLUMNS, _cases
 
     result = run_cli("report", "fire", "--quick", "--set", "render.size=[160, 90]",
                      "--out", str(tmp_path), timeout=300)

@@ -13,14 +13,14 @@ import shutil
 from collections import deque
 from pathlib import Path
 
+import noisefx.paths
 import numpy as np
 import pytest
+from noisefx.scene.config import SceneConfig, load_scene, parse_scene, with_overrides
+from noisefx.scene.host import SceneHost
 from PIL import Image
 from pyrr import matrix44
 
-import app.paths
-from app.scene.config import SceneConfig, load_scene, parse_scene, with_overrides
-from app.scene.host import SceneHost
 from tests import golden
 from tests.golden import DEFAULT, Tolerance, check_golden, compare, largest_cluster
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
@@ -267,7 +267,7 @@ class SkyProjection:
 
 def sky_toml_with_light_direction(folder: Path, direction: np.ndarray) -> SceneConfig:
     """The sky scene with ``light.direction`` replaced in a copy of its TOML."""
-    text = (app.paths.SCENES_ROOT / "sky.toml").read_text()
+    text = (noisefx.paths.SCENES_ROOT / "sky.toml").read_text()
     values = ", ".join(repr(float(v)) for v in direction)
     changed, count = re.subn(r"(?m)^direction = \[[^\]]*\]", f"direction = [{values}]", text)
     assert count == 1, "sky.toml has no single `direction = [...]` line to replace"
@@ -280,13 +280,13 @@ def test_unmutated_sky_render_passes_the_golden(ctx) -> None:
 
 
 def test_sky_without_the_sun_disc_fails(ctx, tmp_path: Path, monkeypatch) -> None:
-    shutil.copytree(app.paths.GLSL_ROOT, tmp_path / "glsl")
+    shutil.copytree(noisefx.paths.GLSL_ROOT, tmp_path / "glsl")
     frag = tmp_path / "glsl" / "sky" / "sky.frag"
     source = frag.read_text()
     mutated = source.replace("(disc * u_sun_intensity + glow)", "(glow)")
     assert mutated != source and "disc * u_sun_intensity" not in mutated
     frag.write_text(mutated)
-    monkeypatch.setattr(app.paths, "GLSL_ROOT", tmp_path / "glsl")
+    monkeypatch.setattr(noisefx.paths, "GLSL_ROOT", tmp_path / "glsl")
     config = sky_config()
     c = compare(render_sky(ctx, config), sky_golden())
     assert not c.ok

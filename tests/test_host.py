@@ -9,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from noisefx.passes.api import PHASE_STATE, GLState, check_state
+from noisefx.passes.spec import Phase
+from noisefx.scene.config import apply_sets, load_scene, parse_document, parse_scene, scene_decls
+from noisefx.scene.host import SceneHost
+from noisefx.scene.registry import BUILTIN, check_specs, draw_order, plugin_specs
+from noisefx.schema.fields import items_kind
 
-from app.passes.base import PHASE_STATE, GLState, check_state
-from app.passes.registry import BUILTIN, check_specs, draw_order, plugin_specs
-from app.passes.spec import Phase
-from app.scene.config import apply_sets, load_scene, parse_document, parse_scene, scene_decls
-from app.scene.host import SceneHost
-from app.scene.schema import items_kind
 from tests import fixture_passes
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
@@ -78,7 +78,7 @@ def test_spec_names_are_unique_and_not_fixed_sections() -> None:
 
 
 def test_every_builtin_pass_has_a_bundled_scene_and_a_golden() -> None:
-    from app.scene.config import bundled_scenes
+    from noisefx.scene.config import bundled_scenes
 
     golden = Path(__file__).parent / "golden"
     for spec in BUILTIN:

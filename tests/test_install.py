@@ -19,14 +19,18 @@ def test_non_editable_install_captures_from_elsewhere(tmp_path: Path) -> None:
          "--target", str(target), str(ROOT)],
         capture_output=True, text=True, timeout=300, cwd=work)
     assert build.returncode == 0, build.stderr
-    assert (target / "app/glsl/sky/sky.frag").is_file()
-    assert (target / "app/assets/scenes/sky.toml").is_file()
+    assert (target / "noisefx/glsl/sky/sky.frag").is_file()
+    assert (target / "noisefx/assets/scenes/sky.toml").is_file()
+    assert not (target / "app").exists()         # no top-level `app` package is installed
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONPATH"] = str(target)
-    where = subprocess.run([sys.executable, "-c", "import app; print(app.__file__)"],
+    where = subprocess.run([sys.executable, "-c", "import noisefx; print(noisefx.__file__)"],
                            capture_output=True, text=True, env=env, cwd=work)
     assert Path(where.stdout.strip()).is_relative_to(target)  # not the checkout
-    run = subprocess.run([sys.executable, "-m", "app", "capture", "sky", "--size", "64x36",
+    old = subprocess.run([sys.executable, "-c", "import app"], capture_output=True, text=True,
+                         env=env, cwd=work)
+    assert old.returncode != 0 and "No module named 'app'" in old.stderr
+    run = subprocess.run([sys.executable, "-m", "noisefx", "capture", "sky", "--size", "64x36",
                           "--out", "frames"], capture_output=True, text=True, env=env,
                          cwd=work, timeout=120)
     assert run.returncode == 0, run.stderr

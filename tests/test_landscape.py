@@ -19,17 +19,16 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-from app.gl.rawgl import RawGL
-from app.noise import ref_fractal
-from app.noise.origin import period_vectors
-from app.passes.landscape import lod
-from app.passes.landscape.grid import grid_centre
-from app.passes.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
-from app.scene.camera import CameraState
-from app.scene.config import SceneConfig, apply_sets, load_scene, parse_document
-from app.scene.host import SceneHost
-from app.scene.kinds import SceneError
+from noisefx.effects.landscape import lod
+from noisefx.effects.landscape.grid import grid_centre
+from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
+from noisefx.gl.rawgl import RawGL
+from noisefx.noise import ref_fractal
+from noisefx.noise.origin import period_vectors
+from noisefx.passes.camera import CameraState
+from noisefx.scene.config import SceneConfig, apply_sets, load_scene, parse_document
+from noisefx.scene.host import SceneHost
+from noisefx.schema.kinds import SceneError
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"
@@ -186,7 +185,7 @@ def test_no_cracks_at_fine_levels(ctx, target) -> None:
     """Fine levels (up to 64 near the camera): before the pass split its draw on llvmpipe
     (Mesa 22.3.6) these gave 280 / 1495 / 3882 / 200 holes and, with culling off, a stray
     screen-filling triangle - the driver corrupts draws with too many tessellated vertices;
-    with calls of <= 2^16 / (max_level + 1)^2 patches (app.passes.landscape.landscape
+    with calls of <= 2^16 / (max_level + 1)^2 patches (noisefx.effects.landscape.landscape
     .draw_chunk) they give 0."""
     shot = render(ctx, scene(GRAZING, MAGENTA, f"landscape.target_px={target}", sky=False))
     assert holes_below_terrain(background(shot.hdr)) == 0

@@ -1,14 +1,14 @@
-"""The sweep's screen-space geometric error (app.analysis.landscape_error), checked on a flat
+"""The sweep's screen-space geometric error (noisefx.effects.landscape.error), checked on a flat
 plane where the answer is known in closed form: with a level camera, a vertical segment of
 height h at view depth z projects to exactly h * focal_px / z pixels."""
 
 from __future__ import annotations
 
 import numpy as np
+from noisefx.effects.landscape import error as le
+from noisefx.effects.landscape import lod
+from noisefx.scene.host import SceneHost
 
-from app.analysis import landscape_error as le
-from app.passes.landscape import lod
-from app.scene.host import SceneHost
 from tests.test_landscape import GRAZING, scene
 
 FLAT = ("landscape.noise.weights=[0.0]", "landscape.octaves=1.0", "landscape.min_octaves=0.0")

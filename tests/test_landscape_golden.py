@@ -4,9 +4,9 @@ built-in pass by tests/test_host.py), and its wireframe overlay."""
 from __future__ import annotations
 
 import pytest
+from noisefx.scene.config import apply_sets, load_scene
+from noisefx.scene.host import SceneHost
 
-from app.scene.config import apply_sets, load_scene
-from app.scene.host import SceneHost
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_SIZE
 

@@ -5,16 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.gl.shaders import preprocess
-from app.gl.slots import Slots, SlotsExhaustedError
-from app.noise import reference
-from app.noise.bindings import OCTAVE_BUFFERS, NoiseBindings, noise_params
-from app.noise.origin import origin_split, safe_inputs
-from app.noise.ref_fractal import octave_sum
-from app.noise.registry import get
-from app.noise.sampler import NoiseSampler
-from app.paths import GLSL_ROOT
+from noisefx.gl.shaders import preprocess
+from noisefx.gl.slots import Slots, SlotsExhaustedError
+from noisefx.noise import reference
+from noisefx.noise.bindings import OCTAVE_BUFFERS, NoiseBindings, noise_params
+from noisefx.noise.origin import origin_split, safe_inputs
+from noisefx.noise.ref_fractal import octave_sum
+from noisefx.noise.registry import get
+from noisefx.noise.sampler import NoiseSampler
+from noisefx.paths import GLSL_ROOT
 
 # -- Slots -------------------------------------------------------------------------------------
 

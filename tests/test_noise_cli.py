@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from noisefx.cli import main
 
-from app.cli import main
 from tests.scenes import read_png, run_cli
 
 
@@ -88,7 +88,7 @@ def test_bench_precision_far_origin_beats_naive() -> None:
 
 
 def test_bench_noise_table_has_the_end_to_end_columns() -> None:
-    from app.analysis.bench_noise import BenchReport, BenchRow, table
+    from noisefx.analysis.bench_noise import BenchReport, BenchRow, table
 
     rows = [BenchRow("simplex3", 3, 3e8, 2e8, 2.5, 3e6, "OpenSimplex2 3D", 4e7, 2e7, 1e8),
             BenchRow("curl3", 3, 8e7, 7e7, 3.0, 1e6, "", float("nan"), float("nan"), 5e7)]
@@ -102,12 +102,12 @@ def test_bench_noise_table_has_the_end_to_end_columns() -> None:
 
 def test_end_to_end_target_reports_the_issue_numbers(ctx, monkeypatch) -> None:
     """The target measurement's keys and consistency (a smaller point count; no timing claims)."""
-    from app.analysis import bench_noise
+    from noisefx.analysis import bench_noise
 
     monkeypatch.setattr(bench_noise, "TARGET_POINTS", 3 * 2048 + 11)
     result = bench_noise.end_to_end_target(ctx, repeats=1)
     assert result["function"] == "simplex3" and result["points"] == 3 * 2048 + 11
-    from app.noise.params import DEFAULT_HASH
+    from noisefx.noise.params import DEFAULT_HASH
 
     assert result["hash"] == DEFAULT_HASH and result["renderer"] == ctx.info["GL_RENDERER"]
     for key in ("gpu_pass", "transfer_ms_per_m", "end_to_end", "end_to_end_float32",

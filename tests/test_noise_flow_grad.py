@@ -19,9 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.noise import ref_flow, reference
-from app.noise.registry import NoiseFunction, get
+from noisefx.noise import ref_flow, reference
+from noisefx.noise.registry import NoiseFunction, get
 
 TOL = 2e-5
 GRAD_TOL = 2e-5

@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.noise import reference
-from app.noise.ref_fractal import octave_sum
-from app.noise.ref_simplex import simplex3, simplex4
+from noisefx.noise import reference
+from noisefx.noise.ref_fractal import octave_sum
+from noisefx.noise.ref_simplex import simplex3, simplex4
 
 TOL = 2e-5
 FRACTALS = {"turbulence3": 3, "turbulence4": 4, "fbm3": 3, "fbm4": 4}

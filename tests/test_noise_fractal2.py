@@ -32,16 +32,15 @@ from functools import partial
 
 import numpy as np
 import pytest
-
-from app.noise import reference
-from app.noise.grid import GridSampler
-from app.noise.image import ImageRequest, render_noise
-from app.noise.origin import octave_frequencies
-from app.noise.params import MAX_OCTAVES, NoiseParams, normalize
-from app.noise.ref_fractal import FRACTAL_PARAMS, noise_octaves2, octave_sum
-from app.noise.ref_simplex import simplex2, simplex2_grad
-from app.noise.registry import NoiseFunction, get
-from app.noise.sampler import NoiseSampler
+from noisefx.noise import reference
+from noisefx.noise.grid import GridSampler
+from noisefx.noise.image import ImageRequest, render_noise
+from noisefx.noise.origin import octave_frequencies
+from noisefx.noise.params import MAX_OCTAVES, NoiseParams, normalize
+from noisefx.noise.ref_fractal import FRACTAL_PARAMS, noise_octaves2, octave_sum
+from noisefx.noise.ref_simplex import simplex2, simplex2_grad
+from noisefx.noise.registry import NoiseFunction, get
+from noisefx.noise.sampler import NoiseSampler
 
 TOL = 2e-5
 KINK = 1e-4

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.noise import reference
-from app.noise.grid import GridSampler, grid_points
-from app.noise.image import ImageRequest, NoiseImageError, encode, render_noise
-from app.noise.registry import REGISTRY
-from app.noise.sampler import NoiseSampler
+from noisefx.noise import reference
+from noisefx.noise.grid import GridSampler, grid_points
+from noisefx.noise.image import ImageRequest, NoiseImageError, encode, render_noise
+from noisefx.noise.registry import REGISTRY
+from noisefx.noise.sampler import NoiseSampler
 
 START, STEP, SIZE = (0.3, -5.1, 2.2, 0.7), (0.071, 0.093), (48, 20)
 
@@ -50,7 +49,7 @@ def test_grid_widths_not_a_multiple_of_four(ctx, grids, name: str, width: int) -
 def test_grid_far_origin(ctx, grids) -> None:
     """The far-origin path on a grid: start ~1e8 away, local steps stay exact (<= 1e-4).
     Back-end 1: the float64 reference reduces the points by its lattice period."""
-    from app.analysis.precision import float64_reference
+    from noisefx.analysis.precision import float64_reference
 
     start = (1.2e8 + 0.3, -3.4e8 + 0.1, 5.5e7)
     got = grids.evaluate("simplex3", SIZE, start, STEP, origin=np.array(start), hash=1)

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.noise import ref_hash
-from app.noise.permutation import (
+from noisefx.noise import ref_hash
+from noisefx.noise.permutation import (
     PERLIN_2002,
     gradient_block_bytes,
     perm_texture_data,
     permutation,
 )
-from app.noise.registry import NoiseFunction
+from noisefx.noise.registry import NoiseFunction
 
 HASHES = {2: ref_hash.hash2, 3: ref_hash.hash3, 4: ref_hash.hash4}
 

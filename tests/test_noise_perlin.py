@@ -20,10 +20,9 @@ import itertools
 import numpy as np
 import perlin2002_java as java
 import pytest
-
-from app.noise import params as noise_params
-from app.noise import ref_hash, ref_perlin
-from app.noise.sampler import NoiseSampler
+from noisefx.noise import params as noise_params
+from noisefx.noise import ref_hash, ref_perlin
+from noisefx.noise.sampler import NoiseSampler
 
 GPU_TOL = 2e-5
 TWIN_JAVA_TOL = 1e-12

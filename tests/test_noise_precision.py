@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.analysis.precision import MAGNITUDES, cluster, float64_reference
-from app.noise import reference
-from app.noise.origin import (
+from noisefx.analysis.precision import MAGNITUDES, cluster, float64_reference
+from noisefx.noise import reference
+from noisefx.noise.origin import (
     SKEW_F,
     function_periods,
     lattice_split,
@@ -19,7 +18,7 @@ from app.noise.origin import (
     safe_inputs,
     wrap,
 )
-from app.noise.registry import get
+from noisefx.noise.registry import get
 
 RNG_SEED = 1234
 PERIODIC = ["simplex2", "simplex3", "simplex4", "simplex3_grad", "curl3", "perlin3_improved",

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.gl.shaders import ShaderError, preprocess
-from app.noise import reference, registry
-from app.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, normalize
-from app.noise.registry import NoiseFunction, get
-from app.noise.sampler import CHUNK_WIDTH, FRAGMENT, NoiseSampler, fragment_source
-from app.paths import GLSL_ROOT
+from noisefx.gl.shaders import ShaderError, preprocess
+from noisefx.noise import reference, registry
+from noisefx.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, normalize
+from noisefx.noise.registry import NoiseFunction, get
+from noisefx.noise.sampler import CHUNK_WIDTH, FRAGMENT, NoiseSampler, fragment_source
+from noisefx.paths import GLSL_ROOT
 
 OWNED = ["curl3", "fbm3", "fbm4", "simplex2", "simplex3", "simplex3_grad", "simplex4",
          "simplex4_grad", "turbulence3", "turbulence4"]

@@ -13,12 +13,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from app.noise import ref_simplex, reference
-from app.noise.bounds import simplex_bound
-from app.noise.ref_curl import curl3
-from app.noise.ref_hash import GRAD2, GRAD3, GRAD4
-from app.noise.ref_simplex import SCALE, SKEW, UNSKEW, simplex_value_grad
+from noisefx.noise import ref_simplex, reference
+from noisefx.noise.bounds import simplex_bound
+from noisefx.noise.ref_curl import curl3
+from noisefx.noise.ref_hash import GRAD2, GRAD3, GRAD4
+from noisefx.noise.ref_simplex import SCALE, SKEW, UNSKEW, simplex_value_grad
 
 TOL = 2e-5
 BACKENDS = [1, 2, 3]

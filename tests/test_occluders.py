@@ -18,16 +18,14 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-
-from app.cli import main
-from app.gl.rawgl import RawGL
-from app.gl.resources import Resources
-from app.passes.base import linear_rgb
-from app.passes.occluders import MAX_OCCLUDERS, Solid
-from app.passes.occluders import geometry as geo
-from app.passes.registry import BUILTIN
-from app.scene.camera import CameraState
-from app.scene.config import (
+from noisefx.cli import main
+from noisefx.gl.rawgl import RawGL
+from noisefx.gl.resources import Resources
+from noisefx.passes import solids as geo
+from noisefx.passes.api import linear_rgb
+from noisefx.passes.camera import CameraState
+from noisefx.passes.solids import MAX_OCCLUDERS, Solid
+from noisefx.scene.config import (
     SceneConfig,
     apply_sets,
     load_scene,
@@ -35,9 +33,11 @@ from app.scene.config import (
     parse_scene,
     reference_markdown,
 )
-from app.scene.host import SceneHost
-from app.scene.kinds import SceneError
-from app.scene.schema import spec_fields
+from noisefx.scene.host import SceneHost
+from noisefx.scene.registry import BUILTIN
+from noisefx.schema.fields import spec_fields
+from noisefx.schema.kinds import SceneError
+
 from tests import fixture_passes
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, hosted, write_scene

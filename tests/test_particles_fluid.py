@@ -1,4 +1,4 @@
-"""The particles' grid fluid (app/passes/particles/fluid.py, glsl/particles/fluid/*.comp,
+"""The particles' grid fluid (app/effects/particles/fluid.py, glsl/particles/fluid/*.comp,
 glsl/particles/fluid_sample.glsl) against its float64 twin (fluid_reference.py) and its
 physical promises.
 
@@ -26,15 +26,14 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
-
-from app import paths
-from app.gl.shaders import preprocess
-from app.passes.occluders.settings import Solid
-from app.passes.particles import fluid as fl
-from app.passes.particles import fluid_reference as ref
-from app.passes.particles.fluid_settings import FluidSettings
-from app.scene.kinds import Context, SceneError
-from app.scene.schema import spec_fields, validate_section
+from noisefx import paths
+from noisefx.effects.particles import fluid as fl
+from noisefx.effects.particles import fluid_reference as ref
+from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.gl.shaders import preprocess
+from noisefx.passes.solids import Solid
+from noisefx.schema.fields import spec_fields, validate_section
+from noisefx.schema.kinds import Context, SceneError
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 SMALL = FluidSettings(cells=(16, 24, 16))

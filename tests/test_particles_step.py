@@ -1,5 +1,5 @@
 """The particles' transform-feedback step (glsl/particles/step.vert) against its float64 twin
-(app/passes/particles/twin.py), its convergence orders, the solids, determinism through the
+(app/effects/particles/twin.py), its convergence orders, the solids, determinism through the
 host, and stiff and extreme inputs.
 
 Tolerances (float32 on the GPU vs float64 in the twin): positions within
@@ -18,14 +18,13 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
-
-from app.analysis.bench_particles import Standalone
-from app.passes.occluders import geometry as geo
-from app.passes.occluders.settings import Solid
-from app.passes.particles import twin
-from app.passes.particles.fluid_settings import FluidSettings
-from app.passes.particles.settings import Emitter, ParticlesSettings
-from app.passes.particles.vortex import VortexSettings
+from noisefx.effects.particles import twin
+from noisefx.effects.particles.bench import Standalone
+from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.settings import Emitter, ParticlesSettings
+from noisefx.effects.particles.vortex import VortexSettings
+from noisefx.passes import solids as geo
+from noisefx.passes.solids import Solid
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 POS_REL = 2e-4          # worst error / (POS_REL disp + POS_ABS) measured 0.22 (RK4)
@@ -301,7 +300,7 @@ def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
     """particles_random's hash on the GPU equals twin.random_bits bit for bit (extreme
     seeds, indices and generations included); particles respawned with age 0 sit exactly
     where the twin's spawn_positions puts them (within float32), inside their shape."""
-    from app.gl.resources import Resources
+    from noisefx.gl.resources import Resources
 
     rng = np.random.default_rng(5)
     keys = rng.integers(0, 2**32, (20000, 4), dtype=np.uint64).astype(np.uint32)
@@ -363,7 +362,7 @@ def test_convergence_orders_on_the_gpu(ctx) -> None:
     0.3 (measured 1.82 over dt 0.025-0.05), RK4 limited to ~3 (measured 3.36) - the curl of
     C2 noise is C1 and every lattice plane a step crosses costs O(h^3) (the float64 twin: 3.6
     -> 3.0 from dt 0.2 to 0.006 in a 0.4 m/s field)."""
-    from app.analysis import sweeps_particles as sp
+    from noisefx.effects.particles import sweep as sp
 
     dts = [sp.T / n for n in sp.CONVERGENCE_STEPS[True]]
     turning = sp.convergence(ctx, "turning", 1024, dts)
@@ -383,7 +382,7 @@ def test_convergence_orders_on_the_gpu(ctx) -> None:
 
 def scene_text(count: int = 20_000, rate: float = 5000.0, extra: str = "") -> str:
     """The bundled particles scene with a smaller pool (the same 4 s lifetimes)."""
-    from app import paths
+    from noisefx import paths
 
     text = (paths.SCENES_ROOT / "particles.toml").read_text()
     assert "count = 200000" in text and "rate = 50000.0" in text
@@ -393,7 +392,7 @@ def scene_text(count: int = 20_000, rate: float = 5000.0, extra: str = "") -> st
 
 
 def load_text(tmp_path: Path, text: str, name: str = "scene.toml"):
-    from app.scene.config import load_scene
+    from noisefx.scene.config import load_scene
 
     path = tmp_path / name
     path.write_text(text)
@@ -580,7 +579,7 @@ def test_two_million_particles(ctx) -> None:
     """The largest pool (2,000,000, 72 MB per state buffer) builds and steps (the exact
     vortex: one step takes ~1 s on llvmpipe); a pool over the buffer limit is a
     ParticleError naming it."""
-    from app.passes.particles import particles as pp
+    from noisefx.effects.particles import particles as pp
 
     s = settings(count=2_000_000, vortex=VortexSettings(scale=0.6, amplitude=0.35))
     with Standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from noisefx.effects.particles import sweep as sp
 
-from app.analysis import sweeps_particles as sp
 from tests.scenes import run_cli
 
 
@@ -59,7 +59,7 @@ def test_particles_report_quick_writes_the_rows_and_goals(tmp_path: Path) -> Non
     """The quick run (~30 s on llvmpipe): every case a row, the columns, the turning field's
     orders within +-0.3 of 1, 2, 4, the stiff goal (Euler without substeps not bounded, the
     default RK2 with substeps bounded) and the fluid's divergence falling."""
-    from app.analysis.report import read_csv
+    from noisefx.analysis.report import read_csv
 
     result = run_cli("report", "particles", "--quick", "--out", str(tmp_path), timeout=300)
     assert result.returncode == 0, result.stderr

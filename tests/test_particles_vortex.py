@@ -1,4 +1,4 @@
-"""The particles' vortex field (glsl/particles/vortex.glsl, app/passes/particles/vortex.py).
+"""The particles' vortex field (glsl/particles/vortex.glsl, app/effects/particles/vortex.py).
 
 The GLSL is evaluated by transform feedback in a probe vertex shader that includes it after
 lib/occluders.glsl as the particles' step does (tests/glsl/test_particles_vortex/probe.vert).
@@ -38,16 +38,15 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
-
-from app.gl.resources import Resources
-from app.noise import ref_flow
-from app.passes.base import set_uniforms
-from app.passes.occluders import geometry as geo
-from app.passes.occluders.settings import Solid
-from app.passes.particles import vortex as vx
-from app.scene.kinds import Context, SceneError, Table
-from app.scene.reference import markdown_reference
-from app.scene.schema import SectionDecl, setting, spec_fields, validate_section
+from noisefx.effects.particles import vortex as vx
+from noisefx.gl.resources import Resources
+from noisefx.noise import ref_flow
+from noisefx.passes import solids as geo
+from noisefx.passes.api import set_uniforms
+from noisefx.passes.solids import Solid
+from noisefx.schema.fields import SectionDecl, setting, spec_fields, validate_section
+from noisefx.schema.kinds import Context, SceneError, Table
+from noisefx.schema.reference import markdown_reference
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 PROBE = "test_particles_vortex/probe.vert"

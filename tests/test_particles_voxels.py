@@ -1,7 +1,7 @@
-"""The particles' voxel render path (:mod:`app.passes.particles.voxels`): the splat's voxels and
-trilinear weights, its fixed-point mass (exact), unborn and non-finite particles, the march of a
-uniform block against the closed form c (1 - e^(-sigma l)) from outside, from inside and cut by
-an occluder, determinism, and what the particles pass builds for each render path.
+"""The particles' voxel render path (:mod:`noisefx.effects.particles.voxels`): the splat's
+voxels and trilinear weights, its fixed-point mass (exact), unborn and non-finite particles,
+the march of a uniform block against the closed form c (1 - e^(-sigma l)) from outside, from
+inside and cut by an occluder, determinism, and what the particles pass builds for each render path.
 
 Most tests drive a :class:`VoxelRenderer` through the scene host from a test pass
 (``voxel_probe``, translucent) that holds a hand-made pool: the state buffers of a
@@ -20,12 +20,12 @@ from typing import Any
 
 import numpy as np
 import pytest
+from noisefx.effects.particles.voxels import VoxelRenderer, mass_unit, split_shares
+from noisefx.passes.api import BuildContext, FrameInputs, GLState
+from noisefx.passes.spec import PassSpec, Phase
+from noisefx.scene.config import SceneConfig, parse_document
+from noisefx.scene.host import SceneHost
 
-from app.passes.base import BuildContext, FrameInputs, GLState
-from app.passes.particles.voxels import VoxelRenderer, mass_unit, split_shares
-from app.passes.spec import PassSpec, Phase
-from app.scene.config import SceneConfig, parse_document
-from app.scene.host import SceneHost
 from tests.scenes import hosted
 
 SIZE = (160, 90)
@@ -112,7 +112,7 @@ def probe_spec(state: np.ndarray, settings: SimpleNamespace, origin: Any = (0.0,
 def config(spec: PassSpec, camera: dict[str, Any] | None = None,
            occluders: list[dict[str, Any]] | None = None, background: float = 0.0
            ) -> SceneConfig:
-    from app.passes.registry import active_specs
+    from noisefx.scene.registry import active_specs
 
     raw: dict[str, Any] = {
         "render": {"size": list(SIZE), "fps": 30.0, "seed": 3, "background": [background] * 3},
@@ -487,7 +487,7 @@ def test_the_same_frame_twice_is_bit_identical(ctx) -> None:
 
 
 def particles_registered() -> bool:
-    from app.passes.registry import active_specs
+    from noisefx.scene.registry import active_specs
 
     return any(s.name == "particles" for s in active_specs())
 
@@ -498,8 +498,8 @@ def test_only_the_chosen_render_path_is_built(ctx, render: str) -> None:
     programs and the voxel objects but no sprite program or sprite vertex arrays; with
     "sprites" none of the voxel objects."""
     if not particles_registered():
-        pytest.fail("the particles pass is not registered (app/passes/registry.py)")
-    from app.scene.config import apply_sets, load_scene
+        pytest.fail("the particles pass is not registered (app/scene/registry.py)")
+    from noisefx.scene.config import apply_sets, load_scene
 
     cfg = apply_sets(load_scene("particles"),
                      [f'particles.render="{render}"', "particles.count=2000",

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from noisefx.gl.depth import DepthConvention
+from noisefx.passes.spec import pass_seed
+from noisefx.scene.config import apply_sets, parse_scene
+from noisefx.scene.host import SceneHost
+from noisefx.scene.registry import BUILTIN
 
-from app.gl.depth import DepthConvention
-from app.passes.registry import BUILTIN
-from app.passes.spec import pass_seed
-from app.scene.config import apply_sets, parse_scene
-from app.scene.host import SceneHost
 from tests import fixture_passes
 from tests.golden import compare
 

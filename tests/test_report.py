@@ -10,10 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
-
-from app.analysis import report
-from app.analysis.sweep import (
+from noisefx.analysis import report
+from noisefx.analysis.sweep import (
     Case,
     Row,
     Session,
@@ -26,8 +24,10 @@ from app.analysis.sweep import (
     run_sweep,
     unregister,
 )
-from app.atomic import write_bytes_atomic
-from app.cli import main
+from noisefx.atomic import write_bytes_atomic
+from noisefx.cli import main
+from PIL import Image
+
 from tests.scenes import run_cli
 
 FAKE = "test-fake-sweep"
@@ -209,8 +209,8 @@ def test_report_list_names_the_sweeps() -> None:
 
 
 def test_noise_precision_quick_matches_bench_precision(tmp_path: Path, sampler: object) -> None:
-    from app.analysis.precision import measure
-    from app.analysis.sweeps_noise import PRECISION_QUICK as Q
+    from noisefx.analysis.precision import measure
+    from noisefx.analysis.sweeps_noise import PRECISION_QUICK as Q
 
     result = run_cli("report", "noise-precision", "--quick", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
@@ -231,7 +231,7 @@ def test_noise_precision_quick_matches_bench_precision(tmp_path: Path, sampler: 
 
 
 def test_noise_speed_quick_has_the_target_row(tmp_path: Path, sampler: object) -> None:
-    from app.analysis.sweeps_noise import TARGET_POINTS, default_hash
+    from noisefx.analysis.sweeps_noise import TARGET_POINTS, default_hash
 
     result = run_cli("report", "noise-speed", "--quick", "--out", str(tmp_path), timeout=300)
     assert result.returncode == 0, result.stderr
@@ -255,7 +255,7 @@ def test_noise_speed_quick_has_the_target_row(tmp_path: Path, sampler: object) -
 def test_noise_speed_target_measured_here_without_the_bench_function(
         ctx: object, monkeypatch: pytest.MonkeyPatch) -> None:
     """The sweep's own target measurement (used while bench_noise has no end_to_end_target)."""
-    from app.analysis import bench_noise, sweeps_noise
+    from noisefx.analysis import bench_noise, sweeps_noise
 
     monkeypatch.delattr(bench_noise, "end_to_end_target", raising=False)
     session = Session(ctx, "test", quick=True)

@@ -1,5 +1,5 @@
 """The schema's bool, variable-length list and nested-table kinds, the shared noise sub-table
-(validated through app.noise.params), rules across sections, sections written as top-level
+(validated through noisefx.noise.params), rules across sections, sections written as top-level
 arrays of tables, and ``--set`` parsing."""
 
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
@@ -11,22 +11,22 @@ from pathlib import Path
 from typing import ClassVar
 
 import pytest
-
-from app.noise.params import normalize
-from app.noise.registry import get
-from app.noise.settings import NoiseSettings, noise_table
-from app.passes.registry import BUILTIN
-from app.passes.spec import PassSpec, Phase
-from app.scene.config import (
+from noisefx.noise.params import normalize
+from noisefx.noise.registry import get
+from noisefx.noise.settings import NoiseSettings, noise_table
+from noisefx.passes.spec import PassSpec, Phase
+from noisefx.scene.config import (
     apply_sets,
     parse_scene,
     parse_set,
     reference_markdown,
     scene_decls,
 )
-from app.scene.kinds import Bool, Float, KindError, List, SceneError, Tables
-from app.scene.reference import markdown_reference
-from app.scene.schema import Needs, SceneRule, setting
+from noisefx.scene.registry import BUILTIN
+from noisefx.schema.fields import Needs, SceneRule, setting
+from noisefx.schema.kinds import Bool, Float, KindError, List, SceneError, Tables
+from noisefx.schema.reference import markdown_reference
+
 from tests import fixture_passes
 
 SPECS = BUILTIN + fixture_passes.SPECS
@@ -97,7 +97,7 @@ def test_noise_table_errors_name_the_key(text: str, key: str, needle: str) -> No
 
 
 def test_noise_params_wrap_flow_time_for_the_far_origin_path() -> None:
-    from app.noise.ref_flow import wrap_time
+    from noisefx.noise.ref_flow import wrap_time
 
     week = 7 * 86400.25
     p = noise_table(("flow3",)).default.params(0, time=week)

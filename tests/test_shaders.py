@@ -6,8 +6,7 @@ import re
 from pathlib import Path
 
 import pytest
-
-from app.gl.shaders import ShaderCache, ShaderError, map_driver_log, preprocess
+from noisefx.gl.shaders import ShaderCache, ShaderError, map_driver_log, preprocess
 
 
 def reader(files: dict[str, str]):

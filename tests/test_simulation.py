@@ -10,13 +10,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+from noisefx.passes.api import StepInputs
+from noisefx.scene.clock import FrameAccumulator
+from noisefx.scene.config import apply_sets, load_scene
+from noisefx.scene.host import SceneHost
+from noisefx.scene.registry import BUILTIN
+from noisefx.scene.simulation import Stepper
 
-from app.passes.base import StepInputs
-from app.passes.registry import BUILTIN
-from app.scene.clock import FrameAccumulator
-from app.scene.config import apply_sets, load_scene
-from app.scene.host import SceneHost
-from app.scene.simulation import Stepper
 from tests import fixture_passes
 
 SPECS = BUILTIN + fixture_passes.SPECS
@@ -131,7 +131,7 @@ def test_gpu_counter_steps_like_its_numpy_model(ctx) -> None:
     try:
         host.frame(6)
         sim = host.passes[-1][1].simulation
-        from app.passes.spec import pass_seed
+        from noisefx.passes.spec import pass_seed
 
         expected = numpy_counter(pass_seed(11, "test_counter"), 24, 6)
         # float32 on the GPU vs float64 here; x grows 1.618x per step: 6 steps -> ~2e-6

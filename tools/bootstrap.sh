@@ -36,7 +36,7 @@ ensure_venv() {
     fi
     # reinstall when pyproject.toml changed since the last install
     local stamp="$VENV/.noisefx-installed" want
-    want="$(sha256sum "$ROOT/pyproject.toml" | cut -d' ' -f1)"
+    want="$(cat "$ROOT/pyproject.toml" "$ROOT/setup.py" | sha256sum | cut -d' ' -f1)"
     if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
         say "installing noisefx (editable) and its test, bench and report extras into $VENV"
         "$VENV/bin/python" -m pip install -q --upgrade pip >&2

@@ -16,11 +16,11 @@ from PIL import Image, ImageDraw
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from app.gl.context import create_headless  # noqa: E402
-from app.noise.grid import GridSampler  # noqa: E402
-from app.noise.image import ImageRequest, encode, render_noise  # noqa: E402
-from app.noise.registry import REGISTRY  # noqa: E402
-from app.noise.sampler import NoiseSampler  # noqa: E402
+from noisefx.gl.context import create_headless  # noqa: E402
+from noisefx.noise.grid import GridSampler  # noqa: E402
+from noisefx.noise.image import ImageRequest, encode, render_noise  # noqa: E402
+from noisefx.noise.registry import REGISTRY  # noqa: E402
+from noisefx.noise.sampler import NoiseSampler  # noqa: E402
 
 TILE, LABEL, COLUMNS = 160, 16, 4
 

@@ -2,7 +2,7 @@
 
 Usage: .venv/bin/python tools/make_fire_profiles.py [OUT_DIR]   (default assets/fire)
 
-A profile is half a flame's cross-section (app/passes/fire/profile.py): column 0 = the axis,
+A profile is half a flame's cross-section (app/effects/fire/profile.py): column 0 = the axis,
 the right edge = radius 1, the bottom row = the base; colour in RGB (sRGB), density in alpha.
 Each profile here is a smooth closed form, no randomness (the same bytes on every run):
 

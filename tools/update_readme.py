@@ -11,8 +11,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from app.noise.registry import REGISTRY  # noqa: E402
-from app.scene.config import reference_markdown  # noqa: E402
+from noisefx.noise.registry import REGISTRY  # noqa: E402
+from noisefx.scene.config import reference_markdown  # noqa: E402
 
 START, END = "<!-- scene-reference:start -->", "<!-- scene-reference:end -->"
 

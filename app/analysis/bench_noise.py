@@ -36,11 +36,10 @@ from typing import Any
 
 import moderngl
 import numpy as np
-
-from app.noise import reference
-from app.noise.grid import GridSampler, grid_points
-from app.noise.registry import REGISTRY, get
-from app.noise.sampler import NoiseSampler
+from noisefx.noise import reference
+from noisefx.noise.grid import GridSampler, grid_points
+from noisefx.noise.registry import REGISTRY, get
+from noisefx.noise.sampler import NoiseSampler
 
 GRID = (2048, 1024)
 START = (0.37, -11.3, 5.25, 1.5)      # away from lattice planes, arbitrary
@@ -210,7 +209,7 @@ def end_to_end_target(ctx: moderngl.Context, repeats: int = 3, seed: int = 2026
     peer_rate, ratio (end_to_end / peer_rate), target_ratio, met; rates in samples/s. Without
     pyfastnoiselite peer is "" and peer_rate, ratio nan.
     """
-    from app.noise.params import DEFAULT_HASH
+    from noisefx.noise.params import DEFAULT_HASH
 
     name = "simplex3"
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: < 200

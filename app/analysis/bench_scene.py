@@ -13,8 +13,8 @@ import statistics
 from dataclasses import dataclass, field
 from typing import Any
 
-from app.scene.config import SceneConfig
-from app.scene.host import SceneHost
+from noisefx.scene.config import SceneConfig
+from noisefx.scene.host import SceneHost
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 For each magnitude a cluster of points is drawn around a random centre of that size (a camera
 far from the world origin looks at nearby points). The float64 reference is the twin at the
-point reduced by true lattice periods (:func:`app.noise.origin.wrap`, exact: the twins clamp
+point reduced by true lattice periods (:func:`noisefx.noise.origin.wrap`, exact: the twins clamp
 |x| to 2^28 like the GPU, and a period shift does not change the value - tested); fractal sums
 use the fractal twin's octave sum with float64, period-reduced octave coordinates (the
 default twin rounds each octave's coordinate to float32, as the GPU's naive path does).
@@ -15,12 +15,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-from app.noise import reference
-from app.noise.origin import function_periods, wrap
-from app.noise.params import DEFAULT_HASH, normalize
-from app.noise.ref_fractal import octave_sum
-from app.noise.registry import get
+from noisefx.noise import reference
+from noisefx.noise.origin import function_periods, wrap
+from noisefx.noise.params import DEFAULT_HASH, normalize
+from noisefx.noise.ref_fractal import octave_sum
+from noisefx.noise.registry import get
 
 MAGNITUDES = (1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9)
 DEFAULT_FUNCTIONS = ("simplex3", "simplex4", "perlin3_improved", "flow2", "curl3", "fbm3",

@@ -25,8 +25,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from app.analysis.sweep import Row, SweepResult
-from app.atomic import write_bytes_atomic
+from noisefx.analysis.sweep import Row, SweepResult
+from noisefx.atomic import write_bytes_atomic
 
 NO_MATPLOTLIB = "matplotlib is not installed (pip install 'noisefx[report]'): no plot"
 

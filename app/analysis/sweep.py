@@ -2,11 +2,11 @@
 
 A :class:`Sweep` is a named list of :class:`Case` s (settings). :func:`run_sweep` runs each case
 through the sweep's ``run`` callback, which measures its own work - wall clock around
-``ctx.finish()`` (:func:`app.gl.timing.time_gpu`), median of several runs; GPU timer queries are
+``ctx.finish()`` (:func:`noisefx.gl.timing.time_gpu`), median of several runs; GPU timer queries are
 not trustworthy on llvmpipe - and its error against a reference, and returns one or more
-:class:`Row` s. :mod:`app.analysis.report` turns the rows into ``NAME.csv``, ``NAME.md`` and a
+:class:`Row` s. :mod:`noisefx.analysis.report` turns the rows into ``NAME.csv``, ``NAME.md`` and a
 log-log ``NAME.png`` with the Pareto front (:func:`pareto_front`) marked; ``noisefx report NAME``
-(:mod:`app.analysis.report_cli`) does both.
+(:mod:`noisefx.cli.report`) does both.
 
 Registering a sweep: put a module named ``sweeps_<topic>.py`` in this package and call
 :func:`register` at import time; :func:`sweeps` imports every ``sweeps_*`` module on first use,
@@ -159,10 +159,15 @@ def sweeps() -> dict[str, Sweep]:
     """Every registered sweep by name, after importing this package's ``sweeps_*`` modules."""
     global _loaded
     if not _loaded:
-        package = importlib.import_module(__package__ or "app.analysis")
+        package = importlib.import_module(__package__ or "noisefx.analysis")
         for info in pkgutil.iter_modules(package.__path__):
             if info.name.startswith(SWEEP_MODULE_PREFIX):
                 importlib.import_module(f"{package.__name__}.{info.name}")
+        from noisefx.scene.registry import active_specs
+
+        for spec in active_specs():
+            if spec.studies:
+                importlib.import_module(spec.studies)
         _loaded = True
     return dict(sorted(SWEEPS.items()))
 

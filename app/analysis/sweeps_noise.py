@@ -1,6 +1,6 @@
 """The noise library's sweeps: ``noise-precision`` and ``noise-speed`` (see their docs below).
 
-Registered with :mod:`app.analysis.sweep` on import (the harness imports every ``sweeps_*``
+Registered with :mod:`noisefx.analysis.sweep` on import (the harness imports every ``sweeps_*``
 module). The GL-heavy imports happen inside the run functions, so ``noisefx report --list``
 stays cheap.
 """
@@ -15,9 +15,8 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-
-from app.analysis.precision import DEFAULT_FUNCTIONS, MAGNITUDES, POINTS, measure
-from app.analysis.sweep import Case, Row, Session, Sweep, register
+from noisefx.analysis.precision import DEFAULT_FUNCTIONS, MAGNITUDES, POINTS, measure
+from noisefx.analysis.sweep import Case, Row, Session, Sweep, register
 
 MI = 2**20
 
@@ -44,7 +43,7 @@ class _TimedSampler:
         self.seconds: list[float] = []
 
     def evaluate(self, name: str, points: np.ndarray, **params: Any) -> np.ndarray:
-        from app.gl.timing import time_gpu
+        from noisefx.gl.timing import time_gpu
 
         values = self.sampler.evaluate(name, points, **params)
         times = time_gpu(self.ctx, lambda: self.sampler.evaluate(name, points, **params),
@@ -54,7 +53,7 @@ class _TimedSampler:
 
 
 def _sampler(session: Session) -> Any:
-    from app.noise.sampler import NoiseSampler
+    from noisefx.noise.sampler import NoiseSampler
 
     return session.cached("sampler", lambda: NoiseSampler(session.ctx), NoiseSampler.release)
 
@@ -94,7 +93,7 @@ register(Sweep(
     group_by="path",
     notes=("One row per function, hash back-end, magnitude and path: a cluster of `points` "
            "points within +-4 lattice units of a random centre of that magnitude "
-           "(app.analysis.precision.measure, the same seed and random stream as `noisefx bench "
+           "(noisefx.analysis.precision.measure, the same seed and random stream as `noisefx bench "
            "precision`, so the errors are that command's for the same functions and hashes). "
            "Time: median wall time of `NoiseSampler.evaluate` on the cluster - upload, pass, "
            "readback, and for far-origin the float64 origin split on the CPU - after a first "
@@ -119,8 +118,8 @@ GPU_PATHS = ("gpu-grid", "gpu-points", "end-to-end")
 
 
 def _speed_cases(quick: bool) -> list[Case]:
-    from app.analysis.bench_noise import peer_function
-    from app.noise.registry import REGISTRY
+    from noisefx.analysis.bench_noise import peer_function
+    from noisefx.noise.registry import REGISTRY
 
     s = SPEED_QUICK if quick else SPEED_FULL
     cases = [Case(f"target {TARGET_FUNCTION} end-to-end {TARGET_POINTS // MI}Mi vs peer",
@@ -148,7 +147,7 @@ def _median_seconds(work: Callable[[], object], repeats: int) -> float:
 
 def _max_error(values: np.ndarray, name: str, points: np.ndarray, **params: Any) -> float:
     """max |values - twin| over all components (points as the GPU saw them, in float64)."""
-    from app.noise import reference
+    from noisefx.noise import reference
 
     ref = reference.evaluate(name, np.asarray(points, dtype=np.float64), **params)
     n = len(ref)
@@ -158,7 +157,7 @@ def _max_error(values: np.ndarray, name: str, points: np.ndarray, **params: Any)
 def default_hash(sampler: Any) -> int:
     """The back-end ``sampler.evaluate`` uses when no ``hash`` is given (found by comparing
     its simplex3 values with each back-end's twin: they differ by O(1), the match by ~1e-6)."""
-    from app.noise.registry import get
+    from noisefx.noise.registry import get
 
     pts = np.random.default_rng(1).uniform(-50, 50, (256, 3)).astype(np.float32)
     got = sampler.evaluate("simplex3", pts)
@@ -170,7 +169,7 @@ def default_hash(sampler: Any) -> int:
 
 def _points(session: Session, dim: int, n: int) -> np.ndarray:
     """The run's random points: uniform in bench_noise.RANDOM_BOX, float32, seeded per dim."""
-    from app.analysis.bench_noise import RANDOM_BOX
+    from noisefx.analysis.bench_noise import RANDOM_BOX
 
     def make() -> np.ndarray:
         rng = np.random.default_rng([RANDOM_SEED, dim])
@@ -189,10 +188,10 @@ def _speed_row(case: Case, seconds: float, n: int, error: float, error_points: i
 
 
 def _run_speed(session: Session, case: Case) -> Row | list[Row]:
-    from app.analysis.bench_noise import START, STEP, peer_columns, peer_function
-    from app.gl.timing import WARMUP_S, time_gpu
-    from app.noise.grid import GridSampler, grid_points
-    from app.noise.registry import get
+    from noisefx.analysis.bench_noise import START, STEP, peer_columns, peer_function
+    from noisefx.gl.timing import WARMUP_S, time_gpu
+    from noisefx.noise.grid import GridSampler, grid_points
+    from noisefx.noise.registry import get
 
     s = case.settings
     if s["path"] == "target":
@@ -242,18 +241,18 @@ def _run_speed(session: Session, case: Case) -> Row | list[Row]:
 
 
 def _peer_label(name: str) -> str:
-    from app.analysis.bench_noise import peer_function
+    from noisefx.analysis.bench_noise import peer_function
 
     peer = peer_function(name)
     return peer[0] if peer else ""
 
 
 def _measure_target(session: Session, sampler: Any) -> dict[str, Any]:
-    """The target's timings: ``app.analysis.bench_noise.end_to_end_target`` where it exists
+    """The target's timings: ``noisefx.analysis.bench_noise.end_to_end_target`` where it exists
     (the bench's own measurement: one number for both commands), else the same measurement
     here. Returns points, hash, seconds, peer, peer_seconds, error_points (float32 (k, 3): the
     first points of the same draw), and goal/met when the bench states a goal."""
-    from app.analysis import bench_noise
+    from noisefx.analysis import bench_noise
 
     measured = getattr(bench_noise, "end_to_end_target", None)
     k = SPEED_QUICK["error_points"] if session.quick else SPEED_FULL["error_points"]
@@ -268,8 +267,8 @@ def _measure_target(session: Session, sampler: Any) -> dict[str, Any]:
                 "error_points": rng.uniform(*box, (k, 3)).astype(np.float32),
                 "goal": r.get("target_ratio", math.nan), "met": r.get("met", ""),
                 "measured_by": "bench_noise.end_to_end_target"}
-    from app.analysis.bench_noise import peer_columns, peer_function
-    from app.gl.timing import WARMUP_S, time_gpu
+    from noisefx.analysis.bench_noise import peer_columns, peer_function
+    from noisefx.gl.timing import WARMUP_S, time_gpu
 
     rng = np.random.default_rng(TARGET_SEED)
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: stay < 200
@@ -339,7 +338,7 @@ register(Sweep(
            "function, so no error; `target` the issue's target: `NoiseSampler.evaluate` on "
            "4 Mi uniform random points in [0, 200)^3 with the sampler's default hash, median "
            "of 3, vs pyfastnoiselite OpenSimplex2 3D on the same points in the same run "
-           "(`target-peer`), measured by `app.analysis.bench_noise.end_to_end_target` where it "
+           "(`target-peer`), measured by `noisefx.analysis.bench_noise.end_to_end_target` where it "
            "exists (`measured_by`; `goal`/`met`: its stated ratio), else here. GPU times: wall "
            "clock around "
            "`ctx.finish()` after a 0.25 s warm-up, peer times after one untimed call; `total_s` "

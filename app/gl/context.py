@@ -20,8 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import moderngl
-
-from app.gl.rawgl import remember_proc
+from noisefx.gl.rawgl import remember_proc
 
 MIN_GL = 400  # tessellation shaders need OpenGL 4.0
 BACKENDS = ("auto", "egl", "osmesa")
@@ -51,7 +50,7 @@ class GLContext:
     _release: list[Callable[[], None]] = field(default_factory=list, repr=False)
 
     def __post_init__(self) -> None:
-        remember_proc(self.ctx, self.proc)   # for app.gl.rawgl (clip control, float depth)
+        remember_proc(self.ctx, self.proc)   # for noisefx.gl.rawgl (clip control, float depth)
 
     @property
     def renderer(self) -> str:

@@ -1,6 +1,6 @@
 """The few GL calls moderngl does not wrap, through the context's own function pointers.
 
-``proc_of(ctx)`` finds the lookup that :class:`app.gl.context.GLContext` stored on the moderngl
+``proc_of(ctx)`` finds the lookup that :class:`noisefx.gl.context.GLContext` stored on the moderngl
 context (EGL, OSMesa and glfw each have their own; an OSMesa context must not get libGL's
 pointers). A context made elsewhere has none: callers then fall back (standard depth).
 """

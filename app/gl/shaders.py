@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from app import paths
+from noisefx import paths
 
 Define = str | int | float | bool
 LINE_STRIDE = 10000  # lines per file in the encoded #line numbers; files must be shorter
@@ -86,7 +86,7 @@ def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
     """Expand ``entry`` (a path relative to ``root``) into one compilable source string.
 
     ``read`` maps a relative path to its text (tests pass a dict lookup); by default files are read
-    from ``root`` (default ``app.paths.GLSL_ROOT``, read at call time; a sequence of folders is
+    from ``root`` (default ``noisefx.paths.GLSL_ROOT``, read at call time; a sequence of folders is
     searched in order, each file taken from the first that has it). Raises
     :class:`ShaderError` for a missing file, a path leaving the root, a cycle, a missing
     ``#version`` or a ``#version`` inside an included file.
@@ -217,7 +217,7 @@ class ShaderCache:
     def __init__(self, ctx: Any, root: Path | None = None,
                  on_build: Callable[[str, str, Any], None] | None = None) -> None:
         # the root is read when the cache is made (not at import), so a test can point
-        # ``app.paths.GLSL_ROOT`` at a mutated copy of glsl/
+        # ``noisefx.paths.GLSL_ROOT`` at a mutated copy of glsl/
         self.ctx, self.root, self.on_build = ctx, root or paths.GLSL_ROOT, on_build
         self._cache: dict[tuple, Any] = {}
 

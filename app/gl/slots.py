@@ -3,7 +3,7 @@
 A program's samplers and uniform blocks name a texture unit / a binding point; two users that
 pick the same number by hand silently overwrite each other's bindings. :class:`Slots` hands out
 one stable number per name instead (allocated on first ask, the same number on every later
-ask), so the noise bindings (:mod:`app.noise.bindings`), the noise samplers and the render
+ask), so the noise bindings (:mod:`noisefx.noise.bindings`), the noise samplers and the render
 passes of one context share a single table and never collide. No other module writes a literal
 unit or binding number.
 

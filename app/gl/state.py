@@ -2,7 +2,7 @@
 
 The host calls :func:`apply` before every pass and :func:`restore` after it, so blending, depth
 and culling never leak from one pass (or frame) into the next. Only this module touches those
-switches; passes declare what they need (:class:`app.passes.base.GLState`).
+switches; passes declare what they need (:class:`noisefx.passes.api.GLState`).
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 import moderngl
 
 if TYPE_CHECKING:
-    from app.gl.depth import DepthConvention
-    from app.passes.base import GLState
+    from noisefx.gl.depth import DepthConvention
+    from noisefx.passes.api import GLState
 
 _BLEND = {
     "additive": (moderngl.ONE, moderngl.ONE),

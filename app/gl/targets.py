@@ -1,7 +1,7 @@
 """The shared render targets of a scene: linear HDR colour + depth, the depth copy, the output.
 
 * ``hdr`` (RGBA16F, linear light) and ``depth`` (32-bit float under reversed-Z, see
-  :mod:`app.gl.depth`) form ``fbo``: every phase draws there.
+  :mod:`noisefx.gl.depth`) form ``fbo``: every phase draws there.
 * ``depth_copy``: after the opaque phase the host blits depth into this sampled texture, so
   translucent passes can read what was drawn before them (reading ``depth`` itself while it is
   attached would be a feedback loop). Made only when the scene has a translucent pass.
@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import moderngl
 import numpy as np
-
-from app.gl.depth import DepthConvention
-from app.gl.rawgl import RawGL
-from app.gl.resources import Resources
+from noisefx.gl.depth import DepthConvention
+from noisefx.gl.rawgl import RawGL
+from noisefx.gl.resources import Resources
 
 
 class SceneTargets:
@@ -29,7 +28,7 @@ class SceneTargets:
                  raw: RawGL | None, depth_copy: bool) -> None:
         if depth_copy and raw is None:
             raise RuntimeError("the depth copy needs the context's GL function pointers: make "
-                               "the context with app.gl.context (create_headless or Window)")
+                               "the context with noisefx.gl.context (create_headless or Window)")
         self.res, self.convention, self.raw, self.wants_copy = res, depth, raw, depth_copy
         self.size = (0, 0)
         self._make((int(size[0]), int(size[1])))

@@ -10,8 +10,7 @@ import os
 from typing import Any
 
 import moderngl
-
-from app.gl.context import MIN_GL, ContextError, GLContext
+from noisefx.gl.context import MIN_GL, ContextError, GLContext
 
 
 class Window:

@@ -6,7 +6,7 @@ compiled with :meth:`NoiseBindings.defines` and, before each draw, bound with
 dropped are skipped):
 
 * ``u_noise_perm`` - back-end 1's permutation texture, one per seed, made on first use, on
-  the texture unit :class:`app.gl.slots.Slots` gives ``"noise_perm"``;
+  the texture unit :class:`noisefx.gl.slots.Slots` gives ``"noise_perm"``;
 * ``NoiseGradients`` - back-end 1's gradient block, made once, when a back-end 1 program is
   first bound (binding point ``"NoiseGradients"``);
 * ``NoiseOctaves`` - weights, lacunarity and octave count of fractal sums (binding point
@@ -17,7 +17,7 @@ dropped are skipped):
 * ``u_noise_seed`` (back-ends 2 and 3), ``u_noise_time`` (flow noise), ``u_noise_period``
   (periodic Perlin);
 * the far-origin uniforms (programs compiled with ``origin=True``) from an
-  :class:`app.noise.origin.OriginSplit`: ``u_noise_octave_cell`` / ``u_noise_octave_frac`` for
+  :class:`noisefx.noise.origin.OriginSplit`: ``u_noise_octave_cell`` / ``u_noise_octave_frac`` for
   fractal sums (declared by ``lib/noise/fractal.glsl``), ``u_noise_cell_origin`` /
   ``u_noise_frac_origin`` for single-octave functions (declared by the program itself, as
   ``glsl/noise/sample.frag`` does: it sets ``noise_cell_offset = u_noise_cell_origin`` and adds
@@ -26,7 +26,7 @@ dropped are skipped):
 
 Nothing is created until a program that needs it is bound; every GL object made is listed in
 :attr:`NoiseBindings.built` and passed to ``on_build(kind, name, obj)`` (the accounting
-callback style of :class:`app.gl.resources.Resources`). Texture units and bindings are shared
+callback style of :class:`noisefx.gl.resources.Resources`). Texture units and bindings are shared
 GL state: bind right before each draw.
 
 Usage in a render pass (origin = camera in noise units, float64, each frame)::
@@ -45,13 +45,12 @@ from typing import Any
 
 import moderngl
 import numpy as np
-
-from app.gl.slots import Slots
-from app.noise.origin import OriginSplit
-from app.noise.params import NoiseParams, normalize
-from app.noise.permutation import gradient_block_bytes, perm_texture_data
-from app.noise.ref_flow import wrap_time
-from app.noise.registry import NoiseFunction
+from noisefx.gl.slots import Slots
+from noisefx.noise.origin import OriginSplit
+from noisefx.noise.params import NoiseParams, normalize
+from noisefx.noise.permutation import gradient_block_bytes, perm_texture_data
+from noisefx.noise.ref_flow import wrap_time
+from noisefx.noise.registry import NoiseFunction
 
 OCTAVE_BUFFERS = 16          # distinct NoiseOctaves contents kept as their own buffers
 _OCTAVE_FLOATS = 20          # std140: vec4 weights[4], float lacunarity, float octaves (+pad)
@@ -59,10 +58,10 @@ _OCTAVE_FLOATS = 20          # std140: vec4 weights[4], float lacunarity, float 
 
 def noise_params(fn: NoiseFunction, given: Mapping[str, Any], far: bool = False
                  ) -> NoiseParams:
-    """Validated parameters (:func:`app.noise.params.normalize`) for ``fn``.
+    """Validated parameters (:func:`noisefx.noise.params.normalize`) for ``fn``.
 
     ``far``: for the far-origin path, where flow-noise time is first wrapped mod 256 s in
-    float64 (:func:`app.noise.ref_flow.wrap_time`; every rotation repeats then), so float32
+    float64 (:func:`noisefx.noise.ref_flow.wrap_time`; every rotation repeats then), so float32
     time stays exact after days.
     """
     values = dict(given)
@@ -152,7 +151,7 @@ class NoiseBindings:
 
         ``program`` was compiled with :meth:`defines` of the same hash back-end (a program whose
         members show another back-end is refused). ``split``: the far-origin split of the
-        origin the program's points are local to (:func:`app.noise.origin.origin_split`);
+        origin the program's points are local to (:func:`noisefx.noise.origin.origin_split`);
         ``None`` sends a zero origin to a far-origin program.
         """
         p = params

@@ -3,7 +3,7 @@
 This is how noise images (and bulk bakes) sample noise: column i, row j of a W x H grid is the
 point ``start + (i * step_x, j * step_y, 0, 0)`` (further coordinates fixed by ``start``), made
 in the shader, so no point texture is read. Scalar functions evaluate 4 columns per texel of a
-``ceil(W / 4)`` x H RGBA32F target (see :func:`app.noise.sampler.points_per_texel`).
+``ceil(W / 4)`` x H RGBA32F target (see :func:`noisefx.noise.sampler.points_per_texel`).
 :func:`grid_points` gives the same points in float64 (as the GPU forms them in float32) for the
 twin and for CPU peers in benchmarks.
 """
@@ -16,10 +16,9 @@ from typing import Any
 
 import moderngl
 import numpy as np
-
-from app.gl.timing import WARMUP_S, time_gpu
-from app.noise.registry import NoiseFunction, get
-from app.noise.sampler import NoiseSampler, points_per_texel
+from noisefx.gl.timing import WARMUP_S, time_gpu
+from noisefx.noise.registry import NoiseFunction, get
+from noisefx.noise.sampler import NoiseSampler, points_per_texel
 
 
 def grid_points(dim: int, size: tuple[int, int], start: Sequence[float],
@@ -37,7 +36,7 @@ def grid_points(dim: int, size: tuple[int, int], start: Sequence[float],
 
 class GridSampler:
     """Evaluates registry functions over pixel grids through a :class:`NoiseSampler`: its
-    programs, its :class:`app.noise.bindings.NoiseBindings` (:meth:`NoiseSampler.prepare`) and
+    programs, its :class:`noisefx.noise.bindings.NoiseBindings` (:meth:`NoiseSampler.prepare`) and
     its accounting (:meth:`NoiseSampler.record`)."""
 
     def __init__(self, sampler: NoiseSampler) -> None:

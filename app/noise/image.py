@@ -2,7 +2,7 @@
 
 Pixel (i, j) (column i, row j from the top) samples the point
 ``((i + 0.5) / W * scale, (j + 0.5) / H * scale)`` in the first two coordinates (through
-:class:`app.noise.grid.GridSampler`, points made on the GPU); further
+:class:`noisefx.noise.grid.GridSampler`, points made on the GPU); further
 coordinates come from ``z`` and ``w`` (``w`` is also the time of time-dependent functions).
 Scalar functions are mapped to grey with a fixed range (signed noise: -1..1, turbulence: 0..1)
 or stretched to the image's own min..max (``normalize``); 3- and 4-component results (curl,
@@ -18,8 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-from app.noise.registry import REGISTRY
+from noisefx.noise.registry import REGISTRY
 
 
 class NoiseImageError(ValueError):
@@ -53,7 +52,7 @@ def grid_layout(request: ImageRequest) -> tuple[tuple[float, ...], tuple[float, 
 def render_noise(grids: Any, request: ImageRequest) -> np.ndarray:
     """Values in [0, 1]: (H, W) for scalar functions, (H, W, 3) for vector ones.
 
-    ``grids`` is a :class:`app.noise.grid.GridSampler`.
+    ``grids`` is a :class:`noisefx.noise.grid.GridSampler`.
     """
     if request.name not in REGISTRY:
         raise NoiseImageError(f"unknown noise {request.name!r}; one of: "

@@ -28,8 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-from app.noise.ref_hash import PERIOD
+from noisefx.noise.ref_hash import PERIOD
 
 SIMPLEX_G = {n: (1.0 - 1.0 / math.sqrt(n + 1.0)) / n for n in (2, 3, 4)}
 
@@ -74,7 +73,7 @@ class OriginSplit:
     """The origin part of the far-origin path: what a program needs besides local points.
 
     Row i is for octave i of a fractal sum (``origin * f_i``); single-octave functions have one
-    row. :meth:`app.noise.bindings.NoiseBindings.bind` sends it as ``u_noise_cell_origin`` /
+    row. :meth:`noisefx.noise.bindings.NoiseBindings.bind` sends it as ``u_noise_cell_origin`` /
     ``u_noise_frac_origin`` (one row) or ``u_noise_octave_cell`` / ``u_noise_octave_frac``.
     """
 

@@ -1,12 +1,13 @@
 """Parameters of a noise evaluation, validated once and shared by the twin and the GPU sampler.
 
 Every value is rounded to what the GPU sees (float32 time, weights, lacunarity and octave count),
-so :mod:`app.noise.reference` and :mod:`app.noise.sampler` evaluate exactly the same function.
+so :mod:`noisefx.noise.reference` and :mod:`noisefx.noise.sampler` evaluate exactly the same
+function.
 Defaults: seed 0, hash back-end :data:`DEFAULT_HASH` (3, pcg), time 0, period 16 per axis, the
 paper's / NVIDIA fire sample's five weights 1, 1/2, 1/4, 1/8, 1/16, lacunarity 2, octaves =
 number of weights given.
 
-Why pcg (3) by default, for :func:`app.noise.reference.evaluate`, the GPU samplers, noise
+Why pcg (3) by default, for :func:`noisefx.noise.reference.evaluate`, the GPU samplers, noise
 images and effects alike (one default, so twin and GPU agree): on llvmpipe (where this project
 renders) it is 2-6x faster than the paper's permutation texture (1; texel fetches are dear
 there: simplex3 ~240 against ~72 M samples/s per pass) and 1.1-2.6x faster than the mod-289
@@ -27,9 +28,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-from app.noise.ref_hash import DEFAULT_HASH  # pcg; see the module docstring for why
-from app.noise.registry import NoiseFunction
+from noisefx.noise.ref_hash import DEFAULT_HASH  # pcg; see the module docstring for why
+from noisefx.noise.registry import NoiseFunction
 
 MAX_OCTAVES = 16
 DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)

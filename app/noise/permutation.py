@@ -73,7 +73,7 @@ def perm_texture_data(seed: int) -> np.ndarray:
 def gradient_block_bytes() -> bytes:
     """The ``NoiseGradients`` uniform block (std140): ``vec4 u_noise_grad3[16]`` (w = 0) then
     ``vec4 u_noise_grad4[32]``, 768 bytes of float32."""
-    from app.noise.ref_hash import GRAD3, GRAD4
+    from noisefx.noise.ref_hash import GRAD3, GRAD4
 
     block = np.zeros((48, 4), dtype=np.float32)
     block[:16, :3] = GRAD3

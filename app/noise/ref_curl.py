@@ -10,10 +10,9 @@ divergence-free by construction. Each component lies in [-2 G, 2 G], G = max |dN
 from __future__ import annotations
 
 import numpy as np
-
-from app.noise.ref_hash import DEFAULT_HASH
-from app.noise.ref_simplex import simplex_value_grad
-from app.noise.registry import NoiseFunction
+from noisefx.noise.ref_hash import DEFAULT_HASH
+from noisefx.noise.ref_simplex import simplex_value_grad
+from noisefx.noise.registry import NoiseFunction
 
 # Arbitrary lattice shifts; not multiples of the hash periods 256 / 289 so the fields differ.
 SHIFT_A = (137, 59, -211)

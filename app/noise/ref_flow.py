@@ -1,6 +1,6 @@
 """Float64 twins of ``glsl/lib/noise/flow.glsl``: flow noise (Perlin & Neyret 2001).
 
-Improved Perlin noise (quintic fade, same lattice and hashes as :mod:`app.noise.ref_perlin`)
+Improved Perlin noise (quintic fade, same lattice and hashes as :mod:`noisefx.noise.ref_perlin`)
 whose gradient at every lattice point rotates with time at its own rate:
 
 * rate: with hash h, ``r = (h >> 4) & 15``; ``m = 16 + 5 (r & 7)`` whole turns per
@@ -37,11 +37,10 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-
-from app.noise import ref_hash
-from app.noise.ref_hash import DEFAULT_HASH
-from app.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, lerp, wrap32
-from app.noise.registry import NoiseFunction
+from noisefx.noise import ref_hash
+from noisefx.noise.ref_hash import DEFAULT_HASH
+from noisefx.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, lerp, wrap32
+from noisefx.noise.registry import NoiseFunction
 
 FLOW_PERIOD = 256.0                      # seconds; every rate is m whole turns per period
 FLOW_RATE_STEPS = tuple(16 + 5 * k for k in range(8))   # |m|

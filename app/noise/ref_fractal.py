@@ -22,10 +22,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import numpy as np
-
-from app.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, MAX_OCTAVES
-from app.noise.ref_simplex import simplex2, simplex2_grad, simplex3, simplex4
-from app.noise.registry import NoiseFunction
+from noisefx.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, MAX_OCTAVES
+from noisefx.noise.ref_simplex import simplex2, simplex2_grad, simplex3, simplex4
+from noisefx.noise.registry import NoiseFunction
 
 FRACTAL_PARAMS = frozenset({"weights", "lacunarity", "octaves"})
 
@@ -39,7 +38,7 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
     """``sum_i w_i fade_i N(p f_i)`` (``|N|`` when ``absolute``) of (N, dim) points.
 
     ``octave_point(p, f_i)`` forms each octave's coordinate; by default ``p * f_i`` rounded to
-    float32 as the GPU does (:mod:`app.analysis.precision` passes a float64 version instead).
+    float32 as the GPU does (:mod:`noisefx.analysis.precision` passes a float64 version instead).
     ``count``: the GLSL 2D sums' level-of-detail argument; the sum runs over
     ``c = min(count, octaves)`` (float32) octaves, fading with ``clamp(c - i, 0, 1)``.
     ``gradient``: ``noise`` returns (N, 1 + dim) value and gradient (e.g. simplex2_grad) and

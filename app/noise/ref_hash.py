@@ -4,7 +4,7 @@ All functions take int64 lattice coordinates of shape (N, dim) and return int64 
 
 1. permutation texture (the paper's hash): ``h2 = T(X, Y)``, ``h3 = P[(T(X, Y) + Z) & 255]``,
    ``h4 = T((T(X, Y) + Z) & 255, W)`` with ``T(x, y) = P[(P[x] + y) & 255]`` and ``P`` the seeded
-   permutation (:mod:`app.noise.permutation`); lattice ints wrapped with ``& 255``; period 256.
+   permutation (:mod:`noisefx.noise.permutation`); lattice ints wrapped with ``& 255``; period 256.
 2. permutation polynomial ``permute(x) = (34 x + 10) x mod 289`` (a permutation of Z/289: it is
    10 x mod 17 and its derivative 68 x + 10 is never 0 mod 17), nested like Perlin's
    ``p[p[p[X] + Y] + Z]`` on lattice ints wrapped mod 289 first. The seed adds the base-289 digits
@@ -27,8 +27,7 @@ Back-end 2 indexes them with ``h & 15`` / ``h & 31`` over [0, 289): index 0 is p
 from __future__ import annotations
 
 import numpy as np
-
-from app.noise.permutation import perm_texture_data
+from noisefx.noise.permutation import perm_texture_data
 
 # the back-end every twin, sampler and effect uses unless told otherwise (why:
 # app/noise/params.py); the GPU side gets it through NoiseBindings.defines

@@ -13,7 +13,7 @@ Same names, constants and order of operations as the GLSL (vectorised over point
   in the fade and share one bound derivation), bound :data:`CLASSIC3_BOUND`.
 * :func:`perlin2_periodic`, :func:`perlin3_periodic` - improved Perlin whose lattice indices are
   wrapped mod an integer period per axis before hashing, so ``f(x + period) == f(x)`` exactly;
-  default 16 per axis (as :mod:`app.noise.params`); a component <= 0 (or ``None``) leaves that
+  default 16 per axis (as :mod:`noisefx.noise.params`); a component <= 0 (or ``None``) leaves that
   axis unwrapped, like an unset ``u_noise_period`` uniform in GLSL.
 
 Bounds are sup over the cell of sum_i w_i(x) max_g (g . d_i) (the best-aligned gradient at every
@@ -32,10 +32,9 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import numpy as np
-
-from app.noise import ref_hash
-from app.noise.ref_hash import DEFAULT_HASH
-from app.noise.registry import NoiseFunction
+from noisefx.noise import ref_hash
+from noisefx.noise.ref_hash import DEFAULT_HASH
+from noisefx.noise.registry import NoiseFunction
 
 IMPROVED3_BOUND = 1.0363538112119   # sup |perlin3_improved|, at (0.35526, 0.48149, 0.5) + sym.
 CLASSIC3_BOUND = 1.0449051896099    # sup |perlin3_classic|, at (0.32443, 0.5, 0.47643) + sym.
@@ -43,7 +42,7 @@ PERLIN2_BOUND = 0.70710677          # sup |perlin2_*| = float32 sqrt(1/2), at th
 IMPROVED3_LIPSCHITZ = 3.75          # per axis: 2 * max quintic fade' (30/16)
 CLASSIC3_LIPSCHITZ = 3.0            # per axis: 2 * max cubic fade' (1.5)
 PERLIN2_LIPSCHITZ = 2.0671221       # per axis, NOISE_GRAD2 (16 unit directions), at the centre
-DEFAULT_PERIOD = (16, 16, 16)       # = app.noise.params.DEFAULT_PERIOD
+DEFAULT_PERIOD = (16, 16, 16)       # = noisefx.noise.params.DEFAULT_PERIOD
 
 _TWO32 = 4294967296.0
 _TWO31 = 2147483648.0

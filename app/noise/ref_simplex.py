@@ -15,7 +15,7 @@ Algorithm (Perlin 2001 / Gustavson 2005), n = dimension:
 4. sum ``t_k^4 (g_k . x_k)`` with ``t_k = max(0.5 - |x_k|^2, 0)``: radius^2 exactly 0.5, the
    distance from a vertex to the nearest simplex boundary, so every kernel vanishes before the
    simplex changes and the noise is continuous (C^2) across simplex boundaries;
-5. scale by ``SCALE[n] = 1 / B_n`` (see :mod:`app.noise.bounds`), so |noise| <= 1.
+5. scale by ``SCALE[n] = 1 / B_n`` (see :mod:`noisefx.noise.bounds`), so |noise| <= 1.
 
 Inputs are clamped to +-2^28 (float32 has no fraction bits beyond 2^24; keeps the GPU's int
 sums from overflowing), so huge or infinite coordinates give finite values.
@@ -28,16 +28,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-from app.noise.ref_hash import DEFAULT_HASH, grad2, grad3, grad4, hash2, hash3, hash4
-from app.noise.registry import NoiseFunction
+from noisefx.noise.ref_hash import DEFAULT_HASH, grad2, grad3, grad4, hash2, hash3, hash4
+from noisefx.noise.registry import NoiseFunction
 
 RADIUS2 = 0.5
 MAX_COORD = 2.0**28   # inputs clamped to +-2^28, as in simplex_common.glsl
 SKEW = {n: (math.sqrt(n + 1.0) - 1.0) / n for n in (2, 3, 4)}            # F2, F3 = 1/3, F4
 UNSKEW = {n: (1.0 - 1.0 / math.sqrt(n + 1.0)) / n for n in (2, 3, 4)}   # G2, G3 = 1/6, G4
 # 1 / max over points and gradient choices of sum_k t_k^4 max_g (g . x_k), computed numerically by
-# app.noise.bounds.simplex_bound (random search + local refinement), rounded *down* so the bound
+# noisefx.noise.bounds.simplex_bound (random search + local refinement), rounded *down* so the bound
 # stays <= 1: B2 = 0.0100802045 (16 unit gradients), B3 = 0.0130071572 (12 cube edges),
 # B4 = 0.0159292215 (32 4-cube edges).  SCALE * B = 0.9999996, 0.9999993, 0.9999999.
 SCALE = {2: 99.2043, 3: 76.8807, 4: 62.7777}

@@ -1,8 +1,9 @@
 """float64 reference ("twin") of every registered noise function.
 
-``evaluate(name, points, **params)`` validates the parameters (:func:`app.noise.params.normalize`:
-seed, hash 1/2/3, time, period, weights (up to 16), lacunarity, octaves) and calls the twin
-registered under ``name``. The twins are also importable from here by their GLSL names.
+``evaluate(name, points, **params)`` validates the parameters
+(:func:`noisefx.noise.params.normalize`: seed, hash 1/2/3, time, period, weights (up to
+16), lacunarity, octaves) and calls the twin registered under ``name``. The twins are also
+importable from here by their GLSL names.
 """
 
 from __future__ import annotations
@@ -10,12 +11,11 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-
-from app.noise.params import normalize, twin_kwargs
-from app.noise.ref_curl import curl3
-from app.noise.ref_fractal import fbm3, fbm4, turbulence3, turbulence4
-from app.noise.ref_simplex import simplex2, simplex3, simplex3_grad, simplex4, simplex4_grad
-from app.noise.registry import get
+from noisefx.noise.params import normalize, twin_kwargs
+from noisefx.noise.ref_curl import curl3
+from noisefx.noise.ref_fractal import fbm3, fbm4, turbulence3, turbulence4
+from noisefx.noise.ref_simplex import simplex2, simplex3, simplex3_grad, simplex4, simplex4_grad
+from noisefx.noise.registry import get
 
 __all__ = ["curl3", "evaluate", "fbm3", "fbm4", "simplex2", "simplex3", "simplex3_grad",
            "simplex4", "simplex4_grad", "turbulence3", "turbulence4"]

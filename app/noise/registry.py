@@ -5,7 +5,7 @@ A name is the GLSL function, the registry key and the twin's name at once. Famil
 and ``ref_flow``); :data:`REGISTRY` merges them on first access (lazily, so family modules can
 import :class:`NoiseFunction` from here without an import cycle).
 
-``call`` contract (see ``glsl/noise/sample.frag`` and :mod:`app.noise.sampler`): a GLSL
+``call`` contract (see ``glsl/noise/sample.frag`` and :mod:`noisefx.noise.sampler`): a GLSL
 expression over ``p`` (``vecN`` of ``dim``) of type float / vec2 / vec3 / vec4 matching ``out``;
 or, if it contains ``;``, statements that assign the pre-declared result ``r`` of that type
 (e.g. ``"simplex4_grad(p, r);"``).
@@ -22,10 +22,11 @@ import numpy as np
 
 PARAMS = frozenset({"time", "period", "weights", "lacunarity", "octaves"})
 
-# Modules whose ENTRIES are merged; the Perlin/flow engineer adds "app.noise.ref_perlin" and
-# "app.noise.ref_flow" here when their entries are ready.
-FAMILIES: tuple[str, ...] = ("app.noise.ref_simplex", "app.noise.ref_fractal",
-                             "app.noise.ref_curl", "app.noise.ref_perlin", "app.noise.ref_flow")
+# Modules whose ENTRIES are merged; the Perlin/flow engineer adds "noisefx.noise.ref_perlin" and
+# "noisefx.noise.ref_flow" here when their entries are ready.
+FAMILIES: tuple[str, ...] = ("noisefx.noise.ref_simplex", "noisefx.noise.ref_fractal",
+                             "noisefx.noise.ref_curl", "noisefx.noise.ref_perlin",
+                             "noisefx.noise.ref_flow")
 
 
 @dataclass(frozen=True)

@@ -14,14 +14,14 @@ points per pass (2^21 by default), so 10^7 points are a few passes with bounded 
 
 Programs are built on first use per (function, hash back-end), with the registry entry's include
 and call pasted into ``sample.frag`` through the GLSL loader (include-once, ``#line`` mapping,
-driver errors as :class:`app.gl.shaders.ShaderError`). The noise GL state (permutation textures,
+driver errors as :class:`noisefx.gl.shaders.ShaderError`). The noise GL state (permutation textures,
 ``NoiseGradients`` and ``NoiseOctaves`` blocks, noise uniforms) is owned by
-:class:`app.noise.bindings.NoiseBindings`, made only when a program needs it; texture units and
-binding points come from :class:`app.gl.slots.Slots`. :attr:`NoiseSampler.built` lists every GL
+:class:`noisefx.noise.bindings.NoiseBindings`, made only when a program needs it; texture units and
+binding points come from :class:`noisefx.gl.slots.Slots`. :attr:`NoiseSampler.built` lists every GL
 object made (the bindings' included).
 
-The default hash back-end is pcg (3, :data:`app.noise.params.DEFAULT_HASH`): on llvmpipe it is
-2-6x faster than the permutation texture (simplex3 ~3.3x; see :mod:`app.noise.params`).
+The default hash back-end is pcg (3, :data:`noisefx.noise.params.DEFAULT_HASH`): on llvmpipe it is
+2-6x faster than the permutation texture (simplex3 ~3.3x; see :mod:`noisefx.noise.params`).
 """
 
 from __future__ import annotations
@@ -34,15 +34,14 @@ from typing import Any
 
 import moderngl
 import numpy as np
-
-from app.gl.shaders import compile_error, preprocess
-from app.gl.slots import Slots
-from app.gl.timing import WARMUP_S, time_gpu
-from app.noise.bindings import NoiseBindings, noise_params
-from app.noise.origin import OriginSplit, safe_inputs
-from app.noise.params import DEFAULT_HASH, MAX_OCTAVES, NoiseParams
-from app.noise.registry import NoiseFunction, get
-from app.paths import GLSL_ROOT
+from noisefx.gl.shaders import compile_error, preprocess
+from noisefx.gl.slots import Slots
+from noisefx.gl.timing import WARMUP_S, time_gpu
+from noisefx.noise.bindings import NoiseBindings, noise_params
+from noisefx.noise.origin import OriginSplit, safe_inputs
+from noisefx.noise.params import DEFAULT_HASH, MAX_OCTAVES, NoiseParams
+from noisefx.noise.registry import NoiseFunction, get
+from noisefx.paths import GLSL_ROOT
 
 CHUNK_WIDTH = 2048
 CHUNK_ROWS = 1024
@@ -124,7 +123,7 @@ class NoiseSampler:
 
         ``name`` may also be an unregistered :class:`NoiseFunction` (tests probe hashes so).
         ``origin`` builds the far-origin variant (points are local to a split origin); ``grid``
-        the variant that makes its points from the pixel position (:mod:`app.noise.grid`).
+        the variant that makes its points from the pixel position (:mod:`noisefx.noise.grid`).
         """
         fn = _resolve(name)
         key = (fn.name, int(hash), bool(origin), bool(grid))
@@ -273,11 +272,11 @@ class NoiseSampler:
                  dtype: Any = np.float64, **params: Any) -> np.ndarray:
         """GPU values of ``name`` at (N, dim) points (sent as float32): (N,) or (N, out).
 
-        ``params`` as :func:`app.noise.reference.evaluate`: seed, hash (default
-        :data:`~app.noise.params.DEFAULT_HASH`), time, period, weights, lacunarity, octaves.
+        ``params`` as :func:`noisefx.noise.reference.evaluate`: seed, hash (default
+        :data:`~noisefx.noise.params.DEFAULT_HASH`), time, period, weights, lacunarity, octaves.
         ``origin`` (a float64 point near ``points``) selects the precision-safe path: the GPU
         gets ``points - origin`` and the origin wrapped along true lattice periods in float64
-        (per octave for fractal sums; time wrapped for flow noise), see :mod:`app.noise.origin`.
+        (per octave for fractal sums; time wrapped for flow noise), see :mod:`noisefx.noise.origin`.
         ``dtype``: of the result, float64 by default (the documented contract; the GPU computes
         float32, so ``np.float32`` loses nothing and skips one converting copy). Fastest with
         float32 C-contiguous points (uploaded without a copy). Leaves the sampler's
@@ -331,7 +330,7 @@ class NoiseSampler:
                         **params: Any) -> dict[str, float]:
         """Median wall time of :meth:`evaluate` over all ``points``, uploads, readbacks and the
         result array included (float64 unless ``dtype=np.float32`` is among ``params``), after
-        warm-up calls on the first chunk for :data:`app.gl.timing.WARMUP_S` (compiles, sizes
+        warm-up calls on the first chunk for :data:`noisefx.gl.timing.WARMUP_S` (compiles, sizes
         the targets, wakes llvmpipe's threads). Returns seconds, samples, samples_per_s."""
         warm = np.asarray(points)[: CHUNK_WIDTH * self.chunk_rows]
         time_gpu(self.ctx, lambda: self.evaluate(name, warm, **params), repeats=0,

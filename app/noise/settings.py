@@ -3,7 +3,7 @@
 Every pass that evaluates noise declares one field ``noise = setting(..., noise_table(...))``:
 the keys, their checks and their documentation are the same everywhere (the README's scene
 reference shows the table once); each pass chooses which functions it offers and its own
-defaults. Values are validated through :func:`app.noise.params.normalize`, the same function
+defaults. Values are validated through :func:`noisefx.noise.params.normalize`, the same function
 the GPU sampler and the float64 twins use, so a scene file can only ask for what they accept.
 
 Effects use the pcg hash (back-end 3) by default: it is 3-4x faster than the paper's
@@ -19,11 +19,11 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from app.noise.bindings import noise_params
-from app.noise.params import DEFAULT_WEIGHTS, MAX_OCTAVES, NoiseParams, normalize
-from app.noise.registry import REGISTRY, get
-from app.scene.kinds import Choice, Float, Int, List, Table
-from app.scene.schema import setting
+from noisefx.noise.bindings import noise_params
+from noisefx.noise.params import DEFAULT_WEIGHTS, MAX_OCTAVES, NoiseParams, normalize
+from noisefx.noise.registry import REGISTRY, get
+from noisefx.schema.fields import setting
+from noisefx.schema.kinds import Choice, Float, Int, List, Table
 
 FRACTAL_KEYS = ("weights", "lacunarity", "octaves")
 TABLE_TITLE = "`noise` sub-table of a pass"
@@ -35,7 +35,7 @@ class NoiseSettings:
     """The noise an effect evaluates (`[<pass>.noise]`, e.g. `[fire.noise]`), the same table
     in every effect: each pass offers some functions and its own defaults (shown in its row);
     `weights`, `lacunarity` and `octaves` apply to the fractal sums (turbulence, fBm) only, and
-    every value is checked by `app.noise.params` like the GPU sampler's and the float64 twins'.
+    every value is checked by `noisefx.noise.params` like the GPU sampler's and the float64 twins'.
     """
 
     function: str = setting("simplex3", Choice(tuple(REGISTRY)),
@@ -60,7 +60,7 @@ class NoiseSettings:
     def params(self, pass_seed: int, **extra: Any) -> NoiseParams:
         """The validated :class:`NoiseParams` for the far-origin path effects use (seed falls
         back to ``pass_seed``; ``extra``: e.g. ``time`` for flow noise, wrapped in float64 by
-        :func:`app.noise.bindings.noise_params` so it stays exact after days)."""
+        :func:`noisefx.noise.bindings.noise_params` so it stays exact after days)."""
         return noise_params(get(self.function), self._given(pass_seed, extra), far=True)
 
     def _given(self, pass_seed: int, extra: dict[str, Any]) -> dict[str, Any]:

@@ -1,6 +1,6 @@
 """One declaration per pass: its name, settings dataclass, factory and phase.
 
-The pass registry (:mod:`app.passes.registry`) is a list of these; the scene schema (one
+The pass registry (:mod:`noisefx.scene.registry`) is a list of these; the scene schema (one
 optional section per spec, named like the pass) and the draw order (by phase, then by position
 in the list) both come from that one list.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from app.passes.base import BuildContext, Pass
+    from noisefx.passes.api import BuildContext, Pass
 
 
 class Phase(enum.IntEnum):
@@ -37,7 +37,7 @@ class PassSpec:
     """A pass as the host and the scene schema see it.
 
     ``settings`` is the frozen dataclass of its scene section ``[name]`` (fields made with
-    :func:`app.scene.schema.setting`); ``factory(build, settings)`` makes the pass. ``scene``
+    :func:`noisefx.schema.fields.setting`); ``factory(build, settings)`` makes the pass. ``scene``
     names the bundled scene that shows it (tests render its golden); ``glsl_root`` is an extra
     folder searched for its shaders before ``glsl/`` (passes that live outside the package);
     ``point_lights(settings)`` is how many point lights the pass emits (the fire).
@@ -50,10 +50,11 @@ class PassSpec:
     scene: str = ""
     glsl_root: Path | None = None
     point_lights: Callable[[Any], int] | None = None
+    studies: str = ""         # module that registers the effect's sweeps and benchmarks
 
     def lights_of(self, settings: Any) -> int:
         """How many point lights this pass emits with ``settings`` (0 unless it declares
-        ``point_lights``; see :mod:`app.passes.lights`)."""
+        ``point_lights``; see :mod:`noisefx.passes.lights`)."""
         return int(self.point_lights(settings)) if self.point_lights is not None else 0
 
     @property

@@ -2,9 +2,9 @@
 
 The fixed sections (``[render]``, ``[camera]``, ``[light]``) are declared here; every pass adds
 one optional section, declared beside the pass (its settings dataclass in its
-:class:`~app.passes.spec.PassSpec`; the list is :mod:`app.passes.registry`). Fields are made
-with :func:`~app.scene.schema.setting` (kind, doc, default) and checked by the generic
-validator in :mod:`app.scene.schema`. ``--set section.key=value`` overrides
+:class:`~noisefx.passes.spec.PassSpec`; the list is :mod:`noisefx.scene.registry`). Fields are made
+with :func:`~noisefx.schema.fields.setting` (kind, doc, default) and checked by the generic
+validator in :mod:`noisefx.schema.fields`. ``--set section.key=value`` overrides
 (:func:`apply_sets`) are merged into the parsed document and validated again with the same
 checks and messages. The README's scene-file reference is :func:`reference_markdown`,
 generated from the same declarations.
@@ -25,22 +25,10 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any, ClassVar
 
-from app import paths
-from app.passes.registry import BUILTIN, active_specs, draw_order
-from app.passes.spec import PassSpec
-from app.scene.kinds import (
-    REQUIRED,
-    Choice,
-    Context,
-    Float,
-    Int,
-    SceneError,
-    Tables,
-    Vec,
-    suggest,
-)
-from app.scene.reference import markdown_reference
-from app.scene.schema import (
+from noisefx import paths
+from noisefx.passes.spec import PassSpec
+from noisefx.scene.registry import BUILTIN, active_specs, draw_order
+from noisefx.schema.fields import (
     Differ,
     Greater,
     Increasing,
@@ -51,6 +39,18 @@ from app.scene.schema import (
     setting,
     validate_document,
 )
+from noisefx.schema.kinds import (
+    REQUIRED,
+    Choice,
+    Context,
+    Float,
+    Int,
+    SceneError,
+    Tables,
+    Vec,
+    suggest,
+)
+from noisefx.schema.reference import markdown_reference
 
 __all__ = [
     "CameraSection", "Keyframe", "LightSection", "RenderSection", "SceneConfig", "SceneError",
@@ -279,7 +279,7 @@ def parse_scene(text: str, source: Path, specs: Sequence[PassSpec] | None = None
                 ) -> SceneConfig:
     """Parse and validate scene TOML; relative asset paths resolve from ``source``'s folder.
 
-    ``specs``: the passes the scene may use (default: :func:`app.passes.registry.active_specs`).
+    ``specs``: the passes the scene may use (default: :func:`noisefx.scene.registry.active_specs`).
     """
     source = Path(source)
     try:
@@ -424,7 +424,7 @@ string.
 
 def reference_markdown() -> str:
     """The README's scene-file reference (every section and key of the built-in passes)."""
-    from app.noise.settings import TABLE_TITLE, NoiseSettings
+    from noisefx.noise.settings import TABLE_TITLE, NoiseSettings
 
     return markdown_reference(scene_decls(BUILTIN), _PREAMBLE,
                               shared_tables=[(TABLE_TITLE, NoiseSettings)])

@@ -1,11 +1,11 @@
 """The scene host: builds exactly the passes a scene asks for and renders frames offscreen.
 
 ``SceneHost(ctx, config)`` -> one pass per present section, from the pass specs
-(:mod:`app.passes.registry`), each made from a :class:`~app.passes.base.BuildContext` (its seed,
-the noise bindings, the texture-unit allocator, the shared targets). ``frame(i)`` then:
+(:mod:`noisefx.scene.registry`), each made from a :class:`~noisefx.passes.api.BuildContext`
+(its seed, the noise bindings, the texture-unit allocator, the shared targets). ``frame(i)`` then:
 
 1. sets the fixed clock (``t = i / fps``) and brings every simulation to step ``i``
-   (:class:`~app.scene.simulation.Stepper`: forward, or rewind to a snapshot / reset and
+   (:class:`~noisefx.scene.simulation.Stepper`: forward, or rewind to a snapshot / reset and
    replay; never the camera, never the wall clock);
 2. renders the phases into one linear HDR target with one depth buffer: background (no depth),
    opaque (depth test + write), the depth copy (only if a translucent pass exists),
@@ -14,9 +14,9 @@ the noise bindings, the texture-unit allocator, the shared targets). ``frame(i)`
 3. runs the output step (``render.exposure``, tone map, sRGB) into the 8-bit image that capture
    reads back and the window blits.
 
-Depth follows :mod:`app.gl.depth` (reversed-Z with float depth where GL 4.5 allows).
+Depth follows :mod:`noisefx.gl.depth` (reversed-Z with float depth where GL 4.5 allows).
 ``built()`` lists every GL object the scene allocated; ``stats`` (when enabled) the last
-frame's :class:`~app.scene.stats.FrameStats`.
+frame's :class:`~noisefx.scene.stats.FrameStats`.
 """
 
 from __future__ import annotations
@@ -27,16 +27,14 @@ from typing import Any
 
 import moderngl
 import numpy as np
-from pyrr import matrix44
-
-from app.gl import state as gl_state
-from app.gl.depth import STANDARD, DepthConvention
-from app.gl.rawgl import RawGL
-from app.gl.resources import Built, Resources
-from app.gl.slots import Slots
-from app.gl.targets import SceneTargets
-from app.noise.bindings import NoiseBindings
-from app.passes.base import (
+from noisefx.gl import state as gl_state
+from noisefx.gl.depth import STANDARD, DepthConvention
+from noisefx.gl.rawgl import RawGL
+from noisefx.gl.resources import Built, Resources
+from noisefx.gl.slots import Slots
+from noisefx.gl.targets import SceneTargets
+from noisefx.noise.bindings import NoiseBindings
+from noisefx.passes.api import (
     PHASE_STATE,
     BuildContext,
     FrameInputs,
@@ -45,13 +43,14 @@ from app.passes.base import (
     check_state,
     linear_rgb,
 )
-from app.passes.lights import point_light_count
-from app.passes.spec import PassSpec, Phase, pass_seed
-from app.scene.camera import CameraState
-from app.scene.clock import FixedClock
-from app.scene.config import SceneConfig
-from app.scene.simulation import Stepper
-from app.scene.stats import FrameStats, PassStats
+from noisefx.passes.camera import CameraState
+from noisefx.passes.lights import point_light_count
+from noisefx.passes.spec import PassSpec, Phase, pass_seed
+from noisefx.scene.clock import FixedClock
+from noisefx.scene.config import SceneConfig
+from noisefx.scene.simulation import Stepper
+from noisefx.scene.stats import FrameStats, PassStats
+from pyrr import matrix44
 
 
 class SceneHost:

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from app.passes.base import Simulation, StepInputs
+from noisefx.passes.api import Simulation, StepInputs
 
 
 @dataclass

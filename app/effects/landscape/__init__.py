@@ -1,0 +1,10 @@
+"""The landscape pass: its settings, LOD rules, patch grid and the pass itself."""
+
+from noisefx.effects.landscape.landscape import LandscapePass
+from noisefx.effects.landscape.settings import LandscapeSettings
+from noisefx.passes.spec import PassSpec, Phase
+
+SPEC = PassSpec("landscape", LandscapeSettings, LandscapePass, Phase.OPAQUE,
+                studies="noisefx.effects.landscape.sweep")
+
+__all__ = ["SPEC", "LandscapePass", "LandscapeSettings"]

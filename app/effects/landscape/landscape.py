@@ -1,0 +1,173 @@
+"""The landscape pass (opaque phase): a patch grid tessellated on the GPU and displaced by 2D
+fractal noise (paper section 3).
+
+Stages (``glsl/landscape/``): the vertex shader displaces the control points (their heights
+feed the edge metric and the culling box); the control shader sets one level per edge from its
+projected size and drops patches outside the frustum; the evaluation shader displaces every
+new vertex with the octave count its distance allows; the fragment shader computes the normal
+per pixel from the analytic gradient and shades. Variants are compiled by ``#define`` from the
+settings (turbulence or fBm, octave LOD, uniform level, culling, wireframe, counters, and
+``POINT_LIGHTS`` when the scene's passes emit point lights), so only what the scene uses is
+compiled. Counters (patches reaching the control shader, patches
+culled, smallest and largest level) need GL 4.3 storage buffers; without them the pass draws
+the same and reports none.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import moderngl
+import numpy as np
+from noisefx.effects.landscape import lod
+from noisefx.effects.landscape.grid import grid_centre, patch_points
+from noisefx.effects.landscape.settings import LandscapeSettings
+from noisefx.gl.rawgl import RawGL
+from noisefx.noise.origin import octave_frequencies, origin_split
+from noisefx.noise.registry import get
+from noisefx.passes.api import BuildContext, FrameInputs, linear_rgb, set_uniforms
+from noisefx.passes.lights import point_light_uniforms
+
+GL_MAX_TESS_GEN_LEVEL = 0x8E7E
+BREAK_OCTAVE = 5          # the octave whose frequency breaks up the material transitions
+_NO_LEVEL = 0xFFFFFFFF
+
+
+def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
+    """Patches per draw call. llvmpipe (Mesa 22.3) corrupts draws whose tessellated vertices
+    can exceed ~2^16 (holes and stray screen-filling triangles at levels >= ~32, measured in
+    tests/test_landscape.py; 16 patches per call at level 64 were clean): there the grid is
+    drawn in chunks of at most 2^16 / (max_level + 1)^2 patches. Other drivers: one call."""
+    if "llvmpipe" not in str(renderer):
+        return patches
+    return max(1, min(patches, 65536 // int(max_level + 1.0) ** 2))
+
+
+class LandscapePass:
+    name = "landscape"
+
+    def __init__(self, build: BuildContext, settings: LandscapeSettings) -> None:
+        s = self.settings = settings
+        self.noise = build.noise
+        self.fn = get(s.noise.function)
+        self.params = s.noise.params(build.seed, octaves=s.octaves)
+        ctx = build.ctx
+        raw = RawGL.of(ctx)
+        gl_max = raw.integer(GL_MAX_TESS_GEN_LEVEL, 64) if raw is not None else 64
+        self.max_level = float(min(s.max_level, gl_max))
+        self.counting = ctx.version_code >= 430
+        defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
+                                   "LANDSCAPE_ABS": int(s.absolute),
+                                   "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+        self.point_lights = build.point_lights
+        if self.point_lights > 0:        # none in the scene: no light code, as before
+            defines["POINT_LIGHTS"] = self.point_lights
+        for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
+                        ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
+                        ("LANDSCAPE_CULLING", s.culling),
+                        ("LANDSCAPE_WIREFRAME", s.wireframe),
+                        ("LANDSCAPE_COUNTERS", self.counting)):
+            if on:
+                defines[key] = 1
+        self.program = build.program(
+            vertex="landscape/landscape.vert", tess_control="landscape/landscape.tesc",
+            tess_evaluation="landscape/landscape.tese",
+            geometry="landscape/wire.geom" if s.wireframe else None,
+            fragment="landscape/landscape.frag", defines=defines)
+        corners, indices = patch_points(s.patches, s.patch_size)
+        self.vbo = build.res.buffer("landscape/corners", corners.tobytes())
+        self.ibo = build.res.buffer("landscape/patches", indices.tobytes())
+        self.vao = build.res.vertex_array("landscape/grid", self.program,
+                                          [(self.vbo, "2f", "in_local")],
+                                          index_buffer=self.ibo, index_element_size=4)
+        self.patch_count = s.patches ** 2
+        self.chunk = draw_chunk(ctx.info.get("GL_RENDERER", ""), self.max_level,
+                                self.patch_count)
+        self.counter_buffer = None
+        if self.counting:
+            self.counter_buffer = build.res.buffer("landscape/counters", reserve=16)
+            self.counter_binding = build.slots.storage_binding("landscape/counters")
+        lo, hi = lod.height_bounds(self.params.weights, s.octaves, s.absolute)
+        self.height_lo, self.height_hi = s.height_scale * lo, s.height_scale * hi
+        lac = self.params.lacunarity          # the value the NoiseOctaves block carries
+        self.break_freq = float(octave_frequencies(lac, BREAK_OCTAVE + 1)[-1])
+        self.inv_log2_lac = 1.0 / math.log2(lac)
+        self._counted = False
+
+    # -- per frame -----------------------------------------------------------------------------
+
+    def uniforms(self, frame: FrameInputs) -> tuple[dict[str, Any], np.ndarray]:
+        """The values every stage reads (camera-relative) and the grid centre (float64 xz,
+        the noise origin: split per octave by the noise bindings)."""
+        s, cam = self.settings, frame.camera
+        focal = frame.focal_px
+        cam_xz = frame.camera_position[[0, 2]]
+        centre = grid_centre(cam_xz, s.patch_size)
+        cam_y = float(frame.camera_position[1])
+        scale = s.noise.scale
+        return {
+            "u_grid_offset": tuple((centre - cam_xz).astype(np.float32)),
+            "u_camera_height": cam_y,
+            "u_height_mid": 0.5 * (self.height_lo + self.height_hi),
+            "u_height_scale": s.height_scale,
+            "u_inv_noise_scale": 1.0 / scale,
+            "u_octaves": s.octaves,
+            "u_min_octaves": s.min_octaves,
+            "u_inv_log2_lac": self.inv_log2_lac,
+            "u_octave_k": lod.octave_constant(scale, focal, s.octave_px),
+            "u_normal_k": lod.octave_constant(scale, focal, s.normal_px),
+            "u_focal_px": focal,
+            "u_target_px": s.target_px,
+            "u_max_level": self.max_level,
+            "u_uniform_level": float(s.uniform_level),
+            "u_height_lo": self.height_lo - cam_y,
+            "u_height_hi": self.height_hi - cam_y,
+            "u_near": cam.near,
+            "u_far": cam.far,
+            "u_patch_size": s.patch_size,
+            "u_sun_direction": frame.light_direction,
+            "u_sun_color": tuple(c * frame.light_intensity
+                                 for c in linear_rgb(frame.light_color)),
+            "u_ambient": frame.ambient,
+            "u_fog_color": linear_rgb(s.fog_color),
+            "u_fog_end": s.fog_end,
+            "u_grass": linear_rgb(s.grass),
+            "u_rock": linear_rgb(s.rock),
+            "u_snow": linear_rgb(s.snow),
+            "u_rock_slope": s.rock_slope,
+            "u_snow_line": s.snow_line,
+            "u_break_freq": self.break_freq,
+        }, centre
+
+    def render(self, frame: FrameInputs) -> None:
+        values, centre = self.uniforms(frame)
+        if self.point_lights > 0:
+            values.update(point_light_uniforms(frame.point_lights, frame.camera_position,
+                                               self.point_lights))
+        prog = self.program
+        set_uniforms(prog, values)
+        prog["u_view_projection"].write(frame.view_projection_relative.tobytes())
+        split = origin_split(self.fn, centre / self.settings.noise.scale, self.params.hash,
+                             self.params.lacunarity)
+        self.noise.bind(prog, self.fn, self.params, split)
+        if self.counter_buffer is not None:
+            self.counter_buffer.write(np.array([0, 0, 0, _NO_LEVEL], dtype=np.uint32).tobytes())
+            self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
+            self._counted = True
+        ctx = prog.ctx
+        ctx.patch_vertices = 4
+        for first in range(0, self.patch_count, self.chunk):
+            count = min(self.chunk, self.patch_count - first)
+            self.vao.render(moderngl.PATCHES, vertices=4 * count, first=4 * first)
+
+    def counters(self) -> dict[str, float]:
+        """Patches drawn and culled and the level range of the last frame (GL 4.3+)."""
+        out: dict[str, float] = {"patches": float(self.patch_count)}
+        if self.counter_buffer is None or not self._counted:
+            return out
+        patches, culled, top, bottom = np.frombuffer(self.counter_buffer.read(), np.uint32)
+        out.update(patches_shaded=float(patches), patches_culled=float(culled),
+                   max_level=float(top) / 1000.0,
+                   min_level=float(bottom) / 1000.0 if bottom != _NO_LEVEL else math.nan)
+        return out

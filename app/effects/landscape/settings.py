@@ -1,0 +1,135 @@
+"""The ``[landscape]`` section: the patch grid, the displacement noise, the two levels of detail
+(tessellation from each edge's size on screen, octaves from each octave's wavelength on
+screen), culling, materials, fog and the wireframe overlay.
+
+Defaults are chosen for llvmpipe (2 cores, 640x360, >= 10 fps in the demo): 64 m patches on a
+6 km grid, 6 px target triangles, and octaves kept down to a 6 px projected wavelength. A
+real GPU takes ``target_px = 3`` (NVIDIA's default), ``max_level = 64`` and smaller octave
+cut-offs (README, "The landscape").
+"""
+
+# setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
+# ruff: noqa: RUF009
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from noisefx.noise.params import MAX_OCTAVES
+from noisefx.noise.settings import NoiseSettings, noise_table
+from noisefx.schema.fields import Rule, setting
+from noisefx.schema.kinds import Bool, Float, Int, Vec
+
+Vec3 = tuple[float, float, float]
+RGB = Vec(3, Float(0.0, 1.0), label="RGB")
+MAX_PATCHES = 1024          # per side: 1M patches, far beyond what llvmpipe draws interactively
+LANDSCAPE_FUNCTIONS = ("fbm2", "turbulence2")
+
+
+@dataclass(frozen=True)
+class WholePatches(Rule):
+    """``extent`` must be a whole, even number of ``patch_size`` patches (at most 1024)."""
+
+    def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
+        n = obj.extent / obj.patch_size
+        if abs(n - round(n)) > 1e-9 * n or round(n) % 2 or not 2 <= round(n) <= MAX_PATCHES:
+            yield ("extent", obj.extent,
+                   f"an even number (2..{MAX_PATCHES}) of {prefix}.patch_size "
+                   f"({obj.patch_size:g} m) patches; {n:g} is not")
+
+    def doc(self) -> str:
+        return f"`extent` / `patch_size` is a whole even number, 2 to {MAX_PATCHES}"
+
+
+@dataclass(frozen=True)
+class OctavesHere(Rule):
+    """The octave count is ``landscape.octaves`` (the near-camera count of the octave LOD);
+    ``noise.octaves`` would be a second key for it."""
+
+    def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
+        if obj.noise.octaves is not None:
+            yield ("noise.octaves", obj.noise.octaves,
+                   f"unset: the landscape's octave count is {prefix}.octaves")
+        if obj.min_octaves > obj.octaves:
+            yield ("min_octaves", obj.min_octaves,
+                   f"at most {prefix}.octaves ({obj.octaves:g})")
+
+    def doc(self) -> str:
+        return "`noise.octaves` unset (use `octaves`); `min_octaves` <= `octaves`"
+
+
+@dataclass(frozen=True)
+class LandscapeSettings:
+    """Tessellated terrain: a grid of quad patches around the camera, displaced by 2D fractal
+    noise in the tessellation evaluation shader, with screen-space tessellation LOD, distance
+    octave LOD and frustum culling in the tessellation control shader."""
+
+    extent: float = setting(6144.0, Float(1.0, 1e6),
+                            "side of the square patch grid around the camera, metres")
+    patch_size: float = setting(64.0, Float(0.01, 1e5),
+                                "side of one patch, metres (the grid follows the camera in "
+                                "whole patches)")
+    height_scale: float = setting(220.0, Float(0.0, 1e5),
+                                  "metres of height per unit of the noise sum")
+    noise: NoiseSettings = setting(None, noise_table(
+        LANDSCAPE_FUNCTIONS, scale=2400.0,
+        weights=(1.0, 0.5, 0.25, 0.14, 0.07, 0.035, 0.02, 0.01, 0.005, 0.0025, 0.0012,
+                 0.0006, 0.0003, 0.00015, 0.00008, 0.00004)),
+        "height noise: fbm2 (rolling hills) or turbulence2 (billowy ridges); `scale` = metres "
+        "per lattice unit of octave 0")
+    octaves: float = setting(11.0, Float(0.0, float(MAX_OCTAVES)),
+                             "octaves near the camera (fractional: the last fades in)")
+    min_octaves: float = setting(5.0, Float(0.0, float(MAX_OCTAVES)),
+                                 "octaves kept at any distance (the count at the far plane "
+                                 "when the cut-off would drop below it there)")
+    octave_lod: bool = setting(True, Bool(),
+                               "drop octaves whose wavelength on screen is below `octave_px`")
+    octave_px: float = setting(6.0, Float(0.01, 1e4),
+                               "projected wavelength (px) below which an octave fades out of "
+                               "the geometry")
+    normal_px: float = setting(1.5, Float(0.01, 1e4),
+                               "the same cut-off for the per-pixel normals (shading)")
+    target_px: float = setting(6.0, Float(0.01, 1e4),
+                               "target triangle edge on screen, px (NVIDIA: 3 on GPUs); an "
+                               "edge's level = its projected size / target_px")
+    max_level: int = setting(32, Int(1, 64),
+                             "highest tessellation level (also clamped to GL_MAX_TESS_GEN_LEVEL)")
+    uniform_level: int = setting(0, Int(0, 64),
+                                 "0: screen-space LOD; N: every edge at level N (sweeps)")
+    culling: bool = setting(True, Bool(),
+                            "frustum-cull patches in the control shader (bound includes the "
+                            "largest displacement)")
+    wireframe: bool = setting(False, Bool(),
+                              "overlay triangle edges coloured by tessellation level")
+    grass: Vec3 = setting((0.23, 0.33, 0.12), RGB, "colour of gentle slopes")
+    rock: Vec3 = setting((0.36, 0.32, 0.28), RGB, "colour of steep slopes")
+    snow: Vec3 = setting((0.92, 0.94, 0.97), RGB, "colour above the snow line")
+    rock_slope: float = setting(0.35, Float(0.0, 1.0),
+                                "1 - normal.y where grass turns to rock")
+    snow_line: float = setting(280.0, Float(-1e5, 1e5), "height where snow starts, metres")
+    fog_color: Vec3 = setting((0.70, 0.80, 0.92), RGB,
+                              "colour distant terrain fades to (match `sky.horizon`)")
+    fog_distance: float | None = setting(None, Float(0.0, 1e7, lo_open=True),
+                                         "distance where the fog is complete, metres",
+                                         default_doc="half the extent (the grid's edge)")
+
+    RULES: ClassVar[tuple[Rule, ...]] = (WholePatches(), OctavesHere())
+
+    @property
+    def patches(self) -> int:
+        """Patches per side of the grid."""
+        return round(self.extent / self.patch_size)
+
+    @property
+    def fog_end(self) -> float:
+        return self.fog_distance if self.fog_distance is not None else 0.5 * self.extent
+
+    @property
+    def absolute(self) -> bool:
+        """Turbulence (abs-sum) rather than fBm."""
+        return self.noise.function.startswith("turbulence")
+
+    def lacunarity(self) -> float:
+        return self.noise.lacunarity if self.noise.lacunarity is not None else 2.0

@@ -1,0 +1,250 @@
+"""``noisefx bench particles``: ms per step of a particle pool through transform feedback
+against the same step vectorised in numpy (:mod:`noisefx.effects.particles.twin`) on the same
+machine, in one run.
+
+Both sides step the same pool in the same field with the same integrator: the scene
+``particles`` pool (200,000 particles on its disk emitter, RK2, up to 4 CFL substeps, its ball
+and ground), in three fields (:data:`ROWS`): the scene's own (vortex + grid fluid baked on a
+grid once per step, one trilinear fetch per RK stage; the twin bakes the same grid from the
+exact float64 field), the exact vortex + the grid fluid (its velocity texture read back once
+for the twin), and the exact vortex alone. The grid fluid's own step is timed on neither
+side (the same work for both; ``noisefx report particles`` has its ms). Each side starts from
+the same state: the pool after ``warm`` GPU steps (every particle born and moving). GPU: wall
+clock around ``ctx.finish()`` per step, median; numpy: wall clock per :func:`twin.step`
+(after :func:`twin.bake` for the baked field), median (float64, single-threaded numpy).
+
+:class:`Standalone` is also what the particles' tests and sweep use: a
+:class:`ParticleSimulation` outside a scene (its own resources, a framebuffer bound for the
+transform feedback, the host's ``StepInputs``), with the twin's parameters and field for the
+same step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import statistics
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from noisefx.effects.particles import twin
+from noisefx.passes.api import StepInputs
+
+WARM_STEPS = 40                  # GPU steps before timing (4 s at 30 fps: the pool is born)
+GPU_STEPS = 20
+NUMPY_STEPS = 3
+GOAL_RATIO = 5.0
+
+
+class Standalone:
+    """A :class:`~noisefx.effects.particles.particles.ParticleSimulation` built outside a scene.
+
+    The transform feedback needs a complete framebuffer bound (the host binds its targets
+    before stepping): without one llvmpipe runs the draw and captures nothing, silently. Each
+    :meth:`step` binds this object's 1x1 framebuffer first.
+    """
+
+    def __init__(self, ctx: Any, settings: Any, solids: Sequence[Any] = (), seed: int = 0,
+                 dt: float = 1.0 / 30.0) -> None:
+        from noisefx.effects.particles.fluid import standalone_build
+        from noisefx.effects.particles.particles import ParticleSimulation
+
+        self.ctx, self.settings, self.solids, self.dt = ctx, settings, tuple(solids), dt
+        self.build = standalone_build(ctx)
+        try:
+            colour = self.build.res.texture("particles/standalone", (1, 1), 4)
+            self.fbo = self.build.res.framebuffer("particles/standalone", [colour])
+            self.sim = ParticleSimulation(self.build, settings, self.solids)
+        except BaseException:
+            self.build.res.release()
+            raise
+        self.index = 0
+        self.reset(seed)
+
+    def reset(self, seed: int) -> None:
+        self.sim.reset(seed)
+        self.index = 0
+
+    def write(self, state: np.ndarray) -> None:
+        """Replace the current pool (a :data:`twin.STATE_DTYPE` array of ``count``)."""
+        if len(state) != self.settings.count:
+            raise ValueError(f"{len(state)} particles for a pool of {self.settings.count}")
+        self.sim.buffers[self.sim.current].write(np.ascontiguousarray(state).tobytes())
+
+    def step(self, dt: float | None = None, index: int | None = None) -> None:
+        """One GPU step ``index`` (default: the next) of ``dt`` (default: the fixed dt),
+        starting at ``index * dt`` as the host's clock does."""
+        dt = self.dt if dt is None else dt
+        k = self.index if index is None else index
+        self.fbo.use()
+        self.sim.step(StepInputs(k, k * dt, dt))
+        self.index = k + 1
+
+    def state(self) -> np.ndarray:
+        return self.sim.state()
+
+    def counters(self) -> dict[str, float]:
+        return self.sim.take_counters()
+
+    def params(self, dt: float | None = None) -> twin.StepParams:
+        return twin.StepParams.of_simulation(self.sim, self.dt if dt is None else dt)
+
+    def field(self, index: int, dt: float | None = None) -> twin.Field:
+        """The twin's field for step ``index`` (the fluid and a baked grid as the GPU step
+        sampled them: call after that step, they do not change until the next)."""
+        dt = self.dt if dt is None else dt
+        return twin.simulation_field(self.sim, index * dt)
+
+    def twin_step(self, state: np.ndarray, index: int, dt: float | None = None,
+                  **kwargs: Any) -> twin.StepResult:
+        """The twin of GPU step ``index`` from ``state``."""
+        return twin.step(state, self.params(dt), self.field(index, dt), **kwargs)
+
+    def release(self) -> None:
+        self.build.res.release()
+
+    def __enter__(self) -> Standalone:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+# -- the benchmark -------------------------------------------------------------------------------
+
+@dataclass
+class BenchRow:
+    name: str
+    count: int
+    integrator: str
+    gpu_ms: float
+    numpy_ms: float
+    substeps: float              # mean substeps per moving particle (the twin's count)
+
+    @property
+    def ratio(self) -> float:
+        return self.numpy_ms / self.gpu_ms if self.gpu_ms > 0 else float("inf")
+
+    def as_json(self) -> dict[str, Any]:
+        return {**dataclasses.asdict(self), "ratio": self.ratio}
+
+
+@dataclass
+class BenchReport:
+    renderer: str
+    rows: list[BenchRow]
+
+    def as_json(self) -> dict[str, Any]:
+        return {"renderer": self.renderer, "goal_ratio": GOAL_RATIO,
+                "rows": [r.as_json() for r in self.rows]}
+
+
+ROWS = (("scene: baked vortex + fluid", True, True),     # (name, fluid, baked)
+        ("exact vortex + fluid", True, False),
+        ("exact vortex", False, False))
+
+
+def scene_settings(count: int | None = None, fluid: bool = True, baked: bool | None = None,
+                   sets: Sequence[str] = ()) -> tuple[Any, tuple[Any, ...], float]:
+    """The bundled ``particles`` scene's (settings, solids, dt) with ``count`` particles, the
+    fluid on or off, the vortex baked on its grid or exact (None: as the scene says)."""
+    from noisefx.scene.config import apply_sets, load_scene
+
+    cfg = apply_sets(load_scene("particles"), list(sets))
+    s = cfg.passes["particles"]
+    if count is not None:
+        s = dataclasses.replace(s, count=int(count))
+    if not fluid:
+        s = dataclasses.replace(s, fluid=dataclasses.replace(s.fluid, enabled=False))
+    if baked is False:
+        s = dataclasses.replace(s, vortex=dataclasses.replace(s.vortex, grid=(0, 0, 0)))
+    occ = cfg.passes.get("occluders")
+    return s, tuple(occ.solids) if occ is not None else (), 1.0 / cfg.render.fps
+
+
+def _median_ms(work: Callable[[], object], repeats: int, finish: Callable[[], None]) -> float:
+    times = []
+    for _ in range(repeats):
+        finish()
+        start = time.perf_counter()
+        work()
+        finish()
+        times.append((time.perf_counter() - start) * 1000.0)
+    return statistics.median(times)
+
+
+def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: float,
+              gpu_steps: int = GPU_STEPS, numpy_steps: int = NUMPY_STEPS,
+              warm: int = WARM_STEPS) -> BenchRow:
+    """GPU and numpy ms per step of ``settings``' pool, from the state after ``warm`` steps.
+
+    Both sides do the particles' step: with a baked grid that includes the bake (the GPU's
+    compute pass; the twin's exact field at the cell centres, :func:`twin.bake`); the grid
+    fluid's own step is left out of both (its texture is read once for the twin)."""
+    with Standalone(ctx, settings, solids, seed=7, dt=dt) as sa:
+        for _ in range(warm):
+            sa.step()
+        ctx.finish()
+        start, index = sa.state(), sa.index
+        sim = sa.sim
+        fluid = sim.fluid
+        if fluid is not None:                      # the grid's step is not what is compared
+            fluid_step = fluid.step
+            fluid.step = lambda *a, **k: None      # type: ignore[method-assign]
+        try:
+            gpu = _median_ms(lambda: sa.step(index=index), gpu_steps, ctx.finish)
+        finally:
+            if fluid is not None:
+                fluid.step = fluid_step            # type: ignore[method-assign]
+        params = sa.params()
+        t = index * dt
+        sampler = twin.FluidSampler.of(fluid) if fluid is not None else None
+        results: list[twin.StepResult] = []
+
+        def numpy_step() -> None:
+            if sim.bake is not None:
+                grid = twin.bake(settings, t, sim.seed, solids, fluid=sampler)
+                drift = np.asarray(settings.drift, dtype=np.float64)
+                field: twin.Field = lambda p, off: drift + grid(p)  # noqa: E731
+            else:
+                field = twin.scene_field(settings, t, sim.seed, solids, fluid=sampler)
+            results.append(twin.step(start, params, field))
+
+        cpu = _median_ms(numpy_step, numpy_steps, lambda: None)
+        counts = results[-1].substep_counts
+        moving = counts[counts > 0]
+        return BenchRow(name, settings.count, settings.integrator, gpu, cpu,
+                        float(moving.mean()) if len(moving) else 0.0)
+
+
+def bench(ctx: Any, renderer: str, count: int = 200_000, sets: Sequence[str] = (),
+          fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
+    """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
+    rows = []
+    for name, with_fluid, baked in ROWS:
+        if with_fluid and not fluid:
+            continue
+        if progress:
+            progress(name)
+        s, solids, dt = scene_settings(count, with_fluid, None if baked else False, sets)
+        if baked and not s.vortex.baked:
+            continue                                # the scene (or --set) does not bake
+        rows.append(bench_row(ctx, name, s, solids, dt))
+    return BenchReport(renderer, rows)
+
+
+def table(report: BenchReport) -> str:
+    lines = [f"Renderer: {report.renderer}; ms per step (median): transform feedback "
+             f"(wall clock around ctx.finish(), {GPU_STEPS} steps) vs the float64 numpy twin "
+             f"of the same step ({NUMPY_STEPS} steps), the same pool, field and integrator "
+             f"(scene `particles`, after {WARM_STEPS} steps); goal: numpy / GPU >= "
+             f"{GOAL_RATIO:g}.", "",
+             "| field | particles | integrator | substeps | transform feedback ms | numpy ms "
+             "| numpy / GPU | goal |", "|---|---|---|---|---|---|---|---|"]
+    for r in report.rows:
+        lines.append(f"| {r.name} | {r.count} | {r.integrator} | {r.substeps:.2f} | "
+                     f"{r.gpu_ms:.1f} | {r.numpy_ms:.0f} | {r.ratio:.1f}x | "
+                     f"{'met' if r.ratio >= GOAL_RATIO else 'not met'} |")
+    return "\n".join(lines)

@@ -1,0 +1,283 @@
+"""The particles pass (translucent phase) and its simulation (paper section 5).
+
+:class:`ParticleSimulation` keeps the pool in two GPU buffers and advances it by transform
+feedback (``glsl/particles/step.vert``), ping-ponging between them; before each particle step
+the grid fluid (:mod:`noisefx.effects.particles.fluid`) takes its own step with the emitters as
+heat sources. Everything depends only on the host's step index, the fixed dt and the pass's
+seed, so replay from reset or a snapshot is bit-identical. The pass draws the current buffer
+as point sprites (``render = "sprites"``) or hands it to the voxel renderer (``"voxels"``);
+only the chosen path is built.
+
+Per-step counters (GL 4.3 storage buffer, summed over the steps since the last frame
+statistics): NaN/Inf states respawned, the largest substep count and the substeps beyond the
+first, summed over the particles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import moderngl
+import numpy as np
+from noisefx.effects.particles.settings import ParticlesSettings
+from noisefx.gl.context import ContextError
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+
+STATE_FORMAT = "4f 4f 1u"               # pos + age, velocity + life, generation
+STATE_BYTES = 36
+VARYINGS = ("out_pos_age", "out_vel_life", "out_gen")
+SHAPES = {"point": 0, "disk": 1, "sphere": 2}
+INTEGRATOR_IDS = {"euler": 0, "rk2": 1, "rk4": 2}
+MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
+
+
+class ParticleError(ContextError, ValueError):
+    """A pool this context cannot hold or step (one line naming the limit; the CLI prints it
+    and exits 2, as for any context that lacks what a scene needs)."""
+
+
+@dataclass(frozen=True)
+class EmitterLayout:
+    """Which particles belong to which emitter, and their lifetimes."""
+
+    first: tuple[int, ...]      # first particle index of each emitter
+    count: tuple[int, ...]
+    life: tuple[float, ...]     # seconds: share / rate
+
+    @classmethod
+    def of(cls, settings: ParticlesSettings) -> EmitterLayout:
+        rates = np.array([e.rate for e in settings.emitters], dtype=np.float64)
+        n = settings.count
+        shares = np.floor(n * rates / rates.sum()).astype(int)
+        shares[: n - shares.sum()] += 1                  # the remainder, one each, in order
+        first = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
+        life = shares / rates
+        return cls(tuple(int(f) for f in first), tuple(int(c) for c in shares),
+                   tuple(float(v) for v in life))
+
+    def initial_state(self, rates: tuple[float, ...]) -> np.ndarray:
+        """The pool before step 0: every particle unborn, particle j of emitter k born at
+        j / rate_k (age = -j / rate_k), at the origin, generation 0."""
+        total = sum(self.count)
+        state = np.zeros(total, dtype=[("pos_age", "<f4", 4), ("vel_life", "<f4", 4),
+                                       ("gen", "<u4")])
+        for first, count, life, rate in zip(self.first, self.count, self.life, rates,
+                                            strict=True):
+            j = np.arange(count, dtype=np.float64)
+            state["pos_age"][first:first + count, 3] = -np.maximum(j / rate, 1e-30)  # not -0.0
+            state["vel_life"][first:first + count, 3] = life
+        return state
+
+
+class ParticleSimulation:
+    """The pool on the GPU, stepped by transform feedback (the host's Simulation protocol)."""
+
+    def __init__(self, build: BuildContext, settings: ParticlesSettings,
+                 solids: tuple[Any, ...]) -> None:
+        s = self.settings = settings
+        ctx = build.ctx
+        if ctx.version_code < 430:
+            raise ParticleError("particles need OpenGL 4.3 (storage buffers in the step)")
+        nbytes = s.count * STATE_BYTES
+        if nbytes > MAX_BUFFER_BYTES:
+            raise ParticleError(f"{s.count} particles need {nbytes >> 20} MiB per state "
+                                f"buffer; the limit is {MAX_BUFFER_BYTES >> 20} MiB")
+        self.origin = np.asarray(s.origin, dtype=np.float64)
+        self.layout = EmitterLayout.of(s)
+        self.rates = tuple(e.rate for e in s.emitters)
+        self.solids = solids
+        from noisefx.passes.solids import occluder_uniforms
+
+        # the solids relative to the simulation origin, for the step and the bake alike
+        self.occluder_values = occluder_uniforms(solids, self.origin)
+        self.fluid = None
+        defines: dict[str, int] = {"PARTICLES_INTEGRATOR": INTEGRATOR_IDS[s.integrator]}
+        if s.fluid.enabled:
+            from noisefx.effects.particles.fluid import FluidGrid
+
+            self.fluid = FluidGrid(build, s.fluid, solids, self.origin)
+            defines["PARTICLES_FLUID"] = 1
+        from noisefx.effects.particles.vortex import vortex_defines
+
+        defines.update(vortex_defines(s.vortex))
+        self.bake = None
+        if s.vortex.baked:
+            from noisefx.effects.particles.vortex_bake import VortexBake
+
+            self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
+                                   self.occluder_values, self.fluid)
+            defines["VORTEX_BAKED"] = 1
+        self.program = build.program(vertex="particles/step.vert", defines=defines,
+                                     varyings=VARYINGS)
+        self.buffers = [build.res.buffer(f"particles/state{i}", reserve=nbytes)
+                        for i in range(2)]
+        self.vaos = [build.res.vertex_array(
+            f"particles/step{i}", self.program,
+            [(b, STATE_FORMAT, "in_pos_age", "in_vel_life", "in_gen")])
+            for i, b in enumerate(self.buffers)]
+        self.counter_buffer = build.res.buffer("particles/counters", reserve=16)
+        self.counter_binding = build.slots.storage_binding("particles/counters")
+        block = self.program.get("ParticleCounters", None)
+        if block is not None:
+            block.binding = self.counter_binding
+        self.current = 0
+        self.seed = 0
+        self._static_uniforms()
+
+    def _static_uniforms(self) -> None:
+        s, lay = self.settings, self.layout
+        n = len(s.emitters)
+
+        def pad(values: list[Any], fill: Any) -> list[Any]:
+            return values + [fill] * (8 - len(values))
+
+        values: dict[str, Any] = {
+            "u_emitter_count": n,
+            "u_emitter_first": pad(list(lay.first), 0),
+            "u_emitter_shape": pad([SHAPES[e.shape] for e in s.emitters], 0),
+            "u_emitter_center": np.array(pad([tuple(np.asarray(e.center) - self.origin)
+                                              for e in s.emitters], (0.0, 0.0, 0.0)),
+                                         dtype=np.float32),
+            "u_emitter_normal": np.array(pad([tuple(np.asarray(e.normal, dtype=np.float64)
+                                                    / np.linalg.norm(e.normal))
+                                              for e in s.emitters], (0.0, 1.0, 0.0)),
+                                         dtype=np.float32),      # unit (scene files are)
+            "u_emitter_radius": np.array(pad([e.radius for e in s.emitters], 0.0),
+                                         dtype=np.float32),
+            "u_max_substeps": s.max_substeps,
+            "u_cfl_length": self.cfl_length(),
+            "u_drift": tuple(s.drift),
+        }
+        values.update(self.occluder_values)
+        set_uniforms(self.program, values)
+
+    def cfl_length(self) -> float:
+        """cfl / the finest frequency of the field (metres): substeps keep speed * h below
+        it. The finest frequency is the vortex's finest octave (1 / its scale) or, without
+        the vortex, the fluid's cell (1 / cell size); 0 when neither moves anything."""
+        from noisefx.effects.particles.vortex import finest_frequency
+
+        freqs = [finest_frequency(self.settings.vortex)]
+        if self.fluid is not None:
+            lo, hi = np.asarray(self.settings.fluid.lo), np.asarray(self.settings.fluid.hi)
+            cell = float(np.min((hi - lo) / np.asarray(self.settings.fluid.cells)))
+            freqs.append(1.0 / cell)
+        f = max(freqs)
+        return self.settings.cfl / f if f > 0 else 0.0
+
+    # -- the Simulation protocol ---------------------------------------------------------------
+
+    def reset(self, seed: int) -> None:
+        self.seed = int(seed) & 0xFFFFFFFF
+        self.buffers[0].write(self.layout.initial_state(self.rates).tobytes())
+        self.current = 0
+        self.counter_buffer.write(np.zeros(4, dtype=np.uint32).tobytes())
+        if self.fluid is not None:
+            self.fluid.reset()
+
+    def sources(self) -> list[Any]:
+        """The emitters as the fluid's heat sources (simulation coordinates)."""
+        from noisefx.effects.particles.fluid import FluidSource
+
+        return [FluidSource(tuple(np.asarray(e.center) - self.origin), max(e.radius, 1e-3),
+                            e.temperature, (0.0, 0.0, 0.0)) for e in self.settings.emitters]
+
+    def step(self, step: StepInputs) -> None:
+        dt = min(float(step.dt), self.settings.max_dt)
+        if self.fluid is not None:
+            self.fluid.step(dt, self.sources())
+            if self.bake is None:
+                self.fluid.bind(self.program)
+        from noisefx.effects.particles.vortex import vortex_uniforms
+
+        set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed,
+                                    **vortex_uniforms(self.settings.vortex, step.time,
+                                                      self.seed, self.origin)})
+        if self.bake is not None:
+            self.bake.step(step.time, self.seed, self.origin)
+            self.bake.bind(self.program)
+        self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
+        src = self.current
+        self.vaos[src].transform(self.buffers[1 - src], moderngl.POINTS,
+                                 vertices=self.settings.count)
+        self.current = 1 - src
+
+    def snapshot(self) -> Any:
+        fluid = self.fluid.snapshot() if self.fluid is not None else None
+        return self.buffers[self.current].read(), fluid
+
+    def restore(self, snapshot: Any) -> None:
+        state, fluid = snapshot
+        self.buffers[0].write(state)
+        self.current = 0
+        if self.fluid is not None:
+            self.fluid.restore(fluid)
+
+    # -- reading back ------------------------------------------------------------------------
+
+    def state(self) -> np.ndarray:
+        """The current pool as a structured array (pos_age, vel_life, gen)."""
+        dtype = np.dtype([("pos_age", "<f4", 4), ("vel_life", "<f4", 4), ("gen", "<u4")])
+        return np.frombuffer(self.buffers[self.current].read(), dtype=dtype).copy()
+
+    def take_counters(self) -> dict[str, float]:
+        """The counters since the last call (then zeroed)."""
+        nan, top, total, _ = np.frombuffer(self.counter_buffer.read(), dtype=np.uint32)
+        self.counter_buffer.write(np.zeros(4, dtype=np.uint32).tobytes())
+        return {"nan_respawns": float(nan), "max_substeps": float(max(top, 1)),
+                "extra_substeps": float(total)}
+
+
+class ParticlesPass:
+    name = "particles"
+
+    def __init__(self, build: BuildContext, settings: ParticlesSettings) -> None:
+        self.settings = s = settings
+        occluders = build.section("occluders")
+        solids = tuple(occluders.solids) if occluders is not None else ()
+        self.simulation = ParticleSimulation(build, s, solids)
+        sim = self.simulation
+        if s.render == "sprites":
+            self.state = GLState(depth_test=True, blend="additive", program_point_size=True)
+            self.program = build.program(vertex="particles/sprite.vert",
+                                         fragment="particles/sprite.frag")
+            self.vaos = [build.res.vertex_array(
+                f"particles/sprites{i}", self.program,
+                [(b, "4f 4f 4x", "in_pos_age", "in_vel_life")])
+                for i, b in enumerate(sim.buffers)]
+            self.voxels = None
+        else:
+            from noisefx.effects.particles.voxels import VoxelRenderer
+
+            self.state = GLState(depth_test=False, cull="front", blend="premultiplied")
+            self.voxels = VoxelRenderer(build, s, sim)
+        self._sprite_uniforms()
+
+    def _sprite_uniforms(self) -> None:
+        if self.voxels is not None:
+            return
+        s, lay = self.settings, self.simulation.layout
+        colors = [tuple(e.color) for e in s.emitters]
+        colors += [(0.0, 0.0, 0.0)] * (8 - len(colors))
+        set_uniforms(self.program, {
+            "u_emitter_count": len(s.emitters),
+            "u_emitter_first": list(lay.first) + [0] * (8 - len(lay.first)),
+            "u_emitter_color": np.array(colors, dtype=np.float32),
+            "u_smoke": tuple(s.smoke), "u_brightness": s.brightness,
+        })
+
+    def render(self, frame: FrameInputs) -> None:
+        if self.voxels is not None:
+            self.voxels.render(frame)
+            return
+        s = self.settings
+        self.program["u_view_projection"].write(frame.view_projection_relative.tobytes())
+        set_uniforms(self.program, {
+            "u_offset": tuple(frame.relative(self.simulation.origin)),
+            "u_size_px": s.size * frame.focal_px,
+        })
+        self.vaos[self.simulation.current].render(moderngl.POINTS, vertices=s.count)
+
+    def counters(self) -> dict[str, float]:
+        return {"particles": float(self.settings.count), **self.simulation.take_counters()}

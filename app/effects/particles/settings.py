@@ -1,0 +1,110 @@
+"""The ``[particles]`` section: the pool, its emitters (``[[particles.emitters]]``), the
+integrator and its substeps, the velocity field (the grid fluid ``[particles.fluid]``, the
+curl-noise vortex field ``[particles.vortex]``, a constant ``drift``) and the render path.
+
+Coordinates: the simulation runs in metres relative to ``origin`` (float64 in the file), so its
+float32 state stays small wherever the scene is, and never depends on the camera.
+Emission: emitter k gets a share of ``count`` in proportion to its ``rate``; its particle j is
+born at ``j / rate`` seconds and lives ``share / rate`` seconds, then respawns at the emitter
+from its seeded random numbers (so each emitter emits exactly ``rate`` particles per second and
+the run replays bit for bit).
+"""
+
+# setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
+# ruff: noqa: RUF009
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.vortex import VortexSettings
+from noisefx.schema.fields import Rule, setting
+from noisefx.schema.kinds import Choice, Float, Int, Table, Tables, Vec
+
+Vec3 = tuple[float, float, float]
+POINT = Vec(3, Float(-1e7, 1e7))
+RGB = Vec(3, Float(0.0, 1e3), label="RGB")
+MAX_EMITTERS = 8
+MAX_COUNT = 2_000_000
+INTEGRATORS = ("euler", "rk2", "rk4")
+
+
+@dataclass(frozen=True)
+class Emitter:
+    """A source of particles (`[[particles.emitters]]`)."""
+
+    shape: str = setting("point", Choice(("point", "disk", "sphere")),
+                         "where particles are born: a point, a disk (normal `normal`) or a "
+                         "sphere's volume")
+    center: Vec3 = setting((0.0, 0.0, 0.0), POINT, "centre, metres (world)")
+    radius: float = setting(0.1, Float(0.0, 1e5), "radius of the disk or sphere, metres")
+    normal: Vec3 = setting((0.0, 1.0, 0.0),
+                           Vec(3, Float(-1e6, 1e6), nonzero=True, normalize=True),
+                           "the disk's normal (stored normalized)")
+    rate: float = setting(1000.0, Float(0.0, 1e9, lo_open=True), "particles per second")
+    temperature: float = setting(1.0, Float(-1e4, 1e4),
+                                 "heat fed into the grid fluid (buoyancy) around the emitter")
+    color: Vec3 = setting((1.0, 0.55, 0.2), RGB, "linear emission colour of its particles "
+                          "at birth (they fade to `particles.smoke` with age)")
+
+
+@dataclass(frozen=True)
+class HasEmitters(Rule):
+    """At least one emitter, at most MAX_EMITTERS."""
+
+    def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
+        if not 1 <= len(obj.emitters) <= MAX_EMITTERS:
+            yield ("emitters", f"{len(obj.emitters)} emitters",
+                   f"1 to {MAX_EMITTERS} [[{prefix}.emitters]] tables")
+
+    def doc(self) -> str:
+        return f"1 to {MAX_EMITTERS} `emitters`"
+
+
+@dataclass(frozen=True)
+class ParticlesSettings:
+    """Particles advanced on the GPU by transform feedback (paper section 5): advected through
+    a grid fluid plus a divergence-free curl-noise vortex field, kept out of the occluders,
+    rendered as soft point sprites or voxelized and ray marched."""
+
+    count: int = setting(200_000, Int(1, MAX_COUNT), "particles in the pool")
+    origin: Vec3 = setting((0.0, 0.0, 0.0), POINT,
+                           "world point the simulation's coordinates are relative to")
+    emitters: tuple[Emitter, ...] = setting((Emitter(),), Tables(Emitter),
+                                            f"the emitters (1 to {MAX_EMITTERS})")
+    integrator: str = setting("rk2", Choice(INTEGRATORS),
+                              "explicit Euler, midpoint RK2 or classic RK4")
+    max_substeps: int = setting(4, Int(1, 64), "most substeps per frame step")
+    cfl: float = setting(0.5, Float(0.0, 1e3, lo_open=True),
+                         "substeps keep speed * h * (finest noise frequency) <= cfl")
+    max_dt: float = setting(0.1, Float(0.0, 10.0, lo_open=True),
+                            "the frame step is clamped to this, seconds")
+    drift: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(-1e4, 1e4)),
+                          "constant velocity added to the field, m/s (wind)")
+    fluid: FluidSettings = setting(None, Table(FluidSettings, FluidSettings()),
+                                   "the grid fluid (buoyant plume)")
+    vortex: VortexSettings = setting(None, Table(VortexSettings, VortexSettings()),
+                                     "the curl-noise vortex field")
+    render: str = setting("sprites", Choice(("sprites", "voxels")),
+                          "soft additive point sprites, or voxels ray marched like the fire")
+    size: float = setting(0.03, Float(0.0, 1e3), "sprite diameter, metres")
+    brightness: float = setting(0.05, Float(0.0, 1e6), "emission of one sprite (linear)")
+    smoke: Vec3 = setting((0.08, 0.07, 0.065), RGB,
+                          "linear colour particles fade to at the end of their life")
+    voxel_cells: tuple[int, int, int] = setting(
+        (64, 96, 64), Vec(3, Int(4, 256)),
+        "render = \"voxels\": voxels along x, y, z of the grid the particles are splatted "
+        "into; it spans the fluid's box (`fluid.lo` .. `fluid.hi`)")
+    voxel_density: float = setting(
+        1e-5, Float(0.0, 1e3),
+        "render = \"voxels\": extinction cross-section of one particle, m^2 (sigma = this x "
+        "particles per m^3)")
+    voxel_emission: float = setting(
+        1.0, Float(0.0, 1e6),
+        "render = \"voxels\": radiance of an optically thick cloud, x the particles' colour "
+        "(linear)")
+
+    RULES: ClassVar[tuple[Rule, ...]] = (HasEmitters(),)
