@@ -13,6 +13,9 @@ import signal
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
+from PIL import Image
+
 _HELD = {signal.SIGINT, signal.SIGTERM}
 
 
@@ -45,3 +48,8 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
 def write_bytes_atomic(path: Path, data: bytes) -> None:
     """``data`` to ``path`` atomically (:func:`write_atomic`)."""
     write_atomic(path, lambda tmp: tmp.write_bytes(data))
+
+
+def write_png_atomic(path: Path, rgb: np.ndarray) -> None:
+    """Write ``rgb`` (H, W, 3|4 uint8) to ``path`` as PNG atomically (:func:`write_atomic`)."""
+    write_atomic(path, lambda tmp: Image.fromarray(rgb).save(tmp, format="PNG"))

@@ -19,12 +19,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from noisefx.atomic import write_atomic
+from noisefx.atomic import write_atomic, write_png_atomic
 from noisefx.gl.context import create_headless
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
-from PIL import Image
 
 Progress = Callable[[int, int, Path], None]  # (done, total, last written path)
 class CaptureError(Exception):
@@ -48,11 +46,6 @@ class CaptureResult:
 def frame_name(index: int) -> str:
     """File name of frame ``index``: ``frame_00042.png``."""
     return f"frame_{index:05d}.png"
-
-
-def write_png_atomic(path: Path, rgb: np.ndarray) -> None:
-    """Write ``rgb`` (H, W, 3|4 uint8) to ``path`` via a temporary file and a rename."""
-    write_atomic(path, lambda tmp: Image.fromarray(rgb).save(tmp, format="PNG"))
 
 
 def write_json_atomic(path: Path, data: object) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
+
 from noisefx.gl.context import GLContext, create_headless
 
 

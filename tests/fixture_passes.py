@@ -24,6 +24,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.noise.registry import get
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms

@@ -58,7 +58,7 @@ def xvfb() -> Iterator[str]:
 
 def main_exit(argv: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str]:
     """``noisefx ARGV`` in-process: (exit code, stderr), argparse's SystemExit included."""
-    from noisefx.cli import main
+    from noisefx.cli.main import main
 
     try:
         code = main(argv)
@@ -105,8 +105,9 @@ def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
                         frame: int = GOLDEN_FRAME) -> np.ndarray:
     """Frame ``frame`` of bundled ``scene`` at GOLDEN_SIZE with ``sets`` applied, as the
     8-bit RGB a golden compares (a fresh host, released after)."""
-    from noisefx.scene.config import apply_sets, load_scene
     from noisefx.scene.host import SceneHost
+    from noisefx.scene.loader import load_scene
+    from noisefx.scene.overrides import apply_sets
 
     cfg = apply_sets(load_scene(scene),
                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])

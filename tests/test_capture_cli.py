@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from noisefx.cli import main
 from PIL import Image
 
+from noisefx.cli.main import main
 from tests.scenes import ROOT, main_exit, read_png, run_cli, xvfb
 
 COUNTER = str(Path(__file__).parent / "scenes" / "test_counter.toml")

@@ -8,8 +8,8 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
-from noisefx.cli import main
 
+from noisefx.cli.main import main
 from tests.scenes import main_exit, read_png, run_cli, write_scene
 
 COMMANDS = [["info"], ["capture"], ["demo"], ["noise"], ["bench"], ["bench", "noise"],

@@ -12,25 +12,18 @@ import pickle
 from pathlib import Path
 
 import pytest
+
 from noisefx import paths
 from noisefx.effects.sky import SkySettings as SkySection
-from noisefx.scene.config import (
-    CameraSection,
-    Keyframe,
-    LightSection,
-    RenderSection,
-    SceneConfig,
-    SceneError,
-    bundled_scenes,
-    load_scene,
-    parse_scene,
-    reference_markdown,
-    scene_decls,
-    with_overrides,
-)
+from noisefx.scene.camera_path import Keyframe
+from noisefx.scene.config import SceneConfig, scene_decls
+from noisefx.scene.docs import reference_markdown
+from noisefx.scene.loader import bundled_scenes, load_scene, parse_scene
+from noisefx.scene.overrides import with_overrides
 from noisefx.scene.registry import BUILTIN
+from noisefx.scene.sections import CameraSection, LightSection, RenderSection
 from noisefx.schema.fields import items_kind, spec_fields
-
+from noisefx.schema.kinds import SceneError
 from tests.scenes import expect_scene_error
 
 PALETTE = paths.ASSETS_ROOT / "palettes" / "sky_default.png"

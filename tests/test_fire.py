@@ -22,15 +22,16 @@ from typing import Any
 
 import numpy as np
 import pytest
+from PIL import Image
+
 from noisefx.effects.fire import reference
 from noisefx.effects.fire.profile import load_profile
 from noisefx.passes.camera import CameraState
 from noisefx.passes.transform import rotation_matrix
-from noisefx.scene.config import SceneConfig, load_scene, parse_document, parse_scene
+from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene, parse_document, parse_scene
 from noisefx.schema.kinds import SceneError
-from PIL import Image
-
 from tests.scenes import expect_scene_error, hosted
 
 SIZE = (160, 90)

@@ -9,9 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
+
 from noisefx.effects.fire.profile import ProfileError, check_profile, load_profile, profile_stats
 from noisefx.paths import ASSETS_ROOT
-from PIL import Image
 
 SHIPPED = ("flame", "candle", "blaze")
 ROOT = Path(__file__).resolve().parents[1]

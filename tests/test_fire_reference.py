@@ -7,6 +7,7 @@ import itertools
 
 import numpy as np
 import pytest
+
 from noisefx.effects.fire.profile import load_profile
 from noisefx.effects.fire.reference import (
     UnitParams,

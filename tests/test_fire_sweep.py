@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from noisefx.passes.metrics import (
     K1,
     K2,
@@ -19,7 +20,6 @@ from noisefx.passes.metrics import (
     ssim,
     ssim_map,
 )
-
 from tests.scenes import run_cli
 
 

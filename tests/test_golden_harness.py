@@ -13,14 +13,16 @@ import shutil
 from collections import deque
 from pathlib import Path
 
-import noisefx.paths
 import numpy as np
 import pytest
-from noisefx.scene.config import SceneConfig, load_scene, parse_scene, with_overrides
-from noisefx.scene.host import SceneHost
 from PIL import Image
 from pyrr import matrix44
 
+import noisefx.paths
+from noisefx.scene.config import SceneConfig
+from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene, parse_scene
+from noisefx.scene.overrides import with_overrides
 from tests import golden
 from tests.golden import DEFAULT, Tolerance, check_golden, compare, largest_cluster
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE

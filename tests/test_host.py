@@ -9,13 +9,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from noisefx.passes.api import PHASE_STATE, GLState, check_state
-from noisefx.passes.spec import Phase
-from noisefx.scene.config import apply_sets, load_scene, parse_document, parse_scene, scene_decls
+
+from noisefx.passes.api import GLState
+from noisefx.passes.spec import PHASE_STATE, Phase, check_state
+from noisefx.scene.config import scene_decls
 from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene, parse_document, parse_scene
+from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN, check_specs, draw_order, plugin_specs
 from noisefx.schema.fields import items_kind
-
 from tests import fixture_passes
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
@@ -78,7 +80,7 @@ def test_spec_names_are_unique_and_not_fixed_sections() -> None:
 
 
 def test_every_builtin_pass_has_a_bundled_scene_and_a_golden() -> None:
-    from noisefx.scene.config import bundled_scenes
+    from noisefx.scene.loader import bundled_scenes
 
     golden = Path(__file__).parent / "golden"
     for spec in BUILTIN:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+
 from noisefx.effects.landscape import lod
 from noisefx.effects.landscape.grid import grid_centre
 from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
@@ -26,8 +27,10 @@ from noisefx.gl.rawgl import RawGL
 from noisefx.noise import ref_fractal
 from noisefx.noise.origin import period_vectors
 from noisefx.passes.camera import CameraState
-from noisefx.scene.config import SceneConfig, apply_sets, load_scene, parse_document
+from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene, parse_document
+from noisefx.scene.overrides import apply_sets
 from noisefx.schema.kinds import SceneError
 
 SIZE = (320, 180)

@@ -5,10 +5,10 @@ height h at view depth z projects to exactly h * focal_px / z pixels."""
 from __future__ import annotations
 
 import numpy as np
+
 from noisefx.effects.landscape import error as le
 from noisefx.effects.landscape import lod
 from noisefx.scene.host import SceneHost
-
 from tests.test_landscape import GRAZING, scene
 
 FLAT = ("landscape.noise.weights=[0.0]", "landscape.octaves=1.0", "landscape.min_octaves=0.0")

@@ -4,9 +4,10 @@ built-in pass by tests/test_host.py), and its wireframe overlay."""
 from __future__ import annotations
 
 import pytest
-from noisefx.scene.config import apply_sets, load_scene
-from noisefx.scene.host import SceneHost
 
+from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene
+from noisefx.scene.overrides import apply_sets
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_SIZE
 

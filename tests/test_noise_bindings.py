@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.gl.shaders import preprocess
 from noisefx.gl.slots import Slots, SlotsExhaustedError
 from noisefx.noise import reference

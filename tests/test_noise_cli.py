@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from noisefx.cli import main
 
+from noisefx.cli.main import main
 from tests.scenes import read_png, run_cli
 
 

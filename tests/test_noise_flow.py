@@ -17,8 +17,9 @@ import math
 
 import numpy as np
 import pytest
-from noisefx.noise import ref_flow, ref_hash, ref_perlin
 from test_noise_perlin import cell_sup, dx_sup_terms, f32, random_points, sampler, value_sup_terms
+
+from noisefx.noise import ref_flow, ref_hash, ref_perlin
 
 GPU_TOL = 2e-5
 BACKENDS = (1, 2, 3)

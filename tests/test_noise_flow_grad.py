@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.noise import ref_flow, reference
 from noisefx.noise.registry import NoiseFunction, get
 

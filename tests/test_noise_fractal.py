@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.noise import reference
 from noisefx.noise.ref_fractal import octave_sum
 from noisefx.noise.ref_simplex import simplex3, simplex4

@@ -32,6 +32,7 @@ from functools import partial
 
 import numpy as np
 import pytest
+
 from noisefx.noise import reference
 from noisefx.noise.grid import GridSampler
 from noisefx.noise.image import ImageRequest, render_noise

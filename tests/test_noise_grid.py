@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.noise import reference
 from noisefx.noise.grid import GridSampler, grid_points
 from noisefx.noise.image import ImageRequest, NoiseImageError, encode, render_noise

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.noise import ref_hash
 from noisefx.noise.permutation import (
     PERLIN_2002,

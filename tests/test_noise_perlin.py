@@ -20,6 +20,7 @@ import itertools
 import numpy as np
 import perlin2002_java as java
 import pytest
+
 from noisefx.noise import params as noise_params
 from noisefx.noise import ref_hash, ref_perlin
 from noisefx.noise.sampler import NoiseSampler

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.analysis.precision import MAGNITUDES, cluster, float64_reference
 from noisefx.noise import reference
 from noisefx.noise.origin import (

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.gl.shaders import ShaderError, preprocess
 from noisefx.noise import reference, registry
 from noisefx.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, normalize

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from noisefx.noise import ref_simplex, reference
 from noisefx.noise.bounds import simplex_bound
 from noisefx.noise.ref_curl import curl3

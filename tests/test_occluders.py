@@ -18,26 +18,22 @@ from typing import Any
 import moderngl
 import numpy as np
 import pytest
-from noisefx.cli import main
+
+from noisefx.cli.main import main
 from noisefx.gl.rawgl import RawGL
 from noisefx.gl.resources import Resources
 from noisefx.passes import solids as geo
-from noisefx.passes.api import linear_rgb
+from noisefx.passes.api import LIBRARY_DEFINES, linear_rgb
 from noisefx.passes.camera import CameraState
 from noisefx.passes.solids import MAX_OCCLUDERS, Solid
-from noisefx.scene.config import (
-    SceneConfig,
-    apply_sets,
-    load_scene,
-    parse_document,
-    parse_scene,
-    reference_markdown,
-)
+from noisefx.scene.config import SceneConfig
+from noisefx.scene.docs import reference_markdown
 from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene, parse_document, parse_scene
+from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import spec_fields
 from noisefx.schema.kinds import SceneError
-
 from tests import fixture_passes
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, hosted, write_scene
@@ -304,7 +300,8 @@ def gpu_field(ctx, solids: Any, camera: np.ndarray, rel: np.ndarray) -> np.ndarr
     res = Resources(ctx)
     try:
         prog = res.program(vertex="common/fullscreen.vert",
-                           fragment="test_occluders/sdf_probe.frag", search=(GLSL,))
+                           fragment="test_occluders/sdf_probe.frag", search=(GLSL,),
+                           defines=LIBRARY_DEFINES)
         vao = res.vertex_array("probe", prog)
         pts = np.zeros((h, w, 4), dtype=np.float32)
         pts[..., :3] = rel.reshape(h, w, 3)

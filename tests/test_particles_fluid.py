@@ -26,12 +26,15 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
+
 from noisefx import paths
 from noisefx.effects.particles import fluid as fl
 from noisefx.effects.particles import fluid_reference as ref
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.gl.shaders import preprocess
+from noisefx.passes.api import LIBRARY_DEFINES
 from noisefx.passes.solids import Solid
+from noisefx.scene.standalone import standalone_build
 from noisefx.schema.fields import spec_fields, validate_section
 from noisefx.schema.kinds import Context, SceneError
 
@@ -49,7 +52,7 @@ COUNTS = (0, 5, 20, 80)
 
 @pytest.fixture
 def build(ctx):
-    b = fl.standalone_build(ctx)
+    b = standalone_build(ctx, "particles")
     yield b
     b.res.release()
 
@@ -186,7 +189,7 @@ def test_one_step_matches_the_float64_twin(build, case: str) -> None:
 # -- the projection ----------------------------------------------------------------------------
 
 
-def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(ctx) -> None:
+def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(build) -> None:
     """One step from the same plume state (30 steps in, 16 x 24 x 16 cells), projected from
     p = 0 by 0, 5, 20, 80 iterations: |div u| (max and mean over the fluid cells) falls with
     every count for Jacobi, plain red-black Gauss-Seidel and the default over-relaxed one;
@@ -194,10 +197,10 @@ def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(ctx) -> Non
     over-relaxation (1.6) lowers the max further. Measured max 0.381 -> 0.063 / 0.026 /
     0.0071 Jacobi, 0.068 / 0.018 / 0.0042 Gauss-Seidel, 0.024 / 0.0052 / 0.0020 SOR."""
     s = dataclasses.replace(SMALL, warm_start=False)
-    rows = fl.divergence_rows(ctx, dataclasses.replace(s, relaxation=1.0), counts=COUNTS,
+    rows = fl.divergence_rows(build, dataclasses.replace(s, relaxation=1.0), counts=COUNTS,
                               repeats=1, warm_steps=30)
     rows += [dict(r, solver="sor") for r in fl.divergence_rows(
-        ctx, s, counts=COUNTS, solvers=("rbgs",), repeats=1, warm_steps=30)]
+        build, s, counts=COUNTS, solvers=("rbgs",), repeats=1, warm_steps=30)]
     by = {(r["solver"], r["iterations"]): r for r in rows}
     for solver in ("jacobi", "rbgs", "sor"):
         for key in ("max_div", "mean_div"):
@@ -211,10 +214,10 @@ def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(ctx) -> Non
         assert by["rbgs", n]["max_div"] < 0.8 * by["jacobi", n]["max_div"]
 
 
-def test_warm_start_leaves_less_divergence(ctx) -> None:
+def test_warm_start_leaves_less_divergence(build) -> None:
     """The default warm start (the last step's pressure as the first guess) after the same
     30 plume steps: less divergence at 20 iterations than from p = 0."""
-    cold, warm = (fl.divergence_rows(ctx, dataclasses.replace(SMALL, warm_start=w),
+    cold, warm = (fl.divergence_rows(build, dataclasses.replace(SMALL, warm_start=w),
                                     counts=(20,), solvers=("rbgs",), repeats=1)[0]
                   for w in (False, True))
     assert warm["max_div"] < 0.5 * cold["max_div"]
@@ -346,7 +349,8 @@ def test_bad_steps_and_snapshots_are_errors(build) -> None:
 
 def probe(ctx, g: fl.FluidGrid, points: np.ndarray) -> np.ndarray:
     """(fluid_velocity, fluid_temperature) at simulation points, by transform feedback."""
-    src = preprocess("test_particles_fluid/probe.vert", root=(GLSL, paths.GLSL_ROOT))
+    src = preprocess("test_particles_fluid/probe.vert", LIBRARY_DEFINES,
+                     root=(GLSL, paths.GLSL_ROOT))
     prog = ctx.program(vertex_shader=src.source, varyings=("out_value",))
     fbo_tex = ctx.texture((1, 1), 4)
     fbo = ctx.framebuffer([fbo_tex])
@@ -411,6 +415,6 @@ def test_builds_only_what_the_settings_need(build) -> None:
     assert state.bytes == (nx + 1) * (ny + 1) * (nz + 1) * 16
 
 
-def test_fluid_step_ms_measures(ctx) -> None:
-    ms = fl.fluid_step_ms(ctx, TINY, steps=3, warmup=1)
+def test_fluid_step_ms_measures(build) -> None:
+    ms = fl.fluid_step_ms(build, TINY, steps=3, warmup=1)
     assert ms > 0.0

@@ -18,6 +18,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
+
 from noisefx.effects.particles import twin
 from noisefx.effects.particles.bench import Standalone
 from noisefx.effects.particles.fluid_settings import FluidSettings
@@ -25,6 +26,8 @@ from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes import solids as geo
 from noisefx.passes.solids import Solid
+from noisefx.scene.loader import load_scene
+from noisefx.scene.standalone import standalone_build
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 POS_REL = 2e-4          # worst error / (POS_REL disp + POS_ABS) measured 0.22 (RK4)
@@ -45,6 +48,11 @@ EMITTERS = (Emitter(shape="disk", center=(10.1, -2.9, 5.2), radius=0.5, normal=(
             Emitter(shape="sphere", center=(9.5, -1.9, 5.0), radius=0.3, rate=1000.0),
             Emitter(shape="point", center=(10.4, -2.2, 4.6), rate=500.0))
 FAST = VortexSettings(scale=0.5, amplitude=2.0, octaves=2)
+
+
+def standalone(ctx, settings, solids=(), **kwargs) -> Standalone:
+    """A :class:`Standalone` pool in its own standalone build context (released with it)."""
+    return Standalone(standalone_build(ctx, "particles"), settings, solids, **kwargs)
 
 
 def settings(**kw) -> ParticlesSettings:
@@ -161,7 +169,7 @@ def mixed(ctx):
     made = []
 
     def make(**kw):
-        sa = Standalone(ctx, settings(**kw), SOLIDS, seed=987, dt=DT)
+        sa = standalone(ctx, settings(**kw), SOLIDS, seed=987, dt=DT)
         made.append(sa)
         return sa
     yield make
@@ -213,7 +221,7 @@ def test_one_step_with_the_grid_fluid_equals_the_twin(ctx) -> None:
                  fluid=FluidSettings(cells=(16, 24, 16), lo=(-1.6, 0.0, -1.6),
                                      hi=(1.6, 4.8, 1.6), iterations=20),
                  emitters=(dataclasses.replace(EMITTERS[0], temperature=40.0), *EMITTERS[1:]))
-    with Standalone(ctx, s, SOLIDS, seed=3, dt=1.0 / 30.0) as sa:
+    with standalone(ctx, s, SOLIDS, seed=3, dt=1.0 / 30.0) as sa:
         for _ in range(30):
             sa.step()
         start = sa.state()
@@ -245,7 +253,7 @@ def test_one_step_with_the_baked_grid_equals_the_twin(ctx) -> None:
     """vortex.grid bakes vortex + fluid once per step: the baked texture equals the exact
     twin (vortex + fluid sampler) at the cell centres, and one step sampling it (GL LINEAR,
     clamped beyond the box, frozen over the step) equals the twin's."""
-    with Standalone(ctx, baked_settings(), SOLIDS, seed=3, dt=1.0 / 30.0) as sa:
+    with standalone(ctx, baked_settings(), SOLIDS, seed=3, dt=1.0 / 30.0) as sa:
         for _ in range(30):
             sa.step()
         start = sa.state()
@@ -274,7 +282,7 @@ def test_the_baked_field_is_not_exactly_divergence_free(ctx) -> None:
     s = settings(integrator="rk2", vortex=VortexSettings(scale=0.6, amplitude=0.7,
                                                          grid=(32, 48, 32)),
                  fluid=dataclasses.replace(BAKED_FLUID, enabled=False))
-    with Standalone(ctx, s, (), seed=3, dt=1.0 / 30.0) as sa:
+    with standalone(ctx, s, (), seed=3, dt=1.0 / 30.0) as sa:
         sa.step()
         baked = twin.BakedSampler.of(sa.sim.bake)
         exact = twin.scene_field(s, 0.0, sa.sim.seed)
@@ -324,7 +332,7 @@ def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
     assert np.array_equal(got["value"].astype(np.float64), twin.particles_random(*k))
     assert 0.0 <= got["value"].min() and got["value"].max() < 1.0
 
-    with Standalone(ctx, settings(), SOLIDS, seed=0xDEADBEEF, dt=DT) as sa:
+    with standalone(ctx, settings(), SOLIDS, seed=0xDEADBEEF, dt=DT) as sa:
         start, _ = mixed_state(sa, seed=2)
         sa.write(start)
         sa.step(DT, index=0)
@@ -365,15 +373,17 @@ def test_convergence_orders_on_the_gpu(ctx) -> None:
     from noisefx.effects.particles import sweep as sp
 
     dts = [sp.T / n for n in sp.CONVERGENCE_STEPS[True]]
-    turning = sp.convergence(ctx, "turning", 1024, dts)
+    builds = lambda: standalone_build(ctx, "particles")  # noqa: E731
+    turning = sp.convergence(builds, sp.field_settings("turning"), 1024, dts)
     for i, want in sp.EXPECTED_ORDER.items():
         assert abs(turning["order"][i] - want) <= sp.ORDER_TOL, (i, turning["order"][i])
         assert len(turning["fit"][i]) == sp.FIT_POINTS
         errors = turning["errors"][i]
         assert all(b < a for a, b in itertools.pairwise(errors))
     assert turning["floor"] < 1e-5
-    scene = sp.convergence(ctx, "scene", 1024, [sp.T / n for n in (20, 28, 40, 57, 80)],
-                           integrators=("rk2", "rk4"))
+    vortex = load_scene("particles").passes["particles"].vortex
+    scene = sp.convergence(builds, sp.field_settings("scene", vortex), 1024,
+                           [sp.T / n for n in (20, 28, 40, 57, 80)], integrators=("rk2", "rk4"))
     assert abs(scene["order"]["rk2"] - 2.0) <= sp.ORDER_TOL
     assert 2.7 <= scene["order"]["rk4"] <= 3.7
 
@@ -392,7 +402,7 @@ def scene_text(count: int = 20_000, rate: float = 5000.0, extra: str = "") -> st
 
 
 def load_text(tmp_path: Path, text: str, name: str = "scene.toml"):
-    from noisefx.scene.config import load_scene
+    from noisefx.scene.loader import load_scene
 
     path = tmp_path / name
     path.write_text(text)
@@ -565,7 +575,7 @@ def test_nan_in_the_buffer_is_respawned_and_counted_by_the_pass(ctx, tmp_path: P
 def test_one_particle(ctx) -> None:
     s = settings(count=1, emitters=(Emitter(shape="sphere", center=ORIGIN, radius=0.2,
                                             rate=10.0),))
-    with Standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
+    with standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
         for _ in range(40):
             start = sa.state()
             sa.step()
@@ -582,7 +592,7 @@ def test_two_million_particles(ctx) -> None:
     from noisefx.effects.particles import particles as pp
 
     s = settings(count=2_000_000, vortex=VortexSettings(scale=0.6, amplitude=0.35))
-    with Standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
+    with standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
         for _ in range(3):
             sa.step()
         got = sa.state()
@@ -595,7 +605,7 @@ def test_two_million_particles(ctx) -> None:
     try:
         pp.MAX_BUFFER_BYTES = 1 << 26                      # 64 MiB: 2M particles need 68
         with pytest.raises(pp.ParticleError, match="64 MiB"):
-            Standalone(ctx, s, SOLIDS)
+            standalone(ctx, s, SOLIDS)
     finally:
         pp.MAX_BUFFER_BYTES = limit
 

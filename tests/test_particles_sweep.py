@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from noisefx.effects.particles import sweep as sp
 
+from noisefx.effects.particles import sweep as sp
 from tests.scenes import run_cli
 
 

@@ -38,11 +38,12 @@ from pathlib import Path
 import moderngl
 import numpy as np
 import pytest
+
 from noisefx.effects.particles import vortex as vx
 from noisefx.gl.resources import Resources
 from noisefx.noise import ref_flow
 from noisefx.passes import solids as geo
-from noisefx.passes.api import set_uniforms
+from noisefx.passes.api import LIBRARY_DEFINES, set_uniforms
 from noisefx.passes.solids import Solid
 from noisefx.schema.fields import SectionDecl, setting, spec_fields, validate_section
 from noisefx.schema.kinds import Context, SceneError, Table
@@ -86,7 +87,8 @@ class Probe:
     def __call__(self, points: np.ndarray, dt_offset: float | np.ndarray = 0.0, *,
                  settings: vx.VortexSettings = S, t: float = 3.0, seed: int = SEED,
                  solids: list[Solid] | tuple = (), origin=(0.0, 0.0, 0.0)) -> np.ndarray:
-        prog = self.res.program(vertex=PROBE, defines=vx.vortex_defines(settings),
+        prog = self.res.program(vertex=PROBE,
+                                defines={**LIBRARY_DEFINES, **vx.vortex_defines(settings)},
                                 varyings=("out_velocity",), search=(GLSL,))
         data = np.zeros((len(points), 4), dtype=np.float32)
         data[:, :3] = points
@@ -282,7 +284,7 @@ def test_disabled_field_is_zero_and_compiles_no_noise(ctx, probe) -> None:
     off = dataclasses.replace(S, enabled=False)
     assert np.all(probe(pts, settings=off, solids=SPHERE) == 0.0)
     assert np.all(twin(pts, settings=off, solids=SPHERE) == 0.0)
-    prog = probe.res.program(vertex=PROBE, defines=vx.vortex_defines(off),
+    prog = probe.res.program(vertex=PROBE, defines={**LIBRARY_DEFINES, **vx.vortex_defines(off)},
                              varyings=("out_velocity",), search=(GLSL,))
     assert not any(name.startswith(("u_vortex", "u_noise")) for name in prog)
 

@@ -20,12 +20,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+
 from noisefx.effects.particles.voxels import VoxelRenderer, mass_unit, split_shares
 from noisefx.passes.api import BuildContext, FrameInputs, GLState
 from noisefx.passes.spec import PassSpec, Phase
-from noisefx.scene.config import SceneConfig, parse_document
+from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
-
+from noisefx.scene.loader import parse_document
 from tests.scenes import hosted
 
 SIZE = (160, 90)
@@ -499,7 +500,8 @@ def test_only_the_chosen_render_path_is_built(ctx, render: str) -> None:
     "sprites" none of the voxel objects."""
     if not particles_registered():
         pytest.fail("the particles pass is not registered (app/scene/registry.py)")
-    from noisefx.scene.config import apply_sets, load_scene
+    from noisefx.scene.loader import load_scene
+    from noisefx.scene.overrides import apply_sets
 
     cfg = apply_sets(load_scene("particles"),
                      [f'particles.render="{render}"', "particles.count=2000",

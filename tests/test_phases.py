@@ -12,12 +12,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from noisefx.gl.depth import DepthConvention
 from noisefx.passes.spec import pass_seed
-from noisefx.scene.config import apply_sets, parse_scene
 from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import parse_scene
+from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
-
 from tests import fixture_passes
 from tests.golden import compare
 

@@ -10,24 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from noisefx.analysis import report
-from noisefx.analysis.sweep import (
-    Case,
-    Row,
-    Session,
-    Sweep,
-    SweepError,
-    check_sets,
-    get_sweep,
-    pareto_front,
-    register,
-    run_sweep,
-    unregister,
-)
-from noisefx.atomic import write_bytes_atomic
-from noisefx.cli import main
 from PIL import Image
 
+from noisefx.analysis import report
+from noisefx.analysis.studies import register, unregister
+from noisefx.analysis.sweep import check_sets, get_sweep, pareto_front, run_sweep
+from noisefx.atomic import write_bytes_atomic
+from noisefx.cli.main import main
+from noisefx.passes.study import Case, Row, Session, Sweep, SweepError
 from tests.scenes import run_cli
 
 FAKE = "test-fake-sweep"

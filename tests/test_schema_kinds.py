@@ -11,22 +11,19 @@ from pathlib import Path
 from typing import ClassVar
 
 import pytest
+
 from noisefx.noise.params import normalize
 from noisefx.noise.registry import get
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.passes.spec import PassSpec, Phase
-from noisefx.scene.config import (
-    apply_sets,
-    parse_scene,
-    parse_set,
-    reference_markdown,
-    scene_decls,
-)
+from noisefx.scene.config import scene_decls
+from noisefx.scene.docs import reference_markdown
+from noisefx.scene.loader import parse_scene
+from noisefx.scene.overrides import apply_sets, parse_set
 from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import Needs, SceneRule, setting
 from noisefx.schema.kinds import Bool, Float, KindError, List, SceneError, Tables
 from noisefx.schema.reference import markdown_reference
-
 from tests import fixture_passes
 
 SPECS = BUILTIN + fixture_passes.SPECS

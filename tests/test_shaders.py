@@ -6,6 +6,7 @@ import re
 from pathlib import Path
 
 import pytest
+
 from noisefx.gl.shaders import ShaderCache, ShaderError, map_driver_log, preprocess
 
 

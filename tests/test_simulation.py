@@ -10,13 +10,14 @@ from typing import Any
 
 import numpy as np
 import pytest
+
 from noisefx.passes.api import StepInputs
 from noisefx.scene.clock import FrameAccumulator
-from noisefx.scene.config import apply_sets, load_scene
 from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene
+from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.simulation import Stepper
-
 from tests import fixture_passes
 
 SPECS = BUILTIN + fixture_passes.SPECS

@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from noisefx.scene.config import load_scene, parse_scene, with_overrides
-from noisefx.scene.host import SceneHost
 from PIL import Image
 
+from noisefx.scene.host import SceneHost
+from noisefx.scene.loader import load_scene, parse_scene
+from noisefx.scene.overrides import with_overrides
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli, xvfb
 

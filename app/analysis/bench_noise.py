@@ -36,6 +36,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.noise import reference
 from noisefx.noise.grid import GridSampler, grid_points
 from noisefx.noise.registry import REGISTRY, get

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from noisefx.noise import reference
 from noisefx.noise.origin import function_periods, wrap
 from noisefx.noise.params import DEFAULT_HASH, normalize

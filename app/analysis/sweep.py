@@ -1,123 +1,29 @@
 """The sweep harness: "error against run time" for every effect.
 
-A :class:`Sweep` is a named list of :class:`Case` s (settings). :func:`run_sweep` runs each case
-through the sweep's ``run`` callback, which measures its own work - wall clock around
-``ctx.finish()`` (:func:`noisefx.gl.timing.time_gpu`), median of several runs; GPU timer queries are
-not trustworthy on llvmpipe - and its error against a reference, and returns one or more
-:class:`Row` s. :mod:`noisefx.analysis.report` turns the rows into ``NAME.csv``, ``NAME.md`` and a
-log-log ``NAME.png`` with the Pareto front (:func:`pareto_front`) marked; ``noisefx report NAME``
-(:mod:`noisefx.cli.report`) does both.
-
-Registering a sweep: put a module named ``sweeps_<topic>.py`` in this package and call
-:func:`register` at import time; :func:`sweeps` imports every ``sweeps_*`` module on first use,
-so the harness never names them. Per-run resources (a sampler, a reference image, a base scene
-with the user's ``--set`` overrides applied) go through :meth:`Session.cached`, which releases
-them when the run ends, whatever happens.
+A :class:`~noisefx.passes.study.Sweep` (declared in an effect's studies module, or in
+:mod:`noisefx.analysis.sweeps_noise` for the noise library) is a named list of cases.
+:func:`run_sweep` runs each case through the sweep's ``run`` callback in one
+:class:`~noisefx.passes.study.Session` - with the scene layer's scene access
+(:class:`noisefx.scene.studies.SceneStudies`) handed in, so a sweep renders scenes without
+importing the layer above it - and collects the rows. :mod:`noisefx.analysis.report` turns
+them into ``NAME.csv``, ``NAME.md`` and a log-log ``NAME.png`` with the Pareto front
+(:func:`pareto_front`) marked; ``noisefx report NAME`` (:mod:`noisefx.cli.report`) does both.
+Which sweeps exist is :mod:`noisefx.analysis.studies` (built from the pass registry).
 """
 
 from __future__ import annotations
 
 import difflib
-import importlib
 import math
-import pkgutil
 import sys
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any, TextIO
 
-SWEEP_MODULE_PREFIX = "sweeps_"
-RESERVED = frozenset({"case", "seconds", "error", "pareto"})   # columns every report has
-
-
-class SweepError(Exception):
-    """Bad input to a sweep (unknown name, overrides it does not take); one line, exit 2."""
-
-
-@dataclass(frozen=True)
-class Case:
-    """One point of a sweep: a label (unique within the sweep) and the settings it runs with."""
-
-    label: str
-    settings: Mapping[str, Any] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Row:
-    """One measured result: ``seconds`` and ``error`` as the sweep's labels define them.
-
-    ``error`` is ``nan`` for a row without a reference (e.g. a peer library computing a
-    different function): it is reported, drawn as a vertical line and kept off the front.
-    ``extra`` holds the sweep's further columns (every key must be in :attr:`Sweep.columns`).
-    """
-
-    label: str
-    settings: Mapping[str, Any]
-    seconds: float
-    error: float
-    extra: Mapping[str, Any] = field(default_factory=dict)
-
-
-@dataclass
-class Session:
-    """What a sweep's ``run`` gets for every case of one run.
-
-    ``ctx`` is the moderngl context (``None`` for a sweep with ``needs_gl=False``); ``sets`` the
-    user's ``section.key=value`` overrides (empty unless the sweep takes them); ``state`` a
-    scratch dict shared by the cases of this run (e.g. one random stream drawn in order).
-    """
-
-    ctx: Any
-    renderer: str
-    quick: bool
-    sets: tuple[str, ...] = ()
-    state: dict[str, Any] = field(default_factory=dict)
-    _cleanups: list[Callable[[], None]] = field(default_factory=list)
-
-    def cached(self, key: str, make: Callable[[], Any],
-               release: Callable[[Any], None] | None = None) -> Any:
-        """``state[key]``, made by ``make()`` on first use; ``release(value)`` runs at the end
-        of the run (in reverse order of creation, also after an error or Ctrl-C)."""
-        if key not in self.state:
-            value = make()
-            self.state[key] = value
-            if release is not None:
-                self._cleanups.append(lambda: release(value))
-        return self.state[key]
-
-    def close(self) -> None:
-        """Run the releases registered through :meth:`cached` (each once)."""
-        while self._cleanups:
-            self._cleanups.pop()()
-
-
-@dataclass(frozen=True)
-class Sweep:
-    """A named sweep; see the module docstring.
-
-    ``cases(quick)`` lists the cases (``quick``: a few seconds' worth, keeping whatever row is
-    the sweep's point); ``run(session, case)`` measures one case. ``time_label`` and
-    ``error_label`` say what ``Row.seconds`` and ``Row.error`` are (plot axes, Markdown header);
-    ``columns`` names the extra columns in order; ``group_by`` a settings key that colours the
-    plot; ``takes_sets``: whether ``--set section.key=value`` overrides apply (otherwise they are
-    rejected); ``needs_gl``: whether a GL context is made for it; ``notes``: a paragraph for the
-    Markdown file (what each column and path means); ``highlight(row)``: rows labelled on the
-    plot besides the Pareto front (e.g. a target).
-    """
-
-    name: str
-    doc: str
-    cases: Callable[[bool], Sequence[Case]]
-    run: Callable[[Session, Case], Row | Sequence[Row]]
-    time_label: str = "seconds (median of several runs)"
-    error_label: str = "max abs error against the reference"
-    columns: tuple[str, ...] = ()
-    group_by: str | None = None
-    takes_sets: bool = False
-    needs_gl: bool = True
-    notes: str = ""
-    highlight: Callable[[Row], bool] | None = None
+from noisefx.analysis.studies import sweeps
+from noisefx.passes.study import RESERVED, Row, Session, Sweep, SweepError, rows_of
+from noisefx.scene.studies import SceneStudies
 
 
 @dataclass(frozen=True)
@@ -136,40 +42,6 @@ class SweepResult:
     def front(self) -> list[int]:
         """Indices of the rows on the Pareto front (see :func:`pareto_front`)."""
         return pareto_front([(r.seconds, r.error) for r in self.rows])
-
-
-SWEEPS: dict[str, Sweep] = {}
-_loaded = False
-
-
-def register(sweep: Sweep) -> Sweep:
-    """Add ``sweep`` to :data:`SWEEPS` (a name may be registered once); returns it."""
-    if sweep.name in SWEEPS and SWEEPS[sweep.name] is not sweep:
-        raise ValueError(f"sweep {sweep.name!r} registered twice")
-    SWEEPS[sweep.name] = sweep
-    return sweep
-
-
-def unregister(name: str) -> None:
-    """Remove a sweep (tests register throw-away ones)."""
-    SWEEPS.pop(name, None)
-
-
-def sweeps() -> dict[str, Sweep]:
-    """Every registered sweep by name, after importing this package's ``sweeps_*`` modules."""
-    global _loaded
-    if not _loaded:
-        package = importlib.import_module(__package__ or "noisefx.analysis")
-        for info in pkgutil.iter_modules(package.__path__):
-            if info.name.startswith(SWEEP_MODULE_PREFIX):
-                importlib.import_module(f"{package.__name__}.{info.name}")
-        from noisefx.scene.registry import active_specs
-
-        for spec in active_specs():
-            if spec.studies:
-                importlib.import_module(spec.studies)
-        _loaded = True
-    return dict(sorted(SWEEPS.items()))
 
 
 def get_sweep(name: str) -> Sweep:
@@ -250,16 +122,9 @@ class Progress:
             self.stream.flush()
 
 
-def _rows(result: Row | Sequence[Row]) -> Iterator[Row]:
-    if isinstance(result, Row):
-        yield result
-    else:
-        yield from result
-
-
 def run_sweep(sweep: Sweep, ctx: Any = None, renderer: str = "", quick: bool = False,
-              sets: Sequence[str] = (), progress: Callable[[int, int, str], None] | None = None
-              ) -> SweepResult:
+              sets: Sequence[str] = (), progress: Callable[[int, int, str], None] | None = None,
+              say: Callable[[str], None] = lambda text: None) -> SweepResult:
     """Run every case of ``sweep`` and collect the rows (nothing is written here).
 
     ``progress(i, n, label)`` is called as case ``i`` of ``n`` starts (e.g. :class:`Progress`).
@@ -269,14 +134,14 @@ def run_sweep(sweep: Sweep, ctx: Any = None, renderer: str = "", quick: bool = F
     labels = [c.label for c in cases]
     if len(set(labels)) != len(labels):
         raise ValueError(f"sweep {sweep.name!r}: case labels must be unique")
-    session = Session(ctx, renderer, quick, checked)
+    session = Session(ctx, renderer, quick, checked, SceneStudies(), say)
     start = time.perf_counter()
     rows: list[Row] = []
     try:
         for i, case in enumerate(cases, start=1):
             if progress:
                 progress(i, len(cases), case.label)
-            for row in _rows(sweep.run(session, case)):
+            for row in rows_of(sweep.run(session, case)):
                 unknown = set(row.extra) - set(sweep.columns)
                 clash = set(row.settings) & (RESERVED | set(sweep.columns))
                 if unknown or clash:

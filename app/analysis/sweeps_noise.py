@@ -15,8 +15,9 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+
 from noisefx.analysis.precision import DEFAULT_FUNCTIONS, MAGNITUDES, POINTS, measure
-from noisefx.analysis.sweep import Case, Row, Session, Sweep, register
+from noisefx.passes.study import Case, Row, Session, Sweep
 
 MI = 2**20
 
@@ -82,7 +83,7 @@ def _run_precision(session: Session, case: Case) -> list[Row]:
     return rows
 
 
-register(Sweep(
+PRECISION_SWEEP = Sweep(
     name="noise-precision",
     doc="max |GPU - float64| at |x| = 1e2..1e9, raw float32 vs the far-origin path",
     cases=_precision_cases,
@@ -100,7 +101,7 @@ register(Sweep(
            "untimed call that also builds the program. Full: 7 functions x hashes 1,2 x 8 "
            "magnitudes, 20000 points; --quick: simplex3, fbm3 x hash 1 x 1e2, 1e5, 1e9, "
            "2000 points."),
-))
+)
 
 # -- noise-speed -------------------------------------------------------------------------------
 
@@ -318,7 +319,7 @@ def _run_target(session: Session, case: Case) -> list[Row]:
 SPEED_COLUMNS: Sequence[str] = ("points", "total_s", "msamples_per_s", "error_points", "peer",
                                 "peer_total_s", "vs_peer", "goal", "met", "measured_by")
 
-register(Sweep(
+SPEED_SWEEP = Sweep(
     name="noise-speed",
     doc="noise functions x hash back-ends: GPU pass, end-to-end and pyfastnoiselite, "
         "with the 4 Mi-point end-to-end target",
@@ -347,4 +348,6 @@ register(Sweep(
            "Error: max abs difference against the float64 twin on the first `error_points` "
            "points. Full: every function x hashes 1-3 on 2048x1024 points, median of 5; "
            "--quick: simplex3 on 512x256 points, median of 3, and the target unchanged."),
-))
+)
+
+SWEEPS = (PRECISION_SWEEP, SPEED_SWEEP)

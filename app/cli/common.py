@@ -1,7 +1,119 @@
-"""What every command shares: the usage error (one line, exit 2)."""
+"""What every command shares: the one-line usage error (exit 2), the parser that reports its
+errors in one line, argument types, the scene options (``--size/--seed/--fps/--set``), output
+checks and the progress bar."""
 
 from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from noisefx.gl.context import BACKENDS
+from noisefx.scene.config import SceneConfig
+from noisefx.scene.loader import load_scene
+from noisefx.scene.overrides import apply_sets, with_overrides
+
+BACKEND_HELP = "headless OpenGL: egl, osmesa, or auto (EGL then OSMesa; env NOISEFX_BACKEND)"
 
 
 class UsageError(Exception):
     """Bad command-line input; reported as one line, exit 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that reports errors as a single line (no usage dump) and exits 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT like 256x144, got {text!r}")
+    return int(parts[0]), int(parts[1])
+
+
+def non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def positive(text: str) -> int:
+    value = non_negative(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("must be >= 1")
+    return value
+
+
+def number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+
+
+def add_backend(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--backend", choices=BACKENDS, default="auto", help=BACKEND_HELP)
+
+
+def add_scene_options(p: argparse.ArgumentParser, size_help: str) -> None:
+    """--size/--seed/--fps/--set: scene overrides, validated like the scene file."""
+    p.add_argument("--size", type=parse_size, metavar="WxH", help=size_help)
+    p.add_argument("--seed", type=non_negative, metavar="N", help="override render.seed "
+                   "(every pass derives its own seed from it)")
+    p.add_argument("--fps", type=number, metavar="F", help="override render.fps (the fixed "
+                   "clock and the simulation step 1/F)")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="SECTION.KEY=V",
+                   help="override any scene key, e.g. --set render.exposure=1.5 (repeatable; "
+                   "the value is read as TOML, else as a string; same checks as the file)")
+
+
+def load(args: argparse.Namespace) -> SceneConfig:
+    """The scene with --size/--seed/--fps and every --set applied (each validated)."""
+    config = load_scene(args.scene)
+    config = with_overrides(config, size=getattr(args, "size", None),
+                            fps=getattr(args, "fps", None), seed=getattr(args, "seed", None))
+    return apply_sets(config, getattr(args, "sets", []))
+
+
+def check_output_file(path: Path, option: str, suffix: str) -> None:
+    """``path`` can be written as a ``suffix`` file (else :class:`UsageError`)."""
+    if path.suffix.lower() != suffix:
+        raise UsageError(f"{option} must name a {suffix} file, got {path}")
+    if path.is_dir():
+        raise UsageError(f"{option} {path} is a folder; name a {suffix} file")
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise UsageError(f"{option} {path}: {parent} is not a folder")
+
+
+def say(text: str) -> None:
+    """A progress line on stderr (indented)."""
+    print(f"  {text}", file=sys.stderr)
+
+
+class ProgressBar:
+    """``[#####-----] 5/10 frame_00004.png 12.3 ms/frame`` on stderr, redrawn in place."""
+
+    def __init__(self, total: int, width: int = 30) -> None:
+        self.total, self.width, self.start = total, width, time.perf_counter()
+
+    def __call__(self, done: int, total: int, path: Path) -> None:
+        filled = round(self.width * done / total)
+        per = (time.perf_counter() - self.start) / done * 1000
+        bar = "#" * filled + "-" * (self.width - filled)
+        sys.stderr.write(f"\r[{bar}] {done}/{total} {path.name} {per:.1f} ms/frame")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        sys.stderr.write("\n")
+        sys.stderr.flush()

@@ -1,10 +1,9 @@
 """``noisefx report NAME | --list``: run one sweep, write its CSV, Markdown and plot.
 
-:func:`add_parser` adds the subcommand to ``noisefx``'s parser and :func:`run` carries it out
-(:mod:`noisefx.cli.main` maps the command to it). Everything that can be checked is checked
+The sweeps are the registered ones (:func:`noisefx.analysis.studies.sweeps`: the noise
+library's and every effect's); none is named here. Everything that can be checked is checked
 before a GL context is made or anything is written: the sweep name (with a did-you-mean),
-``--set`` on a sweep that takes none, an ``--out`` that is a file. Those are
-:class:`noisefx.cli.common.UsageError` (one line, exit 2).
+``--set`` on a sweep that takes none, an ``--out`` that is a file - one line, exit 2.
 """
 
 from __future__ import annotations
@@ -13,16 +12,19 @@ import argparse
 import sys
 from pathlib import Path
 
-from noisefx.analysis.sweep import SweepError
-from noisefx.cli.common import UsageError
+from noisefx.analysis.report import markdown_text, write_report
+from noisefx.analysis.studies import sweeps
+from noisefx.analysis.sweep import Progress, check_sets, get_sweep, run_sweep
+from noisefx.cli.common import UsageError, add_backend, say
+from noisefx.gl.context import create_headless
+from noisefx.passes.study import SweepError
 
 DEFAULT_OUT = Path("out/report")
 
 
-def add_parser(sub: argparse._SubParsersAction, backend_help: str) -> argparse.ArgumentParser:
-    """Add ``report`` to ``sub`` (a subparsers action of ``noisefx``'s parser); returns it."""
-    from noisefx.gl.context import BACKENDS
-
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add ``report`` to ``sub`` (a subparsers action of ``noisefx``'s parser)."""
+    names = ", ".join(sweeps())
     report = sub.add_parser(
         "report", help="error against run time: run a sweep, write CSV, Markdown and a plot",
         description="Run the sweep NAME (a list of settings, each measured for run time and "
@@ -31,7 +33,8 @@ def add_parser(sub: argparse._SubParsersAction, backend_help: str) -> argparse.A
         "extra, matplotlib - without it the plot is skipped). Each file is written atomically "
         "after the whole sweep ran; the Markdown table is also printed. `noisefx report "
         "--list` names the sweeps.")
-    report.add_argument("name", metavar="NAME", nargs="?", help="the sweep to run (see --list)")
+    report.add_argument("name", metavar="NAME", nargs="?",
+                        help=f"the sweep to run: {names} (see --list)")
     report.add_argument("--list", action="store_true", help="name every sweep with its doc")
     report.add_argument("--quick", action="store_true",
                         help="a reduced sweep that runs in seconds (keeps its key rows)")
@@ -41,8 +44,7 @@ def add_parser(sub: argparse._SubParsersAction, backend_help: str) -> argparse.A
                         metavar="SECTION.KEY=VALUE",
                         help="override a setting of a scene-based sweep's base scene "
                         "(repeatable); sweeps that are not scene-based reject it")
-    report.add_argument("--backend", choices=BACKENDS, default="auto", help=backend_help)
-    return report
+    add_backend(report)
 
 
 def _usage(message: str) -> Exception:
@@ -51,8 +53,6 @@ def _usage(message: str) -> Exception:
 
 def run(args: argparse.Namespace) -> int:
     """Carry out ``noisefx report`` for parsed ``args``; returns the exit status."""
-    from noisefx.analysis.sweep import Progress, check_sets, get_sweep, run_sweep, sweeps
-
     if args.list:
         table = sweeps()
         width = max((len(n) for n in table), default=0)
@@ -70,20 +70,16 @@ def run(args: argparse.Namespace) -> int:
         raise _usage(f"--out {args.out} exists and is not a folder")
     gl = None
     if sweep.needs_gl:
-        from noisefx.gl.context import create_headless
-
         gl = create_headless(args.backend)
     progress = Progress()
     try:
         result = run_sweep(sweep, gl.ctx if gl else None,
                            f"{gl.backend}: {gl.renderer}" if gl else "no GL", args.quick,
-                           args.sets, progress)
+                           args.sets, progress, say)
     finally:
         progress.close()
         if gl is not None:
             gl.release()
-    from noisefx.analysis.report import markdown_text, write_report
-
     paths, notes = write_report(result, args.out)
     print(markdown_text(result), end="")
     for note in notes:

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from noisefx.capture import write_png_atomic
+from noisefx.atomic import write_png_atomic
 from noisefx.gl.window import Window
 from noisefx.passes.camera import OrbitCamera
 from noisefx.scene.clock import FrameAccumulator

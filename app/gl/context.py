@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import moderngl
+
 from noisefx.gl.rawgl import remember_proc
 
 MIN_GL = 400  # tessellation shaders need OpenGL 4.0

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import moderngl
+
 from noisefx.gl.shaders import ShaderCache
 
 _TEXTURE_BYTES = {"f1": 1, "u1": 1, "i1": 1, "f2": 2, "u2": 2, "i2": 2, "f4": 4, "u4": 4,

@@ -2,18 +2,40 @@
 
 The host calls :func:`apply` before every pass and :func:`restore` after it, so blending, depth
 and culling never leak from one pass (or frame) into the next. Only this module touches those
-switches; passes declare what they need (:class:`noisefx.passes.api.GLState`).
+switches; passes declare what they need (:class:`GLState`).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import moderngl
 
-if TYPE_CHECKING:
-    from noisefx.gl.depth import DepthConvention
-    from noisefx.passes.api import GLState
+from noisefx.gl.depth import DepthConvention
+
+
+@dataclass(frozen=True)
+class GLState:
+    """The GL state a pass draws with; the host sets it before the pass and restores the
+    defaults after (so nothing leaks into the next pass or frame).
+
+    ``blend``: None, "additive" (ONE, ONE), "premultiplied" (ONE, ONE_MINUS_SRC_ALPHA) or
+    "alpha" (SRC_ALPHA, ONE_MINUS_SRC_ALPHA). ``cull``: None, "back" or "front". The depth
+    comparison follows the host's depth convention (reversed-Z: GREATER).
+    """
+
+    depth_test: bool = False
+    depth_write: bool = False
+    blend: str | None = None
+    cull: str | None = None
+    program_point_size: bool = False
+
+    def __post_init__(self) -> None:
+        if self.blend not in (None, "additive", "premultiplied", "alpha"):
+            raise ValueError(f"unknown blend mode {self.blend!r}")
+        if self.cull not in (None, "back", "front"):
+            raise ValueError(f"unknown cull mode {self.cull!r}")
+
 
 _BLEND = {
     "additive": (moderngl.ONE, moderngl.ONE),

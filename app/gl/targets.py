@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import moderngl
 import numpy as np
+
 from noisefx.gl.depth import DepthConvention
 from noisefx.gl.rawgl import RawGL
 from noisefx.gl.resources import Resources

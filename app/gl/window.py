@@ -10,6 +10,7 @@ import os
 from typing import Any
 
 import moderngl
+
 from noisefx.gl.context import MIN_GL, ContextError, GLContext
 
 

@@ -45,6 +45,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.gl.slots import Slots
 from noisefx.noise.origin import OriginSplit
 from noisefx.noise.params import NoiseParams, normalize

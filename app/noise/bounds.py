@@ -15,6 +15,7 @@ B2 = 0.0100802045 (16 unit gradients), B3 = 0.0130071572 (12 cube edges), B4 = 0
 from __future__ import annotations
 
 import numpy as np
+
 from noisefx.noise.ref_simplex import RADIUS2, SKEW, UNSKEW, simplex_corners
 
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.gl.timing import WARMUP_S, time_gpu
 from noisefx.noise.registry import NoiseFunction, get
 from noisefx.noise.sampler import NoiseSampler, points_per_texel

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from noisefx.noise.ref_hash import DEFAULT_HASH  # pcg; see the module docstring for why
 from noisefx.noise.registry import NoiseFunction
 

@@ -10,6 +10,7 @@ divergence-free by construction. Each component lies in [-2 G, 2 G], G = max |dN
 from __future__ import annotations
 
 import numpy as np
+
 from noisefx.noise.ref_hash import DEFAULT_HASH
 from noisefx.noise.ref_simplex import simplex_value_grad
 from noisefx.noise.registry import NoiseFunction

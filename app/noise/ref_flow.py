@@ -37,6 +37,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+
 from noisefx.noise import ref_hash
 from noisefx.noise.ref_hash import DEFAULT_HASH
 from noisefx.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, lerp, wrap32

@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import numpy as np
+
 from noisefx.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, MAX_OCTAVES
 from noisefx.noise.ref_simplex import simplex2, simplex2_grad, simplex3, simplex4
 from noisefx.noise.registry import NoiseFunction

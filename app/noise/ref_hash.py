@@ -27,6 +27,7 @@ Back-end 2 indexes them with ``h & 15`` / ``h & 31`` over [0, 289): index 0 is p
 from __future__ import annotations
 
 import numpy as np
+
 from noisefx.noise.permutation import perm_texture_data
 
 # the back-end every twin, sampler and effect uses unless told otherwise (why:

@@ -32,6 +32,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import numpy as np
+
 from noisefx.noise import ref_hash
 from noisefx.noise.ref_hash import DEFAULT_HASH
 from noisefx.noise.registry import NoiseFunction

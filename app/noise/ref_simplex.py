@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
 from noisefx.noise.ref_hash import DEFAULT_HASH, grad2, grad3, grad4, hash2, hash3, hash4
 from noisefx.noise.registry import NoiseFunction
 

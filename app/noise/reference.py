@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
 from noisefx.noise.params import normalize, twin_kwargs
 from noisefx.noise.ref_curl import curl3
 from noisefx.noise.ref_fractal import fbm3, fbm4, turbulence3, turbulence4

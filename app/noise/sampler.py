@@ -34,6 +34,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.gl.shaders import compile_error, preprocess
 from noisefx.gl.slots import Slots
 from noisefx.gl.timing import WARMUP_S, time_gpu

@@ -1,7 +1,9 @@
-"""The interfaces between the scene host and its passes.
+"""The pass API: the interfaces between the scene host and its passes.
 
 A pass is made by its spec's factory from a :class:`BuildContext` and its settings; it
-allocates only through ``build.res`` and never reaches into another pass. Each frame it gets
+allocates only through ``build.res`` and never reaches into another pass. What one effect
+offers the others arrives as :class:`Services` in the build context (the solids, how many point
+lights are emitted) and in the frame inputs (this frame's point lights). Each frame it gets
 :class:`FrameInputs`: the fixed clock, the camera (float64 position, absolute and
 camera-relative matrices), the light, the shared targets and the depth convention. A pass may
 declare ``state`` (:class:`GLState`; default: its phase's), ``simulation`` (a
@@ -12,105 +14,85 @@ declare ``state`` (:class:`GLState`; default: its phase's), ``simulation`` (a
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
+import moderngl
 import numpy as np
-from noisefx.gl.resources import Resources
-from noisefx.passes.camera import CameraState
-from noisefx.passes.spec import Phase
 
-if TYPE_CHECKING:
-    import moderngl
-    from noisefx.gl.depth import DepthConvention
-    from noisefx.gl.slots import Slots
-    from noisefx.gl.targets import SceneTargets
-    from noisefx.noise.bindings import NoiseBindings
-    from noisefx.noise.origin import OriginSplit
-    from noisefx.noise.params import NoiseParams
-    from noisefx.noise.registry import NoiseFunction
-    from noisefx.passes.lights import PointLight
-    from noisefx.scene.config import RenderSection
+from noisefx.gl.depth import DepthConvention
+from noisefx.gl.resources import Resources
+from noisefx.gl.slots import Slots
+from noisefx.gl.state import GLState
+from noisefx.gl.targets import SceneTargets
+from noisefx.noise.bindings import NoiseBindings
+from noisefx.noise.origin import OriginSplit, origin_split
+from noisefx.noise.params import MAX_OCTAVES, NoiseParams
+from noisefx.noise.registry import NoiseFunction
+from noisefx.passes import solids
+from noisefx.passes.camera import CameraState, focal_px
+from noisefx.passes.lights import PointLight
+
+__all__ = ["LIBRARY_DEFINES", "BuildContext", "FrameInputs", "GLState", "Pass", "Services",
+           "Simulation", "StepInputs", "linear_rgb", "set_uniforms"]
+
+# Limits and layouts the shared GLSL library reads (glsl/lib/*.glsl checks each with
+# #ifndef ... #error): Python owns the values, every program of a pass gets them as defines.
+LIBRARY_DEFINES: Mapping[str, int] = {**solids.GLSL_DEFINES}
 
 
 @dataclass(frozen=True)
-class GLState:
-    """The GL state a pass draws with; the host sets it before the pass and restores the
-    defaults after (so nothing leaks into the next pass or frame).
+class Services:
+    """What the scene's passes offer each other, gathered by the host from the pass specs
+    before any pass is built (so a pass never reads another pass's section or objects).
 
-    ``blend``: None, "additive" (ONE, ONE), "premultiplied" (ONE, ONE_MINUS_SRC_ALPHA) or
-    "alpha" (SRC_ALPHA, ONE_MINUS_SRC_ALPHA). ``cull``: None, "back" or "front". The depth
-    comparison follows the host's depth convention (reversed-Z: GREATER).
+    ``solids``: every solid a pass offers (``PassSpec.solids``; the occluders'), in world
+    coordinates, for passes that keep out of them or collide with them (particles, the fluid):
+    :mod:`noisefx.passes.solids` has their float64 SDF, normals, ray casts and the uniforms of
+    ``glsl/lib/occluders.glsl``. ``point_lights``: how many point lights the scene's passes
+    emit (the receivers' array size, 0: they compile no light code); the lights themselves
+    arrive each frame in :attr:`FrameInputs.point_lights`.
     """
 
-    depth_test: bool = False
-    depth_write: bool = False
-    blend: str | None = None
-    cull: str | None = None
-    program_point_size: bool = False
-
-    def __post_init__(self) -> None:
-        if self.blend not in (None, "additive", "premultiplied", "alpha"):
-            raise ValueError(f"unknown blend mode {self.blend!r}")
-        if self.cull not in (None, "back", "front"):
-            raise ValueError(f"unknown cull mode {self.cull!r}")
-
-
-PHASE_STATE = {
-    Phase.BACKGROUND: GLState(),
-    Phase.OPAQUE: GLState(depth_test=True, depth_write=True),
-    Phase.TRANSLUCENT: GLState(depth_test=True, depth_write=False, blend="premultiplied"),
-}
-
-
-def check_state(phase: Phase, state: GLState, name: str) -> None:
-    """Reject a state its phase forbids: only opaque passes write depth, opaque passes do not
-    blend (they are drawn before the depth copy and must stay order-independent)."""
-    if state.depth_write and phase is not Phase.OPAQUE:
-        raise ValueError(f"pass {name}: only opaque passes may write depth")
-    if state.blend is not None and phase is Phase.OPAQUE:
-        raise ValueError(f"pass {name}: opaque passes do not blend (use the translucent phase)")
+    solids: tuple[solids.Solid, ...] = ()
+    point_lights: int = 0
 
 
 @dataclass(frozen=True)
 class BuildContext:
-    """What a pass factory gets: where to allocate, the render settings, its own seed (from
-    ``render.seed`` and its name: :func:`noisefx.passes.spec.pass_seed`), the noise bindings, the
-    texture-unit/binding allocator, the shared targets (read them from the frame inputs each
-    frame: a resize replaces the textures), the depth convention and how many point lights
-    the scene's passes emit (receivers compile light code only when > 0)."""
+    """What a pass factory gets: where to allocate, its own seed (from ``render.seed`` and its
+    name: :func:`noisefx.passes.spec.pass_seed`), the noise bindings, the texture-unit/binding
+    allocator, the shared targets (read them from the frame inputs each frame: a resize
+    replaces the textures), the depth convention and the scene's :class:`Services`."""
 
     name: str
     res: Resources
-    render: RenderSection
     seed: int
     noise: NoiseBindings
     slots: Slots
-    targets: SceneTargets
+    targets: SceneTargets | None
     depth: DepthConvention
     glsl_search: tuple[Path, ...] = ()
-    point_lights: int = 0       # lights the scene's passes emit (array size; noisefx.passes.lights)
-    sections: Mapping[str, Any] = field(default_factory=dict)  # every present pass section
-
-    def section(self, name: str) -> Any:
-        """Another pass's settings (read-only data, e.g. the particles read `occluders` to
-        keep out of the solids), or None when the scene has no such section. Passes share
-        scene data this way, never GL objects."""
-        return self.sections.get(name)
+    services: Services = Services()
 
     @property
     def ctx(self) -> moderngl.Context:
         return self.res.ctx
 
-    def program(self, **stages: Any) -> moderngl.Program:
-        """A program from GLSL files (see :meth:`noisefx.gl.shaders.ShaderCache.program`); the
-        pass's own GLSL folder is searched first."""
-        return self.res.program(search=self.glsl_search, **stages)
+    def program(self, *, defines: Mapping[str, Any] | None = None, **stages: Any
+                ) -> moderngl.Program:
+        """A program from GLSL files (see :meth:`noisefx.gl.shaders.ShaderCache.program`) with
+        :data:`LIBRARY_DEFINES` and ``defines``; the pass's own GLSL folder is searched
+        first."""
+        return self.res.program(search=self.glsl_search,
+                                defines={**LIBRARY_DEFINES, **(defines or {})}, **stages)
 
-    def compute(self, path: str, defines: Any = None) -> moderngl.ComputeShader:
-        """A compute shader from a GLSL file (``#version 430`` or later; GL 4.3)."""
-        return self.res.compute(path, defines)
+    def compute(self, path: str, defines: Mapping[str, Any] | None = None
+                ) -> moderngl.ComputeShader:
+        """A compute shader from a GLSL file (``#version 430`` or later; GL 4.3), with
+        :data:`LIBRARY_DEFINES` and ``defines``."""
+        return self.res.compute(path, {**LIBRARY_DEFINES, **(defines or {})})
 
 
 @dataclass(frozen=True)
@@ -146,8 +128,6 @@ class FrameInputs:
     @property
     def focal_px(self) -> float:
         """The camera's focal length in pixels (:func:`noisefx.passes.camera.focal_px`)."""
-        from noisefx.passes.camera import focal_px
-
         return focal_px(self.camera.fov, self.size[1])
 
     def relative(self, points: Any) -> np.ndarray:
@@ -160,9 +140,6 @@ class FrameInputs:
         then ``extra`` components, e.g. time as w), per octave for fractal sums: bind it with
         the program's noise (:meth:`noisefx.noise.bindings.NoiseBindings.bind`) and evaluate
         noise at ``(world - camera) / scale``."""
-        from noisefx.noise.origin import origin_split
-        from noisefx.noise.params import MAX_OCTAVES
-
         origin = np.concatenate([self.camera_position / float(scale),
                                  np.asarray(extra, dtype=np.float64)])[: fn.dim]
         return origin_split(fn, origin, params.hash, params.lacunarity, MAX_OCTAVES)

@@ -1,8 +1,15 @@
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
 # ruff: noqa: RUF009
-"""The occluders' geometry in float64: local frames, the uniforms of ``glsl/lib/occluders.glsl``
-and float64 twins of its signed distance field (``glsl/lib/sdf.glsl``) and of the ray casts the
-pass renders with (``glsl/lib/ray_shapes.glsl``).
+"""The solids service: the scene's solids (spheres, boxes, capsules) as one table kind, their
+geometry in float64 (local frames, the uniforms of ``glsl/lib/occluders.glsl``, float64
+twins of its signed distance field ``glsl/lib/sdf.glsl`` and of the ray casts
+``glsl/lib/ray_shapes.glsl``).
+
+A pass that places solids in the world offers them through its spec (``PassSpec.solids``; the
+occluders pass, which only draws them); the host hands every pass the scene's solids in
+``BuildContext.services.solids``. Effects that keep out of them (the particles, the fluid)
+include ``lib/occluders.glsl``, upload :func:`occluder_uniforms` and test against the twins
+here, without importing the pass that draws them.
 
 A solid ``i`` maps a local point ``q`` to the world point ``center_i + R_i q`` with ``R_i = Rz Ry
 Rx`` (``rotation`` in degrees; the columns of ``R_i`` are the local axes in world space), so
@@ -11,8 +18,8 @@ Rx`` (``rotation`` in degrees; the columns of ``R_i`` are the local axes in worl
 r, 0, 0)`` (its segment runs from -half to +half along local x). The shaders get every centre
 camera-relative (float64 subtraction here, then float32), never a large coordinate.
 
-Effects that keep out of the solids (particles, the fire) call :func:`occluder_uniforms` for
-their programs that include ``lib/occluders.glsl`` and use the twins here in their tests.
+The limit and the shape ids are owned here and reach the GLSL as defines
+(:data:`GLSL_DEFINES`, passed to every pass program: ``noisefx.passes.api.LIBRARY_DEFINES``).
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from noisefx.passes.transform import rotation_matrix
 from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Choice, Float, Vec
@@ -30,11 +38,13 @@ Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 POINT = Vec(3, Float(-1e6, 1e6))            # like camera positions: exact enough in float32
 SIZE = 1e5                                  # largest radius, length or extent, metres
-MAX_OCCLUDERS = 16                          # uniform array size in glsl/lib/occluders.glsl
+MAX_OCCLUDERS = 16                          # solids in a scene: the uniform arrays' size
 SHAPES = ("sphere", "box", "capsule")       # index = the shape id the shaders switch on
 
-SPHERE, BOX, CAPSULE = 0, 1, 2          # = SHAPES.index(...), the OCCLUDER_* ids in GLSL
+SPHERE, BOX, CAPSULE = (SHAPES.index(s) for s in SHAPES)
 FAR = 1e30                              # occluders_sdf() with no solids (OCCLUDERS_FAR)
+GLSL_DEFINES = {"MAX_OCCLUDERS": MAX_OCCLUDERS, "OCCLUDER_SPHERE": SPHERE,
+                "OCCLUDER_BOX": BOX, "OCCLUDER_CAPSULE": CAPSULE}
 
 
 @dataclass(frozen=True)
@@ -105,6 +115,15 @@ def solid_arrays(solids: Sequence[Solid]) -> SolidArrays:
         axes=np.array([rotation_matrix(s.rotation) for s in solids]).reshape(n, 3, 3),
         params=params,
         color=np.array([s.color for s in solids], dtype=np.float64).reshape(n, 3))
+
+
+def gather(offers: Sequence[Sequence[Solid]]) -> tuple[Solid, ...]:
+    """The scene's solids: every pass's offer, in registry order; at most
+    :data:`MAX_OCCLUDERS` in all (``ValueError`` naming the count otherwise)."""
+    found = tuple(s for offer in offers for s in offer)
+    if len(found) > MAX_OCCLUDERS:
+        raise ValueError(f"{len(found)} solids in the scene; at most {MAX_OCCLUDERS}")
+    return found
 
 
 def _arrays(solids: Sequence[Solid] | SolidArrays) -> SolidArrays:

@@ -1,21 +1,24 @@
-"""One declaration per pass: its name, settings dataclass, factory and phase.
+"""One declaration per pass: its name, settings dataclass, factory and phase, what it offers the
+other passes, and where its studies live.
 
 The pass registry (:mod:`noisefx.scene.registry`) is a list of these; the scene schema (one
-optional section per spec, named like the pass) and the draw order (by phase, then by position
-in the list) both come from that one list.
+optional section per spec, named like the pass), the draw order (by phase, then by position
+in the list), the services (:class:`~noisefx.passes.api.Services`), ``noisefx report`` and
+``noisefx bench`` all come from that one list.
 """
 
 from __future__ import annotations
 
 import enum
 import hashlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from noisefx.passes.api import BuildContext, Pass
+from noisefx.gl.state import GLState
+from noisefx.passes.api import BuildContext, Pass
+from noisefx.passes.solids import Solid
 
 
 class Phase(enum.IntEnum):
@@ -32,15 +35,36 @@ class Phase(enum.IntEnum):
     TRANSLUCENT = 2
 
 
+PHASE_STATE = {
+    Phase.BACKGROUND: GLState(),
+    Phase.OPAQUE: GLState(depth_test=True, depth_write=True),
+    Phase.TRANSLUCENT: GLState(depth_test=True, depth_write=False, blend="premultiplied"),
+}
+
+
+def check_state(phase: Phase, state: GLState, name: str) -> None:
+    """Reject a state its phase forbids: only opaque passes write depth, opaque passes do not
+    blend (they are drawn before the depth copy and must stay order-independent)."""
+    if state.depth_write and phase is not Phase.OPAQUE:
+        raise ValueError(f"pass {name}: only opaque passes may write depth")
+    if state.blend is not None and phase is Phase.OPAQUE:
+        raise ValueError(f"pass {name}: opaque passes do not blend (use the translucent phase)")
+
+
 @dataclass(frozen=True)
 class PassSpec:
-    """A pass as the host and the scene schema see it.
+    """A pass as the host, the scene schema and the command line see it.
 
     ``settings`` is the frozen dataclass of its scene section ``[name]`` (fields made with
-    :func:`noisefx.schema.fields.setting`); ``factory(build, settings)`` makes the pass. ``scene``
-    names the bundled scene that shows it (tests render its golden); ``glsl_root`` is an extra
-    folder searched for its shaders before ``glsl/`` (passes that live outside the package);
-    ``point_lights(settings)`` is how many point lights the pass emits (the fire).
+    :func:`noisefx.schema.fields.setting`); ``factory(build, settings)`` makes the pass.
+    ``scene`` names the bundled scene that shows it (tests render its golden); ``glsl_root``
+    is an extra folder searched for its shaders before ``glsl/`` (passes that live outside the
+    package). What it offers the other passes (the host gathers it into
+    :class:`~noisefx.passes.api.Services` before building any pass): ``point_lights(settings)``
+    how many point lights it emits (the fire), ``solids(settings)`` the solids it places in the
+    world (the occluders). ``studies`` is the module holding its ``SWEEPS`` and ``BENCHES``
+    (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``;
+    ``docs`` its page under ``docs/`` (tests check it exists).
     """
 
     name: str
@@ -50,12 +74,19 @@ class PassSpec:
     scene: str = ""
     glsl_root: Path | None = None
     point_lights: Callable[[Any], int] | None = None
-    studies: str = ""         # module that registers the effect's sweeps and benchmarks
+    solids: Callable[[Any], Sequence[Solid]] | None = None
+    studies: str = ""
+    docs: str = ""
 
     def lights_of(self, settings: Any) -> int:
         """How many point lights this pass emits with ``settings`` (0 unless it declares
         ``point_lights``; see :mod:`noisefx.passes.lights`)."""
         return int(self.point_lights(settings)) if self.point_lights is not None else 0
+
+    def solids_of(self, settings: Any) -> tuple[Solid, ...]:
+        """The solids this pass offers with ``settings`` (none unless it declares
+        ``solids``)."""
+        return tuple(self.solids(settings)) if self.solids is not None else ()
 
     @property
     def scene_name(self) -> str:

@@ -27,6 +27,8 @@ from typing import Any
 
 import moderngl
 import numpy as np
+from pyrr import matrix44
+
 from noisefx.gl import state as gl_state
 from noisefx.gl.depth import STANDARD, DepthConvention
 from noisefx.gl.rawgl import RawGL
@@ -34,23 +36,14 @@ from noisefx.gl.resources import Built, Resources
 from noisefx.gl.slots import Slots
 from noisefx.gl.targets import SceneTargets
 from noisefx.noise.bindings import NoiseBindings
-from noisefx.passes.api import (
-    PHASE_STATE,
-    BuildContext,
-    FrameInputs,
-    GLState,
-    Pass,
-    check_state,
-    linear_rgb,
-)
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, linear_rgb
 from noisefx.passes.camera import CameraState
-from noisefx.passes.lights import point_light_count
-from noisefx.passes.spec import PassSpec, Phase, pass_seed
+from noisefx.passes.spec import PHASE_STATE, PassSpec, Phase, check_state, pass_seed
 from noisefx.scene.clock import FixedClock
 from noisefx.scene.config import SceneConfig
+from noisefx.scene.services import scene_services
 from noisefx.scene.simulation import Stepper
 from noisefx.scene.stats import FrameStats, PassStats
-from pyrr import matrix44
 
 
 class SceneHost:
@@ -68,8 +61,8 @@ class SceneHost:
                       if self.raw is not None and self.raw.has_clip_control else STANDARD)
         self.size = tuple(int(v) for v in (size or config.render.size))
         specs = [config.spec(name) for name in config.passes]
-        self.point_lights = point_light_count(
-            sum(s.lights_of(config.passes[s.name]) for s in specs))
+        self.services = scene_services(config)
+        self.point_lights = self.services.point_lights
         translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)
         self.targets = SceneTargets(self.res, self.size, self.depth, self.raw, translucent)
         self.passes: list[tuple[PassSpec, Pass, GLState]] = []
@@ -93,10 +86,9 @@ class SceneHost:
 
     def _build_context(self, spec: PassSpec) -> BuildContext:
         search = (spec.glsl_root,) if spec.glsl_root else ()
-        return BuildContext(spec.name, self.res, self.config.render,
-                            pass_seed(self.config.render.seed, spec.name), self.noise,
-                            self.slots, self.targets, self.depth, search, self.point_lights,
-                            self.config.passes)
+        return BuildContext(spec.name, self.res, pass_seed(self.config.render.seed, spec.name),
+                            self.noise, self.slots, self.targets, self.depth, search,
+                            self.services)
 
     # -- frames --------------------------------------------------------------------------------
 

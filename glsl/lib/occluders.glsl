@@ -1,6 +1,6 @@
 // occluders.glsl - the scene's solids (up to MAX_OCCLUDERS spheres, boxes and capsules) as one
 // signed distance field, for effects that keep out of them (particles, the fire).
-// Uniforms (app.passes.occluders.geometry.occluder_uniforms): u_occluder_count solids; shape
+// Uniforms (noisefx.passes.solids.occluder_uniforms): u_occluder_count solids; shape
 // ids (OCCLUDER_SPHERE/BOX/CAPSULE); centres camera-relative (metres); axes R, world from
 // local (columns = local axes, R = Rz Ry Rx of the scene's rotation); params: sphere (r),
 // box (half extents), capsule (half length, r).
@@ -11,10 +11,11 @@
 
 #include "lib/sdf.glsl"
 
-#define MAX_OCCLUDERS 16
-#define OCCLUDER_SPHERE 0
-#define OCCLUDER_BOX 1
-#define OCCLUDER_CAPSULE 2
+// The limit and the shape ids come from Python (noisefx.passes.solids.GLSL_DEFINES, given to
+// every pass program as defines): nothing here may repeat them.
+#if !defined(MAX_OCCLUDERS) || !defined(OCCLUDER_SPHERE) || !defined(OCCLUDER_BOX) || !defined(OCCLUDER_CAPSULE)
+#error "lib/occluders.glsl: MAX_OCCLUDERS and OCCLUDER_* come from noisefx.passes.solids"
+#endif
 const float OCCLUDERS_FAR = 1e30;
 
 uniform int u_occluder_count;

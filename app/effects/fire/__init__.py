@@ -5,6 +5,6 @@ from noisefx.effects.fire.settings import FireSettings, FireUnit
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("fire", FireSettings, FirePass, Phase.TRANSLUCENT, scene="fire_campfire",
-                point_lights=lambda s: s.light_count(), studies="noisefx.effects.fire.sweep")
+                point_lights=lambda s: s.light_count(), studies="noisefx.effects.fire.studies")
 
 __all__ = ["SPEC", "FirePass", "FireSettings", "FireUnit"]

@@ -22,6 +22,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.effects.fire.half import HalfResolution
 from noisefx.effects.fire.occupancy import occupancy, radius_bound
 from noisefx.effects.fire.profile import load_profile, profile_stats

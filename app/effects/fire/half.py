@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import moderngl
+
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 
 TARGETS = "fire/halfres/"     # name prefix of the size-dependent objects (remade on resize)

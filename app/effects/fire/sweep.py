@@ -24,12 +24,11 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from noisefx.analysis.sweep import Case, Row, Session, Sweep, register
-from noisefx.effects.landscape.error import ViewInfo, surface_points, terrain_mask
+
+from noisefx.passes.depthview import ViewInfo, surface_points, terrain_mask
 from noisefx.passes.metrics import luma, psnr, rmse, ssim
-from noisefx.scene.config import apply_sets, load_scene
-from noisefx.scene.host import SceneHost
-from noisefx.scene.registry import active_specs
+from noisefx.passes.study import Case, Row, Session, Sweep
+from noisefx.passes.transform import rotation_matrix
 
 SCENE = "fire_sweep"                    # one unit, static camera, no point light
 OCCLUDER_SCENE = "fire_sweep_occluder"  # the same with a sphere through the flame
@@ -63,15 +62,15 @@ def _cases(quick: bool) -> list[Case]:
     # neighbours in time see about the same
     cases += [Case(f"steps {n} {_jit(j)}", {"kind": "steps", "steps": n, "jitter": j})
               for n in steps for j in (True, False)]
-    if _occluders_available():
-        cases.append(Case("occluder reference", {"kind": "occluder", "steps": REFERENCE_STEPS,
-                                                 "jitter": False, "adaptive": True}))
-        for j in ((False,) if quick else (False, True)):
-            for n in occ:
-                for a in (False, True):      # fixed first: the adaptive row's factor needs it
-                    cases.append(Case(f"occluder {n} {'adaptive' if a else 'fixed'} {_jit(j)}",
-                                      {"kind": "occluder", "steps": n, "jitter": j,
-                                       "adaptive": a}))
+    # the occluder rows (measured where the occluder scene loads: a pass offers solids)
+    cases.append(Case("occluder reference", {"kind": "occluder", "steps": REFERENCE_STEPS,
+                                             "jitter": False, "adaptive": True}))
+    for j in ((False,) if quick else (False, True)):
+        for n in occ:
+            for a in (False, True):      # fixed first: the adaptive row's factor needs it
+                cases.append(Case(f"occluder {n} {'adaptive' if a else 'fixed'} {_jit(j)}",
+                                  {"kind": "occluder", "steps": n, "jitter": j,
+                                   "adaptive": a}))
     for animate in (True, False):
         cases += [Case(f"{'flicker' if animate else 'frozen'} {n}",
                        {"kind": "flicker", "steps": n, "jitter": True, "animate_jitter": animate})
@@ -81,8 +80,9 @@ def _cases(quick: bool) -> list[Case]:
     return cases
 
 
-def _occluders_available() -> bool:
-    return any(spec.name == "occluders" for spec in active_specs())
+def _occluders_available(session: Session) -> bool:
+    """Whether the occluder scene loads (it needs a pass that offers solids)."""
+    return session.cached("occluders", lambda: session.need_scenes().available(OCCLUDER_SCENE))
 
 
 # -- rendering ---------------------------------------------------------------------------------
@@ -90,7 +90,7 @@ def _occluders_available() -> bool:
 def _base(session: Session, scene: str):
     def make():
         size = [f"render.size=[{QUICK_SIZE[0]}, {QUICK_SIZE[1]}]"] if session.quick else []
-        return apply_sets(load_scene(scene), [*size, *session.sets])
+        return session.scene(scene, size)
     return session.cached(f"base:{scene}", make)
 
 
@@ -102,17 +102,17 @@ def _config(session: Session, scene: str, settings: dict[str, Any], frozen: bool
             sets.append(f"fire.{key}={str(settings[key]).lower()}")
     if frozen:
         sets += ["fire.speed=0", "fire.rise=0"]
-    return apply_sets(_base(session, scene), sets)
+    return session.with_sets(_base(session, scene), sets)
 
 
-def _hdr(host: SceneHost) -> np.ndarray:
+def _hdr(host: Any) -> np.ndarray:
     """The HDR target as (H, W, 3) float32, top row first."""
     w, h = host.size
     data = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
     return np.ascontiguousarray(data[::-1, :, :3], dtype=np.float32)
 
 
-def _fire_ms(host: SceneHost) -> float:
+def _fire_ms(host: Any) -> float:
     return next(p.ms for p in host.stats.passes if p.name == "fire")
 
 
@@ -125,8 +125,7 @@ def _repeats(session: Session, steps: int) -> int:
 def _still(session: Session, cfg, repeats: int, view: bool = False) -> dict[str, Any]:
     """Frame FRAME rendered ``repeats`` + 1 times (the first warms up): the fire pass's
     median ms, the HDR image and (``view``) the depth buffer with what it takes to read it."""
-    host = SceneHost(session.ctx, cfg)
-    try:
+    with session.host(cfg) as host:
         host.collect_stats = True
         ms = []
         for k in range(repeats + 1):
@@ -143,14 +142,11 @@ def _still(session: Session, cfg, repeats: int, view: bool = False) -> dict[str,
                                    inputs.projection, state.near, state.far, host.depth)
             out["depth"] = host.targets.read_depth()
         return out
-    finally:
-        host.release()
 
 
 def _sequence(session: Session, cfg, pairs: int) -> dict[str, Any]:
     """Frames 0..pairs: the 8-bit outputs, the first frame's HDR, the median fire ms."""
-    host = SceneHost(session.ctx, cfg)
-    try:
+    with session.host(cfg) as host:
         host.collect_stats = True
         ms, rgb, hdr = [], [], None
         for i in range(pairs + 1):
@@ -160,14 +156,12 @@ def _sequence(session: Session, cfg, pairs: int) -> dict[str, Any]:
             if hdr is None:
                 hdr = _hdr(host)
         return {"ms": statistics.median(ms), "rgb": rgb, "hdr": hdr}
-    finally:
-        host.release()
 
 
 def _background(session: Session, scene: str) -> np.ndarray:
     """The scene's HDR frame without fire (static camera and sky: any frame)."""
     return session.cached(f"background:{scene}", lambda: _still(
-        session, apply_sets(_base(session, scene), ["fire.intensity=0"]), 0)["hdr"])
+        session, session.with_sets(_base(session, scene), ["fire.intensity=0"]), 0)["hdr"])
 
 
 def _reference(session: Session, scene: str) -> dict[str, Any]:
@@ -236,8 +230,6 @@ def occluder_mask(depth: np.ndarray, view: ViewInfo, units: Sequence[Any],
 def _intersection(session: Session) -> dict[str, Any]:
     """The occluder reference and its mask: surface inside the box, fire in front of it."""
     def make():
-        from noisefx.passes.transform import rotation_matrix
-
         ref = _reference(session, OCCLUDER_SCENE)
         units = _base(session, OCCLUDER_SCENE).passes["fire"].drawn
         rotations = [rotation_matrix(u.rotation) for u in units]
@@ -247,8 +239,11 @@ def _intersection(session: Session) -> dict[str, Any]:
 
 
 def _occluder(session: Session, case: Case) -> Row:
-    ref = _intersection(session)
     s = case.settings
+    if not _occluders_available(session):
+        return Row(case.label, dict(s), math.nan, math.nan,
+                   {"goal": f"scene {OCCLUDER_SCENE} does not load (no pass offers solids)"})
+    ref = _intersection(session)
     if s["steps"] >= REFERENCE_STEPS:
         got = ref
     else:
@@ -316,7 +311,7 @@ def _goal_adaptive(session: Session, case: Case) -> Row:
     rows = [r for r in _rows(session, "occluder") if "factor" in r.extra]
     want = "adaptive stepping lowers the RMSE near the intersection (fixed / adaptive)"
     if not rows:
-        why = "" if _occluders_available() else " (the occluders pass is not registered)"
+        why = "" if _occluders_available(session) else f" ({OCCLUDER_SCENE} does not load)"
         return _goal(case.label, f"{want}: no occluder rows{why}", None)
     text = ", ".join(f"{r.settings['steps']} {_jit(r.settings['jitter'])}: "
                      f"{r.extra['factor']:.2f}x" for r in rows)
@@ -371,7 +366,7 @@ GOALS = {"GOAL rmse": _goal_rmse, "GOAL adaptive": _goal_adaptive,
          "frozen check": _frozen_check}
 
 
-register(Sweep(
+SWEEP = Sweep(
     name="fire",
     doc="fire: ray-march steps with/without jitter against a 1024-step reference (linear "
         "HDR), banding at an occluder (adaptive vs fixed), jitter flicker (SSIM), brightness",
@@ -409,4 +404,5 @@ register(Sweep(
         "the same with `animate_jitter = false` (must be exactly 1). Occluder, flicker and "
         "goal rows have no `seconds`/`error` (not on the plot: different images); their "
         "time is in `ms`. Goal rows: `met` True/False with the measured numbers in `goal`."),
-))
+)
+SWEEPS = (SWEEP,)

@@ -5,6 +5,6 @@ from noisefx.effects.landscape.settings import LandscapeSettings
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("landscape", LandscapeSettings, LandscapePass, Phase.OPAQUE,
-                studies="noisefx.effects.landscape.sweep")
+                studies="noisefx.effects.landscape.studies")
 
 __all__ = ["SPEC", "LandscapePass", "LandscapeSettings"]

@@ -20,6 +20,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.effects.landscape import lod
 from noisefx.effects.landscape.grid import grid_centre, patch_points
 from noisefx.effects.landscape.settings import LandscapeSettings
@@ -60,7 +61,7 @@ class LandscapePass:
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
                                    "LANDSCAPE_ABS": int(s.absolute),
                                    "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
-        self.point_lights = build.point_lights
+        self.point_lights = build.services.point_lights
         if self.point_lights > 0:        # none in the scene: no light code, as before
             defines["POINT_LIGHTS"] = self.point_lights
         for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),

@@ -19,6 +19,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
 from noisefx.passes.camera import focal_px as focal_px  # the LOD formulas' focal length
 
 

@@ -19,11 +19,9 @@ import math
 import statistics
 from typing import Any
 
-from noisefx.analysis.sweep import Case, Row, Session, Sweep, register
 from noisefx.effects.landscape.error import ViewInfo, geometric_error, image_rmse
 from noisefx.passes.spec import pass_seed
-from noisefx.scene.config import apply_sets, load_scene
-from noisefx.scene.host import SceneHost
+from noisefx.passes.study import Case, Row, Session, Sweep
 
 SCENE = "landscape"
 FRAME = 180
@@ -54,7 +52,7 @@ def _cases(quick: bool) -> list[Case]:
 
 
 def _base(session: Session):
-    return session.cached("base", lambda: apply_sets(load_scene(SCENE), session.sets))
+    return session.cached("base", lambda: session.scene(SCENE))
 
 
 def _sets_for(case: Case, base) -> list[str]:
@@ -79,8 +77,7 @@ def _sets_for(case: Case, base) -> list[str]:
 
 def _render(session: Session, cfg, repeats: int) -> dict[str, Any]:
     """Render the view ``repeats`` + 1 times (the first warms up); medians and read-backs."""
-    host = SceneHost(session.ctx, cfg)
-    try:
+    with session.host(cfg) as host:
         host.collect_stats = True
         ms, frame_ms = [], []
         for k in range(repeats + 1):
@@ -98,13 +95,11 @@ def _render(session: Session, cfg, repeats: int) -> dict[str, Any]:
         return {"ms": statistics.median(ms), "frame_ms": statistics.median(frame_ms),
                 "primitives": land.primitives, "counters": dict(land.counters),
                 "depth": host.targets.read_depth(), "rgb": host.read_rgb(), "view": view}
-    finally:
-        host.release()
 
 
 def _case_config(session: Session, case: Case):
     base = _base(session)
-    return apply_sets(base, _sets_for(case, base))
+    return session.with_sets(base, _sets_for(case, base))
 
 
 def _reference(session: Session) -> dict[str, Any]:
@@ -177,7 +172,7 @@ def _goal(session: Session) -> Row:
                 "met": len(meets) == len(rows)})
 
 
-register(Sweep(
+SWEEP = Sweep(
     name="landscape",
     doc="landscape: screen-space tessellation + octave LOD vs uniform levels, "
         "geometric error (px) and image RMSE against a resolved reference",
@@ -204,4 +199,5 @@ register(Sweep(
            "the fastest uniform row whose p95 error is at most this row's; `prim_ratio` and "
            "`time_ratio`: its primitives and time / this row's. GOAL: every `lod` row with "
            "p95 <= 2 px against its uniform row (shown: the smallest time ratio)."),
-))
+)
+SWEEPS = (SWEEP,)

@@ -6,6 +6,7 @@ from noisefx.effects.occluders.occluders import OccludersPass
 from noisefx.effects.occluders.settings import OccludersSettings
 from noisefx.passes.spec import PassSpec, Phase
 
-SPEC = PassSpec("occluders", OccludersSettings, OccludersPass, Phase.OPAQUE)
+SPEC = PassSpec("occluders", OccludersSettings, OccludersPass, Phase.OPAQUE,
+                solids=lambda settings: settings.solids)
 
 __all__ = ["SPEC", "OccludersPass", "OccludersSettings"]

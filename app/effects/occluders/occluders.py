@@ -17,6 +17,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.effects.occluders.settings import OccludersSettings
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, linear_rgb, set_uniforms
 from noisefx.passes.lights import point_light_uniforms
@@ -30,7 +31,7 @@ class OccludersPass:
     def __init__(self, build: BuildContext, settings: OccludersSettings) -> None:
         self.solids = solid_arrays(settings.solids)
         self.count = len(self.solids)
-        self.point_lights = build.point_lights
+        self.point_lights = build.services.point_lights
         self.program: moderngl.Program | None = None
         if not self.count:
             return

@@ -6,6 +6,6 @@ from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("particles", ParticlesSettings, ParticlesPass, Phase.TRANSLUCENT,
-                studies="noisefx.effects.particles.sweep")
+                studies="noisefx.effects.particles.studies")
 
 __all__ = ["SPEC", "ParticleSimulation", "ParticlesPass", "ParticlesSettings"]

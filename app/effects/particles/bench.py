@@ -14,13 +14,15 @@ clock around ``ctx.finish()`` per step, median; numpy: wall clock per :func:`twi
 (after :func:`twin.bake` for the baked field), median (float64, single-threaded numpy).
 
 :class:`Standalone` is also what the particles' tests and sweep use: a
-:class:`ParticleSimulation` outside a scene (its own resources, a framebuffer bound for the
-transform feedback, the host's ``StepInputs``), with the twin's parameters and field for the
-same step.
+:class:`ParticleSimulation` outside a scene (in a standalone build context the scene layer
+makes: ``session.build_context(...)`` in a study, ``noisefx.scene.standalone`` in tests; a
+framebuffer bound for the transform feedback, the host's ``StepInputs``), with the twin's
+parameters and field for the same step.
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import statistics
 import time
@@ -29,8 +31,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from noisefx.effects.particles import twin
-from noisefx.passes.api import StepInputs
+from noisefx.effects.particles.particles import ParticleSimulation
+from noisefx.passes.api import BuildContext, StepInputs
+from noisefx.passes.study import Bench, BenchResult, Session
 
 WARM_STEPS = 40                  # GPU steps before timing (4 s at 30 fps: the pool is born)
 GPU_STEPS = 20
@@ -43,16 +48,14 @@ class Standalone:
 
     The transform feedback needs a complete framebuffer bound (the host binds its targets
     before stepping): without one llvmpipe runs the draw and captures nothing, silently. Each
-    :meth:`step` binds this object's 1x1 framebuffer first.
+    :meth:`step` binds this object's 1x1 framebuffer first. It owns ``build`` (a standalone
+    build context) and releases it with itself.
     """
 
-    def __init__(self, ctx: Any, settings: Any, solids: Sequence[Any] = (), seed: int = 0,
-                 dt: float = 1.0 / 30.0) -> None:
-        from noisefx.effects.particles.fluid import standalone_build
-        from noisefx.effects.particles.particles import ParticleSimulation
-
-        self.ctx, self.settings, self.solids, self.dt = ctx, settings, tuple(solids), dt
-        self.build = standalone_build(ctx)
+    def __init__(self, build: BuildContext, settings: Any, solids: Sequence[Any] = (),
+                 seed: int = 0, dt: float = 1.0 / 30.0) -> None:
+        self.ctx, self.settings, self.solids, self.dt = build.ctx, settings, tuple(solids), dt
+        self.build = build
         try:
             colour = self.build.res.texture("particles/standalone", (1, 1), 4)
             self.fbo = self.build.res.framebuffer("particles/standalone", [colour])
@@ -146,13 +149,12 @@ ROWS = (("scene: baked vortex + fluid", True, True),     # (name, fluid, baked)
         ("exact vortex", False, False))
 
 
-def scene_settings(count: int | None = None, fluid: bool = True, baked: bool | None = None,
-                   sets: Sequence[str] = ()) -> tuple[Any, tuple[Any, ...], float]:
+def scene_settings(session: Session, count: int | None = None, fluid: bool = True,
+                   baked: bool | None = None, sets: Sequence[str] = ()
+                   ) -> tuple[Any, tuple[Any, ...], float]:
     """The bundled ``particles`` scene's (settings, solids, dt) with ``count`` particles, the
     fluid on or off, the vortex baked on its grid or exact (None: as the scene says)."""
-    from noisefx.scene.config import apply_sets, load_scene
-
-    cfg = apply_sets(load_scene("particles"), list(sets))
+    cfg = session.with_sets(session.need_scenes().load("particles"), list(sets))
     s = cfg.passes["particles"]
     if count is not None:
         s = dataclasses.replace(s, count=int(count))
@@ -160,8 +162,8 @@ def scene_settings(count: int | None = None, fluid: bool = True, baked: bool | N
         s = dataclasses.replace(s, fluid=dataclasses.replace(s.fluid, enabled=False))
     if baked is False:
         s = dataclasses.replace(s, vortex=dataclasses.replace(s.vortex, grid=(0, 0, 0)))
-    occ = cfg.passes.get("occluders")
-    return s, tuple(occ.solids) if occ is not None else (), 1.0 / cfg.render.fps
+    solids = session.need_scenes().services(cfg).solids
+    return s, tuple(solids), 1.0 / cfg.render.fps
 
 
 def _median_ms(work: Callable[[], object], repeats: int, finish: Callable[[], None]) -> float:
@@ -175,7 +177,7 @@ def _median_ms(work: Callable[[], object], repeats: int, finish: Callable[[], No
     return statistics.median(times)
 
 
-def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: float,
+def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[Any], dt: float,
               gpu_steps: int = GPU_STEPS, numpy_steps: int = NUMPY_STEPS,
               warm: int = WARM_STEPS) -> BenchRow:
     """GPU and numpy ms per step of ``settings``' pool, from the state after ``warm`` steps.
@@ -183,7 +185,8 @@ def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: flo
     Both sides do the particles' step: with a baked grid that includes the bake (the GPU's
     compute pass; the twin's exact field at the cell centres, :func:`twin.bake`); the grid
     fluid's own step is left out of both (its texture is read once for the twin)."""
-    with Standalone(ctx, settings, solids, seed=7, dt=dt) as sa:
+    ctx = build.ctx
+    with Standalone(build, settings, solids, seed=7, dt=dt) as sa:
         for _ in range(warm):
             sa.step()
         ctx.finish()
@@ -219,7 +222,7 @@ def bench_row(ctx: Any, name: str, settings: Any, solids: Sequence[Any], dt: flo
                         float(moving.mean()) if len(moving) else 0.0)
 
 
-def bench(ctx: Any, renderer: str, count: int = 200_000, sets: Sequence[str] = (),
+def bench(session: Session, count: int = 200_000, sets: Sequence[str] = (),
           fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
     """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
     rows = []
@@ -228,11 +231,12 @@ def bench(ctx: Any, renderer: str, count: int = 200_000, sets: Sequence[str] = (
             continue
         if progress:
             progress(name)
-        s, solids, dt = scene_settings(count, with_fluid, None if baked else False, sets)
+        s, solids, dt = scene_settings(session, count, with_fluid, None if baked else False,
+                                       sets)
         if baked and not s.vortex.baked:
             continue                                # the scene (or --set) does not bake
-        rows.append(bench_row(ctx, name, s, solids, dt))
-    return BenchReport(renderer, rows)
+        rows.append(bench_row(session.build_context("particles"), name, s, solids, dt))
+    return BenchReport(session.renderer, rows)
 
 
 def table(report: BenchReport) -> str:
@@ -248,3 +252,42 @@ def table(report: BenchReport) -> str:
                      f"{r.gpu_ms:.1f} | {r.numpy_ms:.0f} | {r.ratio:.1f}x | "
                      f"{'met' if r.ratio >= GOAL_RATIO else 'not met'} |")
     return "\n".join(lines)
+
+
+# -- the command: noisefx bench particles ---------------------------------------------------------
+
+def _arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--count", type=_positive, default=200_000,
+                        help="particles in the pool (default 200000)")
+    parser.add_argument("--no-fluid", dest="fluid", action="store_false",
+                        help="only the exact vortex row (no rows with the grid fluid)")
+    parser.add_argument("--set", dest="sets", action="append", default=[],
+                        metavar="SECTION.KEY=V", help="override a key of the particles scene")
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be >= 1")
+    return value
+
+
+def _check(session: Session, args: argparse.Namespace) -> None:
+    scene_settings(session, args.count, args.fluid, sets=args.sets)   # before any GL
+
+
+def _run(session: Session, args: argparse.Namespace) -> BenchResult:
+    report = bench(session, args.count, args.sets, args.fluid, progress=session.say)
+    return BenchResult(table(report), report.as_json())
+
+
+BENCHES = (Bench(
+    name="particles",
+    help="ms per step of the particle pool: transform feedback vs the numpy twin",
+    description="Step the particles scene's pool through transform feedback and through the "
+    "same step vectorised in numpy (noisefx.effects.particles.twin: same field, same "
+    "integrator) and print both ms per step and their ratio.",
+    arguments=_arguments, check=_check, run=_run),)

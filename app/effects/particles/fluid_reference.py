@@ -19,6 +19,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.passes.solids import Solid, occluders_sdf
 

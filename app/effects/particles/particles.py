@@ -20,6 +20,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
@@ -234,9 +235,7 @@ class ParticlesPass:
 
     def __init__(self, build: BuildContext, settings: ParticlesSettings) -> None:
         self.settings = s = settings
-        occluders = build.section("occluders")
-        solids = tuple(occluders.solids) if occluders is not None else ()
-        self.simulation = ParticleSimulation(build, s, solids)
+        self.simulation = ParticleSimulation(build, s, build.services.solids)
         sim = self.simulation
         if s.render == "sprites":
             self.state = GLState(depth_test=True, blend="additive", program_point_size=True)

@@ -52,13 +52,21 @@ import itertools
 import math
 import statistics
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-from noisefx.analysis.sweep import Case, Row, Session, Sweep, register
+
 from noisefx.effects.particles import twin
 from noisefx.effects.particles.bench import Standalone
+from noisefx.effects.particles.fluid import divergence_rows
+from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.settings import Emitter, ParticlesSettings
+from noisefx.effects.particles.vortex import VortexSettings, finest_frequency
+from noisefx.passes.api import BuildContext
+from noisefx.passes.study import Case, Row, Session, Sweep
+
+Builds = Callable[[], BuildContext]     # a fresh standalone build context per call
 
 T = 2.0                                      # seconds of every convergence run
 LIFE = 100.0                                 # lifetimes (s): nobody respawns within T
@@ -85,16 +93,11 @@ COLUMNS = ("ms_step", "steps", "mean_err", "max_err", "floor", "fit", "order",
            "goal", "met")
 
 
-def field_settings(name: str) -> Any:
-    """The vortex of each study: ``scene`` (the bundled particles scene's, exact: not baked),
-    ``turning``, ``stiff``."""
-    from noisefx.effects.particles.vortex import VortexSettings
-
+def field_settings(name: str, scene_vortex: Any = None) -> Any:
+    """The vortex of each study: ``scene`` (``scene_vortex``: the bundled particles scene's,
+    exact: not baked), ``turning``, ``stiff``."""
     if name == "scene":
-        from noisefx.scene.config import load_scene
-
-        vortex = load_scene("particles").passes["particles"].vortex
-        return dataclasses.replace(vortex, grid=(0, 0, 0))
+        return dataclasses.replace(scene_vortex, grid=(0, 0, 0))
     return {"turning": VortexSettings(scale=1.0, amplitude=0.3, octaves=2, speed=8.0),
             "stiff": VortexSettings(scale=0.2, amplitude=2.0, octaves=2, speed=1.0)}[name]
 
@@ -103,9 +106,6 @@ def pool_settings(vortex: Any, integrator: str, count: int, max_substeps: int = 
                   cfl: float = 0.5) -> Any:
     """A vortex-only pool: one point emitter (never used: lifetimes are LIFE), no drift, no
     fluid, no solids, dt clamped only beyond 10 s."""
-    from noisefx.effects.particles.fluid_settings import FluidSettings
-    from noisefx.effects.particles.settings import Emitter, ParticlesSettings
-
     return ParticlesSettings(count=count, emitters=(Emitter(rate=count / LIFE),),
                              integrator=integrator, max_substeps=max_substeps, cfl=cfl,
                              max_dt=10.0, drift=(0.0, 0.0, 0.0),
@@ -147,17 +147,18 @@ def fit_range(dts: Sequence[float], errors: Sequence[float], floor: float,
     return sorted(sorted(usable, key=lambda i: dts[i])[:points])
 
 
-def convergence(ctx: Any, field: str, count: int, dts: Sequence[float],
+def convergence(builds: Builds, vortex: Any, count: int, dts: Sequence[float],
                 integrators: Sequence[str] = INTEGRATORS) -> dict[str, Any]:
-    """The convergence study of one field: reference, floor, and per integrator and dt the
-    mean/max error; the fitted orders and their dt ranges."""
-    vortex = field_settings(field)
+    """The convergence study of one field (``vortex``: :func:`field_settings`): reference,
+    floor, and per integrator and dt the mean/max error; the fitted orders and their dt
+    ranges."""
     start = start_state(count)
     out: dict[str, Any] = {"errors": {}, "max": {}}
-    sims = {i: Standalone(ctx, pool_settings(vortex, i, count), seed=5) for i in integrators}
+    sims = {i: Standalone(builds(), pool_settings(vortex, i, count), seed=5)
+            for i in integrators}
     try:
         if "rk4" not in sims:
-            sims["rk4"] = Standalone(ctx, pool_settings(vortex, "rk4", count), seed=5)
+            sims["rk4"] = Standalone(builds(), pool_settings(vortex, "rk4", count), seed=5)
         dmin = min(dts)
         ref = integrate(sims["rk4"], start, dmin / 16)
         out["floor"] = float(position_error(integrate(sims["rk4"], start, dmin / 8),
@@ -179,11 +180,12 @@ def convergence(ctx: Any, field: str, count: int, dts: Sequence[float],
     return out
 
 
-def step_ms(ctx: Any, settings: Any, warm: int, steps: int, dt: float = FRAME_DT,
+def step_ms(builds: Builds, settings: Any, warm: int, steps: int, dt: float = FRAME_DT,
             half: float = 1.0) -> tuple[float, dict[str, float]]:
     """Median ms of one GPU step of ``settings``' pool (started uniform in [-half, half]^3),
     and the counters of the timed steps."""
-    with Standalone(ctx, settings, seed=5, dt=dt) as sa:
+    with Standalone(builds(), settings, seed=5, dt=dt) as sa:
+        ctx = sa.ctx
         sa.write(start_state(settings.count, half))
         for k in range(warm):
             sa.step(dt, index=k)
@@ -209,19 +211,18 @@ def dispersion_index(x: np.ndarray, cell: float, half: float = 0.5) -> float:
     return float(counts.var() / counts.mean())
 
 
-def stiff(ctx: Any, integrator: str, adaptive: bool, count: int, duration: float,
+def stiff(builds: Builds, integrator: str, adaptive: bool, count: int, duration: float,
           ref: np.ndarray | None = None) -> dict[str, Any]:
     """One scheme in the stiff field: one-frame error (vs ``ref``, default RK4 at dt/16:
     :func:`stiff_reference`), dispersion after ``duration``, counters, ms per step."""
-    from noisefx.effects.particles.vortex import finest_frequency
-
     vortex = field_settings("stiff")
     lam = 1.0 / finest_frequency(vortex)
     substeps = STIFF_SUBSTEPS if adaptive else 1
     start = stiff_start(count)
-    ref = stiff_reference(ctx, start) if ref is None else ref
+    ref = stiff_reference(builds, start) if ref is None else ref
     s = pool_settings(vortex, integrator, count, substeps, STIFF_CFL)
-    with Standalone(ctx, s, seed=5, dt=FRAME_DT) as sa:
+    with Standalone(builds(), s, seed=5, dt=FRAME_DT) as sa:
+        ctx = sa.ctx
         sa.write(start)
         sa.counters()
         ms = []
@@ -254,10 +255,10 @@ def stiff_start(count: int) -> np.ndarray:
     return start_state(count, half=1.5, seed=11)
 
 
-def stiff_reference(ctx: Any, start: np.ndarray) -> np.ndarray:
+def stiff_reference(builds: Builds, start: np.ndarray) -> np.ndarray:
     """One frame of RK4 at dt/16 (no substeps) from ``start`` in the stiff field."""
     s = pool_settings(field_settings("stiff"), "rk4", len(start))
-    with Standalone(ctx, s, seed=5) as sa:
+    with Standalone(builds(), s, seed=5) as sa:
         return integrate(sa, start, FRAME_DT / 16, FRAME_DT)
 
 
@@ -290,13 +291,25 @@ def _cases(quick: bool) -> list[Case]:
     return cases
 
 
+def _builds(session: Session) -> Builds:
+    return lambda: session.build_context("particles")
+
+
+def _vortex(session: Session, field: str) -> Any:
+    """The study's field; ``scene``: the bundled particles scene's vortex (exact)."""
+    scene = session.cached("scene vortex", lambda: session.need_scenes().load("particles")
+                           .passes["particles"].vortex) if field == "scene" else None
+    return field_settings(field, scene)
+
+
 def _study(session: Session, field: str) -> dict[str, Any]:
     def make() -> dict[str, Any]:
         q = session.quick
-        out = convergence(session.ctx, field, CONVERGENCE_COUNT[q], CONVERGENCE_DTS[q])
+        vortex = _vortex(session, field)
+        out = convergence(_builds(session), vortex, CONVERGENCE_COUNT[q], CONVERGENCE_DTS[q])
         warm, steps = TIMING_STEPS[q]
-        out["ms"] = {i: step_ms(session.ctx, pool_settings(field_settings(field), i,
-                                                           TIMING_COUNT[q]), warm, steps)[0]
+        out["ms"] = {i: step_ms(_builds(session), pool_settings(vortex, i, TIMING_COUNT[q]),
+                                warm, steps)[0]
                      for i in INTEGRATORS}
         return out
     return session.cached(f"convergence:{field}", make)
@@ -310,8 +323,8 @@ def _run(session: Session, case: Case) -> Row:
     elif kind == "stiff":
         count = STIFF_COUNT[session.quick]
         ref = session.cached("stiff reference",
-                             lambda: stiff_reference(session.ctx, stiff_start(count)))
-        got = stiff(session.ctx, s["integrator"], s["substeps"] > 1, count,
+                             lambda: stiff_reference(_builds(session), stiff_start(count)))
+        got = stiff(_builds(session), s["integrator"], s["substeps"] > 1, count,
                     STIFF_T[session.quick], ref)
         extra = {k: got[k] for k in COLUMNS if k in got}
         row = Row(case.label, s, math.nan, math.nan, extra)
@@ -349,13 +362,14 @@ def _convergence_row(session: Session, case: Case) -> Row:
 
 def _fluid_rows(session: Session) -> list[dict[str, Any]]:
     def make() -> list[dict[str, Any]]:
-        from noisefx.effects.particles.fluid import divergence_rows
-        from noisefx.effects.particles.fluid_settings import FluidSettings
-
         q = session.quick
         settings = FluidSettings(cells=(32, 48, 32), lo=(-1.6, 0.0, -1.6), hi=(1.6, 4.8, 1.6))
-        return divergence_rows(session.ctx, settings, FLUID_COUNTS[q],
-                               warm_steps=10 if q else 30, repeats=1 if q else 5)
+        build = session.build_context("particles")
+        try:
+            return divergence_rows(build, settings, FLUID_COUNTS[q],
+                                   warm_steps=10 if q else 30, repeats=1 if q else 5)
+        finally:
+            build.res.release()
     return session.cached("fluid", make)
 
 
@@ -439,7 +453,7 @@ GOALS = {"turning": _goal_orders, "scene": _goal_orders, "stiff": _goal_stiff,
          "fluid": _goal_fluid}
 
 
-register(Sweep(
+SWEEP = Sweep(
     name="particles",
     doc="particles: Euler/RK2/RK4 x dt against RK4 at dt/16 (convergence orders), a stiff "
         "vortex (no substeps vs adaptive), the fluid's divergence against pressure iterations",
@@ -482,4 +496,5 @@ register(Sweep(
         "plume source, 30 warm steps, --quick 10): max / mean |div u| (1/s) over the fluid "
         "cells after one step with that solver and iteration count from the same state, and "
         "that step's ms (median of 5, --quick 1). Stiff, fluid and goal rows are not plotted."),
-))
+)
+SWEEPS = (SWEEP,)

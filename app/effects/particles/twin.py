@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from noisefx.passes import solids as geometry
 
 Field = Callable[[np.ndarray, Any], np.ndarray]

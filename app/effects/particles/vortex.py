@@ -51,6 +51,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
 from noisefx.noise.ref_flow import flow3_grad, wrap_time, wrap_times
 from noisefx.passes import solids as geo
 from noisefx.schema.fields import setting

@@ -18,6 +18,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.effects.particles.vortex import VortexSettings, vortex_defines, vortex_uniforms
 from noisefx.passes.api import BuildContext, set_uniforms
 

@@ -36,6 +36,7 @@ from typing import Any
 
 import moderngl
 import numpy as np
+
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 from noisefx.passes.transform import cube_corners
 

@@ -18,12 +18,13 @@ from pathlib import Path
 
 import moderngl
 import numpy as np
+from PIL import Image
+
 from noisefx.gl.resources import Resources
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 from noisefx.passes.spec import PassSpec, Phase
 from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Asset, Float, Vec
-from PIL import Image
 
 Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")

@@ -1,0 +1,38 @@
+"""``noisefx demo [SCENE]``: the interactive window."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from noisefx.cli.common import UsageError, add_scene_options, load, non_negative, positive
+from noisefx.demo import DemoOptions, run_demo
+from noisefx.scene.loader import DEFAULT_SCENE
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    demo = sub.add_parser("demo", help="interactive window",
+                          description="Open SCENE in a window: drag to orbit, scroll to zoom, "
+                          "WASD (QE up/down) to fly, F12 screenshot, Esc quits.")
+    demo.add_argument("scene", metavar="SCENE", nargs="?", default=DEFAULT_SCENE,
+                      help=f"a scene .toml or a bundled name (default {DEFAULT_SCENE})")
+    add_scene_options(demo, "window size")
+    demo.add_argument("--frame", type=non_negative, metavar="I",
+                      help="freeze scene time at frame I")
+    demo.add_argument("--frames", type=positive, metavar="N",
+                      help="quit after N frames (scripted runs)")
+    demo.add_argument("--screenshot", type=Path, metavar="PNG",
+                      help="with --frames: write the window's last frame here")
+    demo.add_argument("--screenshot-dir", type=Path, default=Path("."), metavar="DIR",
+                      help="where F12 writes screenshots (default: .)")
+
+
+def run(args: argparse.Namespace) -> int:
+    config = load(args)
+    if args.screenshot and not args.frames:
+        raise UsageError("--screenshot needs --frames N (it writes the last frame)")
+    options = DemoOptions(frames=args.frames, fixed_frame=args.frame,
+                          screenshot=args.screenshot, screenshot_dir=args.screenshot_dir)
+    run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
+    return 0

@@ -1,0 +1,9 @@
+"""The fire effect's studies: what ``noisefx report`` and ``noisefx bench`` list for it."""
+
+from __future__ import annotations
+
+from noisefx.effects.fire.sweep import SWEEPS
+
+BENCHES = ()
+
+__all__ = ["BENCHES", "SWEEPS"]
