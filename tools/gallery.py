@@ -1,4 +1,4 @@
-"""Render the README's gallery: one labelled tile per registered noise function.
+"""Render the gallery (README, docs/noise.md): one labelled tile per registered noise function.
 
 Usage: .venv/bin/python tools/gallery.py [OUT.png]   (default assets/gallery/noise.png)
 Each tile is 160x160 pixels over 6 lattice units (hash back-end 1, seed 0, z = 0.5, t = 0.25);

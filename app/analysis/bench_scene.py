@@ -3,7 +3,7 @@
 Each scene is rendered offscreen at its own size (or ``--size``) for ``warmup`` frames, then
 ``frames`` more; every frame is timed with the host's statistics (wall clock around
 ``ctx.finish()`` per pass: GPU timer queries do not measure llvmpipe's work). The table gives
-the median frame time, the fps it allows, and each pass's median - the README's per-preset
+the median frame time, the fps it allows, and each pass's median - docs/benchmarks.md's per-preset
 figures come from here.
 """
 

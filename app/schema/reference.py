@@ -1,4 +1,4 @@
-"""The scene-file reference (README "Scene files"), generated from the section declarations.
+"""The scene-file reference (``docs/scene-reference.md``), generated from the section declarations.
 
 One Markdown table per section (a section written as a top-level array of tables, ``ITEMS``
 in :mod:`noisefx.schema.fields`, is documented as that table: ``[[occluders]]``), one per nested

@@ -1,5 +1,5 @@
 // point_lights.glsl - diffuse light from the scene's point lights (the fire's flicker lights).
-// Compiled only when POINT_LIGHTS (the array size, app.passes.lights) is defined and > 0;
+// Compiled only when POINT_LIGHTS (the array size, noisefx.passes.lights) is defined and > 0;
 // otherwise point_lights_diffuse() is a constant zero the compiler folds away.
 // Inputs: u_point_count lights; u_point_position[i] camera-relative (metres);
 // u_point_color[i].rgb linear irradiance at 1 m, .a = radius^2 (falloff 1 / (d^2 + r^2)).

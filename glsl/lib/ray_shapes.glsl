@@ -2,7 +2,7 @@
 // Inputs: ray origin o and unit direction d (local frame, metres); the shape parameters as in
 // lib/sdf.glsl. Output: vec2(t_near, t_far) along d; a miss returns t_near > t_far
 // (RAY_MISS); t_near < 0 < t_far: the origin is inside. Float64 twins:
-// app/passes/occluders/geometry.py (local_ray).
+// app/passes/solids.py (local_ray).
 #ifndef LIB_RAY_SHAPES_GLSL
 #define LIB_RAY_SHAPES_GLSL
 

@@ -2,7 +2,7 @@
 // Inputs: p, a local point (metres); sphere radius r; box half extents h; capsule: half length
 // hl of its segment along local x, radius r. Output: distance (< 0 inside; exact outside and
 // inside) or its unit gradient (the outward normal on the surface; at the centre or on the
-// capsule's segment, where it is undefined, +y). Float64 twins: app/passes/occluders/geometry.py.
+// capsule's segment, where it is undefined, +y). Float64 twins: app/passes/solids.py.
 // Box and capsule distances after Inigo Quilez ("distance functions").
 #ifndef LIB_SDF_GLSL
 #define LIB_SDF_GLSL

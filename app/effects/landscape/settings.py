@@ -5,7 +5,7 @@ screen), culling, materials, fog and the wireframe overlay.
 Defaults are chosen for llvmpipe (2 cores, 640x360, >= 10 fps in the demo): 64 m patches on a
 6 km grid, 6 px target triangles, and octaves kept down to a 6 px projected wavelength. A
 real GPU takes ``target_px = 3`` (NVIDIA's default), ``max_level = 64`` and smaller octave
-cut-offs (README, "The landscape").
+cut-offs (docs/effects/landscape.md).
 """
 
 # setting() returns dataclasses.Field objects (like field()); RUF009 cannot see that.
