@@ -1,4 +1,5 @@
-"""Helpers for tests that need scenes and subprocess runs of the CLI."""
+"""Helpers for tests that need scenes and subprocess runs of the CLI. Hosting, frame readback
+and pixel rays are in :mod:`tests.frames` (``hosted`` is re-exported here)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+
+from tests.frames import hosted as hosted  # the one hosting helper; re-exported for callers
 
 ROOT = Path(__file__).resolve().parents[1]
 GOLDEN_SIZE = (256, 144)
@@ -89,34 +92,18 @@ def xvfb_display() -> tuple[str | None, subprocess.Popen[bytes] | None]:
     return None, None
 
 
-@contextlib.contextmanager
-def hosted(ctx, cfg) -> Iterator:
-    """A SceneHost for ``cfg`` on ``ctx``, released after the block."""
-    from noisefx.scene.host import SceneHost
-
-    host = SceneHost(ctx, cfg)
-    try:
-        yield host
-    finally:
-        host.release()
-
-
 def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
                         frame: int = GOLDEN_FRAME) -> np.ndarray:
     """Frame ``frame`` of bundled ``scene`` at GOLDEN_SIZE with ``sets`` applied, as the
     8-bit RGB a golden compares (a fresh host, released after)."""
-    from noisefx.scene.host import SceneHost
     from noisefx.scene.loader import load_scene
     from noisefx.scene.overrides import apply_sets
 
     cfg = apply_sets(load_scene(scene),
                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         host.frame(frame)
         return host.read_rgb()
-    finally:
-        host.release()
 
 
 def expect_scene_error(parse, key: str):

@@ -20,10 +20,10 @@ from pyrr import matrix44
 
 import noisefx.paths
 from noisefx.scene.config import SceneConfig
-from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_scene
 from noisefx.scene.overrides import with_overrides
 from tests import golden
+from tests.frames import hosted
 from tests.golden import DEFAULT, Tolerance, check_golden, compare, largest_cluster
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
 
@@ -230,11 +230,9 @@ def sky_config() -> SceneConfig:
 
 def render_sky(ctx, config: SceneConfig) -> np.ndarray:
     """Frame GOLDEN_FRAME through the scene host, exactly as tests/test_sky.py renders it."""
-    host = SceneHost(ctx, config)
-    host.frame(GOLDEN_FRAME)
-    rgb = host.read_rgb()
-    host.release()
-    return rgb
+    with hosted(ctx, config) as host:
+        host.frame(GOLDEN_FRAME)
+        return host.read_rgb()
 
 
 def sky_golden() -> np.ndarray:
@@ -249,9 +247,8 @@ class SkyProjection:
     """
 
     def __init__(self, ctx, config: SceneConfig) -> None:
-        host = SceneHost(ctx, config)
-        self.camera = host.camera_at(host.clock.time(GOLDEN_FRAME))
-        host.release()
+        with hosted(ctx, config) as host:
+            self.camera = host.camera_at(host.clock.time(GOLDEN_FRAME))
         self.view_proj = self.camera.view_projection(W / H).astype(np.float64)
 
     def to_screen(self, direction: np.ndarray) -> np.ndarray:

@@ -13,8 +13,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -32,6 +31,7 @@ from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from noisefx.schema.kinds import SceneError
+from tests.frames import hosted, read_hdr
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"
@@ -64,7 +64,8 @@ def scene(name: str, *sets: str, sky: bool = True, size: tuple[int, int] = SIZE)
 
 @dataclasses.dataclass
 class Shot:
-    """One rendered frame: 8-bit output, linear HDR (float32), window depth, landscape stats."""
+    """One rendered frame: 8-bit output, linear HDR (float64, top row first), window depth,
+    landscape stats."""
 
     rgb: np.ndarray
     hdr: np.ndarray
@@ -78,26 +79,14 @@ class Shot:
 
 def shoot(host: SceneHost, camera: CameraState | None = None, index: int = 0) -> Shot:
     host.frame(index, camera=camera)
-    w, h = host.size
-    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)[::-1]
     stats = {p.name: p for p in host.stats.passes} if host.stats else {}
     land = stats.get("landscape")
-    return Shot(host.read_rgb(), hdr[..., :3].astype(np.float32), host.targets.read_depth(),
+    return Shot(host.read_rgb(), read_hdr(host, top_first=True), host.targets.read_depth(),
                 land.primitives if land else 0, dict(land.counters) if land else {})
 
 
-@contextmanager
-def hosted(ctx, cfg: SceneConfig) -> Iterator[SceneHost]:
-    host = SceneHost(ctx, cfg)
-    host.collect_stats = True
-    try:
-        yield host
-    finally:
-        host.release()
-
-
 def render(ctx, cfg: SceneConfig, camera: CameraState | None = None, index: int = 0) -> Shot:
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         return shoot(host, camera, index)
 
 
@@ -204,7 +193,7 @@ def test_camera_looking_up_draws_no_primitives(ctx) -> None:
     cfg = scene(GRAZING, sky=False)
     up = CameraState((0.0, 500.0, 0.0), (0.0, 1000.0, 0.0), (0.0, 0.0, -1.0), 40.0, 0.1,
                      20000.0)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         assert landscape_pass(host).height_hi < up.position[1]
         shot = shoot(host, up)
     assert shot.primitives == 0
@@ -240,7 +229,7 @@ def test_primitives_fall_as_the_camera_rises(ctx) -> None:
     cfg = scene(FLIGHT, "landscape.target_px=3.0", sky=False)
     cam = cfg.camera
     counts = []
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         assert landscape_pass(host).height_hi < 450.0
         for height in (450.0, 600.0, 900.0, 1200.0):
             shot = shoot(host, pitched((-1000.0, 2600.0), height, 30.0, cam.fov, cam.near,
@@ -257,7 +246,7 @@ def test_tessellation_level_is_clamped(ctx, max_level: int) -> None:
     (measured 55566 primitives at 64)."""
     cfg = scene(GRAZING, "landscape.target_px=0.01", "landscape.extent=256.0",
                 f"landscape.max_level={max_level}", sky=False)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         raw = RawGL.of(ctx)
         gl_max = raw.integer(GL_MAX_TESS_GEN_LEVEL, 64) if raw is not None else 64
         limit = float(min(max_level, gl_max))
@@ -317,7 +306,7 @@ def test_octave_lod_keeps_near_terrain_and_thins_far_terrain(ctx) -> None:
     tolerance <= 0.2 % of those pixels and <= 2 levels. 240 m .. 1 km: measured 85-90 % of the
     pixels differ, mean 1.9-2.1 levels; asserted > 50 % and mean > 1."""
     cfg_on = scene(GRAZING, "landscape.octave_lod=true", sky=False)
-    with hosted(ctx, cfg_on) as host:
+    with hosted(ctx, cfg_on, stats=True) as host:
         cam = host.camera_at(0.0)
         on = shoot(host)
         dist = on.distance(host, cam)
@@ -345,7 +334,7 @@ def test_small_camera_step_changes_little(ctx) -> None:
     pixels (a popping level or octave would flip whole triangles at any step). With the sky,
     as seen: over a flat background the silhouettes dominate every difference."""
     cfg = scene(FLIGHT)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(200 / 30)
         p, t = np.asarray(cam.position), np.asarray(cam.target)
         fwd = (t - p) / np.linalg.norm(t - p)
@@ -363,7 +352,7 @@ def test_one_frame_step_is_smaller_than_one_second(ctx) -> None:
     """Flight scene frames 60 -> 61 vs 60 -> 90 (the camera flies ~9 m per frame here).
     Measured rms 2.85 vs 11.33 (also 6.87 vs 17.36 at frame 200, 14.1 vs 39.4 at 400);
     asserted < 0.5 x."""
-    with hosted(ctx, scene(FLIGHT)) as host:
+    with hosted(ctx, scene(FLIGHT), stats=True) as host:
         a, b, c = (shoot(host, None, i).rgb for i in (60, 61, 90))
     step, second = rgb_diff(a, b)[0], rgb_diff(a, c)[0]
     assert step < 0.5 * second, (step, second)
@@ -383,7 +372,7 @@ def test_grid_recentring_across_a_patch_boundary_is_invisible(ctx, name: str) ->
     below, above = half - 1e-3, half + 1e-3
     assert grid_centre([below, 0.0], patch)[0] == 0.0
     assert grid_centre([above, 0.0], patch)[0] == patch
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         x0 = cam.position[0]
         a, b, c, d = (shoot(host, moved(cam, (x - x0, 0.0, 0.0))).rgb
@@ -408,7 +397,7 @@ def test_camera_below_the_surface(ctx) -> None:
     """60 m under the origin (the terrain is 0 there): the underside is drawn (no back-face
     culling), finite colour and depth (measured 22092 primitives)."""
     cfg = scene(GRAZING, sky=False)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         params = landscape_pass(host).params
         cam = moved(host.camera_at(0.0), (0.0, -63.0, 0.0))
         shot = shoot(host, cam)
@@ -468,7 +457,7 @@ def test_flat_plane_depth_and_colour(ctx) -> None:
     horizon nothing is drawn. Each row within 100 m is one colour across (measured range <= 1
     level per channel; fog uses the Euclidean distance, which varies along a row)."""
     cfg = scene(GRAZING, "landscape.noise.weights=[0.0]", sky=False)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         shot = shoot(host, cam)
         dist = shot.distance(host, cam)
@@ -506,7 +495,7 @@ def test_far_origin_whole_patch_period_is_bit_identical(ctx) -> None:
     shift = _shift(16, -16, cfg.landscape.noise.scale)
     assert shift[0] == pytest.approx(1.3872e7) and shift[1] == pytest.approx(-1.3872e7)
     assert np.all(np.mod(shift, cfg.landscape.patch_size) == 0.0)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         near = moved(host.camera_at(0.0), (17.3, 0.0, -5.1))
         a = shoot(host, near)
         b = shoot(host, moved(near, (shift[0], 0.0, shift[1])))
@@ -527,7 +516,7 @@ def test_far_origin_off_grid_period_within_tolerance(ctx) -> None:
                       ("pcg", ())):
         cfg = scene(GRAZING, *sets, sky=False)
         shift = _shift(20, 20, cfg.landscape.noise.scale)
-        with hosted(ctx, cfg) as host:
+        with hosted(ctx, cfg, stats=True) as host:
             near = host.camera_at(0.0)
             a = shoot(host, near).rgb
             b = shoot(host, moved(near, (shift[0], 0.0, shift[1]))).rgb
@@ -572,16 +561,13 @@ def test_raw_float32_coordinates_fail_far_out() -> None:
 def test_sky_only_scene_builds_nothing_of_the_landscape(ctx) -> None:
     cfg = apply_sets(load_scene("sky"), ["render.size=[64, 36]"])
     assert cfg.landscape is None
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         host.frame(0)
         built = host.built()
         assert "landscape" not in host.pass_names()
         assert [b for b in built if b.owner == "landscape"] == []
         assert [b for b in built if "landscape" in b.name] == []
         assert not any("landscape" in b.name for b in built if b.kind == "program")
-    finally:
-        host.release()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -598,7 +584,7 @@ def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
     triangles are ~1 m there and the ray meets the ground at ~12 degrees, so 1.3 % along the
     ray is ~4 cm of height)."""
     cfg = scene(GRAZING)
-    with hosted(ctx, cfg) as host:
+    with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         shot = shoot(host, cam)
         dist = shot.distance(host, cam)

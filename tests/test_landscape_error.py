@@ -8,7 +8,7 @@ import numpy as np
 
 from noisefx.effects.landscape import error as le
 from noisefx.effects.landscape import lod
-from noisefx.scene.host import SceneHost
+from tests.frames import hosted
 from tests.test_landscape import GRAZING, scene
 
 FLAT = ("landscape.noise.weights=[0.0]", "landscape.octaves=1.0", "landscape.min_octaves=0.0")
@@ -16,8 +16,7 @@ FLAT = ("landscape.noise.weights=[0.0]", "landscape.octaves=1.0", "landscape.min
 
 def _flat_view(ctx):
     cfg = scene(GRAZING, *FLAT, sky=False, size=(160, 90))
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         host.frame(0)
         t = host.clock.time(0)
         state = host.camera_at(t)
@@ -25,8 +24,6 @@ def _flat_view(ctx):
         view = le.ViewInfo(host.size, inputs.camera_position, inputs.view_relative,
                            inputs.projection, state.near, state.far, host.depth)
         return cfg, host.targets.read_depth(), view, state
-    finally:
-        host.release()
 
 
 def test_flat_plane_against_itself_has_no_error(ctx) -> None:

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import pytest
 
-from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets
+from tests.frames import hosted
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_SIZE
 
@@ -15,12 +15,9 @@ from tests.scenes import GOLDEN_SIZE
 def _render(ctx, sets: tuple[str, ...] = ()):
     cfg = apply_sets(load_scene("landscape_grazing"),
                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         host.frame(0)
         return host.read_rgb()
-    finally:
-        host.release()
 
 
 @pytest.mark.parametrize("name, sets", [
@@ -36,11 +33,8 @@ def test_only_the_chosen_variant_is_compiled(ctx, wireframe: bool) -> None:
     """The wireframe geometry shader is part of the program only when the key asks for it."""
     cfg = apply_sets(load_scene("landscape_grazing"),
                      ["render.size=[64, 36]", f"landscape.wireframe={str(wireframe).lower()}"])
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         programs = [b.name for b in host.built() if b.kind == "program"]
-    finally:
-        host.release()
     landscape = [name for name in programs if "landscape/landscape.tese" in name]
     assert len(landscape) == 1
     assert ("landscape/wire.geom" in landscape[0]) is wireframe

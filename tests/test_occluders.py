@@ -9,8 +9,8 @@ values are in the comments.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from noisefx.cli.main import main
+from noisefx.gl.depth import DepthConvention
 from noisefx.gl.rawgl import RawGL
 from noisefx.gl.resources import Resources
 from noisefx.passes import solids as geo
@@ -35,8 +36,9 @@ from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import spec_fields
 from noisefx.schema.kinds import SceneError
 from tests import fixture_passes
+from tests.frames import hosted, pixel_rays, read_hdr
 from tests.golden import check_golden
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, hosted, write_scene
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, write_scene
 
 SPECS = BUILTIN + fixture_passes.SPECS
 GLSL = Path(__file__).parent / "glsl"
@@ -86,27 +88,16 @@ def error(text: str, key: str) -> SceneError:
     return expect_scene_error(lambda: parse(text), key)
 
 
-def hdr_of(host: SceneHost) -> np.ndarray:
-    """The linear HDR target as (h, w, 3) float32, top row first."""
+def image_rays(host: SceneHost, cam: CameraState) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`tests.frames.pixel_rays` in image order (as ``read_depth`` and
+    ``read_hdr(top_first=True)`` give the pixels): (h, w, 3) unit world directions, top row
+    first, and the unit forward. They come from the host's float32 view-projection (inverted
+    in float64), the matrix the shaders use, so they differ from an analytic float64 camera
+    basis by ~1e-7 rad: far below DEPTH_RTOL, and silhouette pixels, where it could matter,
+    are excluded by ``interior``."""
+    rays, forward = pixel_rays(host, cam)
     w, h = host.size
-    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)[::-1]
-    return hdr[..., :3].astype(np.float32)
-
-
-def pixel_rays(cam: CameraState, size: tuple[int, int]) -> np.ndarray:
-    """(h, w, 3) float64 unit world directions through the pixel centres, top row first, and
-    the unit forward vector."""
-    w, h = size
-    fwd = np.subtract(cam.target, cam.position).astype(np.float64)
-    fwd /= np.linalg.norm(fwd)
-    right = np.cross(fwd, cam.up)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, fwd)
-    tan_half = math.tan(math.radians(cam.fov) / 2.0)
-    x = (2.0 * (np.arange(w) + 0.5) / w - 1.0) * tan_half * w / h
-    y = (1.0 - 2.0 * (np.arange(h) + 0.5) / h) * tan_half
-    d = fwd + x[None, :, None] * right + y[:, None, None] * up
-    return d / np.linalg.norm(d, axis=-1, keepdims=True), fwd
+    return rays.reshape(h, w, 3)[::-1], forward
 
 
 def interior(index: np.ndarray) -> np.ndarray:
@@ -380,16 +371,25 @@ def convention(request, monkeypatch) -> str:
     return request.param
 
 
-def depth_shot(ctx, text: str) -> tuple[SceneHost, np.ndarray, np.ndarray, CameraState]:
-    """(host's depth convention, view distances, HDR, camera) of frame 0 of ``text``."""
-    cfg = parse(text)
-    with hosted(ctx, cfg) as host:
+@dataclasses.dataclass(frozen=True)
+class DepthShot:
+    """Frame 0 of a scene: the host's depth convention, window depth and linear HDR (top row
+    first), the camera and its pixel rays (:func:`image_rays`)."""
+
+    conv: DepthConvention
+    depth: np.ndarray
+    hdr: np.ndarray
+    cam: CameraState
+    rays: np.ndarray
+    fwd: np.ndarray
+
+
+def depth_shot(ctx, text: str) -> DepthShot:
+    with hosted(ctx, parse(text)) as host:
         cam = host.camera_at(0.0)
         host.frame(0)
-        depth = host.targets.read_depth()
-        hdr = hdr_of(host)
-        convention = host.depth
-    return convention, depth, hdr, cam
+        return DepthShot(host.depth, host.targets.read_depth(),
+                         read_hdr(host, top_first=True), cam, *image_rays(host, cam))
 
 
 # relative tolerance of view distances from the depth buffer: float32 NDC z (a few ulps of
@@ -403,10 +403,11 @@ def test_rendered_depth_matches_the_float64_ray_cast(ctx, convention: str) -> No
     DEPTH_RTOL (measured: reversed 3.4e-6, standard 4.9e-6); pixels whose neighbourhood
     sees none keep the clear depth; the solids cover the pixels the twin says, each solid to
     within its silhouette (measured 0 interior pixels differ)."""
-    conv, depth, hdr, cam = depth_shot(ctx, CAMERA + SOLIDS)
+    shot = depth_shot(ctx, CAMERA + SOLIDS)
+    conv, depth, hdr, cam, rays, fwd = (shot.conv, shot.depth, shot.hdr, shot.cam, shot.rays,
+                                        shot.fwd)
     assert conv.reversed is (convention == "reversed")
     a = geo.solid_arrays(parse(SOLIDS).occluders.solids)
-    rays, fwd = pixel_rays(cam, (160, 90))
     t, index = geo.ray_hits(a, cam.position, rays)
     keep = interior(index)
     drawn = depth != conv.clear
@@ -439,9 +440,10 @@ shape = "sphere"
 center = [0.0, 0.6, 0.0]
 radius = 0.5
 """
-    conv, depth, hdr, cam = depth_shot(ctx, text)
+    shot = depth_shot(ctx, text)
+    conv, depth, hdr, cam, rays, fwd = (shot.conv, shot.depth, shot.hdr, shot.cam, shot.rays,
+                                        shot.fwd)
     a = geo.solid_arrays(parse(text).occluders.solids)
-    rays, fwd = pixel_rays(cam, (160, 90))
     t, index = geo.ray_hits(a, cam.position, rays)
     assert (index >= 0).all() and (index == 1).sum() > 100
     assert (depth != conv.clear).all()
@@ -463,21 +465,22 @@ def test_occluders_meet_the_landscape_by_depth(ctx) -> None:
     raw = _plain(base.raw)
     size = ["render.size=[160, 90]"]
 
-    def depth_of(doc: dict[str, Any]) -> tuple[np.ndarray, Any]:
+    def depth_of(doc: dict[str, Any]) -> DepthShot:
         with hosted(ctx, apply_sets(parse_document(doc, base.source), size)) as host:
+            cam = host.camera_at(0.0)
             host.frame(0)
-            return host.targets.read_depth(), host.depth
+            return DepthShot(host.depth, host.targets.read_depth(),
+                             read_hdr(host, top_first=True), cam, *image_rays(host, cam))
 
-    land, conv = depth_of(raw)
+    shot = depth_of(raw)
+    land, conv, cam, rays, fwd = shot.depth, shot.conv, shot.cam, shot.rays, shot.fwd
     # the ball's centre on the terrain point seen at pixel (row 80, column 50), ~10 m away
-    cam = load_scene("landscape_grazing").camera
-    state = CameraState(cam.position, cam.target, cam.up, cam.fov, cam.near, cam.far)
-    rays, fwd = pixel_rays(state, (160, 90))
     view = conv.distance(land[80, 50], cam.near, cam.far)
     centre = np.asarray(cam.position) + view / (rays[80, 50] @ fwd) * rays[80, 50]
     ball = {"shape": "sphere", "center": centre.tolist(), "radius": 1.5}
-    only = depth_of({**{k: v for k, v in raw.items() if k != "landscape"}, "occluders": [ball]})[0]
-    both = depth_of({**raw, "occluders": [ball]})[0]
+    only = depth_of({**{k: v for k, v in raw.items() if k != "landscape"},
+                     "occluders": [ball]}).depth
+    both = depth_of({**raw, "occluders": [ball]}).depth
     nearer = np.maximum(land, only) if conv.reversed else np.minimum(land, only)
     assert np.array_equal(both, nearer)
     on_ball = only != conv.clear
@@ -552,21 +555,21 @@ color = [0.7, 0.7, 0.7]
 def test_lamp_lights_the_ground_as_the_formula_says(ctx) -> None:
     """Ground pixels (top face, normal +y) gain albedo * colour * cos / (d^2 + r^2) from the
     lamp, compared with the same scene without it: within 2e-3 x (lit + dark) (RGBA16F rounds
-    each image to 2^-11 relative, float32 shading adds a little; measured 7.8e-4 x); nothing
+    each image to 2^-11 relative, float32 shading adds a little; measured 7.9e-4 x); nothing
     darker; and no light code at all without the lamp."""
     text = CAMERA + GROUND
     with hosted(ctx, parse(text)) as host:
         host.frame(0)
-        dark = hdr_of(host)
+        dark = read_hdr(host, top_first=True)
         assert program_of(host, "occluders").get("u_point_count", None) is None
         assert host.point_lights == 0
     with hosted(ctx, parse(text + LAMP)) as host:
         cam = host.camera_at(0.0)
         host.frame(0)
-        lit = hdr_of(host)
+        lit = read_hdr(host, top_first=True)
         assert program_of(host, "occluders").get("u_point_count", None) is not None
+        rays, _ = image_rays(host, cam)
     ground = geo.solid_arrays(parse(GROUND).occluders.solids)
-    rays, _ = pixel_rays(cam, (160, 90))
     t, index = geo.ray_hits(ground, cam.position, rays)
     keep = interior(index) & (index == 0)
     points = np.asarray(cam.position) + np.where(keep, t, 0.0)[..., None] * rays
@@ -598,15 +601,15 @@ def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
     with hosted(ctx, apply_sets(parse_document(raw, base.source, specs=SPECS), size)) as host:
         cam = host.camera_at(0.0)
         host.frame(0)
-        dark = hdr_of(host)
+        dark = read_hdr(host, top_first=True)
         view = host.depth.distance(host.targets.read_depth(), cam.near, cam.far)
         assert program_of(host, "landscape").get("u_point_count", None) is None
+        rays, fwd = image_rays(host, cam)
     lit_doc = {**raw, "test_lamp": lamp}
     with hosted(ctx, apply_sets(parse_document(lit_doc, base.source, specs=SPECS), size)) as host:
         host.frame(0)
-        lit = hdr_of(host)
+        lit = read_hdr(host, top_first=True)
         assert program_of(host, "landscape").get("u_point_count", None) is not None
-    rays, fwd = pixel_rays(cam, (160, 90))
     points = np.asarray(cam.position) + (view / (rays @ fwd))[..., None] * rays
     to_lamp = np.linalg.norm(points - lamp_at, axis=-1)
     gain = (lit - dark).mean(axis=-1)

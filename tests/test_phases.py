@@ -15,11 +15,11 @@ import pytest
 
 from noisefx.gl.depth import DepthConvention
 from noisefx.passes.spec import pass_seed
-from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import parse_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
 from tests import fixture_passes
+from tests.frames import hosted
 from tests.golden import compare
 
 SPECS = BUILTIN + fixture_passes.SPECS
@@ -72,14 +72,11 @@ class Frame:
 
 
 def frame(ctx, text: str, sets: tuple[str, ...] = (), index: int = 0) -> Frame:
-    host = SceneHost(ctx, apply_sets(parse_scene(text, Path("/x/s.toml"), specs=SPECS),
-                                     list(sets)))
-    try:
+    cfg = apply_sets(parse_scene(text, Path("/x/s.toml"), specs=SPECS), list(sets))
+    with hosted(ctx, cfg) as host:
         host.frame(index)
         return Frame(host.read_rgb(), host.targets.read_depth(),
                      [b.name for b in host.built()], host.depth)
-    finally:
-        host.release()
 
 
 def centre(img: np.ndarray) -> np.ndarray:

@@ -5,6 +5,7 @@ demo's frame accumulator, and frame statistics."""
 from __future__ import annotations
 
 import hashlib
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.simulation import Stepper
 from tests import fixture_passes
+from tests.frames import hosted
 
 SPECS = BUILTIN + fixture_passes.SPECS
 COUNTER = Path(__file__).parent / "scenes" / "test_counter.toml"
@@ -123,13 +125,13 @@ def numpy_counter(seed: int, cells: int, steps: int) -> np.ndarray:
     return x
 
 
-def counter_host(ctx, sets: tuple[str, ...] = ()) -> SceneHost:
-    return SceneHost(ctx, apply_sets(load_scene(COUNTER, specs=SPECS), list(sets)))
+def counter_host(ctx, sets: tuple[str, ...] = ()) -> AbstractContextManager[SceneHost]:
+    """A host for the counter scene with ``sets``, released after the block."""
+    return hosted(ctx, apply_sets(load_scene(COUNTER, specs=SPECS), list(sets)))
 
 
 def test_gpu_counter_steps_like_its_numpy_model(ctx) -> None:
-    host = counter_host(ctx)
-    try:
+    with counter_host(ctx) as host:
         host.frame(6)
         sim = host.passes[-1][1].simulation
         from noisefx.passes.spec import pass_seed
@@ -139,30 +141,23 @@ def test_gpu_counter_steps_like_its_numpy_model(ctx) -> None:
         assert np.abs(sim.values() - expected).max() < 1e-4
         assert np.abs(sim.values() - numpy_counter(pass_seed(11, "test_counter"), 24, 5)
                       ).max() > 0.05
-    finally:
-        host.release()
 
 
 def test_gpu_counter_rewinds_through_snapshots_bit_for_bit(ctx) -> None:
-    fresh = counter_host(ctx)
-    fresh.frame(37)
-    alone = fresh.passes[-1][1].simulation.values()
-    image = fresh.read_rgb()
-    fresh.release()
-    host = counter_host(ctx, ("render.snapshot_every=10",))
-    try:
+    with counter_host(ctx) as fresh:
+        fresh.frame(37)
+        alone = fresh.passes[-1][1].simulation.values()
+        image = fresh.read_rgb()
+    with counter_host(ctx, ("render.snapshot_every=10",)) as host:
         host.frame(90)
         host.frame(37)          # restores the snapshot of step 30 and replays 7 steps
         assert host.stepper.last.restored == 30 and host.stepper.last.steps == 7
         assert np.array_equal(host.passes[-1][1].simulation.values(), alone)
         assert np.array_equal(host.read_rgb(), image)
-    finally:
-        host.release()
 
 
 def test_frame_statistics_name_every_pass_with_time_primitives_and_counters(ctx) -> None:
-    host = counter_host(ctx)
-    try:
+    with counter_host(ctx) as host:
         host.collect_stats = True
         host.frame(4)
         stats = host.stats
@@ -179,8 +174,6 @@ def test_frame_statistics_name_every_pass_with_time_primitives_and_counters(ctx)
         host.collect_stats = False
         host.frame(6)
         assert host.stats.index == 5      # not measured: the last measured frame stays
-    finally:
-        host.release()
 
 
 # ---------------------------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 import numpy as np
@@ -10,37 +11,38 @@ from PIL import Image
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_scene
 from noisefx.scene.overrides import with_overrides
+from tests.frames import hosted
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli, xvfb
 
 
-def sky_host(ctx) -> SceneHost:
-    return SceneHost(ctx, with_overrides(load_scene("sky"), size=GOLDEN_SIZE))
+def sky_host(ctx) -> AbstractContextManager[SceneHost]:
+    """A host for the bundled sky scene at the golden size, released after the block."""
+    return hosted(ctx, with_overrides(load_scene("sky"), size=GOLDEN_SIZE))
 
 
 def test_sky_golden(ctx, gl, update_goldens: bool) -> None:
-    host = sky_host(ctx)
-    host.frame(GOLDEN_FRAME)
-    check_golden("sky", host.read_rgb(), gl.renderer, update_goldens)
-    host.release()
+    with sky_host(ctx) as host:
+        host.frame(GOLDEN_FRAME)
+        check_golden("sky", host.read_rgb(), gl.renderer, update_goldens)
 
 
 def test_same_frame_is_pixel_identical_and_time_moves_the_camera(ctx) -> None:
-    host = sky_host(ctx)
-    host.frame(GOLDEN_FRAME)
-    first = host.read_rgb()
-    host.frame(0)
-    other = host.read_rgb()
-    host.frame(GOLDEN_FRAME)
-    again = host.read_rgb()
-    host.release()
+    with sky_host(ctx) as host:
+        host.frame(GOLDEN_FRAME)
+        first = host.read_rgb()
+        host.frame(0)
+        other = host.read_rgb()
+        host.frame(GOLDEN_FRAME)
+        again = host.read_rgb()
     assert np.array_equal(first, again)
     assert not np.array_equal(first, other)  # the camera path pans
 
 
 def test_sky_scene_builds_only_the_sky_program(ctx) -> None:
-    host = sky_host(ctx)
-    built = host.built()
+    with sky_host(ctx) as host:
+        built = host.built()
+        total = host.res.total_bytes()
     programs = [b.name for b in built if b.kind == "program"]
     assert programs == ["common/fullscreen.vert+sky/sky.frag",
                         "common/fullscreen.vert+output/output.frag"]   # the host's output step
@@ -50,19 +52,19 @@ def test_sky_scene_builds_only_the_sky_program(ctx) -> None:
     assert [b.name for b in built if b.kind == "buffer"] == []
     w, h = GOLDEN_SIZE
     # RGBA16F HDR + 32-bit depth + RGBA8 output
-    assert host.res.total_bytes() == w * h * (8 + 4 + 4)
-    host.release()
+    assert total == w * h * (8 + 4 + 4)
 
 
 def test_scene_without_sections_builds_no_program(ctx, tmp_path: Path) -> None:
     config = parse_scene("[render]\nsize = [64, 32]\nbackground = [0.5, 0.25, 1.0]\n",
                          tmp_path / "empty.toml")
-    host = SceneHost(ctx, config)
-    assert host.pass_names() == []
-    programs = [b.name for b in host.built() if b.kind == "program"]
+    with hosted(ctx, config) as host:
+        names = host.pass_names()
+        programs = [b.name for b in host.built() if b.kind == "program"]
+        host.frame(0)
+        pixel = host.read_rgb()[0, 0]
+    assert names == []
     assert programs == ["common/fullscreen.vert+output/output.frag"]  # only the output step
-    host.frame(0)
-    pixel = host.read_rgb()[0, 0]
     # the background is linear light like everything else: decode (gamma 2.2), tone map
     # (identity below 0.8, shoulder above), encode; written out here, not by the shader
     linear = np.array([0.5, 0.25, 1.0]) ** 2.2
@@ -71,7 +73,6 @@ def test_scene_without_sections_builds_no_program(ctx, tmp_path: Path) -> None:
     assert np.abs(pixel.astype(float) - expected).max() <= 1, (pixel, expected)
     # in-range colours come out as given (within the rounding of one 8-bit level)
     assert np.abs(pixel[:2].astype(float) - [0.5 * 255, 0.25 * 255]).max() <= 1
-    host.release()
 
 
 def test_gradient_asset_is_sampled(ctx, tmp_path: Path) -> None:
@@ -83,11 +84,11 @@ def test_gradient_asset_is_sampled(ctx, tmp_path: Path) -> None:
     text = ("[camera]\nposition = [0, 0, 0]\ntarget = [0, 1, 0.001]\nup = [0, 0, 1]\n"
             "fov = 20\n[light]\ndirection = [0, -1, 0.2]\n"
             "[sky]\ngradient = \"grad.png\"\nsun_glow = 0\nsun_intensity = 0\n")
-    host = SceneHost(ctx, with_overrides(parse_scene(text, tmp_path / "g.toml"), size=(32, 32)))
-    assert "sky/gradient" in [b.name for b in host.built()]
-    host.frame(0)
-    centre = host.read_rgb()[16, 16].astype(int)
-    host.release()
+    with hosted(ctx, with_overrides(parse_scene(text, tmp_path / "g.toml"), size=(32, 32))) as host:
+        built = [b.name for b in host.built()]
+        host.frame(0)
+        centre = host.read_rgb()[16, 16].astype(int)
+    assert "sky/gradient" in built
     # looking straight up samples the top of the column: red, no green
     assert centre[0] > 200 and centre[1] < 30, centre
 
@@ -119,14 +120,13 @@ def test_window_shows_the_same_pixels_as_headless(tmp_path: Path) -> None:
 
 
 def test_resize_recreates_the_target_and_ignores_minimized(ctx) -> None:
-    host = sky_host(ctx)
-    host.resize((0, 0))  # a minimized window reports 0x0: keep the old target, draw nothing
-    assert host.size == GOLDEN_SIZE
-    host.resize((100, 50))
-    host.frame(0)
-    assert host.read_rgb().shape == (50, 100, 3)
-    targets = [b.name for b in host.built() if b.name.startswith("target/")]
+    with sky_host(ctx) as host:
+        host.resize((0, 0))  # a minimized window reports 0x0: keep the old target, draw nothing
+        assert host.size == GOLDEN_SIZE
+        host.resize((100, 50))
+        host.frame(0)
+        assert host.read_rgb().shape == (50, 100, 3)
+        targets = [b.name for b in host.built() if b.name.startswith("target/")]
     # the old ones freed, the new ones made once
     assert sorted(targets) == ["target/depth", "target/fbo", "target/hdr", "target/output",
                                "target/output_fbo"]
-    host.release()
