@@ -13,12 +13,12 @@ import pytest
 from noisefx.passes.api import GLState
 from noisefx.passes.spec import PHASE_STATE, Phase, check_state
 from noisefx.scene.config import scene_decls
-from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document, parse_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN, check_specs, draw_order, plugin_specs
 from noisefx.schema.fields import items_kind
 from tests import fixture_passes
+from tests.frames import hosted
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
 
@@ -34,13 +34,10 @@ def scene_of(spec, specs=ALL, sets: tuple[str, ...] = ()):
 
 
 def render(ctx, cfg, frames=(GOLDEN_FRAME,)) -> np.ndarray:
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         for i in frames:
             host.frame(i)
         return host.read_rgb()
-    finally:
-        host.release()
 
 
 def same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -51,22 +48,47 @@ def same(a: np.ndarray, b: np.ndarray) -> bool:
 # the one list
 
 
-def test_schema_and_draw_order_come_from_the_spec_list() -> None:
+# The frame's phases in the order docs/architecture.md ("The phases of a frame") states them.
+FRAME_PHASES = (Phase.BACKGROUND, Phase.OPAQUE, Phase.TRANSLUCENT)
+
+
+def expected_order(specs) -> list[str]:
+    """The draw-order rule stated independently of ``draw_order`` (a sort on (phase, index)):
+    phase by phase as FRAME_PHASES lists them, and within a phase in list order."""
+    return [s.name for phase in FRAME_PHASES for s in specs if s.phase is phase]
+
+
+def every_section(specs) -> str:
+    """A scene with every pass's section at its defaults, written in reverse list order (file
+    order must not matter); array-of-tables sections ([[occluders]]) given empty, first (TOML
+    wants top-level keys before any table)."""
+    arrays = [s for s in specs if items_kind(s.settings) is not None]
+    return "".join(f"{s.name} = []\n" for s in reversed(arrays)) + "".join(
+        f"[{s.name}]\n" for s in reversed(specs) if s not in arrays)
+
+
+def test_schema_and_draw_order_come_from_the_spec_list(ctx) -> None:
+    """The schema has one optional section per spec, in list order; the draw order (of the
+    parsed scene and of the passes the host builds) is FRAME_PHASES, then list order - for
+    the registry as it is, so a new effect needs no edit here."""
     decls = scene_decls(ALL)
     assert [d.name for d in decls if d.optional] == [s.name for s in ALL]
     assert all(d.cls is s.settings for d, s in zip(decls[3:], ALL, strict=True))
+    assert set(FRAME_PHASES) == set(Phase)          # a new phase must be placed in the rule
+    assert {s.phase for s in ALL} == set(Phase)     # every phase is exercised
     order = [s.name for s in draw_order(ALL)]
-    assert order == ["sky", "landscape", "occluders", "test_box", "test_counter", "fire",
-                     "particles",
-                     "test_quad", "test_lamp"]  # phase, list
-    # file order is ignored; array-of-tables sections ([[occluders]]) given empty, first (TOML
-    # wants top-level keys before any table)
-    arrays = [s for s in ALL if items_kind(s.settings) is not None]
-    text = "".join(f"{s.name} = []\n" for s in reversed(arrays)) + "".join(
-        f"[{s.name}]\n" for s in reversed(ALL) if s not in arrays)
-    cfg = parse_scene(text, Path("/x/s.toml"), specs=ALL)
+    assert order == expected_order(ALL)
+    assert order != [s.name for s in ALL]           # the test passes interleave: a real sort
+    # within a phase the list decides: reversed or rotated lists reorder each phase alike
+    for specs in (ALL[::-1], ALL[3:] + ALL[:3]):
+        assert [s.name for s in draw_order(specs)] == expected_order(specs)
+    # the built-in registry alone follows the same rule
+    assert [s.name for s in draw_order(BUILTIN)] == expected_order(BUILTIN)
+    cfg = parse_scene(every_section(ALL), Path("/x/s.toml"), specs=ALL)
     assert list(cfg.passes) == order
     assert list(cfg.pass_sections()) == order
+    with hosted(ctx, apply_sets(cfg, ["render.size=[32, 18]"])) as host:
+        assert host.pass_names() == order
 
 
 def test_spec_names_are_unique_and_not_fixed_sections() -> None:
@@ -115,23 +137,17 @@ def test_phase_states_and_what_they_forbid() -> None:
 def test_absent_section_builds_nothing_of_the_pass(ctx, spec) -> None:
     cfg = scene_of(spec)
     others = {k: v for k, v in cfg.raw.items() if k != spec.name}
-    host = SceneHost(ctx, parse_document(others, cfg.source, specs=ALL))
-    try:
+    with hosted(ctx, parse_document(others, cfg.source, specs=ALL)) as host:
         assert spec.name not in host.pass_names()
         assert [b for b in host.built() if b.owner == spec.name] == []
         host.frame(1)
         assert [b for b in host.built() if b.owner == spec.name] == []
-    finally:
-        host.release()
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         assert spec.name in host.pass_names()
         built = [b for b in host.built() if b.owner == spec.name]
         # it did build something (a pass that only emits light, test_lamp, builds nothing of
         # its own: its output is the light)
         assert built or spec.lights_of(cfg.passes[spec.name]) > 0
-    finally:
-        host.release()
 
 
 @pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
@@ -153,11 +169,10 @@ def test_no_gl_state_leaks_into_a_pass_or_the_next_scene(ctx, spec) -> None:
     leaky = apply_sets(parse_document({**base.raw, "test_leak": {}}, base.source, LEAKY),
                        [f"render.size=[{SIZE[0]}, {SIZE[1]}]",
                         "render.background=[0.3, 0.4, 0.5]"])
-    host = SceneHost(ctx, leaky)
-    assert host.pass_names()[0] == "test_leak"
-    host.frame(GOLDEN_FRAME)
-    with_leak = host.read_rgb()
-    host.release()
+    with hosted(ctx, leaky) as host:
+        assert host.pass_names()[0] == "test_leak"
+        host.frame(GOLDEN_FRAME)
+        with_leak = host.read_rgb()
     assert same(alone, with_leak)
     # and another scene rendered on the same context in between changes nothing
     other = scene_of(ALL[(ALL.index(spec) + 1) % len(ALL)])
@@ -168,15 +183,12 @@ def test_no_gl_state_leaks_into_a_pass_or_the_next_scene(ctx, spec) -> None:
 @pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
 def test_targets_survive_a_resize(ctx, spec) -> None:
     cfg = scene_of(spec)
-    host = SceneHost(ctx, cfg)
-    try:
+    with hosted(ctx, cfg) as host:
         host.frame(3)
         host.resize((100, 60))
         host.frame(GOLDEN_FRAME)
         resized = host.read_rgb()
         names = sorted(b.name for b in host.built() if b.name.startswith("target/"))
         assert len(names) == len(set(names))          # the old targets were released
-    finally:
-        host.release()
     fresh = render(ctx, apply_sets(cfg, ["render.size=[100, 60]"]))
     assert same(resized, fresh)
