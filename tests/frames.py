@@ -57,3 +57,12 @@ def pixel_rays(host: SceneHost, camera: CameraState) -> tuple[np.ndarray, np.nda
     forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
     forward /= np.linalg.norm(forward)
     return d, forward
+
+
+def image_rays(host: SceneHost, camera: CameraState) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pixel_rays` in image order, as ``host.targets.read_depth()``,
+    ``host.read_rgb()`` and ``read_hdr(top_first=True)`` give the pixels: (h, w, 3) unit
+    directions, row 0 = the top row, and the unit forward."""
+    rays, forward = pixel_rays(host, camera)
+    w, h = host.size
+    return rays.reshape(h, w, 3)[::-1], forward

@@ -31,7 +31,7 @@ from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from noisefx.schema.kinds import SceneError
-from tests.frames import hosted, read_hdr
+from tests.frames import hosted, image_rays, read_hdr
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"
@@ -589,27 +589,20 @@ def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
         shot = shoot(host, cam)
         dist = shot.distance(host, cam)
         params = landscape_pass(host).params
+        rays, fwd = image_rays(host, cam)
     assert np.isfinite(dist).all()
     terrain = shot.depth > 0.0
     for col in range(SIZE[0]):
         rows = np.where(terrain[:, col])[0][::-1]            # bottom up
         seq = dist[rows, col]
         assert (seq[1:] >= seq[:-1] * (1.0 - 1e-6)).all(), col
-    # the view basis of the level camera, and a ray through pixel (row, col)
     w, h = SIZE
-    fwd = np.subtract(cam.target, cam.position)
-    fwd = fwd / np.linalg.norm(fwd)
-    right = np.cross(fwd, (0.0, 1.0, 0.0))
-    right = right / np.linalg.norm(right)
-    up = np.cross(right, fwd)
-    tan_half = math.tan(math.radians(cam.fov) / 2.0)
     s = cfg.landscape
     k = lod.octave_constant(s.noise.scale, lod.focal_px(cam.fov, h), s.octave_px)
     full_to = k / s.lacunarity() ** (s.octaves - 1.0)       # all octaves nearer than this
     eye = np.asarray(cam.position)
     for row, col in ((h - 1, w // 2), (h - 10, w // 2), (h - 30, w // 2)):
-        ndc = (2.0 * (col + 0.5) / w - 1.0, 1.0 - 2.0 * (row + 0.5) / h)
-        ray = fwd + ndc[0] * tan_half * (w / h) * right + ndc[1] * tan_half * up
+        ray = rays[row, col] / (rays[row, col] @ fwd)          # unit view depth per t
         ts = np.linspace(0.1, 60.0, 1200)                     # view depth along the ray
         pts = eye + ts[:, None] * ray
         above = pts[:, 1] > twin_height(cfg, params, pts[:, 0], pts[:, 2], s.octaves)

@@ -36,7 +36,7 @@ from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import spec_fields
 from noisefx.schema.kinds import SceneError
 from tests import fixture_passes
-from tests.frames import hosted, pixel_rays, read_hdr
+from tests.frames import hosted, image_rays, read_hdr
 from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, write_scene
 
@@ -86,18 +86,6 @@ def parse(text: str, specs=SPECS) -> SceneConfig:
 def error(text: str, key: str) -> SceneError:
     """Parse ``text`` expecting a one-line SceneError about ``key``."""
     return expect_scene_error(lambda: parse(text), key)
-
-
-def image_rays(host: SceneHost, cam: CameraState) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`tests.frames.pixel_rays` in image order (as ``read_depth`` and
-    ``read_hdr(top_first=True)`` give the pixels): (h, w, 3) unit world directions, top row
-    first, and the unit forward. They come from the host's float32 view-projection (inverted
-    in float64), the matrix the shaders use, so they differ from an analytic float64 camera
-    basis by ~1e-7 rad: far below DEPTH_RTOL, and silhouette pixels, where it could matter,
-    are excluded by ``interior``."""
-    rays, forward = pixel_rays(host, cam)
-    w, h = host.size
-    return rays.reshape(h, w, 3)[::-1], forward
 
 
 def interior(index: np.ndarray) -> np.ndarray:
@@ -394,7 +382,10 @@ def depth_shot(ctx, text: str) -> DepthShot:
 
 # relative tolerance of view distances from the depth buffer: float32 NDC z (a few ulps of
 # ~1) becomes ~1e-7 z / near relative in distance with standard depth (24-bit too), far less
-# with reversed-Z float depth
+# with reversed-Z float depth. The rays (frames.image_rays) come from the host's float32
+# view-projection, ~1e-7 rad from an analytic float64 camera basis: far below this, and
+# silhouette pixels, where a ray's sub-pixel shift could change the hit, are left out
+# (``interior``).
 DEPTH_RTOL = {"reversed": 1e-5, "standard": 5e-5}
 
 
