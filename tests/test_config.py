@@ -9,6 +9,7 @@ import dataclasses
 import math
 import os
 import pickle
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -23,7 +24,7 @@ from noisefx.scene.overrides import with_overrides
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.sections import CameraSection, LightSection, RenderSection
 from noisefx.schema.fields import items_kind, spec_fields
-from noisefx.schema.kinds import SceneError
+from noisefx.schema.kinds import SceneError, Table, Tables
 from tests.scenes import expect_scene_error
 
 PALETTE = paths.ASSETS_ROOT / "palettes" / "sky_default.png"
@@ -547,17 +548,139 @@ def test_single_keyframe_path() -> None:
 # reference
 
 
-def test_reference_markdown_mentions_every_section_and_key() -> None:
-    text = reference_markdown()
-    for name in ("[render]", "[camera]", "[[camera.path]]", "[light]", "[sky]"):
-        assert f"### `{name}`" in text
-    for cls in (RenderSection, CameraSection, Keyframe, LightSection, SkySection):
+@dataclasses.dataclass(frozen=True)
+class DocTable:
+    """A table the scene reference must document: its heading, the class whose keys it lists,
+    and the TOML that opens it in a scene (``None`` for the shared noise table, documented
+    once for every pass)."""
+
+    title: str
+    cls: type
+    opener: str | None
+
+
+def documented_tables(specs=BUILTIN) -> list[DocTable]:
+    """Every table of the scene schema, walked from the section declarations: each section
+    (``[name]``, or ``[[name]]`` for one written as a top-level array of tables), each nested
+    array of tables ``[[a.b]]`` and nested table ``[a.b]``, and each shared table once."""
+    found: list[DocTable] = []
+    shared: dict[str, type] = {}
+
+    def walk(cls: type, path: str, opener: str | None, array: bool) -> None:
+        found.append(DocTable(f"[[{path}]]" if array else f"[{path}]", cls, opener))
         for f in spec_fields(cls):
-            spec = f.metadata["spec"]
-            assert f"| `{f.name}` |" in text, (cls, f.name)
-            assert spec.doc in text
-    assert "`[640, 360]`" in text and "0.05..20" in text and "required" in text
-    assert "camera.fov" in text
+            kind = f.metadata["spec"].kind
+            sub = f"{path}.{f.name}"
+            if isinstance(kind, Tables):
+                walk(kind.cls, sub, f"{opener}[[{sub}]]\n", True)
+            elif isinstance(kind, Table) and kind.doc_title:
+                shared.setdefault(kind.doc_title, kind.cls)
+            elif isinstance(kind, Table):
+                walk(kind.cls, sub, f"{opener}[{sub}]\n", False)
+
+    for decl in scene_decls(specs):
+        items = items_kind(decl.cls)
+        if items is not None:
+            walk(items.cls, decl.name, f"[[{decl.name}]]\n", True)
+        else:
+            walk(decl.cls, decl.name, f"[{decl.name}]\n", False)
+    found += [DocTable(title, cls, None) for title, cls in shared.items()]
+    return found
+
+
+def reference_rows(text: str) -> dict[str, dict[str, list[str]]]:
+    """The reference's tables as heading -> key -> [type, default, allowed, description]."""
+    tables: dict[str, dict[str, list[str]]] = {}
+    for part in text.split("\n### ")[1:]:
+        heading, _, body = part.partition("\n")
+        rows = {}
+        for line in body.splitlines():
+            if line.startswith("| `"):
+                key, *cells = line[2:-2].split(" | ", 4)
+                rows[key.strip("`")] = cells
+        heading = heading.strip()
+        tables[heading[1:-1] if heading.startswith("`[") else heading] = rows
+    return tables
+
+
+def _plain(value: object) -> object:
+    """A settings value as TOML reads it (tuples as lists, tables as dicts)."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    return value
+
+
+REFERENCE = reference_markdown()
+ROWS = reference_rows(REFERENCE)
+KEYS = [(t, f) for t in documented_tables() for f in spec_fields(t.cls)]
+# The generated reference shows a Tables default that is not empty as Python's repr (the
+# schema's toml_literal knows no dataclasses): noisefx.schema.reference._default_text, not
+# a file these tests may change; reported. strict: the mark must go when it is fixed.
+REPR_DEFAULT = pytest.mark.xfail(strict=True, reason="reference shows a Python repr, not TOML")
+BROKEN = {("[particles]", "emitters")}
+
+
+def test_reference_documents_every_table_of_the_schema_and_no_other() -> None:
+    """The headings are exactly the schema's tables (the shared noise table once), each with
+    exactly its class's keys, in declaration order."""
+    tables = documented_tables()
+    assert [t.title for t in tables] == list(ROWS)
+    for t in tables:
+        assert list(ROWS[t.title]) == [f.name for f in spec_fields(t.cls)], t.title
+    assert REFERENCE.count("### `noise` sub-table of a pass") == 1
+
+
+@pytest.mark.parametrize("table, field", [
+    pytest.param(t, f, id=f"{t.title}.{f.name}",
+                 marks=[REPR_DEFAULT] if (t.title, f.name) in BROKEN else [])
+    for t, f in KEYS])
+def test_reference_row_states_the_key_as_the_schema_does(table: DocTable,
+                                                         field: dataclasses.Field) -> None:
+    """Each key's row: its kind's type name, what its kind allows, its doc, and its default -
+    "required", the field's own default text, "none", or a TOML literal that reads back as
+    the declared default and, written into a scene, changes nothing of what the scene parses
+    to (the documented default is the one a scene gets)."""
+    spec = field.metadata["spec"]
+    kind = spec.kind
+    type_name, default, allowed, doc = ROWS[table.title][field.name]
+    assert (type_name, doc) == (kind.type_name, spec.doc)
+    if isinstance(kind, Tables):
+        assert allowed == f"see `[[{table.title.strip('[]')}.{field.name}]]`"
+    elif isinstance(kind, Table) and not kind.doc_title:
+        assert allowed.startswith(f"see `[{table.title.strip('[]')}.{field.name}]`")
+    else:
+        assert allowed == kind.range_text()
+    if spec.required or spec.default_doc or spec.default is None:
+        expected = ("required" if spec.required else spec.default_doc or "none")
+        assert default == expected
+        return
+    if isinstance(kind, Table) and default == "the table's defaults":
+        default = "`{}`"
+    assert default.startswith("`") and default.endswith("`"), default
+    literal = default[1:-1]
+    if isinstance(kind, Table):
+        written = tomllib.loads(f"x = {literal}")["x"]
+        assert {**_plain(kind.cls()), **written} == _plain(kind.default)
+    else:
+        assert tomllib.loads(f"x = {literal}")["x"] == _plain(spec.default)
+    if table.opener is None:
+        return                  # the shared table: each pass's own defaults are in its row
+    source = paths.ASSETS_ROOT / "scenes" / "reference_test.toml"
+    base = parse_scene(table.opener, source)
+    assert parse_scene(f"{table.opener}{field.name} = {literal}\n", source) == base
+
+
+def test_reference_rows_are_read_back_whole() -> None:
+    """The row reader splits real rows into exactly four cells after the key (a reader that
+    dropped or merged cells would make the row checks vacuous)."""
+    rows = reference_rows(REFERENCE)
+    assert sum(len(r) for r in rows.values()) == len(KEYS)
+    assert rows["[render]"]["size"] == ["array of 2 ints", "`[640, 360]`", "each 16..8192",
+                                        "image width and height in pixels"]
+    assert rows["[[camera.path]]"]["time"][1] == "required"
+    assert rows["[[camera.path]]"]["fov"][1] == "`camera.fov`"
 
 
 def test_reference_lists_every_section_of_scene_config() -> None:
