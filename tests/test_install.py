@@ -1,10 +1,13 @@
-"""A non-editable install carries its shaders, scenes and images (glsl/ and assets/ ship)."""
+"""A non-editable install carries its shaders, scenes and images (glsl/ and assets/ ship), and
+the wheel holds exactly the package noisefx (from app/, glsl/ and assets/) and its metadata."""
 
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 from tests.scenes import ROOT, read_png
@@ -35,3 +38,46 @@ def test_non_editable_install_captures_from_elsewhere(tmp_path: Path) -> None:
                          cwd=work, timeout=120)
     assert run.returncode == 0, run.stderr
     assert read_png(work / "frames/frame_00000.png").shape == (36, 64, 3)
+
+
+def _tracked(folder: str) -> list[str]:
+    """The files under ``folder`` of the checkout (git's list where there is one, so stray
+    build or editor files do not count), as paths relative to it."""
+    base = ROOT / folder
+    listed = subprocess.run(["git", "ls-files", "-z", folder], cwd=ROOT, capture_output=True)
+    if listed.returncode == 0 and listed.stdout:
+        names = [n for n in listed.stdout.decode().split("\0") if n]
+        return sorted(str(Path(n).relative_to(folder)) for n in names)
+    return sorted(str(p.relative_to(base)) for p in base.rglob("*")
+                  if p.is_file() and "__pycache__" not in p.parts)
+
+
+def test_wheel_holds_exactly_the_package_its_shaders_and_assets(tmp_path: Path) -> None:
+    """The wheel (pip wheel, no build isolation) has only ``noisefx/`` and its
+    ``noisefx-*.dist-info/`` at the top (no ``app/``, ``tests/`` or ``tools/``), and under
+    ``noisefx/`` exactly every module of app/, every shader of glsl/ (as noisefx/glsl) and
+    every asset of assets/ (as noisefx/assets); the console script is declared."""
+    build = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
+         "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300,
+        cwd=tmp_path)
+    assert build.returncode == 0, build.stderr
+    wheels = list(tmp_path.glob("noisefx-*.whl"))
+    assert len(wheels) == 1, wheels
+    with zipfile.ZipFile(wheels[0]) as wheel:
+        names = [n for n in wheel.namelist() if not n.endswith("/")]
+        info = [n for n in names if n.split("/", 1)[0].endswith(".dist-info")]
+        entry_points = wheel.read(next(n for n in info if n.endswith("/entry_points.txt")))
+    tops = {n.split("/", 1)[0] for n in names}
+    dist_info = {t for t in tops if t != "noisefx"}
+    assert len(dist_info) == 1 and re.fullmatch(r"noisefx-[^/-]+\.dist-info",
+                                                dist_info.pop()), tops
+    assert "noisefx" in tops and not {"app", "tests", "tools", "glsl", "assets"} & tops
+    expected = {f"noisefx/{p}" for p in _tracked("app") if p.endswith(".py")}
+    expected |= {f"noisefx/glsl/{p}" for p in _tracked("glsl")}
+    expected |= {f"noisefx/assets/{p}" for p in _tracked("assets")}
+    assert len(expected) > 200
+    shipped = {n for n in names if n.startswith("noisefx/")}
+    assert sorted(expected - shipped) == [], "missing from the wheel"
+    assert sorted(shipped - expected) == [], "in the wheel but not in app/, glsl/ or assets/"
+    assert "noisefx = noisefx.cli.main:main" in entry_points.decode()
