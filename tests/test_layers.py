@@ -21,13 +21,11 @@ from tests.scenes import ROOT
 
 grimp = pytest.importorskip("grimp", reason="grimp comes with import-linter (the test extra)")
 
-# Cycles known and reported, each as the sorted modules of one strongly connected component.
-# noisefx.noise.permutation.gradient_block_bytes imports GRAD3/GRAD4 from ref_hash inside the
-# function, while ref_hash imports perm_texture_data from permutation at the top. The same
-# import is the one ignored by the acyclic_siblings contract in pyproject.toml. The test fails
-# when the set changes, so a fixed cycle must leave this list (and a new one cannot join it
-# unseen).
-KNOWN_CYCLES = {("noisefx.noise.permutation", "noisefx.noise.ref_hash")}
+# Cycles known and reported, each as the sorted modules of one strongly connected component:
+# none (the last one, permutation <-> ref_hash through a function-level import of the gradient
+# tables, went when gradient_block_bytes moved beside them). The test fails when the set
+# changes, so a new cycle cannot join it unseen.
+KNOWN_CYCLES: set[tuple[str, ...]] = set()
 
 
 def import_cycles(modules: Iterable[str], imports: Callable[[str], Iterable[str]]
@@ -134,9 +132,8 @@ def test_no_import_cycles_in_noisefx() -> None:
     ``TYPE_CHECKING`` blocks, except the KNOWN_CYCLES (reported)."""
     graph = grimp.build_graph("noisefx", cache_dir=None)
     assert len(graph.modules) > 100 and "noisefx.cli.main" in graph.modules
-    # the known cycle closes through a function-level import: proof the graph holds those
-    assert "noisefx.noise.ref_hash" in graph.find_modules_directly_imported_by(
-        "noisefx.noise.permutation")
+    # that the graph holds imports inside functions and TYPE_CHECKING blocks (so a cycle
+    # closing through one is found) is proved on the probe package below
     found = import_cycles(graph.modules, graph.find_modules_directly_imported_by)
     assert found == KNOWN_CYCLES, f"import cycles: {sorted(found - KNOWN_CYCLES)}; fixed: " \
                                   f"{sorted(KNOWN_CYCLES - found)}"

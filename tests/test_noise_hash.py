@@ -6,12 +6,8 @@ import numpy as np
 import pytest
 
 from noisefx.noise import ref_hash
-from noisefx.noise.permutation import (
-    PERLIN_2002,
-    gradient_block_bytes,
-    perm_texture_data,
-    permutation,
-)
+from noisefx.noise.permutation import PERLIN_2002, perm_texture_data, permutation
+from noisefx.noise.ref_hash import gradient_block_bytes
 from noisefx.noise.registry import NoiseFunction
 
 HASHES = {2: ref_hash.hash2, 3: ref_hash.hash3, 4: ref_hash.hash4}

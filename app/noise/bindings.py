@@ -49,8 +49,9 @@ import numpy as np
 from noisefx.gl.slots import Slots
 from noisefx.noise.origin import OriginSplit
 from noisefx.noise.params import NoiseParams, normalize
-from noisefx.noise.permutation import gradient_block_bytes, perm_texture_data
+from noisefx.noise.permutation import perm_texture_data
 from noisefx.noise.ref_flow import wrap_time
+from noisefx.noise.ref_hash import gradient_block_bytes
 from noisefx.noise.registry import NoiseFunction
 
 OCTAVE_BUFFERS = 16          # distinct NoiseOctaves contents kept as their own buffers

@@ -6,7 +6,6 @@
 * :func:`perm_texture_data` lays a permutation out as the 256x257 R8UI texture ``u_noise_perm``:
   row ``y`` (0..255) holds ``T(x, y) = P[(P[x] + y) & 255]``, row 256 holds ``P`` itself, so
   ``h3 = P[(T(X, Y) + Z) & 255]`` costs two ``texelFetch`` calls.
-* :func:`gradient_block_bytes` packs the ``NoiseGradients`` uniform block (std140).
 """
 
 from __future__ import annotations
@@ -68,14 +67,3 @@ def _texture(seed: int) -> np.ndarray:
 def perm_texture_data(seed: int) -> np.ndarray:
     """``u_noise_perm`` texels, uint8 shape (257, 256): ``[y, x] = T(x, y)``, row 256 = ``P``."""
     return _texture(_check_seed(seed))
-
-
-def gradient_block_bytes() -> bytes:
-    """The ``NoiseGradients`` uniform block (std140): ``vec4 u_noise_grad3[16]`` (w = 0) then
-    ``vec4 u_noise_grad4[32]``, 768 bytes of float32."""
-    from noisefx.noise.ref_hash import GRAD3, GRAD4
-
-    block = np.zeros((48, 4), dtype=np.float32)
-    block[:16, :3] = GRAD3
-    block[16:] = GRAD4
-    return block.tobytes()

@@ -213,3 +213,12 @@ def grad3(h: np.ndarray) -> np.ndarray:
 def grad4(h: np.ndarray) -> np.ndarray:
     """``noise_grad4``: :data:`GRAD4` ``[h & 31]`` -> float64 (N, 4)."""
     return GRAD4[np.asarray(h, dtype=np.int64) & 31]
+
+
+def gradient_block_bytes() -> bytes:
+    """The ``NoiseGradients`` uniform block (std140): ``vec4 u_noise_grad3[16]`` (w = 0) then
+    ``vec4 u_noise_grad4[32]``, 768 bytes of float32."""
+    block = np.zeros((48, 4), dtype=np.float32)
+    block[:16, :3] = GRAD3
+    block[16:] = GRAD4
+    return block.tobytes()
