@@ -615,13 +615,6 @@ def _plain(value: object) -> object:
 REFERENCE = reference_markdown()
 ROWS = reference_rows(REFERENCE)
 KEYS = [(t, f) for t in documented_tables() for f in spec_fields(t.cls)]
-# The generated reference shows a Tables default that is not empty as Python's repr (the
-# schema's toml_literal knows no dataclasses): noisefx.schema.reference._default_text, not
-# a file these tests may change; reported. strict: the mark must go when it is fixed.
-REPR_DEFAULT = pytest.mark.xfail(strict=True, reason="reference shows a Python repr, not TOML")
-BROKEN = {("[particles]", "emitters")}
-
-
 def test_reference_documents_every_table_of_the_schema_and_no_other() -> None:
     """The headings are exactly the schema's tables (the shared noise table once), each with
     exactly its class's keys, in declaration order."""
@@ -633,9 +626,7 @@ def test_reference_documents_every_table_of_the_schema_and_no_other() -> None:
 
 
 @pytest.mark.parametrize("table, field", [
-    pytest.param(t, f, id=f"{t.title}.{f.name}",
-                 marks=[REPR_DEFAULT] if (t.title, f.name) in BROKEN else [])
-    for t, f in KEYS])
+    pytest.param(t, f, id=f"{t.title}.{f.name}") for t, f in KEYS])
 def test_reference_row_states_the_key_as_the_schema_does(table: DocTable,
                                                          field: dataclasses.Field) -> None:
     """Each key's row: its kind's type name, what its kind allows, its doc, and its default -

@@ -12,6 +12,7 @@ Every failure ends as a :class:`SceneError` whose message is one line:
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import difflib
 import math
@@ -124,6 +125,10 @@ def toml_literal(value: object) -> str:
         return repr(value)
     if isinstance(value, (tuple, list)):
         return "[" + ", ".join(toml_literal(v) for v in value) + "]"
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        keys = (f"{f.name} = {toml_literal(getattr(value, f.name))}"
+                for f in dataclasses.fields(value) if getattr(value, f.name) is not None)
+        return "{" + ", ".join(keys) + "}"     # one entry of an array of tables, inline
     return str(value)
 
 
