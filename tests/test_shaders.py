@@ -1,4 +1,5 @@
-"""The GLSL loader: includes, include-once, cycles, defines, #line mapping, driver errors."""
+"""The GLSL loader: includes, include-once, cycles, defines, conditionals around includes, line
+continuation, #line mapping, driver errors."""
 
 from __future__ import annotations
 
@@ -124,6 +125,212 @@ def test_version_rules() -> None:
 def test_bad_define_name() -> None:
     with pytest.raises(ShaderError, match="invalid define"):
         preprocess("m.frag", {"1X": 1}, read=reader({"m.frag": "#version 410\n"}))
+
+
+# -- conditionals around includes (plain strings) -------------------------------------------
+
+LIBS = {f"lib/{k}.glsl": f"{k.upper()}_MARK;\n" for k in "abcd"}
+
+
+def expand(entry: str, defines: dict | None = None, files: dict | None = None):
+    """Preprocess ``entry`` (the text after ``#version``, as m.frag) with LIBS and ``files``."""
+    tree = {**LIBS, "m.frag": "#version 410 core\n" + entry, **(files or {})}
+    return preprocess("m.frag", defines, read=reader(tree))
+
+
+def marks(source: str) -> list[str]:
+    return re.findall(r"\b([A-Z]+)_MARK\b", source)
+
+
+@pytest.mark.parametrize("defines, expected", [({"A": 1}, ["A"]), ({}, ["B"]),
+                                               ({"A": 0}, ["A"])])
+def test_ifdef_includes_only_the_taken_branch(defines, expected) -> None:
+    pre = expand('#ifdef A\n#include "lib/a.glsl"\n#else\n#include "lib/b.glsl"\n#endif\n',
+                 defines)
+    assert marks(pre.source) == expected
+    assert pre.files == ("m.frag", f"lib/{expected[0].lower()}.glsl")
+    assert "// not included (untaken branch): #include" in pre.source
+
+
+@pytest.mark.parametrize("n, expected", [(1, "A"), (2, "B"), (3, "C"), (4, "D")])
+def test_elif_chain_takes_exactly_one_branch(n, expected) -> None:
+    """Only includes are decided by the loader: the lines of every branch stay in the source
+    for the driver, whose preprocessor takes the same branch."""
+    pre = expand('#if N == 1\n#include "lib/a.glsl"\n#elif N == 2\n#include "lib/b.glsl"\n'
+                 '#elif N == 3\n#include "lib/c.glsl"\n#else\n#include "lib/d.glsl"\n#endif\n'
+                 "TEXT_MARK;\n", {"N": n})
+    assert marks(pre.source) == [expected, "TEXT"]
+
+
+def test_nested_conditionals() -> None:
+    text = ('#if X > 1\n#ifndef Y\n#include "lib/a.glsl"\n#else\n#include "lib/b.glsl"\n'
+            '#endif\n#else\n#if 1\n#include "lib/c.glsl"\n#endif\n#endif\n')
+    assert marks(expand(text, {"X": 2}).source) == ["A"]
+    assert marks(expand(text, {"X": 2, "Y": 1}).source) == ["B"]
+    assert marks(expand(text, {"X": 1, "Y": 1}).source) == ["C"]
+
+
+def test_a_dead_branch_is_not_evaluated() -> None:
+    """As in C: inside an untaken group nested #if / #elif expressions are not evaluated (a
+    malformed one is no error there), but their structure still counts."""
+    text = ('#if 0\n#if 1 +\n#include "lib/a.glsl"\n#elif )\n#endif\n#elif UNDEFINED_HERE\n'
+            '#else\n#include "lib/b.glsl"\n#endif\n')
+    with pytest.raises(ShaderError, match="cannot evaluate"):
+        expand(text)                    # the #elif after #if 0 is evaluated: unknown name
+    text = text.replace("#elif UNDEFINED_HERE\n", "")
+    assert marks(expand(text).source) == ["B"]
+
+
+def test_defines_seen_so_far_decide_including_those_of_included_files() -> None:
+    text = ('#include "lib/config.glsl"\n#if MODE == 2 && defined(EXTRA)\n#include "lib/a.glsl"\n'
+            '#endif\n#undef EXTRA\n#ifdef EXTRA\n#include "lib/b.glsl"\n#endif\n'
+            '#if 0\n#define LATE 1\n#endif\n#ifdef LATE\n#include "lib/c.glsl"\n#endif\n')
+    config = "#ifndef MODE\n#define MODE TWO\n#endif\n#define TWO 2\n#define EXTRA\n"
+    files = {"lib/config.glsl": config}
+    assert marks(expand(text, files=files).source) == ["A"]
+    assert marks(expand(text, {"MODE": 3}, files=files).source) == []
+
+
+def test_include_once_across_branches() -> None:
+    """An include in an untaken branch does not count: the file is pasted where a taken branch
+    includes it, once, however many taken branches include it again."""
+    text = ('#ifdef NOPE\n#include "lib/a.glsl"\n#endif\n#ifndef NOPE\n#include "lib/a.glsl"\n'
+            '#endif\n#if 1\n#include "lib/a.glsl"\n#else\n#include "lib/a.glsl"\n#endif\n'
+            '#include "lib/a.glsl"\n')
+    pre = expand(text)
+    assert marks(pre.source) == ["A"] and pre.files == ("m.frag", "lib/a.glsl")
+    lines = pre.source.split("\n")
+    assert lines.index("A_MARK;") > lines.index("#ifndef NOPE")
+
+
+def test_untaken_includes_keep_the_line_numbers() -> None:
+    pre = expand('#ifdef NOPE\n#include "lib/a.glsl"\n#endif\nAFTER_MARK;\n'
+                 '#ifndef NOPE\n#include "lib/b.glsl"\n#endif\nLAST_MARK;\n')
+    seen = interpret_lines(pre.source, pre.files)
+    for mark, line in (("AFTER_MARK", 5), ("LAST_MARK", 9)):
+        file, encoded = seen[mark]
+        assert pre.origin(pre.files.index(file), encoded) == ("m.frag", line)
+
+
+@pytest.mark.parametrize("expr, value", [
+    ("1 + 2 * 3 == 7", 1), ("(1 + 2) * 3 == 9", 1), ("0x10 == 16 && 010 == 8", 1),
+    ("-7 / 2 == -3 && -7 % 2 == -1", 1), ("1 << 4 == 16 && 256 >> 4 == 16", 1),
+    ("!0 && ~0 == -1", 1), ("2 > 1 ? 5 : 6", 1), ("1 ? 0 : 1", 0), ("3 & 5 == 1", 0),
+    ("(3 & 5) == 1 && (3 | 4) == 7 && (3 ^ 1) == 2", 1), ("16u == 16", 1),
+    ("defined A && !defined(B)", 1), ("defined(B) && B > 0", 0), ("defined(B) || A", 1),
+    ("K >= 16 && K <= 16", 1), ("KK == 16", 1),
+])
+def test_if_expressions_evaluate_as_in_c(expr, value) -> None:
+    """C's integer preprocessor arithmetic (division toward zero, && and || short-circuit,
+    so ``defined(B) && B > 0`` needs no B); object-like macros expand recursively."""
+    pre = expand(f'#define KK K\n#if {expr}\n#include "lib/a.glsl"\n#endif\n', {"A": 1, "K": 16})
+    assert marks(pre.source) == (["A"] if value else [])
+
+
+@pytest.mark.parametrize("text, line, message", [
+    ("#endif\n", 2, "#endif without #if"),
+    ("#else\n", 2, "#else without #if"),
+    ("#elif 1\n", 2, "#elif without #if"),
+    ("\n#if 1\n#include \"lib/a.glsl\"\n", 3, "without #endif"),
+    ("#if 1\n#else\n#else\n#endif\n", 4, "#else after #else"),
+    ("#if 0\n#else\n#elif 1\n#endif\n", 4, "#elif after #else"),
+    ("#ifdef\n#endif\n", 2, "needs one name"),
+    ("#ifdef A B\n#endif\n", 2, "needs one name"),
+    ("#if\n#endif\n", 2, "without an expression"),
+    ("#if 1\n#endif 1\n", 3, "takes no expression"),
+    ("#define\n", 2, "malformed #define"),
+])
+def test_malformed_conditionals_name_file_and_line(text, line, message) -> None:
+    with pytest.raises(ShaderError) as err:
+        expand(text)
+    assert (err.value.file, err.value.line) == ("m.frag", line)
+    assert message in str(err.value)
+
+
+def test_a_group_must_close_in_the_file_that_opens_it() -> None:
+    with pytest.raises(ShaderError) as err:
+        expand('#include "lib/open.glsl"\n#endif\n', files={"lib/open.glsl": "\n#ifdef X\n"})
+    assert (err.value.file, err.value.line) == ("lib/open.glsl", 2)
+    assert "without #endif" in str(err.value)
+
+
+@pytest.mark.parametrize("expr, message", [
+    ("1 +", "ends early"), ("(2", "( without )"), ("1 / 0", "division by zero"),
+    ("1.5 > 1", "unexpected"), ("2 ? 1", "? without :"), ("08", "octal"),
+    ("1 2", "unexpected 2"), ("defined(A", "needs its )"), ("EMPTY", "nothing to evaluate"),
+])
+def test_malformed_expressions_name_file_and_line(expr, message) -> None:
+    """A malformed #if / #elif is an error where it is evaluated, include or not."""
+    for text in (f"\n#if {expr}\n#endif\n", f"\n#if 0\n#elif {expr}\n#endif\n"):
+        with pytest.raises(ShaderError) as err:
+            expand(text, {"EMPTY": ""})
+        line = text.split("\n").index(text.split("\n")[-3]) + 2
+        assert (err.value.file, err.value.line) == ("m.frag", line), text
+        assert "cannot evaluate" in str(err.value) and message in str(err.value), str(err.value)
+
+
+@pytest.mark.parametrize("condition, reason", [
+    ("#if UNDEFINED_NAME", "UNDEFINED_NAME is not defined"),
+    ("#if UNDEFINED_NAME == 0", "UNDEFINED_NAME is not defined"),
+    ("#ifdef GL_ARB_gpu_shader5", "driver may define"),
+    ("#if __LINE__ > 1", "driver may define"),
+    ("#if F(1)", "function-like macro"),
+    ("#if SELF", "refers to itself"),
+])
+def test_an_include_under_a_condition_the_loader_cannot_evaluate_is_an_error(
+        condition, reason) -> None:
+    """The include's file:line in the error, and the condition's with the reason."""
+    text = f'#define F(x) x\n#define SELF SELF\n\n{condition}\n#include "lib/a.glsl"\n#endif\n'
+    with pytest.raises(ShaderError) as err:
+        expand(text)
+    assert (err.value.file, err.value.line) == ("m.frag", 6)
+    assert "cannot evaluate" in str(err.value) and "m.frag:5" in str(err.value)
+    assert reason in str(err.value), str(err.value)
+
+
+def test_unknown_conditions_without_includes_pass_through_to_the_driver() -> None:
+    """A condition no include depends on may use names only the driver knows; a #define under
+    it makes that name unknown too (an include depending on it is then an error)."""
+    text = ("#ifdef GL_ARB_gpu_shader5\n#define FAST 1\n#endif\n#if UNDEFINED_NAME\nX_MARK;\n"
+            "#endif\n")
+    pre = expand(text)
+    assert pre.source.split("\n")[2:8] == text.split("\n")[:6]
+    assert marks(pre.source) == ["X"]
+    with pytest.raises(ShaderError, match="FAST is"):
+        expand(text + '#ifdef FAST\n#include "lib/a.glsl"\n#endif\n')
+    # ... unless a known branch decides it anyway
+    assert marks(expand(text + '#if 0 && FAST\n#include "lib/a.glsl"\n#endif\n').source) == ["X"]
+
+
+def test_version_is_known() -> None:
+    pre = expand('#if __VERSION__ >= 410\n#include "lib/a.glsl"\n#endif\n')
+    assert marks(pre.source) == ["A"]
+
+
+def test_error_directive_in_a_taken_branch_names_file_and_line() -> None:
+    text = '\n#ifndef NEEDED\n#error "NEEDED comes from Python"\n#endif\n'
+    with pytest.raises(ShaderError) as err:
+        expand(text)
+    assert (err.value.file, err.value.line) == ("m.frag", 4)
+    assert "NEEDED comes from Python" in str(err.value)
+    assert "#error" in expand(text, {"NEEDED": 1}).source       # untaken: left to the driver
+
+
+def test_directives_inside_block_comments_are_text() -> None:
+    pre = expand('/* an example:\n#include "lib/a.glsl"\n#endif */\n#include "lib/b.glsl"\n')
+    assert marks(pre.source) == ["B"]
+
+
+def test_line_continuations_are_joined_and_keep_line_numbers() -> None:
+    """GLSL 4.10 has no line continuation: the loader joins ``\\`` lines into one and pads
+    blank lines, so the lines after keep their numbers."""
+    pre = expand("#define SUM(a, b) \\\n    ((a) + \\\n     (b))\nAFTER_MARK;\n"
+                 '#if SUM(1, 2) == 3\n#endif\n')
+    lines = pre.source.split("\n")
+    assert "#define SUM(a, b)     ((a) +      (b))" in lines
+    seen = interpret_lines(pre.source, pre.files)
+    file, encoded = seen["AFTER_MARK"]
+    assert pre.origin(pre.files.index(file), encoded) == ("m.frag", 5)
 
 
 # -- with the GPU --------------------------------------------------------------------------
