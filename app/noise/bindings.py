@@ -1,7 +1,9 @@
 """The one owner of the GL state that ``glsl/lib/noise`` programs need.
 
 Any program that includes ``lib/noise`` (the samplers' ``sample.frag``, every render pass) is
-compiled with :meth:`NoiseBindings.defines` and, before each draw, bound with
+compiled with :meth:`NoiseBindings.defines` (which carry :attr:`NoiseBindings.GLSL_DEFINES`, the
+limits the noise GLSL reads: ``NOISE_MAX_OCTAVES``; every pass program also gets those through
+``noisefx.passes.api.LIBRARY_DEFINES``) and, before each draw, bound with
 :meth:`NoiseBindings.bind`, which sets whatever the program declares (members the compiler
 dropped are skipped):
 
@@ -41,6 +43,7 @@ Usage in a render pass (origin = camera in noise units, float64, each frame)::
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from types import MappingProxyType
 from typing import Any
 
 import moderngl
@@ -48,13 +51,15 @@ import numpy as np
 
 from noisefx.gl.slots import Slots
 from noisefx.noise.origin import OriginSplit
-from noisefx.noise.params import NoiseParams, normalize
+from noisefx.noise.params import MAX_OCTAVES, NoiseParams, normalize
 from noisefx.noise.permutation import gradient_block_bytes, perm_texture_data
 from noisefx.noise.ref_flow import wrap_time
 from noisefx.noise.registry import NoiseFunction
 
 OCTAVE_BUFFERS = 16          # distinct NoiseOctaves contents kept as their own buffers
-_OCTAVE_FLOATS = 20          # std140: vec4 weights[4], float lacunarity, float octaves (+pad)
+_OCTAVE_FLOATS = MAX_OCTAVES + 4   # std140: vec4 weights[MAX_OCTAVES / 4], float lacunarity,
+                                   # float octaves (+ pad)
+assert MAX_OCTAVES % 4 == 0, "the NoiseOctaves block packs the weights in vec4s"
 
 
 def noise_params(fn: NoiseFunction, given: Mapping[str, Any], far: bool = False
@@ -74,6 +79,10 @@ def noise_params(fn: NoiseFunction, given: Mapping[str, Any], far: bool = False
 class NoiseBindings:
     """Permutation textures, noise uniform blocks and noise uniforms; see the module."""
 
+    # The limits glsl/lib/noise reads as defines (it checks each with #ifndef ... #error):
+    # Python owns the values.
+    GLSL_DEFINES: Mapping[str, int] = MappingProxyType({"NOISE_MAX_OCTAVES": MAX_OCTAVES})
+
     def __init__(self, ctx: moderngl.Context, slots: Slots | None = None,
                  on_build: Callable[[str, str, Any], None] | None = None) -> None:
         self.ctx = ctx
@@ -89,9 +98,10 @@ class NoiseBindings:
 
     @staticmethod
     def defines(params: NoiseParams, origin: bool = False) -> dict[str, int]:
-        """Defines for compiling a program that includes ``lib/noise``: ``NOISE_HASH`` and,
-        with ``origin``, ``NOISE_ORIGIN`` (the far-origin variant)."""
-        defines = {"NOISE_HASH": int(params.hash)}
+        """Defines for compiling a program that includes ``lib/noise``: the limits
+        (:attr:`GLSL_DEFINES`), ``NOISE_HASH`` and, with ``origin``, ``NOISE_ORIGIN`` (the
+        far-origin variant)."""
+        defines = {**NoiseBindings.GLSL_DEFINES, "NOISE_HASH": int(params.hash)}
         if origin:
             defines["NOISE_ORIGIN"] = 1
         return defines
@@ -124,8 +134,8 @@ class NoiseBindings:
         """A ``NoiseOctaves`` uniform buffer holding ``params``' weights, lacunarity and octave
         count (``size`` bytes: the block size the program reports)."""
         data = np.zeros(max(size // 4, _OCTAVE_FLOATS), dtype=np.float32)
-        data[:16] = params.weights
-        data[16], data[17] = params.lacunarity, params.octaves
+        data[:MAX_OCTAVES] = params.weights
+        data[MAX_OCTAVES], data[MAX_OCTAVES + 1] = params.lacunarity, params.octaves
         content = data.tobytes()
         buf = self._octaves.get(content)
         if buf is not None:
@@ -186,7 +196,7 @@ class NoiseBindings:
     def _bind_origin(self, program: Any, fn: NoiseFunction, p: NoiseParams,
                      split: OriginSplit | None) -> None:
         fractal = "octaves" in fn.params
-        rows = 16 if fractal else 1
+        rows = MAX_OCTAVES if fractal else 1
         cells = np.zeros((rows, 4), dtype=np.int32)
         fracs = np.zeros((rows, 4), dtype=np.float32)
         if split is not None:

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from noisefx.noise.params import MAX_OCTAVES
 from noisefx.noise.ref_hash import PERIOD
 
 SIMPLEX_G = {n: (1.0 - 1.0 / math.sqrt(n + 1.0)) / n for n in (2, 3, 4)}
@@ -137,13 +138,14 @@ def octave_frequencies(lacunarity: float, octaves: int) -> np.ndarray:
 
 
 def origin_split(fn: Any, origin: np.ndarray, hash: int, lacunarity: float = 2.0,
-                 octaves: int = 16) -> OriginSplit:
+                 octaves: int = MAX_OCTAVES) -> OriginSplit:
     """Split a float64 ``origin`` (e.g. ``camera_position / noise_scale``) for function ``fn``.
 
     Single-octave functions get one (cell, remainder); fractal sums one per octave, from
     ``origin * f_i`` in float64 (each octave would otherwise see ``f_i`` times larger numbers);
-    ``octaves`` rows are made (16 covers every octave count). The caller sends the GPU local
-    coordinates ``point - origin`` (small, float32), e.g. camera-relative ones in a render pass.
+    ``octaves`` rows are made (:data:`~noisefx.noise.params.MAX_OCTAVES` covers every count).
+    The caller sends the GPU local coordinates ``point - origin`` (small, float32), e.g.
+    camera-relative ones in a render pass.
     """
     o = np.asarray(origin, dtype=np.float64).reshape(-1)
     if o.shape != (fn.dim,):
@@ -158,7 +160,7 @@ def origin_split(fn: Any, origin: np.ndarray, hash: int, lacunarity: float = 2.0
 
 
 def safe_inputs(fn: Any, points: np.ndarray, origin: np.ndarray, hash: int,
-                lacunarity: float = 2.0, octaves: int = 16) -> SafeInputs:
+                lacunarity: float = 2.0, octaves: int = MAX_OCTAVES) -> SafeInputs:
     """Split ``points`` (float64, possibly huge) into small local coordinates + origin cells
     (:func:`origin_split`, whose checks apply)."""
     part = origin_split(fn, origin, hash, lacunarity, octaves)

@@ -32,7 +32,8 @@ import numpy as np
 from noisefx.noise.ref_hash import DEFAULT_HASH  # pcg; see the module docstring for why
 from noisefx.noise.registry import NoiseFunction
 
-MAX_OCTAVES = 16
+MAX_OCTAVES = 16     # octaves of a fractal sum; the GLSL gets it as NOISE_MAX_OCTAVES (a multiple
+                     # of 4: the NoiseOctaves block packs the weights in vec4s)
 DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)
 DEFAULT_PERIOD = (16, 16, 16)
 COMMON = frozenset({"seed", "hash"})
@@ -44,7 +45,7 @@ def _f32(x: float) -> float:
 
 @dataclass(frozen=True)
 class NoiseParams:
-    """Validated parameters; ``weights`` always has 16 entries (zero-padded)."""
+    """Validated parameters; ``weights`` always has :data:`MAX_OCTAVES` entries (zero-padded)."""
 
     seed: int = 0
     hash: int = DEFAULT_HASH

@@ -39,7 +39,7 @@ __all__ = ["LIBRARY_DEFINES", "BuildContext", "FrameInputs", "GLState", "Pass", 
 
 # Limits and layouts the shared GLSL library reads (glsl/lib/*.glsl checks each with
 # #ifndef ... #error): Python owns the values, every program of a pass gets them as defines.
-LIBRARY_DEFINES: Mapping[str, int] = {**solids.GLSL_DEFINES}
+LIBRARY_DEFINES: Mapping[str, int] = {**solids.GLSL_DEFINES, **NoiseBindings.GLSL_DEFINES}
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ float fire_turbulence(in vec3 p)
 {
     float sum = 0.0;
     float freq = 1.0;
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
         if (float(i) >= u_noise_octaves) break;
         NOISE_OCTAVE_BEGIN(i);
         precise vec3 q = p * freq + NOISE_OCTAVE_OFFSET3(i);

@@ -1,8 +1,8 @@
 // fractal.glsl - turbulence (abs-sum) and fBm (signed sum) of simplex octaves, 3D and 4D.
-// Inputs: vec3/vec4 p; the NoiseOctaves block (lib/noise/octaves.glsl): 16 weights, lacunarity,
+// Inputs: vec3/vec4 p; the NoiseOctaves block (lib/noise/octaves.glsl): weights, lacunarity,
 // fractional octave count.
 // Output: float; turbulence in [0, sum w_i fade_i], fbm in [-sum, +sum] (|w| for negatives).
-// Octave i (0..15) has frequency lacunarity^i (accumulated in float32) and weight
+// Octave i (0 .. NOISE_MAX_OCTAVES - 1, the limit from Python) has frequency lacunarity^i (accumulated in float32) and weight
 // w_i * clamp(octaves - i, 0, 1): octave floor(octaves) fades in with fract(octaves).
 // Constants: none beyond the block (paper section 2: Turbulence3D with FrequencyWeights).
 // Far origins (#define NOISE_ORIGIN): p is local to a far-away origin o; the CPU splits
@@ -21,7 +21,7 @@ float noise_octaves3(in vec3 p, in bool absolute)
 {
     float sum = 0.0;
     float freq = 1.0;
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
         if (float(i) >= u_noise_octaves) break;
         // `precise`: the octave coordinate is one rounded float32 product (no fma fusion)
         NOISE_OCTAVE_BEGIN(i);
@@ -37,7 +37,7 @@ float noise_octaves4(in vec4 p, in bool absolute)
 {
     float sum = 0.0;
     float freq = 1.0;
-    for (int i = 0; i < 16; ++i) {
+    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
         if (float(i) >= u_noise_octaves) break;
         NOISE_OCTAVE_BEGIN(i);
         precise vec4 q = p * freq + NOISE_OCTAVE_OFFSET4(i);
