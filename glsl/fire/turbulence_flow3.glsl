@@ -9,14 +9,7 @@
 float fire_turbulence(in vec3 p)
 {
     float sum = 0.0;
-    float freq = 1.0;
-    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
-        if (float(i) >= u_noise_octaves) break;
-        NOISE_OCTAVE_BEGIN(i);
-        precise vec3 q = p * freq + NOISE_OCTAVE_OFFSET3(i);
-        sum += noise_octave_weight(i) * abs(flow3(q));
-        freq *= u_noise_lacunarity;
-    }
+    NOISE_OCTAVE_SUM(sum, vec3, p, u_noise_octaves, NOISE_OCTAVE_OFFSET3, abs(flow3(q)));
     return sum;
 }
 #endif

@@ -17,34 +17,20 @@
 #include "lib/noise/simplex4d.glsl"
 #include "lib/noise/octaves.glsl"
 
+// octave sums (lib/noise/octaves.glsl's loop): simplex3 / simplex4 or their magnitudes
 float noise_octaves3(in vec3 p, in bool absolute)
 {
     float sum = 0.0;
-    float freq = 1.0;
-    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
-        if (float(i) >= u_noise_octaves) break;
-        // `precise`: the octave coordinate is one rounded float32 product (no fma fusion)
-        NOISE_OCTAVE_BEGIN(i);
-        precise vec3 q = p * freq + NOISE_OCTAVE_OFFSET3(i);
-        float n = simplex3(q);
-        sum += noise_octave_weight(i) * (absolute ? abs(n) : n);
-        freq *= u_noise_lacunarity;
-    }
+    NOISE_OCTAVE_SUM(sum, vec3, p, u_noise_octaves, NOISE_OCTAVE_OFFSET3,
+                     noise_octave_term(simplex3(q), absolute));
     return sum;
 }
 
 float noise_octaves4(in vec4 p, in bool absolute)
 {
     float sum = 0.0;
-    float freq = 1.0;
-    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
-        if (float(i) >= u_noise_octaves) break;
-        NOISE_OCTAVE_BEGIN(i);
-        precise vec4 q = p * freq + NOISE_OCTAVE_OFFSET4(i);
-        float n = simplex4(q);
-        sum += noise_octave_weight(i) * (absolute ? abs(n) : n);
-        freq *= u_noise_lacunarity;
-    }
+    NOISE_OCTAVE_SUM(sum, vec4, p, u_noise_octaves, NOISE_OCTAVE_OFFSET4,
+                     noise_octave_term(simplex4(q), absolute));
     return sum;
 }
 

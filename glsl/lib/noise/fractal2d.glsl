@@ -20,39 +20,23 @@
 #include "lib/noise/simplex2d.glsl"
 #include "lib/noise/octaves.glsl"
 
+// octave sums over c = min(count, u_noise_octaves) octaves (lib/noise/octaves.glsl's loop)
 float noise_octaves2(in vec2 p, in float count, in bool absolute)
 {
     float c = min(count, u_noise_octaves);
     float sum = 0.0;
-    float freq = 1.0;
-    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
-        if (float(i) >= c) break;
-        // `precise`: the octave coordinate is one rounded float32 product (no fma fusion)
-        NOISE_OCTAVE_BEGIN(i);
-        precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
-        float n = simplex2(q);
-        sum += noise_octave_weight(i, c) * (absolute ? abs(n) : n);
-        freq *= u_noise_lacunarity;
-    }
+    NOISE_OCTAVE_SUM(sum, vec2, p, c, NOISE_OCTAVE_OFFSET2,
+                     noise_octave_term(simplex2(q), absolute));
     return sum;
 }
 
+// ... and with the gradient: d/dp n(p * f_i) = f_i * grad n (noise_octave_term's vec3 form)
 vec3 noise_octaves2_grad(in vec2 p, in float count, in bool absolute)
 {
     float c = min(count, u_noise_octaves);
     vec3 sum = vec3(0.0);
-    float freq = 1.0;
-    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
-        if (float(i) >= c) break;
-        NOISE_OCTAVE_BEGIN(i);
-        precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
-        vec3 n = simplex2_grad(q);
-        // |n| and sign(n) * grad n (sign(0) = 0: zero value, zero gradient)
-        if (absolute) n *= sign(n.x);
-        // d/dp n(p * f_i) = f_i * grad n
-        sum += noise_octave_weight(i, c) * vec3(n.x, n.yz * freq);
-        freq *= u_noise_lacunarity;
-    }
+    NOISE_OCTAVE_SUM(sum, vec2, p, c, NOISE_OCTAVE_OFFSET2,
+                     noise_octave_term(simplex2_grad(q), freq, absolute));
     return sum;
 }
 

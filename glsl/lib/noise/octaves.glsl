@@ -1,5 +1,7 @@
 // octaves.glsl - what every fractal sum shares: the NoiseOctaves block, the per-octave far-origin
-// uniforms and the octave weights (lib/noise/fractal.glsl: 3D/4D, lib/noise/fractal2d.glsl: 2D).
+// uniforms, the octave weights and the octave loop itself (NOISE_OCTAVE_SUM; used by
+// lib/noise/fractal.glsl: 3D/4D simplex, lib/noise/fractal2d.glsl: 2D simplex with gradients,
+// lib/noise/flow_turbulence.glsl: 3D flow noise).
 // Inputs: the NoiseOctaves block (NOISE_MAX_OCTAVES weights, lacunarity, fractional octave
 // count; bound by app/noise/bindings.py) and, with NOISE_ORIGIN, u_noise_octave_cell /
 // u_noise_octave_frac.
@@ -7,7 +9,7 @@
 // 4, given as a define by NoiseBindings.defines and to every pass program by
 // noisefx.passes.api.LIBRARY_DEFINES); nothing here may repeat it.
 // Output: noise_octave_weight(i[, count]) = w_i * clamp(count - i, 0, 1) (count defaults to
-// u_noise_octaves): octave floor(count) fades in with fract(count).
+// u_noise_octaves): octave floor(count) fades in with fract(count); NOISE_OCTAVE_SUM (below).
 // Far origins (#define NOISE_ORIGIN): the CPU splits origin * f_i in float64 into a lattice cell
 // (u_noise_octave_cell[i]) and a small remainder (u_noise_octave_frac[i]) (app/noise/origin.py);
 // NOISE_OCTAVE_BEGIN(i) puts the cell into the hash offset (noise_cell_offset: expand it only
@@ -49,5 +51,37 @@ float noise_octave_weight(in int i, in float count)
 
 // weight of octave i for the block's count u_noise_octaves
 float noise_octave_weight(in int i) { return noise_octave_weight(i, u_noise_octaves); }
+
+// An octave's term: the noise value n, or |n| for turbulence (absolute).
+float noise_octave_term(in float n, in bool absolute) { return absolute ? abs(n) : n; }
+
+// An octave's term with its gradient: n = (value, d/dp) of the noise at p * f_i ->
+// (value, f_i d/dp) (chain rule); for turbulence |value| and sign(value) d/dp (sign(0) = 0:
+// zero value, zero gradient, where |n| has its kink).
+vec3 noise_octave_term(in vec3 n, in float freq, in bool absolute)
+{
+    if (absolute) n *= sign(n.x);
+    return vec3(n.x, n.yz * freq);
+}
+
+// The octave loop, the one copy every fractal sum uses:
+//   SUM += noise_octave_weight(i, COUNT) * (TERM)   for i = 0, 1, ... while i < COUNT
+// (at most NOISE_MAX_OCTAVES). In TERM, `q` is octave i's coordinate, of type T: P * f_i plus the
+// far-origin remainder OFFSET(i) (NOISE_OCTAVE_OFFSET2/3/4), `precise`: one rounded float32
+// product and sum, no fma fusion, so the float64 twin (ref_fractal.octave_sum) rounds it the same
+// way; `freq` is f_i = lacunarity^i, accumulated in float32 (f_0 = 1). NOISE_OCTAVE_BEGIN(i)
+// puts the octave's far-origin cell into the hash first. COUNT (a variable or uniform) is read
+// every octave; SUM must not be named i, q or freq.
+#define NOISE_OCTAVE_SUM(SUM, T, P, COUNT, OFFSET, TERM)                                      \
+    {                                                                                         \
+        float freq = 1.0;                                                                     \
+        for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {                                         \
+            if (float(i) >= (COUNT)) break;                                                   \
+            NOISE_OCTAVE_BEGIN(i);                                                            \
+            precise T q = (P) * freq + OFFSET(i);                                             \
+            SUM += noise_octave_weight(i, COUNT) * (TERM);                                    \
+            freq *= u_noise_lacunarity;                                                       \
+        }                                                                                     \
+    }
 
 #endif  // NOISE_OCTAVES_GLSL
