@@ -280,3 +280,38 @@ def _float64_truth(name: str, world: np.ndarray, given: dict) -> np.ndarray:
     return octave_sum(world, get("simplex3").twin, seed=p.seed, hash=p.hash, weights=p.weights,
                       lacunarity=p.lacunarity, octaves=p.octaves, absolute=fn.unsigned,
                       octave_point=lambda q, f: q * f)
+
+
+# -- the limits the noise GLSL reads ------------------------------------------------------------
+
+
+def test_the_octave_limit_is_pythons() -> None:
+    """NOISE_MAX_OCTAVES = params.MAX_OCTAVES in every noise program's defines and in every
+    pass program's (LIBRARY_DEFINES); the GLSL has no default of its own: without the define
+    the loader stops at lib/noise/octaves.glsl's #error (file:line), and no octave file's code
+    writes the number."""
+    import re
+
+    from noisefx.gl.shaders import ShaderError
+    from noisefx.noise.params import MAX_OCTAVES, NoiseParams
+    from noisefx.passes.api import LIBRARY_DEFINES
+
+    defines = NoiseBindings.defines(NoiseParams(), origin=True)
+    assert defines["NOISE_MAX_OCTAVES"] == MAX_OCTAVES == LIBRARY_DEFINES["NOISE_MAX_OCTAVES"]
+    entry = {"m.frag": '#version 410 core\n#include "lib/noise/fractal.glsl"\n'}
+
+    def read(path: str) -> str:
+        return entry[path] if path in entry else (GLSL_ROOT / path).read_text(encoding="utf-8")
+
+    without = {k: v for k, v in defines.items() if k != "NOISE_MAX_OCTAVES"}
+    with pytest.raises(ShaderError, match="NOISE_MAX_OCTAVES comes from") as err:
+        preprocess("m.frag", without, read=read)
+    lines = (GLSL_ROOT / "lib/noise/octaves.glsl").read_text().split("\n")
+    assert err.value.file == "lib/noise/octaves.glsl"
+    assert lines[err.value.line - 1].startswith("#error")
+    assert "u_noise_weights[NOISE_MAX_OCTAVES / 4]" in preprocess("m.frag", defines,
+                                                                  read=read).source
+    for name in ("octaves", "fractal", "fractal2d", "flow_turbulence"):
+        text = (GLSL_ROOT / f"lib/noise/{name}.glsl").read_text()
+        code = "\n".join(line.split("//")[0] for line in text.split("\n"))
+        assert not re.search(rf"\b{MAX_OCTAVES}\b", code), name

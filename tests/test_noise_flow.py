@@ -1,4 +1,5 @@
-"""Flow noise (rotating gradients, Perlin & Neyret 2001): twin, GPU, time wrapping, bounds.
+"""Flow noise (rotating gradients, Perlin & Neyret 2001): twin, GPU, time wrapping, bounds; its
+turbulence flow_turbulence3 (the fire's flow variant).
 
 Tolerances and why:
 * GPU vs twin <= 2e-5: float32 evaluation on float32-exact points (see test_noise_perlin.py),
@@ -9,6 +10,11 @@ Tolerances and why:
 * Twin time periodicity <= FLOW_MAX_RATE * ulp(t + 256 k): the shifted time rounds once in
   float64 (e.g. 6e-10 at t = 3e6 s); the wrap itself (fmod) is exact.
 * Lipschitz bounds from ref_flow (derived there, recomputed here) - exact for the float64 twin.
+* flow_turbulence3 GPU vs twin <= TURB_TOL = 2e-5 on float32-exact points, as the simplex sums
+  (test_noise_fractal.py): the twin rounds every octave coordinate p * f_i to float32 as the
+  GPU's ``precise`` product does and gets the same float32 time, so what remains is each
+  octave's float32 flow3 error (measured 0.8e-6 .. 1.3e-6 above) times w_i: measured
+  <= 1.3e-6 with the five default weights, <= 2.3e-6 with 16 unit weights (sums up to ~5).
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from test_noise_perlin import cell_sup, dx_sup_terms, f32, random_points, sample
 from noisefx.noise import ref_flow, ref_hash, ref_perlin
 
 GPU_TOL = 2e-5
+TURB_TOL = 2e-5
 BACKENDS = (1, 2, 3)
 FUNCS = ("flow2", "flow3")
 DIM = {"flow2": 2, "flow3": 3}
@@ -227,3 +234,69 @@ def test_extreme_inputs_huge_negative_and_edge_times(ctx, backend: int) -> None:
             gpu = sampler(ctx).evaluate(name, pts, hash=backend, time=sent)
             assert np.all(np.isfinite(ref)) and np.all(np.isfinite(gpu))
             assert np.abs(gpu - ref).max() <= GPU_TOL, (name, t)
+
+
+# -- flow_turbulence3: the octave sum of |flow3| ------------------------------------------------
+
+TURBULENCE_SETTINGS = [
+    {"time": 1.75},
+    {"time": 200.123, "lacunarity": 2.13, "weights": [0.5**i for i in range(16)]},
+    {"time": 3.0, "octaves": 3.4, "weights": [1.0, -0.7, 0.3, 0.2, 0.1]},
+    {"time": 77.7, "weights": [1.0] * 16},
+    {"time": 9.0, "octaves": 0.0},
+]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("params", TURBULENCE_SETTINGS,
+                         ids=["default", "lac2.13-16oct", "frac-neg", "16x1", "0oct"])
+def test_flow_turbulence3_gpu_matches_twin(ctx, backend: int, params: dict) -> None:
+    from noisefx.noise import reference
+
+    pts = random_points(50_000, 3, 1000.0)
+    gpu = sampler(ctx).evaluate("flow_turbulence3", pts, hash=backend, **params)
+    ref = reference.evaluate("flow_turbulence3", pts, hash=backend, **params)
+    print(f"hash {backend} {params}: max |GPU - twin| {np.abs(gpu - ref).max():.3g}")
+    assert np.all(np.isfinite(gpu))
+    if min(params.get("weights", [0.0])) >= 0.0:      # an abs-sum: >= 0 unless a weight is not
+        assert np.all(gpu >= 0.0)
+    assert np.abs(gpu - ref).max() <= TURB_TOL
+
+
+def test_flow_turbulence3_is_the_weighted_sum_of_flow3_magnitudes() -> None:
+    """One weight: |flow3| exactly; lacunarity 2 (exact in float32) with float32-exact points:
+    sum_i w_i |flow3(2^i p)| at the one time, to float64 rounding of the sum (1e-12)."""
+    pts = random_points(5000, 3, 100.0)
+    one = ref_flow.flow_turbulence3(pts, hash=2, time=5.5, weights=[1.0])
+    assert np.array_equal(one, np.abs(ref_flow.flow3(pts, hash=2, time=5.5)))
+    w = [1.0, 0.5, 0.25, 0.125]
+    expect = sum(wi * np.abs(ref_flow.flow3(pts * 2.0**i, hash=2, time=5.5))
+                 for i, wi in enumerate(w))
+    got = ref_flow.flow_turbulence3(pts, hash=2, time=5.5, weights=w)
+    assert np.abs(got - expect).max() <= 1e-12
+
+
+def test_flow_turbulence3_takes_one_time_per_point() -> None:
+    """Per-point times (the fire's twin at several frames at once) give each point the value
+    of its own time, bit for bit."""
+    pts = random_points(3000, 3, 50.0)
+    times = np.repeat([0.25, 17.5, 200.0], 1000)
+    got = ref_flow.flow_turbulence3(pts, hash=3, time=times)
+    for t in (0.25, 17.5, 200.0):
+        at = times == t
+        assert np.array_equal(got[at], ref_flow.flow_turbulence3(pts[at], hash=3, time=t))
+
+
+@pytest.mark.parametrize("backend, period", [(1, 256.0), (2, 289.0)])
+def test_flow_turbulence3_far_origin_is_the_local_field(ctx, backend: int, period: float) -> None:
+    """The far-origin path per octave on the cube lattice: an origin of whole lattice periods
+    (|o| ~ 1e6, lacunarity 2 keeps every octave's origin a whole number of periods) gives the
+    field at the local points, within TURB_TOL of the twin there."""
+    from noisefx.noise import reference
+
+    origin = np.array([1000.0, -3000.0, 77.0]) * period
+    local = random_points(20_000, 3, 100.0)
+    gpu = sampler(ctx).evaluate("flow_turbulence3", local + origin, origin=origin, hash=backend,
+                                time=5.5)
+    ref = reference.evaluate("flow_turbulence3", local, hash=backend, time=5.5)
+    assert np.abs(gpu - ref).max() <= TURB_TOL

@@ -1,4 +1,5 @@
-"""Float64 twins of ``glsl/lib/noise/flow.glsl``: flow noise (Perlin & Neyret 2001).
+"""Float64 twins of ``glsl/lib/noise/flow.glsl`` (flow noise, Perlin & Neyret 2001) and
+``glsl/lib/noise/flow_turbulence.glsl`` (its turbulence, :func:`flow_turbulence3`).
 
 Improved Perlin noise (quintic fade, same lattice and hashes as :mod:`noisefx.noise.ref_perlin`)
 whose gradient at every lattice point rotates with time at its own rate:
@@ -29,16 +30,24 @@ Time: the twin wraps ``time`` itself (mod 256 in double, exact: every rate is a 
 turns per 256 s, so ``n(t) == n(t mod 256)``). The GPU gets float32 ``u_noise_time``; the CPU
 must send :func:`wrap_time` ``(t)`` - float32 keeps 1.5e-5 s steps below 256, whereas raw float32
 time at t = 1 week (604800 s) has 0.0625 s steps and consecutive 60 fps frames would collapse.
+
+Turbulence (:func:`flow_turbulence3`): ``sum_i w_i fade_i |flow3(p f_i)|`` over the NoiseOctaves
+parameters, every octave at the same time (the octaves' gradients turn at their lattice points'
+rates, not f_i times faster), through :func:`noisefx.noise.ref_fractal.octave_sum`: each octave
+coordinate ``p f_i`` rounded to float32 as the GPU's ``precise`` product, ``f_i`` accumulated in
+float32. Range [0, sum_i |w_i| fade_i]. The fire's "flow_turbulence3" variant is this function.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from noisefx.noise import ref_hash
+from noisefx.noise.params import DEFAULT_WEIGHTS
+from noisefx.noise.ref_fractal import FRACTAL_PARAMS, octave_sum
 from noisefx.noise.ref_hash import DEFAULT_HASH
 from noisefx.noise.ref_perlin import as_points, fade5, lattice_blend, lattice_cell, lerp, wrap32
 from noisefx.noise.registry import NoiseFunction
@@ -196,6 +205,31 @@ def flow3_grad(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
     return FLOW3_SCALE * np.column_stack([value, grad])
 
 
+def flow3_at(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+             time: float | np.ndarray = 0.0) -> np.ndarray:
+    """:func:`flow3` with ``time`` one per point (or one for all: then :func:`flow3` itself;
+    per point the same values wherever the times are equal, see :func:`flow_turns_at`)."""
+    if np.ndim(time) == 0:
+        return flow3(points, seed, hash, float(time))
+    times = np.asarray(time, dtype=np.float64)
+    return FLOW3_SCALE * _flow(points, 3,
+                               lambda c: flow_grad3_at(ref_hash.hash3(c, seed, hash), times))
+
+
+def flow_turbulence3(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+                     time: float | np.ndarray = 0.0,
+                     weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
+                     octaves: float | None = None) -> np.ndarray:
+    """Abs-sum turbulence of 3D flow noise at points (N, 3) and ``time`` seconds (one for all,
+    or one per point) -> (N,) in [0, sum w]: ``sum_i w_i fade_i |flow3(p f_i, time)|`` (the
+    GLSL ``flow_turbulence3``; octaves as :func:`noisefx.noise.ref_fractal.octave_sum`)."""
+    def octave(q: np.ndarray, seed: int, hash: int) -> np.ndarray:
+        return flow3_at(q, seed, hash, time)
+
+    return octave_sum(points, octave, seed=seed, hash=hash, weights=weights,
+                      lacunarity=lacunarity, octaves=octaves, absolute=True)
+
+
 ENTRIES: list[NoiseFunction] = [
     NoiseFunction("flow2", 2, 1, "lib/noise/flow.glsl", "flow2(p)", flow2, frozenset({"time"}),
                   doc="2D flow noise: Perlin gradients rotating with time (wrap_time!), |n| <= 1",
@@ -208,4 +242,8 @@ ENTRIES: list[NoiseFunction] = [
                   doc="flow3 and its analytic gradient (value, dx, dy, dz); "
                       "flow3_grad_at(p, time, shift) in GLSL",
                   lattice="cube"),
+    NoiseFunction("flow_turbulence3", 3, 1, "lib/noise/flow_turbulence.glsl",
+                  "flow_turbulence3(p)", flow_turbulence3, FRACTAL_PARAMS | {"time"},
+                  doc="sum of weighted |flow3| octaves at one time (the fire's flow variant)",
+                  lattice="cube", unsigned=True),
 ]
