@@ -149,7 +149,9 @@ def test_ifdef_includes_only_the_taken_branch(defines, expected) -> None:
                  defines)
     assert marks(pre.source) == expected
     assert pre.files == ("m.frag", f"lib/{expected[0].lower()}.glsl")
-    assert "// not included (untaken branch): #include" in pre.source
+    untaken = "b" if expected == ["A"] else "a"
+    assert f"// not included (untaken branch): lib/{untaken}.glsl" in pre.source
+    assert "#include" not in pre.source         # moderngl would resolve it, even in a comment
 
 
 @pytest.mark.parametrize("n, expected", [(1, "A"), (2, "B"), (3, "C"), (4, "D")])

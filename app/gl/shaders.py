@@ -10,8 +10,9 @@ Preprocessing is plain string work (testable without a GPU):
   ``#include`` lines are followed: the loader evaluates them with the defines it knows (the
   injected ones and the ``#define`` / ``#undef`` lines of the branches taken so far, in source
   order, as the driver's preprocessor will see them) and pastes an include only in a taken
-  branch; an include in an untaken branch becomes a comment and does not count for
-  include-once. Everything else passes through unchanged (the driver evaluates the same
+  branch; an include in an untaken branch becomes a comment naming the file (without the
+  ``#include`` text, which moderngl would try to resolve even in a comment) and does not count
+  for include-once. Everything else passes through unchanged (the driver evaluates the same
   conditionals again). An unbalanced ``#if`` / ``#endif``, an ``#elif`` / ``#else`` after
   ``#else``, a malformed expression and an ``#error`` in a taken branch are a
   :class:`ShaderError` naming ``file:line``; so is an include whose branch depends on what the
@@ -171,7 +172,9 @@ def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
                               name, number, text)
         state = branches.state
         if state is _DEAD:
-            out.append(f"// not included (untaken branch): {text.strip()}")
+            # no '#include "..."' text left behind: moderngl pastes its own includes for that
+            # pattern anywhere in a source, comments too
+            out.append(f"// not included (untaken branch): {match.group(1)}")
             return
         if state is not _LIVE:
             raise ShaderError(f"#include inside a condition the loader cannot evaluate "
