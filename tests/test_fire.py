@@ -6,10 +6,12 @@ determinism, the noise variants, what gets built, and bad inputs.
 Scenes are built in-process as parsed documents (no files but the bad-input ones) over a black
 background without a sky, so the linear HDR target holds exactly what the fire adds: with
 premultiplied blending over black, the HDR pixel is the march's radiance ``L``. The HDR target is
-RGBA16F and is read back as float16 (row 0 = the bottom row, as ``gl_FragCoord``); each pixel's
-ray is built from the host's camera-relative inverse view-projection through the pixel centre,
-as the rasterizer interpolates the unit box's back face. Renders are 160x90; every tolerance was
-measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values are in the docstrings.
+RGBA16F and is read back as float16 (``tests.frames.read_hdr``: row 0 = the bottom row, as
+``gl_FragCoord``); each pixel's ray is built from the host's camera-relative inverse
+view-projection through the pixel centre (``tests.frames.pixel_rays``, in the same bottom-up
+order), as the rasterizer interpolates the unit box's back face. Renders are 160x90; every
+tolerance was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values are in the
+docstrings.
 """
 
 from __future__ import annotations
@@ -25,14 +27,21 @@ import pytest
 from PIL import Image
 
 from noisefx.effects.fire import reference
+from noisefx.effects.fire.fire import ENTRY, turbulence_define
 from noisefx.effects.fire.profile import load_profile
+from noisefx.effects.fire.settings import OLD_VARIANTS, VARIANTS
+from noisefx.gl.shaders import ShaderError, preprocess
+from noisefx.noise.registry import get
+from noisefx.passes.api import LIBRARY_DEFINES
 from noisefx.passes.camera import CameraState
 from noisefx.passes.transform import rotation_matrix
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document, parse_scene
+from noisefx.scene.overrides import apply_sets
 from noisefx.schema.kinds import SceneError
-from tests.scenes import expect_scene_error, hosted
+from tests.frames import hosted, pixel_rays, read_hdr
+from tests.scenes import expect_scene_error
 
 SIZE = (160, 90)
 FPS = 30.0
@@ -82,13 +91,6 @@ def fire_pass(host: SceneHost) -> Any:
     return next(p for spec, p, _ in host.passes if spec.name == "fire")
 
 
-def read_hdr(host: SceneHost) -> np.ndarray:
-    """The HDR target's RGB as float64 (h, w, 3), row 0 = the bottom row."""
-    w, h = host.size
-    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
-    return hdr[..., :3].astype(np.float64)
-
-
 @dataclass
 class Shot:
     """One frame: HDR radiance and window depth (both bottom row first), the camera."""
@@ -115,24 +117,6 @@ def mean_brightness(hdr: np.ndarray) -> float:
 
 # ---------------------------------------------------------------------------------------------
 # the twin: rays, jitter, occluder distances, units
-
-
-def pixel_rays(host: SceneHost, cam: CameraState) -> tuple[np.ndarray, np.ndarray]:
-    """Unit world directions (h*w, 3) through every pixel centre (row 0 = bottom) and the
-    camera forward, from the host's camera-relative view-projection (float64 inverse)."""
-    frame = host.inputs(0, 0.0, cam)
-    inv = np.linalg.inv(frame.view_projection_relative.astype(np.float64))
-    w, h = host.size
-    ys, xs = np.mgrid[0:h, 0:w]
-    ndc = np.stack([(xs + 0.5) / w * 2.0 - 1.0, (ys + 0.5) / h * 2.0 - 1.0,
-                    np.full(xs.shape, 0.5), np.ones(xs.shape)], axis=-1).reshape(-1, 4)
-    p = ndc @ inv                                       # pyrr: row vectors
-    d = p[:, :3] / p[:, 3:4]
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
-    forward /= np.linalg.norm(forward)
-    assert (d @ forward > 0.0).all()                    # in front of the camera
-    return d, forward
 
 
 def ign(size: tuple[int, int], shift: float = 0.0, dtype: Any = np.float64) -> np.ndarray:
@@ -181,21 +165,24 @@ def twin_unit(host: SceneHost, cfg: SceneConfig, index: int = 0, **over: Any
 
 def twin_march(host: SceneHost, cfg: SceneConfig, shot: Shot, *, index: int = 0,
                turbulence: bool = False, occluded: bool = False, jitter: bool | None = None,
-               alpha: bool = False, turbulence_shift: float = 0.0, **over: Any) -> Any:
-    """(L (h, w, 3), usable (h, w)) of the reference for every pixel of ``shot`` (with
-    ``alpha``: (L, alpha (h, w), usable)): the host's rays, the IGN jitter when ``jitter``
-    (default ``fire.jitter``), the occluder distance from the depth buffer when ``occluded``,
-    the pass's float64 turbulence twin (plus ``turbulence_shift``) when ``turbulence``.
-    ``usable`` drops the pixels whose jitter sits at its fract wrap."""
+               alpha: bool = False, turbulence_shift: float = 0.0, frame: int = 0,
+               **over: Any) -> Any:
+    """(L (h, w, 3), usable (h, w)) of the reference for every pixel of ``shot`` (frame
+    ``frame``; with ``alpha``: (L, alpha (h, w), usable)): the host's rays, the IGN jitter when
+    ``jitter`` (default ``fire.jitter``), the occluder distance from the depth buffer when
+    ``occluded``, the pass's float64 turbulence twin at the frame's time (plus
+    ``turbulence_shift``) when ``turbulence``. ``usable`` drops the pixels whose jitter sits at
+    its fract wrap."""
     w, h = host.size
     dirs, forward = pixel_rays(host, shot.camera)
+    assert (dirs @ forward > 0.0).all()                 # every pixel's ray: in front
     origins = np.broadcast_to(np.asarray(shot.camera.position, dtype=np.float64), dirs.shape)
     jittered = cfg.fire.jitter if jitter is None else jitter
     j, usable = jitter_of(host.size) if jittered else (0.5, np.ones(w * h, bool))
     s_occ = occluder_distance(host, shot, dirs, forward) if occluded else None
     turb = None
     if turbulence:
-        p, t = fire_pass(host), host.clock.time(0)
+        p, t = fire_pass(host), host.clock.time(frame)
 
         def turb(points: np.ndarray) -> np.ndarray:
             return p.turbulence_at(points, index, t) + turbulence_shift
@@ -445,12 +432,12 @@ def frame_change(ctx, cfg: SceneConfig, index: int) -> float:
     return float(np.abs(b - a).mean())
 
 
-@pytest.mark.parametrize("variant", ["simplex4", "flow3", "simplex3"])
+@pytest.mark.parametrize("variant", VARIANTS)
 def test_a_million_seconds_animates_like_time_zero(ctx, variant: str) -> None:
     """Frame 3e7 at 30 fps is t = 1e6 s: consecutive frames still differ, and by about as much
     as frames 0 and 1 (within a factor 3): the noise time and the rise scroll go through the
     float64 far-origin split, not a float32 that would freeze or jump. (Measured change ratio
-    t = 1e6 / t = 0: simplex4 0.80, flow3 1.46, simplex3 0.93.)"""
+    t = 1e6 / t = 0: turbulence4 0.80, flow_turbulence3 1.46, turbulence3 0.93.)"""
     cfg = config(fire={"variant": variant, "jitter": True})
     start = frame_change(ctx, cfg, 0)
     late = frame_change(ctx, cfg, 30_000_000)
@@ -582,37 +569,81 @@ def test_a_frozen_fire_changes_only_with_animated_jitter(ctx, animate: bool) -> 
 # 8. noise variants
 
 
-def variant_render(ctx, variant: str) -> tuple[np.ndarray, Any]:
+# the noise files each variant's function needs (fractal.glsl holds both simplex sums)
+SIMPLEX_SUMS = {"lib/noise/fractal.glsl", "lib/noise/simplex3d.glsl", "lib/noise/simplex4d.glsl"}
+OWN_NOISE = {"turbulence4": SIMPLEX_SUMS, "turbulence3": SIMPLEX_SUMS,
+             "flow_turbulence3": {"lib/noise/flow_turbulence.glsl", "lib/noise/flow.glsl"}}
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_each_variant_builds_one_program_with_only_its_noise(ctx, variant: str) -> None:
+    """fire.variant names the turbulence's registered noise function; the one fire program
+    (glsl/fire/fire.frag) pastes that function's include and no other variant's noise files,
+    and only the flow variant has flow noise's clock u_noise_time."""
     cfg = config(fire={"variant": variant, "jitter": True})
     with hosted(ctx, cfg) as host:
         hdr = shoot(host, 9).hdr
-        program = fire_pass(host).program
-        members = {name for name in program}
-        fire_programs = [b.name for b in host.built() if b.kind == "program"
-                         and "fire/" in b.name]
-    return hdr, (members, fire_programs)
+        fire = fire_pass(host)
+        members = set(fire.program)
+        programs = [b.name for b in host.built() if b.kind == "program" and "fire/" in b.name]
+    assert fire.fn is get(variant) and np.isfinite(hdr).all() and mean_brightness(hdr) > 1e-3
+    assert programs == ["fire/fire.vert+fire/fire.frag"], programs
+    files = set(preprocess(ENTRY, {**LIBRARY_DEFINES, **fire.defines}).files)
+    assert get(variant).include in files
+    others = set().union(*(OWN_NOISE[v] for v in VARIANTS if v != variant)) - OWN_NOISE[variant]
+    assert files & others == set(), files & others
+    assert ("u_noise_time" in members) is (variant == "flow_turbulence3")
 
 
-def test_variants_compile_render_and_differ(ctx) -> None:
-    """flow3 and simplex3 compile and render finite images that differ from simplex4's; only
-    the chosen variant's noise is compiled: flow noise's clock u_noise_time exists in the flow3
-    program only, and each scene builds one fire program. (Measured mean |difference| to
-    simplex4: flow3 2.3e-3, simplex3 3.6e-3, against a mean of 5e-3. Before be8098d flow3
-    and simplex3 did not compile: the loader's include-once ignored the #if around their
-    includes.)"""
-    images, members = {}, {}
-    for variant in ("simplex4", "flow3", "simplex3"):
-        images[variant], (members[variant], programs) = variant_render(ctx, variant)
-        assert np.isfinite(images[variant]).all()
-        assert mean_brightness(images[variant]) > 1e-3
-        assert len(programs) == 1, programs
-    for variant in ("flow3", "simplex3"):
-        diff = float(np.abs(images[variant] - images["simplex4"]).mean())
-        print(f"{variant}: mean |diff| to simplex4 {diff:.2e}")
-        assert diff > 0.05 * mean_brightness(images["simplex4"])
-    assert "u_noise_time" in members["flow3"]
-    assert "u_noise_time" not in members["simplex4"]
-    assert "u_noise_time" not in members["simplex3"]
+def test_the_fire_entry_needs_its_turbulence_define() -> None:
+    """Without FIRE_<NAME> the entry stops at its #error (the loader names fire/fire.frag and
+    the line); with each variant's define it preprocesses."""
+    lines = (Path(__file__).parents[1] / "glsl" / ENTRY).read_text().split("\n")
+    with pytest.raises(ShaderError) as err:
+        preprocess(ENTRY, {**LIBRARY_DEFINES, "NOISE_HASH": 3})
+    assert err.value.file == ENTRY and lines[err.value.line - 1].startswith("#error")
+    for variant in VARIANTS:
+        preprocess(ENTRY, {**LIBRARY_DEFINES, "NOISE_HASH": 3, turbulence_define(variant): 1})
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_each_variant_matches_the_reference_march(ctx, variant: str) -> None:
+    """The default turbulence (five octaves, roughness 0.7, jitter) of every variant at frame
+    9 (t = 0.3 s): every pixel equals the float64 march with that variant's registered twin
+    (FirePass.turbulence_at: turbulence4 with t speed as w, flow_turbulence3 with t speed as
+    its clock, turbulence3) within REL |L| + ABS, as the other turbulent march tests: the
+    float16 storage dominates, the GPU's float32 noise differs by ~1e-6 (~1e-6 relative in the
+    lookup height after roughness 0.7). (Measured err/tol: turbulence4 0.473, flow_turbulence3
+    0.469, turbulence3 0.466.)"""
+    cfg = config(fire={"variant": variant, "jitter": True})
+    with hosted(ctx, cfg) as host:
+        shot = shoot(host, 9)
+        twin, usable = twin_march(host, cfg, shot, turbulence=True, frame=9)
+    ratio, worst = twin_error(shot.hdr, twin, usable)
+    lit = int((twin.max(-1) > 1e-3).sum())
+    print(f"{variant}: {lit} lit px, max |err| {worst:.2e}, err/tol {ratio:.3f}")
+    assert lit > 300
+    assert ratio <= 1.0
+
+
+@pytest.mark.parametrize("old, new", OLD_VARIANTS)
+def test_old_variant_names_load_as_the_new_and_render_the_same(ctx, old: str, new: str) -> None:
+    """A scene written with an old name (simplex4, flow3, simplex3) loads, in the file and
+    through --set, as the registry name, and renders bit-identically (lights included)."""
+    unit = {**UNIT, "light": 1.0}
+    cfg = config(fire={"variant": old, "jitter": True}, units=[unit])
+    assert cfg.fire.variant == new
+    assert apply_sets(config(), [f"fire.variant={old}"]).fire.variant == new
+    with hosted(ctx, cfg) as host:
+        a = shoot(host, 5).hdr
+        lights_old = fire_pass(host).lights(host.inputs(5, host.clock.time(5),
+                                                        host.camera_at(host.clock.time(5))))
+    with hosted(ctx, config(fire={"variant": new, "jitter": True}, units=[unit])) as host:
+        b = shoot(host, 5).hdr
+        lights_new = fire_pass(host).lights(host.inputs(5, host.clock.time(5),
+                                                        host.camera_at(host.clock.time(5))))
+    assert a.max() > 0.0 and np.array_equal(a, b)
+    assert lights_old == lights_new and len(lights_old) == 1
 
 
 # ---------------------------------------------------------------------------------------------
@@ -681,6 +712,7 @@ def test_bad_profiles_are_scene_errors(tmp_path: Path, name: str, write, reason:
 
 @pytest.mark.parametrize("text, key", [
     ('[fire]\nvariant = "perlin4"\n', "fire.variant"),
+    ('[fire]\nvariant = "flow3d"\n', "fire.variant"),
     ("[fire]\nsteps = 0\n", "fire.steps"),
     ("[fire]\nsteps = 5000\n", "fire.steps"),
     ("[fire]\n" + "[[fire.units]]\n" * 33, "fire.units"),

@@ -8,9 +8,9 @@
 // s_end)], its sample at a_k + j len_k (j: the ray's jitter, 0.5 without). FIRE_ADAPTIVE: s_end
 // stops at the occluder, so the last segment ends on its surface, shortened; otherwise the
 // march stops at the first sample behind it (the sample's banding). Out: premultiplied
-// (L, 1 - T) in linear HDR. Twin: app/passes/fire/reference.py.
-// Included by one entry per variant (fire/simplex4.frag, flow3.frag, simplex3.frag) after its
-// fire_turbulence(p) (fire/turbulence_*.glsl), so only the chosen noise is compiled.
+// (L, 1 - T) in linear HDR. Twin: app/effects/fire/reference.py.
+// Included by fire/fire.frag after the fire_turbulence(p) it picks, so only the chosen noise is
+// compiled.
 #include "lib/depth.glsl"
 
 in vec3 v_rel;
@@ -19,7 +19,7 @@ out vec4 f_color;
 uniform sampler2D u_depth_copy;
 uniform sampler2D u_profile;        // RGBA32F, linear colour + density, row 0 = the base
 uniform sampler2D u_occupancy;      // R32F, nearest: 0 where no lookup can be dense
-                                    // (app/passes/fire/occupancy.py)
+                                    // (app/effects/fire/occupancy.py)
 uniform vec3 u_forward;             // camera forward (camera-relative, unit)
 uniform mat3 u_rotation;            // local -> world
 uniform vec3 u_origin_local;        // R^T (camera - base) / H (float64 on the CPU)

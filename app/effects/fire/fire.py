@@ -2,22 +2,23 @@
 may be inside) and its fragment shader marches the view ray through the revolved flame
 profile, offset by turbulence, integrating emission-absorption (``glsl/fire/march.glsl``).
 
-Only the chosen variant's noise is compiled (one fragment entry per variant,
-``glsl/fire/<variant>.frag``), and jitter, adaptive stepping
-and the additive mode are ``#define``s. Noise is evaluated at camera-relative points through
-the far-origin path: per unit the CPU splits ``(camera - rise t axis) / scale`` (and
-``t speed`` as w) in float64, so t = 1e6 s animates as smoothly as t = 0. Units draw back to
-front (by the distance of their centres; overlapping units composite in that order, an
-approximation a single joint march would avoid). Each unit with ``light > 0`` also emits a
-flickering point light (:meth:`lights`): its colour is the profile's mean, its strength the
-turbulence twin at the unit's centre.
+The turbulence is the registered noise function ``fire.variant`` names (turbulence4,
+flow_turbulence3 or turbulence3); one fragment entry, ``glsl/fire/fire.frag``, includes only
+that function's noise (the define ``FIRE_<NAME>``), and jitter, adaptive stepping and the
+additive mode are ``#define``s. Noise is evaluated at camera-relative points through the
+far-origin path: per unit the CPU splits ``(camera - rise t axis) / scale`` (and ``t speed`` as
+w of the 4D noise) in float64, so t = 1e6 s animates as smoothly as t = 0; flow noise's clock
+is ``t speed``, wrapped in float64. Units draw back to front (by the distance of their
+centres; overlapping units composite in that order, an approximation a single joint march
+would avoid). Each unit with ``light > 0`` also emits a flickering point light
+(:meth:`lights`): its colour is the profile's mean, its strength a turbulence twin at the
+unit's centre.
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import moderngl
@@ -26,17 +27,23 @@ import numpy as np
 from noisefx.effects.fire.half import HalfResolution
 from noisefx.effects.fire.occupancy import occupancy, radius_bound
 from noisefx.effects.fire.profile import load_profile, profile_stats
-from noisefx.effects.fire.settings import VARIANTS, FireSettings, FireUnit
+from noisefx.effects.fire.settings import FireSettings, FireUnit
 from noisefx.noise.origin import origin_split
 from noisefx.noise.params import twin_kwargs
-from noisefx.noise.ref_flow import wrap_time
-from noisefx.noise.registry import get
+from noisefx.noise.ref_flow import wrap_time, wrap_times
+from noisefx.noise.registry import NoiseFunction, get
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, set_uniforms
 from noisefx.passes.lights import PointLight
 from noisefx.passes.transform import cube_corners, rotation_matrix
 
 FLICKER_SAMPLES = 64     # times averaged for the turbulence mean the flicker is relative to
 LIGHT_HEIGHT = 0.35      # the light sits this far up the unit (unit heights)
+ENTRY = "fire/fire.frag"
+
+
+def turbulence_define(name: str) -> str:
+    """The define that makes ``glsl/fire/fire.frag`` use the noise function ``name``."""
+    return f"FIRE_{name.upper()}"
 
 
 class FirePass:
@@ -45,13 +52,8 @@ class FirePass:
     def __init__(self, build: BuildContext, settings: FireSettings) -> None:
         s = self.settings = settings
         self.noise = build.noise
-        self.variant = VARIANTS.index(s.variant)
-        base = "turbulence4" if self.variant == 0 else "turbulence3"
-        self.params = s.noise.params(build.seed)     # weights etc.; the variant's base noise
-        self.fn = get(base)
-        if self.variant == 1:       # flow noise sits on the cube lattice
-            self.fn = SimpleNamespace(name="fire_flow3", dim=3, params=self.fn.params,
-                                      lattice="cube")
+        self.fn: NoiseFunction = get(s.variant)       # the turbulence (a registered function)
+        self.params = s.noise.params(build.seed)     # weights, lacunarity, octaves, hash, seed
         self.units = list(s.drawn)
         self.state = GLState(depth_test=False, depth_write=False, cull="front",
                              blend="premultiplied")
@@ -59,13 +61,13 @@ class FirePass:
         if not self.units:
             return                  # intensity 0 or no unit with a size: build nothing
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
-                                   **build.depth.define}
+                                   **build.depth.define, turbulence_define(self.fn.name): 1}
         for key, on in (("FIRE_JITTER", s.jitter), ("FIRE_ADAPTIVE", s.adaptive),
                         ("FIRE_ADDITIVE", s.integration == "additive")):
             if on:
                 defines[key] = 1
-        self.program = build.program(vertex="fire/fire.vert",
-                                     fragment=f"fire/{s.variant}.frag", defines=defines)
+        self.defines = defines          # what the fire's program is compiled with
+        self.program = build.program(vertex="fire/fire.vert", fragment=ENTRY, defines=defines)
         self.half = HalfResolution(build) if s.resolution == "half" else None
         self.vbo = build.res.buffer("fire/cube", cube_corners().tobytes())
         self.vao = build.res.vertex_array("fire/box", self.program,
@@ -121,33 +123,45 @@ class FirePass:
 
     def split(self, frame: FrameInputs, index: int) -> Any:
         """The far-origin split of unit ``index``'s noise: (camera - rise t axis) / scale,
-        then t speed as w for the 4D variant (all float64)."""
+        then t speed as w for the 4D noise (all float64)."""
         s, unit = self.settings, self.units[index]
         t = self._noise_time(unit, frame.time)
         axis = self.rotations[index][:, 1]
         origin = (frame.camera_position - s.rise * t * axis) / s.noise.scale
-        if self.variant == 0:
+        if self.fn.dim == 4:
             origin = np.concatenate([origin, [t * s.speed]])
         return origin_split(self.fn, origin, self.params.hash, self.params.lacunarity)
 
-    def turbulence_at(self, points: np.ndarray, unit_index: int, t: Any) -> np.ndarray:
+    def turbulence_at(self, points: np.ndarray, unit_index: int, t: Any,
+                      fn: NoiseFunction | None = None) -> np.ndarray:
         """The float64 twin of the GPU turbulence at world ``points`` (N, 3) for a unit at
-        scene time ``t`` (a float, or one per point; exact for the simplex variants; the flow
-        variant's light uses the 4D one)."""
+        scene time ``t`` (a float, or one per point): ``fn`` (default the pass's function)
+        at (point - rise t axis) / scale, with t speed as w for the 4D noise, or as the
+        clock of flow noise (wrapped in float64 and rounded to float32, as the GPU is sent
+        it). Exact up to the GPU's float32 noise arithmetic (far-origin split: ~1e-6)."""
+        fn = self.fn if fn is None else fn
         s, unit = self.settings, self.units[unit_index]
         pts = np.asarray(points, dtype=np.float64)
         tt = np.broadcast_to(self._noise_time(unit, np.asarray(t, dtype=np.float64)),
                              (len(pts),))[:, None]
         axis = self.rotations[unit_index][:, 1]
         p = (pts - s.rise * tt * axis) / s.noise.scale
-        name = "turbulence3" if self.variant == 2 else "turbulence4"
-        fn = get(name)
-        if name == "turbulence4":
+        kwargs = twin_kwargs(fn, self.params)
+        if fn.dim == 4:
             p = np.concatenate([p, tt * s.speed], axis=1)
-        return fn.twin(p, **twin_kwargs(fn, self.params))
+        if "time" in fn.params:
+            kwargs["time"] = wrap_times(tt[:, 0] * s.speed).astype(np.float32).astype(np.float64)
+        return fn.twin(p, **kwargs)
+
+    def light_turbulence(self, points: np.ndarray, unit_index: int, t: Any) -> np.ndarray:
+        """What the point lights flicker with: :meth:`turbulence_at`, except that the flow
+        variant's lights follow turbulence4 (4D simplex, time as w), as they did before flow
+        turbulence had a float64 twin, so existing flow scenes light exactly as before."""
+        fn = get("turbulence4") if "time" in self.fn.params else self.fn
+        return self.turbulence_at(points, unit_index, t, fn)
 
     def _flicker_mean(self) -> float:
-        """The turbulence's mean (the flicker's 1.0): over FLICKER_SAMPLES seeded points
+        """The light turbulence's mean (the flicker's 1.0): over FLICKER_SAMPLES seeded points
         spread over 16 lattice units and 100 s (a spatial mean too, so a frozen fire, speed
         = rise = 0, still has a sensible one)."""
         if not self.units:
@@ -155,7 +169,7 @@ class FirePass:
         rng = np.random.default_rng(12345)
         pts = rng.uniform(-8.0, 8.0, (FLICKER_SAMPLES, 3)) * self.settings.noise.scale
         times = rng.uniform(0.0, 100.0, FLICKER_SAMPLES)
-        return max(float(np.mean(self.turbulence_at(pts, 0, times))), 1e-6)
+        return max(float(np.mean(self.light_turbulence(pts, 0, times))), 1e-6)
 
     # -- per frame -----------------------------------------------------------------------------
 
@@ -166,7 +180,7 @@ class FirePass:
             if unit.light <= 0.0:
                 continue
             centre = self._axis_point(i, LIGHT_HEIGHT)
-            n = float(self.turbulence_at(centre[None, :], i, frame.time)[0])
+            n = float(self.light_turbulence(centre[None, :], i, frame.time)[0])
             flicker = max(0.0, 1.0 + s.flicker * (n / self.flicker_mean - 1.0))
             power = s.intensity * unit.intensity * unit.light * unit.size ** 2 * flicker
             color = tuple(c * power for c in self.colors[unit.profile_path])
@@ -221,8 +235,8 @@ class FirePass:
             "u_intensity": s.intensity * unit.intensity,
         })
         self.noise.bind(prog, self.fn, self.params, self.split(frame, i))
-        if self.variant == 1 and prog.get("u_noise_time", None) is not None:
-            prog["u_noise_time"].value = wrap_time(t * s.speed)
+        if "time" in self.fn.params and prog.get("u_noise_time", None) is not None:
+            prog["u_noise_time"].value = wrap_time(t * s.speed)     # flow noise's clock
         self.vao.render(moderngl.TRIANGLES)
 
     def counters(self) -> dict[str, float]:

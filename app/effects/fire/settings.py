@@ -31,9 +31,31 @@ Vec3 = tuple[float, float, float]
 POINT = Vec(3, Float(-1e7, 1e7))
 MAX_UNITS = 32
 MAX_STEPS = 4096.0
-VARIANTS = ("simplex4", "flow3", "simplex3")
+# fire.variant: the registered noise function of the turbulence (noisefx.noise.registry) ...
+VARIANTS = ("turbulence4", "flow_turbulence3", "turbulence3")
+# ... and the names it had before (still accepted, stored as the new name: same render)
+OLD_VARIANTS = (("simplex4", "turbulence4"), ("flow3", "flow_turbulence3"),
+                ("simplex3", "turbulence3"))
 DEFAULT_PROFILE = "fire/flame.png"
 FIRE_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)     # the NVIDIA sample's five weights
+
+
+@dataclass(frozen=True)
+class Variant(Choice):
+    """One of ``values``, or an old name of one (``old``: (old, new) pairs), stored as the
+    new name."""
+
+    old: tuple[tuple[str, str], ...] = ()
+
+    def range_text(self) -> str:
+        olds = ", ".join(f'"{a}" = "{b}"' for a, b in self.old)
+        return super().range_text() + (f" (old names: {olds})" if olds else "")
+
+    def coerce(self, value: object, ctx: Any) -> str:
+        renamed = dict(self.old)
+        if isinstance(value, str) and value in renamed:
+            return renamed[value]
+        return super().coerce(value, ctx)
 
 
 @dataclass(frozen=True)
@@ -121,9 +143,12 @@ class FireSettings:
                              "it, as the NVIDIA sample)")
     intensity: float = setting(1.0, Float(0.0, 1e4), "emission scale of every unit "
                                "(0 draws nothing)")
-    variant: str = setting("simplex4", Choice(VARIANTS),
-                           "noise of the turbulence: 4D simplex with time as w, 3D flow "
-                           "noise (rotating gradients) or 3D simplex scrolled by `rise`")
+    variant: str = setting("turbulence4", Variant(VARIANTS, OLD_VARIANTS),
+                           "the turbulence's noise function (the noise library's names): "
+                           "`turbulence4`, 4D simplex with time (x `speed`) as w; "
+                           "`flow_turbulence3`, 3D flow noise (rotating gradients, `speed` "
+                           "its clock); `turbulence3`, 3D simplex; all scrolled up by `rise` "
+                           "(an old name loads as its new one)")
     resolution: str = setting("full", Choice(("full", "half")),
                               "march every pixel, or a quarter of them (half width and "
                               "height) upsampled with depth-aware weights: ~4x faster")
