@@ -142,8 +142,9 @@ def test_release_drops_the_objects_and_later_binds_remake_them(ctx) -> None:
 
 def test_defines() -> None:
     p = noise_params(get("simplex3"), {"hash": 2})
-    assert NoiseBindings.defines(p) == {"NOISE_HASH": 2}
-    assert NoiseBindings.defines(p, origin=True) == {"NOISE_HASH": 2, "NOISE_ORIGIN": 1}
+    limits = dict(NoiseBindings.GLSL_DEFINES)      # NOISE_MAX_OCTAVES: test_the_octave_limit...
+    assert NoiseBindings.defines(p) == {**limits, "NOISE_HASH": 2}
+    assert NoiseBindings.defines(p, origin=True) == {**limits, "NOISE_HASH": 2, "NOISE_ORIGIN": 1}
 
 
 # -- origin split ------------------------------------------------------------------------------
