@@ -58,6 +58,7 @@ class FirePass:
         self.state = GLState(depth_test=False, depth_write=False, cull="front",
                              blend="premultiplied")
         self.program = None
+        self.defines: dict[str, int] = {}    # what the fire's program is compiled with
         if not self.units:
             return                  # intensity 0 or no unit with a size: build nothing
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
@@ -66,7 +67,7 @@ class FirePass:
                         ("FIRE_ADDITIVE", s.integration == "additive")):
             if on:
                 defines[key] = 1
-        self.defines = defines          # what the fire's program is compiled with
+        self.defines = defines
         self.program = build.program(vertex="fire/fire.vert", fragment=ENTRY, defines=defines)
         self.half = HalfResolution(build) if s.resolution == "half" else None
         self.vbo = build.res.buffer("fire/cube", cube_corners().tobytes())
