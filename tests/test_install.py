@@ -76,7 +76,9 @@ def test_wheel_holds_exactly_the_package_its_shaders_and_assets(tmp_path: Path) 
     expected = {f"noisefx/{p}" for p in _tracked("app") if p.endswith(".py")}
     expected |= {f"noisefx/glsl/{p}" for p in _tracked("glsl")}
     expected |= {f"noisefx/assets/{p}" for p in _tracked("assets")}
-    assert len(expected) > 200
+    # the listing is not vacuous: it holds a module, a shader and a scene we know of
+    assert {"noisefx/cli/main.py", "noisefx/glsl/sky/sky.frag",
+            "noisefx/assets/scenes/sky.toml"} <= expected
     shipped = {n for n in names if n.startswith("noisefx/")}
     assert sorted(expected - shipped) == [], "missing from the wheel"
     assert sorted(shipped - expected) == [], "in the wheel but not in app/, glsl/ or assets/"
