@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -13,13 +14,33 @@ from pathlib import Path
 from tests.scenes import ROOT, read_png
 
 
+def source_copy(tmp_path: Path) -> Path:
+    """The checkout's files as a clean clone has them (git's list where there is one), copied
+    to ``tmp_path/src``: builds run there, so a stale ``build/`` folder in the checkout cannot
+    leak old files into the distribution and nothing is written into the checkout."""
+    src = tmp_path / "src"
+    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
+                             "--exclude-standard"], cwd=ROOT, capture_output=True)
+    if listed.returncode == 0 and listed.stdout:
+        names = [n for n in listed.stdout.decode().split("\0") if n]
+    else:
+        skip = {".git", ".venv", "build", "dist", "out"}
+        names = [str(p.relative_to(ROOT)) for p in ROOT.rglob("*") if p.is_file()
+                 and not skip & set(p.relative_to(ROOT).parts)]
+    for name in names:
+        if (ROOT / name).is_file():
+            (src / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, src / name)
+    return src
+
+
 def test_non_editable_install_captures_from_elsewhere(tmp_path: Path) -> None:
     target, work = tmp_path / "site", tmp_path / "elsewhere"
     work.mkdir()
     # a real build of the distribution (no deps: the test venv already has them)
     build = subprocess.run(
         [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-         "--target", str(target), str(ROOT)],
+         "--target", str(target), str(source_copy(tmp_path))],
         capture_output=True, text=True, timeout=300, cwd=work)
     assert build.returncode == 0, build.stderr
     assert (target / "noisefx/glsl/sky/sky.frag").is_file()
@@ -44,7 +65,8 @@ def _tracked(folder: str) -> list[str]:
     """The files under ``folder`` of the checkout (git's list where there is one, so stray
     build or editor files do not count), as paths relative to it."""
     base = ROOT / folder
-    listed = subprocess.run(["git", "ls-files", "-z", folder], cwd=ROOT, capture_output=True)
+    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
+                             "--exclude-standard", folder], cwd=ROOT, capture_output=True)
     if listed.returncode == 0 and listed.stdout:
         names = [n for n in listed.stdout.decode().split("\0") if n]
         return sorted(str(Path(n).relative_to(folder)) for n in names)
@@ -59,7 +81,8 @@ def test_wheel_holds_exactly_the_package_its_shaders_and_assets(tmp_path: Path) 
     every asset of assets/ (as noisefx/assets); the console script is declared."""
     build = subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
-         "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300,
+         "-w", str(tmp_path), str(source_copy(tmp_path))], capture_output=True, text=True,
+        timeout=300,
         cwd=tmp_path)
     assert build.returncode == 0, build.stderr
     wheels = list(tmp_path.glob("noisefx-*.whl"))
