@@ -211,7 +211,7 @@ def test_reference_documents_the_table() -> None:
 
 
 def test_defines_uniforms_and_finest_frequency() -> None:
-    assert vx.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3}
+    assert vx.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "VORTEX_MAX_OCTAVES": 4}
     off = dataclasses.replace(S, enabled=False)
     assert vx.vortex_defines(off)["VORTEX"] == 0
     assert vx.vortex_defines(dataclasses.replace(S, amplitude=0.0))["VORTEX"] == 0

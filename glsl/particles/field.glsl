@@ -3,9 +3,11 @@
 //   u = drift + vortex (curl noise, divergence-free, ramped at solids; particles/vortex.glsl)
 //       + grid fluid (trilinear, frozen over the step; particles/fluid_sample.glsl, only with
 //       PARTICLES_FLUID)
-// VORTEX_BAKED: vortex + fluid from a grid baked once per step (app/passes/particles/
-// vortex_bake.py); beyond its box the edge values continue. Both files are included unconditionally (the loader's include-once ignores #if); what a
+// VORTEX_BAKED: vortex + fluid from a grid baked once per step
+// (app/effects/particles/vortex_bake.py); beyond its box the edge values continue.
+// Both files are included unconditionally (the loader's include-once ignores #if); what a
 // scene does not use is switched off by its defines and folded away by the compiler.
+// Twin: app/effects/particles/field.py.
 #ifndef PARTICLES_FIELD_GLSL
 #define PARTICLES_FIELD_GLSL
 

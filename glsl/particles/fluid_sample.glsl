@@ -1,6 +1,6 @@
 // particles/fluid_sample.glsl - the grid fluid's velocity (and temperature) at a point, for
 // any stage (the particles' transform-feedback step samples it per particle).
-// Uniforms: FluidGrid.bind(program) (app/passes/particles/fluid.py): u_fluid_velocity = the
+// Uniforms: FluidGrid.bind(program) (app/effects/particles/fluid.py): u_fluid_velocity = the
 // state texture (RGBA32F, cells + 1 texels per axis, GL_LINEAR: u, v, w of the staggered
 // faces, temperature of the cells; see particles/fluid/grid.glsl), u_fluid_lo (the box's
 // lower corner), u_fluid_inv_h (1 / cell size), u_fluid_cells, u_fluid_ambient.

@@ -2,6 +2,11 @@
 // Point sprites of the current particle state: camera-relative position (simulation coordinates
 // + origin - camera, the offset computed in float64 on the CPU), size from distance, colour
 // from the emitter's and the smoke colour by age / life. Unborn particles are not drawn.
+// Input: the step's state buffer (pos_age, vel_life; the generation skipped). Output: gl_Position,
+// gl_PointSize in [1, 64] px, v_color (linear HDR). MAX_EMITTERS comes from Python
+// (noisefx.effects.particles.limits, through particles/emitters.glsl).
+#include "particles/emitters.glsl"
+
 layout(location = 0) in vec4 in_pos_age;
 layout(location = 1) in vec4 in_vel_life;
 
@@ -10,17 +15,13 @@ uniform vec3 u_offset;              // origin - camera
 uniform float u_size_px;            // sprite diameter (metres) * focal length (px)
 uniform vec3 u_smoke;
 uniform float u_brightness;
-uniform int u_emitter_count;
-uniform int u_emitter_first[8];
-uniform vec3 u_emitter_color[8];
+uniform vec3 u_emitter_color[MAX_EMITTERS];
 
 out vec3 v_color;
 
 void main()
 {
-    int k = 0;
-    for (int e = 1; e < 8; ++e)
-        if (e < u_emitter_count && gl_VertexID >= u_emitter_first[e]) k = e;
+    int k = particle_emitter(gl_VertexID);
     float age = in_pos_age.w;
     float life = max(in_vel_life.w, 1e-6);
     vec3 rel = in_pos_age.xyz + u_offset;

@@ -7,14 +7,28 @@
 //    A state that turns NaN/Inf during the step goes back to that same spawn (gen + 1 once).
 // 2. Advance by the time lived in this step, T = min(u_dt, age), in n substeps,
 //    n = clamp(ceil(|u(x, t0)| T / u_cfl_length), 1, u_max_substeps) (speed * h * finest
-//    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (0 Euler, 1 RK2 midpoint,
-//    2 RK4) through particles_field(x, dt_offset).
+//    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (PARTICLES_EULER,
+//    PARTICLES_RK2 midpoint or PARTICLES_RK4) through particles_field(x, dt_offset).
 // 3. After every substep: inside a solid (occluders_sdf < 0) -> pushed out along the
 //    gradient to the surface (+ PARTICLES_SKIN). The velocity written is the step's
 //    displacement / time lived, so it carries no motion into the solid either.
-// Twin: app/passes/particles/twin.py (the same step in float64 numpy).
+// Constants: the limits, shape and integrator ids, the skin and the state layout come from
+//   Python (noisefx.effects.particles.limits.GLSL_DEFINES; the in/out records below are its
+//   STATE, checked against it by tests/test_particles_limits.py).
+// Twin: app/effects/particles/step.py (the same step in float64 numpy).
 #include "particles/random.glsl"
+#include "particles/emitters.glsl"
 #include "particles/field.glsl"
+
+#if !defined(PARTICLES_INTEGRATOR) || !defined(PARTICLES_EULER) || !defined(PARTICLES_RK2)
+#error "particles/step.vert: the integrator ids come from noisefx.effects.particles.limits"
+#endif
+#if !defined(PARTICLES_SHAPE_DISK) || !defined(PARTICLES_SHAPE_SPHERE)
+#error "particles/step.vert: the emitter shape ids come from noisefx.effects.particles.limits"
+#endif
+#if !defined(PARTICLES_SKIN) || !defined(PARTICLES_MAX_SUBSTEPS)
+#error "particles/step.vert: the skin and the loop bound come from noisefx.effects.particles"
+#endif
 
 layout(location = 0) in vec4 in_pos_age;
 layout(location = 1) in vec4 in_vel_life;
@@ -24,16 +38,11 @@ out vec4 out_pos_age;
 out vec4 out_vel_life;
 out uint out_gen;
 
-#define MAX_EMITTERS 8
-#define PARTICLES_SKIN 1e-4
-
 uniform float u_dt;                 // this step, clamped
 uniform uint u_seed;
 uniform float u_cfl_length;         // cfl / finest frequency (metres); 0: no substeps
 uniform int u_max_substeps;
-uniform int u_emitter_count;
-uniform int u_emitter_first[MAX_EMITTERS];   // first particle index of each emitter
-uniform int u_emitter_shape[MAX_EMITTERS];   // 0 point, 1 disk, 2 sphere
+uniform int u_emitter_shape[MAX_EMITTERS];   // PARTICLES_SHAPE_POINT, _DISK or _SPHERE
 uniform vec3 u_emitter_center[MAX_EMITTERS]; // simulation coordinates
 uniform vec3 u_emitter_normal[MAX_EMITTERS];
 uniform float u_emitter_radius[MAX_EMITTERS];
@@ -44,14 +53,6 @@ layout(std430) buffer ParticleCounters {
     uint substeps_total;            // substeps beyond the first, summed
 };
 
-int particle_emitter(in int index)
-{
-    int k = 0;
-    for (int e = 1; e < MAX_EMITTERS; ++e)
-        if (e < u_emitter_count && index >= u_emitter_first[e]) k = e;
-    return k;
-}
-
 vec3 spawn_position(in int k, in uint index, in uint gen)
 {
     float a = particles_random(u_seed, index, gen, 0u);
@@ -59,7 +60,7 @@ vec3 spawn_position(in int k, in uint index, in uint gen)
     float c = particles_random(u_seed, index, gen, 2u);
     vec3 centre = u_emitter_center[k];
     float r = u_emitter_radius[k];
-    if (u_emitter_shape[k] == 1) {          // disk: uniform over the area
+    if (u_emitter_shape[k] == PARTICLES_SHAPE_DISK) {     // uniform over the area
         vec3 n = u_emitter_normal[k];
         vec3 t = normalize(abs(n.y) < 0.9 ? cross(n, vec3(0.0, 1.0, 0.0))
                                           : cross(n, vec3(1.0, 0.0, 0.0)));
@@ -67,7 +68,7 @@ vec3 spawn_position(in int k, in uint index, in uint gen)
         float phi = 6.28318530718 * a;
         return centre + r * sqrt(b) * (cos(phi) * t + sin(phi) * s);
     }
-    if (u_emitter_shape[k] == 2) {          // sphere: uniform over the volume
+    if (u_emitter_shape[k] == PARTICLES_SHAPE_SPHERE) {   // uniform over the volume
         float z = 2.0 * a - 1.0;
         float phi = 6.28318530718 * b;
         vec3 dir = vec3(sqrt(max(1.0 - z * z, 0.0)) * vec2(cos(phi), sin(phi)), z);
@@ -79,9 +80,9 @@ vec3 spawn_position(in int k, in uint index, in uint gen)
 // one substep from x at offset t; k1 = the field at (x, t), already evaluated
 vec3 advance(in vec3 x, in float t, in float h, in vec3 k1)
 {
-#if PARTICLES_INTEGRATOR == 0
+#if PARTICLES_INTEGRATOR == PARTICLES_EULER
     return x + h * k1;
-#elif PARTICLES_INTEGRATOR == 1
+#elif PARTICLES_INTEGRATOR == PARTICLES_RK2
     vec3 k2 = particles_field(x + 0.5 * h * k1, t + 0.5 * h);
     return x + h * k2;
 #else
@@ -142,7 +143,7 @@ void main()
                 n = int(clamp(want, 1.0, float(u_max_substeps)));
             }
             float h = lived / float(n);
-            for (int s = 0; s < 64; ++s) {
+            for (int s = 0; s < PARTICLES_MAX_SUBSTEPS; ++s) {
                 if (s >= n) break;
                 float ts = t + float(s) * h;
                 if (s > 0) k1 = particles_field(x, ts);

@@ -10,7 +10,7 @@
 // Potential: octave k (frequency f_k = u_vortex_frequency 2^k per metre, amplitude
 //   a_k = u_vortex_gain 2^-k m/s): psi_c += (a_k / f_k) flow3(x_k) with
 //   x_k = p f_k + u_vortex_frac[k], lattice shifted by VORTEX_SHIFT[3k + c] + u_vortex_cell[k]
-//   (the far-origin split of the origin, app/passes/particles/vortex.py), time =
+//   (the far-origin split of the origin, app/effects/particles/vortex.py), time =
 //   u_vortex_time (flow clock at the step's start, wrapped to [0, 256) in float64 on the CPU)
 //   + u_vortex_speed dt_offset. Jacobian from flow3_grad_at: 3 noise evaluations per octave.
 // Solids (d_i = solid i's signed distance < d0 = u_vortex_ramp): with alpha_i =
@@ -25,7 +25,7 @@
 //   Box and capsule distances are only C1 (Hessian jumps on the planes through a box's edges
 //   and a capsule's segment ends): the tangential velocity may jump across those planes.
 // Constants: VORTEX_SHIFT - arbitrary lattice shifts (octave 0's are curl3's), not multiples of
-//   any hash period. Twin: app/passes/particles/vortex.py (vortex_velocity).
+//   any hash period. Twin: app/effects/particles/vortex.py (vortex_velocity).
 #ifndef PARTICLES_VORTEX_GLSL
 #define PARTICLES_VORTEX_GLSL
 
@@ -33,11 +33,13 @@
 #include "lib/noise/flow.glsl"
 
 #ifndef VORTEX
-#error "define VORTEX 0 or 1 (app.passes.particles.vortex.vortex_defines)"
+#error "define VORTEX 0 or 1 (noisefx.effects.particles.vortex.vortex_defines)"
 #endif
 
 #if VORTEX
-#define VORTEX_MAX_OCTAVES 4
+#ifndef VORTEX_MAX_OCTAVES
+#error "particles/vortex.glsl: VORTEX_MAX_OCTAVES comes from vortex_defines (Python)"
+#endif
 
 uniform float u_vortex_time;        // flow-noise clock at the step's start, [0, 256)
 uniform float u_vortex_speed;       // flow-noise clock seconds per second

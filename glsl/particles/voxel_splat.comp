@@ -27,9 +27,18 @@
 //   touched range + 1/2 voxel, so its lookups reach one voxel beyond, two with rounding).
 // Voxel (i, j, k) spans [i, i+1] x ... in grid coordinates g = (x - u_lo) / u_h, its centre at
 // g = (i, j, k) + 1/2, the texel the march's trilinear lookup puts there.
-// Bindings: storage blocks set by app/passes/particles/voxels.py (Slots); the volume is image
+// Bindings: storage blocks set by app/effects/particles/voxels.py (Slots); the volume is image
 // unit 0, the bricks unit 1, bound just before the dispatches (image units are not
 // Slots-managed).
+// Constants: MAX_EMITTERS and the state's layout (PARTICLES_STATE_WORDS 32-bit words per
+// particle, PARTICLES_STATE_POS_AGE / _VEL_LIFE the words where those fields start) come from
+// Python (noisefx.effects.particles.limits.GLSL_DEFINES): nothing here may repeat them.
+#if !defined(MAX_EMITTERS) || !defined(PARTICLES_STATE_WORDS)
+#error "particles/voxel_splat.comp: the limits come from noisefx.effects.particles.limits"
+#endif
+#if !defined(PARTICLES_STATE_POS_AGE) || !defined(PARTICLES_STATE_VEL_LIFE)
+#error "particles/voxel_splat.comp: the layout comes from noisefx.effects.particles.limits"
+#endif
 
 #define RESOLVE_MARGIN 2
 #define RESOLVE_GROUP uvec3(8u, 8u, 4u)
@@ -50,7 +59,7 @@ layout(std430) buffer VoxelAccum { uint accum[]; };     // u_channels words per 
 layout(std430) buffer VoxelBounds { uint bounds[8]; };  // min voxel xyz, -, max voxel xyz, -
 
 uniform ivec3 u_cells;
-uniform int u_channels;             // distinct emitter colours + 1 (the smoke), <= 9
+uniform int u_channels;             // distinct emitter colours + 1 (the smoke)
 
 // the resolved range: touched voxels +- RESOLVE_MARGIN, in the grid (empty: lo > hi)
 void resolve_range(out ivec3 lo, out ivec3 hi)
@@ -98,7 +107,7 @@ void main()
 layout(rgba32f, binding = 0) uniform writeonly image3D u_volume;
 layout(r8ui, binding = 1) uniform writeonly uimage3D u_bricks;
 uniform float u_sigma_per_unit;     // extinction (1/m) of one fixed-point unit of mass
-uniform vec3 u_channel_color[9];    // linear colour of each channel (the smoke's last)
+uniform vec3 u_channel_color[MAX_EMITTERS + 1];   // linear colour per channel (smoke last)
 
 void main()
 {
@@ -128,16 +137,15 @@ void main()
 
 #else
 
-layout(std430) readonly buffer VoxelState { uint state[]; };   // "4f 4f 1u": 9 words each
+layout(std430) readonly buffer VoxelState { uint state[]; };   // PARTICLES_STATE_WORDS each
+#include "particles/emitters.glsl"
 
 uniform uint u_count;               // particles in the pool
 uniform uint u_row;                 // invocations per row of the 2D dispatch
 uniform vec3 u_lo;                  // the grid's lower corner, simulation coordinates
 uniform vec3 u_inv_h;               // 1 / voxel size, 1/m
 uniform uint u_unit;                // one particle's mass in fixed point (a power of two)
-uniform int u_emitter_count;
-uniform int u_emitter_first[8];
-uniform int u_emitter_channel[8];   // the channel of each emitter's colour
+uniform int u_emitter_channel[MAX_EMITTERS];   // the channel of each emitter's colour
 
 void add(in ivec3 c, in uint m, in float s, in uint channel)
 {
@@ -159,9 +167,11 @@ void main()
 {
     uint i = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * u_row;
     if (i >= u_count) return;
-    uint b = 9u * i;
-    vec4 pos_age = uintBitsToFloat(uvec4(state[b], state[b + 1u], state[b + 2u], state[b + 3u]));
-    float life = max(uintBitsToFloat(state[b + 7u]), 1e-6);
+    uint b = uint(PARTICLES_STATE_WORDS) * i;
+    uint pa = b + uint(PARTICLES_STATE_POS_AGE);
+    vec4 pos_age = uintBitsToFloat(uvec4(state[pa], state[pa + 1u], state[pa + 2u],
+                                         state[pa + 3u]));
+    float life = max(uintBitsToFloat(state[b + uint(PARTICLES_STATE_VEL_LIFE) + 3u]), 1e-6);
     // grid coordinates of the particle relative to the voxel centres
     vec3 g = (pos_age.xyz - u_lo) * u_inv_h - 0.5;
     // unborn (age < 0, or NaN), non-finite or with no voxel in reach: nothing to add
@@ -170,9 +180,7 @@ void main()
     vec3 c0 = floor(g);
     ivec3 i0 = ivec3(c0);
     vec3 f = g - c0;
-    int k = 0;
-    for (int e = 1; e < 8; ++e)
-        if (e < u_emitter_count && int(i) >= u_emitter_first[e]) k = e;
+    int k = particle_emitter(int(i));
     uint channel = uint(u_emitter_channel[k]);
     float s = smoothstep(0.0, 0.6, clamp(pos_age.w / life, 0.0, 1.0));
 

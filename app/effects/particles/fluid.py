@@ -41,11 +41,11 @@ import moderngl
 import numpy as np
 
 from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.limits import GLSL_DEFINES, MAX_FLUID_SOURCES
 from noisefx.passes.api import BuildContext, set_uniforms
 from noisefx.passes.solids import Solid, occluder_uniforms
 
 GROUP = (8, 4, 2)                # local_size of every kernel (glsl/particles/fluid/grid.glsl)
-MAX_FLUID_SOURCES = 32           # uniform array size in glsl/particles/fluid/advect.comp
 MAX_TEMPERATURE = 1e30           # source temperatures are clamped to +- this (float32 safe)
 MAX_DT = 1e6                     # seconds; a longer step is an error, not a clamp
 SHADERS = ("advect", "divergence", "gradient")
@@ -128,7 +128,8 @@ class FluidGrid:
         kernels = [*SHADERS, "jacobi" if s.solver == "jacobi" else "rbgs"]
         if self.curl is not None:
             kernels += ["curl", "confine"]
-        self.kernels = {k: build.compute(f"particles/fluid/{k}.comp") for k in kernels}
+        self.kernels = {k: build.compute(f"particles/fluid/{k}.comp", GLSL_DEFINES)
+                        for k in kernels}
         self.unit = build.slots.texture_unit(f"{build.name}/fluid_velocity")
         inv_h = 1.0 / self.h
         self._grid = {"u_cells": self.cells, "u_lo": tuple(self.lo), "u_h": tuple(self.h),
@@ -145,7 +146,7 @@ class FluidGrid:
     def _solids(self, build: BuildContext, solids: Sequence[Solid]) -> None:
         """Classify the cells once (the occluders are static): solid flag and the pressure
         equation's inverse diagonal (glsl/particles/fluid/solids.comp)."""
-        shader = build.compute("particles/fluid/solids.comp")
+        shader = build.compute("particles/fluid/solids.comp", GLSL_DEFINES)
         set_uniforms(shader, {**self._grid, **occluder_uniforms(tuple(solids), self.origin)})
         self.info.bind_to_image(INFO, read=False, write=True)
         shader.run(*_groups(self.size))

@@ -21,15 +21,21 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from noisefx.effects.particles.limits import (
+    ATTRIBUTES,
+    GLSL_DEFINES,
+    MAX_EMITTERS,
+    SHAPES,
+    STATE_BYTES,
+    STATE_DTYPE,
+    VARYINGS,
+    integrator_id,
+    state_format,
+)
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
 
-STATE_FORMAT = "4f 4f 1u"               # pos + age, velocity + life, generation
-STATE_BYTES = 36
-VARYINGS = ("out_pos_age", "out_vel_life", "out_gen")
-SHAPES = {"point": 0, "disk": 1, "sphere": 2}
-INTEGRATOR_IDS = {"euler": 0, "rk2": 1, "rk4": 2}
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
 
@@ -61,8 +67,7 @@ class EmitterLayout:
         """The pool before step 0: every particle unborn, particle j of emitter k born at
         j / rate_k (age = -j / rate_k), at the origin, generation 0."""
         total = sum(self.count)
-        state = np.zeros(total, dtype=[("pos_age", "<f4", 4), ("vel_life", "<f4", 4),
-                                       ("gen", "<u4")])
+        state = np.zeros(total, dtype=STATE_DTYPE)
         for first, count, life, rate in zip(self.first, self.count, self.life, rates,
                                             strict=True):
             j = np.arange(count, dtype=np.float64)
@@ -93,7 +98,8 @@ class ParticleSimulation:
         # the solids relative to the simulation origin, for the step and the bake alike
         self.occluder_values = occluder_uniforms(solids, self.origin)
         self.fluid = None
-        defines: dict[str, int] = {"PARTICLES_INTEGRATOR": INTEGRATOR_IDS[s.integrator]}
+        defines: dict[str, Any] = {**GLSL_DEFINES,
+                                   "PARTICLES_INTEGRATOR": integrator_id(s.integrator)}
         if s.fluid.enabled:
             from noisefx.effects.particles.fluid import FluidGrid
 
@@ -115,7 +121,7 @@ class ParticleSimulation:
                         for i in range(2)]
         self.vaos = [build.res.vertex_array(
             f"particles/step{i}", self.program,
-            [(b, STATE_FORMAT, "in_pos_age", "in_vel_life", "in_gen")])
+            [(b, state_format(), *ATTRIBUTES)])
             for i, b in enumerate(self.buffers)]
         self.counter_buffer = build.res.buffer("particles/counters", reserve=16)
         self.counter_binding = build.slots.storage_binding("particles/counters")
@@ -131,7 +137,7 @@ class ParticleSimulation:
         n = len(s.emitters)
 
         def pad(values: list[Any], fill: Any) -> list[Any]:
-            return values + [fill] * (8 - len(values))
+            return values + [fill] * (MAX_EMITTERS - len(values))
 
         values: dict[str, Any] = {
             "u_emitter_count": n,
@@ -219,8 +225,7 @@ class ParticleSimulation:
 
     def state(self) -> np.ndarray:
         """The current pool as a structured array (pos_age, vel_life, gen)."""
-        dtype = np.dtype([("pos_age", "<f4", 4), ("vel_life", "<f4", 4), ("gen", "<u4")])
-        return np.frombuffer(self.buffers[self.current].read(), dtype=dtype).copy()
+        return np.frombuffer(self.buffers[self.current].read(), dtype=STATE_DTYPE).copy()
 
     def take_counters(self) -> dict[str, float]:
         """The counters since the last call (then zeroed)."""
@@ -240,10 +245,12 @@ class ParticlesPass:
         if s.render == "sprites":
             self.state = GLState(depth_test=True, blend="additive", program_point_size=True)
             self.program = build.program(vertex="particles/sprite.vert",
-                                         fragment="particles/sprite.frag")
+                                         fragment="particles/sprite.frag",
+                                         defines=GLSL_DEFINES)
+            sprite = ("pos_age", "vel_life")
             self.vaos = [build.res.vertex_array(
                 f"particles/sprites{i}", self.program,
-                [(b, "4f 4f 4x", "in_pos_age", "in_vel_life")])
+                [(b, state_format(sprite), *(f"in_{name}" for name in sprite))])
                 for i, b in enumerate(sim.buffers)]
             self.voxels = None
         else:
@@ -258,10 +265,10 @@ class ParticlesPass:
             return
         s, lay = self.settings, self.simulation.layout
         colors = [tuple(e.color) for e in s.emitters]
-        colors += [(0.0, 0.0, 0.0)] * (8 - len(colors))
+        colors += [(0.0, 0.0, 0.0)] * (MAX_EMITTERS - len(colors))
         set_uniforms(self.program, {
             "u_emitter_count": len(s.emitters),
-            "u_emitter_first": list(lay.first) + [0] * (8 - len(lay.first)),
+            "u_emitter_first": list(lay.first) + [0] * (MAX_EMITTERS - len(lay.first)),
             "u_emitter_color": np.array(colors, dtype=np.float32),
             "u_smoke": tuple(s.smoke), "u_brightness": s.brightness,
         })

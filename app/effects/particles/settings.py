@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.limits import INTEGRATORS, MAX_EMITTERS, MAX_SUBSTEPS, SHAPES
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.schema.fields import Rule, setting
 from noisefx.schema.kinds import Choice, Float, Int, Table, Tables, Vec
@@ -27,16 +28,14 @@ from noisefx.schema.kinds import Choice, Float, Int, Table, Tables, Vec
 Vec3 = tuple[float, float, float]
 POINT = Vec(3, Float(-1e7, 1e7))
 RGB = Vec(3, Float(0.0, 1e3), label="RGB")
-MAX_EMITTERS = 8
 MAX_COUNT = 2_000_000
-INTEGRATORS = ("euler", "rk2", "rk4")
 
 
 @dataclass(frozen=True)
 class Emitter:
     """A source of particles (`[[particles.emitters]]`)."""
 
-    shape: str = setting("point", Choice(("point", "disk", "sphere")),
+    shape: str = setting("point", Choice(tuple(SHAPES)),
                          "where particles are born: a point, a disk (normal `normal`) or a "
                          "sphere's volume")
     center: Vec3 = setting((0.0, 0.0, 0.0), POINT, "centre, metres (world)")
@@ -77,7 +76,7 @@ class ParticlesSettings:
                                             f"the emitters (1 to {MAX_EMITTERS})")
     integrator: str = setting("rk2", Choice(INTEGRATORS),
                               "explicit Euler, midpoint RK2 or classic RK4")
-    max_substeps: int = setting(4, Int(1, 64), "most substeps per frame step")
+    max_substeps: int = setting(4, Int(1, MAX_SUBSTEPS), "most substeps per frame step")
     cfl: float = setting(0.5, Float(0.0, 1e3, lo_open=True),
                          "substeps keep speed * h * (finest noise frequency) <= cfl")
     max_dt: float = setting(0.1, Float(0.0, 10.0, lo_open=True),

@@ -39,16 +39,14 @@ from typing import Any
 
 import numpy as np
 
+from noisefx.effects.particles.limits import INTEGRATORS, SHAPES, SKIN, STATE_DTYPE
+from noisefx.effects.particles.limits import MAX_SUBSTEPS as MAX_LOOP
 from noisefx.passes import solids as geometry
 
 Field = Callable[[np.ndarray, Any], np.ndarray]
 
-STATE_DTYPE = np.dtype([("pos_age", "<f4", 4), ("vel_life", "<f4", 4), ("gen", "<u4")])
-SHAPES = {"point": 0, "disk": 1, "sphere": 2}        # = particles.SHAPES
-INTEGRATORS = ("euler", "rk2", "rk4")                # PARTICLES_INTEGRATOR 0, 1, 2
-SKIN = 1e-4                                          # PARTICLES_SKIN
+__all__ = ["INTEGRATORS", "MAX_LOOP", "SHAPES", "SKIN", "STATE_DTYPE"]
 TWO_PI = float(np.float32(6.28318530718))            # the shader's float32 constant
-MAX_LOOP = 64                                        # the shader's substep loop bound
 _U32 = np.uint32
 
 

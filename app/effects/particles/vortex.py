@@ -57,7 +57,7 @@ from noisefx.passes import solids as geo
 from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Bool, Float, Int, Vec
 
-MAX_OCTAVES = 4                  # VORTEX_MAX_OCTAVES in glsl/particles/vortex.glsl
+MAX_OCTAVES = 4                  # VORTEX_MAX_OCTAVES of glsl/particles/vortex.glsl
 VORTEX_HASH = 3                  # pcg: the effects' hash back-end
 # 1 / RMS |curl N| of the unit-lattice flow-noise potential (three shifted flow3 fields):
 # 6 E[(dN/dx)^2] = 1.4083^2, measured over 8e5 twin samples at four clock times (stationary in
@@ -121,8 +121,10 @@ def finest_frequency(settings: VortexSettings) -> float:
 
 def vortex_defines(settings: VortexSettings) -> dict[str, int]:
     """Defines for a program including ``particles/vortex.glsl``: ``VORTEX`` 1 (on) or 0 (off:
-    ``vortex_velocity`` returns 0 and no noise is compiled) and ``NOISE_HASH`` 3 (pcg)."""
-    return {"VORTEX": int(settings.active), "NOISE_HASH": VORTEX_HASH}
+    ``vortex_velocity`` returns 0 and no noise is compiled), ``NOISE_HASH`` 3 (pcg) and
+    ``VORTEX_MAX_OCTAVES`` (:data:`MAX_OCTAVES`: the per-octave arrays' length)."""
+    return {"VORTEX": int(settings.active), "NOISE_HASH": VORTEX_HASH,
+            "VORTEX_MAX_OCTAVES": MAX_OCTAVES}
 
 
 def frequency(settings: VortexSettings) -> float:

@@ -19,6 +19,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from noisefx.effects.particles.limits import GLSL_DEFINES
 from noisefx.effects.particles.vortex import VortexSettings, vortex_defines, vortex_uniforms
 from noisefx.passes.api import BuildContext, set_uniforms
 
@@ -35,7 +36,7 @@ class VortexBake:
         self.cells = tuple(int(c) for c in settings.grid)
         self.lo = np.asarray(lo, dtype=np.float64)
         self.hi = np.asarray(hi, dtype=np.float64)
-        defines = dict(vortex_defines(settings))
+        defines = {**GLSL_DEFINES, **vortex_defines(settings)}
         if fluid is not None:
             defines["PARTICLES_FLUID"] = 1
         self.shader = build.compute("particles/vortex_bake.comp", defines)

@@ -37,6 +37,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from noisefx.effects.particles.limits import GLSL_DEFINES, MAX_EMITTERS
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 from noisefx.passes.transform import cube_corners
 
@@ -106,8 +107,8 @@ class VoxelRenderer:
         voxels = int(np.prod(self.cells))
         name = build.name
 
-        brick = {"VOXEL_BRICK": BRICK}
-        self.splat_shader = build.compute("particles/voxel_splat.comp")
+        brick = {**GLSL_DEFINES, "VOXEL_BRICK": BRICK}
+        self.splat_shader = build.compute("particles/voxel_splat.comp", GLSL_DEFINES)
         self.dispatch_shader = build.compute("particles/voxel_splat.comp",
                                              {**brick, "VOXEL_DISPATCH": 1})
         self.bricks_shader = build.compute("particles/voxel_splat.comp",
@@ -162,10 +163,11 @@ class VoxelRenderer:
             "u_lo": tuple(float(v) for v in self.lo),
             "u_inv_h": tuple(float(v) for v in 1.0 / self.h), "u_unit": self.unit,
             "u_emitter_count": n,
-            "u_emitter_first": list(lay.first) + [0] * (8 - len(lay.first)),
-            "u_emitter_channel": list(self.emitter_channel) + [0] * (8 - n),
+            "u_emitter_first": list(lay.first) + [0] * (MAX_EMITTERS - len(lay.first)),
+            "u_emitter_channel": list(self.emitter_channel) + [0] * (MAX_EMITTERS - n),
         })
-        colors = self.channel_colors + [(0.0, 0.0, 0.0)] * (9 - len(self.channel_colors))
+        colors = self.channel_colors + [(0.0, 0.0, 0.0)] * (MAX_EMITTERS + 1
+                                                            - len(self.channel_colors))
         set_uniforms(self.dispatch_shader, {"u_cells": cells})
         set_uniforms(self.bricks_shader, {"u_cells": cells})
         set_uniforms(self.resolve_shader, {

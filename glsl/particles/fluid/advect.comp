@@ -21,7 +21,10 @@ layout(rgba32f, binding = 1) uniform writeonly image3D u_state_out;
 
 #include "particles/fluid/state.glsl"
 
-#define MAX_FLUID_SOURCES 32
+// MAX_FLUID_SOURCES comes from Python (noisefx.effects.particles.limits.GLSL_DEFINES)
+#ifndef MAX_FLUID_SOURCES
+#error "particles/fluid/advect.comp: MAX_FLUID_SOURCES comes from noisefx.effects.particles"
+#endif
 uniform int u_source_count;
 uniform int u_push;              // 1: some source has a non-zero velocity
 uniform vec4 u_source_sphere[MAX_FLUID_SOURCES];   // centre (simulation coordinates), radius

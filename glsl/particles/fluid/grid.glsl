@@ -5,7 +5,7 @@
 // z-faces (w) at (i + 1/2, j + 1/2, k). The state texture (u_cells + 1 texels per axis) holds
 // (u, v, w, T) at index (i, j, k): the three faces and the cell's temperature; indices outside
 // an array's own range (face_max / u_cells - 1) are padding (0; T = ambient).
-// Image units (bound just before each dispatch by app/passes/particles/fluid.py, so they are
+// Image units (bound just before each dispatch by app/effects/particles/fluid.py, so they are
 // not Slots-managed): 0 state (in / in place), 1 state out, 2 cell info, 3 divergence,
 // 4 pressure (in / in place), 5 pressure out, 6 curl.
 #ifndef PARTICLES_FLUID_GRID_GLSL

@@ -1,0 +1,93 @@
+"""The limits and layouts the particles' Python and GLSL share, in one place.
+
+Python owns every value here; every program of the particles is compiled with
+:data:`GLSL_DEFINES`, and the GLSL only checks that they are defined (``#ifndef X`` /
+``#error``), as ``glsl/lib/occluders.glsl`` does for the solids' limits.
+``tests/test_particles_limits.py`` builds every program variant and checks what the driver
+reports (uniform array lengths, the transform-feedback stride, the state's attributes and
+varyings) against these values.
+
+- :data:`MAX_EMITTERS`: ``[[particles.emitters]]`` tables, the emitter uniform arrays' length
+  (``glsl/particles/emitters.glsl``; the voxels' channel colours are one more: the smoke's).
+- :data:`MAX_FLUID_SOURCES`: heat sources of the grid fluid (``glsl/particles/fluid/
+  advect.comp``'s arrays).
+- :data:`MAX_SUBSTEPS`: the step's substep loop bound, the largest ``max_substeps``.
+- :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.vert`` switches on.
+- :data:`INTEGRATORS`: integrator names; the index is ``PARTICLES_INTEGRATOR``.
+- :data:`SKIN`: how far outside a solid's surface a particle is pushed (metres).
+- the particle state (:data:`STATE`): one record per particle in the transform-feedback
+  buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
+  lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
+  the step's attribute and varying names all follow from :data:`STATE`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+MAX_EMITTERS = 8
+MAX_FLUID_SOURCES = 32
+MAX_SUBSTEPS = 64
+SHAPES: Mapping[str, int] = {"point": 0, "disk": 1, "sphere": 2}
+INTEGRATORS = ("euler", "rk2", "rk4")
+SKIN = 1e-4
+
+
+@dataclass(frozen=True)
+class StateField:
+    """One field of the particle state: ``name``, ``count`` 32-bit components of ``kind``
+    (``"f"`` float, ``"u"`` uint); GLSL ``vec4`` / ``uint``."""
+
+    name: str
+    count: int
+    kind: str
+
+    @property
+    def glsl(self) -> str:
+        """The GLSL type of the field (``in_<name>`` / ``out_<name>`` in the step)."""
+        if self.count == 1:
+            return {"f": "float", "u": "uint"}[self.kind]
+        return {"f": "vec", "u": "uvec"}[self.kind] + str(self.count)
+
+
+STATE = (StateField("pos_age", 4, "f"), StateField("vel_life", 4, "f"),
+         StateField("gen", 1, "u"))
+STATE_DTYPE = np.dtype([(f.name, f"<{f.kind}4", (f.count,)) if f.count > 1
+                        else (f.name, f"<{f.kind}4") for f in STATE])
+STATE_BYTES = STATE_DTYPE.itemsize
+STATE_WORDS = STATE_BYTES // 4
+ATTRIBUTES = tuple(f"in_{f.name}" for f in STATE)
+VARYINGS = tuple(f"out_{f.name}" for f in STATE)
+
+
+def state_format(fields: Sequence[str] | None = None) -> str:
+    """The moderngl buffer format of the state reading only ``fields`` (default: all), the
+    others skipped as padding: ``"4f 4f 1u"``, or ``"4f 4f 4x"`` for pos_age and vel_life."""
+    keep = {f.name for f in STATE} if fields is None else set(fields)
+    return " ".join(f"{f.count}{f.kind}" if f.name in keep else f"{4 * f.count}x"
+                    for f in STATE)
+
+
+def state_word(name: str) -> int:
+    """The 32-bit word at which field ``name`` starts in a particle's record."""
+    return int(STATE_DTYPE.fields[name][1]) // 4
+
+
+GLSL_DEFINES: Mapping[str, int | float] = {
+    "MAX_EMITTERS": MAX_EMITTERS,
+    "MAX_FLUID_SOURCES": MAX_FLUID_SOURCES,
+    "PARTICLES_MAX_SUBSTEPS": MAX_SUBSTEPS,
+    "PARTICLES_SKIN": SKIN,
+    **{f"PARTICLES_SHAPE_{name.upper()}": i for name, i in SHAPES.items()},
+    **{f"PARTICLES_{name.upper()}": i for i, name in enumerate(INTEGRATORS)},
+    "PARTICLES_STATE_WORDS": STATE_WORDS,
+    **{f"PARTICLES_STATE_{f.name.upper()}": state_word(f.name) for f in STATE},
+}
+
+
+def integrator_id(name: str) -> int:
+    """``PARTICLES_INTEGRATOR`` for integrator ``name`` (its index in :data:`INTEGRATORS`)."""
+    return INTEGRATORS.index(name)

@@ -1,0 +1,169 @@
+"""The particles' limits and layouts come from Python alone (app/effects/particles/limits.py):
+every program variant builds with them, the driver's view of each program agrees with them
+(uniform array lengths, the step's attributes, the transform-feedback record), and a program
+compiled without them stops at its ``#error`` instead of using a value of its own.
+
+Variants: render = sprites | voxels, the grid fluid on | off, the vortex baked | exact | off,
+each integrator. The numbers the tests expect are written here (8 emitters, 32 fluid sources,
+4 vortex octaves, a 36-byte state of 9 words), not read from the module under test, so a
+change of a limit has to be made in the module and here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from typing import Any
+
+import moderngl
+import numpy as np
+import pytest
+
+from noisefx.effects.particles import limits
+from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.particles import ParticlesPass
+from noisefx.effects.particles.settings import Emitter, ParticlesSettings
+from noisefx.effects.particles.vortex import VortexSettings
+from noisefx.gl.shaders import ShaderError
+from noisefx.passes.api import Services, set_uniforms
+from noisefx.passes.solids import Solid
+from noisefx.scene.standalone import standalone_build
+
+EMITTERS = 8            # [[particles.emitters]] tables at most (the scene reference says so)
+FLUID_SOURCES = 32      # heat sources of the grid fluid
+VORTEX_OCTAVES = 4      # octaves of the vortex potential
+STATE_BYTES = 36        # pos_age vec4 + vel_life vec4 + gen uint
+GL_FLOAT_VEC4, GL_UNSIGNED_INT = 0x8B52, 0x1405
+
+FLUID = FluidSettings(cells=(8, 12, 8), lo=(-1.0, 0.0, -1.0), hi=(1.0, 3.0, 1.0))
+VORTEX = {"exact": VortexSettings(scale=0.6, amplitude=0.5),
+          "baked": VortexSettings(scale=0.6, amplitude=0.5, grid=(8, 12, 8)),
+          "off": VortexSettings(enabled=False)}
+SOLIDS = (Solid(shape="sphere", center=(0.0, 1.0, 0.0), radius=0.3),)
+
+
+def settings(render: str, fluid: bool, vortex: str, integrator: str) -> ParticlesSettings:
+    return ParticlesSettings(
+        count=64, integrator=integrator, render=render, voxel_cells=(8, 8, 8),
+        emitters=tuple(Emitter(center=(0.1 * k, 0.2, 0.0), rate=100.0 + k,
+                               color=(0.1 * k, 0.5, 0.2)) for k in range(3)),
+        fluid=dataclasses.replace(FLUID, enabled=fluid), vortex=VORTEX[vortex])
+
+
+def array_length(program: Any, name: str) -> int:
+    return program[name].array_length
+
+
+VARIANTS = list(itertools.product(("sprites", "voxels"), (True, False),
+                                  ("exact", "baked", "off"), limits.INTEGRATORS))
+
+
+def test_the_limits_are_the_documented_values() -> None:
+    assert limits.MAX_EMITTERS == EMITTERS
+    assert limits.MAX_FLUID_SOURCES == FLUID_SOURCES
+    assert limits.STATE_BYTES == STATE_BYTES == limits.STATE_DTYPE.itemsize
+    assert limits.STATE_WORDS * 4 == STATE_BYTES
+    assert limits.state_format() == "4f 4f 1u"
+    assert limits.state_format(("pos_age", "vel_life")) == "4f 4f 4x"
+    assert limits.INTEGRATORS == ("euler", "rk2", "rk4")
+    assert [limits.integrator_id(i) for i in limits.INTEGRATORS] == [0, 1, 2]
+    assert dict(limits.SHAPES) == {"point": 0, "disk": 1, "sphere": 2}
+    defines = limits.GLSL_DEFINES
+    assert defines["PARTICLES_STATE_WORDS"] == 9
+    assert (defines["PARTICLES_STATE_POS_AGE"], defines["PARTICLES_STATE_VEL_LIFE"],
+            defines["PARTICLES_STATE_GEN"]) == (0, 4, 8)
+
+
+@pytest.mark.parametrize(("render", "fluid", "vortex", "integrator"), VARIANTS)
+def test_every_program_variant_agrees_with_the_limits(ctx, render: str, fluid: bool,
+                                                      vortex: str, integrator: str) -> None:
+    """Each program of the variant builds, its uniform arrays have the Python lengths and the
+    step's attributes are the state's fields with their types."""
+    build = standalone_build(ctx, "particles", services=Services(solids=SOLIDS))
+    try:
+        p = ParticlesPass(build, settings(render, fluid, vortex, integrator))
+        sim = p.simulation
+        step = sim.program
+        for name in ("u_emitter_shape", "u_emitter_center", "u_emitter_normal",
+                     "u_emitter_radius", "u_emitter_first"):
+            assert array_length(step, name) == EMITTERS, name
+        attributes = {name: step[name] for name in limits.ATTRIBUTES}
+        assert [a.location for a in attributes.values()] == [0, 1, 2]
+        assert [a.gl_type for a in attributes.values()] == [GL_FLOAT_VEC4, GL_FLOAT_VEC4,
+                                                           GL_UNSIGNED_INT]
+        if render == "sprites":
+            for name in ("u_emitter_first", "u_emitter_color"):
+                assert array_length(p.program, name) == EMITTERS, name
+        else:
+            v = p.voxels
+            for name in ("u_emitter_first", "u_emitter_channel"):
+                assert array_length(v.splat_shader, name) == EMITTERS, name
+            assert array_length(v.resolve_shader, "u_channel_color") == EMITTERS + 1
+        if fluid:
+            advect = sim.fluid.kernels["advect"]
+            for name in ("u_source_sphere", "u_source_value"):
+                assert array_length(advect, name) == FLUID_SOURCES, name
+        else:
+            assert sim.fluid is None
+        vortex_programs = {"exact": [step], "baked": [sim.bake.shader] if sim.bake else [],
+                           "off": []}[vortex]
+        assert (sim.bake is not None) == (vortex == "baked")
+        for prog in vortex_programs:
+            for name in ("u_vortex_cell", "u_vortex_frac"):
+                assert array_length(prog, name) == VORTEX_OCTAVES, name
+    finally:
+        build.res.release()
+
+
+def test_the_step_captures_one_state_record_per_particle(ctx) -> None:
+    """Unborn particles only age: stepping them writes their records back with age + dt and
+    nothing else changed, at a stride of 36 bytes, and not a byte beyond the pool (the
+    buffer's tail keeps its sentinel)."""
+    s = dataclasses.replace(settings("sprites", False, "exact", "rk2"), count=5)
+    build = standalone_build(ctx, "particles")
+    try:
+        p = ParticlesPass(build, s)
+        sim = p.simulation
+        state = np.zeros(5, dtype=limits.STATE_DTYPE)
+        state["pos_age"] = [(0.1 * i, 0.2, -0.3, -10.0 - i) for i in range(5)]
+        state["vel_life"] = [(1.0, 2.0, 3.0 + i, 4.0) for i in range(5)]
+        state["gen"] = [7, 8, 9, 0xFFFFFFFF, 11]
+        assert len(state.tobytes()) == 5 * STATE_BYTES
+        sim.buffers[0].write(state.tobytes())
+        out = build.res.buffer("probe/out", b"\xab" * (6 * STATE_BYTES))
+        fbo = build.res.framebuffer("probe", [build.res.texture("probe", (1, 1), 4)])
+        fbo.use()
+        dt = 0.25
+        set_uniforms(sim.program, {"u_dt": dt, "u_seed": 0})
+        sim.vaos[0].transform(out, moderngl.POINTS, vertices=5)
+        data = out.read()
+    finally:
+        build.res.release()
+    assert data[5 * STATE_BYTES:] == b"\xab" * STATE_BYTES
+    got = np.frombuffer(data[:5 * STATE_BYTES], dtype=limits.STATE_DTYPE)
+    want = state.copy()
+    want["pos_age"][:, 3] += np.float32(dt)
+    assert got.tobytes() == want.tobytes()
+
+
+@pytest.mark.parametrize(("stages", "needs"), [
+    ({"vertex": "particles/sprite.vert", "fragment": "particles/sprite.frag"}, "MAX_EMITTERS"),
+    ({"vertex": "particles/step.vert"}, "MAX_EMITTERS"),
+])
+def test_a_program_without_the_python_defines_stops_at_its_error(ctx, stages, needs) -> None:
+    build = standalone_build(ctx, "particles")
+    try:
+        with pytest.raises(ShaderError, match=rf"{needs}.*noisefx\.effects\.particles"):
+            build.program(**stages, defines={"VORTEX": 0})
+    finally:
+        build.res.release()
+
+
+@pytest.mark.parametrize("path", ["particles/voxel_splat.comp", "particles/fluid/advect.comp"])
+def test_a_compute_shader_without_the_python_defines_stops_at_its_error(ctx, path) -> None:
+    build = standalone_build(ctx, "particles")
+    try:
+        with pytest.raises(ShaderError, match=r"noisefx\.effects\.particles"):
+            build.compute(path)
+    finally:
+        build.res.release()
