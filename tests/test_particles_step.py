@@ -1,6 +1,7 @@
 """The particles' transform-feedback step (glsl/particles/step.vert) against its float64 twin
-(app/effects/particles/twin.py), its convergence orders, the solids, determinism through the
-host, and stiff and extreme inputs.
+(app/effects/particles/step.py, field.py, random.py; its parameters from params.py, the same
+object the GPU's uniforms come from), its convergence orders, the solids, determinism through
+the host, and stiff and extreme inputs.
 
 Tolerances (float32 on the GPU vs float64 in the twin): positions within
 ``POS_REL`` x the step's displacement + ``POS_ABS`` (float32 rounding of coordinates of a few
@@ -19,9 +20,13 @@ import moderngl
 import numpy as np
 import pytest
 
-from noisefx.effects.particles import twin
+from noisefx.effects.particles import field as twin_field
+from noisefx.effects.particles import random as twin_random
+from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.bench import Standalone
+from noisefx.effects.particles.emitters import emitter_of
 from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.params import StepParams, relative_solids
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes import solids as geo
@@ -108,7 +113,7 @@ def just_inside(rng: np.random.Generator, n: int) -> np.ndarray:
     """n simulation-coordinate points 1-5 cm inside the solids' surfaces (where a step that
     crosses a surface ends; deep inside, the SDF's normal is singular at a sphere's centre
     and so is the ramped vortex field), a third in each solid."""
-    a = twin.relative_solids(SOLIDS, ORIGIN)
+    a = relative_solids(SOLIDS, ORIGIN)
     depth = rng.uniform(0.01, 0.05, n)
     which = np.arange(n) % 3
     q = np.zeros((n, 3))
@@ -136,7 +141,7 @@ def just_inside(rng: np.random.Generator, n: int) -> np.ndarray:
     return world
 
 
-def compare(gpu: np.ndarray, res: twin.StepResult, start: np.ndarray, dt: float = DT
+def compare(gpu: np.ndarray, res: twin_step.StepResult, start: np.ndarray, dt: float = DT
             ) -> dict[str, float]:
     """Assert the GPU's step equals the twin's; returns the worst ratios (for the record)."""
     assert np.array_equal(gpu["gen"], res.state["gen"])
@@ -208,7 +213,7 @@ def test_one_step_equals_the_twin_in_every_state(mixed, integrator: str) -> None
     # solids: every particle the step moved ends outside them (those inside pushed to the
     # surface + SKIN; float32 rounding of the position: 1e-6)
     moved = res.substep_counts > 0
-    sdf = geo.occluders_sdf(twin.relative_solids(SOLIDS, ORIGIN),
+    sdf = geo.occluders_sdf(relative_solids(SOLIDS, ORIGIN),
                             gpu["pos_age"][moved, :3].astype(np.float64))
     assert sdf.min() >= -1e-6
     assert np.count_nonzero(kind[moved] == 6) > 100
@@ -229,7 +234,7 @@ def test_one_step_with_the_grid_fluid_equals_the_twin(ctx) -> None:
         sa.step()
         gpu = sa.state()
         counters = sa.counters()
-        fluid = twin.FluidSampler.of(sa.sim.fluid)
+        fluid = twin_field.FluidSampler.of(sa.sim.fluid)
         res = sa.twin_step(start, 30)
     x = res.x[res.substep_counts > 0]
     assert np.linalg.norm(fluid(x), axis=1).max() > 0.05       # the fluid moves them
@@ -263,8 +268,8 @@ def test_one_step_with_the_baked_grid_equals_the_twin(ctx) -> None:
         counters = sa.counters()
         res = sa.twin_step(start, 30)
         sim = sa.sim
-        want = twin.bake(sim.settings, 30 / 30.0, sim.seed, sim.solids,
-                         fluid=twin.FluidSampler.of(sim.fluid)).values
+        want = twin_field.bake(sim.settings, 30 / 30.0, sim.seed, sim.solids,
+                         fluid=twin_field.FluidSampler.of(sim.fluid)).values
         values = sim.bake.values().astype(np.float64)
     assert np.abs(values - want).max() <= 2e-5 * np.abs(want).max()
     compare(gpu, res, start, 1.0 / 30.0)
@@ -284,8 +289,8 @@ def test_the_baked_field_is_not_exactly_divergence_free(ctx) -> None:
                  fluid=dataclasses.replace(BAKED_FLUID, enabled=False))
     with standalone(ctx, s, (), seed=3, dt=1.0 / 30.0) as sa:
         sa.step()
-        baked = twin.BakedSampler.of(sa.sim.bake)
-        exact = twin.scene_field(s, 0.0, sa.sim.seed)
+        baked = twin_field.BakedSampler.of(sa.sim.bake)
+        exact = twin_field.scene_field(s, 0.0, sa.sim.seed)
     rng = np.random.default_rng(9)
     lo, hi = np.asarray(BAKED_FLUID.lo), np.asarray(BAKED_FLUID.hi)
     x = rng.uniform(lo + 0.3, hi - 0.3, (4000, 3))
@@ -304,8 +309,35 @@ def test_the_baked_field_is_not_exactly_divergence_free(ctx) -> None:
     assert 0.05 < ratios["baked"] < 0.3, ratios
 
 
+def test_the_gpu_and_the_twin_step_with_the_same_parameters(mixed) -> None:
+    """The step program's uniforms are the values the twin steps with (one derivation,
+    StepParams), and those are the settings': the emitters relative to the far origin in
+    float32, unit normals, and cfl / finest frequency = 0.5 / (2 / 0.5 m) = 0.125 m (the
+    vortex's second octave; no fluid)."""
+    sa = mixed()
+    p, prog, n = sa.params(DT), sa.sim.program, len(EMITTERS)
+
+    def read(name: str, dtype: str, width: int = 1) -> np.ndarray:
+        return np.frombuffer(prog[name].read(), dtype=dtype).reshape(-1, width)[:n].squeeze()
+
+    centre = np.array([e.center for e in EMITTERS]) - np.array(ORIGIN)
+    normal = np.array([e.normal for e in EMITTERS])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    assert np.array_equal(read("u_emitter_center", "<f4", 3), centre.astype(np.float32))
+    assert np.array_equal(read("u_emitter_center", "<f4", 3), p.center.astype(np.float32))
+    assert np.array_equal(read("u_emitter_normal", "<f4", 3), normal.astype(np.float32))
+    assert np.array_equal(read("u_emitter_normal", "<f4", 3), p.normal.astype(np.float32))
+    assert np.array_equal(read("u_emitter_radius", "<f4"), p.radius.astype(np.float32))
+    assert list(read("u_emitter_shape", "<i4")) == list(p.shape) == [1, 1, 2, 0]
+    assert list(read("u_emitter_first", "<i4")) == list(p.first) == list(sa.sim.layout.first)
+    assert prog["u_emitter_count"].value == n
+    assert prog["u_cfl_length"].value == p.cfl_length == float(np.float32(0.125))
+    assert prog["u_max_substeps"].value == p.max_substeps == 4
+    assert p.dt == float(np.float32(DT)) and p.seed == 987
+
+
 def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
-    """particles_random's hash on the GPU equals twin.random_bits bit for bit (extreme
+    """particles_random's hash on the GPU equals twin_random.random_bits bit for bit (extreme
     seeds, indices and generations included); particles respawned with age 0 sit exactly
     where the twin's spawn_positions puts them (within float32), inside their shape."""
     from noisefx.gl.resources import Resources
@@ -328,8 +360,8 @@ def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
     finally:
         res.release()
     k = keys.T
-    assert np.array_equal(got["bits"], twin.random_bits(*k))
-    assert np.array_equal(got["value"].astype(np.float64), twin.particles_random(*k))
+    assert np.array_equal(got["bits"], twin_random.random_bits(*k))
+    assert np.array_equal(got["value"].astype(np.float64), twin_random.particles_random(*k))
     assert 0.0 <= got["value"].min() and got["value"].max() < 1.0
 
     with standalone(ctx, settings(), SOLIDS, seed=0xDEADBEEF, dt=DT) as sa:
@@ -341,8 +373,8 @@ def test_spawn_positions_match_and_the_hash_is_bit_exact(ctx) -> None:
     fresh = gpu["pos_age"][:, 3] == 0.0                     # born at the step's end / NaN
     assert np.count_nonzero(fresh) > 800
     index = np.flatnonzero(fresh)
-    k = twin.emitter_of(index, p.first)
-    want = twin.spawn_positions(p, k, index, gpu["gen"][fresh])
+    k = emitter_of(index, p.first)
+    want = twin_step.spawn_positions(p, k, index, gpu["gen"][fresh])
     x = gpu["pos_age"][fresh, :3].astype(np.float64)
     scale = np.linalg.norm(p.center[k], axis=1)[:, None] + p.radius[k][:, None]
     assert np.all(np.abs(x - want) <= 8 * ulp(scale))
@@ -430,7 +462,7 @@ def test_after_500_steps_no_particle_is_inside_an_occluder_and_they_pass_the_bal
     born = state["pos_age"][:, 3] >= 0
     x = state["pos_age"][born, :3].astype(np.float64)
     assert np.isfinite(x).all() and born.mean() > 0.99
-    sdf = geo.occluders_sdf(twin.relative_solids(sim.solids, sim.origin), x)
+    sdf = geo.occluders_sdf(relative_solids(sim.solids, sim.origin), x)
     assert sdf.min() >= -1e-4, sdf.min()
     r = np.hypot(x[:, 0], x[:, 2])
     above = x[:, 1] > 1.9                                  # higher than the ball's top
@@ -521,9 +553,9 @@ def test_dt_one_second_is_clamped_to_max_dt(ctx, tmp_path: Path) -> None:
         start = sim.state()
         host.frame(4)
         got = sim.state()
-        field = twin.simulation_field(sim, 3.0)
-        res = twin.step(start, twin.StepParams.of_simulation(sim, 1.0), field)
-    assert twin.StepParams.of_simulation(sim, 1.0).dt == pytest.approx(0.1)
+        field = twin_field.simulation_field(sim, 3.0)
+        res = twin_step.step(start, StepParams.of_simulation(sim, 1.0), field)
+    assert StepParams.of_simulation(sim, 1.0).dt == pytest.approx(0.1)
     alive = start["pos_age"][:, 3] >= 0
     assert np.all(got["pos_age"][alive, 3] - start["pos_age"][alive, 3] <= 0.1 + 1e-6)
     compare(got, res, start, 0.1)

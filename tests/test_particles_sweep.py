@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from noisefx.effects.particles import sweep as sp
+from noisefx.effects.particles.limits import STATE_DTYPE
 from tests.scenes import run_cli
 
 
@@ -41,7 +42,7 @@ def test_dispersion_index_is_one_for_uniform_points_and_grows_when_they_cluster(
 
 def test_start_state_and_pool_settings() -> None:
     s = sp.start_state(1000, half=1.5)
-    assert s.dtype == sp.twin.STATE_DTYPE and len(s) == 1000
+    assert s.dtype == STATE_DTYPE and len(s) == 1000
     assert np.abs(s["pos_age"][:, :3]).max() <= 1.5 and np.all(s["pos_age"][:, 3] > 0)
     assert np.all(s["vel_life"][:, 3] == sp.LIFE) and np.all(s["gen"] == 0)
     pool = sp.pool_settings(sp.field_settings("stiff"), "rk4", 1000, 8)

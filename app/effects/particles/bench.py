@@ -1,5 +1,5 @@
 """``noisefx bench particles``: ms per step of a particle pool through transform feedback
-against the same step vectorised in numpy (:mod:`noisefx.effects.particles.twin`) on the same
+against the same step vectorised in numpy (:mod:`noisefx.effects.particles.step`) on the same
 machine, in one run.
 
 Both sides step the same pool in the same field with the same integrator: the scene
@@ -10,8 +10,9 @@ exact float64 field), the exact vortex + the grid fluid (its velocity texture re
 for the twin), and the exact vortex alone. The grid fluid's own step is timed on neither
 side (the same work for both; ``noisefx report particles`` has its ms). Each side starts from
 the same state: the pool after ``warm`` GPU steps (every particle born and moving). GPU: wall
-clock around ``ctx.finish()`` per step, median; numpy: wall clock per :func:`twin.step`
-(after :func:`twin.bake` for the baked field), median (float64, single-threaded numpy).
+clock around ``ctx.finish()`` per step, median; numpy: wall clock per twin step
+(:func:`noisefx.effects.particles.step.step`, after :func:`noisefx.effects.particles.field.bake`
+for the baked field), median (float64, single-threaded numpy).
 
 :class:`Standalone` is also what the particles' tests and sweep use: a
 :class:`ParticleSimulation` outside a scene (in a standalone build context the scene layer
@@ -32,7 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import twin
+from noisefx.effects.particles import field as twin_field
+from noisefx.effects.particles import step as twin_step
+from noisefx.effects.particles.params import StepParams
 from noisefx.effects.particles.particles import ParticleSimulation
 from noisefx.passes.api import BuildContext, StepInputs
 from noisefx.passes.study import Bench, BenchResult, Session
@@ -71,7 +74,8 @@ class Standalone:
         self.index = 0
 
     def write(self, state: np.ndarray) -> None:
-        """Replace the current pool (a :data:`twin.STATE_DTYPE` array of ``count``)."""
+        """Replace the current pool (a :data:`~noisefx.effects.particles.limits.STATE_DTYPE`
+        array of ``count``)."""
         if len(state) != self.settings.count:
             raise ValueError(f"{len(state)} particles for a pool of {self.settings.count}")
         self.sim.buffers[self.sim.current].write(np.ascontiguousarray(state).tobytes())
@@ -91,19 +95,19 @@ class Standalone:
     def counters(self) -> dict[str, float]:
         return self.sim.take_counters()
 
-    def params(self, dt: float | None = None) -> twin.StepParams:
-        return twin.StepParams.of_simulation(self.sim, self.dt if dt is None else dt)
+    def params(self, dt: float | None = None) -> StepParams:
+        return StepParams.of_simulation(self.sim, self.dt if dt is None else dt)
 
-    def field(self, index: int, dt: float | None = None) -> twin.Field:
+    def field(self, index: int, dt: float | None = None) -> twin_field.Field:
         """The twin's field for step ``index`` (the fluid and a baked grid as the GPU step
         sampled them: call after that step, they do not change until the next)."""
         dt = self.dt if dt is None else dt
-        return twin.simulation_field(self.sim, index * dt)
+        return twin_field.simulation_field(self.sim, index * dt)
 
     def twin_step(self, state: np.ndarray, index: int, dt: float | None = None,
-                  **kwargs: Any) -> twin.StepResult:
+                  **kwargs: Any) -> twin_step.StepResult:
         """The twin of GPU step ``index`` from ``state``."""
-        return twin.step(state, self.params(dt), self.field(index, dt), **kwargs)
+        return twin_step.step(state, self.params(dt), self.field(index, dt), **kwargs)
 
     def release(self) -> None:
         self.build.res.release()
@@ -183,8 +187,9 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
     """GPU and numpy ms per step of ``settings``' pool, from the state after ``warm`` steps.
 
     Both sides do the particles' step: with a baked grid that includes the bake (the GPU's
-    compute pass; the twin's exact field at the cell centres, :func:`twin.bake`); the grid
-    fluid's own step is left out of both (its texture is read once for the twin)."""
+    compute pass; the twin's exact field at the cell centres,
+    :func:`~noisefx.effects.particles.field.bake`); the grid fluid's own step is left out of
+    both (its texture is read once for the twin)."""
     ctx = build.ctx
     with Standalone(build, settings, solids, seed=7, dt=dt) as sa:
         for _ in range(warm):
@@ -203,17 +208,17 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
                 fluid.step = fluid_step            # type: ignore[method-assign]
         params = sa.params()
         t = index * dt
-        sampler = twin.FluidSampler.of(fluid) if fluid is not None else None
-        results: list[twin.StepResult] = []
+        sampler = twin_field.FluidSampler.of(fluid) if fluid is not None else None
+        results: list[twin_step.StepResult] = []
 
         def numpy_step() -> None:
             if sim.bake is not None:
-                grid = twin.bake(settings, t, sim.seed, solids, fluid=sampler)
+                grid = twin_field.bake(settings, t, sim.seed, solids, fluid=sampler)
                 drift = np.asarray(settings.drift, dtype=np.float64)
-                field: twin.Field = lambda p, off: drift + grid(p)  # noqa: E731
+                field: twin_field.Field = lambda p, off: drift + grid(p)  # noqa: E731
             else:
-                field = twin.scene_field(settings, t, sim.seed, solids, fluid=sampler)
-            results.append(twin.step(start, params, field))
+                field = twin_field.scene_field(settings, t, sim.seed, solids, fluid=sampler)
+            results.append(twin_step.step(start, params, field))
 
         cpu = _median_ms(numpy_step, numpy_steps, lambda: None)
         counts = results[-1].substep_counts
@@ -288,6 +293,6 @@ BENCHES = (Bench(
     name="particles",
     help="ms per step of the particle pool: transform feedback vs the numpy twin",
     description="Step the particles scene's pool through transform feedback and through the "
-    "same step vectorised in numpy (noisefx.effects.particles.twin: same field, same "
+    "same step vectorised in numpy (noisefx.effects.particles.step: same field, same "
     "integrator) and print both ms per step and their ratio.",
     arguments=_arguments, check=_check, run=_run),)

@@ -15,23 +15,23 @@ first, summed over the particles.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import moderngl
 import numpy as np
 
+from noisefx.effects.particles.emitters import EmitterLayout
 from noisefx.effects.particles.limits import (
     ATTRIBUTES,
     GLSL_DEFINES,
     MAX_EMITTERS,
-    SHAPES,
     STATE_BYTES,
     STATE_DTYPE,
     VARYINGS,
     integrator_id,
     state_format,
 )
+from noisefx.effects.particles.params import StepParams, cfl_length, step_dt
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
@@ -42,38 +42,6 @@ MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 
 class ParticleError(ContextError, ValueError):
     """A pool this context cannot hold or step (one line naming the limit; the CLI prints it
     and exits 2, as for any context that lacks what a scene needs)."""
-
-
-@dataclass(frozen=True)
-class EmitterLayout:
-    """Which particles belong to which emitter, and their lifetimes."""
-
-    first: tuple[int, ...]      # first particle index of each emitter
-    count: tuple[int, ...]
-    life: tuple[float, ...]     # seconds: share / rate
-
-    @classmethod
-    def of(cls, settings: ParticlesSettings) -> EmitterLayout:
-        rates = np.array([e.rate for e in settings.emitters], dtype=np.float64)
-        n = settings.count
-        shares = np.floor(n * rates / rates.sum()).astype(int)
-        shares[: n - shares.sum()] += 1                  # the remainder, one each, in order
-        first = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
-        life = shares / rates
-        return cls(tuple(int(f) for f in first), tuple(int(c) for c in shares),
-                   tuple(float(v) for v in life))
-
-    def initial_state(self, rates: tuple[float, ...]) -> np.ndarray:
-        """The pool before step 0: every particle unborn, particle j of emitter k born at
-        j / rate_k (age = -j / rate_k), at the origin, generation 0."""
-        total = sum(self.count)
-        state = np.zeros(total, dtype=STATE_DTYPE)
-        for first, count, life, rate in zip(self.first, self.count, self.life, rates,
-                                            strict=True):
-            j = np.arange(count, dtype=np.float64)
-            state["pos_age"][first:first + count, 3] = -np.maximum(j / rate, 1e-30)  # not -0.0
-            state["vel_life"][first:first + count, 3] = life
-        return state
 
 
 class ParticleSimulation:
@@ -91,6 +59,7 @@ class ParticleSimulation:
                                 f"buffer; the limit is {MAX_BUFFER_BYTES >> 20} MiB")
         self.origin = np.asarray(s.origin, dtype=np.float64)
         self.layout = EmitterLayout.of(s)
+        self.params = StepParams.of(s, solids=solids)    # the GPU's and the twin's
         self.rates = tuple(e.rate for e in s.emitters)
         self.solids = solids
         from noisefx.passes.solids import occluder_uniforms
@@ -133,45 +102,14 @@ class ParticleSimulation:
         self._static_uniforms()
 
     def _static_uniforms(self) -> None:
-        s, lay = self.settings, self.layout
-        n = len(s.emitters)
-
-        def pad(values: list[Any], fill: Any) -> list[Any]:
-            return values + [fill] * (MAX_EMITTERS - len(values))
-
-        values: dict[str, Any] = {
-            "u_emitter_count": n,
-            "u_emitter_first": pad(list(lay.first), 0),
-            "u_emitter_shape": pad([SHAPES[e.shape] for e in s.emitters], 0),
-            "u_emitter_center": np.array(pad([tuple(np.asarray(e.center) - self.origin)
-                                              for e in s.emitters], (0.0, 0.0, 0.0)),
-                                         dtype=np.float32),
-            "u_emitter_normal": np.array(pad([tuple(np.asarray(e.normal, dtype=np.float64)
-                                                    / np.linalg.norm(e.normal))
-                                              for e in s.emitters], (0.0, 1.0, 0.0)),
-                                         dtype=np.float32),      # unit (scene files are)
-            "u_emitter_radius": np.array(pad([e.radius for e in s.emitters], 0.0),
-                                         dtype=np.float32),
-            "u_max_substeps": s.max_substeps,
-            "u_cfl_length": self.cfl_length(),
-            "u_drift": tuple(s.drift),
-        }
-        values.update(self.occluder_values)
-        set_uniforms(self.program, values)
+        set_uniforms(self.program, {**self.params.uniforms(),
+                                    "u_drift": tuple(self.settings.drift),
+                                    **self.occluder_values})
 
     def cfl_length(self) -> float:
-        """cfl / the finest frequency of the field (metres): substeps keep speed * h below
-        it. The finest frequency is the vortex's finest octave (1 / its scale) or, without
-        the vortex, the fluid's cell (1 / cell size); 0 when neither moves anything."""
-        from noisefx.effects.particles.vortex import finest_frequency
-
-        freqs = [finest_frequency(self.settings.vortex)]
-        if self.fluid is not None:
-            lo, hi = np.asarray(self.settings.fluid.lo), np.asarray(self.settings.fluid.hi)
-            cell = float(np.min((hi - lo) / np.asarray(self.settings.fluid.cells)))
-            freqs.append(1.0 / cell)
-        f = max(freqs)
-        return self.settings.cfl / f if f > 0 else 0.0
+        """The substeps' length scale, metres (:func:`noisefx.effects.particles.params.
+        cfl_length`; ``u_cfl_length`` is its float32 value)."""
+        return cfl_length(self.settings)
 
     # -- the Simulation protocol ---------------------------------------------------------------
 
@@ -191,7 +129,7 @@ class ParticleSimulation:
                             e.temperature, (0.0, 0.0, 0.0)) for e in self.settings.emitters]
 
     def step(self, step: StepInputs) -> None:
-        dt = min(float(step.dt), self.settings.max_dt)
+        dt = step_dt(self.settings, step.dt)
         if self.fluid is not None:
             self.fluid.step(dt, self.sources())
             if self.bake is None:

@@ -57,10 +57,10 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import twin
 from noisefx.effects.particles.bench import Standalone
 from noisefx.effects.particles.fluid import divergence_rows
 from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.limits import INTEGRATORS, STATE_DTYPE
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.vortex import VortexSettings, finest_frequency
 from noisefx.passes.api import BuildContext
@@ -80,7 +80,6 @@ FIT_POINTS = 3
 FLOOR_MARGIN = 10.0
 EXPECTED_ORDER = {"euler": 1.0, "rk2": 2.0, "rk4": 4.0}
 ORDER_TOL = 0.3
-INTEGRATORS = ("euler", "rk2", "rk4")
 FRAME_DT = 1.0 / 30.0
 STIFF_COUNT = {False: 200_000, True: 30_000}
 STIFF_T = {False: 2.0, True: 0.5}
@@ -115,7 +114,7 @@ def pool_settings(vortex: Any, integrator: str, count: int, max_substeps: int = 
 def start_state(count: int, half: float = 1.0, seed: int = 3) -> np.ndarray:
     """``count`` particles uniform in [-half, half]^3, alive (age 1 s), lifetime LIFE."""
     rng = np.random.default_rng(seed)
-    state = np.zeros(count, dtype=twin.STATE_DTYPE)
+    state = np.zeros(count, dtype=STATE_DTYPE)
     state["pos_age"][:, :3] = rng.uniform(-half, half, (count, 3))
     state["pos_age"][:, 3] = 1.0
     state["vel_life"][:, 3] = LIFE
