@@ -23,11 +23,11 @@ import pytest
 from noisefx.effects.particles import field as twin_field
 from noisefx.effects.particles import random as twin_random
 from noisefx.effects.particles import step as twin_step
-from noisefx.effects.particles.bench import Standalone
 from noisefx.effects.particles.emitters import emitter_of
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.params import StepParams, relative_solids
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
+from noisefx.effects.particles.standalone import Standalone
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes import solids as geo
 from noisefx.passes.solids import Solid
@@ -53,6 +53,10 @@ EMITTERS = (Emitter(shape="disk", center=(10.1, -2.9, 5.2), radius=0.5, normal=(
             Emitter(shape="sphere", center=(9.5, -1.9, 5.0), radius=0.3, rate=1000.0),
             Emitter(shape="point", center=(10.4, -2.2, 4.6), rate=500.0))
 FAST = VortexSettings(scale=0.5, amplitude=2.0, octaves=2)
+# convergence: the textbook orders of Euler, midpoint RK2, classic RK4, within ORDER_TOL (fits
+# over 3 dts of a float32 run: measured 1.00, 2.00, 3.95; 0.3 still tells each from the next)
+ORDERS = {"euler": 1.0, "rk2": 2.0, "rk4": 4.0}
+ORDER_TOL = 0.3
 
 
 def standalone(ctx, settings, solids=(), **kwargs) -> Standalone:
@@ -402,21 +406,22 @@ def test_convergence_orders_on_the_gpu(ctx) -> None:
     0.3 (measured 1.82 over dt 0.025-0.05), RK4 limited to ~3 (measured 3.36) - the curl of
     C2 noise is C1 and every lattice plane a step crosses costs O(h^3) (the float64 twin: 3.6
     -> 3.0 from dt 0.2 to 0.006 in a 0.4 m/s field)."""
-    from noisefx.effects.particles import sweep as sp
+    from noisefx.effects.particles.sweeps.common import field_settings
+    from noisefx.effects.particles.sweeps.convergence import convergence
 
-    dts = [sp.T / n for n in sp.CONVERGENCE_STEPS[True]]
+    dts = [2.0 / n for n in (10, 14, 20, 28, 40)]
     builds = lambda: standalone_build(ctx, "particles")  # noqa: E731
-    turning = sp.convergence(builds, sp.field_settings("turning"), 1024, dts)
-    for i, want in sp.EXPECTED_ORDER.items():
-        assert abs(turning["order"][i] - want) <= sp.ORDER_TOL, (i, turning["order"][i])
-        assert len(turning["fit"][i]) == sp.FIT_POINTS
+    turning = convergence(builds, field_settings("turning"), 1024, dts)
+    for i, want in ORDERS.items():
+        assert abs(turning["order"][i] - want) <= ORDER_TOL, (i, turning["order"][i])
+        assert len(turning["fit"][i]) == 3
         errors = turning["errors"][i]
         assert all(b < a for a, b in itertools.pairwise(errors))
     assert turning["floor"] < 1e-5
     vortex = load_scene("particles").passes["particles"].vortex
-    scene = sp.convergence(builds, sp.field_settings("scene", vortex), 1024,
-                           [sp.T / n for n in (20, 28, 40, 57, 80)], integrators=("rk2", "rk4"))
-    assert abs(scene["order"]["rk2"] - 2.0) <= sp.ORDER_TOL
+    scene = convergence(builds, field_settings("scene", vortex), 1024,
+                        [2.0 / n for n in (20, 28, 40, 57, 80)], integrators=("rk2", "rk4"))
+    assert abs(scene["order"]["rk2"] - 2.0) <= ORDER_TOL
     assert 2.7 <= scene["order"]["rk4"] <= 3.7
 
 

@@ -1,51 +1,76 @@
 """The particles sweep's helpers on synthetic data with known answers, and ``noisefx report
-particles --quick`` writing its rows, columns and goals."""
+particles --quick`` writing its rows, columns and goals.
+
+The thresholds are this test's own (each with its reason), not the sweep's constants: the
+report's figures are checked against them, and the sweep's fitted orders, ``bounded`` flags
+and goal verdicts (``met``) are recomputed here from its rows and must agree.
+"""
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from noisefx.effects.particles import sweep as sp
 from noisefx.effects.particles.limits import STATE_DTYPE
+from noisefx.effects.particles.sweeps import common, convergence, stiff
+from noisefx.effects.particles.sweeps.sweep import COLUMNS, cases
 from tests.scenes import run_cli
+
+INTEGRATORS = ("euler", "rk2", "rk4")
+# the textbook global orders of explicit Euler, midpoint RK2 and classic RK4
+EXPECTED_ORDER = {"euler": 1.0, "rk2": 2.0, "rk4": 4.0}
+# the fits are over 3 dts of a float32 GPU run: measured 1.00, 2.00, 3.95 (--quick) in the
+# turning field; +-0.3 tolerates fitting noise and still tells every order from the next
+ORDER_TOL = 0.3
+# the sweep fits each order over the 3 smallest dts whose mean error is >= 10x the float32
+# floor (docs/effects/particles.md): recomputed here from the rows
+FIT_POINTS, FLOOR_MARGIN = 3, 10.0
+# "bounded" in the stiff field (lambda = 0.1 m, the finest octave's wavelength): one frame's
+# mean error at most a tenth of lambda, the dispersion index (1 for a divergence-free flow)
+# at most 1.2, no NaN respawns. Measured (--quick): Euler without substeps 0.36 lambda,
+# RK2 adaptive 0.056 lambda and 1.04
+BOUND_ERROR, BOUND_DISPERSION = 0.1, 1.2
 
 
 def test_fit_order_recovers_a_power_law() -> None:
     dts = [0.2, 0.1, 0.05, 0.025]
     for p in (1.0, 2.0, 4.0, 3.3):
-        assert sp.fit_order(dts, [7.0 * d ** p for d in dts]) == pytest.approx(p, abs=1e-12)
+        errors = [7.0 * d ** p for d in dts]
+        assert convergence.fit_order(dts, errors) == pytest.approx(p, abs=1e-12)
 
 
 def test_fit_range_takes_the_smallest_dts_above_the_floor() -> None:
     dts = [0.2, 0.1, 0.05, 0.025, 0.0125]
     errors = [1e-2, 1e-3, 1e-4, 2e-6, 1.5e-6]          # the last two at the floor
-    assert sp.fit_range(dts, errors, floor=1e-6) == [0, 1, 2]
-    assert sp.fit_range(dts, [1.0] * 5, floor=1e-6) == [2, 3, 4]
-    assert sp.fit_range(dts, [1e-6] * 5, floor=1e-6) == []
-    assert sp.fit_range(dts, [math.nan, 1.0, 1.0, 1.0, 1.0], floor=1e-6, points=5) == [1, 2, 3, 4]
+    fit = lambda e, points=3: convergence.fit_range(dts, e, 1e-6, points, 10.0)  # noqa: E731
+    assert fit(errors) == [0, 1, 2]
+    assert fit([1.0] * 5) == [2, 3, 4]
+    assert fit([1e-6] * 5) == []
+    assert fit([math.nan, 1.0, 1.0, 1.0, 1.0], points=5) == [1, 2, 3, 4]
+    assert fit([1e-2, 1e-3, 1e-4, 1e-5, 9e-6]) == [1, 2, 3]    # 10x the floor is usable
 
 
 def test_dispersion_index_is_one_for_uniform_points_and_grows_when_they_cluster() -> None:
     rng = np.random.default_rng(0)
     uniform = rng.uniform(-0.5, 0.5, (200_000, 3))
-    assert sp.dispersion_index(uniform, 0.05) == pytest.approx(1.0, abs=0.05)
+    assert stiff.dispersion_index(uniform, 0.05) == pytest.approx(1.0, abs=0.05)
     clustered = np.concatenate([uniform[:100_000], np.repeat(uniform[:50_000], 2, axis=0)])
-    assert sp.dispersion_index(clustered, 0.05) > 1.3          # pairs: about 1 + 2/3
+    assert stiff.dispersion_index(clustered, 0.05) > 1.3          # pairs: about 1 + 2/3
     far = uniform + 10.0                                       # outside the cells: ignored
-    assert sp.dispersion_index(np.concatenate([uniform, far]), 0.05) == pytest.approx(
-        sp.dispersion_index(uniform, 0.05))
+    assert stiff.dispersion_index(np.concatenate([uniform, far]), 0.05) == pytest.approx(
+        stiff.dispersion_index(uniform, 0.05))
 
 
 def test_start_state_and_pool_settings() -> None:
-    s = sp.start_state(1000, half=1.5)
+    s = common.start_state(1000, half=1.5)
     assert s.dtype == STATE_DTYPE and len(s) == 1000
     assert np.abs(s["pos_age"][:, :3]).max() <= 1.5 and np.all(s["pos_age"][:, 3] > 0)
-    assert np.all(s["vel_life"][:, 3] == sp.LIFE) and np.all(s["gen"] == 0)
-    pool = sp.pool_settings(sp.field_settings("stiff"), "rk4", 1000, 8)
+    assert np.all(s["vel_life"][:, 3] == common.LIFE) and np.all(s["gen"] == 0)
+    pool = common.pool_settings(common.field_settings("stiff"), "rk4", 1000, 8)
     assert (pool.integrator, pool.max_substeps, pool.count) == ("rk4", 8, 1000)
     assert not pool.fluid.enabled and pool.drift == (0.0, 0.0, 0.0) and pool.max_dt >= 1.0
 
@@ -56,40 +81,74 @@ def test_particles_sweep_is_registered() -> None:
     assert "particles" in result.stdout
 
 
+def turning_order(rows: list[dict[str, str]], integrator: str, floor: float
+                  ) -> tuple[float, list[str]]:
+    """The order fitted as the sweep documents it, from the turning field's rows: the slope
+    of log(mean error) against log(dt) over the FIT_POINTS smallest dts whose error is at
+    least FLOOR_MARGIN x the floor; and those rows' cases."""
+    mine = [r for r in rows if r["case"].startswith(f"turning: {integrator} dt")]
+    usable = [r for r in mine if float(r["mean_err"]) >= FLOOR_MARGIN * floor]
+    fit = sorted(usable, key=lambda r: float(r["dt"]))[:FIT_POINTS]
+    dts = np.log([float(r["dt"]) for r in fit])
+    errors = np.log([float(r["mean_err"]) for r in fit])
+    return float(np.polyfit(dts, errors, 1)[0]), sorted(r["case"] for r in fit)
+
+
+def bounded(row: dict[str, str]) -> bool:
+    return (float(row["err1_mean_lambda"]) <= BOUND_ERROR
+            and float(row["dispersion"]) <= BOUND_DISPERSION and row["nan_respawns"] == "0")
+
+
 def test_particles_report_quick_writes_the_rows_and_goals(tmp_path: Path) -> None:
-    """The quick run (~30 s on llvmpipe): every case a row, the columns, the turning field's
-    orders within +-0.3 of 1, 2, 4, the stiff goal (Euler without substeps not bounded, the
-    default RK2 with substeps bounded) and the fluid's divergence falling."""
+    """The quick run (~30 s on llvmpipe): every case a row, the columns; the turning field's
+    orders (recomputed from its rows) within ORDER_TOL of 1, 2, 4; in the stiff field Euler
+    without substeps not bounded and the default RK2 with substeps bounded; the fluid's
+    divergence falling with the iterations - and the sweep's own flags and verdicts agree."""
     from noisefx.analysis.report import read_csv
 
     result = run_cli("report", "particles", "--quick", "--out", str(tmp_path), timeout=300)
     assert result.returncode == 0, result.stderr
     assert {p.name for p in tmp_path.iterdir()} >= {"particles.csv", "particles.md"}
     rows = read_csv(tmp_path / "particles.csv")
-    assert [r["case"] for r in rows] == [c.label for c in sp._cases(True)]
-    assert set(sp.COLUMNS) | {"case", "kind", "field", "integrator", "dt", "seconds", "error",
-                              "pareto"} <= set(rows[0])
+    assert [r["case"] for r in rows] == [c.label for c in cases(True)]
+    assert set(COLUMNS) | {"case", "kind", "field", "integrator", "dt", "seconds", "error",
+                           "pareto"} <= set(rows[0])
     by = {r["case"]: r for r in rows}
-    for i in sp.INTEGRATORS:
+    floor = float(by["turning: reference"]["floor"])
+    orders_met = True
+    for i in INTEGRATORS:
         row = by[f"scene: {i} dt 0.1"]
         assert float(row["seconds"]) > 0 and float(row["error"]) == float(row["mean_err"]) > 0
         assert float(row["max_err"]) >= float(row["mean_err"])
         assert by[f"turning: {i} dt 0.1"]["seconds"] == ""          # not plotted
-        fitted = [r for r in rows if r["case"].startswith(f"turning: {i} ") and r["fit"] == "True"]
-        assert len(fitted) == sp.FIT_POINTS
-        order = float(fitted[0]["order"])
-        assert abs(order - sp.EXPECTED_ORDER[i]) <= sp.ORDER_TOL
-    assert by["GOAL orders turning"]["met"] == "True"
+        order, fit = turning_order(rows, i, floor)
+        assert len(fit) == FIT_POINTS
+        flagged = sorted(r["case"] for r in rows
+                         if r["case"].startswith(f"turning: {i} ") and r["fit"] == "True")
+        assert flagged == fit
+        assert all(float(by[c]["order"]) == pytest.approx(order, rel=1e-9) for c in fit)
+        assert abs(order - EXPECTED_ORDER[i]) <= ORDER_TOL, (i, order)
+        orders_met &= abs(order - EXPECTED_ORDER[i]) <= ORDER_TOL
+    assert by["GOAL orders turning"]["met"] == str(orders_met)
     assert float(by["GOAL orders scene"]["order"]) > 2.5      # C1 field: RK4 -> 3
-    assert by["stiff: euler no substeps"]["bounded"] == "False"
-    assert by["stiff: rk2 adaptive"]["bounded"] == "True"
+    stiff_rows = {f"{i} {a}": by[f"stiff: {i} {a}"] for i in INTEGRATORS
+                  for a in ("adaptive", "no substeps")}
+    for name, row in stiff_rows.items():
+        assert row["bounded"] == str(bounded(row)), name
+        assert row["nan_respawns"] == "0", name
+    assert not bounded(stiff_rows["euler no substeps"])
+    assert bounded(stiff_rows["rk2 adaptive"])
     assert by["GOAL stiff"]["met"] == "True"
-    assert int(by["stiff: rk4 adaptive"]["substeps_max"]) > 1
-    assert all(by[f"stiff: {i} {a}"]["nan_respawns"] == "0" for i in sp.INTEGRATORS
-               for a in ("adaptive", "no substeps"))
-    assert by["GOAL fluid"]["met"] == "True"
-    assert float(by["fluid: rbgs 20 iterations"]["max_div"]) < float(
-        by["fluid: rbgs 0 iterations"]["max_div"])
+    assert int(stiff_rows["rk4 adaptive"]["substeps_max"]) > 1
+    falls = True
+    for solver in ("jacobi", "rbgs"):
+        mine = sorted((r for r in rows if r["case"].startswith(f"fluid: {solver} ")),
+                      key=lambda r: int(r["iterations"]))
+        divs = [float(r["max_div"]) for r in mine]
+        assert len(divs) >= 3
+        falls &= all(b < a for a, b in itertools.pairwise(divs))
+    assert falls
+    assert by["GOAL fluid"]["met"] == str(falls)
     assert "| GOAL stiff |" in (tmp_path / "particles.md").read_text()
 
 

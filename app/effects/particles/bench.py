@@ -14,11 +14,7 @@ clock around ``ctx.finish()`` per step, median; numpy: wall clock per twin step
 (:func:`noisefx.effects.particles.step.step`, after :func:`noisefx.effects.particles.field.bake`
 for the baked field), median (float64, single-threaded numpy).
 
-:class:`Standalone` is also what the particles' tests and sweep use: a
-:class:`ParticleSimulation` outside a scene (in a standalone build context the scene layer
-makes: ``session.build_context(...)`` in a study, ``noisefx.scene.standalone`` in tests; a
-framebuffer bound for the transform feedback, the host's ``StepInputs``), with the twin's
-parameters and field for the same step.
+Both sides step a :class:`~noisefx.effects.particles.standalone.Standalone` pool.
 """
 
 from __future__ import annotations
@@ -35,88 +31,14 @@ import numpy as np
 
 from noisefx.effects.particles import field as twin_field
 from noisefx.effects.particles import step as twin_step
-from noisefx.effects.particles.params import StepParams
-from noisefx.effects.particles.particles import ParticleSimulation
-from noisefx.passes.api import BuildContext, StepInputs
+from noisefx.effects.particles.standalone import Standalone
+from noisefx.passes.api import BuildContext
 from noisefx.passes.study import Bench, BenchResult, Session
 
 WARM_STEPS = 40                  # GPU steps before timing (4 s at 30 fps: the pool is born)
 GPU_STEPS = 20
 NUMPY_STEPS = 3
 GOAL_RATIO = 5.0
-
-
-class Standalone:
-    """A :class:`~noisefx.effects.particles.particles.ParticleSimulation` built outside a scene.
-
-    The transform feedback needs a complete framebuffer bound (the host binds its targets
-    before stepping): without one llvmpipe runs the draw and captures nothing, silently. Each
-    :meth:`step` binds this object's 1x1 framebuffer first. It owns ``build`` (a standalone
-    build context) and releases it with itself.
-    """
-
-    def __init__(self, build: BuildContext, settings: Any, solids: Sequence[Any] = (),
-                 seed: int = 0, dt: float = 1.0 / 30.0) -> None:
-        self.ctx, self.settings, self.solids, self.dt = build.ctx, settings, tuple(solids), dt
-        self.build = build
-        try:
-            colour = self.build.res.texture("particles/standalone", (1, 1), 4)
-            self.fbo = self.build.res.framebuffer("particles/standalone", [colour])
-            self.sim = ParticleSimulation(self.build, settings, self.solids)
-        except BaseException:
-            self.build.res.release()
-            raise
-        self.index = 0
-        self.reset(seed)
-
-    def reset(self, seed: int) -> None:
-        self.sim.reset(seed)
-        self.index = 0
-
-    def write(self, state: np.ndarray) -> None:
-        """Replace the current pool (a :data:`~noisefx.effects.particles.limits.STATE_DTYPE`
-        array of ``count``)."""
-        if len(state) != self.settings.count:
-            raise ValueError(f"{len(state)} particles for a pool of {self.settings.count}")
-        self.sim.buffers[self.sim.current].write(np.ascontiguousarray(state).tobytes())
-
-    def step(self, dt: float | None = None, index: int | None = None) -> None:
-        """One GPU step ``index`` (default: the next) of ``dt`` (default: the fixed dt),
-        starting at ``index * dt`` as the host's clock does."""
-        dt = self.dt if dt is None else dt
-        k = self.index if index is None else index
-        self.fbo.use()
-        self.sim.step(StepInputs(k, k * dt, dt))
-        self.index = k + 1
-
-    def state(self) -> np.ndarray:
-        return self.sim.state()
-
-    def counters(self) -> dict[str, float]:
-        return self.sim.take_counters()
-
-    def params(self, dt: float | None = None) -> StepParams:
-        return StepParams.of_simulation(self.sim, self.dt if dt is None else dt)
-
-    def field(self, index: int, dt: float | None = None) -> twin_field.Field:
-        """The twin's field for step ``index`` (the fluid and a baked grid as the GPU step
-        sampled them: call after that step, they do not change until the next)."""
-        dt = self.dt if dt is None else dt
-        return twin_field.simulation_field(self.sim, index * dt)
-
-    def twin_step(self, state: np.ndarray, index: int, dt: float | None = None,
-                  **kwargs: Any) -> twin_step.StepResult:
-        """The twin of GPU step ``index`` from ``state``."""
-        return twin_step.step(state, self.params(dt), self.field(index, dt), **kwargs)
-
-    def release(self) -> None:
-        self.build.res.release()
-
-    def __enter__(self) -> Standalone:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
 
 
 # -- the benchmark -------------------------------------------------------------------------------

@@ -3,6 +3,6 @@
 from __future__ import annotations
 
 from noisefx.effects.particles.bench import BENCHES
-from noisefx.effects.particles.sweep import SWEEPS
+from noisefx.effects.particles.sweeps import SWEEPS
 
 __all__ = ["BENCHES", "SWEEPS"]
