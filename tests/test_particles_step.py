@@ -456,7 +456,7 @@ def test_after_500_steps_no_particle_is_inside_an_occluder_and_they_pass_the_bal
     stepped 500 times (16.7 s): every born particle outside both solids (SDF >= -1e-4 m), and
     the plume goes around the ball: particles beside it at its height and above its top
     (with 20,000: ~2900 above 1.9 m at frame 500, nearly all off the axis - a wake)."""
-    from tests.scenes import hosted
+    from tests.frames import hosted
 
     cfg, _ = load_text(tmp_path, scene_text(count=10_000, rate=2500.0))
     with hosted(ctx, cfg) as host:
@@ -480,7 +480,7 @@ def test_frame_n_is_the_same_whatever_came_before(ctx, tmp_path: Path) -> None:
     """Frame 24's pool after frames 0..23, alone from a reset, and rewound from a snapshot
     (snapshot_every = 8: frames 24, then 13, then 24 again) is the same bit for bit, and so
     is its image; the demo shows host.frame's state (the same code path)."""
-    from tests.scenes import hosted
+    from tests.frames import hosted
 
     cfg, _ = load_text(tmp_path, scene_text())
     with hosted(ctx, cfg) as host:
@@ -511,7 +511,8 @@ def test_frame_n_is_the_same_whatever_came_before(ctx, tmp_path: Path) -> None:
 def test_frame_n_is_the_same_in_two_processes(ctx, tmp_path: Path) -> None:
     """``noisefx capture --frame 20`` in two subprocesses writes the same PNG, equal to the
     frame rendered here."""
-    from tests.scenes import hosted, read_png, run_cli
+    from tests.frames import hosted
+    from tests.scenes import read_png, run_cli
 
     cfg, path = load_text(tmp_path, scene_text())
     images = []
@@ -548,7 +549,7 @@ def test_dt_zero_moves_and_ages_nothing(mixed) -> None:
 def test_dt_one_second_is_clamped_to_max_dt(ctx, tmp_path: Path) -> None:
     """fps = 1: the host steps 1 s, the particles 0.1 s (max_dt): ages, births and the
     motion match the twin's step of 0.1 s."""
-    from tests.scenes import hosted
+    from tests.frames import hosted
 
     cfg, _ = load_text(tmp_path, scene_text(count=2000, rate=500.0).replace(
         "fps = 30.0", "fps = 1.0"))
@@ -587,7 +588,7 @@ def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:
 
 
 def test_nan_in_the_buffer_is_respawned_and_counted_by_the_pass(ctx, tmp_path: Path) -> None:
-    from tests.scenes import hosted
+    from tests.frames import hosted
 
     cfg, _ = load_text(tmp_path, scene_text(count=5000, rate=1250.0))
     with hosted(ctx, cfg) as host:

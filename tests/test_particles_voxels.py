@@ -27,7 +27,7 @@ from noisefx.passes.spec import PassSpec, Phase
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import parse_document
-from tests.scenes import hosted
+from tests.frames import hosted, pixel_rays, read_hdr
 
 SIZE = (160, 90)
 SOURCE = Path(__file__).parent / "scenes" / "voxels_test.toml"    # not a file
@@ -129,30 +129,6 @@ def config(spec: PassSpec, camera: dict[str, Any] | None = None,
 
 def probe(host: SceneHost) -> VoxelRenderer:
     return next(p for spec, p, _ in host.passes if spec.name == "voxel_probe").voxels
-
-
-def read_hdr(host: SceneHost) -> np.ndarray:
-    """(h, w, 4) float64, row 0 = the bottom row (as gl_FragCoord)."""
-    w, h = host.size
-    return np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4) \
-        .astype(np.float64)
-
-
-def pixel_rays(host: SceneHost, index: int = 0) -> tuple[np.ndarray, np.ndarray, Any]:
-    """Unit world directions (h*w, 3) through the pixel centres (row 0 = bottom), the camera
-    forward and the camera, from the host's camera-relative inverse view-projection."""
-    cam = host.camera_at(host.clock.time(index))
-    frame = host.inputs(index, 0.0, cam)
-    inv = np.linalg.inv(frame.view_projection_relative.astype(np.float64))
-    w, h = host.size
-    ys, xs = np.mgrid[0:h, 0:w]
-    ndc = np.stack([(xs + 0.5) / w * 2 - 1, (ys + 0.5) / h * 2 - 1, np.full(xs.shape, 0.5),
-                    np.ones(xs.shape)], axis=-1).reshape(-1, 4)
-    p = ndc @ inv
-    d = p[:, :3] / p[:, 3:4]
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
-    return d, forward / np.linalg.norm(forward), cam
 
 
 def box_lengths(origin: np.ndarray, dirs: np.ndarray, lo: Any, hi: Any,
@@ -287,7 +263,7 @@ def test_unborn_particles_add_nothing(ctx) -> None:
     assert any(a > b for a, b in zip(lo, hi, strict=True))
     with hosted(ctx, config(probe_spec(state, voxel_settings(500)))) as host:
         host.frame(0)
-        hdr = read_hdr(host)
+        hdr = read_hdr(host, alpha=True)
     assert not hdr[..., :3].any() and (hdr[..., 3] == 1.0).all()     # the clear, untouched
 
 
@@ -370,8 +346,9 @@ def uniform_block(ctx, camera: dict[str, Any], occluders: list[dict[str, Any]] |
     cfg = config(probe_spec(state, s, origin), cam, occluders, background=GREY)
     with hosted(ctx, cfg) as host:
         host.frame(0)
-        hdr = read_hdr(host).reshape(-1, 4)[:, :3]
-        dirs, forward, cam = pixel_rays(host)
+        hdr = read_hdr(host).reshape(-1, 3)                # row 0 = the bottom row
+        cam = host.camera_at(host.clock.time(0))
+        dirs, forward = pixel_rays(host, cam)
         depth = host.targets.read_depth()[::-1].astype(np.float64).ravel()
         surface = depth != host.depth.clear
         view = host.depth.distance(depth, cam.near, cam.far)
@@ -451,7 +428,7 @@ def test_skipping_empty_bricks_changes_no_pixel(ctx) -> None:
         for full in (False, True):
             with hosted(ctx, config(probe_spec(state, s, full=full), camera)) as host:
                 host.frame(0)
-                images.append(read_hdr(host))
+                images.append(read_hdr(host, alpha=True))
                 if not full:
                     marked = float(np.frombuffer(probe(host).bricks.read(), np.uint8).mean())
         lit = int((images[0][..., :3].max(-1) > 1e-3).sum())
@@ -473,7 +450,7 @@ def test_the_same_frame_twice_is_bit_identical(ctx) -> None:
         with hosted(ctx, config(probe_spec(state, voxel_settings(5000, cells=(24, 24, 24))))
                     ) as host:
             host.frame(0)
-            images.append(read_hdr(host))
+            images.append(read_hdr(host, alpha=True))
             vox = probe(host)
             vox.splat()
             vox.resolve()
@@ -538,7 +515,7 @@ def test_render_path_stays_float_at_a_far_origin(ctx) -> None:
         s = voxel_settings(len(state), cells=cells, lo=lo, hi=hi, density=2e-3)
         with hosted(ctx, config(probe_spec(state, s, origin), camera)) as host:
             host.frame(0)
-            images.append(read_hdr(host))
+            images.append(read_hdr(host, alpha=True))
     diff = np.abs(images[0] - images[1])
     print(f"far origin: max |diff| {diff.max():.2e}")
     assert images[0].max() > 0.1
