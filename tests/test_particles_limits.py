@@ -6,7 +6,8 @@ compiled without them stops at its ``#error`` instead of using a value of its ow
 Variants: render = sprites | voxels, the grid fluid on | off, the vortex baked | exact | off,
 each integrator. The numbers the tests expect are written here (8 emitters, 32 fluid sources,
 4 vortex octaves, a 36-byte state of 9 words), not read from the module under test, so a
-change of a limit has to be made in the module and here.
+change of a limit has to be made in the module and here. The vortex's per-octave far-origin
+uniforms are the noise library's (``u_noise_octave_cell`` / ``_frac``), none of its own.
 """
 
 from __future__ import annotations
@@ -108,9 +109,10 @@ def test_every_program_variant_agrees_with_the_limits(ctx, render: str, fluid: b
         vortex_programs = {"exact": [step], "baked": [sim.bake.shader] if sim.bake else [],
                            "off": []}[vortex]
         assert (sim.bake is not None) == (vortex == "baked")
-        for prog in vortex_programs:
-            for name in ("u_vortex_cell", "u_vortex_frac"):
-                assert array_length(prog, name) == VORTEX_OCTAVES, name
+        for prog in vortex_programs:      # the noise library's far-origin rows, none its own
+            for name in ("u_noise_octave_cell", "u_noise_octave_frac"):
+                assert array_length(prog, name) >= VORTEX_OCTAVES, name
+            assert not [n for n in prog if n in ("u_vortex_cell", "u_vortex_frac")]
     finally:
         build.res.release()
 

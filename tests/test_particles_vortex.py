@@ -42,6 +42,7 @@ import pytest
 from noisefx.effects.particles import vortex as vx
 from noisefx.gl.resources import Resources
 from noisefx.noise import ref_flow
+from noisefx.noise.bindings import NoiseBindings
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, set_uniforms
 from noisefx.passes.solids import Solid
@@ -81,6 +82,7 @@ class Probe:
     def __init__(self, ctx: moderngl.Context) -> None:
         self.ctx = ctx
         self.res = Resources(ctx)
+        self.noise = NoiseBindings(ctx, on_build=self.res.record)
         # a standalone EGL context has no default framebuffer: draws need one bound
         self.fbo = self.res.framebuffer("probe", [self.res.texture("probe", (1, 1), 4)])
 
@@ -97,7 +99,7 @@ class Probe:
         out = self.ctx.buffer(reserve=len(points) * 12)
         vao = self.ctx.vertex_array(prog, [(vbo, "4f", "in_point")], skip_errors=True)
         try:
-            set_uniforms(prog, vx.vortex_uniforms(settings, t, seed, origin))
+            vx.bind_vortex(self.noise, prog, settings, t, seed, origin)
             occ = geo.occluder_uniforms(solids, origin)
             set_uniforms(prog, {k: np.asarray(v, dtype=np.float32)
                                 if k in ("u_occluder_center", "u_occluder_axes",
@@ -110,6 +112,7 @@ class Probe:
                 obj.release()
 
     def release(self) -> None:
+        self.noise.release()
         self.res.release()
 
 
@@ -122,7 +125,7 @@ def probe(gl):
 
 def sent_time(t: float, settings: vx.VortexSettings = S) -> float:
     """The step time whose flow clock is exactly the float32 u_vortex_time the GPU gets."""
-    clock = float(np.float32(vx.vortex_uniforms(settings, t, 0)["u_vortex_time"]))
+    clock = vx.noise_params(settings, t, 0).time                 # float32, as u_noise_time
     return clock / settings.speed
 
 
@@ -211,21 +214,28 @@ def test_reference_documents_the_table() -> None:
 
 
 def test_defines_uniforms_and_finest_frequency() -> None:
-    assert vx.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "VORTEX_MAX_OCTAVES": 4}
+    assert vx.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "NOISE_ORIGIN": 1,
+                                    "VORTEX_MAX_OCTAVES": 4}
     off = dataclasses.replace(S, enabled=False)
-    assert vx.vortex_defines(off)["VORTEX"] == 0
+    assert vx.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3, "VORTEX_MAX_OCTAVES": 4}
     assert vx.vortex_defines(dataclasses.replace(S, amplitude=0.0))["VORTEX"] == 0
     assert vx.finest_frequency(S) == 2.0 / S.scale
     assert vx.finest_frequency(off) == 0.0
-    u = vx.vortex_uniforms(S, 1e6, 2**32 + 5, origin=(1e5, -3.3, 7.0))
-    assert u["u_noise_seed"] == 5
-    assert u["u_vortex_time"] == ref_flow.wrap_time(S.speed * 1e6)
-    assert 0.0 <= u["u_vortex_time"] < 256.0
-    assert u["u_vortex_cell"].dtype == np.int32 and u["u_vortex_cell"].shape == (4, 3)
-    assert np.all((u["u_vortex_frac"] >= 0.0) & (u["u_vortex_frac"] < 1.0))
-    x0 = 1e5 * vx.frequency(S) * 2.0
-    assert u["u_vortex_cell"][1, 0] == math.floor(x0)
-    assert np.all(u["u_vortex_cell"][S.octaves:] == 0)
+    p = vx.noise_params(S, 1e6, 2**32 + 5)
+    assert p.seed == 5 and p.hash == 3
+    assert p.time == float(np.float32(ref_flow.wrap_time(S.speed * 1e6)))
+    assert 0.0 <= p.time < 256.0
+    assert (p.octaves, p.lacunarity, p.weights[:5]) == (2.0, 2.0, (1.0, 0.5, 0.25, 0.125, 0.0))
+    split = vx.noise_split(S, origin=(1e5, -3.3, 7.0))
+    assert split.cells.dtype == np.int32 and split.cells.shape == (4, 3)
+    assert np.all((split.fracs >= 0.0) & (split.fracs < 1.0))
+    for k in range(4):                      # octave k: origin * f * 2^k, floor and remainder
+        x = np.array([1e5, -3.3, 7.0]) * (vx.frequency(S) * 2.0 ** k)
+        assert np.array_equal(split.cells[k], np.floor(x).astype(np.int64))
+        assert np.array_equal(split.fracs[k], x - np.floor(x))
+    u = vx.vortex_uniforms(S)
+    assert u == {"u_vortex_speed": S.speed, "u_vortex_frequency": vx.frequency(S),
+                 "u_vortex_gain": S.amplitude * vx.VORTEX_GAIN, "u_vortex_ramp": S.ramp_distance}
 
 
 def test_gain_makes_amplitude_the_rms_speed_of_one_octave() -> None:

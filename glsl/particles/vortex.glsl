@@ -7,11 +7,13 @@
 // Output: vortex_velocity(p, dt_offset) in m/s; vec3(0) when compiled with VORTEX 0.
 //   Far from solids its RMS speed is u_vortex_gain / VORTEX_GAIN per octave (the settings'
 //   amplitude, halving per octave).
-// Potential: octave k (frequency f_k = u_vortex_frequency 2^k per metre, amplitude
-//   a_k = u_vortex_gain 2^-k m/s): psi_c += (a_k / f_k) flow3(x_k) with
-//   x_k = p f_k + u_vortex_frac[k], lattice shifted by VORTEX_SHIFT[3k + c] + u_vortex_cell[k]
-//   (the far-origin split of the origin, app/effects/particles/vortex.py), time =
-//   u_vortex_time (flow clock at the step's start, wrapped to [0, 256) in float64 on the CPU)
+// Potential: octave k < u_noise_octaves (frequency f_k = u_vortex_frequency
+//   u_noise_lacunarity^k per metre, amplitude a_k = u_vortex_gain noise_octave_weight(k) m/s,
+//   the weights 2^-k: lib/noise/octaves.glsl's NoiseOctaves block): psi_c += (a_k / f_k)
+//   flow3(x_k) with x_k = p f_k + u_noise_octave_frac[k], lattice shifted by
+//   VORTEX_SHIFT[3k + c] and offset by u_noise_octave_cell[k] (the noise library's far-origin
+//   split of origin f_k, app/noise/origin.py, bound by app/noise/bindings.py), time =
+//   u_noise_time (flow clock at the step's start, wrapped to [0, 256) in float64 on the CPU)
 //   + u_vortex_speed dt_offset. Jacobian from flow3_grad_at: 3 noise evaluations per octave.
 // Solids (d_i = solid i's signed distance < d0 = u_vortex_ramp): with alpha_i =
 //   ramp(d_i / d0), ramp(r) = 15/8 r - 10/8 r^3 + 3/8 r^5 (|r| < 1; sign(r) beyond), n_i = its
@@ -40,15 +42,16 @@
 #ifndef VORTEX_MAX_OCTAVES
 #error "particles/vortex.glsl: VORTEX_MAX_OCTAVES comes from vortex_defines (Python)"
 #endif
+#ifndef NOISE_ORIGIN
+#error "particles/vortex.glsl: the octaves take the far-origin path (vortex_defines)"
+#endif
+#include "lib/noise/octaves.glsl"
 
-uniform float u_vortex_time;        // flow-noise clock at the step's start, [0, 256)
-uniform float u_vortex_speed;       // flow-noise clock seconds per second
+uniform float u_vortex_speed;       // flow-noise clock seconds per second (u_noise_time: its
+                                    // value at the step's start, [0, 256))
 uniform float u_vortex_frequency;   // octave 0: lattice units per metre (1 / scale)
 uniform float u_vortex_gain;        // octave 0: amplitude * VORTEX_GAIN, m/s
-uniform int u_vortex_octaves;       // 1 .. VORTEX_MAX_OCTAVES
 uniform float u_vortex_ramp;        // d0, metres (> 0)
-uniform ivec3 u_vortex_cell[VORTEX_MAX_OCTAVES];   // lattice cell of the origin, per octave
-uniform vec3 u_vortex_frac[VORTEX_MAX_OCTAVES];    // the origin minus that cell, [0, 1)
 
 const ivec3 VORTEX_SHIFT[3 * VORTEX_MAX_OCTAVES] = ivec3[3 * VORTEX_MAX_OCTAVES](
     ivec3(0, 0, 0), ivec3(137, 59, -211), ivec3(-83, 191, 47),
@@ -97,23 +100,23 @@ void vortex_solid_normal(in int i, in vec3 q, out vec3 n, out mat3 H)
 
 vec3 vortex_velocity(in vec3 p, in float dt_offset)
 {
-    float time = u_vortex_time + u_vortex_speed * dt_offset;
+    float time = u_noise_time + u_vortex_speed * dt_offset;
     // potential psi (m^2/s) and its Jacobian: column c of D = grad psi_c (1/s)
     vec3 psi = vec3(0.0);
     mat3 D = mat3(0.0);
     float f = u_vortex_frequency;
-    float a = u_vortex_gain;
     for (int k = 0; k < VORTEX_MAX_OCTAVES; ++k) {
-        if (k >= u_vortex_octaves) break;
-        vec3 x = p * f + u_vortex_frac[k];
-        ivec3 cell = u_vortex_cell[k];
-        vec4 n0 = flow3_grad_at(x, time, VORTEX_SHIFT[3 * k] + cell);
-        vec4 n1 = flow3_grad_at(x, time, VORTEX_SHIFT[3 * k + 1] + cell);
-        vec4 n2 = flow3_grad_at(x, time, VORTEX_SHIFT[3 * k + 2] + cell);
+        if (float(k) >= u_noise_octaves) break;
+        float a = u_vortex_gain * noise_octave_weight(k);
+        // the far origin: octave k's lattice cell inside the hash, its remainder added here
+        NOISE_OCTAVE_BEGIN(k);
+        vec3 x = p * f + NOISE_OCTAVE_OFFSET3(k);
+        vec4 n0 = flow3_grad_at(x, time, VORTEX_SHIFT[3 * k]);
+        vec4 n1 = flow3_grad_at(x, time, VORTEX_SHIFT[3 * k + 1]);
+        vec4 n2 = flow3_grad_at(x, time, VORTEX_SHIFT[3 * k + 2]);
         psi += (a / f) * vec3(n0.x, n1.x, n2.x);
         D += a * mat3(n0.yzw, n1.yzw, n2.yzw);
-        f *= 2.0;
-        a *= 0.5;
+        f *= u_noise_lacunarity;
     }
     // ramp near solids: Q = the ramped potential, DQ its Jacobian (columns = grad Q_c),
     // alpha = the product of the ramps so far, g_alpha its gradient

@@ -62,6 +62,7 @@ class ParticleSimulation:
         self.params = StepParams.of(s, solids=solids)    # the GPU's and the twin's
         self.rates = tuple(e.rate for e in s.emitters)
         self.solids = solids
+        self.noise = build.noise
         from noisefx.passes.solids import occluder_uniforms
 
         # the solids relative to the simulation origin, for the step and the bake alike
@@ -134,11 +135,11 @@ class ParticleSimulation:
             self.fluid.step(dt, self.sources())
             if self.bake is None:
                 self.fluid.bind(self.program)
-        from noisefx.effects.particles.vortex import vortex_uniforms
+        from noisefx.effects.particles.vortex import bind_vortex
 
-        set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed,
-                                    **vortex_uniforms(self.settings.vortex, step.time,
-                                                      self.seed, self.origin)})
+        set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed})
+        bind_vortex(self.noise, self.program, self.settings.vortex, step.time, self.seed,
+                    self.origin)
         if self.bake is not None:
             self.bake.step(step.time, self.seed, self.origin)
             self.bake.bind(self.program)

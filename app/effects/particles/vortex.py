@@ -39,9 +39,13 @@ those planes is continuous (divergence-free in the weak sense) but its tangentia
 jump across them; near spheres the field is smooth.
 
 Coordinates: the GLSL gets simulation coordinates p (metres from ``origin``) and, per octave,
-the float64 split of ``origin * f_k`` into a lattice cell (folded into the hash shift, wrapped
-mod 2^32 like GLSL ints) and a fraction, so the field is fixed in the world and no float32
-value is large. The hash is the noise library's back-end 3 (pcg) with ``u_noise_seed``.
+the noise library's far-origin split of ``origin * f_k`` (:func:`noise_split`:
+:func:`noisefx.noise.origin.origin_split`) into a lattice cell (added inside the hash,
+``noise_cell_offset``) and a fraction, bound by :class:`noisefx.noise.bindings.NoiseBindings`
+as ``u_noise_octave_cell`` / ``u_noise_octave_frac`` (``glsl/lib/noise/octaves.glsl``) with
+the octave count, lacunarity and weights (its NoiseOctaves block), the flow clock
+(``u_noise_time``) and the seed (``u_noise_seed``; hash back-end 3, pcg): the field is fixed
+in the world and no float32 value is large (:func:`bind_vortex`).
 """
 
 from __future__ import annotations
@@ -52,13 +56,21 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.noise.ref_flow import flow3_grad, wrap_time, wrap_times
+from noisefx.noise.bindings import NoiseBindings
+from noisefx.noise.bindings import noise_params as noise_params_of
+from noisefx.noise.origin import OriginSplit, origin_split
+from noisefx.noise.params import NoiseParams
+from noisefx.noise.ref_flow import flow3_grad, wrap_times
+from noisefx.noise.registry import NoiseFunction
 from noisefx.passes import solids as geo
+from noisefx.passes.api import set_uniforms
 from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Bool, Float, Int, Vec
 
 MAX_OCTAVES = 4                  # VORTEX_MAX_OCTAVES of glsl/particles/vortex.glsl
 VORTEX_HASH = 3                  # pcg: the effects' hash back-end
+LACUNARITY = 2.0                 # octave k: frequency 2^k / scale ...
+OCTAVE_WEIGHTS = tuple(0.5 ** k for k in range(MAX_OCTAVES))   # ... amplitude 2^-k
 # 1 / RMS |curl N| of the unit-lattice flow-noise potential (three shifted flow3 fields):
 # 6 E[(dN/dx)^2] = 1.4083^2, measured over 8e5 twin samples at four clock times (stationary in
 # time within 0.2 %); tests/test_particles_vortex.py recomputes it.
@@ -119,12 +131,30 @@ def finest_frequency(settings: VortexSettings) -> float:
     return 2.0 ** (settings.octaves - 1) / settings.scale
 
 
+def _no_lattice_twin(points: Any, **params: Any) -> np.ndarray:
+    raise TypeError("the vortex's float64 twin is vortex_velocity(points, t, settings, seed, "
+                    "solids, origin); NOISE only describes its lattice and octaves")
+
+
+# The vortex as the noise library sees it: an octave sum over flow3_grad's cube lattice with
+# hash back-end 3, three components, weights 2^-k and lacunarity 2 (its NoiseOctaves block),
+# the flow clock as its time. It is what origin_split() and NoiseBindings.bind() are given;
+# it is not in the registry (no sampler evaluates it).
+NOISE = NoiseFunction("particles_vortex", 3, 3, "particles/vortex.glsl",
+                      "r = vortex_velocity(p, 0.0);", _no_lattice_twin,
+                      frozenset({"octaves", "lacunarity", "weights", "time"}),
+                      hashes=(VORTEX_HASH,), lattice="cube",
+                      doc="the particles' curl-noise vortex (particles/vortex.glsl)")
+
+
 def vortex_defines(settings: VortexSettings) -> dict[str, int]:
     """Defines for a program including ``particles/vortex.glsl``: ``VORTEX`` 1 (on) or 0 (off:
-    ``vortex_velocity`` returns 0 and no noise is compiled), ``NOISE_HASH`` 3 (pcg) and
-    ``VORTEX_MAX_OCTAVES`` (:data:`MAX_OCTAVES`: the per-octave arrays' length)."""
-    return {"VORTEX": int(settings.active), "NOISE_HASH": VORTEX_HASH,
-            "VORTEX_MAX_OCTAVES": MAX_OCTAVES}
+    ``vortex_velocity`` returns 0 and no noise is compiled), ``VORTEX_MAX_OCTAVES``
+    (:data:`MAX_OCTAVES`, the octave loop's bound) and the noise library's
+    (:meth:`NoiseBindings.defines`: ``NOISE_HASH`` 3, pcg, and when on ``NOISE_ORIGIN``, the
+    far-origin path the octaves are evaluated through)."""
+    return {"VORTEX": int(settings.active), "VORTEX_MAX_OCTAVES": MAX_OCTAVES,
+            **NoiseBindings.defines(noise_params(settings, 0.0, 0), origin=settings.active)}
 
 
 def frequency(settings: VortexSettings) -> float:
@@ -132,42 +162,46 @@ def frequency(settings: VortexSettings) -> float:
     return float(np.float32(1.0 / settings.scale))
 
 
-def origin_split(settings: VortexSettings, origin: Any = (0.0, 0.0, 0.0)
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """(cells (4, 3) int64 wrapped into int32's range, fracs (4, 3) float64 in [0, 1)): the
-    float64 split of ``origin * f_k`` per octave (unused octaves 0)."""
-    o = np.asarray(origin, dtype=np.float64).reshape(3)
-    cells = np.zeros((MAX_OCTAVES, 3), dtype=np.int64)
-    fracs = np.zeros((MAX_OCTAVES, 3))
-    f = frequency(settings)
-    for k in range(settings.octaves):
-        x = o * (f * 2.0**k)
-        c = np.floor(x)
-        fracs[k] = x - c
-        cells[k] = ((c.astype(np.int64) + 2**31) & 0xFFFFFFFF) - 2**31
-    return cells, fracs
+def noise_params(settings: VortexSettings, t: float, seed: int) -> NoiseParams:
+    """The noise parameters of the step starting at ``t`` seconds: seed (mod 2^32), hash 3,
+    the flow clock ``speed t`` wrapped mod 256 s in float64 (then float32: ``u_noise_time``),
+    the octave count, lacunarity 2 and the weights 2^-k (the NoiseOctaves block)."""
+    return noise_params_of(NOISE, {"seed": int(seed) & 0xFFFFFFFF, "hash": VORTEX_HASH,
+                                   "time": settings.speed * float(t),
+                                   "octaves": settings.octaves, "lacunarity": LACUNARITY,
+                                   "weights": OCTAVE_WEIGHTS}, far=True)
 
 
-def vortex_uniforms(settings: VortexSettings, t: float, seed: int,
-                    origin: Any = (0.0, 0.0, 0.0)) -> dict[str, Any]:
-    """Uniform values for ``particles/vortex.glsl`` at the step's start time ``t`` (seconds):
-    the flow clock ``wrap_time(speed t)`` (float64, then float32), speed, frequency, gain,
-    octaves, ramp distance, the per-octave origin split (``origin``: the simulation's origin in
-    world metres, so the field is fixed in the world) and ``u_noise_seed``. Arrays are numpy
-    (written as bytes by :func:`noisefx.passes.api.set_uniforms`)."""
+def noise_split(settings: VortexSettings, origin: Any = (0.0, 0.0, 0.0)) -> OriginSplit:
+    """The noise library's far-origin split (:func:`noisefx.noise.origin.origin_split`) of
+    the simulation origin in lattice units, ``origin * frequency``: per octave k the lattice
+    cell of ``origin * f_k`` (int32, the hash offset) and the small remainder, float64
+    (:data:`MAX_OCTAVES` rows)."""
+    o = np.asarray(origin, dtype=np.float64).reshape(3) * frequency(settings)
+    return origin_split(NOISE, o, VORTEX_HASH, LACUNARITY, MAX_OCTAVES)
+
+
+def vortex_uniforms(settings: VortexSettings) -> dict[str, Any]:
+    """The vortex's own uniforms (``particles/vortex.glsl``): the clock's speed, octave 0's
+    frequency and gain, the ramp distance. The rest - the clock, the octaves, the far-origin
+    split, the seed - is the noise library's (:func:`bind_vortex`)."""
     s = settings
-    cells, fracs = origin_split(s, origin)
     return {
-        "u_vortex_time": wrap_time(s.speed * float(t)),
         "u_vortex_speed": float(s.speed),
         "u_vortex_frequency": frequency(s),
         "u_vortex_gain": float(s.amplitude * VORTEX_GAIN),
-        "u_vortex_octaves": int(s.octaves),
         "u_vortex_ramp": float(s.ramp_distance),
-        "u_vortex_cell": cells.astype(np.int32),
-        "u_vortex_frac": fracs.astype(np.float32),
-        "u_noise_seed": int(seed) & 0xFFFFFFFF,
     }
+
+
+def bind_vortex(noise: NoiseBindings, program: Any, settings: VortexSettings, t: float,
+                seed: int, origin: Any = (0.0, 0.0, 0.0)) -> None:
+    """Set what ``program`` (compiled with :func:`vortex_defines`) needs for the step starting
+    at ``t`` seconds: :func:`vortex_uniforms`, and through the noise bindings the clock, the
+    seed, the octaves and the far-origin split of the simulation's ``origin`` (world metres,
+    so the field is fixed in the world)."""
+    set_uniforms(program, vortex_uniforms(settings))
+    noise.bind(program, NOISE, noise_params(settings, t, seed), noise_split(settings, origin))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -182,18 +216,19 @@ def potential(points: np.ndarray, t: float | np.ndarray, settings: VortexSetting
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     clock = wrap_times(s.speed * np.asarray(t, dtype=np.float64))
     clock = np.broadcast_to(clock, (len(p),))
-    cells, fracs = origin_split(s, origin)
+    split = noise_split(s, origin)
     psi = np.zeros((len(p), 3))
     jac = np.zeros((len(p), 3, 3))
-    f, a = frequency(s), s.amplitude * VORTEX_GAIN
+    f, gain = frequency(s), s.amplitude * VORTEX_GAIN
     for k in range(s.octaves):
-        x = p * f + fracs[k]
+        a = gain * OCTAVE_WEIGHTS[k]
+        x = p * f + split.fracs[k]
         for c in range(3):
             n = flow3_grad(x, seed=seed, hash=VORTEX_HASH, time=clock,
-                           shift=np.asarray(SHIFTS[3 * k + c]) + cells[k])
+                           shift=np.asarray(SHIFTS[3 * k + c]) + split.cells[k])
             psi[:, c] += (a / f) * n[:, 0]
             jac[:, c, :] += a * n[:, 1:]
-        f, a = 2.0 * f, 0.5 * a
+        f = LACUNARITY * f
     return psi, jac
 
 

@@ -20,7 +20,7 @@ import moderngl
 import numpy as np
 
 from noisefx.effects.particles.limits import GLSL_DEFINES
-from noisefx.effects.particles.vortex import VortexSettings, vortex_defines, vortex_uniforms
+from noisefx.effects.particles.vortex import VortexSettings, bind_vortex, vortex_defines
 from noisefx.passes.api import BuildContext, set_uniforms
 
 IMAGE_UNIT = 0                  # bound just before the dispatch (as the fluid's kernels do)
@@ -33,6 +33,7 @@ class VortexBake:
                  occluder_values: dict[str, Any], fluid: Any = None) -> None:
         self.settings = settings
         self.fluid = fluid
+        self.noise = build.noise
         self.cells = tuple(int(c) for c in settings.grid)
         self.lo = np.asarray(lo, dtype=np.float64)
         self.hi = np.asarray(hi, dtype=np.float64)
@@ -50,7 +51,7 @@ class VortexBake:
 
     def step(self, t: float, seed: int, origin: Any) -> None:
         """Bake the field at the step's start time ``t``."""
-        set_uniforms(self.shader, vortex_uniforms(self.settings, t, seed, origin))
+        bind_vortex(self.noise, self.shader, self.settings, t, seed, origin)
         if self.fluid is not None:
             self.fluid.bind(self.shader)
         self.texture.bind_to_image(IMAGE_UNIT, read=False, write=True)
