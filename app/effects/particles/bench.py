@@ -1,5 +1,5 @@
 """``noisefx bench particles``: ms per step of a particle pool through transform feedback
-against the same step vectorised in numpy (:mod:`noisefx.effects.particles.twin`) on the same
+against the same step vectorised in numpy (:mod:`noisefx.effects.particles.step`) on the same
 machine, in one run.
 
 Both sides step the same pool in the same field with the same integrator: the scene
@@ -10,14 +10,11 @@ exact float64 field), the exact vortex + the grid fluid (its velocity texture re
 for the twin), and the exact vortex alone. The grid fluid's own step is timed on neither
 side (the same work for both; ``noisefx report particles`` has its ms). Each side starts from
 the same state: the pool after ``warm`` GPU steps (every particle born and moving). GPU: wall
-clock around ``ctx.finish()`` per step, median; numpy: wall clock per :func:`twin.step`
-(after :func:`twin.bake` for the baked field), median (float64, single-threaded numpy).
+clock around ``ctx.finish()`` per step, median; numpy: wall clock per twin step
+(:func:`noisefx.effects.particles.step.step`, after :func:`noisefx.effects.particles.field.bake`
+for the baked field), median (float64, single-threaded numpy).
 
-:class:`Standalone` is also what the particles' tests and sweep use: a
-:class:`ParticleSimulation` outside a scene (in a standalone build context the scene layer
-makes: ``session.build_context(...)`` in a study, ``noisefx.scene.standalone`` in tests; a
-framebuffer bound for the transform feedback, the host's ``StepInputs``), with the twin's
-parameters and field for the same step.
+Both sides step a :class:`~noisefx.effects.particles.standalone.Standalone` pool.
 """
 
 from __future__ import annotations
@@ -32,87 +29,16 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import twin
-from noisefx.effects.particles.particles import ParticleSimulation
-from noisefx.passes.api import BuildContext, StepInputs
+from noisefx.effects.particles import field as twin_field
+from noisefx.effects.particles import step as twin_step
+from noisefx.effects.particles.standalone import Standalone
+from noisefx.passes.api import BuildContext
 from noisefx.passes.study import Bench, BenchResult, Session
 
 WARM_STEPS = 40                  # GPU steps before timing (4 s at 30 fps: the pool is born)
 GPU_STEPS = 20
 NUMPY_STEPS = 3
 GOAL_RATIO = 5.0
-
-
-class Standalone:
-    """A :class:`~noisefx.effects.particles.particles.ParticleSimulation` built outside a scene.
-
-    The transform feedback needs a complete framebuffer bound (the host binds its targets
-    before stepping): without one llvmpipe runs the draw and captures nothing, silently. Each
-    :meth:`step` binds this object's 1x1 framebuffer first. It owns ``build`` (a standalone
-    build context) and releases it with itself.
-    """
-
-    def __init__(self, build: BuildContext, settings: Any, solids: Sequence[Any] = (),
-                 seed: int = 0, dt: float = 1.0 / 30.0) -> None:
-        self.ctx, self.settings, self.solids, self.dt = build.ctx, settings, tuple(solids), dt
-        self.build = build
-        try:
-            colour = self.build.res.texture("particles/standalone", (1, 1), 4)
-            self.fbo = self.build.res.framebuffer("particles/standalone", [colour])
-            self.sim = ParticleSimulation(self.build, settings, self.solids)
-        except BaseException:
-            self.build.res.release()
-            raise
-        self.index = 0
-        self.reset(seed)
-
-    def reset(self, seed: int) -> None:
-        self.sim.reset(seed)
-        self.index = 0
-
-    def write(self, state: np.ndarray) -> None:
-        """Replace the current pool (a :data:`twin.STATE_DTYPE` array of ``count``)."""
-        if len(state) != self.settings.count:
-            raise ValueError(f"{len(state)} particles for a pool of {self.settings.count}")
-        self.sim.buffers[self.sim.current].write(np.ascontiguousarray(state).tobytes())
-
-    def step(self, dt: float | None = None, index: int | None = None) -> None:
-        """One GPU step ``index`` (default: the next) of ``dt`` (default: the fixed dt),
-        starting at ``index * dt`` as the host's clock does."""
-        dt = self.dt if dt is None else dt
-        k = self.index if index is None else index
-        self.fbo.use()
-        self.sim.step(StepInputs(k, k * dt, dt))
-        self.index = k + 1
-
-    def state(self) -> np.ndarray:
-        return self.sim.state()
-
-    def counters(self) -> dict[str, float]:
-        return self.sim.take_counters()
-
-    def params(self, dt: float | None = None) -> twin.StepParams:
-        return twin.StepParams.of_simulation(self.sim, self.dt if dt is None else dt)
-
-    def field(self, index: int, dt: float | None = None) -> twin.Field:
-        """The twin's field for step ``index`` (the fluid and a baked grid as the GPU step
-        sampled them: call after that step, they do not change until the next)."""
-        dt = self.dt if dt is None else dt
-        return twin.simulation_field(self.sim, index * dt)
-
-    def twin_step(self, state: np.ndarray, index: int, dt: float | None = None,
-                  **kwargs: Any) -> twin.StepResult:
-        """The twin of GPU step ``index`` from ``state``."""
-        return twin.step(state, self.params(dt), self.field(index, dt), **kwargs)
-
-    def release(self) -> None:
-        self.build.res.release()
-
-    def __enter__(self) -> Standalone:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.release()
 
 
 # -- the benchmark -------------------------------------------------------------------------------
@@ -183,8 +109,9 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
     """GPU and numpy ms per step of ``settings``' pool, from the state after ``warm`` steps.
 
     Both sides do the particles' step: with a baked grid that includes the bake (the GPU's
-    compute pass; the twin's exact field at the cell centres, :func:`twin.bake`); the grid
-    fluid's own step is left out of both (its texture is read once for the twin)."""
+    compute pass; the twin's exact field at the cell centres,
+    :func:`~noisefx.effects.particles.field.bake`); the grid fluid's own step is left out of
+    both (its texture is read once for the twin)."""
     ctx = build.ctx
     with Standalone(build, settings, solids, seed=7, dt=dt) as sa:
         for _ in range(warm):
@@ -203,17 +130,17 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
                 fluid.step = fluid_step            # type: ignore[method-assign]
         params = sa.params()
         t = index * dt
-        sampler = twin.FluidSampler.of(fluid) if fluid is not None else None
-        results: list[twin.StepResult] = []
+        sampler = twin_field.FluidSampler.of(fluid) if fluid is not None else None
+        results: list[twin_step.StepResult] = []
 
         def numpy_step() -> None:
             if sim.bake is not None:
-                grid = twin.bake(settings, t, sim.seed, solids, fluid=sampler)
+                grid = twin_field.bake(settings, t, sim.seed, solids, fluid=sampler)
                 drift = np.asarray(settings.drift, dtype=np.float64)
-                field: twin.Field = lambda p, off: drift + grid(p)  # noqa: E731
+                field: twin_field.Field = lambda p, off: drift + grid(p)  # noqa: E731
             else:
-                field = twin.scene_field(settings, t, sim.seed, solids, fluid=sampler)
-            results.append(twin.step(start, params, field))
+                field = twin_field.scene_field(settings, t, sim.seed, solids, fluid=sampler)
+            results.append(twin_step.step(start, params, field))
 
         cpu = _median_ms(numpy_step, numpy_steps, lambda: None)
         counts = results[-1].substep_counts
@@ -288,6 +215,6 @@ BENCHES = (Bench(
     name="particles",
     help="ms per step of the particle pool: transform feedback vs the numpy twin",
     description="Step the particles scene's pool through transform feedback and through the "
-    "same step vectorised in numpy (noisefx.effects.particles.twin: same field, same "
+    "same step vectorised in numpy (noisefx.effects.particles.step: same field, same "
     "integrator) and print both ms per step and their ratio.",
     arguments=_arguments, check=_check, run=_run),)
