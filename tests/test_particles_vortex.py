@@ -42,8 +42,8 @@ import pytest
 from noisefx.effects.particles import vortex as vx
 from noisefx.gl.resources import Resources
 from noisefx.noise import ref_flow
-from noisefx.noise.params import MAX_OCTAVES
 from noisefx.noise.bindings import NoiseBindings
+from noisefx.noise.params import MAX_OCTAVES
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, set_uniforms
 from noisefx.passes.solids import Solid
