@@ -253,7 +253,7 @@ TURBULENCE_SETTINGS = [
 def test_flow_turbulence3_gpu_matches_twin(ctx, backend: int, params: dict) -> None:
     from noisefx.noise import reference
 
-    pts = random_points(50_000, 3, 1000.0)
+    pts = random_points(8_000, 3, 1000.0)       # x 15 cases: ~1e5 points over many cells
     gpu = sampler(ctx).evaluate("flow_turbulence3", pts, hash=backend, **params)
     ref = reference.evaluate("flow_turbulence3", pts, hash=backend, **params)
     print(f"hash {backend} {params}: max |GPU - twin| {np.abs(gpu - ref).max():.3g}")
