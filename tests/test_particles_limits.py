@@ -24,7 +24,7 @@ from noisefx.effects.particles import limits
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.particles import ParticlesPass
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
-from noisefx.effects.particles.vortex import VortexSettings
+from noisefx.effects.particles.vortex import VortexSettings, vortex_defines
 from noisefx.gl.shaders import ShaderError
 from noisefx.passes.api import Services, set_uniforms
 from noisefx.passes.solids import Solid
@@ -167,5 +167,69 @@ def test_a_compute_shader_without_the_python_defines_stops_at_its_error(ctx, pat
     try:
         with pytest.raises(ShaderError, match=r"noisefx\.effects\.particles"):
             build.compute(path)
+    finally:
+        build.res.release()
+
+
+# -- the compute kernels' layouts ---------------------------------------------------------------
+
+GL_COMPUTE_WORK_GROUP_SIZE = 0x8267
+
+
+def work_group(ctx, shader: Any) -> tuple[int, int, int]:
+    """The local size the driver compiled ``shader`` (a moderngl ComputeShader) with."""
+    import ctypes
+
+    from noisefx.gl.rawgl import proc_of
+
+    proc = proc_of(ctx)
+    if proc is None:
+        pytest.skip("this context has no GL function pointers (not made by noisefx.gl)")
+    get = ctypes.CFUNCTYPE(None, ctypes.c_uint, ctypes.c_uint,
+                           ctypes.POINTER(ctypes.c_int))(proc("glGetProgramiv"))
+    size = (ctypes.c_int * 3)()
+    get(shader.glo, GL_COMPUTE_WORK_GROUP_SIZE, size)
+    return tuple(size)
+
+
+@pytest.mark.parametrize(("path", "extra", "want"), [
+    ("particles/fluid/advect.comp", {}, (8, 4, 2)),       # every fluid kernel: grid.glsl
+    ("particles/fluid/rbgs.comp", {}, (8, 4, 2)),
+    ("particles/voxel_splat.comp", {}, (128, 1, 1)),      # the splat: one particle each
+    ("particles/voxel_splat.comp", {"VOXEL_RESOLVE": 1}, (8, 8, 4)),
+    ("particles/voxel_splat.comp", {"VOXEL_BRICKS": 1}, (8, 8, 4)),
+    ("particles/vortex_bake.comp", "vortex", (32, 1, 1)),
+])
+def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, extra,
+                                                                  want) -> None:
+    """The dispatch counts Python computes (fluid._groups, the splat's rows, the bake's
+    G x 1 x 1) assume the kernels' local sizes: the driver reports exactly the limits' values
+    (written here as numbers, so a change is made in limits.py and here)."""
+    assert limits.FLUID_GROUP == (8, 4, 2) and limits.SPLAT_GROUP == 128
+    assert limits.RESOLVE_GROUP == (8, 8, 4) and limits.BAKE_GROUP == 32
+    if extra == "vortex":
+        extra = vortex_defines(VORTEX["exact"])
+    build = standalone_build(ctx, "particles")
+    try:
+        shader = build.compute(path, {**limits.GLSL_DEFINES, **extra})
+        assert work_group(ctx, shader) == want
+    finally:
+        build.res.release()
+
+
+@pytest.mark.parametrize(("path", "missing"), [
+    ("particles/fluid/advect.comp", "FLUID_GROUP_X"),
+    ("particles/fluid/jacobi.comp", "FLUID_IMAGE_STATE"),
+    ("particles/voxel_splat.comp", "VOXEL_SPLAT_GROUP"),
+    ("particles/voxel_splat.comp", "VOXEL_BRICK"),
+    ("particles/vortex_bake.comp", "VORTEX_BAKE_GROUP"),
+])
+def test_a_kernel_missing_one_layout_define_stops_at_its_error(ctx, path, missing) -> None:
+    """Each layout value has no GLSL fallback: leave one out and the kernel does not build."""
+    defines = {k: v for k, v in limits.GLSL_DEFINES.items() if k != missing}
+    build = standalone_build(ctx, "particles")
+    try:
+        with pytest.raises(ShaderError, match=r"noisefx\.effects\.particles\.limits"):
+            build.compute(path, {**defines, **vortex_defines(VORTEX["exact"])})
     finally:
         build.res.release()

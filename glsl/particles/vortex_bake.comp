@@ -6,12 +6,15 @@
 // one trilinear fetch per RK stage (VORTEX_BAKED in particles/field.glsl) instead of the curl
 // noise and three staggered fluid fetches. Texel centres = cell centres, so
 // GL_LINEAR sampling at (p - lo) / (hi - lo) is trilinear interpolation between them.
-layout(local_size_x = 32, local_size_y = 1, local_size_z = 1) in;
+#if !defined(VORTEX_BAKE_GROUP) || !defined(VORTEX_BAKE_IMAGE)
+#error "particles/vortex_bake.comp: its layout comes from noisefx.effects.particles.limits"
+#endif
+layout(local_size_x = VORTEX_BAKE_GROUP, local_size_y = 1, local_size_z = 1) in;
 
 #include "particles/vortex.glsl"
 #include "particles/fluid_sample.glsl"
 
-layout(rgba32f, binding = 0) uniform writeonly image3D u_bake;
+layout(rgba32f, binding = VORTEX_BAKE_IMAGE) uniform writeonly image3D u_bake;
 uniform vec3 u_bake_lo;
 uniform vec3 u_bake_hi;
 uniform ivec3 u_bake_cells;

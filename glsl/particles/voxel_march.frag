@@ -27,8 +27,8 @@ uniform vec3 u_inv_cells;
 uniform float u_step;               // metres
 uniform float u_emission;
 
-#ifndef VOXEL_BRICK
-#define VOXEL_BRICK 4               // voxels per brick edge (= BRICK in voxels.py)
+#ifndef VOXEL_BRICK                 // voxels per brick edge: noisefx.effects.particles.limits
+#error "particles/voxel_march.frag: VOXEL_BRICK comes from noisefx.effects.particles.limits"
 #endif
 
 #ifndef VOXEL_MAX_SAMPLES

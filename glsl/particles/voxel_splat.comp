@@ -27,9 +27,9 @@
 //   touched range + 1/2 voxel, so its lookups reach one voxel beyond, two with rounding).
 // Voxel (i, j, k) spans [i, i+1] x ... in grid coordinates g = (x - u_lo) / u_h, its centre at
 // g = (i, j, k) + 1/2, the texel the march's trilinear lookup puts there.
-// Bindings: storage blocks set by app/effects/particles/voxels.py (Slots); the volume is image
-// unit 0, the bricks unit 1, bound just before the dispatches (image units are not
-// Slots-managed).
+// Bindings: storage blocks set by app/effects/particles/voxels.py (Slots); the volume and the
+// bricks are the image units VOXEL_IMAGE_VOLUME / VOXEL_IMAGE_BRICKS, bound just before the
+// dispatches (image units are not Slots-managed).
 // Constants: MAX_EMITTERS and the state's layout (PARTICLES_STATE_WORDS 32-bit words per
 // particle, PARTICLES_STATE_POS_AGE / _VEL_LIFE the words where those fields start) come from
 // Python (noisefx.effects.particles.limits.GLSL_DEFINES): nothing here may repeat them.
@@ -40,19 +40,20 @@
 #error "particles/voxel_splat.comp: the layout comes from noisefx.effects.particles.limits"
 #endif
 
-#define RESOLVE_MARGIN 2
-#define RESOLVE_GROUP uvec3(8u, 8u, 4u)
-
-#ifndef VOXEL_BRICK
-#define VOXEL_BRICK 4               // voxels per brick edge (= BRICK in voxels.py)
+// Work groups, the brick size and the image units come from Python
+// (noisefx.effects.particles.limits: SPLAT_GROUP, RESOLVE_GROUP, VOXEL_BRICK, VOXEL_IMAGES).
+#if !defined(VOXEL_SPLAT_GROUP) || !defined(VOXEL_RESOLVE_GROUP_X) || !defined(VOXEL_BRICK) || !defined(VOXEL_IMAGE_VOLUME)
+#error "particles/voxel_splat.comp: its layout comes from noisefx.effects.particles.limits"
 #endif
+#define RESOLVE_MARGIN 2
+#define RESOLVE_GROUP uvec3(uint(VOXEL_RESOLVE_GROUP_X), uint(VOXEL_RESOLVE_GROUP_Y), uint(VOXEL_RESOLVE_GROUP_Z))
 
 #if defined(VOXEL_RESOLVE) || defined(VOXEL_BRICKS)
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 4) in;   // = RESOLVE_GROUP
+layout(local_size_x = VOXEL_RESOLVE_GROUP_X, local_size_y = VOXEL_RESOLVE_GROUP_Y, local_size_z = VOXEL_RESOLVE_GROUP_Z) in;
 #elif defined(VOXEL_DISPATCH)
 layout(local_size_x = 1) in;
 #else
-layout(local_size_x = 128) in;                                      // = SPLAT_GROUP
+layout(local_size_x = VOXEL_SPLAT_GROUP) in;
 #endif
 
 layout(std430) buffer VoxelAccum { uint accum[]; };     // u_channels words per voxel
@@ -91,7 +92,7 @@ void main()
 
 #elif defined(VOXEL_BRICKS)
 
-layout(r8ui, binding = 1) uniform writeonly uimage3D u_bricks;
+layout(r8ui, binding = VOXEL_IMAGE_BRICKS) uniform writeonly uimage3D u_bricks;
 
 void main()
 {
@@ -104,8 +105,8 @@ void main()
 
 #elif defined(VOXEL_RESOLVE)
 
-layout(rgba32f, binding = 0) uniform writeonly image3D u_volume;
-layout(r8ui, binding = 1) uniform writeonly uimage3D u_bricks;
+layout(rgba32f, binding = VOXEL_IMAGE_VOLUME) uniform writeonly image3D u_volume;
+layout(r8ui, binding = VOXEL_IMAGE_BRICKS) uniform writeonly uimage3D u_bricks;
 uniform float u_sigma_per_unit;     // extinction (1/m) of one fixed-point unit of mass
 uniform vec3 u_channel_color[MAX_EMITTERS + 1];   // linear colour per channel (smoke last)
 

@@ -41,17 +41,24 @@ import moderngl
 import numpy as np
 
 from noisefx.effects.particles.fluid_settings import FluidSettings
-from noisefx.effects.particles.limits import GLSL_DEFINES, MAX_FLUID_SOURCES
+from noisefx.effects.particles.limits import (
+    FLUID_GROUP,
+    FLUID_IMAGES,
+    GLSL_DEFINES,
+    MAX_FLUID_SOURCES,
+)
 from noisefx.passes.api import BuildContext, set_uniforms
 from noisefx.passes.solids import Solid, occluder_uniforms
 
-GROUP = (8, 4, 2)                # local_size of every kernel (glsl/particles/fluid/grid.glsl)
 MAX_TEMPERATURE = 1e30           # source temperatures are clamped to +- this (float32 safe)
 MAX_DT = 1e6                     # seconds; a longer step is an error, not a clamp
 SHADERS = ("advect", "divergence", "gradient")
-# image units of the kernels (layout(binding) in glsl/particles/fluid/*.comp; bound right
-# before each dispatch, so they do not need the Slots table, which is for texture units)
-STATE, STATE_OUT, INFO, DIV, PRESSURE, PRESSURE_OUT, CURL = range(7)
+# image units of the kernels (limits.FLUID_IMAGES, the FLUID_IMAGE_* defines of
+# glsl/particles/fluid/*.comp; bound right before each dispatch, so they do not need the Slots
+# table, which is for texture units)
+STATE, STATE_OUT, INFO, DIV, PRESSURE, PRESSURE_OUT, CURL = (
+    FLUID_IMAGES[k] for k in ("STATE", "STATE_OUT", "INFO", "DIV", "PRESSURE", "PRESSURE_OUT",
+                              "CURL"))
 
 
 @dataclass(frozen=True)
@@ -91,7 +98,7 @@ def source_arrays(sources: Sequence[FluidSource], h: Any, max_speed: float
 
 
 def _groups(size: Sequence[int]) -> tuple[int, int, int]:
-    x, y, z = (-(-int(n) // g) for n, g in zip(size, GROUP, strict=True))
+    x, y, z = (-(-int(n) // g) for n, g in zip(size, FLUID_GROUP, strict=True))
     return x, y, z
 
 

@@ -15,6 +15,11 @@ varyings) against these values.
 - :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.vert`` switches on.
 - :data:`INTEGRATORS`: integrator names; the index is ``PARTICLES_INTEGRATOR``.
 - :data:`SKIN`: how far outside a solid's surface a particle is pushed (metres).
+- the compute kernels' layouts: work-group sizes (:data:`FLUID_GROUP` for every fluid kernel,
+  :data:`SPLAT_GROUP` and :data:`RESOLVE_GROUP` for the voxel splat and resolve,
+  :data:`BAKE_GROUP` for the vortex bake), the image units they bind just before a dispatch
+  (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE`; not Slots-managed: texture
+  units are) and :data:`VOXEL_BRICK` (voxels per edge of an occupancy brick).
 - the particle state (:data:`STATE`): one record per particle in the transform-feedback
   buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
   lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
@@ -34,6 +39,15 @@ MAX_SUBSTEPS = 64
 SHAPES: Mapping[str, int] = {"point": 0, "disk": 1, "sphere": 2}
 INTEGRATORS = ("euler", "rk2", "rk4")
 SKIN = 1e-4
+FLUID_GROUP = (8, 4, 2)
+FLUID_IMAGES: Mapping[str, int] = {"STATE": 0, "STATE_OUT": 1, "INFO": 2, "DIV": 3,
+                                   "PRESSURE": 4, "PRESSURE_OUT": 5, "CURL": 6}
+SPLAT_GROUP = 128
+RESOLVE_GROUP = (8, 8, 4)
+VOXEL_BRICK = 4
+VOXEL_IMAGES: Mapping[str, int] = {"VOLUME": 0, "BRICKS": 1}
+BAKE_GROUP = 32
+BAKE_IMAGE = 0
 
 
 @dataclass(frozen=True)
@@ -85,6 +99,14 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     **{f"PARTICLES_{name.upper()}": i for i, name in enumerate(INTEGRATORS)},
     "PARTICLES_STATE_WORDS": STATE_WORDS,
     **{f"PARTICLES_STATE_{f.name.upper()}": state_word(f.name) for f in STATE},
+    **{f"FLUID_GROUP_{a}": n for a, n in zip("XYZ", FLUID_GROUP, strict=True)},
+    **{f"FLUID_IMAGE_{name}": unit for name, unit in FLUID_IMAGES.items()},
+    "VOXEL_SPLAT_GROUP": SPLAT_GROUP,
+    **{f"VOXEL_RESOLVE_GROUP_{a}": n for a, n in zip("XYZ", RESOLVE_GROUP, strict=True)},
+    "VOXEL_BRICK": VOXEL_BRICK,
+    **{f"VOXEL_IMAGE_{name}": unit for name, unit in VOXEL_IMAGES.items()},
+    "VORTEX_BAKE_GROUP": BAKE_GROUP,
+    "VORTEX_BAKE_IMAGE": BAKE_IMAGE,
 }
 
 

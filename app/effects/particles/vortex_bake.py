@@ -19,11 +19,11 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.effects.particles.limits import GLSL_DEFINES
+from noisefx.effects.particles.limits import BAKE_GROUP, BAKE_IMAGE, GLSL_DEFINES
 from noisefx.effects.particles.vortex import VortexSettings, bind_vortex, vortex_defines
 from noisefx.passes.api import BuildContext, set_uniforms
 
-IMAGE_UNIT = 0                  # bound just before the dispatch (as the fluid's kernels do)
+IMAGE_UNIT = BAKE_IMAGE         # bound just before the dispatch (as the fluid's kernels do)
 
 
 class VortexBake:
@@ -55,7 +55,7 @@ class VortexBake:
         if self.fluid is not None:
             self.fluid.bind(self.shader)
         self.texture.bind_to_image(IMAGE_UNIT, read=False, write=True)
-        groups = ((self.cells[0] + 31) // 32, self.cells[1], self.cells[2])   # 32 x 1 x 1
+        groups = (-(-self.cells[0] // BAKE_GROUP), self.cells[1], self.cells[2])   # G x 1 x 1
         self.shader.run(*groups)
 
     def bind(self, program: Any) -> None:

@@ -37,16 +37,21 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.effects.particles.limits import GLSL_DEFINES, MAX_EMITTERS
+from noisefx.effects.particles.limits import (
+    GLSL_DEFINES,
+    MAX_EMITTERS,
+    SPLAT_GROUP,
+    VOXEL_BRICK,
+    VOXEL_IMAGES,
+)
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 from noisefx.passes.transform import cube_corners
 
-SPLAT_GROUP = 128              # local_size_x of the splat kernel
 MAX_GROUPS = 65535             # per dispatch dimension (GL minimum)
 MAX_UNIT = 1 << 16             # the finest fixed-point mass of one particle
-VOLUME_IMAGE = 0               # image units during the resolve (not Slots-managed)
-BRICK_IMAGE = 1
-BRICK = 4                      # voxels per edge of an occupancy brick (the march's skipping)
+VOLUME_IMAGE = VOXEL_IMAGES["VOLUME"]    # image units during the resolve (limits.py)
+BRICK_IMAGE = VOXEL_IMAGES["BRICKS"]
+BRICK = VOXEL_BRICK            # voxels per edge of an occupancy brick (the march's skipping)
 STEP_VOXELS = 1.0              # march step / the smallest voxel edge
 EMPTY_BOUNDS = np.array([0xFFFFFFFF] * 3 + [0] * 5, dtype=np.uint32)   # min > max: nothing
 
@@ -107,17 +112,17 @@ class VoxelRenderer:
         voxels = int(np.prod(self.cells))
         name = build.name
 
-        brick = {**GLSL_DEFINES, "VOXEL_BRICK": BRICK}
+        # the layouts (work groups, VOXEL_BRICK, image units) come with GLSL_DEFINES
         self.splat_shader = build.compute("particles/voxel_splat.comp", GLSL_DEFINES)
         self.dispatch_shader = build.compute("particles/voxel_splat.comp",
-                                             {**brick, "VOXEL_DISPATCH": 1})
+                                             {**GLSL_DEFINES, "VOXEL_DISPATCH": 1})
         self.bricks_shader = build.compute("particles/voxel_splat.comp",
-                                           {**brick, "VOXEL_BRICKS": 1})
+                                           {**GLSL_DEFINES, "VOXEL_BRICKS": 1})
         self.resolve_shader = build.compute("particles/voxel_splat.comp",
-                                            {**brick, "VOXEL_RESOLVE": 1})
+                                            {**GLSL_DEFINES, "VOXEL_RESOLVE": 1})
         self.program = build.program(vertex="particles/voxel_march.vert",
                                      fragment="particles/voxel_march.frag",
-                                     defines={**build.depth.define, **brick})
+                                     defines={**build.depth.define, **GLSL_DEFINES})
         self.accum = build.res.buffer(f"{name}/voxel_accum",
                                       bytes(4 * len(self.channel_colors) * voxels))
         self.bounds = build.res.buffer(f"{name}/voxel_bounds", EMPTY_BOUNDS.tobytes())

@@ -11,13 +11,13 @@
 // dt (1 - d^2/r^2)^2): temperature always, a velocity component where the source's is
 // non-zero and the flow is slower in its direction (a push, never a brake); in order.
 // Stable at any dt: every transported value is a convex combination of old ones.
-// In: state (binding 0), cell info (2). Out: state (1), padding 0 / ambient.
+// In: state, cell info. Out: state, padding 0 / ambient.
 // Twin: fluid_reference.advect.
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 
-layout(rgba32f, binding = 0) uniform readonly image3D u_state;
-layout(rgba32f, binding = 1) uniform writeonly image3D u_state_out;
+layout(rgba32f, binding = FLUID_IMAGE_STATE) uniform readonly image3D u_state;
+layout(rgba32f, binding = FLUID_IMAGE_STATE_OUT) uniform writeonly image3D u_state_out;
 
 #include "particles/fluid/state.glsl"
 

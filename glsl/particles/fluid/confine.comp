@@ -3,13 +3,13 @@
 // cell f = epsilon h (N x omega), N = grad|omega| / |grad|omega|| (central differences,
 // clamped; 0 where the gradient vanishes), h the mean cell edge; a face takes the mean of its
 // two cells' (the cell below at the open top) and u += dt f, clamped to +-max_speed; fixed
-// faces stay 0. In place on the state (binding 0); in: curl (6), cell info (2).
+// faces stay 0. In place on the state; in: curl, cell info.
 // Twin: fluid_reference.confine.
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 
-layout(rgba32f, binding = 0) uniform image3D u_state;
-layout(rgba32f, binding = 6) uniform readonly image3D u_curl;
+layout(rgba32f, binding = FLUID_IMAGE_STATE) uniform image3D u_state;
+layout(rgba32f, binding = FLUID_IMAGE_CURL) uniform readonly image3D u_curl;
 
 uniform float u_confine_dt;      // vorticity * mean cell edge * dt
 uniform float u_max_speed;

@@ -1,13 +1,13 @@
 #version 430 core
 // particles/fluid/curl.comp - vorticity at cell centres for the confinement: omega = curl of
 // the cell-centred velocity (central differences over 2h; neighbours clamped into the grid),
-// |omega| in w; 0 in solid cells. In: state (binding 0), cell info (2). Out: curl (6).
+// |omega| in w; 0 in solid cells. In: state, cell info. Out: curl.
 // Twin: fluid_reference.curl.
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 
-layout(rgba32f, binding = 0) uniform readonly image3D u_state;
-layout(rgba32f, binding = 6) uniform writeonly image3D u_curl;
+layout(rgba32f, binding = FLUID_IMAGE_STATE) uniform readonly image3D u_state;
+layout(rgba32f, binding = FLUID_IMAGE_CURL) uniform writeonly image3D u_curl;
 
 #include "particles/fluid/state.glsl"
 

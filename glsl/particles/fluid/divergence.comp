@@ -1,15 +1,15 @@
 #version 430 core
 // particles/fluid/divergence.comp - div u of each fluid cell (its six faces; 0 in solid
 // cells), 1/s, and, with u_zero_pressure, the pressure's zero start (otherwise the last
-// step's pressure is the first guess: warm start). In: state (binding 0), cell info (2).
-// Out: (divergence, the cell's inverse pressure diagonal) (3: what the iterations read),
-// pressure (4). Twin: fluid_reference.divergence.
+// step's pressure is the first guess: warm start). In: state, cell info.
+// Out: (divergence, the cell's inverse pressure diagonal) (what the iterations read),
+// pressure. Twin: fluid_reference.divergence.
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 
-layout(rgba32f, binding = 0) uniform readonly image3D u_state;
-layout(rg32f, binding = 3) uniform writeonly image3D u_div;
-layout(r32f, binding = 4) uniform writeonly image3D u_p;
+layout(rgba32f, binding = FLUID_IMAGE_STATE) uniform readonly image3D u_state;
+layout(rg32f, binding = FLUID_IMAGE_DIV) uniform writeonly image3D u_div;
+layout(r32f, binding = FLUID_IMAGE_PRESSURE) uniform writeonly image3D u_p;
 
 uniform int u_zero_pressure;     // 1: the projection starts from p = 0 (no warm start)
 

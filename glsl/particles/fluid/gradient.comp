@@ -1,13 +1,13 @@
 #version 430 core
 // particles/fluid/gradient.comp - the projection's last step: u -= grad p on every free face
 // ((p_after - p_before) / h; p = 0 beyond the open top); fixed faces (0 since advect.comp) and
-// padding untouched. In place on the state (binding 0); in: pressure (4), cell info (2).
+// padding untouched. In place on the state; in: pressure, cell info.
 // Twin: fluid_reference.subtract.
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 
-layout(rgba32f, binding = 0) uniform image3D u_state;
-layout(r32f, binding = 4) uniform readonly image3D u_p;
+layout(rgba32f, binding = FLUID_IMAGE_STATE) uniform image3D u_state;
+layout(r32f, binding = FLUID_IMAGE_PRESSURE) uniform readonly image3D u_p;
 
 void main()
 {

@@ -6,13 +6,17 @@
 // (u, v, w, T) at index (i, j, k): the three faces and the cell's temperature; indices outside
 // an array's own range (face_max / u_cells - 1) are padding (0; T = ambient).
 // Image units (bound just before each dispatch by app/effects/particles/fluid.py, so they are
-// not Slots-managed): 0 state (in / in place), 1 state out, 2 cell info, 3 divergence,
-// 4 pressure (in / in place), 5 pressure out, 6 curl.
+// not Slots-managed; numbers from FLUID_IMAGES): FLUID_IMAGE_STATE (in / in place), _STATE_OUT,
+// _INFO (cell info), _DIV (divergence), _PRESSURE (in / in place), _PRESSURE_OUT, _CURL.
 #ifndef PARTICLES_FLUID_GRID_GLSL
 #define PARTICLES_FLUID_GRID_GLSL
 
-// = GROUP in fluid.py
-layout(local_size_x = 8, local_size_y = 4, local_size_z = 2) in;
+// the work group, the image units (FLUID_IMAGE_*) and the limits come from Python
+// (noisefx.effects.particles.limits: FLUID_GROUP, FLUID_IMAGES) as defines
+#if !defined(FLUID_GROUP_X) || !defined(FLUID_IMAGE_STATE) || !defined(FLUID_IMAGE_CURL)
+#error "particles/fluid/grid.glsl: FLUID_GROUP_* and FLUID_IMAGE_* come from noisefx.effects.particles.limits"
+#endif
+layout(local_size_x = FLUID_GROUP_X, local_size_y = FLUID_GROUP_Y, local_size_z = FLUID_GROUP_Z) in;
 
 uniform ivec3 u_cells;      // cells along x, y, z
 uniform vec3 u_lo;          // the box's lower corner, simulation coordinates (metres)

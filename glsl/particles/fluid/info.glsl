@@ -7,7 +7,7 @@
 #ifndef PARTICLES_FLUID_INFO_GLSL
 #define PARTICLES_FLUID_INFO_GLSL
 
-layout(rgba32f, binding = 2) uniform readonly image3D u_info;
+layout(rgba32f, binding = FLUID_IMAGE_INFO) uniform readonly image3D u_info;
 
 bool solid(in ivec3 c)
 {

@@ -4,12 +4,11 @@
 // p); omega = 1 plain Gauss-Seidel), in place: the cells with
 // (i + j + k) % 2 == u_parity, whose six neighbours all have the other colour, so the result
 // does not depend on the order the invocations run in. Invocation x covers every other cell
-// (half the threads of a full grid). In place on the pressure (binding 4); in: divergence
-// (3).
+// (half the threads of a full grid). In place on the pressure; in: divergence.
 #include "particles/fluid/grid.glsl"
 
-layout(rg32f, binding = 3) uniform readonly image3D u_div;
-layout(r32f, binding = 4) uniform image3D u_p;
+layout(rg32f, binding = FLUID_IMAGE_DIV) uniform readonly image3D u_div;
+layout(r32f, binding = FLUID_IMAGE_PRESSURE) uniform image3D u_p;
 
 #include "particles/fluid/pressure.glsl"
 

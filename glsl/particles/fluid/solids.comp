@@ -5,11 +5,11 @@
 // the simulation origin), y = 1 / diagonal of the pressure equation (sum of 1/h^2 over the
 // faces towards fluid neighbours, and the open top; 0 for solid or enclosed cells), z = the
 // free faces' bits (a face is fixed on a closed wall or beside a solid cell).
-// Out: cell info (binding 2). Twin: fluid_reference.cell_info.
+// Out: cell info. Twin: fluid_reference.cell_info.
 #include "particles/fluid/grid.glsl"
 #include "lib/occluders.glsl"
 
-layout(rgba32f, binding = 2) uniform writeonly image3D u_info;
+layout(rgba32f, binding = FLUID_IMAGE_INFO) uniform writeonly image3D u_info;
 
 uniform vec3 u_inv_h2;       // 1 / h^2 per axis
 
