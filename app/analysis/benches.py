@@ -85,6 +85,10 @@ def _precision_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _precision_check(session: Session, args: argparse.Namespace) -> None:
     _check_functions(args.functions)
+    for name in args.functions or ():
+        if not precision.supported(name):
+            raise SweepError(f"{name}: no float64 precision reference (only single noises and "
+                             "simplex octave sums)")
     if any(h not in (1, 2, 3) for h in args.hashes):
         raise SweepError(f"--hashes takes 1, 2 and 3, got {args.hashes}")
     if 3 in args.hashes:

@@ -38,9 +38,19 @@ class PrecisionRow:
     safe: float     # the same through the far-origin path
 
 
+def supported(name: str) -> bool:
+    """Whether :func:`float64_reference` knows ``name``: every single noise, and the octave sums
+    of simplex noise (the period-reduced octave sum is built on the simplex twins; an octave sum
+    of flow noise, ``flow_turbulence3``, would need its own)."""
+    fn = get(name)
+    return "octaves" not in fn.params or fn.lattice == "simplex"
+
+
 def float64_reference(name: str, points: np.ndarray, **params: Any) -> np.ndarray:
     """The function at float64 ``points`` of any size (see the module docstring)."""
     fn = get(name)
+    if not supported(name):
+        raise ValueError(f"{name}: the precision reference has no float64 octave sum for it")
     h = int(params.get("hash", DEFAULT_HASH))   # pcg (the default) has no period: refused below
     if "octaves" in fn.params:
         gradient = fn.out > 1          # fbm2_grad, turbulence2_grad: (sum, gradient)

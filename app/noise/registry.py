@@ -41,7 +41,7 @@ class NoiseFunction:
     twin: Callable[..., np.ndarray]   # twin(points (N, dim), seed=, hash=, **params)
     params: frozenset[str] = frozenset()   # accepted beyond seed/hash, a subset of PARAMS
     hashes: tuple[int, ...] = (1, 2, 3)    # back-ends supported
-    doc: str = ""             # one line, for `noisefx noise --help` and the README gallery
+    doc: str = ""             # one line, for `noisefx noise --help` and the gallery
     lattice: str = "simplex"  # "simplex" (skewed) or "cube": which period vectors wrap it
     unsigned: bool = False    # output >= 0: an abs-sum (turbulence) of the lattice noise
 

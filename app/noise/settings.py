@@ -1,7 +1,7 @@
 """The shared ``noise`` sub-table of every effect: which function, hash, seed and octaves.
 
 Every pass that evaluates noise declares one field ``noise = setting(..., noise_table(...))``:
-the keys, their checks and their documentation are the same everywhere (the README's scene
+the keys, their checks and their documentation are the same everywhere (the generated scene
 reference shows the table once); each pass chooses which functions it offers and its own
 defaults. Values are validated through :func:`noisefx.noise.params.normalize`, the same function
 the GPU sampler and the float64 twins use, so a scene file can only ask for what they accept.
@@ -39,7 +39,7 @@ class NoiseSettings:
     """
 
     function: str = setting("simplex3", Choice(tuple(REGISTRY)),
-                            "registered noise function (README, Noise library)")
+                            "registered noise function (docs/noise.md)")
     hash: int = setting(EFFECT_HASH, Int(1, 3),
                         "hash back-end: 1 permutation texture (the paper's), 2 mod 289, "
                         "3 pcg (fastest on CPU rasterizers)")

@@ -1,11 +1,13 @@
-"""The one list of passes: the scene schema (one optional section each) and the draw order
-(by phase, then by position here) both come from it.
+"""The one list of passes: the scene schema (one optional section each), the draw order (by
+phase, then by position here), the services, ``noisefx report`` and ``noisefx bench`` all come
+from it.
 
-A new effect adds exactly one line to :data:`BUILTIN` (its ``SPEC``), next to its module or
-folder under ``app/passes/``, its GLSL folder, a bundled scene and a golden image. Passes that
-live outside the package (plugins, the test suite's test passes) are named in the environment
-variable ``NOISEFX_PASS_MODULES`` (comma-separated modules, each with a ``SPECS`` tuple); they
-join the schema of scenes loaded in that process, never the README's reference.
+A new effect adds exactly one line to :data:`BUILTIN` (its ``SPEC``) beside its package under
+``app/effects/``, its GLSL folder, a bundled scene, a golden image and its docs page
+(docs/adding-an-effect.md). Passes that live outside the package (plugins, the test suite's
+test passes) are named in the environment variable ``NOISEFX_PASS_MODULES`` (comma-separated
+modules, each with a ``SPECS`` tuple); they join the schema of scenes loaded in that process
+(and ``report`` / ``bench``), never the generated reference.
 """
 
 from __future__ import annotations
