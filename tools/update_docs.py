@@ -64,11 +64,11 @@ only complete files behind.
 
 SCENE is a path to a `.toml` file or the name of a bundled scene in `assets/scenes/`.
 `--set section.key=value` (repeatable) overrides any scene key with the scene file's checks and
-messages (`--set sky.sun_size=2`, `--set render.size=[320,180]`, `--set fire.variant=flow3`: the
-value is read as TOML, else as a string); `--size`, `--seed` and `--fps` are short for
-`--set render.…`. Capture is deterministic: frame `i` is rendered at `t = i / fps` on a fixed
-clock, never the wall clock, with simulations stepped exactly `i` times, so the same frame is
-pixel-identical on every run, whatever was rendered before it. The keys are in the
+messages (`--set sky.sun_size=2`, `--set render.size=[320,180]`, `--set
+fire.variant=flow_turbulence3`: the value is read as TOML, else as a string); `--size`, `--seed`
+and `--fps` are short for `--set render.…`. Capture is deterministic: frame `i` is rendered at `t =
+i / fps` on a fixed clock, never the wall clock, with simulations stepped exactly `i` times, so the
+same frame is pixel-identical on every run, whatever was rendered before it. The keys are in the
 [scene-file reference](scene-reference.md).
 
 Backends: `--backend auto` (the default) tries EGL, then OSMesa, and says which it used; the

@@ -16,7 +16,7 @@ from noisefx.schema.kinds import SceneError, suggest
 def parse_set(text: str) -> tuple[list[str], object]:
     """``"section.key=value"`` -> (key path, value). The value is read as a TOML value
     (``2``, ``true``, ``[256, 144]``, ``"x"``); anything that is not one is a plain string, so
-    ``fire.variant=flow3`` works without quotes."""
+    ``fire.variant=flow_turbulence3`` works without quotes."""
     key, sep, value_text = text.partition("=")
     parts = key.strip().split(".")
     if not sep or len(parts) < 2 or not all(p.strip() for p in parts):
