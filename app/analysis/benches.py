@@ -11,7 +11,14 @@ from collections.abc import Sequence
 from noisefx.analysis import bench_noise, bench_scene, precision
 from noisefx.noise.registry import REGISTRY
 from noisefx.noise.sampler import NoiseSampler
-from noisefx.passes.study import Bench, BenchResult, Session, SweepError
+from noisefx.passes.study import (
+    Bench,
+    BenchResult,
+    Session,
+    SweepError,
+    positive_int,
+    size_arg,
+)
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
 
@@ -27,23 +34,6 @@ def _ints(text: str) -> tuple[int, ...]:
         raise argparse.ArgumentTypeError(f"expected integers like 1,2,3, got {text!r}") from None
 
 
-def _size(text: str) -> tuple[int, int]:
-    parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT like 256x144, got {text!r}")
-    return int(parts[0]), int(parts[1])
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be >= 1")
-    return value
-
-
 def _check_functions(names: Sequence[str] | None) -> None:
     for name in names or []:
         if name not in REGISTRY:
@@ -57,9 +47,9 @@ def _noise_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"subset of: {', '.join(sorted(REGISTRY))}")
     parser.add_argument("--hashes", type=_ints, default=(1, 2, 3), metavar="1,2,3",
                         help="hash back-ends (default all)")
-    parser.add_argument("--grid", type=_size, default=(2048, 1024), metavar="WxH",
+    parser.add_argument("--grid", type=size_arg, default=(2048, 1024), metavar="WxH",
                         help="points per pass as a grid (default 2048x1024)")
-    parser.add_argument("--repeats", type=_positive, default=5, help="runs per median")
+    parser.add_argument("--repeats", type=positive_int, default=5, help="runs per median")
 
 
 def _noise_check(session: Session, args: argparse.Namespace) -> None:
@@ -114,9 +104,9 @@ def _precision_run(session: Session, args: argparse.Namespace) -> BenchResult:
 def _scenes_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenes", nargs="+", metavar="SCENE",
                         help="scene .toml files or bundled names")
-    parser.add_argument("--frames", type=_positive, default=20, help="timed frames per scene")
+    parser.add_argument("--frames", type=positive_int, default=20, help="timed frames per scene")
     parser.add_argument("--start", type=int, default=0, help="first frame index (default 0)")
-    parser.add_argument("--size", type=_size, help="override render.size")
+    parser.add_argument("--size", type=size_arg, help="override render.size")
     parser.add_argument("--set", dest="sets", action="append", default=[],
                         metavar="SECTION.KEY=V", help="override a key in every scene")
 

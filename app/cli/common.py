@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from noisefx.gl.context import BACKENDS
+from noisefx.passes.study import non_negative_int, positive_int, size_arg
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
@@ -28,28 +29,9 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT like 256x144, got {text!r}")
-    return int(parts[0]), int(parts[1])
-
-
-def non_negative(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
-
-
-def positive(text: str) -> int:
-    value = non_negative(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError("must be >= 1")
-    return value
+parse_size = size_arg              # the argument types benchmarks declare their options with
+non_negative = non_negative_int
+positive = positive_int
 
 
 def number(text: str) -> float:

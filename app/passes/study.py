@@ -207,3 +207,32 @@ class Bench:
     run: Callable[[Session, argparse.Namespace], BenchResult]
     arguments: Callable[[argparse.ArgumentParser], None] = lambda parser: None
     check: Callable[[Session, argparse.Namespace], None] | None = None
+
+
+# -- argument types for a benchmark's options (argparse ``type=``; the CLI uses the same) --------
+
+def non_negative_int(text: str) -> int:
+    """An integer >= 0 (argparse type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1 (argparse type)."""
+    value = non_negative_int(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("must be >= 1")
+    return value
+
+
+def size_arg(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` (argparse type)."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT like 256x144, got {text!r}")
+    return int(parts[0]), int(parts[1])

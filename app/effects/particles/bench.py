@@ -33,7 +33,7 @@ from noisefx.effects.particles import field as twin_field
 from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.standalone import Standalone
 from noisefx.passes.api import BuildContext
-from noisefx.passes.study import Bench, BenchResult, Session
+from noisefx.passes.study import Bench, BenchResult, Session, positive_int
 
 WARM_STEPS = 40                  # GPU steps before timing (4 s at 30 fps: the pool is born)
 GPU_STEPS = 20
@@ -184,22 +184,12 @@ def table(report: BenchReport) -> str:
 # -- the command: noisefx bench particles ---------------------------------------------------------
 
 def _arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--count", type=_positive, default=200_000,
+    parser.add_argument("--count", type=positive_int, default=200_000,
                         help="particles in the pool (default 200000)")
     parser.add_argument("--no-fluid", dest="fluid", action="store_false",
                         help="only the exact vortex row (no rows with the grid fluid)")
     parser.add_argument("--set", dest="sets", action="append", default=[],
                         metavar="SECTION.KEY=V", help="override a key of the particles scene")
-
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be >= 1")
-    return value
 
 
 def _check(session: Session, args: argparse.Namespace) -> None:
