@@ -34,6 +34,7 @@ from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.gl.shaders import preprocess
 from noisefx.passes.api import LIBRARY_DEFINES
 from noisefx.passes.solids import Solid
+from noisefx.scene.docs import reference_markdown
 from noisefx.scene.standalone import standalone_build
 from noisefx.schema.fields import spec_fields, validate_section
 from noisefx.schema.kinds import Context, SceneError
@@ -88,8 +89,9 @@ def test_settings_defaults_every_key_documented() -> None:
     assert s.iterations == 10 and s.warm_start and s.open_top and s.vorticity == 0.0
     assert s.relaxation == 1.6
     assert s.cell_size == (0.0625, 0.0625, 0.0625)
-    for f in spec_fields(FluidSettings):
-        assert len(f.metadata["spec"].doc) > 20, f.name
+    for f in spec_fields(FluidSettings):     # each key's doc reaches the users' reference, whole
+        doc = f.metadata["spec"].doc
+        assert doc and doc in reference_row("[particles.fluid]", f.name), f.name
 
 
 @pytest.mark.parametrize(("raw", "key", "needle"), [
@@ -418,3 +420,9 @@ def test_builds_only_what_the_settings_need(build) -> None:
 def test_fluid_step_ms_measures(build) -> None:
     ms = fl.fluid_step_ms(build, TINY, steps=3, warmup=1)
     assert ms > 0.0
+
+
+def reference_row(title: str, key: str) -> str:
+    """The generated scene reference's row for ``key`` under the heading ``title``."""
+    text = reference_markdown().split(f"### `{title}`", 1)[1].split("\n### ", 1)[0]
+    return next(line for line in text.splitlines() if line.startswith(f"| `{key}` |"))

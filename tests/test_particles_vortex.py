@@ -47,6 +47,7 @@ from noisefx.noise.params import MAX_OCTAVES
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, set_uniforms
 from noisefx.passes.solids import Solid
+from noisefx.scene.docs import reference_markdown
 from noisefx.schema.fields import SectionDecl, setting, spec_fields, validate_section
 from noisefx.schema.kinds import Context, SceneError, Table
 from noisefx.schema.reference import markdown_reference
@@ -188,8 +189,9 @@ def test_settings_keys_defaults_and_documentation() -> None:
     names = [f.name for f in spec_fields(vx.VortexSettings)]
     assert names == ["enabled", "scale", "amplitude", "speed", "octaves", "ramp_distance",
                      "grid"]
-    for f in spec_fields(vx.VortexSettings):
-        assert len(f.metadata["spec"].doc) > 20, f.name
+    for f in spec_fields(vx.VortexSettings):    # each doc reaches the reference, whole
+        doc = f.metadata["spec"].doc
+        assert doc and doc in reference_row("[particles.vortex]", f.name), f.name
     ctx = Context("scene.toml", Path("."), (Path("."),))
     got = validate_section(vx.VortexSettings, {"scale": 2, "octaves": 3}, ctx,
                            "particles.vortex")
@@ -482,3 +484,9 @@ def test_seed_changes_the_field() -> None:
     a, b = twin(pts, seed=1), twin(pts, seed=2)
     assert abs(np.corrcoef(a[:, 0], b[:, 0])[0, 1]) < 0.05
     assert np.array_equal(a, twin(pts, seed=1))
+
+
+def reference_row(title: str, key: str) -> str:
+    """The generated scene reference's row for ``key`` under the heading ``title``."""
+    text = reference_markdown().split(f"### `{title}`", 1)[1].split("\n### ", 1)[0]
+    return next(line for line in text.splitlines() if line.startswith(f"| `{key}` |"))
