@@ -150,6 +150,22 @@ def test_absent_section_builds_nothing_of_the_pass(ctx, spec) -> None:
         assert built or spec.lights_of(cfg.passes[spec.name]) > 0
 
 
+HOST_OBJECTS = ("target/", "output/", "common/")   # the host's own: targets, the output step
+
+
+@pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
+def test_every_object_a_pass_makes_is_recorded_as_its_own(ctx, spec) -> None:
+    """Also what a pass makes lazily while its simulation steps or it draws (noise blocks bound
+    on first use): after a few frames every object without an owner is the host's."""
+    with hosted(ctx, scene_of(spec)) as host:
+        host.frame(3)
+        host.frame(1)                     # a rewind: reset and replay
+        orphans = [b.name for b in host.built()
+                   if not b.owner and not b.name.startswith(HOST_OBJECTS)]
+        assert orphans == []
+        assert {b.owner for b in host.built()} - {""} <= set(host.pass_names())
+
+
 @pytest.mark.parametrize("spec", ALL, ids=lambda s: s.name)
 def test_frame_is_the_same_fresh_after_a_later_frame_and_twice(ctx, spec) -> None:
     cfg = scene_of(spec)

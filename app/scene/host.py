@@ -42,7 +42,7 @@ from noisefx.passes.spec import PHASE_STATE, PassSpec, Phase, check_state, pass_
 from noisefx.scene.clock import FixedClock
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.services import scene_services
-from noisefx.scene.simulation import Stepper
+from noisefx.scene.simulation import OwnedSimulation, Stepper
 from noisefx.scene.stats import FrameStats, PassStats
 
 
@@ -75,7 +75,8 @@ class SceneHost:
             check_state(spec.phase, state, spec.name)
             self.passes.append((spec, made, state))
             if (sim := getattr(made, "simulation", None)) is not None:
-                sims.append((sim, build.seed))      # reset with the pass's own seed
+                # reset with the pass's own seed; what its steps make is the pass's
+                sims.append((OwnedSimulation(sim, self.res, spec.name), build.seed))
         self.stepper = Stepper(sims, 1.0 / config.render.fps, config.render.snapshot_every)
         self.output = self.res.program(vertex="common/fullscreen.vert",
                                        fragment="output/output.frag")

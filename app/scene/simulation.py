@@ -69,3 +69,27 @@ class Stepper:
         for sim, seed in self.sims:
             sim.reset(seed)
         self.step, report.reset = 0, True
+
+
+class OwnedSimulation:
+    """A pass's simulation whose GL objects (made lazily in a step, e.g. a noise block bound
+    for the first time) are recorded as that pass's in ``res`` - like everything the pass
+    makes while it is built or drawn."""
+
+    def __init__(self, sim: Simulation, res: Any, owner: str) -> None:
+        self.sim, self.res, self.owner = sim, res, owner
+
+    def reset(self, seed: int) -> None:
+        with self.res.owned_by(self.owner):
+            self.sim.reset(seed)
+
+    def step(self, step: StepInputs) -> None:
+        with self.res.owned_by(self.owner):
+            self.sim.step(step)
+
+    def snapshot(self) -> Any:
+        return self.sim.snapshot()
+
+    def restore(self, snapshot: Any) -> None:
+        with self.res.owned_by(self.owner):
+            self.sim.restore(snapshot)
