@@ -63,8 +63,9 @@ class PassSpec:
     :class:`~noisefx.passes.api.Services` before building any pass): ``point_lights(settings)``
     how many point lights it emits (the fire), ``solids(settings)`` the solids it places in the
     world (the occluders). ``studies`` is the module holding its ``SWEEPS`` and ``BENCHES``
-    (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``;
-    ``docs`` its page under ``docs/`` (tests check it exists).
+    (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``.
+    Its docs page is ``docs/effects/<name>.md`` (tests/test_docs.py checks every built-in
+    effect has one, linked from the README).
     """
 
     name: str
@@ -76,7 +77,6 @@ class PassSpec:
     point_lights: Callable[[Any], int] | None = None
     solids: Callable[[Any], Sequence[Solid]] | None = None
     studies: str = ""
-    docs: str = ""
 
     def lights_of(self, settings: Any) -> int:
         """How many point lights this pass emits with ``settings`` (0 unless it declares
