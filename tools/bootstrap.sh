@@ -38,9 +38,9 @@ ensure_venv() {
     local stamp="$VENV/.noisefx-installed" want
     want="$(cat "$ROOT/pyproject.toml" "$ROOT/setup.py" | sha256sum | cut -d' ' -f1)"
     if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-        say "installing noisefx (editable) and its test, bench and report extras into $VENV"
+        say "installing noisefx (editable) and its test, bench, report, demo and video extras into $VENV"
         "$VENV/bin/python" -m pip install -q --upgrade pip >&2
-        "$VENV/bin/python" -m pip install -q -e "$ROOT[test,bench,report]" >&2
+        "$VENV/bin/python" -m pip install -q -e "$ROOT[test,bench,report,demo,video]" >&2
         echo "$want" > "$stamp"
     fi
 }
