@@ -53,3 +53,19 @@ def write_bytes_atomic(path: Path, data: bytes) -> None:
 def write_png_atomic(path: Path, rgb: np.ndarray) -> None:
     """Write ``rgb`` (H, W, 3|4 uint8) to ``path`` as PNG atomically (:func:`write_atomic`)."""
     write_atomic(path, lambda tmp: Image.fromarray(rgb).save(tmp, format="PNG"))
+
+
+@contextlib.contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write at leisure (a long encode): renamed to ``path``
+    when the block ends normally, removed when it raises (Ctrl-C included). Unlike
+    :func:`write_atomic` interrupts are held off only for the rename, so a long write can still
+    be interrupted."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        yield tmp
+        with _signals_held():
+            os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()

@@ -42,7 +42,7 @@ from noisefx.passes.spec import PHASE_STATE, PassSpec, Phase, check_state, pass_
 from noisefx.scene.clock import FixedClock
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.services import scene_services
-from noisefx.scene.simulation import OwnedSimulation, Stepper
+from noisefx.scene.simulation import OwnedSimulation, Stepper, StepProgress, StepReport
 from noisefx.scene.stats import FrameStats, PassStats
 
 
@@ -98,14 +98,21 @@ class SceneHost:
         position, target, up, fov = cam.at(t)
         return CameraState(tuple(position), tuple(target), tuple(up), fov, cam.near, cam.far)
 
+    def advance_to(self, index: int, on_step: StepProgress | None = None) -> StepReport:
+        """Bring the simulations to frame ``index`` without drawing (``on_step(done, total)``
+        after each step: the progress of a long replay)."""
+        self.targets.use()          # a complete framebuffer bound, also for transform feedback
+        try:
+            return self.stepper.advance_to(index, on_step)
+        finally:
+            gl_state.restore(self.ctx, self.targets.fbo)
+
     def frame(self, index: int, camera: CameraState | None = None) -> None:
         """Render frame ``index`` (scene time ``index / fps``, simulations after ``index``
         steps) into the targets; ``camera`` overrides the scene's camera (the demo's orbit)."""
         start = time.perf_counter()
         t = self.clock.time(index)
-        self.targets.use()          # a complete framebuffer bound, also for transform feedback
-        steps = self.stepper.advance_to(index)
-        gl_state.restore(self.ctx, self.targets.fbo)
+        steps = self.advance_to(index)
         if self.collect_stats:
             self.ctx.finish()
         step_ms = (time.perf_counter() - start) * 1000.0

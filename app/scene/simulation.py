@@ -5,16 +5,23 @@ reset with its pass's seed. :meth:`Stepper.advance_to` brings them to any frame:
 stepping; backward by restoring the latest snapshot at or before it (taken every
 ``snapshot_every`` steps, when that is > 0) or by resetting and replaying. So a frame's state
 never depends on which frames were rendered before it, nor on the camera or the wall clock.
+
+With a :class:`~noisefx.scene.state_store.StateStore` (``capture --state-dir``) it also starts
+from the latest snapshot on disk that lies between where it is and where it goes, and writes one
+every ``disk_every`` steps it runs (and whenever :meth:`Stepper.save` is called).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from noisefx.passes.api import Simulation, StepInputs
+from noisefx.scene.state_store import StateStore
+
+StepProgress = Callable[[int, int], None]    # (steps done, steps to run)
 
 
 @dataclass
@@ -23,6 +30,7 @@ class StepReport:
 
     steps: int = 0            # steps run
     restored: int | None = None   # the snapshot step it rewound to, if any
+    loaded: int | None = None     # the step of the snapshot it read from disk, if any
     reset: bool = False
     seconds: float = 0.0      # wall time (the caller finishes the GPU when it measures)
 
@@ -35,9 +43,13 @@ class Stepper:
     step: int | None = None                  # current state index; None before the first reset
     snapshots: dict[int, list[Any]] = field(default_factory=dict)
     last: StepReport = field(default_factory=StepReport)
+    store: StateStore | None = None
+    disk_every: int = 0
+    total_steps: int = 0                     # every step run since it was made
 
-    def advance_to(self, frame: int) -> StepReport:
-        """Bring every simulation to the state of ``frame`` (after ``frame`` steps)."""
+    def advance_to(self, frame: int, on_step: StepProgress | None = None) -> StepReport:
+        """Bring every simulation to the state of ``frame`` (after ``frame`` steps);
+        ``on_step(done, total)`` after each step run."""
         if frame < 0:
             raise ValueError(f"frame index must be >= 0, got {frame}")
         report = StepReport()
@@ -45,18 +57,49 @@ class Stepper:
         if self.sims:
             if self.step is None or frame < self.step:
                 self._rewind(frame, report)
+            if self.store is not None and self.step < frame:
+                self._load(frame, report)
+            total = frame - self.step
             while self.step < frame:
                 k = self.step
                 for sim, _ in self.sims:
                     sim.step(StepInputs(k, k * self.dt, self.dt))
                 self.step = k + 1
                 report.steps += 1
+                self.total_steps += 1
                 if self.snapshot_every > 0 and self.step % self.snapshot_every == 0 \
                         and self.step not in self.snapshots:
                     self.snapshots[self.step] = [sim.snapshot() for sim, _ in self.sims]
+                if self.disk_every > 0 and self.step % self.disk_every == 0:
+                    self.save()
+                if on_step is not None:
+                    on_step(report.steps, total)
         report.seconds = time.perf_counter() - start
         self.last = report
         return report
+
+    def save(self) -> None:
+        """Write the current state to the store (if any, and not already there)."""
+        if self.store is not None and self.sims and self.step is not None:
+            self.store.save(self.step, [sim.snapshot() for sim, _ in self.sims])
+
+    def _load(self, frame: int, report: StepReport) -> None:
+        assert self.store is not None and self.step is not None
+        found = self.store.load_best(self.step, frame)
+        if found is None:
+            return
+        step, snaps = found
+        if len(snaps) != len(self.sims):
+            return
+        try:
+            for (sim, _), snap in zip(self.sims, snaps, strict=True):
+                sim.restore(snap)
+        except (ValueError, TypeError):       # not this scene's state after all: start over
+            for sim, seed in self.sims:
+                sim.reset(seed)
+            self.step, report.reset = 0, True
+            return
+        self.step, report.loaded = step, step
 
     def _rewind(self, frame: int, report: StepReport) -> None:
         usable = [k for k in self.snapshots if k <= frame]
