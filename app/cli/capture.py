@@ -1,4 +1,5 @@
-"""``noisefx capture SCENE``: frames rendered headless to ``DIR/frame_NNNNN.png``."""
+"""``noisefx capture SCENE``: frames rendered headless to ``DIR/frame_NNNNN.png``, optionally
+also as an animation or video, as a shard of a longer run, supersampled."""
 
 from __future__ import annotations
 
@@ -7,6 +8,10 @@ import sys
 from pathlib import Path
 
 from noisefx.capture import capture, terminate_as_interrupt
+from noisefx.capture.encode import FORMATS, check_format, encode_frames
+from noisefx.capture.ranges import parse_frames
+from noisefx.capture.supersample import MAX_SUPERSAMPLE
+from noisefx.capture.video import even_size
 from noisefx.cli.common import (
     ProgressBar,
     UsageError,
@@ -15,27 +20,66 @@ from noisefx.cli.common import (
     check_output_file,
     load,
     non_negative,
-    positive,
+    say,
 )
 from noisefx.scene.loader import bundled_scenes
+from noisefx.scene.sections import MAX_SIZE
+
+FORMAT_HELP = {"gif": "an animated GIF (adaptive palette per frame, looping)",
+               "webp": "an animated WebP (lossy, quality 80, looping)",
+               "mp4": "an H.264 MP4, yuv420p (needs the video extra)",
+               "webm": "a VP9 WebM, yuv420p (needs the video extra)"}
+
+
+def supersample_arg(text: str) -> int:
+    try:
+        k = int(text)
+    except ValueError:
+        k = 0
+    if not 1 <= k <= MAX_SUPERSAMPLE:
+        raise argparse.ArgumentTypeError(f"expected an integer 1..{MAX_SUPERSAMPLE}, got {text!r}")
+    return k
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     scenes = ", ".join(bundled_scenes()) or "none"
-    cap = sub.add_parser("capture", help="render frames headless to PNG",
+    cap = sub.add_parser("capture", help="render frames headless to PNG, GIF, WebP or video",
                          description="Render frames of SCENE headless and write "
-                         "DIR/frame_NNNNN.png (atomically).")
+                         "DIR/frame_NNNNN.png (atomically); optionally also an animation or "
+                         "video of them. A frame depends only on the scene, the seed and its "
+                         "index, so frame ranges (--frames A:B) can be rendered as shards on "
+                         "different machines and equal one whole run.")
     cap.add_argument("scene", metavar="SCENE", help=f"a scene .toml or a bundled name ({scenes})")
     group = cap.add_mutually_exclusive_group()
-    group.add_argument("--frames", type=positive, metavar="N", help="frames 0..N-1")
+    group.add_argument("--frames", type=parse_frames, metavar="N|A:B",
+                       help="frames 0..N-1, or A..B-1 (a shard; files keep their index)")
     group.add_argument("--frame", type=non_negative, metavar="I", help="only frame I "
                        "(default 0)")
     add_scene_options(cap, "override render.size")
     cap.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
                      help="output folder (default: out)")
+    cap.add_argument("--state-dir", type=Path, metavar="DIR",
+                     help="keep simulation snapshots here (atomic files keyed by scene, seed, "
+                     "code and renderer) so later shards and runs start from them instead of "
+                     "replaying from frame 0")
+    cap.add_argument("--supersample", type=supersample_arg, default=1, metavar="K",
+                     help=f"render at K times the size and average KxK blocks in linear light "
+                     f"(1..{MAX_SUPERSAMPLE}, default 1)")
+    for fmt in FORMATS:
+        cap.add_argument(f"--{fmt}", type=Path, metavar=f"FILE.{fmt}",
+                         help=f"also write the frames as {FORMAT_HELP[fmt]}, at render.fps")
     cap.add_argument("--stats", type=Path, metavar="FILE.json",
                      help="write frame statistics (ms per pass, primitives, counters) per frame")
     add_backend(cap)
+
+
+def outputs(args: argparse.Namespace) -> dict[str, Path]:
+    """The animation/video files asked for, by format, each checked (before rendering)."""
+    wanted = {fmt: getattr(args, fmt) for fmt in FORMATS if getattr(args, fmt) is not None}
+    for fmt, path in wanted.items():
+        check_output_file(path, f"--{fmt}", f".{fmt}")
+        check_format(fmt)
+    return wanted
 
 
 def run(args: argparse.Namespace) -> int:
@@ -44,17 +88,37 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {args.out} exists and is not a folder")
     if args.stats is not None:
         check_output_file(args.stats, "--stats", ".json")
-    frames = list(range(args.frames)) if args.frames else [args.frame or 0]
-    progress = ProgressBar(len(frames)) if len(frames) > 1 else None
+    if args.state_dir is not None and args.state_dir.exists() and not args.state_dir.is_dir():
+        raise UsageError(f"--state-dir {args.state_dir} exists and is not a folder")
+    w, h = config.render.size
+    k = args.supersample
+    if max(w, h) * k > MAX_SIZE:
+        raise UsageError(f"--supersample {k} renders {w * k}x{h * k}, above the "
+                         f"{MAX_SIZE} pixel limit of render.size")
+    videos = outputs(args)
+    first = args.frame or 0
+    frames = args.frames if args.frames is not None else range(first, first + 1)
+    progress = ProgressBar(len(frames)) if len(frames) > 1 or frames[0] > 0 else None
     try:
         with terminate_as_interrupt():
             result = capture(config, frames, args.out, backend=args.backend, progress=progress,
-                             stats_path=args.stats)
+                             stats_path=args.stats, state_dir=args.state_dir, supersample=k)
     finally:
         if progress:
             progress.close()
-    w, h = result.size
     per = result.seconds / len(frames)
     print(f"wrote {len(result.paths)} frame(s) {w}x{h} to {args.out} in {result.seconds:.2f} s "
           f"({per * 1000:.1f} ms/frame; {result.backend}: {result.renderer})", file=sys.stderr)
+    if args.state_dir is not None:
+        start = f"from the snapshot of step {result.loaded}" if result.loaded is not None \
+            else "from step 0"
+        say(f"simulation: {result.steps} step(s) run {start}; {result.saved} snapshot(s) "
+            f"written to {args.state_dir}")
+    with terminate_as_interrupt():
+        for fmt, path in videos.items():
+            if fmt in ("mp4", "webm") and even_size(w, h) != (w, h):
+                say(f"{fmt}: padded {w}x{h} to {even_size(w, h)[0]}x{even_size(w, h)[1]} "
+                    "(yuv420p needs even sizes)")
+            encode_frames(result.paths, path, config.render.fps, fmt)
+            say(f"wrote {path} ({len(result.paths)} frames at {config.render.fps:g} fps)")
     return 0

@@ -83,19 +83,56 @@ def say(text: str) -> None:
     print(f"  {text}", file=sys.stderr)
 
 
+def _clock(seconds: float) -> str:
+    seconds = max(0, round(seconds))
+    h, rest = divmod(seconds, 3600)
+    return f"{h}:{rest // 60:02d}:{rest % 60:02d}" if h else f"{rest // 60}:{rest % 60:02d}"
+
+
 class ProgressBar:
-    """``[#####-----] 5/10 frame_00004.png 12.3 ms/frame`` on stderr, redrawn in place."""
+    """Capture's progress on stderr, redrawn in place (at most every ``interval`` seconds):
+    ``replay [####------] step 120/600 2.1 ms/step ETA 0:01`` while the simulations are replayed
+    to the first frame, then ``[#####-----] 5/10 frame_00004.png 12.3 ms/frame ETA 0:06``."""
 
-    def __init__(self, total: int, width: int = 30) -> None:
-        self.total, self.width, self.start = total, width, time.perf_counter()
+    def __init__(self, total: int, width: int = 30, interval: float = 0.1) -> None:
+        self.total, self.width, self.interval = total, width, interval
+        self.start = self._last = time.perf_counter()
+        self._frames_start: float | None = None
+        self._replay_end: float | None = None
+        self._drawn = False
 
-    def __call__(self, done: int, total: int, path: Path) -> None:
-        filled = round(self.width * done / total)
-        per = (time.perf_counter() - self.start) / done * 1000
-        bar = "#" * filled + "-" * (self.width - filled)
-        sys.stderr.write(f"\r[{bar}] {done}/{total} {path.name} {per:.1f} ms/frame")
+    def _bar(self, done: int, total: int) -> str:
+        filled = round(self.width * done / max(total, 1))
+        return "#" * filled + "-" * (self.width - filled)
+
+    def _draw(self, text: str, final: bool) -> None:
+        now = time.perf_counter()
+        if not final and now - self._last < self.interval:
+            return
+        self._last = now
+        sys.stderr.write(f"\r{text}\x1b[K" if sys.stderr.isatty() else f"\r{text}")
         sys.stderr.flush()
+        self._drawn = True
+
+    def replay(self, done: int, total: int) -> None:
+        self._replay_end = time.perf_counter()
+        per = (self._replay_end - self.start) / done
+        self._draw(f"replay [{self._bar(done, total)}] step {done}/{total} "
+                   f"{per * 1000:.1f} ms/step ETA {_clock(per * (total - done))}",
+                   done == total)
+
+    def frame(self, done: int, total: int, path: Path) -> None:
+        now = time.perf_counter()
+        if self._frames_start is None:      # the first frame's time counts from the replay end
+            self._frames_start = self._replay_end or self.start
+        per = (now - self._frames_start) / done
+        if done == 1 and self._replay_end is not None and self._drawn:
+            sys.stderr.write("\n")
+        self._draw(f"[{self._bar(done, total)}] {done}/{total} {path.name} "
+                   f"{per * 1000:.1f} ms/frame ETA {_clock(per * (total - done))}",
+                   done == total)
 
     def close(self) -> None:
-        sys.stderr.write("\n")
-        sys.stderr.flush()
+        if self._drawn:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

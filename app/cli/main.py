@@ -14,14 +14,16 @@ from collections.abc import Sequence
 
 from noisefx import __version__
 from noisefx.capture import CaptureError, Terminated
-from noisefx.cli import bench, capture, demo, info, noise, report
+from noisefx.capture.video import VideoUnavailableError
+from noisefx.cli import bench, capture, demo, encode, info, noise, report
 from noisefx.cli.common import Parser, UsageError
 from noisefx.gl.context import ContextError
 from noisefx.gl.shaders import ShaderError
+from noisefx.scene.state_store import StateError
 from noisefx.schema.kinds import SceneError
 
-COMMANDS = {"info": info, "capture": capture, "demo": demo, "noise": noise, "bench": bench,
-            "report": report}
+COMMANDS = {"info": info, "capture": capture, "encode": encode, "demo": demo, "noise": noise,
+            "bench": bench, "report": report}
 
 __all__ = ["COMMANDS", "UsageError", "build_parser", "main"]
 
@@ -44,7 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.argv = argv
     try:
         return COMMANDS[args.command].run(args)
-    except (SceneError, ContextError, UsageError, CaptureError) as exc:
+    except (SceneError, ContextError, UsageError, CaptureError, StateError,
+            VideoUnavailableError) as exc:
         print(f"noisefx {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except ShaderError as exc:

@@ -19,6 +19,7 @@ from noisefx.schema.kinds import Choice, Float, Int, Tables, Vec
 Vec3 = tuple[float, float, float]
 
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
+MIN_SIZE, MAX_SIZE = 16, 8192      # pixels per side of render.size
 DIRECTION = Vec(3, Float(), nonzero=True, normalize=True)
 
 
@@ -27,7 +28,7 @@ class RenderSection:
     """Output image, fixed clock (frame `i` is rendered at `t = i / fps`; simulations step by
     `1 / fps`) and the output step."""
 
-    size: tuple[int, int] = setting((640, 360), Vec(2, Int(16, 8192)),
+    size: tuple[int, int] = setting((640, 360), Vec(2, Int(MIN_SIZE, MAX_SIZE)),
                                     "image width and height in pixels")
     fps: float = setting(30.0, Float(1.0, 240.0), "frames per second of the fixed clock")
     seed: int = setting(0, Int(0, 2**31 - 1),

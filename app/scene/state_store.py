@@ -7,7 +7,8 @@ steps. A snapshot is valid only for what produced it, so it is filed under a key
 * the scene's content as validated, minus what no simulation sees (the camera, and the output
   keys ``render.size``, ``render.background``, ``render.exposure``, ``render.snapshot_every``);
   asset files (a fire profile PNG) count by their bytes, not their path;
-* the code: every ``.py`` file of the package and every shader it ships;
+* the code a simulation can run: the ``.py`` files of the layers up to the scene
+  (:data:`SIM_CODE`) and every shader (editing the CLI or the capture keeps the snapshots);
 * the GL renderer and version (another driver's float results differ, so its states would not
   equal a replay there).
 
@@ -34,6 +35,7 @@ from noisefx.atomic import write_atomic
 from noisefx.paths import GLSL_ROOT
 
 MAGIC = b"noisefx-state 1\n"
+SIM_CODE = ("schema", "gl", "noise", "passes", "effects", "scene")
 OUTPUT_ONLY = frozenset({"size", "background", "exposure", "snapshot_every"})
 _NAME = re.compile(r"step_(\d{9})\.state")
 
@@ -61,10 +63,10 @@ def _canonical(value: Any) -> Any:
 
 @cache
 def code_digest() -> str:
-    """sha256 over the package's Python sources and shaders (names and bytes)."""
+    """sha256 over the simulations' Python sources and every shader (names and bytes)."""
     h = hashlib.sha256()
     package = Path(__file__).resolve().parents[1]
-    files = [*((package, p) for p in package.rglob("*.py")),
+    files = [*((package, p) for sub in SIM_CODE for p in (package / sub).rglob("*.py")),
              *((GLSL_ROOT, p) for p in GLSL_ROOT.rglob("*") if p.is_file())]
     for root, path in sorted(files, key=lambda rp: (str(rp[0]), str(rp[1]))):
         h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
@@ -144,6 +146,7 @@ class StateStore:
     key: str
     loaded: int = 0     # snapshots restored from disk
     saved: int = 0      # snapshots written
+    damaged: set[int] = dataclasses.field(default_factory=set)   # unreadable files seen
 
     @property
     def folder(self) -> Path:
@@ -165,17 +168,20 @@ class StateStore:
             try:
                 snaps = decode(self.path(step).read_bytes())
             except (OSError, ValueError, KeyError, TypeError, struct.error):
-                continue                 # unreadable: as if missing (rewritten when reached)
+                self.damaged.add(step)   # as if missing; rewritten when reached
+                continue
             if isinstance(snaps, list):
                 self.loaded += 1
                 return step, snaps
         return None
 
     def save(self, step: int, snapshots: Sequence[Any]) -> None:
-        """Write the snapshot of ``step`` unless one is there (a later run's is the same)."""
+        """Write the snapshot of ``step`` unless a readable one is there (any run's snapshot of
+        a step is the same)."""
         path = self.path(step)
-        if path.exists():
+        if path.exists() and step not in self.damaged:
             return
+        self.damaged.discard(step)
         data = encode(list(snapshots))
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
