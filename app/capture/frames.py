@@ -11,8 +11,8 @@ Frames are named by their index, so the shards ``A:B`` of a run write disjoint f
 together are the whole run. Before the first frame the simulations are replayed to it (with
 progress); with a :class:`~noisefx.scene.state_store.StateStore` folder they start from the
 latest snapshot on disk instead and write one at the first frame (when they had to replay to
-it), every :data:`DISK_EVERY` steps, and one for the frame after the last (where the next shard
-starts).
+it), every ``state_every`` steps (:data:`DISK_EVERY` by default), and one for the frame after
+the last (where the next shard starts).
 """
 
 from __future__ import annotations
@@ -89,7 +89,8 @@ def supersampled(config: SceneConfig, k: int) -> SceneConfig:
 
 def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: str = "auto",
             progress: Progress | None = None, stats_path: Path | None = None,
-            state_dir: Path | None = None, supersample: int = 1) -> CaptureResult:
+            state_dir: Path | None = None, supersample: int = 1,
+            state_every: int = DISK_EVERY) -> CaptureResult:
     """Render ``frames`` (ascending) of ``config`` headless and write one PNG per frame into
     ``out_dir``; ``state_dir`` keeps simulation snapshots for later shards and runs."""
     gl = create_headless(backend)
@@ -101,7 +102,7 @@ def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: 
         if state_dir is not None and host.stepper.sims:
             version = gl.ctx.info.get("GL_VERSION", "?")
             store = open_store(state_dir, config, f"{gl.renderer} | {version}")
-            host.stepper.store, host.stepper.disk_every = store, DISK_EVERY
+            host.stepper.store, host.stepper.disk_every = store, state_every
         _make_folder(out_dir)
         start = time.perf_counter()
         paths: list[Path] = []

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from noisefx.capture import capture, terminate_as_interrupt
 from noisefx.capture.encode import FORMATS, check_format, encode_frames
+from noisefx.capture.frames import DISK_EVERY
 from noisefx.capture.ranges import parse_frames
 from noisefx.capture.supersample import MAX_SUPERSAMPLE
 from noisefx.capture.video import even_size
@@ -20,6 +21,7 @@ from noisefx.cli.common import (
     check_output_file,
     load,
     non_negative,
+    positive,
     say,
 )
 from noisefx.scene.loader import bundled_scenes
@@ -62,6 +64,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                      help="keep simulation snapshots here (atomic files keyed by scene, seed, "
                      "code and renderer) so later shards and runs start from them instead of "
                      "replaying from frame 0")
+    cap.add_argument("--state-every", type=positive, default=DISK_EVERY, metavar="N",
+                     help=f"with --state-dir: also keep a snapshot every N steps run (default "
+                     f"{DISK_EVERY}), so shards that start in between replay at most N steps")
     cap.add_argument("--supersample", type=supersample_arg, default=1, metavar="K",
                      help=f"render at K times the size and average KxK blocks in linear light "
                      f"(1..{MAX_SUPERSAMPLE}, default 1)")
@@ -102,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         with terminate_as_interrupt():
             result = capture(config, frames, args.out, backend=args.backend, progress=progress,
-                             stats_path=args.stats, state_dir=args.state_dir, supersample=k)
+                             stats_path=args.stats, state_dir=args.state_dir, supersample=k,
+                             state_every=args.state_every)
     finally:
         if progress:
             progress.close()
