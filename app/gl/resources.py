@@ -8,7 +8,7 @@ built nothing.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -117,6 +117,15 @@ class Resources:
         for item in [i for i in self.items if i[0].name.startswith(prefix)][::-1]:
             item[1].release()
             self.items.remove(item)
+
+    def release_owned(self, owner: str, keep: Callable[[Built, Any], bool]) -> None:
+        """Release ``owner``'s objects except those ``keep(built, obj)`` holds on to (a pass
+        built again: its cached programs and the shared noise tables stay)."""
+        self._unbind()
+        for item in [i for i in self.items if i[0].owner == owner][::-1]:
+            if not keep(*item):
+                item[1].release()
+                self.items.remove(item)
 
     def _unbind(self) -> None:
         # Deleting the bound framebuffer leaves moderngl re-binding a dead name later

@@ -10,6 +10,7 @@ generic validator in :mod:`noisefx.schema.fields`.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,6 +55,11 @@ class SceneConfig:
 
     def spec(self, name: str) -> PassSpec:
         return next(s for s in self.specs if s.name == name)
+
+    def with_pass(self, name: str, settings: Any) -> SceneConfig:
+        """This scene with pass ``name``'s section replaced (the same draw order)."""
+        passes = {n: settings if n == name else s for n, s in self.passes.items()}
+        return dataclasses.replace(self, passes=passes)
 
 
 FIXED: tuple[SectionDecl, ...] = (

@@ -55,7 +55,8 @@ class SceneHost:
         self.clock = FixedClock(config.render.fps)
         self.res = Resources(ctx)
         self.slots = Slots.for_context(ctx)
-        self.noise = NoiseBindings(ctx, self.slots, on_build=self.res.record)
+        self._shared: set[int] = set()      # ids of the noise tables (shared by every pass)
+        self.noise = NoiseBindings(ctx, self.slots, on_build=self._noise_built)
         self.raw = RawGL.of(ctx)
         self.depth = (DepthConvention(reversed=True, float_depth=True)
                       if self.raw is not None and self.raw.has_clip_control else STANDARD)
@@ -65,25 +66,82 @@ class SceneHost:
         self.point_lights = self.services.point_lights
         translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)
         self.targets = SceneTargets(self.res, self.size, self.depth, self.raw, translucent)
-        self.passes: list[tuple[PassSpec, Pass, GLState]] = []
-        sims = []
-        for spec in specs:
-            build = self._build_context(spec)
-            with self.res.owned_by(spec.name):
-                made = spec.factory(build, config.passes[spec.name])
-            state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
-            check_state(spec.phase, state, spec.name)
-            self.passes.append((spec, made, state))
-            if (sim := getattr(made, "simulation", None)) is not None:
-                # reset with the pass's own seed; what its steps make is the pass's
-                sims.append((OwnedSimulation(sim, self.res, spec.name), build.seed))
-        self.stepper = Stepper(sims, 1.0 / config.render.fps, config.render.snapshot_every)
+        self.passes: list[tuple[PassSpec, Pass, GLState]] = [
+            self._build_pass(spec, config.passes[spec.name]) for spec in specs]
+        self.stepper = Stepper(self._simulations(), 1.0 / config.render.fps,
+                               config.render.snapshot_every)
         self.output = self.res.program(vertex="common/fullscreen.vert",
                                        fragment="output/output.frag")
         self._output_vao = self.res.vertex_array("output/fullscreen", self.output)
         self.collect_stats = False
         self.stats: FrameStats | None = None
         self._queries: dict[str, Any] = {}
+
+    def _noise_built(self, kind: str, name: str, obj: Any) -> None:
+        self._shared.add(id(obj))
+        self.res.record(kind, name, obj)
+
+    def _build_pass(self, spec: PassSpec, settings: Any) -> tuple[PassSpec, Pass, GLState]:
+        with self.res.owned_by(spec.name):
+            made = spec.factory(self._build_context(spec), settings)
+        state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
+        check_state(spec.phase, state, spec.name)
+        return spec, made, state
+
+    def _simulations(self) -> list[tuple[OwnedSimulation, int]]:
+        """Each pass's simulation (reset with the pass's own seed; what its steps make is the
+        pass's)."""
+        seed = self.config.render.seed
+        return [(OwnedSimulation(sim, self.res, spec.name), pass_seed(seed, spec.name))
+                for spec, p, _ in self.passes
+                if (sim := getattr(p, "simulation", None)) is not None]
+
+    # -- live changes (the demo's panel, hot reload: noisefx.scene.live) -----------------------
+
+    def has_simulation(self, name: str) -> bool:
+        return any(spec.name == name and getattr(p, "simulation", None) is not None
+                   for spec, p, _ in self.passes)
+
+    def update_pass(self, name: str, settings: Any) -> bool:
+        """Hand ``settings`` to the running pass ``name``, which reads them while drawing (only
+        keys marked ``live="uniform"`` differ). False when the pass cannot take them in place
+        (no ``update``, or it says so): build it again instead."""
+        p = self.passes[self.pass_names().index(name)][1]
+        update = getattr(p, "update", None)
+        if update is None or not update(settings):
+            return False
+        self.config = self.config.with_pass(name, settings)
+        return True
+
+    def rebuild_pass(self, name: str, settings: Any) -> bool:
+        """Build pass ``name`` again from ``settings``, releasing what it made (its cached
+        programs and the shared noise tables stay). Returns whether the simulations were reset
+        (the pass has one): the next frame replays them."""
+        i = self.pass_names().index(name)
+        spec, old, _ = self.passes[i]
+        self._queries.pop(name, None)
+        self.res.release_owned(name, keep=lambda b, obj: b.kind == "program"
+                               or id(obj) in self._shared)
+        self.passes[i] = self._build_pass(spec, settings)
+        self.config = self.config.with_pass(name, settings)
+        simulated = any(getattr(p, "simulation", None) is not None
+                        for p in (old, self.passes[i][1]))
+        if simulated:
+            self.reset_simulations()
+        return simulated
+
+    def reset_simulations(self) -> None:
+        """Forget every simulation state (snapshots included): the next frame replays."""
+        self.stepper.sims = self._simulations()
+        self.stepper.step = None
+        self.stepper.snapshots.clear()
+
+    def set_fixed(self, config: SceneConfig) -> None:
+        """Take ``config``'s camera, light and output keys (read every frame) and
+        ``render.snapshot_every``; the passes and simulations are unchanged."""
+        self.config = dataclasses.replace(self.config, camera=config.camera,
+                                          light=config.light, render=config.render)
+        self.stepper.snapshot_every = config.render.snapshot_every
 
     def _build_context(self, spec: PassSpec) -> BuildContext:
         search = (spec.glsl_root,) if spec.glsl_root else ()
@@ -216,6 +274,12 @@ class SceneHost:
     def built(self) -> list[Built]:
         """Every GL object this scene allocated: programs, buffers, textures, framebuffers."""
         return self.res.built()
+
+    def pass_objects(self) -> list[Built]:
+        """The objects the passes made themselves: :meth:`built` less the programs (cached by
+        their sources) and the noise tables (shared, cached by their parameters)."""
+        return [b for b, obj in self.res.items
+                if b.kind != "program" and id(obj) not in self._shared]
 
     def pass_names(self) -> list[str]:
         return [spec.name for spec, _, _ in self.passes]

@@ -30,34 +30,43 @@ class RenderSection:
 
     size: tuple[int, int] = setting((640, 360), Vec(2, Int(MIN_SIZE, MAX_SIZE)),
                                     "image width and height in pixels")
-    fps: float = setting(30.0, Float(1.0, 240.0), "frames per second of the fixed clock")
+    fps: float = setting(30.0, Float(1.0, 240.0), "frames per second of the fixed clock",
+                         live="resimulate")
     seed: int = setting(0, Int(0, 2**31 - 1),
-                        "scene seed: every pass derives its own from it and its name")
+                        "scene seed: every pass derives its own from it and its name",
+                        live="resimulate")
     background: Vec3 = setting((0.0, 0.0, 0.0), RGB,
-                               "sRGB colour behind everything when no pass covers a pixel")
+                               "sRGB colour behind everything when no pass covers a pixel",
+                               live="uniform")
     exposure: float = setting(1.0, Float(0.01, 16.0),
-                              "output step: scale on the linear image before tone mapping")
+                              "output step: scale on the linear image before tone mapping",
+                              live="uniform")
     snapshot_every: int = setting(0, Int(0, 100_000),
                                   "simulation snapshots every N frames (0: none); rendering "
                                   "an earlier frame then replays at most N steps (every "
-                                  "snapshot is kept: memory grows with the frames reached)")
+                                  "snapshot is kept: memory grows with the frames reached)",
+                                  live="uniform")
 
 
 @dataclass(frozen=True)
 class CameraSection:
     """Perspective camera: a static pose, or a keyframed path (``[[camera.path]]``) in seconds."""
 
-    position: Vec3 = setting((0.0, 1.5, 6.0), POINT, "eye point in world units (static pose)")
-    target: Vec3 = setting((0.0, 1.0, 0.0), POINT, "point looked at (static pose)")
-    up: Vec3 = setting((0.0, 1.0, 0.0), DIRECTION, "up vector; not parallel to the view")
-    fov: float = setting(50.0, FOV, "vertical field of view in degrees")
-    near: float = setting(0.1, Float(0.0, lo_open=True), "near clip distance")
-    far: float = setting(1000.0, Float(0.0, lo_open=True), "far clip distance; > near")
+    position: Vec3 = setting((0.0, 1.5, 6.0), POINT, "eye point in world units (static pose)",
+                             live="uniform")
+    target: Vec3 = setting((0.0, 1.0, 0.0), POINT, "point looked at (static pose)", live="uniform")
+    up: Vec3 = setting((0.0, 1.0, 0.0), DIRECTION, "up vector; not parallel to the view",
+                       live="uniform")
+    fov: float = setting(50.0, FOV, "vertical field of view in degrees", live="uniform")
+    near: float = setting(0.1, Float(0.0, lo_open=True), "near clip distance", live="uniform")
+    far: float = setting(1000.0, Float(0.0, lo_open=True), "far clip distance; > near",
+                         live="uniform")
     path: tuple[Keyframe, ...] = setting((), Tables(Keyframe),
                                          "keyframes; when present they replace the static pose",
-                                         default_doc="none")
+                                         default_doc="none", live="uniform")
     path_interp: str = setting("linear", Choice(("linear", "smooth")),
-                               "path interpolation: piecewise linear, or smooth (C1 cubic)")
+                               "path interpolation: piecewise linear, or smooth (C1 cubic)",
+                               live="uniform")
 
     RULES: ClassVar[tuple[Rule, ...]] = (
         Greater("far", "near"),
@@ -98,7 +107,8 @@ class LightSection:
     """The sun: one directional light shared by every pass."""
 
     direction: Vec3 = setting((0.4, 0.5, -0.75), DIRECTION,
-                              "direction towards the sun")
-    color: Vec3 = setting((1.0, 0.96, 0.88), RGB, "sRGB colour of the sunlight")
-    intensity: float = setting(1.0, Float(0.0, 100.0), "multiplier on color")
-    ambient: float = setting(0.15, Float(0.0, 1.0), "share of uniform sky light in shading")
+                              "direction towards the sun", live="uniform")
+    color: Vec3 = setting((1.0, 0.96, 0.88), RGB, "sRGB colour of the sunlight", live="uniform")
+    intensity: float = setting(1.0, Float(0.0, 100.0), "multiplier on color", live="uniform")
+    ambient: float = setting(0.15, Float(0.0, 1.0), "share of uniform sky light in shading",
+                             live="uniform")

@@ -49,22 +49,35 @@ class Spec:
     doc: str
     default: object  # the default as written in TOML (REQUIRED when there is none)
     default_doc: str = ""  # shown instead of the default (e.g. "camera.fov" for an inherited one)
+    live: str | None = None  # how a change applies in a running scene (LIVE), None: the default
 
     @property
     def required(self) -> bool:
         return self.default is REQUIRED
 
 
-def setting(default: object, kind: Any, doc: str, *, default_doc: str = "") -> Any:
+# How a changed key applies to a running scene (the demo's panel, hot reload):
+# "uniform": the pass reads it while drawing (``update(settings)``), the next frame shows it;
+# "rebuild": its pass is built again (defines, buffers, textures);
+# "resimulate": its pass is built again and the simulations replay to the frame shown.
+# A key says nothing (None) to take its section's default: "rebuild", or "resimulate" for a pass
+# with a simulation. "uniform" is a promise the pass keeps; tests/test_live.py checks every one.
+LIVE = ("uniform", "rebuild", "resimulate")
+
+
+def setting(default: object, kind: Any, doc: str, *, default_doc: str = "",
+            live: str | None = None) -> Any:
     """A section field: ``default`` is the TOML value (checked by ``kind`` here, at import).
 
     ``REQUIRED`` makes the key mandatory; ``None`` makes it optional with no value (the code
     using it supplies one, described by ``default_doc``). A :class:`Table` field's default is
-    always its kind's ``default`` instance (pass ``None``).
+    always its kind's ``default`` instance (pass ``None``). ``live`` is one of :data:`LIVE`.
     """
+    if live is not None and live not in LIVE:
+        raise ValueError(f"live must be one of {LIVE}, got {live!r}")
     if isinstance(kind, Table):
         default = kind.default
-    spec = Spec(kind, doc, default, default_doc)
+    spec = Spec(kind, doc, default, default_doc, live)
     if default is REQUIRED:
         return dataclasses.field(metadata={"spec": spec})
     nested = isinstance(kind, (Tables, Table))

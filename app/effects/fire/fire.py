@@ -188,6 +188,15 @@ class FirePass:
             out.append(PointLight(tuple(centre), color, unit.radius))
         return out
 
+    def update(self, settings: FireSettings) -> bool:
+        """Keys marked ``live="uniform"`` changed: they are read while drawing, but for the
+        lights' mean flicker, which follows the noise's speed and rise (computed again)."""
+        if self.program is None:
+            return False
+        self.settings = settings
+        self.flicker_mean = self._flicker_mean()
+        return True
+
     def render(self, frame: FrameInputs) -> None:
         if self.program is None:
             return

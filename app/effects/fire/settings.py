@@ -133,11 +133,12 @@ class FireSettings:
     units: tuple[FireUnit, ...] = setting((), Tables(FireUnit),
                                           f"the fire units (at most {MAX_UNITS})")
     steps: float = setting(16.0, Float(1.0, MAX_STEPS),
-                           "samples per unit diameter (step = 2 width size / steps)")
+                           "samples per unit diameter (step = 2 width size / steps)",
+                           live="uniform")
     jitter: bool = setting(True, Bool(), "jitter each ray's start (interleaved gradient "
                            "noise): fine noise instead of banding")
     animate_jitter: bool = setting(False, Bool(), "change the jitter every frame (still "
-                                   "deterministic per frame index)")
+                                   "deterministic per frame index)", live="uniform")
     adaptive: bool = setting(True, Bool(), "end the last step on the occluder's surface, "
                              "weighted by its length (off: stop at the first sample behind "
                              "it, as the NVIDIA sample)")
@@ -156,17 +157,19 @@ class FireSettings:
                                "emission-absorption (exact per step) or emission only, "
                                "additive (the NVIDIA sample)")
     density: float = setting(6.0, Float(0.0, 1e4),
-                             "optical depth of one unit height at profile alpha 1")
+                             "optical depth of one unit height at profile alpha 1", live="uniform")
     roughness: float = setting(0.7, Float(0.0, 1e4),
                                "how far turbulence pulls the profile lookup down, in unit "
                                "heights (x sqrt(height))")
     speed: float = setting(0.6, Float(0.0, 1e4),
-                           "noise time per second (w of the 4D noise, flow noise's clock)")
+                           "noise time per second (w of the 4D noise, flow noise's clock)",
+                           live="uniform")
     rise: float = setting(0.6, Float(-1e4, 1e4),
                           "upward scroll of the noise, metres per second (along each "
-                          "unit's axis)")
+                          "unit's axis)", live="uniform")
     flicker: float = setting(0.5, Float(0.0, 1.0),
-                             "how much the point lights follow the noise (0: steady)")
+                             "how much the point lights follow the noise (0: steady)",
+                             live="uniform")
     noise: NoiseSettings = setting(None, noise_table(("turbulence4",), scale=0.4,
                                                      weights=FIRE_WEIGHTS),
                                    "turbulence octaves, scale (metres per lattice unit), hash, "

@@ -141,6 +141,11 @@ class LandscapePass:
             "u_break_freq": self.break_freq,
         }, centre
 
+    def update(self, settings: LandscapeSettings) -> bool:
+        """Keys marked ``live="uniform"`` changed: :meth:`uniforms` reads them every frame."""
+        self.settings = settings
+        return True
+
     def render(self, frame: FrameInputs) -> None:
         values, centre = self.uniforms(frame)
         if self.point_lights > 0:

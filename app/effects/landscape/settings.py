@@ -88,12 +88,13 @@ class LandscapeSettings:
                                "drop octaves whose wavelength on screen is below `octave_px`")
     octave_px: float = setting(6.0, Float(0.01, 1e4),
                                "projected wavelength (px) below which an octave fades out of "
-                               "the geometry")
+                               "the geometry", live="uniform")
     normal_px: float = setting(1.5, Float(0.01, 1e4),
-                               "the same cut-off for the per-pixel normals (shading)")
+                               "the same cut-off for the per-pixel normals (shading)",
+                               live="uniform")
     target_px: float = setting(6.0, Float(0.01, 1e4),
                                "target triangle edge on screen, px (NVIDIA: 3 on GPUs); an "
-                               "edge's level = its projected size / target_px")
+                               "edge's level = its projected size / target_px", live="uniform")
     max_level: int = setting(32, Int(1, 64),
                              "highest tessellation level (also clamped to GL_MAX_TESS_GEN_LEVEL)")
     uniform_level: int = setting(0, Int(0, 64),
@@ -103,14 +104,16 @@ class LandscapeSettings:
                             "largest displacement)")
     wireframe: bool = setting(False, Bool(),
                               "overlay triangle edges coloured by tessellation level")
-    grass: Vec3 = setting((0.23, 0.33, 0.12), RGB, "colour of gentle slopes")
-    rock: Vec3 = setting((0.36, 0.32, 0.28), RGB, "colour of steep slopes")
-    snow: Vec3 = setting((0.92, 0.94, 0.97), RGB, "colour above the snow line")
+    grass: Vec3 = setting((0.23, 0.33, 0.12), RGB, "colour of gentle slopes", live="uniform")
+    rock: Vec3 = setting((0.36, 0.32, 0.28), RGB, "colour of steep slopes", live="uniform")
+    snow: Vec3 = setting((0.92, 0.94, 0.97), RGB, "colour above the snow line", live="uniform")
     rock_slope: float = setting(0.35, Float(0.0, 1.0),
-                                "1 - normal.y where grass turns to rock")
-    snow_line: float = setting(280.0, Float(-1e5, 1e5), "height where snow starts, metres")
+                                "1 - normal.y where grass turns to rock", live="uniform")
+    snow_line: float = setting(280.0, Float(-1e5, 1e5), "height where snow starts, metres",
+                               live="uniform")
     fog_color: Vec3 = setting((0.70, 0.80, 0.92), RGB,
-                              "colour distant terrain fades to (match `sky.horizon`)")
+                              "colour distant terrain fades to (match `sky.horizon`)",
+                              live="uniform")
     fog_distance: float | None = setting(None, Float(0.0, 1e7, lo_open=True),
                                          "distance where the fog is complete, metres",
                                          default_doc="half the extent (the grid's edge)")

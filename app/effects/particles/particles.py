@@ -212,6 +212,15 @@ class ParticlesPass:
             "u_smoke": tuple(s.smoke), "u_brightness": s.brightness,
         })
 
+    def update(self, settings: ParticlesSettings) -> bool:
+        """Keys marked ``live="uniform"`` changed (the sprites' size and brightness); the
+        simulation is untouched. The voxel renderer takes them at build: rebuild."""
+        if self.voxels is not None:
+            return False
+        self.settings = settings
+        self._sprite_uniforms()
+        return True
+
     def render(self, frame: FrameInputs) -> None:
         if self.voxels is not None:
             self.voxels.render(frame)

@@ -89,8 +89,9 @@ class ParticlesSettings:
                                      "the curl-noise vortex field")
     render: str = setting("sprites", Choice(("sprites", "voxels")),
                           "soft additive point sprites, or voxels ray marched like the fire")
-    size: float = setting(0.03, Float(0.0, 1e3), "sprite diameter, metres")
-    brightness: float = setting(0.05, Float(0.0, 1e6), "emission of one sprite (linear)")
+    size: float = setting(0.03, Float(0.0, 1e3), "sprite diameter, metres", live="uniform")
+    brightness: float = setting(0.05, Float(0.0, 1e6), "emission of one sprite (linear)",
+                                live="uniform")
     smoke: Vec3 = setting((0.08, 0.07, 0.065), RGB,
                           "linear colour particles fade to at the end of their life")
     voxel_cells: tuple[int, int, int] = setting(

@@ -34,14 +34,18 @@ RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 class SkySettings:
     """Gradient sky with a sun disc drawn where ``light.direction`` points."""
 
-    zenith: Vec3 = setting((0.18, 0.36, 0.72), RGB, "colour straight up")
-    horizon: Vec3 = setting((0.70, 0.80, 0.92), RGB, "colour at the horizon")
-    ground: Vec3 = setting((0.30, 0.28, 0.25), RGB, "colour below the horizon")
-    sun_size: float = setting(1.5, Float(0.05, 20.0), "angular radius of the sun disc, degrees")
-    sun_glow: float = setting(0.35, Float(0.0, 1.0), "strength of the halo around the sun")
-    sun_intensity: float = setting(4.0, Float(0.0, 100.0), "brightness of the disc (x color)")
+    zenith: Vec3 = setting((0.18, 0.36, 0.72), RGB, "colour straight up", live="uniform")
+    horizon: Vec3 = setting((0.70, 0.80, 0.92), RGB, "colour at the horizon", live="uniform")
+    ground: Vec3 = setting((0.30, 0.28, 0.25), RGB, "colour below the horizon", live="uniform")
+    sun_size: float = setting(1.5, Float(0.05, 20.0), "angular radius of the sun disc, degrees",
+                              live="uniform")
+    sun_glow: float = setting(0.35, Float(0.0, 1.0), "strength of the halo around the sun",
+                              live="uniform")
+    sun_intensity: float = setting(4.0, Float(0.0, 100.0), "brightness of the disc (x color)",
+                                   live="uniform")
     exposure: float = setting(1.0, Float(0.01, 16.0),
-                              "scale on the sky's radiance (`render.exposure` scales the image)")
+                              "scale on the sky's radiance (`render.exposure` scales the image)",
+                              live="uniform")
     gradient: Path | None = setting(
         "", Asset((".png",)),
         "PNG whose column 0 (top to bottom) replaces the zenith-to-horizon blend")
@@ -60,6 +64,13 @@ class SkyPass:
         if settings.gradient:
             self.texture = _gradient_texture(build.res, settings.gradient)
             self.unit = build.slots.texture_unit("sky/gradient")
+
+    def update(self, settings: SkySettings) -> bool:
+        """Keys marked ``live="uniform"`` changed: they are read while drawing."""
+        if settings.gradient != self.settings.gradient:
+            return False
+        self.settings = settings
+        return True
 
     def render(self, frame: FrameInputs) -> None:
         s = self.settings
