@@ -8,6 +8,7 @@ built nothing.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -126,6 +127,19 @@ class Resources:
             if not keep(*item):
                 item[1].release()
                 self.items.remove(item)
+
+    def retag(self, old: str, new: str) -> None:
+        """Record ``old``'s objects as ``new``'s (a trial build that succeeded or failed)."""
+        self.items = [(dataclasses.replace(b, owner=new) if b.owner == old else b, obj)
+                      for b, obj in self.items]
+
+    def release_objects(self, objs: list[Any]) -> None:
+        """Release these objects (made here) and forget them."""
+        ids = {id(o) for o in objs}
+        self._unbind()
+        for item in [i for i in self.items if id(i[1]) in ids]:
+            item[1].release()
+            self.items.remove(item)
 
     def _unbind(self) -> None:
         # Deleting the bound framebuffer leaves moderngl re-binding a dead name later

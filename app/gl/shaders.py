@@ -269,6 +269,32 @@ class ShaderCache:
         # ``noisefx.paths.GLSL_ROOT`` at a mutated copy of glsl/
         self.ctx, self.root, self.on_build = ctx, root or paths.GLSL_ROOT, on_build
         self._cache: dict[tuple, Any] = {}
+        self._files: dict[tuple, frozenset[Path]] = {}    # key -> every file it was made of
+
+    def files_of(self, program: Any) -> frozenset[Path]:
+        """The files (absolute) ``program`` was compiled from, includes included."""
+        return next((self._files[k] for k, p in self._cache.items() if p is program),
+                    frozenset())
+
+    def evict(self, changed: set[Path]) -> list[Any]:
+        """Forget the programs made from any of ``changed`` (the next request compiles them
+        again from the files); returns them, still alive, for the caller to release once
+        nothing uses them."""
+        stale = [k for k, files in self._files.items() if files & changed]
+        out = [self._cache.pop(k) for k in stale]
+        for k in stale:
+            del self._files[k]
+        return out
+
+    def _remember(self, key: tuple, prog: Any, pre: Any, roots: Sequence[Path]) -> None:
+        names = {name for p in pre for name in p.files}
+        found = set()
+        for name in names:
+            path = next((r / name for r in roots if (r / name).is_file()), None)
+            if path is not None:
+                found.add(path.resolve())
+        self._cache[key] = prog
+        self._files[key] = frozenset(found)
 
     def program(self, *, vertex: str, fragment: str | None = None,
                 tess_control: str | None = None, tess_evaluation: str | None = None,
@@ -290,7 +316,7 @@ class ShaderCache:
                                     varyings=tuple(varyings))
         except Exception as exc:  # moderngl.Error carries the driver log
             raise compile_error(str(exc), pre, _file_reader(roots)) from None
-        self._cache[key] = prog
+        self._remember(key, prog, pre.values(), roots)
         if self.on_build:
             self.on_build("program", "+".join(p for p in stages.values() if p), prog)
         return prog
@@ -306,7 +332,7 @@ class ShaderCache:
         except Exception as exc:
             raise compile_error(str(exc), {"compute_shader": pre},
                                 _file_reader(self.root)) from None
-        self._cache[key] = shader
+        self._remember(key, shader, [pre], [self.root])
         if self.on_build:
             self.on_build("program", path, shader)
         return shader

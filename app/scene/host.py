@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import moderngl
@@ -113,22 +115,46 @@ class SceneHost:
         self.config = self.config.with_pass(name, settings)
         return True
 
-    def rebuild_pass(self, name: str, settings: Any) -> bool:
-        """Build pass ``name`` again from ``settings``, releasing what it made (its cached
-        programs and the shared noise tables stay). Returns whether the simulations were reset
-        (the pass has one): the next frame replays them."""
+    def rebuild_pass(self, name: str, settings: Any, stale: Sequence[Any] = ()) -> bool:
+        """Build pass ``name`` again from ``settings``. The new pass is built first, as a
+        trial: when that raises (a shader that does not compile, a bad profile image) the
+        running pass stays as it was and the error goes to the caller. Then what the old pass
+        made is released (cached programs and the shared noise tables stay, but the ``stale``
+        programs, evicted from the cache by a shader reload, go too). Returns whether the
+        simulations were reset (the pass has one): the next frame replays them."""
         i = self.pass_names().index(name)
         spec, old, _ = self.passes[i]
+        trial = f"{name} (rebuilding)"
+        try:
+            with self.res.owned_by(trial):
+                made = spec.factory(self._build_context(spec), settings)
+            state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
+            check_state(spec.phase, state, spec.name)
+        except BaseException:
+            self.res.release_owned(trial, keep=self._kept)
+            self.res.retag(trial, name)
+            raise
         self._queries.pop(name, None)
-        self.res.release_owned(name, keep=lambda b, obj: b.kind == "program"
-                               or id(obj) in self._shared)
-        self.passes[i] = self._build_pass(spec, settings)
+        self.res.release_owned(name, keep=self._kept)
+        self.res.release_objects(list(stale))
+        self.res.retag(trial, name)
+        self.passes[i] = (spec, made, state)
         self.config = self.config.with_pass(name, settings)
-        simulated = any(getattr(p, "simulation", None) is not None
-                        for p in (old, self.passes[i][1]))
+        simulated = any(getattr(p, "simulation", None) is not None for p in (old, made))
         if simulated:
             self.reset_simulations()
         return simulated
+
+    def _kept(self, built: Built, obj: Any) -> bool:
+        return built.kind == "program" or id(obj) in self._shared
+
+    def shader_files(self) -> dict[str, frozenset[Path]]:
+        """Per pass, the shader files (absolute, includes included) of its programs."""
+        out: dict[str, set[Path]] = {}
+        for built, obj in self.res.items:
+            if built.kind == "program":
+                out.setdefault(built.owner, set()).update(self.res.shaders.files_of(obj))
+        return {k: frozenset(v) for k, v in out.items()}
 
     def reset_simulations(self) -> None:
         """Forget every simulation state (snapshots included): the next frame replays."""
