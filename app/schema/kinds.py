@@ -289,7 +289,10 @@ class Vec:
             scale = max(abs(c) for c in out)
             if scale == 0:
                 raise KindError(self.allowed())
-            if self.normalize:
+            if self.normalize and abs(math.fsum(c * c for c in out) - 1.0) <= 4e-16:
+                pass        # already unit length (a value written back): kept as it is, so
+                # normalizing is idempotent and a saved scene loads back bit for bit
+            elif self.normalize:
                 scaled = [c / scale for c in out]
                 length = math.sqrt(sum(c * c for c in scaled))
                 out = [c / length for c in scaled]

@@ -1,0 +1,81 @@
+"""Saving a scene (noisefx.scene.writer): the text loads back to the same validated scene;
+unchanged bundled scenes come back byte for byte; a change rewrites only its line (the comment
+kept); a changed array of tables is rewritten whole; the full form (no original) loads back the
+same for every bundled scene; an asset saved elsewhere is written so it still resolves."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+from pathlib import Path
+
+import pytest
+
+from noisefx.scene.loader import bundled_scenes, load_scene
+from noisefx.scene.overrides import apply_sets
+from noisefx.scene.writer import full_text, scene_text
+
+
+def _same(a: object, b: object) -> bool:
+    return (a.render, a.camera, a.light, dict(a.passes)) == (b.render, b.camera, b.light,
+                                                            dict(b.passes))
+
+
+def _changed_lines(a: str, b: str) -> list[str]:
+    return [line for line in difflib.ndiff(a.splitlines(), b.splitlines())
+            if line.startswith(("+ ", "- "))]
+
+
+@pytest.mark.parametrize("name", bundled_scenes())
+def test_an_unchanged_scene_is_written_back_byte_for_byte(name: str, tmp_path: Path) -> None:
+    config = load_scene(name)
+    original = config.source.read_text()
+    # saved beside the original, so relative asset paths stay as written
+    assert scene_text(config, config.source, original) == original
+
+
+@pytest.mark.parametrize("name", bundled_scenes())
+def test_the_full_form_loads_back_the_same(name: str, tmp_path: Path) -> None:
+    config = load_scene(name)
+    path = tmp_path / f"{name}.toml"
+    path.write_text(full_text(config, tmp_path))
+    assert _same(load_scene(str(path)), config)       # assets resolve from the new folder too
+
+
+def test_a_change_rewrites_its_line_and_keeps_the_comment(tmp_path: Path) -> None:
+    config = load_scene("sky")
+    original = config.source.read_text()
+    changed = apply_sets(config, ["sky.sun_size=3", "render.exposure=1.25"])
+    path = tmp_path / "sky.toml"
+    text = scene_text(changed, path, original)
+    path.write_text(text)
+    assert _same(load_scene(str(path)), changed)
+    diff = _changed_lines(original, text)
+    assert len([d for d in diff if d.startswith("+ ")]) == 2, diff
+    added = [d for d in diff if d.startswith("+ ")]
+    assert any(d.startswith("+ sun_size = 3.0  # angular radius") for d in added), diff
+    assert any("exposure = 1.25" in d for d in added), diff
+
+
+def test_a_changed_emitter_rewrites_the_array_and_loads_back(tmp_path: Path) -> None:
+    config = load_scene("particles")
+    s = config.particles
+    first = dataclasses.replace(s.emitters[0], rate=s.emitters[0].rate * 0.5)
+    changed = config.with_pass("particles", dataclasses.replace(
+        s, emitters=(first, *s.emitters[1:])))
+    path = tmp_path / "p.toml"
+    text = scene_text(changed, path, config.source.read_text())
+    path.write_text(text)
+    assert _same(load_scene(str(path)), changed)
+    assert "# the ball the plume parts around" in text        # other tables keep comments
+
+
+def test_a_new_camera_pose_is_written_as_a_static_view(tmp_path: Path) -> None:
+    config = load_scene("fire_campfire")
+    cam = dataclasses.replace(config.camera, position=(1.0, 2.0, 3.0), target=(0.0, 0.5, 0.0),
+                              fov=35.0, path=())
+    changed = dataclasses.replace(config, camera=cam)
+    path = tmp_path / "view.toml"
+    path.write_text(scene_text(changed, path, config.source.read_text()))
+    loaded = load_scene(str(path))
+    assert _same(loaded, changed) and loaded.camera.path == ()
