@@ -96,6 +96,19 @@ def test_snapshots_bound_the_replay_of_a_jump_back() -> None:
     assert no_snapshots.advance_to(55).steps == 55
 
 
+def test_a_snapshot_budget_thins_them_and_seeks_stay_exact() -> None:
+    sim = ChainSim()                      # a snapshot is 32 bytes (a sha256 digest)
+    stepper = Stepper([(sim, 42)], 1 / 30, snapshot_every=5, snapshot_budget=32 * 6)
+    stepper.advance_to(200)
+    # 40 snapshots would be 1280 bytes: thinned to at most 6, spread evenly over the run
+    assert stepper.snapshot_bytes() <= 32 * 6 and len(stepper.snapshots) >= 3
+    assert stepper.snapshot_every == 40
+    assert sorted(stepper.snapshots) == list(range(40, 201, 40))
+    for frame in (199, 81, 3, 160):
+        report = stepper.advance_to(frame)
+        assert sim.state == state_at(frame) and report.steps < 40
+
+
 def test_a_scene_without_simulations_never_steps() -> None:
     stepper = Stepper([], 1 / 30)
     assert stepper.advance_to(500).steps == 0

@@ -3,7 +3,8 @@
 Every simulation of a scene advances together, one step of ``dt = 1 / fps`` at a time, from a
 reset with its pass's seed. :meth:`Stepper.advance_to` brings them to any frame: forward by
 stepping; backward by restoring the latest snapshot at or before it (taken every
-``snapshot_every`` steps, when that is > 0) or by resetting and replaying. So a frame's state
+``snapshot_every`` steps, when that is > 0; also forward, past one) or by resetting and
+replaying; ``snapshot_budget`` bounds their memory. So a frame's state
 never depends on which frames were rendered before it, nor on the camera or the wall clock.
 
 With a :class:`~noisefx.scene.state_store.StateStore` (``capture --state-dir``) it also starts
@@ -46,6 +47,7 @@ class Stepper:
     store: StateStore | None = None
     disk_every: int = 0
     total_steps: int = 0                     # every step run since it was made
+    snapshot_budget: int = 0                 # bytes the snapshots may hold (0: no bound)
 
     def advance_to(self, frame: int, on_step: StepProgress | None = None) -> StepReport:
         """Bring every simulation to the state of ``frame`` (after ``frame`` steps);
@@ -57,6 +59,9 @@ class Stepper:
         if self.sims:
             if self.step is None or frame < self.step:
                 self._rewind(frame, report)
+            ahead = [k for k in self.snapshots if self.step < k <= frame]
+            if ahead:                             # a jump forward past a snapshot
+                self._restore(max(ahead), report)
             if self.store is not None and self.step < frame:
                 self._load(frame, report)
             total = frame - self.step
@@ -70,6 +75,7 @@ class Stepper:
                 if self.snapshot_every > 0 and self.step % self.snapshot_every == 0 \
                         and self.step not in self.snapshots:
                     self.snapshots[self.step] = [sim.snapshot() for sim, _ in self.sims]
+                    self._bound()
                 if self.disk_every > 0 and self.step % self.disk_every == 0:
                     self.save()
                 if on_step is not None:
@@ -77,6 +83,21 @@ class Stepper:
         report.seconds = time.perf_counter() - start
         self.last = report
         return report
+
+    def snapshot_bytes(self) -> int:
+        """What the snapshots in memory hold."""
+        return sum(_size(snap) for snap in self.snapshots.values())
+
+    def _bound(self) -> None:
+        """Keep the snapshots within :attr:`snapshot_budget`: when over, every other one goes
+        and the interval doubles (so memory stays bounded however far the clock runs, and a
+        seek replays at most the interval)."""
+        if self.snapshot_budget <= 0:
+            return
+        while self.snapshot_bytes() > self.snapshot_budget and len(self.snapshots) > 1:
+            self.snapshot_every *= 2
+            for k in [k for k in self.snapshots if k % self.snapshot_every]:
+                del self.snapshots[k]
 
     def save(self) -> None:
         """Write the current state to the store (if any, and not already there)."""
@@ -101,17 +122,27 @@ class Stepper:
             return
         self.step, report.loaded = step, step
 
+    def _restore(self, k: int, report: StepReport) -> None:
+        for (sim, _), snap in zip(self.sims, self.snapshots[k], strict=True):
+            sim.restore(snap)
+        self.step, report.restored = k, k
+
     def _rewind(self, frame: int, report: StepReport) -> None:
         usable = [k for k in self.snapshots if k <= frame]
         if usable:
-            k = max(usable)
-            for (sim, _), snap in zip(self.sims, self.snapshots[k], strict=True):
-                sim.restore(snap)
-            self.step, report.restored = k, k
+            self._restore(max(usable), report)
             return
         for sim, seed in self.sims:
             sim.reset(seed)
         self.step, report.reset = 0, True
+
+
+def _size(value: Any) -> int:
+    if isinstance(value, bytes | bytearray):
+        return len(value)
+    if isinstance(value, list | tuple):
+        return sum(_size(v) for v in value)
+    return 0
 
 
 class OwnedSimulation:
