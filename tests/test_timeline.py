@@ -15,7 +15,7 @@ def test_real_time_shows_whole_frames_of_the_fixed_clock() -> None:
     assert shown == [0, 1, 1, 2, 2, 3]
     assert t.advance(10.0) == 3 + 7        # a stall counts as max_step: 7.5 frames, 0.5 kept
     t.set_speed(2.0)
-    assert t.advance(0.1) == 10 + 7        # 6 frames at twice the speed, plus the 0.5 kept
+    assert t.advance(0.1) == 10 + 6        # 6 frames at twice the speed (0.5 still kept)
 
 
 def test_paused_it_stays_and_step_and_seek_move_it() -> None:
