@@ -82,6 +82,17 @@ class RawGL:
         _ = self.ctx.error            # clear a GL_INVALID_ENUM
         return value.value if value.value > 0 else default
 
+    def integers(self, enum: int, count: int = 1) -> tuple[int, ...] | None:
+        """``glGetIntegerv(enum)`` as ``count`` values (state to save and put back), None when
+        the driver has no glGetIntegerv or does not know the enum."""
+        if self._get_int is None:
+            return None
+        values = (_i * max(count, 4))(*([-1] * max(count, 4)))
+        self._get_int(enum, values)
+        if self.ctx.error != "GL_NO_ERROR":
+            return None
+        return tuple(values[:count])
+
     def make_depth32f(self, texture: moderngl.Texture) -> bool:
         """Re-specify a moderngl depth texture's storage as 32-bit float; True on success."""
         if self._bind_tex is None or self._tex_image is None:
