@@ -1,5 +1,6 @@
-"""Overrides: ``--set section.key=value`` and the command line's ``--size/--fps/--seed``,
-merged into the parsed document and validated again with the file's checks and messages."""
+"""Overrides: ``--set section.key=value``, the command line's ``--size/--fps/--seed`` and the
+demo panel's edits (:func:`apply_values`), merged into the parsed document and validated again
+with the file's checks and messages."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from typing import Any
 
 from noisefx.scene.config import SceneConfig, scene_decls
 from noisefx.scene.loader import build, context
+from noisefx.schema.fields import items_kind
 from noisefx.schema.kinds import SceneError, suggest
 
 
@@ -38,6 +40,14 @@ def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> S
     return _override(cfg, [parse_set(text) for text in sets], label)
 
 
+def apply_values(cfg: SceneConfig, items: Sequence[tuple[Sequence[str], object]],
+                 label: str) -> SceneConfig:
+    """``cfg`` with each (key path, TOML-like value) set, validated exactly like ``--set`` and
+    the file (errors name ``<label>`` as the file). The value None removes the key (back to
+    its default); a path of one name sets a whole array-of-tables section (``occluders``)."""
+    return _override(cfg, [(list(path), value) for path, value in items], label)
+
+
 def _override(cfg: SceneConfig, items: Sequence[tuple[list[str], object]], label: str
               ) -> SceneConfig:
     """``cfg`` with each (key path, value) merged into its TOML document, validated again."""
@@ -55,6 +65,11 @@ def _override(cfg: SceneConfig, items: Sequence[tuple[list[str], object]], label
             raise SceneError(label, ".".join(path), value,
                              f"this scene has no [{section}] table; add one to the scene file "
                              "to build that pass")
+        if len(path) == 1:
+            if items_kind(decls[section].cls) is None:
+                raise SceneError(label, section, value, "expected section.key")
+            raw[section] = value                    # [[occluders]]: the whole array
+            continue
         table = raw.setdefault(section, {})
         if not isinstance(table, dict):
             raise SceneError(label, ".".join(path), value,
@@ -65,7 +80,10 @@ def _override(cfg: SceneConfig, items: Sequence[tuple[list[str], object]], label
             table = table.setdefault(part, {}) if sub is None else sub
             if not isinstance(table, dict):
                 raise SceneError(label, ".".join(path), value, f"{part} is not a table")
-        table[path[-1]] = value
+        if value is None:
+            table.pop(path[-1], None)
+        else:
+            table[path[-1]] = value
     return build(raw, context(cfg.source, label), cfg.source, cfg.specs)
 
 
