@@ -50,7 +50,8 @@ def draw_frames(session: ImGuiSession, fbo: moderngl.Framebuffer, build: Callabl
         if background is None:
             fbo.clear(0.0, 0.0, 0.0, 1.0)
         else:
-            fbo.color_attachments[0].write(np.ascontiguousarray(background[::-1]).tobytes())
+            rgba = np.dstack([background, np.full(background.shape[:2], 255, np.uint8)])
+            fbo.color_attachments[0].write(np.ascontiguousarray(rgba[::-1]).tobytes())
         session.begin_frame((w, h), DT)
         build(i)
         session.end_frame()
