@@ -14,7 +14,8 @@ from noisefx.scene.loader import DEFAULT_SCENE
 def add_parser(sub: argparse._SubParsersAction) -> None:
     demo = sub.add_parser("demo", help="interactive window",
                           description="Open SCENE in a window: drag to orbit, scroll to zoom, "
-                          "WASD (QE up/down) to fly, F12 screenshot, Esc quits.")
+                          "WASD (QE up/down) to fly, F12 screenshot, Tab shows/hides the artist "
+                          "panel (with the demo extra), Esc quits.")
     demo.add_argument("scene", metavar="SCENE", nargs="?", default=DEFAULT_SCENE,
                       help=f"a scene .toml or a bundled name (default {DEFAULT_SCENE})")
     add_scene_options(demo, "window size")
@@ -23,9 +24,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     demo.add_argument("--frames", type=positive, metavar="N",
                       help="quit after N frames (scripted runs)")
     demo.add_argument("--screenshot", type=Path, metavar="PNG",
-                      help="with --frames: write the window's last frame here")
+                      help="with --frames: write the window's last frame here (the scene, "
+                      "without the panel)")
     demo.add_argument("--screenshot-dir", type=Path, default=Path("."), metavar="DIR",
-                      help="where F12 writes screenshots (default: .)")
+                      help="where F12 writes screenshots of the scene (default: .)")
+    demo.add_argument("--no-panel", action="store_true",
+                      help="no artist panel (it needs the demo extra: pip install "
+                      "'noisefx[demo]')")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -33,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
     if args.screenshot and not args.frames:
         raise UsageError("--screenshot needs --frames N (it writes the last frame)")
     options = DemoOptions(frames=args.frames, fixed_frame=args.frame,
-                          screenshot=args.screenshot, screenshot_dir=args.screenshot_dir)
+                          screenshot=args.screenshot, screenshot_dir=args.screenshot_dir,
+                          panel=not args.no_panel)
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0

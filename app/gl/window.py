@@ -60,6 +60,11 @@ class Window:
         width, height = self.glfw.get_framebuffer_size(self.handle)
         return int(width), int(height)
 
+    def window_size(self) -> tuple[int, int]:
+        """The window's size in screen coordinates (the cursor's units; (0, 0) minimized)."""
+        width, height = self.glfw.get_window_size(self.handle)
+        return int(width), int(height)
+
     def present(self, source: Any) -> None:
         """Blit ``source`` (a framebuffer of the current framebuffer size) to the window."""
         self.ctx.copy_framebuffer(self.ctx.screen, source)

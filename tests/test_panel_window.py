@@ -1,0 +1,122 @@
+"""The panel in ``noisefx demo``: without imgui_bundle the demo runs as before and prints one
+hint; importing imgui_bundle leaves glfw on its own library; in the window (Xvfb) the panel is
+drawn over the scene without changing a pixel of it outside the panel, and the scene screenshot
+stays capture's."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from noisefx.demo.imgui_import import PANEL_HINT, load_imgui
+from noisefx.demo.overlay import open_overlay
+from noisefx.demo.panel import MARGIN, WIDTH
+from noisefx.scene.loader import load_scene
+from tests.scenes import GOLDEN_FRAME, ROOT, read_png, run_cli, xvfb
+
+NO_IMGUI = "import sys; sys.modules['imgui_bundle'] = None\n"   # an import of it then fails
+SIZE = (640, 360)
+
+
+def run_python(code: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    full_env = {**os.environ, **(env or {})}
+    full_env["PYTHONPATH"] = str(ROOT) + os.pathsep + full_env.get("PYTHONPATH", "")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=full_env, cwd=ROOT, timeout=300)
+
+
+def test_without_imgui_bundle_there_is_no_overlay_and_one_hint(ctx, monkeypatch) -> None:
+    monkeypatch.setitem(sys.modules, "imgui_bundle", None)
+    assert load_imgui() is None
+    said: list[str] = []
+    assert open_overlay(ctx, None, ["sky"], load_scene, said.append) is None
+    assert said == [PANEL_HINT]
+    assert PANEL_HINT == ("noisefx: the panel needs the demo extra: "
+                          "pip install 'noisefx[demo]'")
+
+
+def test_importing_imgui_bundle_keeps_glfw_on_its_own_library() -> None:
+    """imgui_bundle points PYGLFW_LIBRARY at its own libglfw on import (measured); through
+    load_imgui glfw keeps the library it found itself, and the variable is as it was."""
+    pytest.importorskip("imgui_bundle", reason="the demo extra")
+    pytest.importorskip("glfw")
+    probe = textwrap.dedent("""
+        import json, os
+        {first}
+        import glfw
+        print(json.dumps([glfw.library.glfw._name, os.environ.get("PYGLFW_LIBRARY")]))
+    """)
+    env = {k: v for k, v in os.environ.items() if k != "PYGLFW_LIBRARY"}
+    runs = {}
+    for name, first in (("alone", ""), ("raw", "from imgui_bundle import imgui"),
+                        ("ours", "from noisefx.demo.imgui_import import load_imgui\n"
+                                 "assert load_imgui() is not None")):
+        result = subprocess.run([sys.executable, "-c", probe.format(first=first)],
+                                capture_output=True, text=True, cwd=ROOT, timeout=120,
+                                env={**env, "PYTHONPATH": str(ROOT)})
+        assert result.returncode == 0, result.stderr
+        runs[name] = json.loads(result.stdout.strip().splitlines()[-1])
+    assert "imgui_bundle" in runs["raw"][0] and runs["raw"][1]    # the fact worked around
+    assert runs["ours"] == runs["alone"] == [runs["alone"][0], None]
+
+
+DEMO = textwrap.dedent("""
+    import sys
+    from noisefx.cli.main import main
+    sys.exit(main({argv!r}))
+""")
+
+
+def capture_frame(tmp_path: Path) -> np.ndarray:
+    size = "x".join(map(str, SIZE))
+    out = tmp_path / "capture"
+    result = run_cli("capture", "sky", "--size", size, "--frame", str(GOLDEN_FRAME),
+                     "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    return read_png(out / f"frame_{GOLDEN_FRAME:05d}.png")
+
+
+@pytest.mark.parametrize("flag", [[], ["--no-panel"]], ids=["hint", "no-panel"])
+def test_the_demo_runs_without_imgui_bundle(tmp_path: Path, flag: list[str]) -> None:
+    shot = tmp_path / "window.png"
+    argv = ["demo", "sky", "--size", "x".join(map(str, SIZE)), "--frame", str(GOLDEN_FRAME),
+            "--frames", "2", "--screenshot", str(shot), *flag]
+    with xvfb() as display:
+        result = run_python(NO_IMGUI + DEMO.format(argv=argv), env={"DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    lines = result.stderr.splitlines()
+    assert lines.count(PANEL_HINT) == (0 if flag else 1)
+    assert "Traceback" not in result.stderr
+    assert np.array_equal(read_png(shot), capture_frame(tmp_path))
+
+
+def test_the_panel_is_drawn_over_the_window_without_touching_the_scene(tmp_path: Path) -> None:
+    pytest.importorskip("imgui_bundle", reason="the demo extra")
+    scene_shot, panel_shot = tmp_path / "scene.png", tmp_path / "panel.png"
+    code = textwrap.dedent(f"""
+        from pathlib import Path
+        from noisefx.demo import DemoOptions, run_demo
+        from noisefx.scene.loader import load_scene
+        from noisefx.scene.overrides import with_overrides
+        config = with_overrides(load_scene("sky"), size={SIZE!r})
+        run_demo(config, DemoOptions(frames=4, fixed_frame={GOLDEN_FRAME},
+                                     screenshot=Path({str(scene_shot)!r}),
+                                     panel_screenshot=Path({str(panel_shot)!r})))
+    """)
+    with xvfb() as display:
+        result = run_python(code, env={"DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    assert PANEL_HINT not in result.stderr
+    captured = capture_frame(tmp_path)
+    assert np.array_equal(read_png(scene_shot), captured)      # --screenshot: the scene only
+    with_panel = read_png(panel_shot)
+    right = int(MARGIN + WIDTH) + 2                             # the panel's first width
+    assert np.array_equal(with_panel[:, right:], captured[:, right:])
+    assert not np.array_equal(with_panel[:, :right], captured[:, :right])
