@@ -120,3 +120,31 @@ def test_the_panel_is_drawn_over_the_window_without_touching_the_scene(tmp_path:
     right = int(MARGIN + WIDTH) + 2                             # the panel's first width
     assert np.array_equal(with_panel[:, right:], captured[:, right:])
     assert not np.array_equal(with_panel[:, :right], captured[:, :right])
+
+
+def test_a_hidden_panel_draws_nothing_and_comes_back_with_the_buttons_up(ctx) -> None:
+    pytest.importorskip("imgui_bundle", reason="the demo extra")
+    glfw = pytest.importorskip("glfw")
+    from noisefx.demo.panel import FrameInfo
+
+    imgui = load_imgui()
+    overlay = open_overlay(ctx, glfw, ["sky"], load_scene, lambda text: None)
+    try:
+        session = overlay.session
+        overlay.input.button(0, glfw.PRESS, 0)         # held when Tab hid the panel
+        session.begin_frame(SIZE, 1 / 60)
+        assert imgui.get_io().mouse_down[0]
+        session.end_frame(draw=False)
+        overlay.toggle()
+        assert not overlay.visible and not overlay.wants_mouse
+        info = FrameInfo(0, 30.0, 33.3)
+        assert overlay.draw(load_scene("sky"), info, SIZE, SIZE, 1 / 60) is None
+        overlay.toggle((50.0, 60.0))
+        assert overlay.visible
+        for _ in range(2):            # ImGui trickles queued events, one kind per frame
+            session.begin_frame(SIZE, 1 / 60)
+            session.end_frame(draw=False)
+        io = imgui.get_io()
+        assert not io.mouse_down[0] and (io.mouse_pos.x, io.mouse_pos.y) == (50.0, 60.0)
+    finally:
+        overlay.close()

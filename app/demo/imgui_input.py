@@ -86,6 +86,17 @@ class GlfwInput:
     def focus(self, focused: bool) -> None:
         self.session.focus(focused)
 
+    def reset(self, cursor: tuple[float, float] | None) -> None:
+        """Every button and modifier up, the cursor at ``cursor`` (after events were not fed
+        for a while, e.g. while the panel was hidden)."""
+        for button in range(5):
+            self.session.mouse_button(button, False)
+        self._modifiers(0)
+        if cursor is None:
+            self.session.mouse_pos(None, None)
+        else:
+            self.session.mouse_pos(*cursor)
+
     def _modifiers(self, mods: int) -> None:
         for bit, key in self._mods:
             self.session.key(key, bool(mods & bit))

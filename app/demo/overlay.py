@@ -33,8 +33,12 @@ class PanelOverlay:
         self.panel = Panel(imgui, scenes, load)
         self.visible = True
 
-    def toggle(self) -> None:
+    def toggle(self, cursor: tuple[float, float] | None = None) -> None:
+        """Hide, or show again: ImGui then gets the cursor and every button and modifier up
+        (the viewer feeds no events while the panel is hidden, so none pile up)."""
         self.visible = not self.visible
+        if self.visible:
+            self.input.reset(cursor)
 
     @property
     def wants_mouse(self) -> bool:

@@ -77,10 +77,11 @@ def run_demo(config: SceneConfig, options: DemoOptions,
 
     def on_key(_w: object, key: int, _sc: int, action: int, mods: int) -> None:
         if overlay is not None:
-            overlay.input.key(key, action, mods)
             if key == glfw.KEY_TAB and action == glfw.PRESS and not overlay.wants_text:
-                overlay.toggle()
+                overlay.toggle(glfw.get_cursor_pos(window.handle))
                 return
+            if overlay.visible:
+                overlay.input.key(key, action, mods)
             if overlay.wants_keyboard:
                 return                       # typed into / dragging a panel widget
         if action != glfw.PRESS:
@@ -99,7 +100,7 @@ def run_demo(config: SceneConfig, options: DemoOptions,
             overlay.input.char(codepoint)
 
     def on_button(_w: object, button: int, action: int, mods: int) -> None:
-        if overlay is not None:
+        if overlay is not None and overlay.visible:
             overlay.input.button(button, action, mods)
         if button == glfw.MOUSE_BUTTON_LEFT:
             on_panel = overlay is not None and overlay.wants_mouse
@@ -107,7 +108,7 @@ def run_demo(config: SceneConfig, options: DemoOptions,
             state["drag"] = glfw.get_cursor_pos(window.handle) if pressed else None
 
     def on_cursor(_w: object, x: float, y: float) -> None:
-        if overlay is not None:
+        if overlay is not None and overlay.visible:
             overlay.input.cursor(x, y)
         if state["drag"] is not None:
             px, py = state["drag"]
@@ -115,7 +116,7 @@ def run_demo(config: SceneConfig, options: DemoOptions,
             state["drag"] = (x, y)
 
     def on_scroll(_w: object, dx: float, dy: float) -> None:
-        if overlay is not None:
+        if overlay is not None and overlay.visible:
             overlay.input.scroll(dx, dy)
             if overlay.wants_mouse:
                 return
