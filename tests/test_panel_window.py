@@ -148,3 +148,88 @@ def test_a_hidden_panel_draws_nothing_and_comes_back_with_the_buttons_up(ctx) ->
         assert not io.mouse_down[0] and (io.mouse_pos.x, io.mouse_pos.y) == (50.0, 60.0)
     finally:
         overlay.close()
+
+
+def test_a_change_in_the_window_shows_what_capture_writes_with_it(tmp_path: Path) -> None:
+    """The viewer's change path: the panel returns a change at its third frame (patched in:
+    no mouse can be scripted into the window), the host is rebuilt and the simulation replays;
+    the last frame shown equals ``capture --frame N --set`` with the changed value."""
+    pytest.importorskip("imgui_bundle", reason="the demo extra")
+    counter = str(ROOT / "tests" / "scenes" / "test_counter.toml")
+    plugins = {"NOISEFX_PASS_MODULES": "tests.fixture_passes"}
+    shot = tmp_path / "window.png"
+    code = textwrap.dedent(f"""
+        import sys
+        from noisefx.demo import edits, panel
+        original, calls = panel.Panel.draw, []
+
+        def draw(self, config, info):
+            shown = original(self, config, info)
+            calls.append(info.index)
+            if len(calls) == 3:
+                return panel.Change(edits.edit(config, ("test_counter", "cells"), 30))
+            return shown
+
+        panel.Panel.draw = draw
+        from noisefx.cli.main import main
+        sys.exit(main(["demo", {counter!r}, "--size", "128x72", "--frames", "12",
+                       "--screenshot", {str(shot)!r}]))
+    """)
+    with xvfb() as display:
+        result = run_python(code, env={**plugins, "DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    shown = int(result.stderr.rsplit("last frame shown: ", 1)[1].split()[0])
+    assert shown > 0
+    outputs = {}
+    for name, sets in (("changed", ["--set", "test_counter.cells=30"]), ("before", [])):
+        out = tmp_path / name
+        captured = run_cli("capture", counter, "--size", "128x72", "--frame", str(shown),
+                           "--out", str(out), *sets, env=plugins)
+        assert captured.returncode == 0, captured.stderr
+        outputs[name] = read_png(out / f"frame_{shown:05d}.png")
+    assert np.array_equal(read_png(shot), outputs["changed"])
+    assert not np.array_equal(outputs["changed"], outputs["before"])
+
+
+def test_f12_writes_the_scene_and_tab_hides_the_panel(tmp_path: Path) -> None:
+    """Key presses sent to the viewer's own glfw key callback: F12 while the panel is shown
+    writes the host's image (capture's pixels), and after Tab the window is capture's image."""
+    pytest.importorskip("imgui_bundle", reason="the demo extra")
+    panel_shot, shots = tmp_path / "panel.png", tmp_path / "shots"
+    shots.mkdir()
+    code = textwrap.dedent(f"""
+        from pathlib import Path
+        import glfw
+        from noisefx.demo import DemoOptions, run_demo
+        from noisefx.scene.loader import load_scene
+        from noisefx.scene.overrides import with_overrides
+
+        callbacks, polls = {{}}, []
+        set_key, poll = glfw.set_key_callback, glfw.poll_events
+
+        def set_key_callback(handle, fn):
+            callbacks["key"] = fn
+            return set_key(handle, fn)
+
+        def poll_events():
+            poll()
+            polls.append(1)
+            key = {{3: glfw.KEY_F12, 5: glfw.KEY_TAB}}.get(len(polls))
+            if key is not None:
+                callbacks["key"](None, key, 0, glfw.PRESS, 0)
+                callbacks["key"](None, key, 0, glfw.RELEASE, 0)
+
+        glfw.set_key_callback, glfw.poll_events = set_key_callback, poll_events
+        config = with_overrides(load_scene("sky"), size={SIZE!r})
+        run_demo(config, DemoOptions(frames=7, fixed_frame={GOLDEN_FRAME},
+                                     screenshot_dir=Path({str(shots)!r}),
+                                     panel_screenshot=Path({str(panel_shot)!r})),
+                 say=print)
+    """)
+    with xvfb() as display:
+        result = run_python(code, env={"DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    captured = capture_frame(tmp_path)
+    (f12,) = shots.glob("noisefx-*.png")
+    assert np.array_equal(read_png(f12), captured)           # drawn with the panel shown
+    assert np.array_equal(read_png(panel_shot), captured)    # the panel hidden by Tab

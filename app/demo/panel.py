@@ -264,11 +264,7 @@ class Panel:
             self.error = str(err)
             return None
         self.error = ""
-        return Change(new) if new != config or _raw_changed(new, config) else None
-
-
-def _raw_changed(a: SceneConfig, b: SceneConfig) -> bool:
-    return dict(a.raw) != dict(b.raw)
+        return Change(new) if new != config else None
 
 
 def _doc(widget: Widget) -> str:
