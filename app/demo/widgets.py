@@ -84,8 +84,8 @@ class Widget:
 
 @dataclass
 class Group:
-    """A section, a nested table or one entry of an array of tables, holding its items in
-    field order (widgets and groups); ``entries`` is the array's widget for an entry."""
+    """A section, a nested table or one entry of an array of tables (its key ends in the
+    entry's index), holding its items in field order: widgets and groups."""
 
     key: Key
     title: str
