@@ -6,16 +6,26 @@ import argparse
 import sys
 from pathlib import Path
 
-from noisefx.cli.common import UsageError, add_scene_options, load, non_negative, positive
+from noisefx.cli.common import (
+    UsageError,
+    add_scene_options,
+    check_output_file,
+    load,
+    non_negative,
+    positive,
+)
 from noisefx.demo import DemoOptions, run_demo
+from noisefx.demo.script import load_script
 from noisefx.scene.loader import DEFAULT_SCENE
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     demo = sub.add_parser("demo", help="interactive window",
                           description="Open SCENE in a window: drag to orbit, scroll to zoom, "
-                          "WASD (QE up/down) to fly, F12 screenshot, Tab shows/hides the artist "
-                          "panel (with the demo extra), Esc quits.")
+                          "WASD (QE up/down) to fly, Space play/pause, Left/Right step, F12 "
+                          "screenshot, Ctrl+S save the scene, Tab shows/hides the artist panel "
+                          "(with the demo extra), Esc quits. The scene file, its shaders and "
+                          "assets are reloaded when they change.")
     demo.add_argument("scene", metavar="SCENE", nargs="?", default=DEFAULT_SCENE,
                       help=f"a scene .toml or a bundled name (default {DEFAULT_SCENE})")
     add_scene_options(demo, "window size")
@@ -31,14 +41,27 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     demo.add_argument("--no-panel", action="store_true",
                       help="no artist panel (it needs the demo extra: pip install "
                       "'noisefx[demo]')")
+    demo.add_argument("--script", type=Path, metavar="FILE.toml",
+                      help="run timed events (set, keys, drags, seek, pause, screenshot, save, "
+                      "quit; docs/demo.md#scripts); the clock then advances one frame per drawn "
+                      "frame and the window closes after the last event")
+    demo.add_argument("--save", type=Path, metavar="FILE.toml",
+                      help="where Ctrl+S and 'save scene' write (default: the scene's own file, "
+                      "or SCENE.toml here for a bundled scene)")
+    demo.add_argument("--no-reload", action="store_true",
+                      help="do not watch the scene file, its shaders and assets for changes")
 
 
 def run(args: argparse.Namespace) -> int:
     config = load(args)
     if args.screenshot and not args.frames:
         raise UsageError("--screenshot needs --frames N (it writes the last frame)")
+    if args.save is not None:
+        check_output_file(args.save, "--save", ".toml")
+    script = load_script(args.script, config.render.fps) if args.script else None
     options = DemoOptions(frames=args.frames, fixed_frame=args.frame,
                           screenshot=args.screenshot, screenshot_dir=args.screenshot_dir,
-                          panel=not args.no_panel)
+                          panel=not args.no_panel, script=script, save_path=args.save,
+                          reload=None if args.no_reload else (lambda: load(args)))
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0

@@ -17,6 +17,7 @@ from noisefx.capture import CaptureError, Terminated
 from noisefx.capture.video import VideoUnavailableError
 from noisefx.cli import bench, capture, demo, encode, info, noise, report
 from noisefx.cli.common import Parser, UsageError
+from noisefx.demo.script import ScriptError
 from noisefx.gl.context import ContextError
 from noisefx.gl.shaders import ShaderError
 from noisefx.scene.state_store import StateError
@@ -47,7 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return COMMANDS[args.command].run(args)
     except (SceneError, ContextError, UsageError, CaptureError, StateError,
-            VideoUnavailableError) as exc:
+            VideoUnavailableError, ScriptError) as exc:
         print(f"noisefx {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except ShaderError as exc:

@@ -70,6 +70,10 @@ class Panel:
         self.window_rect = (0.0, 0.0, 0.0, 0.0)
         self._tree: tuple[SceneConfig | None, list[Group]] = (None, [])
         self._choices: dict[Key, tuple[str, ...]] = {}
+        # drawn after the statistics (the viewer's time and camera controls); returns thunks
+        # the viewer runs after the frame, collected in :attr:`commands`
+        self.controls: Callable[[ModuleType], list[Callable[[], Any]]] | None = None
+        self.commands: list[Callable[[], Any]] = []
 
     # -- the window ------------------------------------------------------------------------------
 
@@ -87,6 +91,8 @@ class Panel:
         if expanded:
             change = self._scene_combo(info)
             self._stats(info)
+            if self.controls is not None:
+                self.commands += self.controls(imgui)
             if self.error:
                 imgui.push_text_wrap_pos(0.0)
                 imgui.text_colored(ERROR_COLOUR, self.error)

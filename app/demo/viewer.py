@@ -1,44 +1,41 @@
-"""The interactive window: mouse orbit/zoom, WASD fly, Esc quits, F12 writes a screenshot,
-Tab shows/hides the artist panel (:mod:`noisefx.demo.panel`, with the ``demo`` extra).
+"""The interactive window: the scene, the artist panel, the keys and mouse, scripts.
 
-Scene time advances in whole frames of the fixed clock: a :class:`FrameAccumulator` turns wall
-time into frame indices, and the host renders exactly that frame (simulations stepped to it),
-so the window shows the same pixels that ``capture --frame N`` writes (``--frame`` freezes it at
-one frame). Until the user touches the mouse or keys, the camera follows the scene's camera
-path; after that the orbit camera takes over (simulations never see it). The title shows
-frames per second, the frame index and the slowest pass; on exit the last frame shown is
-reported.
+Scene time advances in whole frames of the fixed clock (:class:`~noisefx.demo.timeline.Timeline`:
+real time times a speed, paused, stepped, seeked; with ``--script`` one frame per drawn frame),
+and the host renders exactly that frame, simulations stepped to it - so the window shows the
+pixels ``capture --frame N`` writes (``--frame`` freezes it at one frame). Seeking restores the
+nearest snapshot (on by default in the demo, within a memory budget); a long replay shows its
+progress in the title. The camera follows the scene's path until the mouse or WASD takes over
+(orbit / fly), or the panel picks a mode; simulations never see it.
 
-The panel is drawn onto the window after the scene is presented and before the swap; F12 and
-``--screenshot`` write the host's image / the presented scene, never the panel. While ImGui
-wants the mouse or the keyboard the camera and the hotkeys ignore them. A panel edit is a new
-validated config; :func:`~noisefx.demo.rebuild.apply_change` rebuilds the host on it
-(simulations replay to the frame shown).
+Keys: Esc quits, F12 writes a screenshot of the scene (never the panel), Tab shows/hides the
+panel (:mod:`noisefx.demo.panel`, with the ``demo`` extra), Space plays/pauses, Left/Right step
+a frame, Ctrl+S saves the scene. While ImGui wants the mouse or the keyboard the camera and the
+hotkeys ignore them. Changes (the panel, a script's ``set``, an edited scene file, shader or
+asset) go through :class:`~noisefx.demo.controller.Demo`, at the least cost. The panel is drawn
+onto the window after the scene is presented and before the swap.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from noisefx.atomic import write_png_atomic
+from noisefx.demo.controller import AFTER_DRAW, Demo
 from noisefx.demo.overlay import PanelOverlay, open_overlay
 from noisefx.demo.panel import FrameInfo
-from noisefx.demo.rebuild import apply_change
+from noisefx.demo.panel_time import draw_time_controls
+from noisefx.demo.script import Event, ScriptPlayer
+from noisefx.demo.timeline import Timeline
 from noisefx.gl.window import Window
-from noisefx.passes.camera import OrbitCamera
-from noisefx.scene.clock import FrameAccumulator
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import bundled_scenes, load_scene
+from noisefx.scene.reload import Reloader
 from noisefx.scene.stats import FrameStats
-
-FLY_SPEED = 2.0  # world units per second at distance 1 (scaled by the orbit distance)
-
-
-SIM_CATCH_UP = 2          # most simulation steps per shown frame
 
 
 @dataclass
@@ -50,35 +47,62 @@ class DemoOptions:
     visible: bool = True
     panel: bool = True                 # the artist panel (needs the demo extra)
     panel_screenshot: Path | None = None   # with frames: the last frame with the panel (tests)
+    script: Sequence[Event] | None = None  # --script: timed events, one frame per drawn frame
+    reload: Callable[[], SceneConfig] | None = None   # hot reload: the scene file read again
+    save_path: Path | None = None      # where Ctrl+S writes (default: the scene's own file)
+
+
+@dataclass
+class _Input:
+    drag: tuple[float, float] | None = None
+    keys: dict[int, str] = field(default_factory=dict)
 
 
 def run_demo(config: SceneConfig, options: DemoOptions,
              say: Callable[[str], None] = lambda _: None) -> int:
-    """Open the window and run until closed; returns the number of frames drawn."""
+    """Open the window and run until closed (or the script ends); returns the frames drawn."""
     window = Window(config.render.size, "noisefx", visible=options.visible)
     glfw = window.glfw
     host = SceneHost(window.ctx, config, size=window.framebuffer_size())
     overlay: PanelOverlay | None = None
     if options.panel:
         overlay = open_overlay(window.ctx, glfw, bundled_scenes(), load_scene, say)
-    orbit: OrbitCamera | None = None
-    state = {"drag": None, "shots": 0}
-    scene_name = config.source.stem
-    clock = _clock(config, host)
+    timeline = Timeline(config.render.fps, frame=options.fixed_frame or 0,
+                        frozen=options.fixed_frame is not None,
+                        scripted=options.script is not None)
+    reloader = None
+    if options.reload is not None and config.source is not None:
+        reloader = Reloader(config.source, options.reload)
+        reloader.start(host)
+    demo = Demo(host, config, say, timeline, reloader, save_path=options.save_path,
+                screenshot_dir=options.screenshot_dir)
+    player = ScriptPlayer(options.script) if options.script is not None else None
+    if overlay is not None:
+        overlay.panel.controls = lambda imgui: draw_time_controls(imgui, demo)
+    state = _Input(keys={glfw.KEY_ESCAPE: "Escape", glfw.KEY_F12: "F12", glfw.KEY_TAB: "Tab",
+                         glfw.KEY_SPACE: "Space", glfw.KEY_LEFT: "Left",
+                         glfw.KEY_RIGHT: "Right"})
 
-    def shown_frame() -> int:
-        return options.fixed_frame if options.fixed_frame is not None else clock.frame
-
-    def take_over() -> OrbitCamera:
-        nonlocal orbit
-        if orbit is None:
-            orbit = OrbitCamera.from_state(host.camera_at(host.clock.time(shown_frame())))
-        return orbit
+    def press(name: str) -> None:
+        """A key, from glfw or a script: what it does in the window."""
+        if name == "Escape":
+            glfw.set_window_should_close(window.handle, True)
+        elif name == "F12":
+            demo.screenshot()
+        elif name == "Tab" and overlay is not None:
+            overlay.toggle(glfw.get_cursor_pos(window.handle))
+        elif name == "Space":
+            timeline.toggle()
+        elif name in ("Left", "Right"):
+            timeline.playing = False
+            timeline.step(1 if name == "Right" else -1)
+        elif name == "Ctrl+S":
+            demo.save()
 
     def on_key(_w: object, key: int, _sc: int, action: int, mods: int) -> None:
         if overlay is not None:
             if key == glfw.KEY_TAB and action == glfw.PRESS and not overlay.wants_text:
-                overlay.toggle(glfw.get_cursor_pos(window.handle))
+                press("Tab")
                 return
             if overlay.visible:
                 overlay.input.key(key, action, mods)
@@ -86,14 +110,10 @@ def run_demo(config: SceneConfig, options: DemoOptions,
                 return                       # typed into / dragging a panel widget
         if action != glfw.PRESS:
             return
-        if key == glfw.KEY_ESCAPE:
-            glfw.set_window_should_close(window.handle, True)
-        elif key == glfw.KEY_F12:
-            stamp = time.strftime("%Y%m%d-%H%M%S")
-            state["shots"] += 1
-            path = options.screenshot_dir / f"noisefx-{stamp}-{state['shots']}.png"
-            write_png_atomic(path, host.read_rgb())
-            say(f"screenshot: {path}")
+        if key == glfw.KEY_S and mods & glfw.MOD_CONTROL:
+            press("Ctrl+S")
+        elif key in state.keys:
+            press(state.keys[key])
 
     def on_char(_w: object, codepoint: int) -> None:
         if overlay is not None and overlay.visible:
@@ -105,22 +125,22 @@ def run_demo(config: SceneConfig, options: DemoOptions,
         if button == glfw.MOUSE_BUTTON_LEFT:
             on_panel = overlay is not None and overlay.wants_mouse
             pressed = action == glfw.PRESS and not on_panel
-            state["drag"] = glfw.get_cursor_pos(window.handle) if pressed else None
+            state.drag = glfw.get_cursor_pos(window.handle) if pressed else None
 
     def on_cursor(_w: object, x: float, y: float) -> None:
         if overlay is not None and overlay.visible:
             overlay.input.cursor(x, y)
-        if state["drag"] is not None:
-            px, py = state["drag"]
-            take_over().orbit(x - px, y - py)
-            state["drag"] = (x, y)
+        if state.drag is not None:
+            px, py = state.drag
+            demo.drag(x - px, y - py)
+            state.drag = (x, y)
 
     def on_scroll(_w: object, dx: float, dy: float) -> None:
         if overlay is not None and overlay.visible:
             overlay.input.scroll(dx, dy)
             if overlay.wants_mouse:
                 return
-        take_over().zoom(dy)
+        demo.scroll(dy)
 
     glfw.set_key_callback(window.handle, on_key)
     glfw.set_char_callback(window.handle, on_char)
@@ -131,31 +151,35 @@ def run_demo(config: SceneConfig, options: DemoOptions,
         glfw.set_window_focus_callback(window.handle,
                                        lambda _w, focused: overlay.input.focus(bool(focused)))
 
+    replay = _ReplayTitle(window, say, lambda: demo.config.source.stem)
     start = time.perf_counter()
     drawn, last_title, last_frame_time, fps_frames, fps = 0, start, start, 0, 0.0
-    index = shown_frame()
+    index = timeline.frame
+    shown_error = ""
     try:
-        while not window.should_close():
+        while not window.should_close() and not demo.quit:
             glfw.poll_events()
             now = time.perf_counter()
             wall_dt, last_frame_time = now - last_frame_time, now
-            dt = min(wall_dt, 0.1)
             size = window.framebuffer_size()
             if min(size) <= 0:  # minimized: nothing to draw, don't spin
                 time.sleep(0.05)
                 continue
-            host.resize(size)
-            fly = _fly_input(glfw, window.handle)
-            if any(fly) and not (overlay is not None and overlay.wants_keyboard):
-                cam = take_over()
-                step = FLY_SPEED * dt * max(cam.distance, 0.5)
-                cam.fly(fly[0] * step, fly[1] * step, fly[2] * step)
+            demo.host.resize(size)
+            due = player.due(drawn) if player is not None else []
+            for event in (e for e in due if e.action not in AFTER_DRAW):
+                demo.run_event(event, press)
+            dt = 1.0 / config.render.fps if player is not None else min(wall_dt, 0.1)
+            if not (overlay is not None and overlay.wants_keyboard):
+                demo.fly(_fly_input(glfw, window.handle), dt)
+            demo.fly(demo.scripted_fly(), dt)
             if drawn > 0:
-                clock.advance(wall_dt)
-            index = shown_frame()
-            host.collect_stats = now - last_title >= 0.5   # one measured frame per title
-            host.frame(index, orbit.state() if orbit else None)
-            window.present(host.targets.output_fbo)
+                demo.advance(wall_dt)
+            index = timeline.frame
+            demo.poll_reload()
+            demo.host.collect_stats = now - last_title >= 0.5   # one measured frame per title
+            demo.render(index, replay)
+            window.present(demo.host.targets.output_fbo)
             drawn += 1
             fps_frames += 1
             last = options.frames is not None and drawn >= options.frames
@@ -163,34 +187,32 @@ def run_demo(config: SceneConfig, options: DemoOptions,
                 write_png_atomic(options.screenshot, window.read_screen_rgb())
             change = None
             if overlay is not None:
-                info = FrameInfo(index, fps, wall_dt * 1000.0, host.stats, scene_name)
-                change = overlay.draw(config, info, window.window_size(), size, wall_dt)
+                if demo.error != shown_error:          # a reload's or a build's problem
+                    overlay.panel.error = shown_error = demo.error
+                info = FrameInfo(index, fps, wall_dt * 1000.0, demo.host.stats,
+                                 demo.config.source.stem)
+                change = overlay.draw(demo.config, info, window.window_size(), size, wall_dt)
             if last and options.panel_screenshot:
                 write_png_atomic(options.panel_screenshot, window.read_screen_rgb())
             window.swap()
+            for event in (e for e in due if e.action in AFTER_DRAW):
+                demo.run_event(event, press)
             if now - last_title >= 0.5:
                 fps = fps_frames / (now - last_title)
-                window.set_title(_title(scene_name, fps, index, host.stats))
+                window.set_title(_title(demo.config.source.stem, fps, index, demo.host.stats))
                 last_title, fps_frames = now, 0
+            if overlay is not None:
+                commands, overlay.panel.commands = overlay.panel.commands, []
+                for command in commands:
+                    command()
             if change is not None:
-                try:
-                    host = apply_change(host, change.config)
-                except Exception as exc:  # a scene that validates but cannot be built: say so
-                    if overlay is not None:
-                        overlay.panel.error = f"could not build the scene: {exc}"
-                else:
-                    config = change.config
-                    if change.scene is not None:   # another scene: its own clock and camera
-                        scene_name, orbit = change.scene, None
-                        clock = _clock(config, host)
-                    else:
-                        clock.max_step = _max_step(config, host)
-            if last:
+                demo.apply(change.config)
+            if last or (player is not None and player.finished):
                 break
     finally:
         if overlay is not None:
             overlay.close()
-        host.release()
+        demo.host.release()
         window.close()
     elapsed = time.perf_counter() - start
     rate = f" in {elapsed:.1f} s ({drawn / elapsed:.1f} fps)" if drawn and elapsed > 0 else ""
@@ -198,16 +220,22 @@ def run_demo(config: SceneConfig, options: DemoOptions,
     return drawn
 
 
-def _max_step(config: SceneConfig, host: SceneHost) -> float:
-    # with a simulation every shown frame costs its steps: at most SIM_CATCH_UP steps per shown
-    # frame, so a machine that cannot keep up shows slow motion instead of spiralling into ever
-    # longer bursts of steps (the frames shown are still exactly capture's)
-    fps = config.render.fps
-    return min(0.25, SIM_CATCH_UP / fps) if host.stepper.sims else 0.25
+class _ReplayTitle:
+    """A long replay's progress in the window title (and one line on stderr)."""
 
+    def __init__(self, window: Window, say: Callable[[str], None],
+                 name: Callable[[], str]) -> None:
+        self.window, self.say, self.name, self.last = window, say, name, 0.0
 
-def _clock(config: SceneConfig, host: SceneHost) -> FrameAccumulator:
-    return FrameAccumulator(config.render.fps, max_step=_max_step(config, host))
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        if done == 1:
+            self.say(f"replaying {total} simulation step(s)")
+        if now - self.last < 0.2 and done < total:
+            return
+        self.last = now
+        self.window.set_title(f"noisefx - {self.name()} - replaying {done}/{total} steps")
+        self.window.glfw.poll_events()        # keep the window responsive
 
 
 def _title(stem: str, fps: float, index: int, stats: FrameStats | None) -> str:

@@ -69,6 +69,12 @@ class OrbitCamera:
         self.yaw -= dx * 0.005
         self.pitch = max(-1.5, min(1.5, self.pitch + dy * 0.005))
 
+    def look(self, dx: float, dy: float) -> None:
+        """Turn the view around the eye (fly mode): the eye stays, the target moves."""
+        eye = self.target + self._offset_dir() * self.distance
+        self.orbit(dx, dy)
+        self.target = eye - self._offset_dir() * self.distance
+
     def zoom(self, steps: float) -> None:
         self.distance = max(0.05, self.distance * (0.9 ** steps))
 

@@ -83,9 +83,9 @@ def apply_config(host: SceneHost, config: SceneConfig,
     applied = Applied()
     if _needs_new_host(host, config):
         size = host.size
-        ctx = host.ctx
-        host.release()
-        made = (make_host or (lambda c, cfg: SceneHost(c, cfg, size=size)))(ctx, config)
+        made = (make_host or (lambda c, cfg: SceneHost(c, cfg, size=size)))(host.ctx, config)
+        made.collect_stats = host.collect_stats
+        host.release()                 # only once the new one is built: a failure keeps it
         applied.new_host = True
         return made, applied
     for name, settings in config.passes.items():

@@ -99,6 +99,17 @@ class Stepper:
             for k in [k for k in self.snapshots if k % self.snapshot_every]:
                 del self.snapshots[k]
 
+    def steps_to(self, frame: int) -> int:
+        """How many steps :meth:`advance_to` would run to reach ``frame`` (memory snapshots
+        counted; the disk's are not)."""
+        if not self.sims:
+            return 0
+        start = self.step if self.step is not None and self.step <= frame else None
+        near = [k for k in self.snapshots if k <= frame and (start is None or k > start)]
+        if near:
+            start = max(near)
+        return frame - (start or 0)
+
     def save(self) -> None:
         """Write the current state to the store (if any, and not already there)."""
         if self.store is not None and self.sims and self.step is not None:
