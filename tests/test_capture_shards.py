@@ -124,3 +124,11 @@ def test_a_state_dir_that_is_a_file_is_one_line(tmp_path: Path,
                            "--out", str(tmp_path / "o")], capsys)
     assert code == 2 and err.count("\n") == 1 and "not a folder" in err
     assert main(["capture", "sky", "--size", "32x18", "--out", str(tmp_path / "ok")]) == 0
+
+
+def test_the_replay_before_the_first_frame_shows_progress_with_an_eta(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, err = main_exit(["capture", "particles", "--size", "64x36", "--frame", "40",
+                           "--out", str(tmp_path)], capsys)
+    assert code == 0, err
+    assert "replay [" in err and "step 40/40" in err and "ETA" in err

@@ -119,20 +119,19 @@ def test_the_clamp_keeps_every_control_in_range() -> None:
 
 
 def test_the_rebuilt_host_shows_what_a_fresh_one_shows(ctx) -> None:
-    """A change applied while frame 9 of a simulation is shown: the new host replays to
-    frame 9 and renders exactly what a fresh host on the new config renders."""
+    """A change applied while frame 9 of a simulation is shown: the pass is built again in
+    place (a key of a pass with a simulation resimulates), replays to frame 9 and renders
+    exactly what a fresh host on the new config renders."""
     config = with_overrides(load_scene(COUNTER, SPECS), size=(128, 72))
     changed = edits.edit(config, ("test_counter", "cells"), 30)
     with hosted(ctx, config) as old:
         old.frame(9)
         before = old.read_rgb()
         host = apply_change(old, changed)
-        try:
-            assert old.res.items == []                    # the old host was released
-            host.frame(9)
-            shown = host.read_rgb()
-        finally:
-            host.release()
+        assert host is old                                # the same host, one pass rebuilt
+        assert host.stepper.step is None                  # its simulation starts over
+        host.frame(9)
+        shown = host.read_rgb()
     with hosted(ctx, changed) as fresh:
         fresh.frame(9)
         expected = fresh.read_rgb()

@@ -497,8 +497,8 @@ def test_frame_n_is_the_same_whatever_came_before(ctx, tmp_path: Path) -> None:
         host.frame(13)
         assert host.stepper.last.restored == 8
         mid = particles_pass(host).simulation.state()
-        host.frame(24)
-        assert host.stepper.last.restored is None and host.stepper.last.steps == 11
+        host.frame(24)        # forward past the snapshot the first frame(24) took: restored
+        assert host.stepper.last.restored == 24 and host.stepper.last.steps == 0
         snap = particles_pass(host).simulation.state()
     with hosted(ctx, cfg) as host:
         host.frame(13)
