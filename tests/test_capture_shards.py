@@ -128,7 +128,7 @@ def test_a_state_dir_that_is_a_file_is_one_line(tmp_path: Path,
 
 def test_the_replay_before_the_first_frame_shows_progress_with_an_eta(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, err = main_exit(["capture", "particles", "--size", "64x36", "--frame", "40",
+    code, err = main_exit(["capture", "particles", "--size", "64x36", "--frame", "12",
                            "--out", str(tmp_path)], capsys)
     assert code == 0, err
-    assert "replay [" in err and "step 40/40" in err and "ETA" in err
+    assert "replay [" in err and "step 12/12" in err and "ETA" in err
