@@ -28,43 +28,40 @@ def _capture(tmp_path: Path, capsys: pytest.CaptureFixture[str], *extra: str,
 
 
 def _pil_frames(path: Path) -> list[np.ndarray]:
-    out = []
+    return _animation(path)[3]
+
+
+def _animation(path: Path) -> tuple[int, tuple[int, int], int, list[np.ndarray], list[int]]:
+    """(frames, size, loop, the frames' pixels, their durations in ms) of a GIF or WebP."""
+    frames, durations = [], []
     with Image.open(path) as im:
         for i in range(im.n_frames):
             im.seek(i)
-            out.append(np.asarray(im.convert("RGB")))
-    return out
-
-
-def test_gif_has_every_frame_the_size_the_loop_and_centisecond_durations(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    gif = tmp_path / "a.gif"
-    _capture(tmp_path, capsys, "--gif", str(gif), "--fps", "30")
-    with Image.open(gif) as im:
-        assert (im.n_frames, im.size, im.info["loop"]) == (4, (64, 36), 0)
-        # GIF counts whole centiseconds: 1/30 s = 3.33 cs is stored as 3 cs = 30 ms
-        assert im.info["duration"] == 30
-    png = read_png(tmp_path / "frames" / "frame_00000.png").astype(int)
-    first = _pil_frames(gif)[0].astype(int)
-    assert np.abs(first - png).mean() < 2.0     # an adaptive palette per frame
-    assert list(tmp_path.glob(".*")) == []
-
-
-def test_webp_has_every_frame_the_size_the_loop_and_millisecond_durations(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    webp = tmp_path / "a.webp"
-    _capture(tmp_path, capsys, "--webp", str(webp), "--fps", "25")
-    with Image.open(webp) as im:
-        assert (im.n_frames, im.size, im.info["loop"]) == (4, (64, 36), 0)
-        durations = []
-        for i in range(im.n_frames):
-            im.seek(i)
             im.load()                           # WebP reports a frame's duration once loaded
+            frames.append(np.asarray(im.convert("RGB")))
             durations.append(im.info["duration"])
-        assert durations == [40] * 4            # 1/25 s
-    frames = _pil_frames(webp)
-    png = read_png(tmp_path / "frames" / "frame_00003.png").astype(int)
-    assert np.abs(frames[3].astype(int) - png).mean() < 4.0      # lossy, quality 80
+        return im.n_frames, im.size, im.info["loop"], frames, durations
+
+
+@pytest.mark.parametrize("fmt, fps, ms, worst", [
+    # GIF counts whole centiseconds: 1/30 s = 3.33 cs is stored as 3 cs = 30 ms; an adaptive
+    # palette per frame stays within 2 levels on average of the PNG
+    ("gif", "30", 30, 2.0),
+    # WebP counts milliseconds (1/25 s = 40 ms); lossy at quality 80: within 4 levels
+    ("webp", "25", 40, 4.0),
+])
+def test_an_animation_has_every_frame_the_size_the_loop_and_the_rate(
+        fmt: str, fps: str, ms: int, worst: float, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / f"a.{fmt}"
+    _capture(tmp_path, capsys, f"--{fmt}", str(out), "--fps", fps)
+    n, size, loop, frames, durations = _animation(out)
+    assert (n, size, loop) == (4, (64, 36), 0)
+    assert durations == [ms] * 4
+    for i in (0, 3):
+        png = read_png(tmp_path / "frames" / f"frame_{i:05d}.png").astype(int)
+        assert np.abs(frames[i].astype(int) - png).mean() < worst
+    assert list(tmp_path.glob(".*")) == []
 
 
 @pytest.mark.parametrize("fmt, codec", [("mp4", "h264"), ("webm", "vp9")])

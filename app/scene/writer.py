@@ -68,19 +68,26 @@ def document(config: SceneConfig, base: Path) -> dict[str, Any]:
     return doc
 
 
-def _table_lines(prefix: str, table: dict[str, Any], array: bool = False) -> list[str]:
-    """``[prefix]`` (or ``[[prefix]]``) with its plain keys, then its sub-tables."""
-    out = [f"[[{prefix}]]" if array else f"[{prefix}]"]
-    later: list[str] = []
+def _key_lines(prefix: str, table: dict[str, Any]) -> tuple[list[str], list[str]]:
+    """A table's ``key = value`` lines, and its sub-tables' lines (``[prefix.key]``,
+    ``[[prefix.key]]``), to follow them."""
+    plain: list[str] = []
+    nested: list[str] = []
     for key, value in table.items():
         if isinstance(value, dict):
-            later += ["", *_table_lines(f"{prefix}.{key}", value)]
+            nested += ["", *_table_lines(f"{prefix}.{key}", value)]
         elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
             for entry in value:
-                later += ["", *_table_lines(f"{prefix}.{key}", entry, array=True)]
+                nested += ["", *_table_lines(f"{prefix}.{key}", entry, array=True)]
         else:
-            out.append(f"{key} = {toml_literal(value)}")
-    return out + later
+            plain.append(f"{key} = {toml_literal(value)}")
+    return plain, nested
+
+
+def _table_lines(prefix: str, table: dict[str, Any], array: bool = False) -> list[str]:
+    """``[prefix]`` (or ``[[prefix]]``) with its plain keys, then its sub-tables."""
+    plain, nested = _key_lines(prefix, table)
+    return [f"[[{prefix}]]" if array else f"[{prefix}]", *plain, *nested]
 
 
 def full_text(config: SceneConfig, base: Path) -> str:
@@ -227,16 +234,7 @@ def _insert_keys(text: str, table: str, keys: dict[str, Any]) -> str:
     at = end
     while at > start + 1 and not lines[at - 1].strip():
         at -= 1
-    plain = [f"{k} = {toml_literal(v)}" for k, v in keys.items()
-             if not isinstance(v, dict) and not (isinstance(v, list) and v
-                                                 and all(isinstance(x, dict) for x in v))]
-    nested: list[str] = []
-    for k, v in keys.items():
-        if isinstance(v, dict):
-            nested += ["", *_table_lines(f"{table}.{k}", v)]
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-            for entry in v:
-                nested += ["", *_table_lines(f"{table}.{k}", entry, array=True)]
+    plain, nested = _key_lines(table, keys)
     lines[at:at] = plain + nested
     return "\n".join(lines)
 
