@@ -22,7 +22,8 @@ from noisefx.passes.camera import CameraState, OrbitCamera
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.live import Applied, apply_config
-from noisefx.scene.overrides import apply_sets
+from noisefx.scene.loader import load_scene
+from noisefx.scene.overrides import apply_sets, with_overrides
 from noisefx.scene.reload import Reloader
 from noisefx.scene.writer import WriteError, scene_text
 from noisefx.schema.kinds import SceneError
@@ -162,8 +163,10 @@ class Demo:
             self.timeline.seek(0)
             self._original = (config.source.read_text(encoding="utf-8")
                               if config.source is not None and config.source.is_file() else None)
-            if self.reloader is not None:
+            if self.reloader is not None:      # from now on, the new scene's file is watched
                 self.reloader.source = config.source
+                self.reloader.load = lambda src=config.source, size=config.render.size: \
+                    with_overrides(load_scene(src), size=size)
                 self.reloader.start(self.host)
         self.error, self.message = "", applied.summary()
         return applied
@@ -175,6 +178,7 @@ class Demo:
     def poll_reload(self) -> None:
         if self.reloader is None:
             return
+        before = self.host
         self.host, messages = self.reloader.poll(self.host)
         for line in messages:
             self.say(f"reload: {line}")
@@ -182,6 +186,8 @@ class Demo:
             self.config = self.host.config
             self.error = self.reloader.error or ""
             self.message = messages[-1]
+        if self.host is not before:               # a new fps or seed: a new host
+            self._prepare_host()
 
     # -- files -----------------------------------------------------------------------------------
 
