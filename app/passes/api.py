@@ -32,6 +32,7 @@ from noisefx.noise.params import MAX_OCTAVES, NoiseParams
 from noisefx.noise.registry import NoiseFunction
 from noisefx.passes import solids
 from noisefx.passes.camera import CameraState, focal_px
+from noisefx.passes.ground import Ground
 from noisefx.passes.lights import PointLight
 
 __all__ = ["LIBRARY_DEFINES", "BuildContext", "FrameInputs", "GLState", "Pass", "Services",
@@ -52,11 +53,14 @@ class Services:
     :mod:`noisefx.passes.solids` has their float64 SDF, normals, ray casts and the uniforms of
     ``glsl/lib/occluders.glsl``. ``point_lights``: how many point lights the scene's passes
     emit (the receivers' array size, 0: they compile no light code); the lights themselves
-    arrive each frame in :attr:`FrameInputs.point_lights`.
+    arrive each frame in :attr:`FrameInputs.point_lights`. ``ground``: the terrain's height
+    field (:mod:`noisefx.passes.ground`, offered by the landscape; None without one), on which
+    entries with ``on_ground`` stand (the solids above are already placed on it).
     """
 
     solids: tuple[solids.Solid, ...] = ()
     point_lights: int = 0
+    ground: Ground | None = None
 
 
 @dataclass(frozen=True)

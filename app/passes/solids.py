@@ -30,9 +30,10 @@ from typing import Any
 
 import numpy as np
 
+from noisefx.passes.ground import ON_GROUND_DOC
 from noisefx.passes.transform import rotation_matrix
 from noisefx.schema.fields import setting
-from noisefx.schema.kinds import Choice, Float, Vec
+from noisefx.schema.kinds import Bool, Choice, Float, Vec
 
 Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
@@ -65,6 +66,7 @@ class Solid:
     rotation: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(-360.0, 360.0)),
                              "box and capsule: degrees about x, then y, then z (R = Rz Ry Rx)")
     color: Vec3 = setting((0.7, 0.7, 0.7), RGB, "sRGB colour (Lambert albedo)")
+    on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
 
     @property
     def shape_id(self) -> int:

@@ -18,6 +18,7 @@ from typing import Any
 
 from noisefx.gl.state import GLState
 from noisefx.passes.api import BuildContext, Pass
+from noisefx.passes.ground import Ground
 from noisefx.passes.solids import Solid
 
 
@@ -62,7 +63,8 @@ class PassSpec:
     package). What it offers the other passes (the host gathers it into
     :class:`~noisefx.passes.api.Services` before building any pass): ``point_lights(settings)``
     how many point lights it emits (the fire), ``solids(settings)`` the solids it places in the
-    world (the occluders). ``studies`` is the module holding its ``SWEEPS`` and ``BENCHES``
+    world (the occluders), ``ground(settings, seed)`` the height field it is (the
+    landscape). ``studies`` is the module holding its ``SWEEPS`` and ``BENCHES``
     (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``.
     Its docs page is ``docs/effects/<name>.md`` (tests/test_docs.py checks every built-in
     effect has one, linked from the README).
@@ -76,12 +78,18 @@ class PassSpec:
     glsl_root: Path | None = None
     point_lights: Callable[[Any], int] | None = None
     solids: Callable[[Any], Sequence[Solid]] | None = None
+    ground: Callable[[Any, int], Ground] | None = None
     studies: str = ""
 
     def lights_of(self, settings: Any) -> int:
         """How many point lights this pass emits with ``settings`` (0 unless it declares
         ``point_lights``; see :mod:`noisefx.passes.lights`)."""
         return int(self.point_lights(settings)) if self.point_lights is not None else 0
+
+    def ground_of(self, settings: Any, seed: int) -> Ground | None:
+        """The ground this pass offers with ``settings`` and its own ``seed`` (the landscape's
+        height field), or None."""
+        return self.ground(settings, seed) if self.ground is not None else None
 
     def solids_of(self, settings: Any) -> tuple[Solid, ...]:
         """The solids this pass offers with ``settings`` (none unless it declares

@@ -345,7 +345,8 @@ def validate_document(decls: Sequence[SectionDecl], raw: dict[str, Any], ctx: Co
             continue
         for rule in getattr(d.cls, "SCENE_RULES", ()):
             for rel, value, allowed in rule.check(section, present):
-                raise SceneError(ctx.file, f"{d.name}.{rel}", value, allowed)
+                key = f"{d.name}{rel}" if rel.startswith("[") else f"{d.name}.{rel}"
+                raise SceneError(ctx.file, key, value, allowed)
     return values
 
 

@@ -33,6 +33,7 @@ from noisefx.noise.params import twin_kwargs
 from noisefx.noise.ref_flow import wrap_time, wrap_times
 from noisefx.noise.registry import NoiseFunction, get
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, set_uniforms
+from noisefx.passes.ground import placed
 from noisefx.passes.lights import PointLight
 from noisefx.passes.transform import cube_corners, rotation_matrix
 
@@ -54,7 +55,7 @@ class FirePass:
         self.noise = build.noise
         self.fn: NoiseFunction = get(s.variant)       # the turbulence (a registered function)
         self.params = s.noise.params(build.seed)     # weights, lacunarity, octaves, hash, seed
-        self.units = list(s.drawn)
+        self.units = list(placed(s.drawn, build.services.ground, "position"))   # on_ground
         self.state = GLState(depth_test=False, depth_write=False, cull="front",
                              blend="premultiplied")
         self.program = None

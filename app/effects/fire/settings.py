@@ -23,8 +23,9 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from noisefx.noise.settings import NoiseSettings, noise_table
+from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
 from noisefx.paths import ASSETS_ROOT
-from noisefx.schema.fields import Rule, setting
+from noisefx.schema.fields import Rule, SceneRule, setting
 from noisefx.schema.kinds import Asset, Bool, Choice, Float, Tables, Vec
 
 Vec3 = tuple[float, float, float]
@@ -110,6 +111,7 @@ class FireUnit:
     time_offset: float = setting(0.0, Float(-1e9, 1e9),
                                  "seconds added to this unit's noise time (desynchronise "
                                  "units that share a noise field)")
+    on_ground: bool = setting(False, Bool(), f"`position`: {ON_GROUND_DOC}")
 
     RULES: ClassVar[tuple[Rule, ...]] = (ProfileReadable(),)
 
@@ -176,6 +178,7 @@ class FireSettings:
                                    "seed; the base noise comes from `variant`")
 
     RULES: ClassVar[tuple[Rule, ...]] = (MaxUnits(),)
+    SCENE_RULES: ClassVar[tuple[SceneRule, ...]] = (OnGroundNeedsLandscape("units"),)
 
     @property
     def drawn(self) -> tuple[FireUnit, ...]:

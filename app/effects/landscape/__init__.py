@@ -1,10 +1,11 @@
 """The landscape pass: its settings, LOD rules, patch grid and the pass itself."""
 
+from noisefx.effects.landscape.ground import landscape_ground
 from noisefx.effects.landscape.landscape import LandscapePass
 from noisefx.effects.landscape.settings import LandscapeSettings
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("landscape", LandscapeSettings, LandscapePass, Phase.OPAQUE,
-                studies="noisefx.effects.landscape.studies")
+                ground=landscape_ground, studies="noisefx.effects.landscape.studies")
 
 __all__ = ["SPEC", "LandscapePass", "LandscapeSettings"]

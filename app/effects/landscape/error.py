@@ -15,8 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from noisefx.noise.params import twin_kwargs
-from noisefx.noise.registry import get
+from noisefx.effects.landscape.ground import landscape_ground
 from noisefx.passes.depthview import ViewInfo, project, surface_points, terrain_mask
 
 __all__ = ["ViewInfo", "geometric_error", "image_rmse", "project", "surface_points",
@@ -24,11 +23,9 @@ __all__ = ["ViewInfo", "geometric_error", "image_rmse", "project", "surface_poin
 
 
 def true_heights(world_xz: np.ndarray, settings, seed: int) -> np.ndarray:
-    """Height in metres of the landscape with every octave, by the float64 twin."""
-    s = settings
-    params = s.noise.params(seed, octaves=s.octaves)
-    fn = get(s.noise.function)
-    return s.height_scale * fn.twin(world_xz / s.noise.scale, **twin_kwargs(fn, params))
+    """Height in metres of the landscape with every octave, by the float64 twin (the ground
+    service's height)."""
+    return landscape_ground(settings, seed).height(world_xz)
 
 
 def geometric_error(depth: np.ndarray, reference_depth: np.ndarray, view: ViewInfo,

@@ -20,6 +20,7 @@ import numpy as np
 
 from noisefx.effects.occluders.settings import OccludersSettings
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, linear_rgb, set_uniforms
+from noisefx.passes.ground import placed
 from noisefx.passes.lights import point_light_uniforms
 from noisefx.passes.solids import MAX_OCCLUDERS, occluder_uniforms, solid_arrays
 
@@ -29,7 +30,7 @@ class OccludersPass:
     state = GLState(depth_test=True, depth_write=True, cull="front")
 
     def __init__(self, build: BuildContext, settings: OccludersSettings) -> None:
-        self.solids = solid_arrays(settings.solids)
+        self.solids = solid_arrays(placed(settings.solids, build.services.ground, "center"))
         self.count = len(self.solids)
         self.point_lights = build.services.point_lights
         self.program: moderngl.Program | None = None

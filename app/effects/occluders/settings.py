@@ -14,8 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
+from noisefx.passes.ground import OnGroundNeedsLandscape
 from noisefx.passes.solids import MAX_OCCLUDERS, Solid
-from noisefx.schema.fields import setting
+from noisefx.schema.fields import SceneRule, setting
 from noisefx.schema.kinds import Tables
 
 
@@ -30,3 +31,4 @@ class OccludersSettings:
                                         "the solids, in file order", default_doc="none")
 
     ITEMS: ClassVar[str] = "solids"
+    SCENE_RULES: ClassVar[tuple[SceneRule, ...]] = (OnGroundNeedsLandscape("solids"),)

@@ -15,6 +15,7 @@ first, summed over the particles.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import moderngl
@@ -35,6 +36,7 @@ from noisefx.effects.particles.params import StepParams, cfl_length, step_dt
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+from noisefx.passes.ground import Ground, placed
 
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
@@ -174,11 +176,20 @@ class ParticleSimulation:
                 "extra_substeps": float(total)}
 
 
+def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSettings:
+    """``settings`` with every ``on_ground`` emitter's centre placed on the ground (the
+    simulation, its twin and the sprites all read these)."""
+    emitters = placed(settings.emitters, ground, "center")
+    return settings if emitters == settings.emitters else dataclasses.replace(
+        settings, emitters=emitters)
+
+
 class ParticlesPass:
     name = "particles"
 
     def __init__(self, build: BuildContext, settings: ParticlesSettings) -> None:
-        self.settings = s = settings
+        self.ground = build.services.ground
+        self.settings = s = grounded(settings, self.ground)     # emitters on_ground placed
         self.simulation = ParticleSimulation(build, s, build.services.solids)
         sim = self.simulation
         if s.render == "sprites":
@@ -217,7 +228,7 @@ class ParticlesPass:
         simulation is untouched. The voxel renderer takes them at build: rebuild."""
         if self.voxels is not None:
             return False
-        self.settings = settings
+        self.settings = grounded(settings, self.ground)
         self._sprite_uniforms()
         return True
 

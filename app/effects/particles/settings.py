@@ -22,8 +22,9 @@ from typing import Any, ClassVar
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.limits import INTEGRATORS, MAX_EMITTERS, MAX_SUBSTEPS, SHAPES
 from noisefx.effects.particles.vortex import VortexSettings
-from noisefx.schema.fields import Rule, setting
-from noisefx.schema.kinds import Choice, Float, Int, Table, Tables, Vec
+from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
+from noisefx.schema.fields import Rule, SceneRule, setting
+from noisefx.schema.kinds import Bool, Choice, Float, Int, Table, Tables, Vec
 
 Vec3 = tuple[float, float, float]
 POINT = Vec(3, Float(-1e7, 1e7))
@@ -48,6 +49,7 @@ class Emitter:
                                  "heat fed into the grid fluid (buoyancy) around the emitter")
     color: Vec3 = setting((1.0, 0.55, 0.2), RGB, "linear emission colour of its particles "
                           "at birth (they fade to `particles.smoke` with age)")
+    on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
 
 
 @dataclass(frozen=True)
@@ -108,3 +110,4 @@ class ParticlesSettings:
         "(linear)")
 
     RULES: ClassVar[tuple[Rule, ...]] = (HasEmitters(),)
+    SCENE_RULES: ClassVar[tuple[SceneRule, ...]] = (OnGroundNeedsLandscape("emitters"),)
