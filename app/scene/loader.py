@@ -53,7 +53,7 @@ def parse_document(raw: dict[str, Any], source: Path, specs: Sequence[PassSpec] 
     return build(raw, context(source), source.resolve(), chosen)
 
 
-DEFAULT_SCENE = "sky"      # what `noisefx demo` and `tools/run` show without a scene
+DEFAULT_SCENE = "showcase"  # what `noisefx demo` and `tools/run` show without a scene
 
 
 def bundled_scenes() -> list[str]:
