@@ -426,3 +426,28 @@ def reference_row(title: str, key: str) -> str:
     """The generated scene reference's row for ``key`` under the heading ``title``."""
     text = reference_markdown().split(f"### `{title}`", 1)[1].split("\n### ", 1)[0]
     return next(line for line in text.splitlines() if line.startswith(f"| `{key}` |"))
+
+
+def test_cells_below_the_ground_are_solid_as_the_twin_says(build) -> None:
+    """With a ground (a landscape's height field, here hills of about +-1 m and 4 m wavelength
+    through a grid spanning world y -0.5 .. 1.5), the cells whose centre is below it are solid, the
+    same cells as the twin's float64 heights give (compared in float32 as on the GPU), and
+    the pressure diagonal follows them."""
+    from noisefx.noise.params import NoiseParams
+    from noisefx.passes.ground import Ground
+
+    weights = (1.0, 0.5) + (0.0,) * (len(NoiseParams().weights) - 2)
+    ground = Ground("fbm2", NoiseParams(seed=3, hash=3, weights=weights, octaves=2.0),
+                    scale=4.0, height_scale=1.2)
+    origin = np.array([1000.0, -0.5, -2000.0])     # the grid spans y -0.5 .. 1.5 in the world
+    g = fl.FluidGrid(build, TINY, (), origin, ground)
+    solid = g.solid_cells().transpose(2, 1, 0)
+    twin = ref.solid_cells(TINY, (), origin, ground)
+    assert (solid == twin).all()
+    assert 0 < solid.sum() < solid.size                   # the hills cut through the grid
+    # below a solid cell of a column every cell is solid too (a height field)
+    assert (np.diff(solid.astype(int), axis=1) <= 0).all()
+    geo = ref.geometry(TINY, solid)
+    info = g.info_array().transpose(2, 1, 0, 3)
+    nx, ny, nz = TINY.cells
+    np.testing.assert_allclose(info[:nx, :ny, :nz, 1], geo.inv_diag, rtol=1e-6)

@@ -40,6 +40,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
+from noisefx.effects.particles.fluid_reference import ground_columns
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.limits import (
     FLUID_GROUP,
@@ -48,6 +49,7 @@ from noisefx.effects.particles.limits import (
     MAX_FLUID_SOURCES,
 )
 from noisefx.passes.api import BuildContext, set_uniforms
+from noisefx.passes.ground import Ground
 from noisefx.passes.solids import Solid, occluder_uniforms
 
 MAX_TEMPERATURE = 1e30           # source temperatures are clamped to +- this (float32 safe)
@@ -106,7 +108,8 @@ class FluidGrid:
     """The grid fluid of one particles pass (see the module docstring)."""
 
     def __init__(self, build: BuildContext, settings: FluidSettings,
-                 solids: Sequence[Solid] = (), origin: Any = (0.0, 0.0, 0.0)) -> None:
+                 solids: Sequence[Solid] = (), origin: Any = (0.0, 0.0, 0.0),
+                 ground: Ground | None = None) -> None:
         self.settings = s = settings
         self.ctx: moderngl.Context = build.ctx
         self.cells = tuple(int(n) for n in s.cells)
@@ -145,16 +148,30 @@ class FluidGrid:
                       "u_max_speed": float(s.max_speed)}
         for kernel in self.kernels.values():
             set_uniforms(kernel, self._grid)
+        self.ground = ground
         self._solids(build, solids)
         self.reset()
 
     # -- set-up --------------------------------------------------------------------------------
 
     def _solids(self, build: BuildContext, solids: Sequence[Solid]) -> None:
-        """Classify the cells once (the occluders are static): solid flag and the pressure
-        equation's inverse diagonal (glsl/particles/fluid/solids.comp)."""
-        shader = build.compute("particles/fluid/solids.comp", GLSL_DEFINES)
-        set_uniforms(shader, {**self._grid, **occluder_uniforms(tuple(solids), self.origin)})
+        """Classify the cells once (the occluders and the ground are static): solid flag and
+        the pressure equation's inverse diagonal (glsl/particles/fluid/solids.comp). With a
+        ground the cells whose centre is below it are solid: its height at every column's
+        centre, computed by the float64 twin, is an (nx, nz) R32F texture the shader reads."""
+        defines = dict(GLSL_DEFINES)
+        values = {**self._grid, **occluder_uniforms(tuple(solids), self.origin)}
+        columns = None
+        if self.ground is not None:
+            defines["FLUID_GROUND"] = 1
+            heights = ground_columns(self.settings, self.ground, self.origin)   # (nx, nz)
+            columns = build.res.texture(f"{build.name}/fluid/ground", heights.shape, 1,
+                                        np.ascontiguousarray(heights.T).tobytes(), dtype="f4")
+            unit = build.slots.texture_unit(f"{build.name}/fluid_ground")
+            columns.use(unit)
+            values["u_ground"] = unit
+        shader = build.compute("particles/fluid/solids.comp", defines)
+        set_uniforms(shader, values)
         self.info.bind_to_image(INFO, read=False, write=True)
         shader.run(*_groups(self.size))
         self.ctx.memory_barrier()

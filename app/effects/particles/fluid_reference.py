@@ -82,12 +82,30 @@ def cell_centres(settings: FluidSettings) -> np.ndarray:
     return lo + (idx + 0.5) * h
 
 
-def solid_cells(settings: FluidSettings, solids: Sequence[Solid], origin: Any) -> np.ndarray:
-    """(nx, ny, nz) bool: the cell centre (world = simulation + origin) inside an occluder."""
-    if not solids:
-        return np.zeros(tuple(settings.cells), dtype=bool)
-    world = cell_centres(settings) + np.asarray(origin, dtype=np.float64)
-    return occluders_sdf(tuple(solids), world) < 0.0
+def ground_columns(settings: FluidSettings, ground: Any, origin: Any) -> np.ndarray:
+    """(nx, nz) float32: the ground's height at each column's centre, in simulation
+    coordinates (what ``solids.comp`` reads from ``u_ground``)."""
+    o = np.asarray(origin, dtype=np.float64).reshape(3)
+    centres = cell_centres(settings)[:, 0, :, :]                     # (nx, nz, 3)
+    xz = centres[..., [0, 2]].reshape(-1, 2) + o[[0, 2]]
+    heights = ground.height(xz).reshape(centres.shape[:2]) - o[1]
+    return heights.astype(np.float32)
+
+
+def solid_cells(settings: FluidSettings, solids: Sequence[Solid], origin: Any,
+                ground: Any = None) -> np.ndarray:
+    """(nx, ny, nz) bool: the cell centre (world = simulation + origin) inside an occluder, or
+    below the ground (compared in float32, as the GPU does)."""
+    centres = cell_centres(settings)
+    out = np.zeros(tuple(settings.cells), dtype=bool)
+    if solids:
+        world = centres + np.asarray(origin, dtype=np.float64)
+        out |= occluders_sdf(tuple(solids), world) < 0.0
+    if ground is not None:
+        below = centres[..., 1].astype(np.float32) < ground_columns(settings, ground,
+                                                                    origin)[:, None, :]
+        out |= below
+    return out
 
 
 def geometry(settings: FluidSettings, solid: np.ndarray) -> Geometry:

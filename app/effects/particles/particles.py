@@ -75,7 +75,8 @@ class ParticleSimulation:
         if s.fluid.enabled:
             from noisefx.effects.particles.fluid import FluidGrid
 
-            self.fluid = FluidGrid(build, s.fluid, solids, self.origin)
+            self.fluid = FluidGrid(build, s.fluid, solids, self.origin,
+                                   build.services.ground)
             defines["PARTICLES_FLUID"] = 1
         from noisefx.effects.particles.vortex import vortex_defines
 

@@ -1,6 +1,7 @@
 #version 430 core
 // particles/fluid/solids.comp - the static cell info (particles/fluid/info.glsl), once per
-// grid, one texel per state texel: x = 1 where the cell's centre is inside an occluder
+// grid, one texel per state texel: x = 1 where the cell's centre is inside an occluder or
+// below the ground (FLUID_GROUND)
 // (occluders_sdf < 0 at simulation coordinates: the occluder uniforms are made relative to
 // the simulation origin), y = 1 / diagonal of the pressure equation (sum of 1/h^2 over the
 // faces towards fluid neighbours, and the open top; 0 for solid or enclosed cells), z = the
@@ -12,10 +13,17 @@
 layout(rgba32f, binding = FLUID_IMAGE_INFO) uniform writeonly image3D u_info;
 
 uniform vec3 u_inv_h2;       // 1 / h^2 per axis
+#ifdef FLUID_GROUND
+uniform sampler2D u_ground;  // (nx, nz): the ground's height at each column's centre, sim. y
+#endif
 
 bool solid_at(in ivec3 c)
 {
-    return occluders_sdf(u_lo + (vec3(c) + 0.5) * u_h) < 0.0;
+    vec3 centre = u_lo + (vec3(c) + 0.5) * u_h;
+#ifdef FLUID_GROUND
+    if (centre.y < texelFetch(u_ground, c.xz, 0).r) return true;    // below the ground
+#endif
+    return occluders_sdf(centre) < 0.0;
 }
 
 // the a-face at index f (inside its range) is free: not on a closed wall, no solid beside it
