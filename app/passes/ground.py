@@ -87,3 +87,55 @@ class OnGroundNeedsLandscape(SceneRule):
 
     def doc(self) -> str:
         return f"`{self.entries}[].on_ground` = true needs a `[{GROUND_PASS}]` section"
+
+
+@dataclass(frozen=True, eq=False)
+class GroundMap:
+    """The ground baked on a square of nodes around a simulation's origin, for the GPU step and
+    its twin alike: ``heights[j, i]`` (float32) is the ground's height at the node
+    ``lo + (i, j) * cell`` (x, z), in the simulation's coordinates (world minus ``origin``).
+    Between nodes it is bilinear; its normal is the bilinear surface's (:meth:`sample`,
+    mirrored by ``ground_at`` in ``glsl/particles/step.vert``). Outside the square there is no
+    ground. Baked from the float64 twin; with cells of 0.25 m the bilinear surface is within a
+    few millimetres of the twin on the landscapes bundled here (tests/test_particles_ground.py
+    measures it)."""
+
+    lo: tuple[float, float]        # simulation xz of node (0, 0)
+    cell: float                    # metres between nodes
+    heights: np.ndarray            # (n + 1, n + 1) float32, [z index, x index]
+
+    @classmethod
+    def bake(cls, ground: Ground, origin: Any, extent: float, cell: float) -> GroundMap:
+        o = np.asarray(origin, dtype=np.float64).reshape(3)
+        n = max(1, int(np.ceil(extent / cell)))
+        lo = (-0.5 * n * cell, -0.5 * n * cell)
+        ix = lo[0] + cell * np.arange(n + 1)
+        iz = lo[1] + cell * np.arange(n + 1)
+        zz, xx = np.meshgrid(iz, ix, indexing="ij")
+        world = np.stack([xx.ravel() + o[0], zz.ravel() + o[2]], axis=1)
+        heights = (ground.height(world) - o[1]).reshape(n + 1, n + 1).astype(np.float32)
+        return cls(lo, float(cell), heights)
+
+    @property
+    def cells(self) -> int:
+        return self.heights.shape[0] - 1
+
+    def sample(self, xz: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(inside, height, normal) at simulation ``xz`` (n, 2): the bilinear surface."""
+        g = (np.asarray(xz, dtype=np.float64) - self.lo) / self.cell
+        n = self.cells
+        inside = (g >= 0.0).all(axis=1) & (g < n).all(axis=1)
+        i = np.clip(np.floor(g).astype(np.int64), 0, n - 1)
+        f = g - i
+        h = self.heights.astype(np.float64)
+        h00 = h[i[:, 1], i[:, 0]]
+        h10 = h[i[:, 1], i[:, 0] + 1]
+        h01 = h[i[:, 1] + 1, i[:, 0]]
+        h11 = h[i[:, 1] + 1, i[:, 0] + 1]
+        fx, fz = f[:, 0], f[:, 1]
+        height = (h00 + (h10 - h00) * fx) * (1 - fz) + (h01 + (h11 - h01) * fx) * fz
+        dhx = ((h10 - h00) * (1 - fz) + (h11 - h01) * fz) / self.cell
+        dhz = ((h01 - h00) * (1 - fx) + (h11 - h10) * fx) / self.cell
+        normal = np.stack([-dhx, np.ones_like(dhx), -dhz], axis=1)
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        return inside, height, normal

@@ -10,8 +10,9 @@
 //    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (PARTICLES_EULER,
 //    PARTICLES_RK2 midpoint or PARTICLES_RK4) through particles_field(x, dt_offset).
 // 3. After every substep: inside a solid (occluders_sdf < 0) -> pushed out along the
-//    gradient to the surface (+ PARTICLES_SKIN). The velocity written is the step's
-//    displacement / time lived, so it carries no motion into the solid either.
+//    gradient to the surface (+ PARTICLES_SKIN); below the ground (PARTICLES_GROUND) ->
+//    pushed out along its normal. The velocity written is the step's displacement / time
+//    lived, so it carries no motion into the solid or the ground either (it slides).
 // Constants: the limits, shape and integrator ids, the skin and the state layout come from
 //   Python (noisefx.effects.particles.limits.GLSL_DEFINES; the in/out records below are its
 //   STATE, checked against it by tests/test_particles_limits.py).
@@ -51,7 +52,36 @@ layout(std430) buffer ParticleCounters {
     uint nan_respawns;
     uint max_substeps_used;
     uint substeps_total;            // substeps beyond the first, summed
+    uint ground_contacts;           // substeps that ended below the ground (PARTICLES_GROUND)
 };
+
+#ifdef PARTICLES_GROUND
+// the ground baked around the origin (noisefx.passes.ground.GroundMap): heights at nodes
+// u_ground_lo + (i, j) * u_ground_cell (simulation xz), bilinear between them
+uniform sampler2D u_ground;
+uniform vec2 u_ground_lo;
+uniform float u_ground_cell;
+uniform int u_ground_cells;
+
+// the bilinear ground's height and normal at x.xz; false outside the baked square
+bool ground_at(in vec3 x, out float h, out vec3 n)
+{
+    vec2 g = (x.xz - u_ground_lo) / u_ground_cell;
+    if (any(lessThan(g, vec2(0.0))) || any(greaterThanEqual(g, vec2(float(u_ground_cells)))))
+        return false;
+    ivec2 i = clamp(ivec2(floor(g)), ivec2(0), ivec2(u_ground_cells - 1));
+    vec2 f = g - vec2(i);
+    float h00 = texelFetch(u_ground, i, 0).r;
+    float h10 = texelFetch(u_ground, i + ivec2(1, 0), 0).r;
+    float h01 = texelFetch(u_ground, i + ivec2(0, 1), 0).r;
+    float h11 = texelFetch(u_ground, i + ivec2(1, 1), 0).r;
+    h = (h00 + (h10 - h00) * f.x) * (1.0 - f.y) + (h01 + (h11 - h01) * f.x) * f.y;
+    float dhx = ((h10 - h00) * (1.0 - f.y) + (h11 - h01) * f.y) / u_ground_cell;
+    float dhz = ((h01 - h00) * (1.0 - f.x) + (h11 - h10) * f.x) / u_ground_cell;
+    n = normalize(vec3(-dhx, 1.0, -dhz));
+    return true;
+}
+#endif
 
 vec3 spawn_position(in int k, in uint index, in uint gen)
 {
@@ -93,12 +123,28 @@ vec3 advance(in vec3 x, in float t, in float h, in vec3 k1)
 #endif
 }
 
-// keep x out of the solids: pushed out along the SDF gradient to the surface + skin
+// keep x out of the solids: pushed out along the SDF gradient to the surface + skin; then
+// above the ground: below it, pushed out along its normal by the distance to its tangent
+// plane (+ skin)
 void collide(inout vec3 x)
 {
-    if (u_occluder_count == 0) return;
-    float d = occluders_sdf(x);
-    if (d < 0.0) x -= (d - PARTICLES_SKIN) * occluders_normal(x);
+    if (u_occluder_count > 0) {
+        float d = occluders_sdf(x);
+        if (d < 0.0) x -= (d - PARTICLES_SKIN) * occluders_normal(x);
+    }
+#ifdef PARTICLES_GROUND
+    float h;
+    vec3 n;
+    if (ground_at(x, h, n) && x.y < h) {
+        x -= ((x.y - h) * n.y - PARTICLES_SKIN) * n;     // along the normal: it slides
+        float h2;
+        vec3 n2;
+        // on a curved or steep ground the tangent plane's point can still be below the
+        // ground at its new (x, z): lifted straight up onto it
+        if (ground_at(x, h2, n2) && x.y < h2 + PARTICLES_SKIN) x.y = h2 + PARTICLES_SKIN;
+        atomicAdd(ground_contacts, 1u);
+    }
+#endif
 }
 
 bool finite3(in vec3 v) { return !(any(isnan(v)) || any(isinf(v))); }

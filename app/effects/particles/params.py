@@ -24,6 +24,7 @@ from noisefx.effects.particles.emitters import EmitterLayout
 from noisefx.effects.particles.limits import MAX_EMITTERS, SHAPES
 from noisefx.effects.particles.vortex import finest_frequency
 from noisefx.passes import solids as geometry
+from noisefx.passes.ground import GroundMap
 
 
 def step_dt(settings: Any, dt: float) -> float:
@@ -74,10 +75,11 @@ class StepParams:
     normal: np.ndarray              # (k, 3) unit (float32 values)
     radius: np.ndarray              # (k,) (float32 values)
     solids: geometry.SolidArrays | None = None    # in simulation coordinates
+    ground: GroundMap | None = None               # the ground baked, simulation coordinates
 
     @classmethod
     def of(cls, settings: Any, dt: float = 0.0, seed: int = 0,
-           solids: Sequence[Any] = ()) -> StepParams:
+           solids: Sequence[Any] = (), ground: GroundMap | None = None) -> StepParams:
         """The parameters of a pass with ``settings`` (:class:`ParticlesSettings`) and the
         world's ``solids`` stepping by ``dt`` (clamped to ``max_dt``: :func:`step_dt`) with
         seed ``seed``."""
@@ -95,7 +97,7 @@ class StepParams:
             normal=_f32([np.asarray(e.normal, dtype=np.float64) / np.linalg.norm(e.normal)
                          for e in em]),
             radius=_f32([e.radius for e in em]),
-            solids=relative_solids(solids, origin))
+            solids=relative_solids(solids, origin), ground=ground)
 
     @classmethod
     def of_simulation(cls, sim: Any, dt: float) -> StepParams:

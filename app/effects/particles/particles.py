@@ -36,7 +36,7 @@ from noisefx.effects.particles.params import StepParams, cfl_length, step_dt
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
-from noisefx.passes.ground import Ground, placed
+from noisefx.passes.ground import Ground, GroundMap, placed
 
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
@@ -61,7 +61,10 @@ class ParticleSimulation:
                                 f"buffer; the limit is {MAX_BUFFER_BYTES >> 20} MiB")
         self.origin = np.asarray(s.origin, dtype=np.float64)
         self.layout = EmitterLayout.of(s)
-        self.params = StepParams.of(s, solids=solids)    # the GPU's and the twin's
+        ground = build.services.ground
+        self.ground = (GroundMap.bake(ground, self.origin, s.ground_extent, s.ground_cell)
+                       if ground is not None else None)
+        self.params = StepParams.of(s, solids=solids, ground=self.ground)   # GPU's and twin's
         self.rates = tuple(e.rate for e in s.emitters)
         self.solids = solids
         self.noise = build.noise
@@ -72,6 +75,14 @@ class ParticleSimulation:
         self.fluid = None
         defines: dict[str, Any] = {**GLSL_DEFINES,
                                    "PARTICLES_INTEGRATOR": integrator_id(s.integrator)}
+        self.ground_texture = None
+        if self.ground is not None:
+            g = self.ground
+            self.ground_texture = build.res.texture(
+                "particles/ground", (g.cells + 1, g.cells + 1), 1,
+                np.ascontiguousarray(g.heights, dtype=np.float32).tobytes(), dtype="f4")
+            self.ground_unit = build.slots.texture_unit("particles/ground")
+            defines["PARTICLES_GROUND"] = 1
         if s.fluid.enabled:
             from noisefx.effects.particles.fluid import FluidGrid
 
@@ -106,9 +117,12 @@ class ParticleSimulation:
         self._static_uniforms()
 
     def _static_uniforms(self) -> None:
-        set_uniforms(self.program, {**self.params.uniforms(),
-                                    "u_drift": tuple(self.settings.drift),
-                                    **self.occluder_values})
+        values = {**self.params.uniforms(), "u_drift": tuple(self.settings.drift),
+                  **self.occluder_values}
+        if self.ground is not None:
+            values.update(u_ground=self.ground_unit, u_ground_lo=self.ground.lo,
+                          u_ground_cell=self.ground.cell, u_ground_cells=self.ground.cells)
+        set_uniforms(self.program, values)
 
     def cfl_length(self) -> float:
         """The substeps' length scale, metres (:func:`noisefx.effects.particles.params.
@@ -141,6 +155,8 @@ class ParticleSimulation:
         from noisefx.effects.particles.vortex import bind_vortex
 
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed})
+        if self.ground_texture is not None:
+            self.ground_texture.use(self.ground_unit)
         bind_vortex(self.noise, self.program, self.settings.vortex, step.time, self.seed,
                     self.origin)
         if self.bake is not None:
@@ -171,10 +187,13 @@ class ParticleSimulation:
 
     def take_counters(self) -> dict[str, float]:
         """The counters since the last call (then zeroed)."""
-        nan, top, total, _ = np.frombuffer(self.counter_buffer.read(), dtype=np.uint32)
+        nan, top, total, ground = np.frombuffer(self.counter_buffer.read(), dtype=np.uint32)
         self.counter_buffer.write(np.zeros(4, dtype=np.uint32).tobytes())
-        return {"nan_respawns": float(nan), "max_substeps": float(max(top, 1)),
-                "extra_substeps": float(total)}
+        out = {"nan_respawns": float(nan), "max_substeps": float(max(top, 1)),
+               "extra_substeps": float(total)}
+        if self.ground is not None:
+            out["ground_contacts"] = float(ground)     # substeps that ended below the ground
+        return out
 
 
 def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSettings:

@@ -85,6 +85,13 @@ class ParticlesSettings:
                             "the frame step is clamped to this, seconds")
     drift: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(-1e4, 1e4)),
                           "constant velocity added to the field, m/s (wind)")
+    ground_extent: float = setting(32.0, Float(1.0, 1e4),
+                                   "with a [landscape]: side of the square around `origin` in "
+                                   "which particles keep above the ground, metres (outside it "
+                                   "they do not see it)")
+    ground_cell: float = setting(0.125, Float(0.01, 100.0),
+                                 "with a [landscape]: metres between the ground's baked "
+                                 "heights (bilinear between them, normal from that surface)")
     fluid: FluidSettings = setting(None, Table(FluidSettings, FluidSettings()),
                                    "the grid fluid (buoyant plume)")
     vortex: VortexSettings = setting(None, Table(VortexSettings, VortexSettings()),

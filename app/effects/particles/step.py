@@ -35,6 +35,7 @@ from noisefx.effects.particles.limits import MAX_SUBSTEPS, SHAPES, SKIN, STATE_D
 from noisefx.effects.particles.params import StepParams
 from noisefx.effects.particles.random import particles_random
 from noisefx.passes import solids as geometry
+from noisefx.passes.ground import GroundMap
 
 TWO_PI = float(np.float32(6.28318530718))            # the shader's float32 constant
 DISK, SPHERE = SHAPES["disk"], SHAPES["sphere"]
@@ -85,19 +86,33 @@ def substep(field: Field, x: np.ndarray, t: np.ndarray, h: np.ndarray, k1: np.nd
     return x + (hh / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
-def collide(solids: geometry.SolidArrays | None, x: np.ndarray) -> np.ndarray:
+def collide(solids: geometry.SolidArrays | None, x: np.ndarray,
+            ground: GroundMap | None = None) -> np.ndarray:
     """``collide``: points inside a solid (SDF < 0) pushed out along the gradient to the
-    surface + SKIN. (The shader also removes the inward part of the old velocity, which the
-    step then overwrites with the displacement / time: no effect on the output.)"""
-    if solids is None:
-        return x
-    d = geometry.occluders_sdf(solids, x)
-    inside = d < 0.0
-    if not inside.any():
-        return x
-    out = x.copy()
-    n = geometry.occluders_normal(solids, x[inside])
-    out[inside] = x[inside] - (d[inside] - SKIN)[:, None] * n
+    surface + SKIN; then points below the ground (its bilinear bake) pushed out along its
+    normal by the distance to its tangent plane + SKIN, and lifted onto it if still below at
+    the new (x, z). (The shader also removes the inward
+    part of the old velocity, which the step then overwrites with the displacement / time: no
+    effect on the output.)"""
+    out = x
+    if solids is not None:
+        d = geometry.occluders_sdf(solids, x)
+        inside = d < 0.0
+        if inside.any():
+            out = x.copy()
+            n = geometry.occluders_normal(solids, x[inside])
+            out[inside] = x[inside] - (d[inside] - SKIN)[:, None] * n
+    if ground is not None and len(out):
+        there, h, n = ground.sample(out[:, [0, 2]])
+        below = there & (out[:, 1] < h)
+        if below.any():
+            out = out.copy()
+            d = (out[below, 1] - h[below]) * n[below, 1]
+            moved = out[below] - (d - SKIN)[:, None] * n[below]
+            there2, h2, _ = ground.sample(moved[:, [0, 2]])
+            lift = there2 & (moved[:, 1] < h2 + SKIN)
+            moved[lift, 1] = h2[lift] + SKIN
+            out[below] = moved
     return out
 
 
@@ -128,7 +143,8 @@ def advect(field: Field, x: np.ndarray, t: np.ndarray, lived: np.ndarray, p: Ste
             break
         ts = t[act] + s * h[act]
         k = k1[act] if s == 0 else field(x[act], ts)
-        x[act] = collide(p.solids, substep(field, x[act], ts, h[act], k, p.integrator))
+        x[act] = collide(p.solids, substep(field, x[act], ts, h[act], k, p.integrator),
+                         p.ground)
     return x, n
 
 
