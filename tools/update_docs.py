@@ -201,6 +201,29 @@ def benchmarks_markdown(folder: Path = BENCH_DIR) -> str:
 
 # --- generated blocks -------------------------------------------------------------------------
 
+HEADLINE_SCENES = ("showcase", "particles", "fire_campfire", "landscape")
+
+
+def frame_times(page: Path, path: Path = BENCH_DIR / "scenes.json") -> str:
+    """The README's headline frame times: a few scenes of the saved ``bench scenes`` run, with
+    its command, renderer and size."""
+    data = load_bench(path)
+    rows = {r["scene"]: r for r in data["scenes"]}
+    missing = [s for s in HEADLINE_SCENES if s not in rows]
+    if missing:
+        raise ValueError(f"{path}: no {', '.join(missing)} (rerun its command with them)")
+    lines = ["| scene | size | frame ms | fps |", "|---|---|---|---|"]
+    for name in HEADLINE_SCENES:
+        r = rows[name]
+        lines.append(f"| {name} | {r['size'][0]}x{r['size'][1]} | {r['frame_ms']:.1f} | "
+                     f"{r['fps']:.1f} |")
+    link = relative_link(DOCS / "benchmarks.md", page)
+    return "\n".join([
+        *lines, "",
+        f"{data['renderer']}, {data['cpu_count']} CPUs, {data['date'][:10]}: "
+        f"`{data['command']}` (every scene and pass: [benchmarks]({link}#scenes-scenesjson)).",
+    ])
+
 def noise_table() -> str:
     """Markdown table of the noise registry (name, input, output, parameters, doc)."""
     from noisefx.noise.registry import REGISTRY
@@ -325,7 +348,8 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
     """Every hand-written page with generated blocks: block name -> its generator."""
     effects = DOCS / "effects"
     page_blocks: dict[Path, dict[str, Callable[[], str]]] = {
-        ROOT / "README.md": {"effects": partial(effects_table, ROOT / "README.md")},
+        ROOT / "README.md": {"effects": partial(effects_table, ROOT / "README.md"),
+                             "frame-times": partial(frame_times, ROOT / "README.md")},
         DOCS / "noise.md": {"noise-functions": noise_table},
     }
     for report in ("landscape", "fire", "particles"):
