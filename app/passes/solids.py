@@ -32,12 +32,12 @@ import numpy as np
 
 from noisefx.passes.ground import ON_GROUND_DOC
 from noisefx.passes.transform import rotation_matrix
+from noisefx.passes.world import POINT
 from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Bool, Choice, Float, Vec
 
 Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
-POINT = Vec(3, Float(-1e6, 1e6))            # like camera positions: exact enough in float32
 SIZE = 1e5                                  # largest radius, length or extent, metres
 MAX_OCCLUDERS = 16                          # solids in a scene: the uniform arrays' size
 SHAPES = ("sphere", "box", "capsule")       # index = the shape id the shaders switch on

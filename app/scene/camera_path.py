@@ -10,12 +10,12 @@ import bisect
 from dataclasses import dataclass
 from typing import ClassVar
 
+from noisefx.passes.world import POINT
 from noisefx.schema.fields import Differ, Rule, setting
-from noisefx.schema.kinds import REQUIRED, Float, Vec
+from noisefx.schema.kinds import REQUIRED, Float
 
 Vec3 = tuple[float, float, float]
 # World coordinates are bounded so that they stay exact enough in the shaders' float32.
-POINT = Vec(3, Float(-1e6, 1e6))
 FOV = Float(1.0, 179.0)
 
 

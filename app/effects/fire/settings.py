@@ -24,12 +24,12 @@ from typing import Any, ClassVar
 
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
+from noisefx.passes.world import POINT
 from noisefx.paths import ASSETS_ROOT
 from noisefx.schema.fields import Rule, SceneRule, setting
 from noisefx.schema.kinds import Asset, Bool, Choice, Float, Tables, Vec
 
 Vec3 = tuple[float, float, float]
-POINT = Vec(3, Float(-1e7, 1e7))
 MAX_UNITS = 32
 MAX_STEPS = 4096.0
 # fire.variant: the registered noise function of the turbulence (noisefx.noise.registry) ...

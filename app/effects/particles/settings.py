@@ -23,11 +23,11 @@ from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.limits import INTEGRATORS, MAX_EMITTERS, MAX_SUBSTEPS, SHAPES
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
+from noisefx.passes.world import POINT
 from noisefx.schema.fields import Rule, SceneRule, setting
 from noisefx.schema.kinds import Bool, Choice, Float, Int, Table, Tables, Vec
 
 Vec3 = tuple[float, float, float]
-POINT = Vec(3, Float(-1e7, 1e7))
 RGB = Vec(3, Float(0.0, 1e3), label="RGB")
 MAX_COUNT = 2_000_000
 
