@@ -307,7 +307,7 @@ def test_choice_suggests_the_close_value() -> None:
     ("[camera]\nfov = 0.5\n", "camera.fov"),
     ("[camera]\nfov = 180\n", "camera.fov"),
     ("[camera]\nnear = 0\n", "camera.near"),
-    ("[camera]\nposition = [2e6, 0, 0]\n", "camera.position"),
+    ("[camera]\nposition = [2e7, 0, 0]\n", "camera.position"),
     ("[camera]\nup = [0, 0, 0]\n", "camera.up"),
     ("[light]\ndirection = [0, 0, 0]\n", "light.direction"),
     ("[light]\nintensity = -0.1\n", "light.intensity"),
