@@ -4,7 +4,7 @@
 // octave counts and tessellation levels. Formulas and their float64 mirror:
 // app/effects/landscape/lod.py. Defines: LANDSCAPE_ABS (turbulence2 instead of fbm2),
 // LANDSCAPE_OCTAVE_LOD (octave count from distance), LANDSCAPE_UNIFORM (every edge at
-// u_uniform_level).
+// u_uniform_level), LANDSCAPE_RINGS (the rings' patches of several sizes: landscape/rings.glsl).
 #ifndef LANDSCAPE_COMMON_GLSL
 #define LANDSCAPE_COMMON_GLSL
 
@@ -24,6 +24,7 @@ uniform float u_min_octaves;      // count kept at any distance
 uniform float u_inv_log2_lac;     // 1 / log2(lacunarity)
 uniform float u_octave_k;         // focal_px * scale / octave_px (geometry)
 uniform float u_normal_k;         // focal_px * scale / normal_px (shading)
+uniform float u_patch_size;       // metres: the grid's patch, or the rings' finest patch
 
 // camera-relative xz of a grid-local point
 vec2 landscape_rel(in vec2 local) { return local + u_grid_offset; }

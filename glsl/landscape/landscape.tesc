@@ -3,18 +3,27 @@
 // levels the larger of the two opposite outer ones, frustum culling against a box that holds
 // the largest displacement (levels 0 drop the patch).
 // In: 4 corners (x0z0, x1z0, x0z1, x1z1) camera-relative. Out: per-patch grid-local origin.
+// LANDSCAPE_RINGS: patches of several sizes; edges where the size changes take matched even
+// levels (rings.glsl).
 // Spacing: fractional_odd (in landscape.tese): levels vary continuously (vertices slide, no
 // pop) and reach 1 (two triangles for a far patch; fractional_even's minimum is 2 segments).
 #ifdef LANDSCAPE_COUNTERS
 #extension GL_ARB_shader_storage_buffer_object : require
 #endif
 #include "landscape/common.glsl"
+#ifdef LANDSCAPE_RINGS
+#include "landscape/rings.glsl"
+#endif
 
 layout(vertices = 4) out;
 
 in vec2 v_local[];
 in vec3 v_rel[];
 patch out vec2 tc_origin;
+#ifdef LANDSCAPE_RINGS
+in ivec4 v_cell[];
+patch out ivec4 tc_cell;          // corner 0's cell, span, edge flags (rings.glsl)
+#endif
 
 uniform mat4 u_view_projection;   // camera-relative
 uniform float u_focal_px;         // pixels per unit of size / distance
@@ -45,6 +54,27 @@ float edge_level(in vec3 a, in vec3 b)
     return clamp(px / u_target_px, 1.0, u_max_level);
 #endif
 }
+
+#ifdef LANDSCAPE_RINGS
+// edge e's level where the patch size changes: from the coarse edge's end points (both sides
+// see the same ones) at the height bound's middle; k segments per fine edge, 2k coarse
+float rings_level(in ivec4 c, in int e, in float level)
+{
+    int flag = rings_flag(c.w, e);
+    if (flag == 0) return level;
+    ivec2 coarse = rings_coarse_edge(c, e);
+    int line = rings_edge_line(c, e);
+    bool along_x = (e == 1 || e == 3);
+    vec2 a = along_x ? vec2(coarse.x, line) : vec2(line, coarse.x);
+    vec2 b = along_x ? vec2(coarse.x + coarse.y, line) : vec2(line, coarse.x + coarse.y);
+    float y = u_height_mid - u_camera_height;
+    vec2 ra = landscape_rel(a * u_patch_size), rb = landscape_rel(b * u_patch_size);
+    float x = edge_level(vec3(ra.x, y, ra.y), vec3(rb.x, y, rb.y));
+    float k_max = max(2.0, 2.0 * floor(u_max_level / 4.0));
+    float k = clamp(2.0 * ceil(x / 4.0), 2.0, k_max);
+    return flag == LANDSCAPE_EDGE_FINE ? k : 2.0 * k;
+}
+#endif
 
 // true when the patch's displacement box lies outside one frustum plane
 bool outside_frustum()
@@ -79,6 +109,13 @@ void main()
         float e1 = edge_level(v_rel[0], v_rel[1]);
         float e2 = edge_level(v_rel[1], v_rel[3]);
         float e3 = edge_level(v_rel[2], v_rel[3]);
+#ifdef LANDSCAPE_RINGS
+        tc_cell = v_cell[0];
+        e0 = rings_level(v_cell[0], 0, e0);
+        e1 = rings_level(v_cell[0], 1, e1);
+        e2 = rings_level(v_cell[0], 2, e2);
+        e3 = rings_level(v_cell[0], 3, e3);
+#endif
         float s = culled ? 0.0 : 1.0;
         gl_TessLevelOuter[0] = s * e0;
         gl_TessLevelOuter[1] = s * e1;

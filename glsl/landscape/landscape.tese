@@ -1,13 +1,19 @@
 #version 410 core
 // Landscape evaluation shader: a tessellated vertex at grid-local origin + uv * patch size
-// (exact on shared edges), displaced by the fractal height with the distance's octave count.
+// (exact on shared edges; with LANDSCAPE_RINGS also across a size change: rings.glsl), displaced by the fractal height with the distance's octave count.
 // Out: the Surface block: camera-relative position, grid-local xz (per-pixel normals).
 #include "landscape/common.glsl"
 
+#ifdef LANDSCAPE_RINGS
+#include "landscape/rings.glsl"
+// even levels: a size change needs k segments on each fine edge and 2k on the coarse one
+layout(quads, fractional_even_spacing, ccw) in;
+patch in ivec4 tc_cell;
+#else
 layout(quads, fractional_odd_spacing, ccw) in;
+#endif
 
 patch in vec2 tc_origin;
-uniform float u_patch_size;
 uniform mat4 u_view_projection;   // camera-relative
 
 out Surface {
@@ -20,7 +26,11 @@ out Surface {
 
 void main()
 {
+#ifdef LANDSCAPE_RINGS
+    vec2 local = rings_local(tc_cell, gl_TessCoord.xy);
+#else
     vec2 local = tc_origin + gl_TessCoord.xy * u_patch_size;
+#endif
     float h = landscape_height(local, landscape_octaves(u_octave_k,
                                                         landscape_lod_distance(local)));
     vec2 rel = landscape_rel(local);

@@ -22,7 +22,15 @@ import moderngl
 import numpy as np
 
 from noisefx.effects.landscape import lod
-from noisefx.effects.landscape.grid import grid_centre, patch_points
+from noisefx.effects.landscape.grid import (
+    EDGE_COARSE,
+    EDGE_FINE,
+    grid_centre,
+    patch_points,
+    ring_centres,
+    ring_patches_of,
+    ring_points,
+)
 from noisefx.effects.landscape.settings import LandscapeSettings
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise.origin import octave_frequencies, origin_split
@@ -68,21 +76,32 @@ class LandscapePass:
                         ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
                         ("LANDSCAPE_CULLING", s.culling),
                         ("LANDSCAPE_WIREFRAME", s.wireframe),
-                        ("LANDSCAPE_COUNTERS", self.counting)):
+                        ("LANDSCAPE_COUNTERS", self.counting),
+                        ("LANDSCAPE_RINGS", s.layout == "rings")):
             if on:
                 defines[key] = 1
+        if s.layout == "rings":
+            defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
         self.program = build.program(
             vertex="landscape/landscape.vert", tess_control="landscape/landscape.tesc",
             tess_evaluation="landscape/landscape.tese",
             geometry="landscape/wire.geom" if s.wireframe else None,
             fragment="landscape/landscape.frag", defines=defines)
-        corners, indices = patch_points(s.patches, s.patch_size)
-        self.vbo = build.res.buffer("landscape/corners", corners.tobytes())
-        self.ibo = build.res.buffer("landscape/patches", indices.tobytes())
-        self.vao = build.res.vertex_array("landscape/grid", self.program,
-                                          [(self.vbo, "2f", "in_local")],
-                                          index_buffer=self.ibo, index_element_size=4)
-        self.patch_count = s.patches ** 2
+        self._rings_key: bytes | None = None
+        if s.layout == "rings":
+            n = s.ring_patches
+            self.patch_count = n * n + (s.rings - 1) * (n * n - (n // 2) ** 2)
+            self.vbo = build.res.buffer("landscape/rings", reserve=self.patch_count * 64)
+            self.vao = build.res.vertex_array("landscape/rings", self.program,
+                                              [(self.vbo, "4i", "in_cell")])
+        else:
+            corners, indices = patch_points(s.patches, s.patch_size)
+            self.vbo = build.res.buffer("landscape/corners", corners.tobytes())
+            self.ibo = build.res.buffer("landscape/patches", indices.tobytes())
+            self.vao = build.res.vertex_array("landscape/grid", self.program,
+                                              [(self.vbo, "2f", "in_local")],
+                                              index_buffer=self.ibo, index_element_size=4)
+            self.patch_count = s.patches ** 2
         self.chunk = draw_chunk(ctx.info.get("GL_RENDERER", ""), self.max_level,
                                 self.patch_count)
         self.counter_buffer = None
@@ -104,7 +123,8 @@ class LandscapePass:
         s, cam = self.settings, frame.camera
         focal = frame.focal_px
         cam_xz = frame.camera_position[[0, 2]]
-        centre = grid_centre(cam_xz, s.patch_size)
+        centre = (self._rings(cam_xz) if s.layout == "rings"
+                  else grid_centre(cam_xz, s.patch_size))
         cam_y = float(frame.camera_position[1])
         scale = s.noise.scale
         return {
@@ -140,6 +160,19 @@ class LandscapePass:
             "u_snow_line": s.snow_line,
             "u_break_freq": self.break_freq,
         }, centre
+
+    def _rings(self, cam_xz: np.ndarray) -> np.ndarray:
+        """Lay the rings out around the camera (again only when a ring's centre moved) and
+        return their origin, metres (float64: the noise origin, like the grid's centre)."""
+        s = self.settings
+        centres = ring_centres(cam_xz, s.patch_size, s.rings)
+        origin = centres[-1]
+        key = centres.tobytes()
+        if key != self._rings_key:
+            patches = ring_patches_of(centres, s.ring_patches, origin, cam_xz / s.patch_size)
+            self.vbo.write(ring_points(patches).tobytes())
+            self._rings_key = key
+        return origin.astype(np.float64) * s.patch_size
 
     def update(self, settings: LandscapeSettings) -> bool:
         """Keys marked ``live="uniform"`` changed: :meth:`uniforms` reads them every frame."""

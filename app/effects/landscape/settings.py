@@ -17,14 +17,16 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from noisefx.effects.landscape.grid import ring_levels
 from noisefx.noise.params import MAX_OCTAVES
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.schema.fields import Rule, setting
-from noisefx.schema.kinds import Bool, Float, Int, Vec
+from noisefx.schema.kinds import Bool, Choice, Float, Int, Vec
 
 Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 MAX_PATCHES = 1024          # per side: 1M patches, far beyond what llvmpipe draws interactively
+MAX_RINGS = 16              # rings of doubling patch size: 2^15 x the finest patch
 LANDSCAPE_FUNCTIONS = ("fbm2", "turbulence2")
 
 
@@ -33,6 +35,8 @@ class WholePatches(Rule):
     """``extent`` must be a whole, even number of ``patch_size`` patches (at most 1024)."""
 
     def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
+        if obj.layout != "grid":
+            return
         n = obj.extent / obj.patch_size
         if abs(n - round(n)) > 1e-9 * n or round(n) % 2 or not 2 <= round(n) <= MAX_PATCHES:
             yield ("extent", obj.extent,
@@ -40,7 +44,35 @@ class WholePatches(Rule):
                    f"({obj.patch_size:g} m) patches; {n:g} is not")
 
     def doc(self) -> str:
-        return f"`extent` / `patch_size` is a whole even number, 2 to {MAX_PATCHES}"
+        return (f"`layout = \"grid\"`: `extent` / `patch_size` is a whole even number, 2 to "
+                f"{MAX_PATCHES}")
+
+
+@dataclass(frozen=True)
+class RingsFit(Rule):
+    """The rings: a multiple of 4 patches per side (the hole of the next ring lies on its
+    cells), a bounded ring count, and screen-space levels (a uniform level would crack where
+    the patch size doubles)."""
+
+    def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
+        if obj.layout != "rings":
+            return
+        if obj.uniform_level > 0:
+            yield ("uniform_level", obj.uniform_level,
+                   f"0 with {prefix}.layout = \"rings\" (a uniform level is the grid's)")
+        if obj.ring_patches % 4:
+            yield ("ring_patches", obj.ring_patches, "a multiple of 4")
+            return
+        rings = obj.rings
+        if rings > MAX_RINGS:
+            yield ("extent", obj.extent,
+                   f"at most {MAX_RINGS} rings of {prefix}.ring_patches x patch_size; "
+                   f"{obj.extent:g} m needs {rings}")
+
+    def doc(self) -> str:
+        return (f"`layout = \"rings\"`: `ring_patches` a multiple of 4, `uniform_level` = 0 "
+                f"and at most {MAX_RINGS} rings "
+                "cover `extent`")
 
 
 @dataclass(frozen=True)
@@ -66,8 +98,16 @@ class LandscapeSettings:
     noise in the tessellation evaluation shader, with screen-space tessellation LOD, distance
     octave LOD and frustum culling in the tessellation control shader."""
 
-    extent: float = setting(6144.0, Float(1.0, 1e6),
-                            "side of the square patch grid around the camera, metres")
+    extent: float = setting(6144.0, Float(1.0, 1e7),
+                            "side of the square of terrain around the camera, metres (the "
+                            "rings' outermost square is the first that reaches it)")
+    layout: str = setting("grid", Choice(("grid", "rings")),
+                          "grid: one patch size; rings: squares of doubling patch size "
+                          "around the camera (cost grows with the log of `extent`; "
+                          "docs/effects/landscape.md)")
+    ring_patches: int = setting(16, Int(8, 256),
+                                "layout = \"rings\": patches per side of each ring's square "
+                                "(ring l has patches of patch_size x 2^l)")
     patch_size: float = setting(64.0, Float(0.01, 1e5),
                                 "side of one patch, metres (the grid follows the camera in "
                                 "whole patches)")
@@ -118,12 +158,18 @@ class LandscapeSettings:
                                          "distance where the fog is complete, metres",
                                          default_doc="half the extent (the grid's edge)")
 
-    RULES: ClassVar[tuple[Rule, ...]] = (WholePatches(), OctavesHere())
+    RULES: ClassVar[tuple[Rule, ...]] = (WholePatches(), RingsFit(), OctavesHere())
 
     @property
     def patches(self) -> int:
         """Patches per side of the grid."""
         return round(self.extent / self.patch_size)
+
+    @property
+    def rings(self) -> int:
+        """Rings of ``layout = "rings"``: ring l has ``ring_patches`` patches of
+        ``patch_size * 2^l`` per side; the last is the first whose side reaches ``extent``."""
+        return ring_levels(self.extent, self.ring_patches, self.patch_size)
 
     @property
     def fog_end(self) -> float:
