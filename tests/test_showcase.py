@@ -49,3 +49,21 @@ def test_frame_n_alone_equals_frame_n_after_the_frames_before(ctx: Any) -> None:
         host.frame(8)
         alone = host.read_rgb()
     assert np.array_equal(sequential, alone)
+
+
+FAR_FRAME = 235     # 7.8 s: by the house, the smoke up, the horizon 32 km behind it
+
+
+def test_showcase_far_golden(ctx: Any, gl: Any, update_goldens: bool) -> None:
+    """The flight's last view: the house burning on the ridge, its smoke, the rings' terrain
+    to the fogged horizon (235 simulation steps replayed)."""
+    check_golden("showcase_far", render_golden_frame(ctx, "showcase_far", frame=FAR_FRAME),
+                 gl.renderer, update_goldens)
+
+
+def test_showcase_far_sees_32_km_on_the_rings() -> None:
+    """Its terrain square reaches past the fog's end in every direction, on rings."""
+    land = load_scene("showcase_far").passes["landscape"]
+    assert land.layout == "rings"
+    assert land.fog_end >= 30000.0
+    assert land.ring_patches * land.patch_size * 2 ** (land.rings - 1) / 2 >= land.fog_end

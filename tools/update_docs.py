@@ -320,7 +320,7 @@ def report_goals(name: str, page: Path) -> str:
     """The goal rows of a saved report: what each goal asks, what was measured, met or not."""
     lines = ["| goal | measured | met |", "|---|---|---|"]
     for row in report_rows(name):
-        if row["kind"] == "goal":
+        if row["kind"] == "goal" or row["kind"].endswith("-goal"):
             lines.append(f"| {cell(row['case'])} | {cell(row['goal'])} | {cell(row['met'])} |")
     return "\n".join([*lines, "", report_origin(name, page)])
 
@@ -331,6 +331,10 @@ VIEWS = {
         Column("primitives", "primitives"), Column("p95 px", "p95_px"),
         Column("max px", "max_px"), Column("cheapest uniform as good", "vs_uniform"),
         Column("primitives ×", "prim_ratio"), Column("time ×", "time_ratio"))),
+    "landscape-far": ReportView("landscape", ("far-reference", "far"), (
+        Column("case", "case"), Column("ms", "seconds", 1e3), Column("frame ms", "frame_ms"),
+        Column("patches", "patches"), Column("primitives", "primitives"),
+        Column("p95 px", "p95_px"), Column("max px", "max_px"))),
     "fire-steps": ReportView("fire", ("reference", "steps"), (
         Column("case", "case"), Column("ms", "ms"), Column("RMSE % of peak", "rmse_pct"),
         Column("PSNR dB", "psnr_db"), Column("mean / reference", "mean_vs_ref"),

@@ -19,6 +19,7 @@ import math
 import statistics
 from typing import Any
 
+from noisefx.effects.landscape import far
 from noisefx.effects.landscape.error import ViewInfo, geometric_error, image_rmse
 from noisefx.passes.spec import pass_seed
 from noisefx.passes.study import Case, Row, Session, Sweep
@@ -34,7 +35,7 @@ TARGETS_QUICK = (4.0, 10.0, 20.0)
 OCTAVE_PX_FULL = (1.0, 2.0, 4.0, 12.0, 24.0)
 OCTAVE_PX_QUICK = (2.0, 12.0)
 COLUMNS = ("primitives", "max_px", "p95_px", "rmse", "coverage_px", "frame_ms",
-           "patches_culled", "vs_uniform", "prim_ratio", "time_ratio", "goal", "met")
+           "patches", "patches_culled", "vs_uniform", "prim_ratio", "time_ratio", "goal", "met")
 
 
 def _cases(quick: bool) -> list[Case]:
@@ -48,7 +49,7 @@ def _cases(quick: bool) -> list[Case]:
               for p in octave_px]
     cases.append(Case("lod no octave lod", {"kind": "octaves", "octave_lod": False}))
     cases.append(Case("GOAL", {"kind": "goal"}))
-    return cases
+    return cases + far.cases(quick)
 
 
 def _base(session: Session):
@@ -58,6 +59,8 @@ def _base(session: Session):
 def _sets_for(case: Case, base) -> list[str]:
     s = case.settings
     kind = s["kind"]
+    if kind.startswith("far"):
+        return far.sets_for(case, base.passes["landscape"].patch_size)
     if kind == "reference":
         ls = base.passes["landscape"]
         return [f"landscape.patch_size={ls.patch_size / 4}", "landscape.target_px=0.5",
@@ -108,13 +111,23 @@ def _reference(session: Session) -> dict[str, Any]:
                           lambda: _render(session, _case_config(session, case), 1))
 
 
+def _far_reference(session: Session, distance: float) -> dict[str, Any]:
+    case = Case("far reference", {"kind": "far-reference", "distance": distance})
+    return session.cached(f"far-reference {distance:g}",
+                          lambda: _render(session, _case_config(session, case), 1))
+
+
 def _run(session: Session, case: Case) -> Row | list[Row]:
     kind = case.settings["kind"]
     if kind == "goal":
         return _goal(session)
-    ref = _reference(session)
+    if kind == "far-goal":
+        return far.goal(session.state.get("rows", []))
+    far_view = kind.startswith("far")
+    ref = (_far_reference(session, case.settings["distance"]) if far_view
+           else _reference(session))
     cfg = _case_config(session, case)
-    if kind == "reference":
+    if kind in ("reference", "far-reference"):
         got = ref
     else:
         heavy = kind == "uniform" and case.settings["uniform_level"] >= 16
@@ -125,6 +138,7 @@ def _run(session: Session, case: Case) -> Row | list[Row]:
         "primitives": got["primitives"], "max_px": geo["max_px"],
         "p95_px": geo["p95_px"], "rmse": image_rmse(got["rgb"], ref["rgb"]),
         "coverage_px": geo["coverage_px"], "frame_ms": got["frame_ms"],
+        "patches": got["counters"].get("patches", math.nan),
         "patches_culled": got["counters"].get("patches_culled", math.nan)}
     row = Row(case.label, dict(case.settings), got["ms"] / 1000.0, geo["p95_px"], extra)
     if kind in ("lod", "octaves"):
@@ -183,7 +197,7 @@ SWEEP = Sweep(
     columns=COLUMNS,
     group_by="kind",
     takes_sets=True,
-    highlight=lambda row: row.settings.get("kind") == "goal",
+    highlight=lambda row: row.settings.get("kind") in ("goal", "far-goal"),
     notes=("View: frame 180 of the `landscape` flight (t = 6 s) at the scene's size (640x360 "
            "unless `--set render.size=...`). `uniform N`: every edge at level N with all "
            "octaves everywhere; `lod T px`: screen-space tessellation with target T px and "
@@ -198,6 +212,11 @@ SWEEP = Sweep(
            "its maximum; `rmse`: 8-bit RGB RMSE against the reference image. `vs_uniform`: "
            "the fastest uniform row whose p95 error is at most this row's; `prim_ratio` and "
            "`time_ratio`: its primitives and time / this row's. GOAL: every `lod` row with "
-           "p95 <= 2 px against its uniform row (shown: the smallest time ratio)."),
+           "p95 <= 2 px against its uniform row (shown: the smallest time ratio). `far D`: "
+           "a static view 500 m up towards a point D away on the grid of one patch size and "
+           "on the rings (`layout = \"rings\"`) at the scene's target, fog at D; its "
+           "reference is the rings with patches 4x smaller at target 0.5 px "
+           "(noisefx.effects.landscape.far). FAR GOAL: at 30 km the rings cost <= 1/4 of the "
+           "grid's ms at no worse p95 error."),
 )
 SWEEPS = (SWEEP,)
