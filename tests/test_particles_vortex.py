@@ -187,8 +187,8 @@ def divergence_fd(points: np.ndarray, h: float, **kw) -> np.ndarray:
 
 def test_settings_keys_defaults_and_documentation() -> None:
     names = [f.name for f in spec_fields(vx.VortexSettings)]
-    assert names == ["enabled", "scale", "amplitude", "speed", "octaves", "ramp_distance",
-                     "grid"]
+    assert names == ["enabled", "scale", "amplitude", "speed", "octaves", "hash",
+                     "ramp_distance", "grid"]
     for f in spec_fields(vx.VortexSettings):    # each doc reaches the reference, whole
         doc = f.metadata["spec"].doc
         assert doc and doc in reference_row("[particles.vortex]", f.name), f.name
@@ -197,7 +197,8 @@ def test_settings_keys_defaults_and_documentation() -> None:
                            "particles.vortex")
     assert (got.scale, got.octaves, got.amplitude) == (2.0, 3, S.amplitude)
     for bad in ({"octaves": 5}, {"octaves": 0}, {"scale": 0.0}, {"ramp_distance": 0.0},
-                {"amplitude": -1.0}, {"enabled": 1}, {"swirl": 1.0}):
+                {"amplitude": -1.0}, {"enabled": 1}, {"swirl": 1.0}, {"hash": 1},
+                {"hash": 4}):
         with pytest.raises(SceneError):
             validate_section(vx.VortexSettings, bad, ctx, "particles.vortex")
 
@@ -490,3 +491,22 @@ def reference_row(title: str, key: str) -> str:
     """The generated scene reference's row for ``key`` under the heading ``title``."""
     text = reference_markdown().split(f"### `{title}`", 1)[1].split("\n### ", 1)[0]
     return next(line for line in text.splitlines() if line.startswith(f"| `{key}` |"))
+
+
+def test_hash_2_matches_its_twin_and_repeats_every_289_cells(ctx, probe) -> None:
+    """``hash = 2`` (mod 289): the GPU matches the twin, the field differs from pcg's, and an
+    origin moved by 289 lattice cells of octave 0 (on each axis, x 2^k for octave k: whole
+    periods) gives the same field on the GPU; float64 twin within 1e-9 m/s."""
+    rng = np.random.default_rng(SEED)
+    pts = f32(rng.uniform(-3.0, 3.0, (5000, 3)))
+    s2 = dataclasses.replace(S, hash=2, octaves=2)
+    gpu = probe(pts, settings=s2, t=3.0)
+    ref = twin(pts, sent_time(3.0, s2), settings=s2)
+    assert np.abs(gpu - ref).max() <= TOL_FAR
+    pcg = twin(pts, sent_time(3.0, s2), settings=dataclasses.replace(s2, hash=3))
+    assert np.abs(pcg - ref).max() > S.amplitude
+    period = 289.0 * s2.scale * np.array([3.0, -5.0, 7.0])      # 2.2e2..5.1e2 m: whole cells
+    far = twin(pts, sent_time(3.0, s2), settings=s2, origin=period)
+    assert np.abs(far - ref).max() <= 1e-9
+    gpu_far = probe(pts, settings=s2, t=3.0, origin=period)
+    assert np.abs(gpu_far - gpu).max() <= TOL_FAR

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from noisefx.scene.loader import DEFAULT_SCENE, load_scene
-from noisefx.scene.overrides import with_overrides
+from noisefx.scene.overrides import apply_sets, with_overrides
 from noisefx.scene.services import scene_services
 from tests.frames import hosted
 from tests.golden import check_golden
@@ -67,3 +67,62 @@ def test_showcase_far_sees_32_km_on_the_rings() -> None:
     assert land.layout == "rings"
     assert land.fog_end >= 30000.0
     assert land.ring_patches * land.patch_size * 2 ** (land.rings - 1) / 2 >= land.fog_end
+
+
+# A common period of every noise the showcase uses, with hash back-end 2 (mod 289): the
+# landscape's 2D simplex (scale 1600 m), the fire's 4D simplex turbulence (0.35 m) and the
+# vortex's cube-lattice flow noise (0.5 m). Along (1, 0, -1) a shift of 289 k lattice units is
+# a period of a simplex lattice (the skew cancels) and of a cube lattice; 289 x lcm(1600, 0.35,
+# 0.5) m = 289 x 11 200 m, times 3: 9 710 400 m on x and z (1.37e7 m away), also a whole number
+# of the landscape's 32 m patches (303 450), every octave's too (lacunarity 2).
+PERIOD_SHIFT = np.array([9_710_400.0, 0.0, -9_710_400.0])
+HASH2 = ("landscape.noise.hash=2", "fire.noise.hash=2", "particles.vortex.hash=2")
+
+
+def _shifted(config: Any, shift: np.ndarray) -> Any:
+    import dataclasses
+
+    def moved(p: Any) -> tuple[float, ...]:
+        return tuple(float(v) for v in np.asarray(p, dtype=np.float64) + shift)
+
+    cam = config.camera
+    path = tuple(dataclasses.replace(k, position=moved(k.position), target=moved(k.target))
+                 for k in cam.path)
+    camera = dataclasses.replace(cam, position=moved(cam.position), target=moved(cam.target),
+                                 path=path)
+    fire = config.fire
+    units = tuple(dataclasses.replace(u, position=moved(u.position)) for u in fire.units)
+    parts = config.particles
+    emitters = tuple(dataclasses.replace(e, center=moved(e.center)) for e in parts.emitters)
+    return (dataclasses.replace(config, camera=camera)
+            .with_pass("fire", dataclasses.replace(fire, units=units))
+            .with_pass("particles", dataclasses.replace(parts, emitters=emitters,
+                                                        origin=moved(parts.origin))))
+
+
+def test_the_showcase_shifted_by_a_common_period_renders_the_same(ctx: Any) -> None:
+    """Hash 2 everywhere, the whole scene moved by PERIOD_SHIFT (1.37e7 m): frame 45 after
+    45 simulation steps equals the unshifted frame within the golden tolerance, and the fire
+    and the emitters stand on the ground at the same heights (the float64 twin sees the
+    same terrain). Measured: RMS 0.003 levels, a few pixels 1 level off, none > 2; ground
+    heights 1.2e-10 m apart. The control: with the default pcg hash (no period) the same shift
+    gives RMS 24.3 (another terrain, fire and vortex). Before the ground's twin kept its octave
+    coordinates in float64 the shifted fire stood 2 cm lower (float32 rounding 1e7 m out)."""
+    from tests.golden import compare
+    from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
+
+    base = apply_sets(load_scene("showcase"),
+                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *HASH2])
+    far = _shifted(base, PERIOD_SHIFT)
+    assert far.camera.position[0] > 9.7e6
+    images, heights = [], []
+    for config in (base, far):
+        with hosted(ctx, config) as host:
+            passes = {spec.name: p for spec, p, _ in host.passes}
+            heights.append([passes["fire"].units[0].position[1],
+                            *(e.center[1] for e in passes["particles"].settings.emitters)])
+            host.frame(GOLDEN_FRAME)
+            images.append(host.read_rgb())
+    assert np.allclose(heights[0], heights[1], rtol=0.0, atol=1e-6), heights
+    result = compare(images[1], images[0])
+    assert result.ok, result.summary()

@@ -73,6 +73,13 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
     return total
 
 
+def exact_octave_point(p: np.ndarray, frequency: float) -> np.ndarray:
+    """``p * f_i`` in float64: an octave coordinate as a far-origin path gives it (the GPU adds
+    a small float32 remainder to an exact lattice cell, so no large float32 is ever formed),
+    for :func:`octave_sum`'s ``octave_point``."""
+    return p * frequency
+
+
 def noise_octaves2(points: np.ndarray, count: float, absolute: bool = False,
                    gradient: bool = False, *, seed: int = 0, hash: int = DEFAULT_HASH,
                    weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
@@ -88,10 +95,12 @@ def _family(noise: Callable[..., np.ndarray], absolute: bool, name: str, doc: st
             gradient: bool = False) -> Callable[..., np.ndarray]:
     def twin(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
              weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
-             octaves: float | None = None) -> np.ndarray:
+             octaves: float | None = None,
+             octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None
+             ) -> np.ndarray:
         return octave_sum(points, noise, seed=seed, hash=hash, weights=weights,
                           lacunarity=lacunarity, octaves=octaves, absolute=absolute,
-                          gradient=gradient)
+                          gradient=gradient, octave_point=octave_point)
     twin.__name__ = twin.__qualname__ = name
     twin.__doc__ = doc
     return twin

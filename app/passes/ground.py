@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from noisefx.noise.params import NoiseParams, twin_kwargs
+from noisefx.noise.ref_fractal import exact_octave_point
 from noisefx.noise.registry import get
 from noisefx.schema.fields import SceneRule
 
@@ -38,10 +39,15 @@ class Ground:
     height_scale: float
 
     def height(self, xz: Any) -> np.ndarray:
-        """Heights (metres) at world ``xz`` ((n, 2) or (2,)), by the float64 twin."""
+        """Heights (metres) at world ``xz`` ((n, 2) or (2,)), by the float64 twin with every
+        octave coordinate in float64 (:func:`~noisefx.noise.ref_fractal.exact_octave_point`):
+        the landscape's shaders reach the same through the far-origin split, so the ground
+        is as exact 1e7 m out as at the origin (float32 octave coordinates there would be off
+        by up to a lattice step's thousandth x 2^octave)."""
         pts = np.atleast_2d(np.asarray(xz, dtype=np.float64))
         fn = get(self.function)
-        return self.height_scale * fn.twin(pts / self.scale, **twin_kwargs(fn, self.params))
+        return self.height_scale * fn.twin(pts / self.scale, **twin_kwargs(fn, self.params),
+                                           octave_point=exact_octave_point)
 
     def normal(self, xz: Any, eps: float = 1e-3) -> np.ndarray:
         """Unit normals at world ``xz`` (central differences over ``eps`` metres)."""

@@ -44,7 +44,8 @@ the noise library's far-origin split of ``origin * f_k`` (:func:`noise_split`:
 ``noise_cell_offset``) and a fraction, bound by :class:`noisefx.noise.bindings.NoiseBindings`
 as ``u_noise_octave_cell`` / ``u_noise_octave_frac`` (``glsl/lib/noise/octaves.glsl``) with
 the octave count, lacunarity and weights (its NoiseOctaves block), the flow clock
-(``u_noise_time``) and the seed (``u_noise_seed``; hash back-end 3, pcg): the field is fixed
+(``u_noise_time``) and the seed (``u_noise_seed``; hash back-end ``hash``, pcg by default):
+the field is fixed
 in the world and no float32 value is large (:func:`bind_vortex`).
 """
 
@@ -68,7 +69,8 @@ from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Bool, Float, Int, Vec
 
 MAX_OCTAVES = 4                  # VORTEX_MAX_OCTAVES of glsl/particles/vortex.glsl
-VORTEX_HASH = 3                  # pcg: the effects' hash back-end
+VORTEX_HASH = 3                  # pcg: the effects' hash back-end (the default)
+VORTEX_HASHES = (2, 3)           # 2: the mod-289 polynomial, periodic (far-origin proofs)
 LACUNARITY = 2.0                 # octave k: frequency 2^k / scale ...
 OCTAVE_WEIGHTS = tuple(0.5 ** k for k in range(MAX_OCTAVES))   # ... amplitude 2^-k
 # 1 / RMS |curl N| of the unit-lattice flow-noise potential (three shifted flow3 fields):
@@ -101,6 +103,10 @@ class VortexSettings:
                            "(0 freezes them)")
     octaves: int = setting(2, Int(1, MAX_OCTAVES),
                            "octaves of the potential, each halving scale and amplitude")
+    hash: int = setting(VORTEX_HASH, Int(min(VORTEX_HASHES), max(VORTEX_HASHES)),
+                        "hash back-end of the potentials: 3 pcg, or 2 (the mod-289 "
+                        "permutation polynomial: periodic every 289 lattice cells, so a "
+                        "scene shifted by a common period renders the same)")
     ramp_distance: float = setting(0.25, Float(0.0, 1e5, lo_open=True),
                                    "Bridson's d0, metres: closer to a solid the potential is "
                                    "ramped so the flow goes around it (speeds there grow like "
@@ -137,13 +143,13 @@ def _no_lattice_twin(points: Any, **params: Any) -> np.ndarray:
 
 
 # The vortex as the noise library sees it: an octave sum over flow3_grad's cube lattice with
-# hash back-end 3, three components, weights 2^-k and lacunarity 2 (its NoiseOctaves block),
+# hash back-end 3 or 2, three components, weights 2^-k and lacunarity 2 (its NoiseOctaves block),
 # the flow clock as its time. It is what origin_split() and NoiseBindings.bind() are given;
 # it is not in the registry (no sampler evaluates it).
 NOISE = NoiseFunction("particles_vortex", 3, 3, "particles/vortex.glsl",
                       "r = vortex_velocity(p, 0.0);", _no_lattice_twin,
                       frozenset({"octaves", "lacunarity", "weights", "time"}),
-                      hashes=(VORTEX_HASH,), lattice="cube",
+                      hashes=VORTEX_HASHES, lattice="cube",
                       doc="the particles' curl-noise vortex (particles/vortex.glsl)")
 
 
@@ -163,10 +169,10 @@ def frequency(settings: VortexSettings) -> float:
 
 
 def noise_params(settings: VortexSettings, t: float, seed: int) -> NoiseParams:
-    """The noise parameters of the step starting at ``t`` seconds: seed (mod 2^32), hash 3,
+    """The noise parameters of the step starting at ``t`` seconds: seed (mod 2^32), the hash,
     the flow clock ``speed t`` wrapped mod 256 s in float64 (then float32: ``u_noise_time``),
     the octave count, lacunarity 2 and the weights 2^-k (the NoiseOctaves block)."""
-    return noise_params_of(NOISE, {"seed": int(seed) & 0xFFFFFFFF, "hash": VORTEX_HASH,
+    return noise_params_of(NOISE, {"seed": int(seed) & 0xFFFFFFFF, "hash": settings.hash,
                                    "time": settings.speed * float(t),
                                    "octaves": settings.octaves, "lacunarity": LACUNARITY,
                                    "weights": OCTAVE_WEIGHTS}, far=True)
@@ -178,7 +184,7 @@ def noise_split(settings: VortexSettings, origin: Any = (0.0, 0.0, 0.0)) -> Orig
     cell of ``origin * f_k`` (int32, the hash offset) and the small remainder, float64
     (:data:`MAX_OCTAVES` rows)."""
     o = np.asarray(origin, dtype=np.float64).reshape(3) * frequency(settings)
-    return origin_split(NOISE, o, VORTEX_HASH, LACUNARITY, MAX_OCTAVES)
+    return origin_split(NOISE, o, settings.hash, LACUNARITY, MAX_OCTAVES)
 
 
 def vortex_uniforms(settings: VortexSettings) -> dict[str, Any]:
@@ -224,7 +230,7 @@ def potential(points: np.ndarray, t: float | np.ndarray, settings: VortexSetting
         a = gain * OCTAVE_WEIGHTS[k]
         x = p * f + split.fracs[k]
         for c in range(3):
-            n = flow3_grad(x, seed=seed, hash=VORTEX_HASH, time=clock,
+            n = flow3_grad(x, seed=seed, hash=s.hash, time=clock,
                            shift=np.asarray(SHIFTS[3 * k + c]) + split.cells[k])
             psi[:, c] += (a / f) * n[:, 0]
             jac[:, c, :] += a * n[:, 1:]
