@@ -2,7 +2,8 @@
 and every registered effect's (the module its spec names in ``PassSpec.studies``).
 
 A studies module holds ``SWEEPS`` (a tuple of :class:`~noisefx.passes.study.Sweep`) and/or
-``BENCHES`` (a tuple of :class:`~noisefx.passes.study.Bench`). ``noisefx report`` and
+``BENCHES`` (a tuple of :class:`~noisefx.passes.study.Bench`) and/or ``TUNING`` (the effect's
+knobs for the frame-budget tuner, :class:`~noisefx.passes.tuning.Tuning`). ``noisefx report`` and
 ``noisefx bench`` list exactly these, so a new effect's sweep or benchmark appears with no
 command-line edit. :func:`register` adds a sweep by hand (tests use throw-away ones).
 """
@@ -14,6 +15,7 @@ from collections.abc import Iterator
 from types import ModuleType
 
 from noisefx.passes.study import Bench, Sweep
+from noisefx.passes.tuning import Tuning
 from noisefx.scene.registry import active_specs
 
 OWN_MODULES = ("noisefx.analysis.sweeps_noise", "noisefx.analysis.benches")
@@ -47,6 +49,13 @@ def benches() -> dict[str, Bench]:
     """Every benchmark by name (sorted): the studies modules' ``BENCHES``."""
     return _unique([b for m in study_modules() for b in getattr(m, "BENCHES", ())],
                    "benchmark")
+
+
+def tunings() -> dict[str, Tuning]:
+    """Every effect's knobs for ``noisefx tune`` by effect name: the studies modules'
+    ``TUNING``."""
+    found = [t for m in study_modules() if (t := getattr(m, "TUNING", None)) is not None]
+    return {t.effect: t for t in found}
 
 
 def register(sweep: Sweep) -> Sweep:
