@@ -4,18 +4,26 @@ from __future__ import annotations
 
 import argparse
 import sys
+from functools import partial
 from pathlib import Path
+from typing import Any
 
+from noisefx.analysis.studies import tunings
+from noisefx.analysis.tune.governor import Governor
+from noisefx.analysis.tune.tables import cache_key, cached_tables, measure_tables
 from noisefx.cli.common import (
     UsageError,
     add_scene_options,
     check_output_file,
     load,
     non_negative,
+    number,
     positive,
 )
+from noisefx.cli.tune import DEFAULT_FRAME, DEFAULT_REPEATS, default_cache
 from noisefx.demo import DemoOptions, run_demo
 from noisefx.demo.script import load_script
+from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import DEFAULT_SCENE
 
 
@@ -50,6 +58,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                       "or SCENE.toml here for a bundled scene)")
     demo.add_argument("--no-reload", action="store_true",
                       help="do not watch the scene file, its shaders and assets for changes")
+    demo.add_argument("--budget-ms", type=number, metavar="B",
+                      help="keep the frame time near B ms: the knobs `noisefx tune` chooses "
+                      "(its cached tables, measured first if missing) are applied at start and "
+                      "re-tuned when the frame time stays over B, or under 3/4 of it, for a "
+                      "second (docs/tune.md); the panel gets a slider for B")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,9 +72,32 @@ def run(args: argparse.Namespace) -> int:
     if args.save is not None:
         check_output_file(args.save, "--save", ".toml")
     script = load_script(args.script, config.render.fps) if args.script else None
+    make_governor = None
+    if args.budget_ms is not None:
+        if not args.budget_ms > 0:
+            raise UsageError(f"--budget-ms must be > 0, got {args.budget_ms:g}")
+        make_governor = partial(budget_governor, args, config)
     options = DemoOptions(frames=args.frames, fixed_frame=args.frame,
                           screenshot=args.screenshot, screenshot_dir=args.screenshot_dir,
                           panel=not args.no_panel, script=script, save_path=args.save,
-                          reload=None if args.no_reload else (lambda: load(args)))
+                          reload=None if args.no_reload else (lambda: load(args)),
+                          make_governor=make_governor)
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0
+
+
+def budget_governor(args: argparse.Namespace, config: SceneConfig, ctx: Any,
+                    renderer: str) -> Governor:
+    """A governor for ``--budget-ms`` from the tables of ``config`` on ``ctx`` (the window's):
+    cached, else measured now with progress (the same cache as ``noisefx tune``)."""
+    known = tunings()
+    key = cache_key(config, renderer, DEFAULT_FRAME, DEFAULT_REPEATS, known)
+    tables, _ = cached_tables(default_cache(), key, lambda: measure_tables(
+        ctx, renderer, Path(args.scene).stem, config, known, DEFAULT_FRAME, DEFAULT_REPEATS,
+        lambda text: print(text, file=sys.stderr)))
+    governor = Governor(tables, args.budget_ms)
+    if governor.choice is None:
+        print(f"noisefx demo: the budget {args.budget_ms:g} ms is below the cheapest choice "
+              "on this renderer; starting from the cheapest", file=sys.stderr)
+        governor.choice = governor.cheapest()
+    return governor

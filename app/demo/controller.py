@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 from noisefx import paths
 from noisefx.atomic import write_atomic, write_png_atomic
@@ -40,6 +41,20 @@ class ScriptEventError(ScriptError):
     """A script event that cannot run (a bad ``set``): one line; the demo exits 2."""
 
 
+class FrameGovernor(Protocol):
+    """What re-tunes the scene's knobs to a frame budget while the demo runs (``noisefx demo
+    --budget-ms``: :class:`noisefx.analysis.tune.governor.Governor`, handed in by the CLI)."""
+
+    budget_ms: float
+    last_reason: str
+
+    def initial_sets(self) -> Sequence[str]:
+        """The knobs for the budget as given, applied before the first frame."""
+
+    def observe(self, frame_ms: float, now: float) -> Sequence[str] | None:
+        """One shown frame's wall time; ``--set`` lines when the knobs should change."""
+
+
 @dataclass
 class Demo:
     """The scene shown and everything that changes it."""
@@ -59,6 +74,7 @@ class Demo:
     quit: bool = False
     shots: int = 0
     _original: str | None = None           # the scene file's text, for saving with comments
+    governor: FrameGovernor | None = None  # --budget-ms: re-tunes the knobs live
 
     def __post_init__(self) -> None:
         self._prepare_host()
@@ -170,6 +186,16 @@ class Demo:
                 self.reloader.start(self.host)
         self.error, self.message = "", applied.summary()
         return applied
+
+    def govern(self, frame_ms: float, now: float) -> None:
+        """Give the governor (if any) this frame's wall time; apply the knobs it asks for."""
+        if self.governor is None:
+            return
+        sets = self.governor.observe(frame_ms, now)
+        if sets:
+            self.set_keys(tuple(sets))
+            self.message = f"{self.governor.last_reason}: {' '.join(sets)}"
+            self.say(f"demo: {self.message}")
 
     def set_keys(self, sets: tuple[str, ...]) -> None:
         """``section.key=value`` changes, validated like ``--set`` (SceneError when bad)."""

@@ -1,5 +1,6 @@
 """The panel's time and camera controls: play/pause, single step, a speed factor, a timeline to
-scrub or a frame to type; the camera mode (path, orbit, fly), "use this view" and "save scene".
+scrub or a frame to type; the camera mode (path, orbit, fly), "use this view" and "save scene";
+with ``--budget-ms``, the frame budget the knobs are re-tuned to.
 
 They draw inside the panel's window and return what the user asked for as thunks, which the
 viewer runs after the ImGui frame (a seek may replay simulations, a save writes a file: never
@@ -69,6 +70,14 @@ def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
     if imgui.button("save scene"):
         out.append(demo.save)
     imgui.set_item_tooltip(f"write the scene as TOML (Ctrl+S): {demo.default_save_path()}")
+    governor = demo.governor
+    if governor is not None:
+        changed, budget = imgui.slider_float("frame budget", governor.budget_ms, 5.0, 2000.0,
+                                             "%.0f ms", imgui.SliderFlags_.logarithmic)
+        if changed:
+            out.append(lambda b=budget: setattr(governor, "budget_ms", max(1.0, b)))
+        imgui.set_item_tooltip("--budget-ms: the knobs are re-tuned when the frame time stays "
+                               "over the budget, or under 3/4 of it, for a second")
     if demo.message:
         imgui.text_disabled(demo.message)
     return out

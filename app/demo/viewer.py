@@ -22,9 +22,10 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from noisefx.atomic import write_png_atomic
-from noisefx.demo.controller import AFTER_DRAW, Demo
+from noisefx.demo.controller import AFTER_DRAW, Demo, FrameGovernor
 from noisefx.demo.overlay import PanelOverlay, open_overlay
 from noisefx.demo.panel import FrameInfo
 from noisefx.demo.panel_time import draw_time_controls
@@ -34,6 +35,7 @@ from noisefx.gl.window import Window
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import bundled_scenes, load_scene
+from noisefx.scene.overrides import apply_sets
 from noisefx.scene.reload import Reloader
 from noisefx.scene.stats import FrameStats
 
@@ -50,6 +52,9 @@ class DemoOptions:
     script: Sequence[Event] | None = None  # --script: timed events, one frame per drawn frame
     reload: Callable[[], SceneConfig] | None = None   # hot reload: the scene file read again
     save_path: Path | None = None      # where Ctrl+S writes (default: the scene's own file)
+    # --budget-ms: makes the governor on the window's context (ctx, renderer), which measures
+    # its tables there when they are not cached; its knobs are applied before the first frame
+    make_governor: Callable[[Any, str], FrameGovernor] | None = None
 
 
 @dataclass
@@ -63,6 +68,10 @@ def run_demo(config: SceneConfig, options: DemoOptions,
     """Open the window and run until closed (or the script ends); returns the frames drawn."""
     window = Window(config.render.size, "noisefx", visible=options.visible)
     glfw = window.glfw
+    governor = None
+    if options.make_governor is not None:
+        governor = options.make_governor(window.ctx, window.ctx.info.get("GL_RENDERER", ""))
+        config = apply_sets(config, list(governor.initial_sets()))
     host = SceneHost(window.ctx, config, size=window.framebuffer_size())
     overlay: PanelOverlay | None = None
     if options.panel:
@@ -75,7 +84,7 @@ def run_demo(config: SceneConfig, options: DemoOptions,
         reloader = Reloader(config.source, options.reload)
         reloader.start(host)
     demo = Demo(host, config, say, timeline, reloader, save_path=options.save_path,
-                screenshot_dir=options.screenshot_dir)
+                screenshot_dir=options.screenshot_dir, governor=governor)
     player = ScriptPlayer(options.script) if options.script is not None else None
     if overlay is not None:
         overlay.panel.controls = lambda imgui: draw_time_controls(imgui, demo)
@@ -175,6 +184,8 @@ def run_demo(config: SceneConfig, options: DemoOptions,
             demo.fly(demo.scripted_fly(), dt)
             if drawn > 0:
                 demo.advance(wall_dt)
+            if drawn > 2:                   # the first frames compile and replay
+                demo.govern(wall_dt * 1000.0, now)
             index = timeline.frame
             demo.poll_reload()
             demo.host.collect_stats = now - last_title >= 0.5   # one measured frame per title

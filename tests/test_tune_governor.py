@@ -1,0 +1,90 @@
+"""The demo's live re-tuning (``noisefx demo --budget-ms``): with a fake clock, nothing changes
+while the frame time stays in the band or leaves it for less than a second; over the budget for
+a second it goes cheaper, under the band for a second it goes finer; then the window under
+Xvfb runs with a budget (tables measured, applied at start)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from noisefx.analysis.tune.choose import Option
+from noisefx.analysis.tune.governor import Governor
+from noisefx.analysis.tune.tables import EffectTable, Tables
+from tests.scenes import run_cli, xvfb
+
+
+def _tables() -> Tables:
+    opts = [Option({"steps": n}, ms, err) for n, ms, err in
+            ((4.0, 10.0, 1.0), (8.0, 20.0, 0.5), (16.0, 40.0, 0.2), (32.0, 80.0, 0.0))]
+    return Tables("t", "r", (64, 36), 60, 50.0, 10.0,
+                  {"fire": EffectTable("fire", "steps", {"steps": 16.0}, {"steps": 64.0}, 1.0,
+                                       opts)})
+
+
+def _feed(g: Governor, ms: float, seconds: float, start: float, fps: float = 30.0):
+    out, t = [], start
+    while t < start + seconds:
+        sets = g.observe(ms, t)
+        if sets:
+            out.append((t, sets))
+        t += 1.0 / fps
+    return out, t
+
+
+def test_the_initial_choice_fits_the_budget() -> None:
+    g = Governor(_tables(), 60.0)
+    assert g.initial_sets() == ["fire.steps=16.0"]          # 10 + 40 <= 54
+    assert Governor(_tables(), 35.0).initial_sets() == ["fire.steps=8.0"]   # 10 + 20 <= 31.5
+    assert Governor(_tables(), 30.0).initial_sets() == ["fire.steps=4.0"]
+
+
+def test_in_the_band_or_a_short_excursion_changes_nothing() -> None:
+    g = Governor(_tables(), 60.0)
+    changes, t = _feed(g, 50.0, 5.0, 0.0)                   # inside [45, 60]
+    assert changes == []
+    changes, t = _feed(g, 90.0, 0.8, t)                     # over, but under a second
+    assert changes == []
+    changes, t = _feed(g, 55.0, 3.0, t)
+    assert changes == []
+    for _ in range(3):                                      # single hitches of 2 s each
+        assert g.observe(2000.0, t) is None
+        changes, t = _feed(g, 50.0, 2.0, t + 2.0)
+        assert changes == []
+    assert g.changes == 0
+
+
+def test_over_the_budget_for_a_second_goes_cheaper_and_holds() -> None:
+    g = Governor(_tables(), 60.0)
+    changes, t = _feed(g, 100.0, 1.5, 0.0)           # measured 2x the prediction (50 ms)
+    assert len(changes) == 1
+    when, sets = changes[0]
+    assert 1.0 <= when < 1.2 and sets == ["fire.steps=4.0"]   # budget / 2 = 30: 10 + 10
+    assert "over the budget's band" in g.last_reason
+    later, _ = _feed(g, 100.0, 0.5, t)               # the next decision waits a second
+    assert later == []
+
+
+def test_under_the_band_for_a_second_goes_finer() -> None:
+    g = Governor(_tables(), 60.0)
+    changes, _ = _feed(g, 25.0, 1.5, 0.0)            # half the prediction: room for more
+    assert [s for _, s in changes] == [["fire.steps=32.0"]]
+
+
+def test_an_unreachable_budget_ends_at_the_cheapest_point() -> None:
+    g = Governor(_tables(), 60.0)
+    g.budget_ms = 5.0                                  # the panel's slider
+    changes, _ = _feed(g, 50.0, 1.5, 0.0)
+    assert [s for _, s in changes] == [["fire.steps=4.0"]]
+
+
+def test_the_window_runs_with_a_budget(tmp_path: Path) -> None:
+    with xvfb() as display:
+        run = run_cli("demo", "fire_candle", "--size", "64x36", "--no-panel", "--frames", "20",
+                      "--budget-ms", "500", env={"DISPLAY": display,
+                                                 "XDG_CACHE_HOME": str(tmp_path / "cache")},
+                      cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "tune: fire" in run.stderr                    # the tables were measured first
+    assert list((tmp_path / "cache" / "noisefx" / "tune").glob("*.json"))
+    bad = run_cli("demo", "fire_candle", "--budget-ms", "-3", cwd=tmp_path)
+    assert bad.returncode == 2 and "must be > 0" in bad.stderr
