@@ -161,7 +161,15 @@ BENCH_INTRO = """\
 Saved results of `noisefx bench WHAT --json`, one file per run in `docs/bench/`. Every timing
 is wall clock around `ctx.finish()` (GPU timer queries do not measure execution on llvmpipe),
 median of several runs after a warm-up; a peer is measured in the same run on the same points,
-so compare ratios within one run. Tests never assert on time."""
+so compare ratios within one run. Tests never assert on time.
+
+On a machine with an NVIDIA GPU, `tools/gpu-bench [OUT]` runs `bench noise`, `bench scenes`
+(every bundled scene), `bench particles --count 1000000` and `report all --quick` headless
+through EGL into one folder (JSON per command, the quick report, `summary.md` with the renderer
+and each command's time), installing nothing from the network (a wheel folder made with
+`tools/gpu-bench --wheels DIR` can be carried). Its results join this page as a GPU column once
+they are saved here; no GPU has been lent to this project so far, so every figure below is
+llvmpipe's."""
 
 
 def load_bench(path: Path) -> dict:
