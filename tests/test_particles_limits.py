@@ -86,7 +86,7 @@ def test_every_program_variant_agrees_with_the_limits(ctx, render: str, fluid: b
         sim = p.simulation
         step = sim.program
         for name in ("u_emitter_shape", "u_emitter_center", "u_emitter_normal",
-                     "u_emitter_radius", "u_emitter_first"):
+                     "u_emitter_radius", "u_emitter_life", "u_emitter_first"):
             assert array_length(step, name) == EMITTERS, name
         attributes = {name: step[name] for name in limits.ATTRIBUTES}
         assert [a.location for a in attributes.values()] == [0, 1, 2]

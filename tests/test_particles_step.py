@@ -152,8 +152,10 @@ def compare(gpu: np.ndarray, res: twin_step.StepResult, start: np.ndarray, dt: f
     age_g, age_t = gpu["pos_age"][:, 3], res.state["pos_age"][:, 3]
     assert np.array_equal(np.isnan(age_g), np.isnan(age_t))
     ok = ~np.isnan(age_t)
-    assert np.all(np.abs(age_g[ok] - age_t[ok]) <= 2 * ulp(start["vel_life"][ok, 3]))
-    assert np.array_equal(gpu["vel_life"][:, 3], start["vel_life"][:, 3])
+    assert np.all(np.abs(age_g[ok] - age_t[ok]) <= 2 * ulp(res.state["vel_life"][ok, 3]))
+    assert np.array_equal(gpu["vel_life"][:, 3], res.state["vel_life"][:, 3])
+    kept = np.isfinite(start["vel_life"][:, 3])           # a NaN/Inf lifetime is reset
+    assert np.array_equal(gpu["vel_life"][kept, 3], start["vel_life"][kept, 3])
     x = gpu["pos_age"][:, :3].astype(np.float64)
     assert np.isfinite(x).all()
     lived = np.where(res.substep_counts > 0, np.minimum(dt, res.state["pos_age"][:, 3]), 0.0)
@@ -686,3 +688,38 @@ def test_a_respawned_particle_keeps_its_spawn_the_next_step(mixed) -> None:
     moved = np.linalg.norm(twice["pos_age"][:10, :3] - once["pos_age"][:10, :3], axis=1)
     speed = np.linalg.norm(twice["vel_life"][:10, :3], axis=1)
     assert np.allclose(moved, speed * DT, rtol=1e-4, atol=1e-6)
+
+
+def test_a_nan_or_infinite_lifetime_is_respawned_and_counted(mixed) -> None:
+    """A lifetime that is NaN, +inf or -inf (a corrupted buffer) would never let its particle
+    die (``age >= life`` is false or never true): it respawns like a NaN position does -
+    counted in ``nan_respawns``, generation + 1, age 0 at its emitter's fresh spawn - and
+    gets its emitter's lifetime back (share / rate, as the initial pool has it). GPU and twin
+    agree, and the next step moves it as an ordinary particle."""
+    sa = mixed()
+    pool, kind = mixed_state(sa)
+    pool["pos_age"][kind == 5] = (0.1, 0.1, 0.1, 0.25)     # no other NaN/Inf: only lives
+    pool["vel_life"][kind == 5, :3] = 0.0
+    life = sa.state()["vel_life"][:, 3].copy()      # the emitters' lifetimes
+    hit = np.array([5, 400, 1777, 2900, 4095])
+    values = (np.nan, np.inf, -np.inf, np.nan, np.inf)
+    alive = np.setdiff1d(np.arange(len(pool)), hit)
+    pool["pos_age"][hit, 3] = 0.5                   # alive, mid-life
+    pool["vel_life"][hit, 3] = values
+    sa.write(pool)
+    sa.counters()
+    sa.step(DT, index=4)
+    gpu, counters = sa.state(), sa.counters()
+    res = sa.twin_step(pool, 4, DT)
+    assert counters["nan_respawns"] == res.nan_respawns == len(hit)
+    assert np.array_equal(gpu["vel_life"][:, 3], res.state["vel_life"][:, 3])
+    assert np.array_equal(gpu["vel_life"][hit, 3], life[hit])
+    assert np.array_equal(gpu["vel_life"][alive, 3], pool["vel_life"][alive, 3])
+    assert np.all(gpu["gen"][hit] == pool["gen"][hit] + 1)
+    assert np.all(gpu["pos_age"][hit, 3] == 0.0)
+    compare(gpu, res, pool)
+    sa.step(DT, index=5)
+    again = sa.state()
+    assert np.array_equal(again["gen"][hit], gpu["gen"][hit])
+    assert np.allclose(again["pos_age"][hit, 3], DT)
+    assert sa.counters()["nan_respawns"] == 0

@@ -2,8 +2,10 @@
 // One simulation step of one particle, captured by transform feedback into the other buffer.
 // State: position (simulation coordinates, metres) + age, velocity + lifetime, generation.
 // 1. Age by u_dt (the host's step, clamped to max_dt). Unborn (age < 0): parked, not moved.
-//    Born this step, dead (age >= life: age -= life) or NaN/Inf (counted in the Counters
-//    block): (re)spawned at its emitter from particles_random(seed, index, gen + 1), gen + 1.
+//    Born this step, dead (age >= life: age -= life) or NaN/Inf (position, velocity, age or
+//    lifetime; counted in the Counters block): (re)spawned at its emitter from
+//    particles_random(seed, index, gen + 1), gen + 1; a NaN/Inf lifetime (which would never
+//    end) becomes its emitter's again (u_emitter_life).
 //    A state that turns NaN/Inf during the step goes back to that same spawn (gen + 1 once).
 // 2. Advance by the time lived in this step, T = min(u_dt, age), in n substeps,
 //    n = clamp(ceil(|u(x, t0)| T / u_cfl_length), 1, u_max_substeps) (speed * h * finest
@@ -47,6 +49,7 @@ uniform int u_emitter_shape[MAX_EMITTERS];   // PARTICLES_SHAPE_POINT, _DISK or 
 uniform vec3 u_emitter_center[MAX_EMITTERS]; // simulation coordinates
 uniform vec3 u_emitter_normal[MAX_EMITTERS];
 uniform float u_emitter_radius[MAX_EMITTERS];
+uniform float u_emitter_life[MAX_EMITTERS];  // seconds: share / rate (EmitterLayout.life)
 
 layout(std430) buffer ParticleCounters {
     uint nan_respawns;
@@ -163,12 +166,14 @@ void main()
     // one spawn position per step (generation gen + 1) for whichever rule needs it: llvmpipe's
     // vertex stage runs every branch for every particle, so each call site costs ~3 ms/200k
     vec3 fresh = spawn_position(k, index, gen + 1u);
-    bool bad = !(finite3(x) && finite3(v)) || isnan(age) || isinf(age);
+    bool bad_life = isnan(life) || isinf(life);
+    bool bad = !(finite3(x) && finite3(v)) || isnan(age) || isinf(age) || bad_life;
     bool dead = !bad && age >= life;
     if (bad) {
         atomicAdd(nan_respawns, 1u);
         age = 0.0;
     }
+    if (bad_life) life = u_emitter_life[k];
     if (dead) age = life > 0.0 ? mod(age, life) : 0.0;
     bool renewed = bad || dead || born_now;
     if (renewed) {

@@ -2,9 +2,10 @@
 
 :class:`StepParams` is everything one step of ``glsl/particles/step.vert`` reads besides the
 state and the velocity field: the clamped step, the seed, the integrator, the substep limits
-and the emitters (their share of the pool from :class:`~noisefx.effects.particles.emitters.
-EmitterLayout`, their shape, centre, normal and radius in simulation coordinates, rounded to
-the float32 values the GPU gets) and the solids relative to the simulation origin.
+and the emitters (their share of the pool and their lifetime from
+:class:`~noisefx.effects.particles.emitters.EmitterLayout`, their shape, centre, normal and
+radius in simulation coordinates, rounded to the float32 values the GPU gets) and the solids
+relative to the simulation origin.
 :class:`~noisefx.effects.particles.particles.ParticleSimulation` builds one from its settings
 and sets :meth:`StepParams.uniforms` on its step program; the float64 twin
 (:func:`noisefx.effects.particles.step.step`) steps with the same object
@@ -74,6 +75,8 @@ class StepParams:
     center: np.ndarray              # (k, 3) simulation coordinates (float32 values)
     normal: np.ndarray              # (k, 3) unit (float32 values)
     radius: np.ndarray              # (k,) (float32 values)
+    life: np.ndarray                # (k,) seconds, share / rate (float32 values): what a
+                                    # NaN/Inf lifetime is reset to
     solids: geometry.SolidArrays | None = None    # in simulation coordinates
     ground: GroundMap | None = None               # the ground baked, simulation coordinates
 
@@ -85,18 +88,20 @@ class StepParams:
         seed ``seed``."""
         origin = np.asarray(settings.origin, dtype=np.float64)
         em = settings.emitters
+        layout = EmitterLayout.of(settings)
         return cls(
             dt=float(np.float32(step_dt(settings, dt))),
             seed=int(seed) & 0xFFFFFFFF,
             integrator=settings.integrator,
             max_substeps=int(settings.max_substeps),
             cfl_length=float(np.float32(cfl_length(settings))),
-            first=np.array(EmitterLayout.of(settings).first, dtype=np.int64),
+            first=np.array(layout.first, dtype=np.int64),
             shape=np.array([SHAPES[e.shape] for e in em], dtype=np.int64),
             center=_f32([np.asarray(e.center, dtype=np.float64) - origin for e in em]),
             normal=_f32([np.asarray(e.normal, dtype=np.float64) / np.linalg.norm(e.normal)
                          for e in em]),
             radius=_f32([e.radius for e in em]),
+            life=_f32(layout.life),
             solids=relative_solids(solids, origin), ground=ground)
 
     @classmethod
@@ -126,6 +131,7 @@ class StepParams:
             "u_emitter_center": pad(self.center, (0.0, 0.0, 0.0)).astype(np.float32),
             "u_emitter_normal": pad(self.normal, (0.0, 1.0, 0.0)).astype(np.float32),
             "u_emitter_radius": pad(self.radius, 0.0).astype(np.float32),
+            "u_emitter_life": pad(self.life, 0.0).astype(np.float32),
             "u_max_substeps": self.max_substeps,
             "u_cfl_length": self.cfl_length,
         }

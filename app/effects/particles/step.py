@@ -5,8 +5,9 @@
 :class:`~noisefx.effects.particles.params.StepParams`, and does what the vertex shader does to
 every particle:
 
-1. ageing by the clamped step, the unborn / born-this-step / dead / NaN-Inf rules and the
-   spawn positions per emitter shape (:func:`spawn_positions`, from the PCG twin
+1. ageing by the clamped step, the unborn / born-this-step / dead / NaN-Inf rules (a NaN/Inf
+   position, velocity, age or lifetime; a NaN/Inf lifetime becomes the emitter's again) and
+   the spawn positions per emitter shape (:func:`spawn_positions`, from the PCG twin
    :mod:`noisefx.effects.particles.random`);
 2. the substep count ``n = clamp(ceil(|u(x, t0)| T / cfl_length), 1, max_substeps)``, explicit
    Euler, midpoint RK2 or classic RK4 through ``field(points, dt_offset)``
@@ -189,8 +190,10 @@ def step(state: np.ndarray, p: StepParams, field: Field,
         age = w + dt32
     gen = state["gen"].astype(_U32)
     born_now = (w < 0) & (age >= 0)
+    bad_life = ~np.isfinite(life)            # would never die: respawned, its emitter's again
     bad = ~(np.isfinite(pa[:, :3]).all(axis=1) & np.isfinite(vl[:, :3]).all(axis=1)) \
-        | ~np.isfinite(age)
+        | ~np.isfinite(age) | bad_life
+    life = np.where(bad_life, p.life[k].astype(np.float32), life)
     with np.errstate(invalid="ignore"):
         dead = ~bad & (age >= life)
     born = ~bad & ~dead & born_now
@@ -235,7 +238,7 @@ def step(state: np.ndarray, p: StepParams, field: Field,
         out["pos_age"][:, :3] = x
         out["pos_age"][:, 3] = age
         out["vel_life"][:, :3] = v
-    out["vel_life"][:, 3] = vl[:, 3]
+    out["vel_life"][:, 3] = life
     out["gen"] = gen
     return StepResult(out, x, v, nan, int(counts.max(initial=1)), int(counts.sum()),
                       int(np.maximum(counts - 1, 0).sum()), counts)
