@@ -561,13 +561,55 @@ def test_dt_one_second_is_clamped_to_max_dt(ctx, tmp_path: Path) -> None:
         start = sim.state()
         host.frame(4)
         got = sim.state()
-        field = twin_field.simulation_field(sim, 3.0)
+        field = twin_field.simulation_field(sim, 0.3)          # 3 steps of max_dt
         res = twin_step.step(start, StepParams.of_simulation(sim, 1.0), field)
     assert StepParams.of_simulation(sim, 1.0).dt == pytest.approx(0.1)
     alive = start["pos_age"][:, 3] >= 0
     assert np.all(got["pos_age"][alive, 3] - start["pos_age"][alive, 3] <= 0.1 + 1e-6)
     compare(got, res, start, 0.1)
     assert np.isfinite(got["pos_age"]).all()
+
+
+def test_the_vortex_clock_advances_by_the_clamped_step(ctx, tmp_path: Path) -> None:
+    """fps = 1 with max_dt 0.1: the particles move 0.1 s per step, and so does the vortex's
+    flow-noise clock - step k starts at t = k x 0.1 s, not at the host's k x 1 s (the eddies
+    would turn 10x faster than the particles move through them). The exact field (grid =
+    [0, 0, 0]): step 3 on the GPU equals the twin at t = 0.3 s, and the twin at the host's
+    3 s differs from it by far more than the tolerance. The baked field (the scene's grid)
+    equals the twin's bake at 0.3 s. Frame 4 alone equals frame 4 after 0..3."""
+    from noisefx.effects.particles.params import step_time
+    from tests.frames import hosted
+
+    text = scene_text(count=2000, rate=500.0).replace("fps = 30.0", "fps = 1.0")
+    cfg, _ = load_text(tmp_path, text.replace("grid = [32, 48, 32]", "grid = [0, 0, 0]"))
+    with hosted(ctx, cfg) as host:
+        host.frame(3)
+        sim = particles_pass(host).simulation
+        start = sim.state()
+        host.frame(4)
+        got = sim.state()
+        assert step_time(sim.settings, 3, 1.0) == pytest.approx(0.3)
+        params = StepParams.of_simulation(sim, 1.0)
+        res = twin_step.step(start, params, twin_field.simulation_field(sim, 0.3))
+        host_clock = twin_step.step(start, params, twin_field.simulation_field(sim, 3.0))
+    with hosted(ctx, cfg) as host:
+        host.frame(4)
+        alone = particles_pass(host).simulation.state()
+    assert alone.tobytes() == got.tobytes()
+    moved = res.substep_counts > 0
+    apart = np.linalg.norm(host_clock.x - res.x, axis=1)[moved]
+    assert moved.sum() > 100 and np.median(apart) > 100 * POS_ABS      # the clocks differ
+    compare(got, res, start, 0.1)
+    baked_cfg, _ = load_text(tmp_path, text, "baked.toml")
+    with hosted(ctx, baked_cfg) as host:
+        host.frame(4)                                       # baked at step 3's start
+        sim = particles_pass(host).simulation
+        values = sim.bake.values().astype(np.float64)
+        fluid = twin_field.FluidSampler.of(sim.fluid)
+        want = twin_field.bake(sim.settings, 0.3, sim.seed, sim.solids, fluid=fluid).values
+        late = twin_field.bake(sim.settings, 3.0, sim.seed, sim.solids, fluid=fluid).values
+    assert np.abs(values - want).max() <= 2e-5 * np.abs(want).max()
+    assert np.abs(late - want).max() > 0.1 * np.abs(want).max()
 
 
 def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:

@@ -31,6 +31,7 @@ import numpy as np
 
 from noisefx.effects.particles import field as twin_field
 from noisefx.effects.particles import step as twin_step
+from noisefx.effects.particles.params import step_time
 from noisefx.effects.particles.standalone import Standalone
 from noisefx.passes.api import BuildContext
 from noisefx.passes.study import Bench, BenchResult, Session, positive_int
@@ -129,7 +130,7 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
             if fluid is not None:
                 fluid.step = fluid_step            # type: ignore[method-assign]
         params = sa.params()
-        t = index * dt
+        t = step_time(settings, index, dt)
         sampler = twin_field.FluidSampler.of(fluid) if fluid is not None else None
         results: list[twin_step.StepResult] = []
 

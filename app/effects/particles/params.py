@@ -33,6 +33,16 @@ def step_dt(settings: Any, dt: float) -> float:
     return min(float(dt), settings.max_dt)
 
 
+def step_time(settings: Any, index: int, dt: float) -> float:
+    """The particles' clock at the start of step ``index`` of the host's ``dt``: ``index`` x
+    the clamped step (:func:`step_dt`), the time the particles have moved by. The vortex's
+    flow-noise clock runs on it (the exact field and the bake alike), so with a host step
+    above ``max_dt`` the eddies turn no faster than the particles move through them; it
+    depends on the step index only (frame N alone is frame N after 0 .. N-1). Without
+    clamping it is the host's ``index * dt``, bit for bit."""
+    return index * step_dt(settings, dt)
+
+
 def cfl_length(settings: Any) -> float:
     """cfl / the finest frequency of the field (metres): substeps keep speed * h below it.
     The finest frequency is the vortex's finest octave (1 / its scale) or, with the grid

@@ -4,7 +4,9 @@
 feedback (``glsl/particles/step.vert``), ping-ponging between them; before each particle step
 the grid fluid (:mod:`noisefx.effects.particles.fluid`) takes its own step with the emitters as
 heat sources. Everything depends only on the host's step index, the fixed dt and the pass's
-seed, so replay from reset or a snapshot is bit-identical. The pass draws the current buffer
+seed, so replay from reset or a snapshot is bit-identical. The particles move by the host's
+step clamped to ``max_dt`` and the vortex's clock advances by the same clamped step
+(:func:`~noisefx.effects.particles.params.step_time`). The pass draws the current buffer
 as point sprites (``render = "sprites"``) or hands it to the voxel renderer (``"voxels"``);
 only the chosen path is built.
 
@@ -32,7 +34,7 @@ from noisefx.effects.particles.limits import (
     integrator_id,
     state_format,
 )
-from noisefx.effects.particles.params import StepParams, cfl_length, step_dt
+from noisefx.effects.particles.params import StepParams, cfl_length, step_dt, step_time
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
@@ -148,6 +150,7 @@ class ParticleSimulation:
 
     def step(self, step: StepInputs) -> None:
         dt = step_dt(self.settings, step.dt)
+        t = step_time(self.settings, step.index, step.dt)     # the vortex's clock: clamped too
         if self.fluid is not None:
             self.fluid.step(dt, self.sources())
             if self.bake is None:
@@ -157,10 +160,9 @@ class ParticleSimulation:
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed})
         if self.ground_texture is not None:
             self.ground_texture.use(self.ground_unit)
-        bind_vortex(self.noise, self.program, self.settings.vortex, step.time, self.seed,
-                    self.origin)
+        bind_vortex(self.noise, self.program, self.settings.vortex, t, self.seed, self.origin)
         if self.bake is not None:
-            self.bake.step(step.time, self.seed, self.origin)
+            self.bake.step(t, self.seed, self.origin)
             self.bake.bind(self.program)
         self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
         src = self.current

@@ -82,7 +82,8 @@ class ParticlesSettings:
     cfl: float = setting(0.5, Float(0.0, 1e3, lo_open=True),
                          "substeps keep speed * h * (finest noise frequency) <= cfl")
     max_dt: float = setting(0.1, Float(0.0, 10.0, lo_open=True),
-                            "the frame step is clamped to this, seconds")
+                            "the frame step is clamped to this, seconds (the particles "
+                            "and the vortex's clock advance by the clamped step)")
     drift: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(-1e4, 1e4)),
                           "constant velocity added to the field, m/s (wind)")
     ground_extent: float = setting(32.0, Float(1.0, 1e4),

@@ -17,7 +17,7 @@ import numpy as np
 
 from noisefx.effects.particles import field as twin_field
 from noisefx.effects.particles import step as twin_step
-from noisefx.effects.particles.params import StepParams
+from noisefx.effects.particles.params import StepParams, step_time
 from noisefx.effects.particles.particles import ParticleSimulation
 from noisefx.passes.api import BuildContext, StepInputs
 
@@ -59,7 +59,8 @@ class Standalone:
 
     def step(self, dt: float | None = None, index: int | None = None) -> None:
         """One GPU step ``index`` (default: the next) of ``dt`` (default: the fixed dt),
-        starting at ``index * dt`` as the host's clock does."""
+        starting at ``index * dt`` as the host's clock does (the particles clamp it:
+        :func:`~noisefx.effects.particles.params.step_time`)."""
         dt = self.dt if dt is None else dt
         k = self.index if index is None else index
         self.fbo.use()
@@ -82,7 +83,7 @@ class Standalone:
         """The twin's field for step ``index`` (the fluid and a baked grid as the GPU step
         sampled them: call after that step, they do not change until the next)."""
         dt = self.dt if dt is None else dt
-        return twin_field.simulation_field(self.sim, index * dt)
+        return twin_field.simulation_field(self.sim, step_time(self.settings, index, dt))
 
     def twin_step(self, state: np.ndarray, index: int, dt: float | None = None,
                   **kwargs: Any) -> twin_step.StepResult:
