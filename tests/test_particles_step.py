@@ -631,6 +631,30 @@ def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:
     compare(got, res, start)
 
 
+@pytest.mark.parametrize("speed", [np.nan, np.inf])
+def test_a_nan_or_infinite_field_takes_max_substeps_and_respawns(mixed, speed: float) -> None:
+    """A NaN or infinite velocity field (a NaN / infinite drift here, as a blown-up fluid would
+    give): the CFL count ceil(|u| T / cfl_length) is NaN or +inf, and GLSL's clamp() of NaN
+    is undefined. Both take max_substeps (the cap, as any speed beyond it does), on the GPU
+    and in the twin, and every particle the step moved breaks and respawns, counted."""
+    sa = mixed(drift=(speed, 0.0, 0.0))
+    start, kind = mixed_state(sa)
+    sa.write(start)
+    sa.counters()
+    sa.step(DT, index=2)
+    got, counters = sa.state(), sa.counters()
+    with np.errstate(invalid="ignore"):             # the twin's noise at non-finite points
+        res = sa.twin_step(start, 2, DT)
+    moved = res.substep_counts > 0
+    assert moved.sum() > 1000 and np.all(res.substep_counts[moved] == 4)
+    assert counters["max_substeps"] == res.max_substeps == 4
+    assert counters["extra_substeps"] == res.extra_substeps == 3 * moved.sum()
+    bad = np.count_nonzero(kind == 5)
+    assert counters["nan_respawns"] == res.nan_respawns == bad + moved.sum()
+    assert np.isfinite(got["pos_age"]).all() and np.isfinite(got["vel_life"]).all()
+    compare(got, res, start)
+
+
 def test_nan_in_the_buffer_is_respawned_and_counted_by_the_pass(ctx, tmp_path: Path) -> None:
     from tests.frames import hosted
 

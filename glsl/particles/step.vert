@@ -9,7 +9,7 @@
 //    A state that turns NaN/Inf during the step goes back to that same spawn (gen + 1 once).
 // 2. Advance by the time lived in this step, T = min(u_dt, age), in n substeps,
 //    n = clamp(ceil(|u(x, t0)| T / u_cfl_length), 1, u_max_substeps) (speed * h * finest
-//    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (PARTICLES_EULER,
+//    frequency <= cfl; a NaN or infinite speed: u_max_substeps), with the integrator PARTICLES_INTEGRATOR (PARTICLES_EULER,
 //    PARTICLES_RK2 midpoint or PARTICLES_RK4) through particles_field(x, dt_offset).
 // 3. After every substep: inside a solid (occluders_sdf < 0) -> pushed out along the
 //    gradient to the surface (+ PARTICLES_SKIN); below the ground (PARTICLES_GROUND) ->
@@ -191,6 +191,9 @@ void main()
             int n = 1;
             if (u_cfl_length > 0.0) {
                 float want = ceil(speed * lived / u_cfl_length);
+                // a NaN field: clamp() of NaN is undefined in GLSL (llvmpipe gave 1); take
+                // the cap, as +inf does (the particle breaks and respawns below either way)
+                if (isnan(want)) want = float(u_max_substeps);
                 n = int(clamp(want, 1.0, float(u_max_substeps)));
             }
             float h = lived / float(n);

@@ -9,7 +9,8 @@ every particle:
    position, velocity, age or lifetime; a NaN/Inf lifetime becomes the emitter's again) and
    the spawn positions per emitter shape (:func:`spawn_positions`, from the PCG twin
    :mod:`noisefx.effects.particles.random`);
-2. the substep count ``n = clamp(ceil(|u(x, t0)| T / cfl_length), 1, max_substeps)``, explicit
+2. the substep count ``n = clamp(ceil(|u(x, t0)| T / cfl_length), 1, max_substeps)`` (a
+   NaN or infinite speed: ``max_substeps``), explicit
    Euler, midpoint RK2 or classic RK4 through ``field(points, dt_offset)``
    (:mod:`noisefx.effects.particles.field`), the push-out of the solids after every substep
    (the float64 SDF and normal of :mod:`noisefx.passes.solids`), and the velocity output
@@ -119,8 +120,8 @@ def collide(solids: geometry.SolidArrays | None, x: np.ndarray,
 
 def substep_counts(speed: np.ndarray, lived: np.ndarray, p: StepParams) -> np.ndarray:
     """n = clamp(ceil(speed * lived / cfl_length), 1, max_substeps) in float32 (1 without a
-    CFL length); a NaN speed gives max_substeps (what llvmpipe's clamp of NaN does is
-    undefined in GLSL; the loop's bound keeps it finite either way)."""
+    CFL length); a NaN or infinite speed gives max_substeps, as the shader does (it maps a
+    NaN count to the cap before its clamp: GLSL leaves clamp() of NaN undefined)."""
     if p.cfl_length <= 0.0:
         return np.ones(speed.shape, dtype=np.int64)
     with np.errstate(over="ignore", invalid="ignore"):
