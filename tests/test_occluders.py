@@ -21,7 +21,7 @@ import pytest
 
 from noisefx.cli.main import main
 from noisefx.gl.depth import DepthConvention
-from noisefx.gl.rawgl import RawGL
+from noisefx.gl.rawgl import GL_DEPTH_CLAMP, RawGL
 from noisefx.gl.resources import Resources
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, linear_rgb
@@ -445,6 +445,44 @@ radius = 0.5
     rel = np.abs(got - expected)[keep] / expected[keep]
     print(f"{convention}: inside, max relative depth error {rel.max():.2e}")
     assert rel.max() < DEPTH_RTOL[convention]
+
+
+def test_a_box_crossing_the_far_plane_covers_what_the_ray_cast_sees(ctx, convention: str
+                                                                    ) -> None:
+    """A turned box whose near face is at ~15 m and whose far end is beyond the far plane
+    (50 m): the pass rasterizes the box's back faces, and without depth clamping GL clipped
+    the parts beyond the far plane away, with the pixels of the box's surface in front of them
+    (measured on llvmpipe, both conventions: 4688 of the 5246 pixels the twin sees drawn).
+    With GL_DEPTH_CLAMP on for the pass (``GLState.depth_clamp``) the faces rasterize and
+    the fragment shader's own ray cast decides: every interior pixel the float64 twin sees
+    on the box nearer than the far plane is drawn, at the twin's distance (within
+    DEPTH_RTOL), and no other (hits beyond far stay clipped, by the shader)."""
+    box = """
+[[occluders]]
+shape = "box"
+center = [0.0, 0.6, -41.0]
+size = [16.0, 9.0, 60.0]
+rotation = [0.0, 12.0, 0.0]
+"""
+    shot = depth_shot(ctx, CAMERA + box)
+    conv, depth, cam, rays, fwd = shot.conv, shot.depth, shot.cam, shot.rays, shot.fwd
+    a = geo.solid_arrays(parse(box).occluders.solids)
+    assert geo.occluders_sdf(a, np.array([[0.0, 0.6, 4.0 - cam.far]]))[0] < 0  # crosses far
+    t, index = geo.ray_hits(a, cam.position, rays)
+    expected = t * (rays @ fwd)
+    seen = (index >= 0) & (expected < cam.far)
+    keep = interior(np.where(seen, index, -1))
+    drawn = depth != conv.clear
+    print(f"{convention}: box pixels seen {seen.sum()}, drawn {drawn.sum()}")
+    assert seen[keep].sum() > 1000
+    assert (drawn == seen)[keep].all()
+    got = conv.distance(depth, cam.near, cam.far)
+    rel = np.abs(got - expected)[keep & seen] / expected[keep & seen]
+    assert rel.max() < DEPTH_RTOL[convention]
+    with hosted(ctx, parse(CAMERA + box)) as host:        # and it is off after the pass
+        host.frame(0)
+        raw = RawGL.of(ctx)
+        assert raw is not None and raw.integers(GL_DEPTH_CLAMP) == (0,)
 
 
 def test_occluders_meet_the_landscape_by_depth(ctx) -> None:

@@ -1,4 +1,5 @@
-"""The few GL calls moderngl does not wrap, through the context's own function pointers.
+"""The few GL calls moderngl does not wrap, through the context's own function pointers (clip
+control, depth clamping, float depth storage, depth blits, glGetIntegerv).
 
 ``proc_of(ctx)`` finds the lookup that :class:`noisefx.gl.context.GLContext` stored on the moderngl
 context (EGL, OSMesa and glfw each have their own; an OSMesa context must not get libGL's
@@ -23,6 +24,7 @@ GL_DEPTH_BUFFER_BIT = 0x100
 GL_NEAREST = 0x2600
 GL_LOWER_LEFT = 0x8CA1
 GL_NEGATIVE_ONE_TO_ONE, GL_ZERO_TO_ONE = 0x935E, 0x935F
+GL_DEPTH_CLAMP = 0x864F
 
 _PROC_KEY = "noisefx.proc"
 _u, _i = ctypes.c_uint, ctypes.c_int
@@ -41,7 +43,8 @@ def proc_of(ctx: moderngl.Context) -> Callable[[str], int] | None:
 
 
 class RawGL:
-    """ctypes wrappers for clip control, float depth storage and depth blits."""
+    """ctypes wrappers for clip control, depth clamping, float depth storage and depth
+    blits."""
 
     def __init__(self, ctx: moderngl.Context, proc: Callable[[str], int]) -> None:
         self.ctx = ctx
@@ -57,6 +60,8 @@ class RawGL:
         self._bind_fb = fn("glBindFramebuffer", _u, _u)
         self._blit = fn("glBlitFramebuffer", _i, _i, _i, _i, _i, _i, _i, _i, _u, _u)
         self._get_int = fn("glGetIntegerv", _u, ctypes.POINTER(_i))
+        self._enable = fn("glEnable", _u)
+        self._disable = fn("glDisable", _u)
 
     @classmethod
     def of(cls, ctx: moderngl.Context) -> RawGL | None:
@@ -71,6 +76,14 @@ class RawGL:
         """Depth range of NDC: [0, 1] (reversed-Z) or GL's default [-1, 1]."""
         if self._clip is not None:
             self._clip(GL_LOWER_LEFT, GL_ZERO_TO_ONE if zero_to_one else GL_NEGATIVE_ONE_TO_ONE)
+
+    def depth_clamp(self, on: bool) -> None:
+        """``GL_DEPTH_CLAMP`` on or off (GL 3.2 core): with it on, primitives are not clipped
+        at the near and far planes and their window depth is clamped to the depth range
+        instead (moderngl has no flag for it)."""
+        call = self._enable if on else self._disable
+        if call is not None:
+            call(GL_DEPTH_CLAMP)
 
     def integer(self, enum: int, default: int) -> int:
         """``glGetIntegerv(enum)`` (limits moderngl's ``ctx.info`` lacks), ``default`` when the

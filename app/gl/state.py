@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import moderngl
 
 from noisefx.gl.depth import DepthConvention
+from noisefx.gl.rawgl import RawGL
 
 
 @dataclass(frozen=True)
@@ -21,7 +22,12 @@ class GLState:
 
     ``blend``: None, "additive" (ONE, ONE), "premultiplied" (ONE, ONE_MINUS_SRC_ALPHA) or
     "alpha" (SRC_ALPHA, ONE_MINUS_SRC_ALPHA). ``cull``: None, "back" or "front". The depth
-    comparison follows the host's depth convention (reversed-Z: GREATER).
+    comparison follows the host's depth convention (reversed-Z: GREATER). ``depth_clamp``:
+    GL_DEPTH_CLAMP (primitives not clipped at the near and far planes, their depth clamped
+    instead), for a pass whose fragment shader writes its own depth and discards what lies
+    outside near..far (the occluders rasterize bounding boxes that may cross the far plane);
+    set through raw GL (:mod:`noisefx.gl.rawgl`), so a context without its function pointers
+    draws without it.
     """
 
     depth_test: bool = False
@@ -29,6 +35,7 @@ class GLState:
     blend: str | None = None
     cull: str | None = None
     program_point_size: bool = False
+    depth_clamp: bool = False
 
     def __post_init__(self) -> None:
         if self.blend not in (None, "additive", "premultiplied", "alpha"):
@@ -46,9 +53,10 @@ _CULL = {"back": "back", "front": "front"}
 
 
 def apply(ctx: moderngl.Context, fbo: moderngl.Framebuffer, state: GLState,
-          depth: DepthConvention) -> None:
+          depth: DepthConvention, raw: RawGL | None = None) -> None:
     """Enable exactly what ``state`` asks for and bind ``fbo`` (moderngl keeps the depth write
-    mask on the framebuffer and sets it when the framebuffer is bound)."""
+    mask on the framebuffer and sets it when the framebuffer is bound); ``raw`` sets what
+    moderngl has no switch for (depth clamping)."""
     flags = moderngl.NOTHING
     if state.depth_test:
         flags |= moderngl.DEPTH_TEST
@@ -63,14 +71,19 @@ def apply(ctx: moderngl.Context, fbo: moderngl.Framebuffer, state: GLState,
     if state.program_point_size:
         flags |= moderngl.PROGRAM_POINT_SIZE
     ctx.enable_only(flags)
+    if raw is not None:
+        raw.depth_clamp(state.depth_clamp)
     fbo.depth_mask = state.depth_write
     fbo.use()
 
 
-def restore(ctx: moderngl.Context, fbo: moderngl.Framebuffer) -> None:
+def restore(ctx: moderngl.Context, fbo: moderngl.Framebuffer, raw: RawGL | None = None
+            ) -> None:
     """GL's defaults for everything :func:`apply` or a pass may have changed; ``fbo`` (the
-    scene's) bound again with depth writes on."""
+    scene's) bound again with depth writes on (and depth clamping off, through ``raw``)."""
     ctx.enable_only(moderngl.NOTHING)
+    if raw is not None:
+        raw.depth_clamp(False)
     fbo.depth_mask = True
     fbo.color_mask = (True, True, True, True)
     fbo.use()

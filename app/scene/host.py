@@ -189,7 +189,7 @@ class SceneHost:
         try:
             return self.stepper.advance_to(index, on_step)
         finally:
-            gl_state.restore(self.ctx, self.targets.fbo)
+            gl_state.restore(self.ctx, self.targets.fbo, self.raw)
 
     def frame(self, index: int, camera: CameraState | None = None) -> None:
         """Render frame ``index`` (scene time ``index / fps``, simulations after ``index``
@@ -209,7 +209,7 @@ class SceneHost:
         finally:
             if self.depth.reversed:
                 self.raw.clip_control(zero_to_one=False)
-            gl_state.restore(self.ctx, self.targets.fbo)
+            gl_state.restore(self.ctx, self.targets.fbo, self.raw)
         if self.collect_stats:
             self.ctx.finish()
             total = (time.perf_counter() - start) * 1000.0
@@ -250,13 +250,13 @@ class SceneHost:
                 self.targets.copy_depth()
                 copied = True
             self.targets.use()
-            gl_state.apply(ctx, self.targets.fbo, state, self.depth)
+            gl_state.apply(ctx, self.targets.fbo, state, self.depth, self.raw)
             with self.res.owned_by(spec.name):   # noise tables a pass's first bind makes
                 if self.collect_stats:
                     stats.append(self._measured(spec.name, p, inputs))
                 else:
                     p.render(inputs)
-            gl_state.restore(ctx, self.targets.fbo)
+            gl_state.restore(ctx, self.targets.fbo, self.raw)
         self._output_step()
         return stats
 

@@ -4,7 +4,10 @@ One instanced draw: instance ``i`` rasterizes solid ``i``'s bounding box (its ba
 pass culls front faces, so the box still covers the screen with the camera inside it); the
 fragment shader intersects the pixel's view ray with the solid analytically in its local frame,
 discards misses and writes the hit's depth (``gl_FragDepth``, in the host's depth convention),
-so solids intersect each other and the landscape exactly where their surfaces cross. The
+so solids intersect each other and the landscape exactly where their surfaces cross. The pass
+draws with depth clamping (``GLState.depth_clamp``): the boxes are not clipped at the near and
+far planes, so a box crossing the far plane still covers its pixels, and the shader discards
+hits outside near..far itself. The
 uniforms are those of ``glsl/lib/occluders.glsl`` (:func:`geometry.occluder_uniforms`), all
 camera-relative. Shading: Lambert with the sun, a hemispheric sky light, and the scene's point
 lights when something emits them (``POINT_LIGHTS``; no light code otherwise). A scene with no
@@ -27,7 +30,9 @@ from noisefx.passes.solids import MAX_OCCLUDERS, occluder_uniforms, solid_arrays
 
 class OccludersPass:
     name = "occluders"
-    state = GLState(depth_test=True, depth_write=True, cull="front")
+    # depth clamp: a bounding box's back faces beyond the far plane would be clipped away with
+    # the pixels of a surface in front of it; the fragment shader clips the hit itself
+    state = GLState(depth_test=True, depth_write=True, cull="front", depth_clamp=True)
 
     def __init__(self, build: BuildContext, settings: OccludersSettings) -> None:
         self.solids = solid_arrays(placed(settings.solids, build.services.ground, "center"))
