@@ -23,7 +23,7 @@ from noisefx.scene.loader import bundled_scenes, load_scene, parse_scene
 from noisefx.scene.overrides import with_overrides
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.sections import CameraSection, LightSection, RenderSection
-from noisefx.schema.fields import items_kind, spec_fields
+from noisefx.schema.fields import UsedBy, items_kind, spec_fields, unused_keys
 from noisefx.schema.kinds import SceneError, Table, Tables
 from tests.scenes import expect_scene_error
 
@@ -604,9 +604,12 @@ def reference_rows(text: str) -> dict[str, dict[str, list[str]]]:
 
 
 def _plain(value: object) -> object:
-    """A settings value as TOML reads it (tuples as lists, tables as dicts)."""
+    """A settings value as TOML reads it (tuples as lists, tables as dicts without the keys
+    their shape does not use: a scene may not write those)."""
     if dataclasses.is_dataclass(value):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        fields = dataclasses.fields(value)
+        skip = unused_keys(type(value), {f.name: getattr(value, f.name) for f in fields})
+        return {f.name: _plain(getattr(value, f.name)) for f in fields if f.name not in skip}
     if isinstance(value, tuple | list):
         return [_plain(v) for v in value]
     return value
@@ -659,8 +662,18 @@ def test_reference_row_states_the_key_as_the_schema_does(table: DocTable,
     if table.opener is None:
         return                  # the shared table: each pass's own defaults are in its row
     source = paths.ASSETS_ROOT / "scenes" / "reference_test.toml"
-    base = parse_scene(table.opener, source)
-    assert parse_scene(f"{table.opener}{field.name} = {literal}\n", source) == base
+    opener = table.opener + _shape_using(table.cls, field.name)
+    base = parse_scene(opener, source)
+    assert parse_scene(f"{opener}{field.name} = {literal}\n", source) == base
+
+
+def _shape_using(cls: type, name: str) -> str:
+    """A line choosing a shape that uses key ``name`` when the table's default shape does not
+    (``UsedBy``: a scene may not write it then), else nothing."""
+    for rule in getattr(cls, "RULES", ()):
+        if isinstance(rule, UsedBy) and name in rule.unused(getattr(cls(), rule.selector)):
+            return f'{rule.selector} = "{dict(rule.uses)[name][0]}"\n'
+    return ""
 
 
 def test_reference_rows_are_read_back_whole() -> None:
@@ -694,3 +707,27 @@ def _cross(a: tuple[float, ...] | list[float], b: tuple[float, ...] | list[float
 def _unit(v: list[float]) -> list[float]:
     n = math.sqrt(_dot(v, v))
     return [c / n for c in v]
+
+
+@pytest.mark.parametrize(("shape", "key", "value"), [
+    ("point", "normal", "[0.0, 0.0, 1.0]"),
+    ("sphere", "normal", "[0.0, 1.0, 0.0]"),        # its default, but written
+])
+def test_an_emitter_key_its_shape_does_not_use_is_an_error(shape: str, key: str,
+                                                           value: str) -> None:
+    """A point or a sphere emitter has no normal: written, it is a one-line error naming the
+    shape. A point's radius is used (it sizes the heat it feeds the grid fluid), and the keys
+    a shape uses are fine, written or not."""
+    head = "[particles]\n[[particles.emitters]]\nshape = \"disk\"\nnormal = [1.0, 0.0, 0.0]\n"
+    text = head + f"[[particles.emitters]]\nshape = \"{shape}\"\n{key} = {value}\n"
+    err = error(text, f"particles.emitters[1].{key}")
+    assert err.allowed == f'not used by shape "{shape}"', str(err)
+    ok = parse("[particles]\n[[particles.emitters]]\nshape = \"point\"\nradius = 0.4\n")
+    assert ok.particles.emitters[0].radius == 0.4
+    assert parse(head).particles.emitters[0].normal == (1.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("name", bundled_scenes())
+def test_every_bundled_scene_loads_and_writes_only_keys_its_entries_use(name: str) -> None:
+    """The bundled scenes load (none sets a key its solid's or emitter's shape ignores)."""
+    assert load_scene(name).source is not None

@@ -149,6 +149,39 @@ def test_bad_solids_name_the_key(text: str, key: str, needle: str) -> None:
     assert needle in str(error(text, key))
 
 
+@pytest.mark.parametrize("shape, key, value", [
+    ("sphere", "length", "1.0"),              # its default, but written: still an error
+    ("sphere", "size", "[1.0, 2.0, 3.0]"),
+    ("sphere", "rotation", "[0.0, 30.0, 0.0]"),
+    ("box", "radius", "0.2"),
+    ("box", "length", "2.0"),
+    ("capsule", "size", "[1.0, 1.0, 1.0]"),
+])
+def test_a_key_the_shape_does_not_use_is_an_error_naming_the_shape(shape: str, key: str,
+                                                                  value: str) -> None:
+    """A key written for a shape that ignores it (a sphere's length, size or rotation; a box's
+    radius or length; a capsule's size) would be silently dropped: it is a one-line error
+    naming the key and the shape. Left out, the same keys keep their defaults."""
+    text = f'[[occluders]]\nshape = "box"\n[[occluders]]\nshape = "{shape}"\n{key} = {value}\n'
+    err = error(text, f"occluders[1].{key}")
+    assert err.allowed == f'not used by shape "{shape}"', str(err)
+    used = {"sphere": "radius = 0.3", "box": "size = [1.0, 2.0, 3.0]\nrotation = [0.0, 30.0, 0.0]",
+            "capsule": "radius = 0.1\nlength = 2.0\nrotation = [0.0, 30.0, 0.0]"}[shape]
+    solid = parse(f'[[occluders]]\nshape = "{shape}"\n{used}\n').occluders.solids[0]
+    assert getattr(solid, key) == getattr(Solid(), key)          # the default, unused
+
+
+def test_an_unused_key_exits_2_with_one_line(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    scene = write_scene(tmp_path, CAMERA + '[[occluders]]\nshape = "sphere"\nlength = 0.5\n')
+    out = tmp_path / "out"
+    assert main(["capture", str(scene), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert 'occluders[0].length = 0.5: not used by shape "sphere"' in err, err
+    assert not out.exists()
+
+
 def test_at_most_sixteen_solids_and_the_message_names_the_limit() -> None:
     assert MAX_OCCLUDERS == 16
     assert len(parse("[[occluders]]\n" * 16).occluders.solids) == 16

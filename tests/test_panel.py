@@ -18,6 +18,7 @@ from noisefx.scene.loader import bundled_scenes, load_scene, parse_document
 from noisefx.scene.overrides import with_overrides
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.stats import FrameStats, PassStats
+from noisefx.schema.fields import unused_keys
 from noisefx.schema.kinds import Table, Tables
 from tests import fixture_passes
 from tests.frames import hosted
@@ -49,11 +50,13 @@ def every_pass_config():
 def expected_keys(obj: Any, prefix: str, items: str | None = None) -> list[str]:
     """The key of every widget a section's value should get, walked from its dataclass fields:
     one per key, a nested table's keys instead of the table, an array of tables as one
-    (add/remove) plus its entries' keys; ``items``: the field that is the section itself."""
+    (add/remove) plus its entries' keys, but not the keys an entry's shape does not use;
+    ``items``: the field that is the section itself."""
     keys = []
+    unused = unused_keys(type(obj), {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)})
     for f in dataclasses.fields(obj):
         spec = f.metadata.get("spec")
-        if spec is None:
+        if spec is None or f.name in unused:         # a key its shape ignores: no control
             continue
         value = getattr(obj, f.name)
         key = prefix if f.name == items else f"{prefix}.{f.name}"

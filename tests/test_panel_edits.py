@@ -64,6 +64,28 @@ def test_entries_of_an_array_of_tables() -> None:
     assert removed.particles.emitters == added.particles.emitters[1:]
 
 
+def test_a_shape_change_drops_the_keys_the_new_shape_does_not_use() -> None:
+    """The panel writes an entry with the keys its shape uses (a file may not write the
+    others: ``UsedBy``), shows controls only for those, and a change of shape drops the keys
+    the new shape does not use; setting one of those is the file's one-line error."""
+    config = load_scene("particles_fire")
+    box = config.occluders.solids[0]
+    assert box.shape == "box"
+    ball = edits.edit(config, ("occluders", 0, "shape"), "sphere")
+    assert ball.occluders.solids[0] == dataclasses.replace(
+        type(box)(), shape="sphere", center=box.center, color=box.color)
+    assert ball.occluders.solids[1:] == config.occluders.solids[1:]
+    err = expect_scene_error(lambda: edits.edit(ball, ("occluders", 0, "length"), 2.0),
+                             "occluders[0].length")
+    assert err.allowed == 'not used by shape "sphere"'
+    texts = {w.text for w in panel_widgets(ball)}
+    assert "occluders[0].radius" in texts and "occluders[0].size" not in texts
+    assert "occluders[1].length" in texts                  # the capsule keeps its own
+    assert "particles.emitters[1].normal" not in texts     # a sphere emitter: no normal
+    back = edits.edit(ball, ("occluders", 0, "shape"), "box")
+    assert back.occluders.solids[0].size == type(box)().size     # dropped, not remembered
+
+
 def test_entries_stay_within_their_limits() -> None:
     config = load_scene("particles")
     while len(config.particles.emitters) > 1:

@@ -4,7 +4,9 @@ Every change goes through :func:`noisefx.scene.overrides.apply_values`, the path
 takes: the key merged into the scene's TOML document and the whole document validated again
 (kinds, rules, cross-section rules, asset checks), so the panel can only produce a scene that
 the file could have said. A key inside an array of tables (``fire.units[0].size``) is set by
-rewriting that whole array from its current entries (``--set`` cannot address one entry).
+rewriting that whole array from its current entries (``--set`` cannot address one entry);
+an entry is written with the keys its shape uses only, and a change of shape drops the keys
+the new one does not use (the file may not write them: ``UsedBy`` rules).
 Errors name the file as ``panel``.
 """
 
@@ -18,7 +20,7 @@ from typing import Any
 from noisefx.demo.widgets import Key, key_text
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.overrides import apply_values
-from noisefx.schema.fields import items_kind, spec_fields
+from noisefx.schema.fields import items_kind, spec_fields, unused_keys
 from noisefx.schema.kinds import SceneError
 
 LABEL = "panel"
@@ -37,10 +39,14 @@ def edit(config: SceneConfig, key: Key, value: Any) -> SceneConfig:
     table = entries[entry]
     for part in rest[:-1]:
         table = table.setdefault(str(part), {})
+    name = str(rest[-1])
     if value is None:
-        table.pop(str(rest[-1]), None)
+        table.pop(name, None)
     else:
-        table[str(rest[-1])] = _toml(value)
+        table[name] = _toml(value)
+    if len(rest) == 1:      # a new shape drops the keys it does not use (not the one edited)
+        for unused in unused_keys(type(current(config, array)[entry]), table) - {name}:
+            table.pop(unused, None)
     return _set_entries(config, array, entries)
 
 
@@ -82,12 +88,15 @@ def _set_entries(config: SceneConfig, array: Key, entries: list[dict[str, Any]]
 
 def as_toml(obj: Any) -> Any:
     """A stored value written back as TOML data: a section dataclass as a table of its set
-    keys, tuples as arrays, paths as strings (unset keys left out: their defaults apply)."""
+    keys, tuples as arrays, paths as strings (unset keys left out: their defaults apply, and
+    so are keys its shape does not use: :func:`~noisefx.schema.fields.unused_keys`)."""
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        fields = spec_fields(type(obj))
+        skip = unused_keys(type(obj), {f.name: getattr(obj, f.name) for f in fields})
         out = {}
-        for f in spec_fields(type(obj)):
+        for f in fields:
             value = getattr(obj, f.name)
-            if value is not None:
+            if value is not None and f.name not in skip:
                 out[f.name] = as_toml(value)
         return out
     return _toml(obj)

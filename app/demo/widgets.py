@@ -1,7 +1,9 @@
 """The panel's widgets, generated from the scene schema (no ImGui here: pure data).
 
 For every key of every built pass's section (:func:`widget_tree`) one :class:`Widget`, chosen by
-the key's kind (:mod:`noisefx.schema.kinds`) and range, with its doc string as the tooltip:
+the key's kind (:mod:`noisefx.schema.kinds`) and range, with its doc string as the tooltip (but
+the keys an entry's shape does not use: ``UsedBy`` rules, :func:`noisefx.schema.fields.
+unused_keys`):
 
 =====================  ===================================================================
 kind                   control
@@ -36,7 +38,7 @@ from typing import Any
 
 from noisefx.paths import ASSETS_ROOT
 from noisefx.scene.config import SceneConfig
-from noisefx.schema.fields import Spec, items_kind, spec_fields
+from noisefx.schema.fields import Spec, items_kind, spec_fields, unused_keys
 from noisefx.schema.kinds import Asset, Bool, Choice, Float, Int, List, Table, Tables, Vec
 
 # a TOML key path: ("fire", "units", 0, "size"), ("occluders", 1, "center")
@@ -132,7 +134,11 @@ def panel_widgets(config: SceneConfig) -> list[Widget]:
 
 
 def _fields(prefix: Key, obj: Any) -> Iterator[Widget | Group]:
-    for f in spec_fields(type(obj)):
+    fields = spec_fields(type(obj))
+    hidden = unused_keys(type(obj), {f.name: getattr(obj, f.name) for f in fields})
+    for f in fields:
+        if f.name in hidden:            # a key its shape does not use: no control
+            continue
         spec: Spec = f.metadata["spec"]
         value = getattr(obj, f.name)
         key = (*prefix, f.name)

@@ -26,14 +26,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from noisefx.passes.ground import ON_GROUND_DOC
 from noisefx.passes.transform import rotation_matrix
 from noisefx.passes.world import POINT
-from noisefx.schema.fields import setting
+from noisefx.schema.fields import Rule, UsedBy, setting
 from noisefx.schema.kinds import Bool, Choice, Float, Vec
 
 Vec3 = tuple[float, float, float]
@@ -67,6 +67,11 @@ class Solid:
                              "box and capsule: degrees about x, then y, then z (R = Rz Ry Rx)")
     color: Vec3 = setting((0.7, 0.7, 0.7), RGB, "sRGB colour (Lambert albedo)")
     on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
+
+    # a key the shape ignores, written in the file, is an error naming the shape
+    RULES: ClassVar[tuple[Rule, ...]] = (UsedBy("shape", (
+        ("radius", ("sphere", "capsule")), ("size", ("box",)), ("length", ("capsule",)),
+        ("rotation", ("box", "capsule")))),)
 
     @property
     def shape_id(self) -> int:

@@ -6,7 +6,8 @@ their value did not change; a changed key's value is rewritten on its own line (
 kept), a key the file lacked is added to its table, and a changed array of tables (the camera
 path, fire units, emitters, occluders) is written again whole. Without an original, or when
 the merge would not load back to the same scene, the whole scene is written, every key
-explicit. Either way the text is checked by loading it before it is returned
+explicit (but those a solid's or an emitter's shape does not use: the file may not write
+them). Either way the text is checked by loading it before it is returned
 (:class:`WriteError` when even the full form does not load back the same, e.g. an asset
 outside the folders a scene may use).
 """
@@ -22,7 +23,7 @@ from typing import Any
 from noisefx import paths
 from noisefx.scene.config import FIXED, SceneConfig
 from noisefx.scene.loader import parse_scene
-from noisefx.schema.fields import items_kind
+from noisefx.schema.fields import items_kind, unused_keys
 from noisefx.schema.kinds import SceneError, toml_literal
 
 _HEADER = re.compile(r"^\s*(\[\[?)\s*([A-Za-z0-9_.]+)\s*\]\]?\s*(#.*)?$")
@@ -34,12 +35,15 @@ class WriteError(Exception):
 
 
 def _plain(value: Any, base: Path) -> Any:
-    """A validated value in TOML form (tuples as lists, tables as dicts, paths as strings)."""
+    """A validated value in TOML form (tuples as lists, tables as dicts, paths as strings;
+    a table without the keys its shape does not use, which a file may not write)."""
     if isinstance(value, Path):
         return _path_text(value, base)
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: _plain(getattr(value, f.name), base)
-                for f in dataclasses.fields(value) if getattr(value, f.name) is not None}
+        fields = dataclasses.fields(value)
+        skip = unused_keys(type(value), {f.name: getattr(value, f.name) for f in fields})
+        return {f.name: _plain(getattr(value, f.name), base) for f in fields
+                if getattr(value, f.name) is not None and f.name not in skip}
     if isinstance(value, list | tuple):
         return [_plain(v, base) for v in value]
     return value

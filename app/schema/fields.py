@@ -86,10 +86,18 @@ def setting(default: object, kind: Any, doc: str, *, default_doc: str = "",
 
 
 class Rule:
-    """A constraint between fields of one section; ``check`` yields (key, value, allowed)."""
+    """A constraint between fields of one section; ``check`` yields (key, value, allowed).
+
+    The validator calls :meth:`check_written`, which also gets the keys the table wrote (a
+    rule about keys written rather than values overrides it: :class:`UsedBy`)."""
 
     def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
         raise NotImplementedError
+
+    def check_written(self, obj: Any, written: frozenset[str], prefix: str
+                      ) -> Iterator[tuple[str, object, str]]:
+        """:meth:`check`, given also the keys written in the table (``obj`` has every key)."""
+        return self.check(obj, prefix)
 
     def doc(self) -> str:
         """One line for the reference."""
@@ -187,6 +195,46 @@ class NotParallel(Rule):
         also = f" (also for every `{self.items}` entry)" if self.items else ""
         return f"`{self.axis}` not parallel to `{self.to} - {self.frm}`{also}"
 
+
+@dataclass(frozen=True)
+class UsedBy(Rule):
+    """Keys only some values of the Choice key ``selector`` use: ``uses`` pairs each such key
+    with the values that use it. Written in the table for another value, the key would be
+    silently ignored: an error naming that value (``occluders[0].length = 1.0: not used by
+    shape "sphere"``). Left out, its default is fine (nothing reads it)."""
+
+    selector: str
+    uses: tuple[tuple[str, tuple[str, ...]], ...]
+
+    def unused(self, choice: object) -> frozenset[str]:
+        """The keys a table whose ``selector`` is ``choice`` does not use."""
+        return frozenset(key for key, users in self.uses if choice not in users)
+
+    def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
+        return iter(())      # a default cannot be told from a written value: check_written
+
+    def check_written(self, obj: Any, written: frozenset[str], prefix: str
+                      ) -> Iterator[tuple[str, object, str]]:
+        choice = getattr(obj, self.selector)
+        for key, _ in self.uses:
+            if key in written and key in self.unused(choice):
+                yield key, getattr(obj, key), f'not used by {self.selector} "{choice}"'
+
+    def doc(self) -> str:
+        return "; ".join(f"`{key}` only with {self.selector} " + " or ".join(
+            f'"{u}"' for u in users) for key, users in self.uses)
+
+
+def unused_keys(cls: type, values: Mapping[str, Any]) -> frozenset[str]:
+    """The keys of a ``cls`` table with ``values`` (by name; a missing selector takes its
+    default) that its :class:`UsedBy` rules say it does not use: what the panel neither
+    shows nor writes."""
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+    out: set[str] = set()
+    for rule in getattr(cls, "RULES", ()):
+        if isinstance(rule, UsedBy):
+            out |= rule.unused(values.get(rule.selector, defaults.get(rule.selector)))
+    return frozenset(out)
 
 
 class SceneRule:
@@ -294,8 +342,9 @@ def validate_section(cls: type, raw: object, ctx: Context, prefix: str, base: An
         except KindError as exc:
             raise SceneError(ctx.file, key, value, str(exc)) from None
     obj = dataclasses.replace(base, **values) if base is not None else cls(**values)
+    written = frozenset(raw)
     for rule in getattr(cls, "RULES", ()):
-        for rel, value, allowed in rule.check(obj, prefix):
+        for rel, value, allowed in rule.check_written(obj, written, prefix):
             raise SceneError(ctx.file, f"{prefix}.{rel}", value, allowed)
     return obj
 

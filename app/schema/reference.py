@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from noisefx.schema.fields import SectionDecl, Spec, items_kind, spec_fields
+from noisefx.schema.fields import SectionDecl, Spec, items_kind, spec_fields, unused_keys
 from noisefx.schema.kinds import Table, Tables, toml_literal
 
 
@@ -30,7 +30,19 @@ def _default_text(spec: Spec) -> str:
         return "none"
     if isinstance(spec.kind, Table):
         return _inline_changes(spec.kind.cls, spec.kind.default)
+    if isinstance(spec.kind, Tables):
+        return f"`[{', '.join(_entry_literal(e) for e in spec.default)}]`"
     return f"`{toml_literal(spec.default)}`"
+
+
+def _entry_literal(entry: Any) -> str:
+    """One default entry of an array of tables, inline, without the keys its shape does not
+    use (a scene may not write them: :func:`~noisefx.schema.fields.unused_keys`)."""
+    fields = spec_fields(type(entry))
+    skip = unused_keys(type(entry), {f.name: getattr(entry, f.name) for f in fields})
+    keys = [f"{f.name} = {toml_literal(getattr(entry, f.name))}" for f in fields
+            if getattr(entry, f.name) is not None and f.name not in skip]
+    return "{" + ", ".join(keys) + "}"
 
 
 def _inline_changes(cls: type, value: Any) -> str:

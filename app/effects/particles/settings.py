@@ -24,7 +24,7 @@ from noisefx.effects.particles.limits import INTEGRATORS, MAX_EMITTERS, MAX_SUBS
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
 from noisefx.passes.world import POINT
-from noisefx.schema.fields import Rule, SceneRule, setting
+from noisefx.schema.fields import Rule, SceneRule, UsedBy, setting
 from noisefx.schema.kinds import Bool, Choice, Float, Int, Table, Tables, Vec
 
 Vec3 = tuple[float, float, float]
@@ -40,7 +40,9 @@ class Emitter:
                          "where particles are born: a point, a disk (normal `normal`) or a "
                          "sphere's volume")
     center: Vec3 = setting((0.0, 0.0, 0.0), POINT, "centre, metres (world)")
-    radius: float = setting(0.1, Float(0.0, 1e5), "radius of the disk or sphere, metres")
+    radius: float = setting(0.1, Float(0.0, 1e5),
+                            "radius of the disk or sphere, metres; also of the ball the "
+                            "emitter heats in the grid fluid (a point's too; at least a cell)")
     normal: Vec3 = setting((0.0, 1.0, 0.0),
                            Vec(3, Float(-1e6, 1e6), nonzero=True, normalize=True),
                            "the disk's normal (stored normalized)")
@@ -50,6 +52,9 @@ class Emitter:
     color: Vec3 = setting((1.0, 0.55, 0.2), RGB, "linear emission colour of its particles "
                           "at birth (they fade to `particles.smoke` with age)")
     on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
+
+    # only a disk has a normal (every shape's radius sizes the heat fed to the grid fluid)
+    RULES: ClassVar[tuple[Rule, ...]] = (UsedBy("shape", (("normal", ("disk",)),)),)
 
 
 @dataclass(frozen=True)
