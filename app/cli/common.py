@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from noisefx.gl.context import BACKENDS
@@ -94,9 +95,11 @@ class ProgressBar:
     ``replay [####------] step 120/600 2.1 ms/step ETA 0:01`` while the simulations are replayed
     to the first frame, then ``[#####-----] 5/10 frame_00004.png 12.3 ms/frame ETA 0:06``."""
 
-    def __init__(self, total: int, width: int = 30, interval: float = 0.1) -> None:
+    def __init__(self, total: int, width: int = 30, interval: float = 0.1,
+                 clock: Callable[[], float] = time.perf_counter) -> None:
         self.total, self.width, self.interval = total, width, interval
-        self.start = self._last = time.perf_counter()
+        self.clock = clock                  # seconds (tests give a fake one)
+        self.start = self._last = clock()
         self._frames_start: float | None = None
         self._replay_end: float | None = None
         self._drawn = False
@@ -106,7 +109,7 @@ class ProgressBar:
         return "#" * filled + "-" * (self.width - filled)
 
     def _draw(self, text: str, final: bool) -> None:
-        now = time.perf_counter()
+        now = self.clock()
         if not final and now - self._last < self.interval:
             return
         self._last = now
@@ -115,14 +118,14 @@ class ProgressBar:
         self._drawn = True
 
     def replay(self, done: int, total: int) -> None:
-        self._replay_end = time.perf_counter()
+        self._replay_end = self.clock()
         per = (self._replay_end - self.start) / done
         self._draw(f"replay [{self._bar(done, total)}] step {done}/{total} "
                    f"{per * 1000:.1f} ms/step ETA {_clock(per * (total - done))}",
                    done == total)
 
     def frame(self, done: int, total: int, path: Path) -> None:
-        now = time.perf_counter()
+        now = self.clock()
         if self._frames_start is None:      # the first frame's time counts from the replay end
             self._frames_start = self._replay_end or self.start
         per = (now - self._frames_start) / done
