@@ -153,3 +153,69 @@ def test_demo_window_shows_the_frame_capture_writes(tmp_path: Path) -> None:
     assert before.returncode == 0
     assert not np.array_equal(read_png(shot),
                               read_png(tmp_path / "prev" / f"frame_{shown - 1:05d}.png"))
+
+
+class FakeClock:
+    """A clock that moves only when told (seconds)."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_ms_per_frame_counts_from_the_first_frame_not_the_context(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``capture --frames 0:4`` with a fake clock: making the context (and the scene's
+    programs) takes 100 s, each frame 0.25 s. The bar's ms/frame is 250.0 - counted from the
+    first frame's start, not from the process or the context (before: 25250.0 ms/frame, the
+    context's 100 s spread over the 4 frames)."""
+    import functools
+
+    from noisefx.capture import frames as capture_frames
+    from noisefx.cli import capture as capture_cli
+    from noisefx.cli.common import ProgressBar
+
+    clock = FakeClock()
+    monkeypatch.setattr(capture_cli, "ProgressBar", functools.partial(ProgressBar, clock=clock))
+    make_context, write_png = capture_frames.create_headless, capture_frames.write_png_atomic
+
+    def slow_context(*args, **kwargs):
+        clock.now += 100.0
+        return make_context(*args, **kwargs)
+
+    def frame_written(*args, **kwargs):
+        clock.now += 0.25
+        return write_png(*args, **kwargs)
+
+    monkeypatch.setattr(capture_frames, "create_headless", slow_context)
+    monkeypatch.setattr(capture_frames, "write_png_atomic", frame_written)
+    code, err = main_exit(["capture", "sky", "--size", "32x18", "--frames", "0:4",
+                           "--out", str(tmp_path)], capsys)
+    assert code == 0, err
+    last = err.split("\r")[-1]
+    assert "4/4 frame_00003.png 250.0 ms/frame ETA 0:00" in last, err
+
+
+def test_the_replay_rate_counts_from_the_replay_not_the_context(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """The bar on a fake clock: made 100 s before the capture begins (the context), then 12
+    replay steps of 0.5 s and 2 frames of 0.25 s: 500.0 ms/step and 250.0 ms/frame."""
+    from noisefx.cli.common import ProgressBar
+
+    clock = FakeClock()
+    bar = ProgressBar(2, interval=0.0, clock=clock)
+    clock.now += 100.0
+    bar.begin()
+    for k in range(1, 13):
+        clock.now += 0.5
+        bar.replay(k, 12)
+    for k in range(1, 3):
+        clock.now += 0.25
+        bar.frame(k, 2, Path(f"frame_{k:05d}.png"))
+    bar.close()
+    err = capsys.readouterr().err
+    assert "step 12/12 500.0 ms/step ETA 0:00" in err, err
+    assert "2/2 frame_00002.png 250.0 ms/frame ETA 0:00" in err, err

@@ -36,6 +36,10 @@ DISK_EVERY = 100     # steps between snapshots written to a state folder
 
 
 class Progress(Protocol):
+    def begin(self) -> None:
+        """Once, with the context and the scene built, before the first replay step or frame
+        (what follows is timed from here)."""
+
     def replay(self, done: int, total: int) -> None:
         """After each simulation step replayed before the first frame."""
 
@@ -106,6 +110,8 @@ def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: 
         _make_folder(out_dir)
         start = time.perf_counter()
         paths: list[Path] = []
+        if progress:
+            progress.begin()
         try:
             replay = host.advance_to(frames[0], progress.replay if progress else None)
             if store is not None and replay.steps:      # a rerun of this shard starts here

@@ -93,13 +93,18 @@ def _clock(seconds: float) -> str:
 class ProgressBar:
     """Capture's progress on stderr, redrawn in place (at most every ``interval`` seconds):
     ``replay [####------] step 120/600 2.1 ms/step ETA 0:01`` while the simulations are replayed
-    to the first frame, then ``[#####-----] 5/10 frame_00004.png 12.3 ms/frame ETA 0:06``."""
+    to the first frame, then ``[#####-----] 5/10 frame_00004.png 12.3 ms/frame ETA 0:06``.
+
+    The rates count from :meth:`begin` (capture calls it once the context and the scene are
+    built): ms/step from the replay's start, ms/frame from the first frame's start (the
+    replay's end, or ``begin`` when there is none), so neither includes making the context
+    and compiling the programs. ``clock``: seconds (tests give a fake one)."""
 
     def __init__(self, total: int, width: int = 30, interval: float = 0.1,
                  clock: Callable[[], float] = time.perf_counter) -> None:
         self.total, self.width, self.interval = total, width, interval
-        self.clock = clock                  # seconds (tests give a fake one)
-        self.start = self._last = clock()
+        self.clock = clock
+        self.start = self._last = clock()       # until begin(): the bar's creation
         self._frames_start: float | None = None
         self._replay_end: float | None = None
         self._drawn = False
@@ -117,6 +122,11 @@ class ProgressBar:
         sys.stderr.flush()
         self._drawn = True
 
+    def begin(self) -> None:
+        """The capture is about to replay or render its first frame: the rates count from
+        now."""
+        self.start = self.clock()
+
     def replay(self, done: int, total: int) -> None:
         self._replay_end = self.clock()
         per = (self._replay_end - self.start) / done
@@ -126,7 +136,7 @@ class ProgressBar:
 
     def frame(self, done: int, total: int, path: Path) -> None:
         now = self.clock()
-        if self._frames_start is None:      # the first frame's time counts from the replay end
+        if self._frames_start is None:      # the first frame starts at the replay's end
             self._frames_start = self._replay_end or self.start
         per = (now - self._frames_start) / done
         if done == 1 and self._replay_end is not None and self._drawn:
