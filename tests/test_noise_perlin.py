@@ -195,6 +195,37 @@ def test_gpu_reproduces_perlin_2002_reference(ctx) -> None:
     assert err <= GPU_TOL
 
 
+def test_his_values_need_the_permutation_hash_and_every_claim_names_it() -> None:
+    """Perlin's 2002 values come from his permutation table: hash back-end 1 with seed 0 (the
+    test above). The default hash (3, pcg) gives another noise - same fade and gradients,
+    other corners' gradients (measured max |difference| 1.26 over these points) - so every
+    place that says perlin3_improved is his noise names back-end 1: the registry's doc (the
+    noise table in docs/noise.md, ``noisefx noise --help``), the README, the GLSL header and
+    the twin's docstring."""
+    from pathlib import Path
+
+    from noisefx.noise import registry
+
+    assert ref_hash.DEFAULT_HASH == 3
+    pts = reference_points()
+    ref = np.array([java.noise(*p) for p in pts])
+    assert np.abs(ref_perlin.perlin3_improved(pts, seed=0) - ref).max() > 0.5
+    assert np.abs(ref_perlin.perlin3_improved(pts, seed=0, hash=1) - ref).max() <= TWIN_JAVA_TOL
+    doc = registry.get("perlin3_improved").doc
+    assert "hash back-end 1" in doc and "seed 0" in doc, doc
+    root = Path(__file__).resolve().parents[1]
+    claims = 0
+    for path in ("README.md", "docs/noise.md", "docs/cli.md", "glsl/lib/noise/perlin3d.glsl",
+                 "app/noise/ref_perlin.py", "app/noise/params.py"):
+        text = " ".join((root / path).read_text().split())
+        for sentence in text.split(". "):
+            if "reference value" in sentence or "his values" in sentence:
+                claims += 1
+                assert any(k in sentence for k in ("back-end 1", "hash=1", "hash = 1")), (
+                    path, sentence)
+    assert claims >= 7
+
+
 # -- GPU vs twin ---------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("backend", BACKENDS)

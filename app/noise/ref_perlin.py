@@ -182,7 +182,8 @@ def perlin2_periodic(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH
 ENTRIES: list[NoiseFunction] = [
     NoiseFunction("perlin3_improved", 3, 1, "lib/noise/perlin3d.glsl", "perlin3_improved(p)",
                   perlin3_improved,
-                  doc="Perlin 2002 improved noise (his reference values), |n| <= 1.0364",
+                  doc="Perlin 2002 improved noise (his reference values with hash back-end 1, "
+                      "seed 0), |n| <= 1.0364",
                   lattice="cube"),
     NoiseFunction("perlin3_classic", 3, 1, "lib/noise/perlin3d.glsl", "perlin3_classic(p)",
                   perlin3_classic, doc="Perlin 1985 cubic-fade gradient noise, |n| <= 1.0449",

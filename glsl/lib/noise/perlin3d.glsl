@@ -3,7 +3,9 @@
 //   2^32, and float32 has no fraction left there, so the value is 0 on fully huge points).
 // Outputs: float. Range: |perlin3_improved| <= 1.0363538 and |perlin3_classic| <= 1.0449052
 //   (the sup over positions of the best-aligned choice from the 12 edge gradients; Perlin's
-//   reference scale, not normalised, so perlin3_improved equals his reference value for value).
+//   reference scale, not normalised, so with hash back-end 1 and seed 0 - his permutation -
+//   perlin3_improved equals his reference value for value; the default pcg hash gives
+//   another noise of the same kind).
 // Constants: fade 6t^5 - 15t^4 + 10t^3 (Perlin 2002) and 3t^2 - 2t^3 (Perlin 1985); gradients =
 //   noise_grad3_dot (Perlin 2002 grad(h & 15)), hashes: hash.glsl. Twin: app/noise/ref_perlin.py.
 // Also holds the lattice helpers shared by perlin_periodic.glsl and flow.glsl.
