@@ -776,10 +776,25 @@ def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
     distance is finite; up each column the terrain's distance never decreases (a height field
     under a level camera; measured: no decrease at all, asserted within 1e-6 relative); at
     near-ground pixels a float64 ray cast through the twin height field (12 octaves: kept to
-    ~60 m) agrees within 2 % (measured 0.30 %, 0.12 %, 0.04 % at 13.6, 15.5, 23.7 m with
-    target_px 10, 1.3 % at 13.4 m with the default 6: other vertices, the tessellated
-    triangles are ~1 m there and the ray meets the ground at ~12 degrees, so 1.3 % along the
-    ray is ~4 cm of height)."""
+    ~60 m) agrees within 2 % (measured -1.29 %, +0.05 %, +1.12 % at 13.4, 15.5, 23.9 m with
+    the default target_px 6).
+
+    Why 0.30 % at target_px 10 became 1.3 % at 6 (measured on llvmpipe, 320x180): it is not
+    depth precision but the mesh. A vertex is never closer than patch_size / max_level =
+    64 m / 64 = 1 m to the next, and the near patches reach that level from target_px 8 on
+    (largest level 51.4 at 10, 64 at 8 and below), while the field's finest octaves have
+    wavelengths 1.46 m and 2.9 m (3.5 and 7 cm high): the piecewise-linear surface cannot
+    follow them and lies a few cm off the twin. Its height above the twin at every terrain
+    pixel of the bottom 40 rows nearer than 40 m, median |dh| (p95): target 16 2.88 cm
+    (8.2), 12 1.90 (6.1), 10 1.74 (5.1), 8 1.37 (4.7), 6 to 3 1.39 (4.6) - falling with
+    finer tessellation down to that floor, the same image from 6 px on. A single pixel
+    samples that error, whose sign depends on where the vertices slide to: the bottom-centre
+    pixel was -2.14, -1.27, +0.30, -0.60, -1.29 % at 16, 12, 10, 8, 6 px (10 was a lucky
+    sample; the ray meets the ground at ~13 degrees, so 1.3 % along it is ~4 cm of height).
+    Controls at target_px 6: 16 m patches (0.25 m segments) give -0.02, -0.01, +0.05 % and
+    median |dh| 0.21 cm; 9 octaves (finest wavelength 5.9 m) give 0.00, +0.03, +0.10 % and
+    0.17 cm. So the 2 % bound is the 1 m vertex floor against 1.5-3 m octaves, not a
+    regression of the finer tessellation."""
     cfg = scene(GRAZING)
     with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
