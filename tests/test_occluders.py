@@ -21,7 +21,7 @@ import pytest
 
 from noisefx.cli.main import main
 from noisefx.gl.depth import DepthConvention
-from noisefx.gl.rawgl import RawGL
+from noisefx.gl.rawgl import GL_DEPTH_CLAMP, RawGL
 from noisefx.gl.resources import Resources
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, linear_rgb
@@ -147,6 +147,39 @@ def test_zero_solids_is_an_empty_array() -> None:
 ])
 def test_bad_solids_name_the_key(text: str, key: str, needle: str) -> None:
     assert needle in str(error(text, key))
+
+
+@pytest.mark.parametrize("shape, key, value", [
+    ("sphere", "length", "1.0"),              # its default, but written: still an error
+    ("sphere", "size", "[1.0, 2.0, 3.0]"),
+    ("sphere", "rotation", "[0.0, 30.0, 0.0]"),
+    ("box", "radius", "0.2"),
+    ("box", "length", "2.0"),
+    ("capsule", "size", "[1.0, 1.0, 1.0]"),
+])
+def test_a_key_the_shape_does_not_use_is_an_error_naming_the_shape(shape: str, key: str,
+                                                                  value: str) -> None:
+    """A key written for a shape that ignores it (a sphere's length, size or rotation; a box's
+    radius or length; a capsule's size) would be silently dropped: it is a one-line error
+    naming the key and the shape. Left out, the same keys keep their defaults."""
+    text = f'[[occluders]]\nshape = "box"\n[[occluders]]\nshape = "{shape}"\n{key} = {value}\n'
+    err = error(text, f"occluders[1].{key}")
+    assert err.allowed == f'not used by shape "{shape}"', str(err)
+    used = {"sphere": "radius = 0.3", "box": "size = [1.0, 2.0, 3.0]\nrotation = [0.0, 30.0, 0.0]",
+            "capsule": "radius = 0.1\nlength = 2.0\nrotation = [0.0, 30.0, 0.0]"}[shape]
+    solid = parse(f'[[occluders]]\nshape = "{shape}"\n{used}\n').occluders.solids[0]
+    assert getattr(solid, key) == getattr(Solid(), key)          # the default, unused
+
+
+def test_an_unused_key_exits_2_with_one_line(tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    scene = write_scene(tmp_path, CAMERA + '[[occluders]]\nshape = "sphere"\nlength = 0.5\n')
+    out = tmp_path / "out"
+    assert main(["capture", str(scene), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert 'occluders[0].length = 0.5: not used by shape "sphere"' in err, err
+    assert not out.exists()
 
 
 def test_at_most_sixteen_solids_and_the_message_names_the_limit() -> None:
@@ -445,6 +478,44 @@ radius = 0.5
     rel = np.abs(got - expected)[keep] / expected[keep]
     print(f"{convention}: inside, max relative depth error {rel.max():.2e}")
     assert rel.max() < DEPTH_RTOL[convention]
+
+
+def test_a_box_crossing_the_far_plane_covers_what_the_ray_cast_sees(ctx, convention: str
+                                                                    ) -> None:
+    """A turned box whose near face is at ~15 m and whose far end is beyond the far plane
+    (50 m): the pass rasterizes the box's back faces, and without depth clamping GL clipped
+    the parts beyond the far plane away, with the pixels of the box's surface in front of them
+    (measured on llvmpipe, both conventions: 4688 of the 5246 pixels the twin sees drawn).
+    With GL_DEPTH_CLAMP on for the pass (``GLState.depth_clamp``) the faces rasterize and
+    the fragment shader's own ray cast decides: every interior pixel the float64 twin sees
+    on the box nearer than the far plane is drawn, at the twin's distance (within
+    DEPTH_RTOL), and no other (hits beyond far stay clipped, by the shader)."""
+    box = """
+[[occluders]]
+shape = "box"
+center = [0.0, 0.6, -41.0]
+size = [16.0, 9.0, 60.0]
+rotation = [0.0, 12.0, 0.0]
+"""
+    shot = depth_shot(ctx, CAMERA + box)
+    conv, depth, cam, rays, fwd = shot.conv, shot.depth, shot.cam, shot.rays, shot.fwd
+    a = geo.solid_arrays(parse(box).occluders.solids)
+    assert geo.occluders_sdf(a, np.array([[0.0, 0.6, 4.0 - cam.far]]))[0] < 0  # crosses far
+    t, index = geo.ray_hits(a, cam.position, rays)
+    expected = t * (rays @ fwd)
+    seen = (index >= 0) & (expected < cam.far)
+    keep = interior(np.where(seen, index, -1))
+    drawn = depth != conv.clear
+    print(f"{convention}: box pixels seen {seen.sum()}, drawn {drawn.sum()}")
+    assert seen[keep].sum() > 1000
+    assert (drawn == seen)[keep].all()
+    got = conv.distance(depth, cam.near, cam.far)
+    rel = np.abs(got - expected)[keep & seen] / expected[keep & seen]
+    assert rel.max() < DEPTH_RTOL[convention]
+    with hosted(ctx, parse(CAMERA + box)) as host:        # and it is off after the pass
+        host.frame(0)
+        raw = RawGL.of(ctx)
+        assert raw is not None and raw.integers(GL_DEPTH_CLAMP) == (0,)
 
 
 def test_occluders_meet_the_landscape_by_depth(ctx) -> None:

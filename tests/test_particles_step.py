@@ -152,8 +152,10 @@ def compare(gpu: np.ndarray, res: twin_step.StepResult, start: np.ndarray, dt: f
     age_g, age_t = gpu["pos_age"][:, 3], res.state["pos_age"][:, 3]
     assert np.array_equal(np.isnan(age_g), np.isnan(age_t))
     ok = ~np.isnan(age_t)
-    assert np.all(np.abs(age_g[ok] - age_t[ok]) <= 2 * ulp(start["vel_life"][ok, 3]))
-    assert np.array_equal(gpu["vel_life"][:, 3], start["vel_life"][:, 3])
+    assert np.all(np.abs(age_g[ok] - age_t[ok]) <= 2 * ulp(res.state["vel_life"][ok, 3]))
+    assert np.array_equal(gpu["vel_life"][:, 3], res.state["vel_life"][:, 3])
+    kept = np.isfinite(start["vel_life"][:, 3])           # a NaN/Inf lifetime is reset
+    assert np.array_equal(gpu["vel_life"][kept, 3], start["vel_life"][kept, 3])
     x = gpu["pos_age"][:, :3].astype(np.float64)
     assert np.isfinite(x).all()
     lived = np.where(res.substep_counts > 0, np.minimum(dt, res.state["pos_age"][:, 3]), 0.0)
@@ -559,13 +561,55 @@ def test_dt_one_second_is_clamped_to_max_dt(ctx, tmp_path: Path) -> None:
         start = sim.state()
         host.frame(4)
         got = sim.state()
-        field = twin_field.simulation_field(sim, 3.0)
+        field = twin_field.simulation_field(sim, 0.3)          # 3 steps of max_dt
         res = twin_step.step(start, StepParams.of_simulation(sim, 1.0), field)
     assert StepParams.of_simulation(sim, 1.0).dt == pytest.approx(0.1)
     alive = start["pos_age"][:, 3] >= 0
     assert np.all(got["pos_age"][alive, 3] - start["pos_age"][alive, 3] <= 0.1 + 1e-6)
     compare(got, res, start, 0.1)
     assert np.isfinite(got["pos_age"]).all()
+
+
+def test_the_vortex_clock_advances_by_the_clamped_step(ctx, tmp_path: Path) -> None:
+    """fps = 1 with max_dt 0.1: the particles move 0.1 s per step, and so does the vortex's
+    flow-noise clock - step k starts at t = k x 0.1 s, not at the host's k x 1 s (the eddies
+    would turn 10x faster than the particles move through them). The exact field (grid =
+    [0, 0, 0]): step 3 on the GPU equals the twin at t = 0.3 s, and the twin at the host's
+    3 s differs from it by far more than the tolerance. The baked field (the scene's grid)
+    equals the twin's bake at 0.3 s. Frame 4 alone equals frame 4 after 0..3."""
+    from noisefx.effects.particles.params import step_time
+    from tests.frames import hosted
+
+    text = scene_text(count=2000, rate=500.0).replace("fps = 30.0", "fps = 1.0")
+    cfg, _ = load_text(tmp_path, text.replace("grid = [32, 48, 32]", "grid = [0, 0, 0]"))
+    with hosted(ctx, cfg) as host:
+        host.frame(3)
+        sim = particles_pass(host).simulation
+        start = sim.state()
+        host.frame(4)
+        got = sim.state()
+        assert step_time(sim.settings, 3, 1.0) == pytest.approx(0.3)
+        params = StepParams.of_simulation(sim, 1.0)
+        res = twin_step.step(start, params, twin_field.simulation_field(sim, 0.3))
+        host_clock = twin_step.step(start, params, twin_field.simulation_field(sim, 3.0))
+    with hosted(ctx, cfg) as host:
+        host.frame(4)
+        alone = particles_pass(host).simulation.state()
+    assert alone.tobytes() == got.tobytes()
+    moved = res.substep_counts > 0
+    apart = np.linalg.norm(host_clock.x - res.x, axis=1)[moved]
+    assert moved.sum() > 100 and np.median(apart) > 100 * POS_ABS      # the clocks differ
+    compare(got, res, start, 0.1)
+    baked_cfg, _ = load_text(tmp_path, text, "baked.toml")
+    with hosted(ctx, baked_cfg) as host:
+        host.frame(4)                                       # baked at step 3's start
+        sim = particles_pass(host).simulation
+        values = sim.bake.values().astype(np.float64)
+        fluid = twin_field.FluidSampler.of(sim.fluid)
+        want = twin_field.bake(sim.settings, 0.3, sim.seed, sim.solids, fluid=fluid).values
+        late = twin_field.bake(sim.settings, 3.0, sim.seed, sim.solids, fluid=fluid).values
+    assert np.abs(values - want).max() <= 2e-5 * np.abs(want).max()
+    assert np.abs(late - want).max() > 0.1 * np.abs(want).max()
 
 
 def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:
@@ -584,6 +628,30 @@ def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:
     assert np.all(res.substep_counts[moved] == 4)
     vx = got["vel_life"][moved, 0]
     assert np.all(np.abs(vx - 1e4) < 50.0)            # + the vortex, the solids' push-out
+    compare(got, res, start)
+
+
+@pytest.mark.parametrize("speed", [np.nan, np.inf])
+def test_a_nan_or_infinite_field_takes_max_substeps_and_respawns(mixed, speed: float) -> None:
+    """A NaN or infinite velocity field (a NaN / infinite drift here, as a blown-up fluid would
+    give): the CFL count ceil(|u| T / cfl_length) is NaN or +inf, and GLSL's clamp() of NaN
+    is undefined. Both take max_substeps (the cap, as any speed beyond it does), on the GPU
+    and in the twin, and every particle the step moved breaks and respawns, counted."""
+    sa = mixed(drift=(speed, 0.0, 0.0))
+    start, kind = mixed_state(sa)
+    sa.write(start)
+    sa.counters()
+    sa.step(DT, index=2)
+    got, counters = sa.state(), sa.counters()
+    with np.errstate(invalid="ignore"):             # the twin's noise at non-finite points
+        res = sa.twin_step(start, 2, DT)
+    moved = res.substep_counts > 0
+    assert moved.sum() > 1000 and np.all(res.substep_counts[moved] == 4)
+    assert counters["max_substeps"] == res.max_substeps == 4
+    assert counters["extra_substeps"] == res.extra_substeps == 3 * moved.sum()
+    bad = np.count_nonzero(kind == 5)
+    assert counters["nan_respawns"] == res.nan_respawns == bad + moved.sum()
+    assert np.isfinite(got["pos_age"]).all() and np.isfinite(got["vel_life"]).all()
     compare(got, res, start)
 
 
@@ -686,3 +754,38 @@ def test_a_respawned_particle_keeps_its_spawn_the_next_step(mixed) -> None:
     moved = np.linalg.norm(twice["pos_age"][:10, :3] - once["pos_age"][:10, :3], axis=1)
     speed = np.linalg.norm(twice["vel_life"][:10, :3], axis=1)
     assert np.allclose(moved, speed * DT, rtol=1e-4, atol=1e-6)
+
+
+def test_a_nan_or_infinite_lifetime_is_respawned_and_counted(mixed) -> None:
+    """A lifetime that is NaN, +inf or -inf (a corrupted buffer) would never let its particle
+    die (``age >= life`` is false or never true): it respawns like a NaN position does -
+    counted in ``nan_respawns``, generation + 1, age 0 at its emitter's fresh spawn - and
+    gets its emitter's lifetime back (share / rate, as the initial pool has it). GPU and twin
+    agree, and the next step moves it as an ordinary particle."""
+    sa = mixed()
+    pool, kind = mixed_state(sa)
+    pool["pos_age"][kind == 5] = (0.1, 0.1, 0.1, 0.25)     # no other NaN/Inf: only lives
+    pool["vel_life"][kind == 5, :3] = 0.0
+    life = sa.state()["vel_life"][:, 3].copy()      # the emitters' lifetimes
+    hit = np.array([5, 400, 1777, 2900, 4095])
+    values = (np.nan, np.inf, -np.inf, np.nan, np.inf)
+    alive = np.setdiff1d(np.arange(len(pool)), hit)
+    pool["pos_age"][hit, 3] = 0.5                   # alive, mid-life
+    pool["vel_life"][hit, 3] = values
+    sa.write(pool)
+    sa.counters()
+    sa.step(DT, index=4)
+    gpu, counters = sa.state(), sa.counters()
+    res = sa.twin_step(pool, 4, DT)
+    assert counters["nan_respawns"] == res.nan_respawns == len(hit)
+    assert np.array_equal(gpu["vel_life"][:, 3], res.state["vel_life"][:, 3])
+    assert np.array_equal(gpu["vel_life"][hit, 3], life[hit])
+    assert np.array_equal(gpu["vel_life"][alive, 3], pool["vel_life"][alive, 3])
+    assert np.all(gpu["gen"][hit] == pool["gen"][hit] + 1)
+    assert np.all(gpu["pos_age"][hit, 3] == 0.0)
+    compare(gpu, res, pool)
+    sa.step(DT, index=5)
+    again = sa.state()
+    assert np.array_equal(again["gen"][hit], gpu["gen"][hit])
+    assert np.allclose(again["pos_age"][hit, 3], DT)
+    assert sa.counters()["nan_respawns"] == 0

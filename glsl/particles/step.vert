@@ -2,12 +2,14 @@
 // One simulation step of one particle, captured by transform feedback into the other buffer.
 // State: position (simulation coordinates, metres) + age, velocity + lifetime, generation.
 // 1. Age by u_dt (the host's step, clamped to max_dt). Unborn (age < 0): parked, not moved.
-//    Born this step, dead (age >= life: age -= life) or NaN/Inf (counted in the Counters
-//    block): (re)spawned at its emitter from particles_random(seed, index, gen + 1), gen + 1.
+//    Born this step, dead (age >= life: age -= life) or NaN/Inf (position, velocity, age or
+//    lifetime; counted in the Counters block): (re)spawned at its emitter from
+//    particles_random(seed, index, gen + 1), gen + 1; a NaN/Inf lifetime (which would never
+//    end) becomes its emitter's again (u_emitter_life).
 //    A state that turns NaN/Inf during the step goes back to that same spawn (gen + 1 once).
 // 2. Advance by the time lived in this step, T = min(u_dt, age), in n substeps,
 //    n = clamp(ceil(|u(x, t0)| T / u_cfl_length), 1, u_max_substeps) (speed * h * finest
-//    frequency <= cfl), with the integrator PARTICLES_INTEGRATOR (PARTICLES_EULER,
+//    frequency <= cfl; a NaN or infinite speed: u_max_substeps), with the integrator PARTICLES_INTEGRATOR (PARTICLES_EULER,
 //    PARTICLES_RK2 midpoint or PARTICLES_RK4) through particles_field(x, dt_offset).
 // 3. After every substep: inside a solid (occluders_sdf < 0) -> pushed out along the
 //    gradient to the surface (+ PARTICLES_SKIN); below the ground (PARTICLES_GROUND) ->
@@ -47,6 +49,7 @@ uniform int u_emitter_shape[MAX_EMITTERS];   // PARTICLES_SHAPE_POINT, _DISK or 
 uniform vec3 u_emitter_center[MAX_EMITTERS]; // simulation coordinates
 uniform vec3 u_emitter_normal[MAX_EMITTERS];
 uniform float u_emitter_radius[MAX_EMITTERS];
+uniform float u_emitter_life[MAX_EMITTERS];  // seconds: share / rate (EmitterLayout.life)
 
 layout(std430) buffer ParticleCounters {
     uint nan_respawns;
@@ -163,12 +166,14 @@ void main()
     // one spawn position per step (generation gen + 1) for whichever rule needs it: llvmpipe's
     // vertex stage runs every branch for every particle, so each call site costs ~3 ms/200k
     vec3 fresh = spawn_position(k, index, gen + 1u);
-    bool bad = !(finite3(x) && finite3(v)) || isnan(age) || isinf(age);
+    bool bad_life = isnan(life) || isinf(life);
+    bool bad = !(finite3(x) && finite3(v)) || isnan(age) || isinf(age) || bad_life;
     bool dead = !bad && age >= life;
     if (bad) {
         atomicAdd(nan_respawns, 1u);
         age = 0.0;
     }
+    if (bad_life) life = u_emitter_life[k];
     if (dead) age = life > 0.0 ? mod(age, life) : 0.0;
     bool renewed = bad || dead || born_now;
     if (renewed) {
@@ -186,6 +191,9 @@ void main()
             int n = 1;
             if (u_cfl_length > 0.0) {
                 float want = ceil(speed * lived / u_cfl_length);
+                // a NaN field: clamp() of NaN is undefined in GLSL (llvmpipe gave 1); take
+                // the cap, as +inf does (the particle breaks and respawns below either way)
+                if (isnan(want)) want = float(u_max_substeps);
                 n = int(clamp(want, 1.0, float(u_max_substeps)));
             }
             float h = lived / float(n);

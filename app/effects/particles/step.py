@@ -5,10 +5,12 @@
 :class:`~noisefx.effects.particles.params.StepParams`, and does what the vertex shader does to
 every particle:
 
-1. ageing by the clamped step, the unborn / born-this-step / dead / NaN-Inf rules and the
-   spawn positions per emitter shape (:func:`spawn_positions`, from the PCG twin
+1. ageing by the clamped step, the unborn / born-this-step / dead / NaN-Inf rules (a NaN/Inf
+   position, velocity, age or lifetime; a NaN/Inf lifetime becomes the emitter's again) and
+   the spawn positions per emitter shape (:func:`spawn_positions`, from the PCG twin
    :mod:`noisefx.effects.particles.random`);
-2. the substep count ``n = clamp(ceil(|u(x, t0)| T / cfl_length), 1, max_substeps)``, explicit
+2. the substep count ``n = clamp(ceil(|u(x, t0)| T / cfl_length), 1, max_substeps)`` (a
+   NaN or infinite speed: ``max_substeps``), explicit
    Euler, midpoint RK2 or classic RK4 through ``field(points, dt_offset)``
    (:mod:`noisefx.effects.particles.field`), the push-out of the solids after every substep
    (the float64 SDF and normal of :mod:`noisefx.passes.solids`), and the velocity output
@@ -118,8 +120,8 @@ def collide(solids: geometry.SolidArrays | None, x: np.ndarray,
 
 def substep_counts(speed: np.ndarray, lived: np.ndarray, p: StepParams) -> np.ndarray:
     """n = clamp(ceil(speed * lived / cfl_length), 1, max_substeps) in float32 (1 without a
-    CFL length); a NaN speed gives max_substeps (what llvmpipe's clamp of NaN does is
-    undefined in GLSL; the loop's bound keeps it finite either way)."""
+    CFL length); a NaN or infinite speed gives max_substeps, as the shader does (it maps a
+    NaN count to the cap before its clamp: GLSL leaves clamp() of NaN undefined)."""
     if p.cfl_length <= 0.0:
         return np.ones(speed.shape, dtype=np.int64)
     with np.errstate(over="ignore", invalid="ignore"):
@@ -189,8 +191,10 @@ def step(state: np.ndarray, p: StepParams, field: Field,
         age = w + dt32
     gen = state["gen"].astype(_U32)
     born_now = (w < 0) & (age >= 0)
+    bad_life = ~np.isfinite(life)            # would never die: respawned, its emitter's again
     bad = ~(np.isfinite(pa[:, :3]).all(axis=1) & np.isfinite(vl[:, :3]).all(axis=1)) \
-        | ~np.isfinite(age)
+        | ~np.isfinite(age) | bad_life
+    life = np.where(bad_life, p.life[k].astype(np.float32), life)
     with np.errstate(invalid="ignore"):
         dead = ~bad & (age >= life)
     born = ~bad & ~dead & born_now
@@ -235,7 +239,7 @@ def step(state: np.ndarray, p: StepParams, field: Field,
         out["pos_age"][:, :3] = x
         out["pos_age"][:, 3] = age
         out["vel_life"][:, :3] = v
-    out["vel_life"][:, 3] = vl[:, 3]
+    out["vel_life"][:, 3] = life
     out["gen"] = gen
     return StepResult(out, x, v, nan, int(counts.max(initial=1)), int(counts.sum()),
                       int(np.maximum(counts - 1, 0).sum()), counts)
