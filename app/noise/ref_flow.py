@@ -219,15 +219,19 @@ def flow3_at(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
 def flow_turbulence3(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
                      time: float | np.ndarray = 0.0,
                      weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
-                     octaves: float | None = None) -> np.ndarray:
+                     octaves: float | None = None,
+                     octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None
+                     ) -> np.ndarray:
     """Abs-sum turbulence of 3D flow noise at points (N, 3) and ``time`` seconds (one for all,
     or one per point) -> (N,) in [0, sum w]: ``sum_i w_i fade_i |flow3(p f_i, time)|`` (the
-    GLSL ``flow_turbulence3``; octaves as :func:`noisefx.noise.ref_fractal.octave_sum`)."""
+    GLSL ``flow_turbulence3``; octaves, and ``octave_point``, as
+    :func:`noisefx.noise.ref_fractal.octave_sum`)."""
     def octave(q: np.ndarray, seed: int, hash: int) -> np.ndarray:
         return flow3_at(q, seed, hash, time)
 
     return octave_sum(points, octave, seed=seed, hash=hash, weights=weights,
-                      lacunarity=lacunarity, octaves=octaves, absolute=True)
+                      lacunarity=lacunarity, octaves=octaves, absolute=True,
+                      octave_point=octave_point)
 
 
 ENTRIES: list[NoiseFunction] = [

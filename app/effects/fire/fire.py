@@ -31,6 +31,7 @@ from noisefx.effects.fire.settings import FireSettings, FireUnit
 from noisefx.noise.origin import origin_split
 from noisefx.noise.params import twin_kwargs
 from noisefx.noise.ref_flow import wrap_time, wrap_times
+from noisefx.noise.ref_fractal import exact_octave_point
 from noisefx.noise.registry import NoiseFunction, get
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, set_uniforms
 from noisefx.passes.ground import placed
@@ -140,7 +141,10 @@ class FirePass:
         scene time ``t`` (a float, or one per point): ``fn`` (default the pass's function)
         at (point - rise t axis) / scale, with t speed as w for the 4D noise, or as the
         clock of flow noise (wrapped in float64 and rounded to float32, as the GPU is sent
-        it). Exact up to the GPU's float32 noise arithmetic (far-origin split: ~1e-6)."""
+        it). Each octave's coordinate is formed in float64, as the GPU's far-origin split
+        does (:func:`~noisefx.noise.ref_fractal.exact_octave_point`; rounding it to float32
+        would put a unit 1e4 m out on the wrong lattice points). Exact up to the GPU's
+        float32 noise arithmetic (far-origin split: ~1e-6)."""
         fn = self.fn if fn is None else fn
         s, unit = self.settings, self.units[unit_index]
         pts = np.asarray(points, dtype=np.float64)
@@ -153,6 +157,8 @@ class FirePass:
             p = np.concatenate([p, tt * s.speed], axis=1)
         if "time" in fn.params:
             kwargs["time"] = wrap_times(tt[:, 0] * s.speed).astype(np.float32).astype(np.float64)
+        if "octaves" in fn.params:
+            kwargs["octave_point"] = exact_octave_point
         return fn.twin(p, **kwargs)
 
     def light_turbulence(self, points: np.ndarray, unit_index: int, t: Any) -> np.ndarray:
