@@ -1,5 +1,6 @@
 """Shared helpers for tests that render through the scene host: a host for a block, the HDR
-target read back, and the view ray through every pixel centre.
+target read back, and the view ray through every pixel centre (the last two are the pass
+API's, :mod:`noisefx.passes.probe`, which the extreme cases measure with too).
 
 Conventions (say which one a test uses): GL rows go bottom-up, so arrays read straight from a
 texture have row 0 = the bottom row (as ``gl_FragCoord``); ``top_first=True`` flips them to
@@ -12,11 +13,11 @@ import contextlib
 from collections.abc import Iterator
 from typing import Any
 
-import numpy as np
-
-from noisefx.passes.camera import CameraState
+from noisefx.passes.probe import image_rays, pixel_rays, read_hdr
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
+
+__all__ = ["hosted", "image_rays", "pixel_rays", "read_hdr"]
 
 
 @contextlib.contextmanager
@@ -31,38 +32,3 @@ def hosted(ctx: Any, cfg: SceneConfig, stats: bool = False) -> Iterator[SceneHos
         host.release()
 
 
-def read_hdr(host: SceneHost, *, alpha: bool = False, top_first: bool = False) -> np.ndarray:
-    """The last frame's linear HDR target (RGBA16F) as float64 (h, w, 3), or (h, w, 4) with
-    ``alpha``; row 0 = the bottom row unless ``top_first``. float16 -> float64 is exact."""
-    w, h = host.size
-    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
-    if top_first:
-        hdr = hdr[::-1]
-    return hdr[..., : 4 if alpha else 3].astype(np.float64)
-
-
-def pixel_rays(host: SceneHost, camera: CameraState) -> tuple[np.ndarray, np.ndarray]:
-    """Unit world directions (h*w, 3) through every pixel centre, row 0 = the bottom row
-    (x fastest), and the unit camera forward, from the host's camera-relative
-    view-projection for ``camera`` (float64 inverse): the rays the shaders march."""
-    frame = host.inputs(0, 0.0, camera)
-    inv = np.linalg.inv(frame.view_projection_relative.astype(np.float64))
-    w, h = host.size
-    ys, xs = np.mgrid[0:h, 0:w]
-    ndc = np.stack([(xs + 0.5) / w * 2.0 - 1.0, (ys + 0.5) / h * 2.0 - 1.0,
-                    np.full(xs.shape, 0.5), np.ones(xs.shape)], axis=-1).reshape(-1, 4)
-    p = ndc @ inv                                       # pyrr: row vectors
-    d = p[:, :3] / p[:, 3:4]
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
-    forward /= np.linalg.norm(forward)
-    return d, forward
-
-
-def image_rays(host: SceneHost, camera: CameraState) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`pixel_rays` in image order, as ``host.targets.read_depth()``,
-    ``host.read_rgb()`` and ``read_hdr(top_first=True)`` give the pixels: (h, w, 3) unit
-    directions, row 0 = the top row, and the unit forward."""
-    rays, forward = pixel_rays(host, camera)
-    w, h = host.size
-    return rays.reshape(h, w, 3)[::-1], forward

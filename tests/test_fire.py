@@ -1,15 +1,16 @@
 """The fire pass through the scene host: step-count independence, the march against its float64
-twin (``noisefx.effects.fire.reference``), cameras inside and units off screen, occluders
-cutting the flame, adaptive against fixed stepping, stiff and extreme settings, jitter
-determinism, the noise variants, what gets built, and bad inputs.
+twin (``noisefx.effects.fire.reference``), units off screen, occluders cutting the flame,
+adaptive against fixed stepping, a zero-size unit, jitter determinism, the noise variants,
+what gets built, and bad inputs. The stiff and extreme cases (step counts 1 and 4096, a
+camera inside a unit, t = 1e6 s and a week, a unit 9.9e6 m out, ...) are declared in
+``noisefx.effects.fire.extremes`` and run by ``tests/test_extremes.py``.
 
 Scenes are built in-process as parsed documents (no files but the bad-input ones) over a black
 background without a sky, so the linear HDR target holds exactly what the fire adds: with
-premultiplied blending over black, the HDR pixel is the march's radiance ``L``. The HDR target is
-RGBA16F and is read back as float16 (``tests.frames.read_hdr``: row 0 = the bottom row, as
-``gl_FragCoord``); each pixel's ray is built from the host's camera-relative inverse
-view-projection through the pixel centre (``tests.frames.pixel_rays``, in the same bottom-up
-order), as the rasterizer interpolates the unit box's back face. Renders are 160x90; every
+premultiplied blending over black, the HDR pixel is the march's radiance ``L``. The scene, the
+rays, the jitter and the comparison with the float64 twin are
+``noisefx.effects.fire.image_twin`` (the fire's extreme cases measure with them too:
+``noisefx.effects.fire.extremes``, run by tests/test_extremes.py). Renders are 160x90; every
 tolerance was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values are in the
 docstrings.
 """
@@ -18,7 +19,6 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,82 +28,41 @@ from PIL import Image
 
 from noisefx.effects.fire import reference
 from noisefx.effects.fire.fire import ENTRY, turbulence_define
-from noisefx.effects.fire.profile import load_profile
+from noisefx.effects.fire.image_twin import (
+    CAMERA,
+    FLAT,
+    FPS,
+    UNIT,
+    Shot,
+    document,
+    fire_pass,
+    occluder_distance,
+    shoot,
+    twin_error,
+    twin_march,
+    twin_unit,
+)
 from noisefx.effects.fire.settings import OLD_VARIANTS, VARIANTS
 from noisefx.gl.shaders import ShaderError, preprocess
 from noisefx.noise.registry import get
 from noisefx.passes.api import LIBRARY_DEFINES
-from noisefx.passes.camera import CameraState
-from noisefx.passes.transform import rotation_matrix
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document, parse_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.schema.kinds import SceneError
-from tests.frames import hosted, pixel_rays, read_hdr
+from tests.frames import hosted, pixel_rays
 from tests.scenes import expect_scene_error
 
-SIZE = (160, 90)
-FPS = 30.0
 SOURCE = Path(__file__).parent / "scenes" / "fire_test.toml"   # not a file: assets resolve here
-CAMERA = {"position": [0.3, 0.8, 2.2], "target": [0.0, 0.5, 0.0], "fov": 45.0,
-          "near": 0.05, "far": 100.0}
-UNIT = {"position": [0.1, -0.1, 0.0], "size": 1.1, "light": 0.0}
-FLAT = {"weights": [0.0]}               # all octave weights zero: the undisplaced profile
-
-# |GPU - twin| <= REL |L| + ABS per channel. The HDR target stores float16: round-to-nearest
-# is within 2^-11 relative, and llvmpipe's float -> half conversion was measured at up to one
-# ulp (4.9e-4 at L = 0.93, i.e. up to 2^-10 = 9.8e-4 relative just above a power of two); the
-# float32 march itself (box slab test, exp, bilinear lookup) adds ~1e-6 relative. ABS covers
-# the float32 rounding of the faintest pixels (the subnormal float16 range starts at 6e-5).
-REL, ABS = 2e-3, 2e-5
 
 
 # ---------------------------------------------------------------------------------------------
 # scenes and renders
 
 
-def document(fire: dict[str, Any] | None = None, units: list[dict[str, Any]] | None = None,
-             noise: dict[str, Any] | None = None, camera: dict[str, Any] | None = None,
-             occluders: list[dict[str, Any]] | None = None, size: tuple[int, int] = SIZE
-             ) -> dict[str, Any]:
-    """A scene document: black background, no sky, one [fire] section (keys ``fire``, its
-    ``units`` (default: one :data:`UNIT`) and ``[fire.noise]``), optional ``[[occluders]]``."""
-    section: dict[str, Any] = {"steps": 16, "jitter": False, **(fire or {})}
-    section["units"] = copy.deepcopy(units if units is not None else [UNIT])
-    if noise is not None:
-        section["noise"] = dict(noise)
-    raw: dict[str, Any] = {
-        "render": {"size": list(size), "fps": FPS, "seed": 5, "background": [0.0, 0.0, 0.0]},
-        "camera": dict(camera or CAMERA),
-        "fire": section,
-    }
-    if occluders is not None:
-        raw["occluders"] = copy.deepcopy(occluders)
-    return raw
-
-
 def config(**kwargs: Any) -> SceneConfig:
     return parse_document(document(**kwargs), SOURCE)
-
-
-def fire_pass(host: SceneHost) -> Any:
-    return next(p for spec, p, _ in host.passes if spec.name == "fire")
-
-
-@dataclass
-class Shot:
-    """One frame: HDR radiance and window depth (both bottom row first), the camera."""
-
-    hdr: np.ndarray
-    depth: np.ndarray
-    camera: CameraState
-
-
-def shoot(host: SceneHost, index: int = 0) -> Shot:
-    host.frame(index)
-    cam = host.camera_at(host.clock.time(index))
-    return Shot(read_hdr(host), host.targets.read_depth()[::-1].astype(np.float64), cam)
 
 
 def render(ctx, cfg: SceneConfig, index: int = 0) -> Shot:
@@ -118,86 +77,6 @@ def mean_brightness(hdr: np.ndarray) -> float:
 # ---------------------------------------------------------------------------------------------
 # the twin: rays, jitter, occluder distances, units
 
-
-def ign(size: tuple[int, int], shift: float = 0.0, dtype: Any = np.float64) -> np.ndarray:
-    """Interleaved gradient noise of every pixel (h*w,), row 0 = bottom:
-    fract(52.9829189 fract(dot(floor(frag_xy) + shift, (0.06711056, 0.00583715))))."""
-    w, h = size
-    ys, xs = np.mgrid[0:h, 0:w]
-    x, y = xs.ravel().astype(dtype) + dtype(shift), ys.ravel().astype(dtype) + dtype(shift)
-    f = x * dtype(0.06711056) + y * dtype(0.00583715)
-    f = f - np.floor(f)
-    g = dtype(52.9829189) * f
-    return (g - np.floor(g)).astype(np.float64)
-
-
-def jitter_of(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """(jitter, usable): the float64 IGN and where float32 evaluation agrees with it (a value
-    within float32 rounding of the fract wrap could read 0.99999 on one side, 0 on the other)."""
-    j64, j32 = ign(size), ign(size, dtype=np.float32)
-    return j64, np.abs(j64 - j32) < 1e-3
-
-
-def occluder_distance(host: SceneHost, shot: Shot, dirs: np.ndarray, forward: np.ndarray
-                      ) -> np.ndarray:
-    """Distance along each ray to the opaque surface, from the depth buffer as the shader
-    computes it (view distance / cos); inf where the depth is the clear value."""
-    cam = shot.camera
-    view = host.depth.distance(shot.depth.ravel(), cam.near, cam.far)
-    s = view / np.maximum(dirs @ forward, 1e-6)
-    return np.where(shot.depth.ravel() == host.depth.clear, np.inf, s)
-
-
-def twin_unit(host: SceneHost, cfg: SceneConfig, index: int = 0, **over: Any
-              ) -> reference.UnitParams:
-    """The reference's parameters of unit ``index`` of ``cfg`` (``over`` replaces fields);
-    the marched box's half side is the pass's (the profile's non-empty radius)."""
-    s = cfg.fire
-    u = s.units[index]
-    values = dict(profile=load_profile(u.profile_path), position=np.asarray(u.position),
-                  size=u.size, width=u.width, rotation=rotation_matrix(u.rotation),
-                  roughness=s.roughness, density=s.density, intensity=s.intensity * u.intensity,
-                  mode=s.integration, steps=s.steps, adaptive=s.adaptive,
-                  box_width=u.width * fire_pass(host).radius[u.profile_path])
-    values.update(over)
-    return reference.UnitParams(**values)
-
-
-def twin_march(host: SceneHost, cfg: SceneConfig, shot: Shot, *, index: int = 0,
-               turbulence: bool = False, occluded: bool = False, jitter: bool | None = None,
-               alpha: bool = False, turbulence_shift: float = 0.0, frame: int = 0,
-               **over: Any) -> Any:
-    """(L (h, w, 3), usable (h, w)) of the reference for every pixel of ``shot`` (frame
-    ``frame``; with ``alpha``: (L, alpha (h, w), usable)): the host's rays, the IGN jitter when
-    ``jitter`` (default ``fire.jitter``), the occluder distance from the depth buffer when
-    ``occluded``, the pass's float64 turbulence twin at the frame's time (plus
-    ``turbulence_shift``) when ``turbulence``. ``usable`` drops the pixels whose jitter sits at
-    its fract wrap."""
-    w, h = host.size
-    dirs, forward = pixel_rays(host, shot.camera)
-    assert (dirs @ forward > 0.0).all()                 # every pixel's ray: in front
-    origins = np.broadcast_to(np.asarray(shot.camera.position, dtype=np.float64), dirs.shape)
-    jittered = cfg.fire.jitter if jitter is None else jitter
-    j, usable = jitter_of(host.size) if jittered else (0.5, np.ones(w * h, bool))
-    s_occ = occluder_distance(host, shot, dirs, forward) if occluded else None
-    turb = None
-    if turbulence:
-        p, t = fire_pass(host), host.clock.time(frame)
-
-        def turb(points: np.ndarray) -> np.ndarray:
-            return p.turbulence_at(points, index, t) + turbulence_shift
-    unit = twin_unit(host, cfg, index, **over)
-    radiance, opacity = reference.march(unit, origins, dirs, s_occ=s_occ, jitter=j,
-                                        turbulence=turb, t_min=1e-4)
-    if alpha:
-        return radiance.reshape(h, w, 3), opacity.reshape(h, w), usable.reshape(h, w)
-    return radiance.reshape(h, w, 3), usable.reshape(h, w)
-
-
-def twin_error(gpu: np.ndarray, twin: np.ndarray, usable: np.ndarray) -> tuple[float, float]:
-    """(largest |gpu - twin| / (REL |twin| + ABS), largest |gpu - twin|) over usable pixels."""
-    err = np.abs(gpu - twin)[usable]
-    return float((err / (REL * np.abs(twin[usable]) + ABS)).max()), float(err.max())
 
 
 # ---------------------------------------------------------------------------------------------
@@ -248,37 +127,7 @@ def test_zero_weights_match_the_reference_march(ctx, integration, jitter, rotati
 
 
 # ---------------------------------------------------------------------------------------------
-# 3. cameras inside and units off screen
-
-
-INSIDE = {"position": [0.05, 0.35, 0.02], "target": [0.6, 0.55, -0.3], "fov": 60.0,
-          "near": 0.01, "far": 100.0}
-
-
-@pytest.mark.parametrize("weights", [[0.0], [1.0, 0.5, 0.25, 0.125, 0.0625]])
-def test_camera_inside_the_volume(ctx, weights) -> None:
-    """The camera inside the unit's box (and inside the flame), looking out sideways: every
-    pixel is drawn (the box's back faces cover the screen), finite, and the image matches the
-    twin marched from the same point - flat, and with the default turbulence through the pass's
-    float64 noise twin (float32 noise differs by ~1e-6, far below the float16 storage).
-    (Measured: flat err/tol 0.445, turbulent 0.473; mean brightness ratio 0.9996, 0.9997.)"""
-    unit = {"position": [0.0, 0.0, 0.0], "size": 1.0, "light": 0.0}
-    cfg = config(units=[unit], camera=INSIDE, noise={"weights": weights},
-                 fire={"jitter": True})
-    with hosted(ctx, cfg) as host:
-        shot = shoot(host)
-        twin, usable = twin_march(host, cfg, shot, turbulence=len(weights) > 1)
-        b = twin_unit(host, cfg).box_width
-    assert np.all(np.abs(np.asarray(INSIDE["position"][::2])) < b)     # inside the box
-    assert np.isfinite(shot.hdr).all()
-    ratio, worst = twin_error(shot.hdr, twin, usable)
-    brightness = mean_brightness(shot.hdr) / mean_brightness(twin)
-    lit = float((shot.hdr.max(-1) > 1e-3).mean())
-    print(f"inside, weights {weights}: lit share {lit:.2f}, brightness GPU/twin "
-          f"{brightness:.4f}, max |err| {worst:.2e}, err/tol {ratio:.3f}")
-    assert lit > 0.5                                    # the flame all around the camera
-    assert ratio <= 1.0
-    assert abs(brightness - 1.0) < 0.01
+# 3. units off screen (a camera inside a unit: noisefx.effects.fire.extremes)
 
 
 def test_unit_partly_off_screen(ctx) -> None:
@@ -423,93 +272,9 @@ def test_two_overlapping_units(ctx) -> None:
 # 6. stiff and extreme
 
 
-def frame_change(ctx, cfg: SceneConfig, index: int) -> float:
-    """Mean |HDR(index + 1) - HDR(index)| on one host."""
-    with hosted(ctx, cfg) as host:
-        a = shoot(host, index).hdr
-        b = shoot(host, index + 1).hdr
-    assert np.isfinite(a).all() and np.isfinite(b).all()
-    return float(np.abs(b - a).mean())
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_a_million_seconds_animates_like_time_zero(ctx, variant: str) -> None:
-    """Frame 3e7 at 30 fps is t = 1e6 s: consecutive frames still differ, and by about as much
-    as frames 0 and 1 (within a factor 3): the noise time and the rise scroll go through the
-    float64 far-origin split, not a float32 that would freeze or jump. (Measured change ratio
-    t = 1e6 / t = 0: turbulence4 0.80, flow_turbulence3 1.46, turbulence3 0.93.)"""
-    cfg = config(fire={"variant": variant, "jitter": True})
-    start = frame_change(ctx, cfg, 0)
-    late = frame_change(ctx, cfg, 30_000_000)
-    print(f"{variant}: change per frame at t = 0 {start:.3e}, at t = 1e6 {late:.3e}, "
-          f"ratio {late / start:.2f}")
-    assert start > 0.0 and late > 0.0
-    assert 1.0 / 3.0 < late / start < 3.0
-
-
-EXTREMES = {
-    "roughness 100": ({"roughness": 100.0}, [UNIT]),
-    "steps 1": ({"steps": 1}, [UNIT]),
-    "steps 4096, tiny unit": ({"steps": 4096}, [{**UNIT, "size": 0.2}]),
-    "zero-size unit": ({}, [{**UNIT, "size": 0.0}]),
-    "unit behind the camera": ({}, [{**UNIT, "position": [0.5, 0.3, 5.0]}]),
-    "intensity 0": ({"intensity": 0.0}, [UNIT]),
-    "huge density": ({"density": 1e4}, [UNIT]),
-}
-
-
-@pytest.mark.parametrize("name", list(EXTREMES))
-def test_extreme_settings_render_finite(ctx, name: str) -> None:
-    """Each extreme case renders (no hang, no GL error: the ctx fixture checks), finite and
-    non-negative; the cases that cannot draw anything leave the image black and build no fire
-    program at all. (The 4096-step unit is 0.2 m tall: ~20 pixels, ~4096 samples each.)"""
-    fire, units = EXTREMES[name]
-    cfg = config(fire={**fire, "jitter": True}, units=units, noise={"weights": [1.0, 0.5]})
-    with hosted(ctx, cfg) as host:
-        shot = shoot(host, 3)
-        programs = [b.name for b in host.built() if b.kind == "program" and "fire/" in b.name]
-    assert ctx.error == "GL_NO_ERROR"
-    assert np.isfinite(shot.hdr).all() and (shot.hdr >= 0.0).all()
-    lit = int((shot.hdr.max(-1) > 0.0).sum())
-    print(f"{name}: {lit} lit px, max {shot.hdr.max():.3g}, fire programs {programs}")
-    if name in ("zero-size unit", "intensity 0"):
-        assert programs == []
-        assert lit == 0
-    elif name == "unit behind the camera":
-        assert lit == 0
-    else:
-        assert lit > 0
-
-
-@pytest.mark.parametrize("name", ["steps 1", "steps 4096, tiny unit", "roughness 100",
-                                  "huge density"])
-def test_extreme_settings_match_the_twin(ctx, name: str) -> None:
-    """The drawable extremes against the float64 twin, pixel for pixel (jitter on, two octaves
-    of turbulence through the pass's noise twin): one step per diameter, 4096, a lookup pulled
-    down by 100 unit heights x turbulence (the occupancy grid then skips nothing), density 1e4
-    (the early exit at T < 1e-4 after the first dense sample).
-
-    Roughness 100 multiplies the GPU's float32 noise error (~3e-6 at these |p| <= 8 lattice
-    units) by 100 sqrt(y) in the lookup height, so there the tolerance adds the twin's own
-    change when every turbulence value moves by +-1e-5. (Measured err/tol: steps 1 0.79,
-    4096 0.41, density 0.68; roughness 100 1.42 without the noise term (one pixel, 4.9e-3 vs
-    4.95e-3), 0.4 with it.)"""
-    fire, units = EXTREMES[name]
-    cfg = config(fire={**fire, "jitter": True}, units=units, noise={"weights": [1.0, 0.5]})
-    with hosted(ctx, cfg) as host:
-        shot = shoot(host)
-        twin, usable = twin_march(host, cfg, shot, turbulence=True)
-        noise_term = np.zeros_like(twin)
-        if name == "roughness 100":
-            for shift in (-1e-5, 1e-5):
-                moved, _ = twin_march(host, cfg, shot, turbulence=True, turbulence_shift=shift)
-                noise_term = np.maximum(noise_term, np.abs(moved - twin))
-    ratio, worst = twin_error(shot.hdr, twin, usable)
-    err = np.abs(shot.hdr - twin)[usable]
-    with_noise = float((err / (REL * np.abs(twin[usable]) + ABS + noise_term[usable])).max())
-    print(f"{name}: {int((twin.max(-1) > 1e-3).sum())} lit px, max |err| {worst:.2e}, "
-          f"err/tol {ratio:.3f}, with the noise term {with_noise:.3f}")
-    assert with_noise <= 1.0
+# The step counts 1 and 4096, roughness 100, density 1e4, units that draw nothing, a camera
+# inside a unit, t = 1e6 s and a week, a unit 9.9e6 m out: the fire's extreme cases,
+# declared in noisefx.effects.fire.extremes and run by tests/test_extremes.py.
 
 
 def test_a_zero_size_unit_beside_another_changes_nothing(ctx) -> None:

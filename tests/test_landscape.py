@@ -1,5 +1,8 @@
 """The landscape pass through the scene host: no cracks, culling, the two levels of detail, no
-popping, extreme settings, far origins, what gets built, and depth.
+popping, the flat plane, raw float32 far out, what gets built, and depth. The extreme cases (a
+camera below the ground and 10 km up, target_px 0.01 and 1e4, 0 and 16 octaves, far origins
+1e7 m out) are declared in ``noisefx.effects.landscape.extremes`` and run by
+``tests/test_extremes.py``.
 
 Renders are 320x180 (the grazing scene is 640x360 on disk) and every tolerance below was
 measured on llvmpipe (Mesa 22.3.6, LLVM 15) first; the measured values are in the comments.
@@ -19,7 +22,6 @@ from typing import Any
 import numpy as np
 import pytest
 
-from noisefx.effects.landscape import error as le
 from noisefx.effects.landscape import lod
 from noisefx.effects.landscape.grid import grid_centre
 from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
@@ -27,7 +29,6 @@ from noisefx.gl.rawgl import RawGL
 from noisefx.noise import ref_fractal
 from noisefx.noise.origin import period_vectors
 from noisefx.passes.camera import CameraState
-from noisefx.passes.spec import pass_seed
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
@@ -389,257 +390,9 @@ def test_grid_recentring_across_a_patch_boundary_is_invisible(ctx, name: str) ->
 # 5. stiff and extreme
 
 
-def _finite(shot: Shot) -> None:
-    assert np.isfinite(shot.hdr).all()
-    assert np.isfinite(shot.depth).all()
-    assert shot.depth.min() >= 0.0 and shot.depth.max() <= 1.0
-
-
-@dataclasses.dataclass(frozen=True)
-class Surface:
-    """One frame's terrain as float64 geometry: the depth buffer's point behind every terrain
-    pixel (noisefx.effects.landscape.error.surface_points), with what the LOD twin needs."""
-
-    shot: Shot
-    view: le.ViewInfo
-    mask: np.ndarray          # (h, w) terrain pixels, top row first
-    world: np.ndarray         # (N, 3) world points of the terrain pixels (mask order)
-    distance: np.ndarray      # (N,) metres from the camera
-    rays: np.ndarray          # (h, w, 3) unit pixel rays, top row first
-    focal: float              # px (the LOD formulas' focal length)
-    pass_: Any                # the landscape pass (params, height bounds)
-    seed: int                 # the landscape's pass seed
-
-
-def surface_of(host: SceneHost, camera: CameraState | None = None) -> Surface:
-    state = camera or host.camera_at(0.0)
-    shot = shoot(host, state)
-    frame = host.inputs(0, 0.0, state)
-    view = le.ViewInfo(host.size, frame.camera_position, frame.view_relative,
-                       frame.projection, state.near, state.far, host.depth)
-    mask = le.terrain_mask(shot.depth, host.depth)
-    rel = le.surface_points(shot.depth, view)[mask]
-    return Surface(shot, view, mask, rel + view.camera, np.linalg.norm(rel, axis=1),
-                   image_rays(host, state)[0], frame.focal_px, landscape_pass(host),
-                   pass_seed(host.config.render.seed, "landscape"))
-
-
-def lod_heights(cfg: SceneConfig, surf: Surface, xz: np.ndarray) -> np.ndarray:
-    """float64 twin of the evaluation shader's height at world ``xz`` (N, 2): the fractal
-    with the octave count the LOD gives there (``landscape_lod_distance`` and
-    ``landscape_octaves`` in glsl/landscape/common.glsl; lod.octave_count). Octave floor(c)
-    fades in with frac(c), so between whole counts the height is linear in c."""
-    s, lp = cfg.landscape, surf.pass_
-    cam = surf.view.camera
-    mid = 0.5 * (lp.height_lo + lp.height_hi)
-    d = np.sqrt((xz[:, 0] - cam[0]) ** 2 + (cam[1] - mid) ** 2 + (xz[:, 1] - cam[2]) ** 2)
-    counts = np.full(len(xz), s.octaves)
-    if s.octave_lod:
-        counts = lod.octave_count(d, scale=s.noise.scale, focal=surf.focal,
-                                  octave_px=s.octave_px, lacunarity=lp.params.lacunarity,
-                                  lo=s.min_octaves, hi=s.octaves)
-    out = np.empty(len(xz))
-    whole = np.floor(counts)
-    for k in np.unique(whole):
-        at = whole == k
-        lo = twin_height(cfg, lp.params, xz[at, 0], xz[at, 1], float(k))
-        hi = twin_height(cfg, lp.params, xz[at, 0], xz[at, 1], float(k) + 1.0)
-        out[at] = lo + (counts[at] - k) * (hi - lo)
-    return out
-
-
-def mesh_error(cfg: SceneConfig, surf: Surface, segments: int) -> np.ndarray:
-    """|rendered height - twin mesh| (metres) at every terrain pixel, for patches each
-    tessellated into ``segments`` x ``segments`` equal cells whose corners carry
-    :func:`lod_heights`. A cell is two flat triangles split along one of its diagonals (which
-    one is the tessellator's choice: GL leaves it to the implementation), so the smaller of
-    the two diagonals' errors counts."""
-    s = cfg.landscape
-    centre = grid_centre(surf.view.camera[[0, 2]], s.patch_size)
-    cell = s.patch_size / segments
-    local = (surf.world[:, [0, 2]] - centre) / cell
-    ij = np.floor(local)
-    u, v = (local - ij).T
-    corners = np.concatenate([(ij + ab) * cell + centre for ab in ((0, 0), (1, 0), (0, 1),
-                                                                    (1, 1))])
-    unique, back = np.unique(corners, axis=0, return_inverse=True)
-    h00, h10, h01, h11 = lod_heights(cfg, surf, unique)[back.ravel()].reshape(4, -1)
-    main = np.where(u >= v, h00 + u * (h10 - h00) + v * (h11 - h10),
-                    h00 + v * (h01 - h00) + u * (h11 - h01))          # split 00-11
-    anti = np.where(u + v <= 1.0, h00 + u * (h10 - h00) + v * (h01 - h00),
-                    h11 + (1.0 - u) * (h01 - h11) + (1.0 - v) * (h10 - h11))   # split 10-01
-    y = surf.world[:, 1]
-    return np.minimum(np.abs(y - main), np.abs(y - anti))
-
-
-def field_error(cfg: SceneConfig, surf: Surface) -> np.ndarray:
-    """|rendered height - the height field with every octave| (metres) at every terrain
-    pixel (noisefx.effects.landscape.error.true_heights)."""
-    truth = le.true_heights(surf.world[:, [0, 2]], cfg.landscape, surf.seed)
-    return np.abs(surf.world[:, 1] - truth)
-
-
-def screen_error(cfg: SceneConfig, surf: Surface) -> dict[str, float]:
-    """The sweep's screen-space geometric error of this frame against the full height field
-    (its own depth as the coverage reference: only the vertical part)."""
-    return le.geometric_error(surf.shot.depth, surf.shot.depth, surf.view, cfg.landscape,
-                              surf.seed)
-
-
-def segments_at(ctx, level: float) -> int:
-    """Segments per edge of a patch tessellated at ``level`` with fractional_odd_spacing: the
-    level clamped to [1, GL_MAX_TESS_GEN_LEVEL - 1] and rounded up to an odd integer (GL 4.6
-    section 11.2.2); an odd whole level gives that many equal segments."""
-    raw = RawGL.of(ctx)
-    gl_max = raw.integer(GL_MAX_TESS_GEN_LEVEL, 64) if raw is not None else 64
-    n = math.ceil(min(max(level, 1.0), gl_max - 1.0))
-    return n if n % 2 == 1 else n + 1
-
-
-def grid_offsets(cfg: SceneConfig, surf: Surface, y: float) -> tuple[np.ndarray, np.ndarray]:
-    """For every pixel ray: whether it reaches height ``y`` (going that way), and the xz
-    where it does, relative to the grid centre, (h, w) and (h, w, 2). The patch grid is the
-    square |offset| <= extent / 2."""
-    cam = surf.view.camera
-    r = surf.rays
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (y - cam[1]) / r[..., 1]
-    reaches = np.isfinite(t) & (t > 0.0)
-    p = cam[[0, 2]] + np.where(reaches, t, 0.0)[..., None] * r[..., [0, 2]]
-    return reaches, p - grid_centre(cam[[0, 2]], cfg.landscape.patch_size)
-
-
-# Largest vertical distance from the twin mesh, seen side-on (metres * focal_px / distance),
-# px: a twentieth of a pixel is what rasterization's sub-pixel vertex snapping (1/256 px on
-# llvmpipe) and float32 depth leave of an exact mesh; measured <= 0.018 px (below).
-MESH_PX = 0.05
-
-
-def assert_on_twin_mesh(label: str, mesh: np.ndarray, full: np.ndarray, surf: Surface) -> None:
-    """The terrain pixels lie on the twin mesh (``mesh``: :func:`mesh_error`) within MESH_PX,
-    and the full-octave field (``full``: :func:`field_error`) is 10x farther off at p95 than
-    the worst of them: the check tells the tessellated mesh from the field it samples."""
-    px = mesh * surf.focal / surf.distance
-    print(f"{label}: twin mesh max {mesh.max():.2e} m, side-on {px.max():.2e} px (p99 "
-          f"{np.percentile(px, 99):.2e}); full field p95 {np.percentile(full, 95):.3f} m, over "
-          f"{len(mesh)} px")
-    assert len(mesh) > 10000
-    assert px.max() <= MESH_PX
-    assert np.percentile(full, 95) >= 10.0 * mesh.max()
-
-
-def test_camera_below_the_surface(ctx) -> None:
-    """60 m under the origin (the terrain is 0 there): the underside is drawn (no back-face
-    culling). Every ray that rises to the height bound's top above the grid crosses the
-    surface on the way (it starts below it and ends above it), so it must show terrain
-    (measured: all of them); against the height field with every octave the sweep's
-    screen-space error is p95 <= target_px / 4, max <= target_px: triangles of ~target_px on
-    screen cannot sit farther from the field than their own size, and each dropped octave
-    (shorter than octave_px on screen) is ~2.4 % of its wavelength high (measured: 25164
-    pixels, 44 %, must show terrain; error p95 0.37, max 0.85 px; from 3 m above, 1.23 and
-    3.19 px)."""
-    cfg = scene(GRAZING, sky=False)
-    with hosted(ctx, cfg, stats=True) as host:
-        cam = moved(host.camera_at(0.0), (0.0, -63.0, 0.0))
-        surf = surface_of(host, cam)
-    assert twin_height(cfg, surf.pass_.params, np.array([0.0]), np.array([0.0]), 12.0)[0] > \
-        cam.position[1]
-    _finite(surf.shot)
-    reaches, offset = grid_offsets(cfg, surf, surf.pass_.height_hi)
-    must = reaches & (np.abs(offset) <= 0.5 * cfg.landscape.extent).all(axis=-1)
-    err = screen_error(cfg, surf)
-    print(f"below: {must.sum()} px must show terrain, {(must & ~surf.mask).sum()} do not; "
-          f"screen error {err}")
-    assert must.sum() > 0.3 * must.size
-    assert surf.mask[must].all()
-    target = cfg.landscape.target_px
-    assert err["p95_px"] <= target / 4 and err["max_px"] <= target
-
-
-def test_camera_at_10_km(ctx) -> None:
-    """10 km up looking straight down (fov 40: a 3.6 km radius footprint inside the 4 km
-    grid), every drawn edge at level 1: each patch is two flat triangles through its corners'
-    LOD heights, so every terrain pixel lies on that twin mesh within MESH_PX (measured 6.3 mm
-    at ~10 km, 1.5e-4 px), while the full-octave field is metres off (p95 3.6 m: the mesh
-    drops every detail between corners 64 m apart). Coverage: a ray whose points at the
-    height bound's top and bottom both lie above the grid shows terrain, one whose points
-    both lie past the same grid edge shows none (measured 36000 and 20520 of 57600 pixels;
-    1536 patches culled, terrain on 63 % of the pixels)."""
-    cam = CameraState((0.0, 10000.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, -1.0), 40.0, 0.1,
-                      20000.0)
-    cfg = scene(GRAZING, sky=False)
-    with hosted(ctx, cfg, stats=True) as host:
-        surf = surface_of(host, cam)
-    _finite(surf.shot)
-    assert surf.shot.counters["max_level"] == 1.0
-    mesh = mesh_error(cfg, surf, 1)
-    full = field_error(cfg, surf)
-    assert_on_twin_mesh("10 km", mesh, full, surf)
-    half = 0.5 * cfg.landscape.extent
-    _, top = grid_offsets(cfg, surf, surf.pass_.height_hi)         # every ray descends
-    _, bottom = grid_offsets(cfg, surf, surf.pass_.height_lo)
-    must = (np.abs(top) <= half).all(axis=-1) & (np.abs(bottom) <= half).all(axis=-1)
-    none = ((top > half) & (bottom > half) | (top < -half) & (bottom < -half)).any(axis=-1)
-    assert (surf.rays[..., 1] < 0.0).all()
-    print(f"10 km: {must.sum()} px must show terrain, {none.sum()} none, of {must.size}")
-    assert must.mean() > 0.5 and surf.mask[must].all()
-    assert none.mean() > 0.2 and not surf.mask[none].any()
-
-
-@pytest.mark.parametrize("target_px", ["0.01", "10000.0"])
-def test_extreme_target_px(ctx, target_px: str) -> None:
-    """The range ends of target_px, levels at the clamps (64 / 1): every patch is then
-    tessellated uniformly - at 0.01 into 63 x 63 equal cells (fractional_odd_spacing clamps
-    the level to GL_MAX_TESS_GEN_LEVEL - 1 = 63 on llvmpipe, odd: equal segments), at 1e4
-    into one cell - so every terrain pixel lies on the twin mesh of cells with LOD heights
-    at their corners within MESH_PX (measured 0.018 px, 2.8 mm at 0.01; 0.0045 px, 1.6 cm at
-    1e4; with 64 cells instead of 63 it is 0.2 px, 9 cm), and the full-octave field is 10x
-    farther off (p95 5.1 cm at 0.01: the finest octaves, 1.5 m long, alias on 1 m cells;
-    2.85 m at 1e4: every 64 m patch is flat). 0.01 on a 4 x 4 grid (the full grid at level 64
-    is 25M triangles on llvmpipe)."""
-    extent = ("landscape.extent=256.0",) if target_px == "0.01" else ()
-    cfg = scene(GRAZING, f"landscape.target_px={target_px}", *extent, sky=False)
-    with hosted(ctx, cfg, stats=True) as host:
-        surf = surface_of(host)
-        level = surf.pass_.max_level if target_px == "0.01" else 1.0
-    _finite(surf.shot)
-    assert surf.shot.counters["max_level"] == surf.shot.counters["min_level"] == level
-    segments = segments_at(ctx, level)
-    assert segments == (63 if target_px == "0.01" else 1)
-    assert_on_twin_mesh(f"target_px {target_px}", mesh_error(cfg, surf, segments),
-                        field_error(cfg, surf), surf)
-
-
-def test_octaves_zero_is_the_flat_plane_and_sixteen_renders(ctx) -> None:
-    """octaves = 0 (with min_octaves = 0) is bit-identical to all weights zero, and its
-    surface points are the plane y = 0 within 2e-7 of their distance (float32 depth and
-    matrices, ~2 ulps; measured 5.8e-8); 16 octaves (past the scene's 12 weights: the rest are
-    zero) is bit-identical to 12 and so is the float64 field (octaves 12-15 weigh nothing,
-    and adding 0.0 changes no sum), and its screen-space error against that field is within
-    the bounds of test_camera_below_the_surface (measured p95 1.23, max 3.19 px)."""
-    cfg0 = scene(GRAZING, "landscape.octaves=0.0", "landscape.min_octaves=0.0", sky=False)
-    with hosted(ctx, cfg0, stats=True) as host:
-        zero = surface_of(host)
-    flat = render(ctx, scene(GRAZING, "landscape.noise.weights=[0.0]", sky=False))
-    cfg16 = scene(GRAZING, "landscape.octaves=16.0", sky=False)
-    with hosted(ctx, cfg16, stats=True) as host:
-        sixteen = surface_of(host)
-    twelve = render(ctx, scene(GRAZING, sky=False))
-    for shot in (zero.shot, flat, sixteen.shot):
-        _finite(shot)
-    assert np.array_equal(zero.shot.rgb, flat.rgb)
-    assert np.array_equal(sixteen.shot.rgb, twelve.rgb)
-    plane = np.abs(zero.world[:, 1]) / zero.distance
-    print(f"octaves 0: |y| / distance max {plane.max():.2e} over {len(plane)} px")
-    assert zero.mask.mean() > 0.4 and plane.max() < 2e-7
-    xz = sixteen.world[:, [0, 2]]
-    cfg12 = scene(GRAZING, sky=False)
-    assert np.array_equal(le.true_heights(xz, cfg16.landscape, sixteen.seed),
-                          le.true_heights(xz, cfg12.landscape, sixteen.seed))
-    err = screen_error(cfg16, sixteen)
-    print(f"16 octaves: screen error {err}")
-    target = cfg16.landscape.target_px
-    assert err["p95_px"] <= target / 4 and err["max_px"] <= target
+# A camera below the ground and 10 km up, target_px 0.01 and 1e4, 0 and 16 octaves: the
+# landscape's extreme cases, declared in noisefx.effects.landscape.extremes (with the float64
+# geometry they are measured with) and run by tests/test_extremes.py.
 
 
 def test_min_octaves_above_octaves_is_rejected() -> None:
@@ -677,54 +430,8 @@ def test_flat_plane_depth_and_colour(ctx) -> None:
 # 6. far origin
 
 
-def _shift(a: int, b: int, scale: float) -> np.ndarray:
-    """World xz of the period combination a v1 + b v2 of 2D simplex noise with hash 2."""
-    v = period_vectors("simplex", 2, 2)
-    return (a * v[0] + b * v[1]) * scale
-
-
-def test_far_origin_whole_patch_period_is_bit_identical(ctx) -> None:
-    """hash = 2 (mod 289): 16 (v1 - v2) = 16 * 289 (1, -1) lattice units = (+1.39e7, -1.39e7)
-    m, a whole number of 64 m patches, so the grid samples the same terrain points: the image
-    must be bit-identical to the view near the origin (measured: identical). The camera is
-    off the patch corners (17.3, -5.1) so the float64 grid offset is exercised."""
-    cfg = scene(GRAZING, "landscape.noise.hash=2", sky=False)
-    shift = _shift(16, -16, cfg.landscape.noise.scale)
-    assert shift[0] == pytest.approx(1.3872e7) and shift[1] == pytest.approx(-1.3872e7)
-    assert np.all(np.mod(shift, cfg.landscape.patch_size) == 0.0)
-    with hosted(ctx, cfg, stats=True) as host:
-        near = moved(host.camera_at(0.0), (17.3, 0.0, -5.1))
-        a = shoot(host, near)
-        b = shoot(host, moved(near, (shift[0], 0.0, shift[1])))
-    assert np.array_equal(a.rgb, b.rgb)
-    assert np.array_equal(a.depth, b.depth)
-
-
-def test_far_origin_off_grid_period_within_tolerance(ctx) -> None:
-    """hash = 2, shift 20 (v1 + v2) = (1.0011e7, 1.0011e7) m: the same terrain, but 10.3 m off
-    the patch grid, so the tessellation samples other points. Measured rms 3.23 (max 186 on
-    silhouettes, 0.10 % pixels > 32 levels) at target_px 10 and rms 2.32 at target_px 3 (it
-    falls with finer triangles: sampling, not precision); the pcg hash (no period) gives
-    rms 34.3 for the same shift. Asserted: rms < 6, <= 0.5 % pixels > 32 levels, finer
-    tessellation closer, pcg far off."""
-    results = {}
-    for key, sets in (("h2", ("landscape.noise.hash=2",)),
-                      ("h2fine", ("landscape.noise.hash=2", "landscape.target_px=3.0")),
-                      ("pcg", ())):
-        cfg = scene(GRAZING, *sets, sky=False)
-        shift = _shift(20, 20, cfg.landscape.noise.scale)
-        with hosted(ctx, cfg, stats=True) as host:
-            near = host.camera_at(0.0)
-            a = shoot(host, near).rgb
-            b = shoot(host, moved(near, (shift[0], 0.0, shift[1]))).rgb
-        d = np.abs(a.astype(int) - b.astype(int)).max(-1)
-        results[key] = (rgb_diff(a, b)[0], float((d > 32).mean()))
-    assert 0.9e7 < shift[0] < 1.1e7
-    assert np.mod(shift, 64.0).min() > 1.0          # really off the patch grid
-    assert results["h2"][0] < 6.0, results
-    assert results["h2"][1] <= 0.005, results
-    assert results["h2fine"][0] < results["h2"][0], results
-    assert results["pcg"][0] > 4.0 * results["h2"][0], results
+# Far origins 1.39e7 m (whole patches: bit-identical) and 1.0e7 m (off the patch grid): the
+# extreme cases of noisefx.effects.landscape.extremes.
 
 
 def test_raw_float32_coordinates_fail_far_out() -> None:

@@ -1,11 +1,14 @@
 """The particles' transform-feedback step (glsl/particles/step.vert) against its float64 twin
 (app/effects/particles/step.py, field.py, random.py; its parameters from params.py, the same
 object the GPU's uniforms come from), its convergence orders, the solids, determinism through
-the host, and stiff and extreme inputs.
+the host, and respawns. The stiff and extreme inputs (dt 0 and 1 s, speed 1e4, NaN, 1 and
+2,000,000 particles, a week, 9.9e6 m out) are declared in
+``noisefx.effects.particles.extremes`` and run by tests/test_extremes.py.
 
-Tolerances (float32 on the GPU vs float64 in the twin): positions within
-``POS_REL`` x the step's displacement + ``POS_ABS`` (float32 rounding of coordinates of a few
-metres is ~2.4e-7 per operation; the vortex field's own GPU error is ~1e-5 of its value,
+The mixed pool and the comparison with the twin are ``noisefx.effects.particles.twin_check``
+(shared with those cases). Tolerances (float32 on the GPU vs float64 in the twin): positions
+within ``POS_REL`` x the step's displacement + ``POS_ABS`` (float32 rounding of coordinates of
+a few metres is ~2.4e-7 per operation; the vortex field's own GPU error is ~1e-5 of its value,
 tests/test_particles_vortex.py), velocities within that over the time lived, ages within 2
 ulp, generations and the hash bit for bit.
 """
@@ -25,34 +28,26 @@ from noisefx.effects.particles import random as twin_random
 from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.emitters import emitter_of
 from noisefx.effects.particles.fluid_settings import FluidSettings
-from noisefx.effects.particles.params import StepParams, relative_solids
-from noisefx.effects.particles.settings import Emitter, ParticlesSettings
+from noisefx.effects.particles.params import relative_solids
+from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.effects.particles.standalone import Standalone
+from noisefx.effects.particles.twin_check import (
+    DT,
+    EMITTERS,
+    FAST,
+    ORIGIN,
+    SOLIDS,
+    mixed_state,
+    settings,
+    twin_match,
+    ulp,
+)
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes import solids as geo
-from noisefx.passes.solids import Solid
 from noisefx.scene.loader import load_scene
 from noisefx.scene.standalone import standalone_build
 
 GLSL = Path(__file__).resolve().parent / "glsl"
-POS_REL = 2e-4          # worst error / (POS_REL disp + POS_ABS) measured 0.22 (RK4)
-POS_ABS = 2e-6          # metres: ~8 float32 ulps at |x| ~ 2 m
-N = 4096
-DT = 0.1                # large enough for CFL substeps in the fast field below
-
-ORIGIN = (10.0, -3.0, 5.0)
-SOLIDS = (Solid(shape="sphere", center=(10.0, -2.0, 5.0), radius=0.35),
-          Solid(shape="box", center=(10.8, -2.6, 5.2), size=(0.5, 0.3, 0.6),
-                rotation=(10, 25, -15)),
-          Solid(shape="capsule", center=(9.2, -2.4, 4.7), radius=0.2, length=0.6,
-                rotation=(0.0, 40.0, 10.0)))
-EMITTERS = (Emitter(shape="disk", center=(10.1, -2.9, 5.2), radius=0.5, normal=(0.3, 0.8, 0.1),
-                    rate=3000.0),
-            Emitter(shape="disk", center=(9.6, -2.7, 4.8), radius=0.3, normal=(0.0, 1.0, 0.05),
-                    rate=1500.0),                        # |n.y| >= 0.9: the other basis branch
-            Emitter(shape="sphere", center=(9.5, -1.9, 5.0), radius=0.3, rate=1000.0),
-            Emitter(shape="point", center=(10.4, -2.2, 4.6), rate=500.0))
-FAST = VortexSettings(scale=0.5, amplitude=2.0, octaves=2)
 # convergence: the textbook orders of Euler, midpoint RK2, classic RK4, within ORDER_TOL (fits
 # over 3 dts of a float32 run: measured 1.00, 2.00, 3.95; 0.3 still tells each from the next)
 ORDERS = {"euler": 1.0, "rk2": 2.0, "rk4": 4.0}
@@ -64,113 +59,18 @@ def standalone(ctx, settings, solids=(), **kwargs) -> Standalone:
     return Standalone(standalone_build(ctx, "particles"), settings, solids, **kwargs)
 
 
-def settings(**kw) -> ParticlesSettings:
-    base = dict(count=N, origin=ORIGIN, emitters=EMITTERS, integrator="rk2", max_substeps=4,
-                cfl=0.5, max_dt=DT, drift=(0.3, 0.2, -0.1), fluid=FluidSettings(enabled=False),
-                vortex=FAST)
-    base.update(kw)
-    return ParticlesSettings(**base)
-
-
-def ulp(x) -> np.ndarray:
-    return np.spacing(np.abs(np.asarray(x, dtype=np.float32))).astype(np.float64)
-
-
-# -- the mixed pool ----------------------------------------------------------------------------
-
-KINDS = ("unborn", "born this step", "born at the step's end", "alive", "dying", "nan/inf",
-         "inside a solid")
-
-
-def mixed_state(sa: Standalone, seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """A pool in every state the step distinguishes (and the kind of each particle)."""
-    rng = np.random.default_rng(seed)
-    st = sa.state()
-    n = len(st)
-    life = st["vel_life"][:, 3].astype(np.float64)
-    dt = np.float32(DT)
-    kind = rng.integers(0, len(KINDS), n)
-    age = np.zeros(n)
-    age = np.where(kind == 0, -dt - 2.0 * rng.random(n), age)
-    age = np.where(kind == 1, -dt * rng.uniform(0.01, 0.99, n), age)
-    age = np.where(kind == 2, -float(dt), age)
-    age = np.where(kind == 3, (life - dt) * rng.random(n), age)
-    age = np.where(kind == 4, life - dt * rng.uniform(0.0, 1.0, n), age)
-    age = np.where(kind >= 5, 0.5 * life * rng.random(n), age)
-    st["pos_age"][:, 3] = age
-    st["pos_age"][:, :3] = rng.uniform(-1.0, 1.0, (n, 3)) + np.array([0.0, 0.6, 0.0])
-    st["vel_life"][:, :3] = rng.normal(size=(n, 3))
-    st["gen"] = rng.integers(0, 2**32, n, dtype=np.uint64).astype(np.uint32)
-    st["gen"][:8] = 0xFFFFFFFF                                 # wraps to 0 on a respawn
-    inside = np.flatnonzero(kind == 6)
-    st["pos_age"][inside, :3] = just_inside(rng, len(inside))
-    bad = np.flatnonzero(kind == 5)
-    st["pos_age"][bad[0::5], 0] = np.nan
-    st["vel_life"][bad[1::5], 1] = np.inf
-    st["pos_age"][bad[2::5], 3] = np.nan
-    st["pos_age"][bad[3::5], 2] = -np.inf
-    st["vel_life"][bad[4::5], 0] = np.nan
-    return st, kind
-
-
-def just_inside(rng: np.random.Generator, n: int) -> np.ndarray:
-    """n simulation-coordinate points 1-5 cm inside the solids' surfaces (where a step that
-    crosses a surface ends; deep inside, the SDF's normal is singular at a sphere's centre
-    and so is the ramped vortex field), a third in each solid."""
-    a = relative_solids(SOLIDS, ORIGIN)
-    depth = rng.uniform(0.01, 0.05, n)
-    which = np.arange(n) % 3
-    q = np.zeros((n, 3))
-    for i in range(3):
-        sel = which == i
-        m = int(sel.sum())
-        d = rng.normal(size=(m, 3))
-        d /= np.linalg.norm(d, axis=1, keepdims=True)
-        k = a.params[i]
-        if a.shape[i] == geo.SPHERE:
-            q[sel] = d * (k[0] - depth[sel])[:, None]
-        elif a.shape[i] == geo.BOX:
-            face = rng.integers(0, 3, m)
-            local = rng.uniform(-0.8, 0.8, (m, 3)) * k[:3]
-            side = np.where(rng.random(m) < 0.5, -1.0, 1.0)
-            local[np.arange(m), face] = side * (k[face] - depth[sel])
-            q[sel] = local
-        else:
-            d[:, 0] = 0.0
-            d /= np.linalg.norm(d, axis=1, keepdims=True)
-            q[sel] = d * (k[1] - depth[sel])[:, None]
-            q[sel, 0] = rng.uniform(-k[0], k[0], m)
-    world = np.einsum("nab,nb->na", a.axes[which], q) + a.center[which]
-    assert np.all(geo.occluders_sdf(a, world) < -0.005)
-    return world
-
-
 def compare(gpu: np.ndarray, res: twin_step.StepResult, start: np.ndarray, dt: float = DT
             ) -> dict[str, float]:
-    """Assert the GPU's step equals the twin's; returns the worst ratios (for the record)."""
-    assert np.array_equal(gpu["gen"], res.state["gen"])
-    age_g, age_t = gpu["pos_age"][:, 3], res.state["pos_age"][:, 3]
-    assert np.array_equal(np.isnan(age_g), np.isnan(age_t))
-    ok = ~np.isnan(age_t)
-    assert np.all(np.abs(age_g[ok] - age_t[ok]) <= 2 * ulp(start["vel_life"][ok, 3]))
-    assert np.array_equal(gpu["vel_life"][:, 3], start["vel_life"][:, 3])
-    x = gpu["pos_age"][:, :3].astype(np.float64)
-    assert np.isfinite(x).all()
-    lived = np.where(res.substep_counts > 0, np.minimum(dt, res.state["pos_age"][:, 3]), 0.0)
-    disp = np.linalg.norm(res.v, axis=1) * lived
-    err = np.linalg.norm(x - res.x, axis=1)
-    tol = POS_REL * disp + POS_ABS
-    assert np.all(err <= tol), f"worst position error / tolerance {np.max(err / tol):.3g}"
-    v = gpu["vel_life"][:, :3].astype(np.float64)
-    moved = lived > 0
-    verr = np.linalg.norm(v - res.v, axis=1)
-    vtol = np.where(moved, tol / np.where(moved, lived, 1.0), 0.0) + 1e-6
-    unmoved = ~moved
-    # not moved this step: the velocity is kept (0 after a spawn)
-    assert np.array_equal(v[unmoved], res.v[unmoved].astype(np.float32).astype(np.float64))
-    assert np.all(verr <= vtol), f"worst velocity error / tolerance {np.max(verr / vtol):.3g}"
-    return {"pos": float(np.max(err / tol)), "pos_rel": float(np.max((err - POS_ABS) /
-                                                                     np.maximum(disp, 1e-9)))}
+    """Assert the GPU's step equals the twin's, every figure of
+    ``noisefx.effects.particles.twin_check.twin_match``; returns the worst ratios (for the
+    record)."""
+    m = twin_match(gpu, res, start, dt)
+    for key in ("gen", "nan_ages", "ages", "life", "finite"):
+        assert m[key], key
+    assert m["pos"] <= 1.0, f"worst position error / tolerance {m['pos']:.3g}"
+    assert m["unmoved_velocity"]
+    assert m["vel"] <= 1.0, f"worst velocity error / tolerance {m['vel']:.3g}"
+    return {"pos": m["pos"], "pos_rel": m["pos_rel"]}
 
 
 @pytest.fixture
@@ -529,116 +429,20 @@ def test_frame_n_is_the_same_in_two_processes(ctx, tmp_path: Path) -> None:
     assert images[0].max() > images[0].min()
 
 
-# -- stiff and extreme -------------------------------------------------------------------------
+# -- stiff and extreme, respawns ---------------------------------------------------------------
 
-def test_dt_zero_moves_and_ages_nothing(mixed) -> None:
-    """A step of dt = 0 leaves a finite pool (every state but NaN/Inf) bit for bit as it was
-    and counts nothing."""
-    sa = mixed()
-    pool, kind = mixed_state(sa)
-    bad = kind == 5
-    pool["pos_age"][bad] = (0.1, 0.5, -0.2, 0.3)
-    pool["vel_life"][bad, :3] = 0.0
-    sa.write(pool)
-    sa.counters()
-    sa.step(0.0, index=3)
-    assert sa.state().tobytes() == pool.tobytes()
-    assert sa.counters() == {"nan_respawns": 0.0, "max_substeps": 1.0, "extra_substeps": 0.0}
+# dt 0 and 1 s, speed 1e4, NaN injection, 1 and 2,000,000 particles, a week, 9.9e6 m out: the
+# particles' extreme cases, declared in noisefx.effects.particles.extremes and run by
+# tests/test_extremes.py.
 
 
-def test_dt_one_second_is_clamped_to_max_dt(ctx, tmp_path: Path) -> None:
-    """fps = 1: the host steps 1 s, the particles 0.1 s (max_dt): ages, births and the
-    motion match the twin's step of 0.1 s."""
-    from tests.frames import hosted
-
-    cfg, _ = load_text(tmp_path, scene_text(count=2000, rate=500.0).replace(
-        "fps = 30.0", "fps = 1.0"))
-    with hosted(ctx, cfg) as host:
-        host.frame(3)
-        sim = particles_pass(host).simulation
-        start = sim.state()
-        host.frame(4)
-        got = sim.state()
-        field = twin_field.simulation_field(sim, 3.0)
-        res = twin_step.step(start, StepParams.of_simulation(sim, 1.0), field)
-    assert StepParams.of_simulation(sim, 1.0).dt == pytest.approx(0.1)
-    alive = start["pos_age"][:, 3] >= 0
-    assert np.all(got["pos_age"][alive, 3] - start["pos_age"][alive, 3] <= 0.1 + 1e-6)
-    compare(got, res, start, 0.1)
-    assert np.isfinite(got["pos_age"]).all()
-
-
-def test_speed_1e4_stays_finite_with_the_substeps_capped(mixed) -> None:
-    """drift [1e4, 0, 0] m/s: every particle finite, moved ~1e4 m/s x its time, substeps at
-    max_substeps, and equal to the twin."""
-    sa = mixed(drift=(1e4, 0.0, 0.0))
-    start, _ = mixed_state(sa)
-    sa.write(start)
-    sa.counters()
-    sa.step(DT, index=2)
-    got, counters = sa.state(), sa.counters()
-    res = sa.twin_step(start, 2, DT)
-    assert np.isfinite(got["pos_age"][:, :3]).all() and np.isfinite(got["vel_life"]).all()
-    assert counters["max_substeps"] == 4 == res.max_substeps
-    moved = res.substep_counts > 0
-    assert np.all(res.substep_counts[moved] == 4)
-    vx = got["vel_life"][moved, 0]
-    assert np.all(np.abs(vx - 1e4) < 50.0)            # + the vortex, the solids' push-out
-    compare(got, res, start)
-
-
-def test_nan_in_the_buffer_is_respawned_and_counted_by_the_pass(ctx, tmp_path: Path) -> None:
-    from tests.frames import hosted
-
-    cfg, _ = load_text(tmp_path, scene_text(count=5000, rate=1250.0))
-    with hosted(ctx, cfg) as host:
-        host.frame(10)
-        p = particles_pass(host)
-        p.counters()
-        state = p.simulation.state()
-        hit = np.array([3, 17, 1000, 4999])
-        state["pos_age"][hit[:2], 0] = np.nan
-        state["vel_life"][hit[2], 2] = np.inf
-        state["pos_age"][hit[3], 3] = np.nan
-        p.simulation.buffers[p.simulation.current].write(state.tobytes())
-        host.frame(11)
-        counters = p.counters()
-        after = p.simulation.state()
-    assert counters["nan_respawns"] == len(hit)
-    assert np.isfinite(after["pos_age"]).all() and np.isfinite(after["vel_life"]).all()
-    assert np.all(after["gen"][hit] == state["gen"][hit] + 1)
-    assert np.all(after["pos_age"][hit, 3] == 0.0)
-
-
-def test_one_particle(ctx) -> None:
-    s = settings(count=1, emitters=(Emitter(shape="sphere", center=ORIGIN, radius=0.2,
-                                            rate=10.0),))
-    with standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
-        for _ in range(40):
-            start = sa.state()
-            sa.step()
-        got = sa.state()
-        res = sa.twin_step(start, 39)
-    assert np.isfinite(got["pos_age"]).all() and got["pos_age"][0, 3] >= 0
-    compare(got, res, start, 1 / 30)
-
-
-def test_two_million_particles(ctx) -> None:
-    """The largest pool (2,000,000, 72 MB per state buffer) builds and steps (the exact
-    vortex: one step takes ~1 s on llvmpipe); a pool over the buffer limit is a
+def test_a_pool_over_the_buffer_limit_is_one_error_naming_it(ctx) -> None:
+    """2,000,000 particles need 68 MiB per state buffer (the extreme case
+    "2,000,000 particles" builds and steps them): with the limit at 64 MiB the pool is a
     ParticleError naming it."""
     from noisefx.effects.particles import particles as pp
 
     s = settings(count=2_000_000, vortex=VortexSettings(scale=0.6, amplitude=0.35))
-    with standalone(ctx, s, SOLIDS, seed=1, dt=1 / 30) as sa:
-        for _ in range(3):
-            sa.step()
-        got = sa.state()
-        counters = sa.counters()
-    born = got["pos_age"][:, 3] >= 0
-    # born in 3 steps of 1/30 s at 6000 particles/s (+ the first of each emitter, at t = 0)
-    assert abs(born.sum() - 600) <= 8 and np.isfinite(got["pos_age"]).all()
-    assert counters["nan_respawns"] == 0 and counters["max_substeps"] >= 1
     limit = pp.MAX_BUFFER_BYTES
     try:
         pp.MAX_BUFFER_BYTES = 1 << 26                      # 64 MiB: 2M particles need 68

@@ -5,6 +5,10 @@ A studies module holds ``SWEEPS`` (a tuple of :class:`~noisefx.passes.study.Swee
 ``BENCHES`` (a tuple of :class:`~noisefx.passes.study.Bench`). ``noisefx report`` and
 ``noisefx bench`` list exactly these, so a new effect's sweep or benchmark appears with no
 command-line edit. :func:`register` adds a sweep by hand (tests use throw-away ones).
+
+The stiff and extreme cases come from the same registry: the module each spec names in
+``PassSpec.extremes`` holds ``EXTREMES`` (a tuple of
+:class:`~noisefx.passes.extreme.ExtremeCase`); :func:`extremes` lists them by effect.
 """
 
 from __future__ import annotations
@@ -13,10 +17,12 @@ import importlib
 from collections.abc import Iterator
 from types import ModuleType
 
+from noisefx.passes.extreme import ExtremeCase
 from noisefx.passes.study import Bench, Sweep
 from noisefx.scene.registry import active_specs
 
 OWN_MODULES = ("noisefx.analysis.sweeps_noise", "noisefx.analysis.benches")
+ALL, EXTREMES = "all", "extremes"     # `noisefx report all | extremes`: never a sweep's name
 _EXTRA: dict[str, Sweep] = {}
 
 
@@ -40,7 +46,11 @@ def sweeps() -> dict[str, Sweep]:
     """Every sweep by name (sorted): the studies modules' ``SWEEPS`` and :func:`register` ed
     ones."""
     found = [s for m in study_modules() for s in getattr(m, "SWEEPS", ())]
-    return _unique([*found, *_EXTRA.values()], "sweep")
+    table = _unique([*found, *_EXTRA.values()], "sweep")
+    taken = sorted({ALL, EXTREMES} & set(table))
+    if taken:
+        raise ValueError(f"a sweep may not be called {taken[0]!r} (noisefx report {taken[0]})")
+    return table
 
 
 def benches() -> dict[str, Bench]:
@@ -60,3 +70,20 @@ def register(sweep: Sweep) -> Sweep:
 def unregister(name: str) -> None:
     """Remove a sweep added with :func:`register`."""
     _EXTRA.pop(name, None)
+
+
+def extremes() -> dict[str, tuple[ExtremeCase, ...]]:
+    """Every active spec's stiff and extreme cases (``EXTREMES`` of the module its
+    ``PassSpec.extremes`` names), by effect name in registry order; effects without any are
+    left out. Case names must be unique within an effect."""
+    table: dict[str, tuple[ExtremeCase, ...]] = {}
+    for spec in active_specs():
+        if not spec.extremes:
+            continue
+        cases = tuple(getattr(importlib.import_module(spec.extremes), "EXTREMES", ()))
+        names = [c.name for c in cases]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{spec.name}: extreme case names must be unique, got {names}")
+        if cases:
+            table[spec.name] = cases
+    return table

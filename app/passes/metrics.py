@@ -11,6 +11,8 @@
   side); :func:`ssim` is the map's mean, over a ``mask`` if given (cropped like the map).
 * :func:`luma` - the grey value their code compares: 0.2989 R + 0.5870 G + 0.1140 B of the
   encoded (display) values, as MATLAB's ``rgb2gray``.
+* :func:`levels_apart` - two 8-bit images' largest difference, pixels off by more than 2
+  levels, mean shift and RMS, in levels (the figures the golden comparison judges).
 """
 
 from __future__ import annotations
@@ -102,3 +104,17 @@ def ssim(a: np.ndarray, b: np.ndarray, data_range: float = 255.0,
         return float(m.mean())
     inner = np.asarray(mask, dtype=bool)[radius:-radius, radius:-radius]
     return float(m[inner].mean()) if inner.any() else math.nan
+
+
+def levels_apart(a: np.ndarray, b: np.ndarray, atol: int = 2) -> dict[str, float]:
+    """How far two 8-bit images (same-shape (H, W, C) uint8) are apart, in levels of 255:
+    ``max`` the largest channel difference, ``off`` the pixels with a channel more than
+    ``atol`` off (the golden comparison's rule of tests/golden.py), ``bias`` the largest mean
+    signed difference of a channel, ``rms`` over every channel."""
+    signed = a.astype(np.int16) - b.astype(np.int16)
+    if signed.ndim == 2:
+        signed = signed[..., None]
+    diff = np.abs(signed)
+    return {"max": float(diff.max(initial=0)), "off": float((diff.max(-1) > atol).sum()),
+            "bias": float(np.abs(signed.reshape(-1, signed.shape[-1]).mean(axis=0)).max()),
+            "rms": float(np.sqrt(np.mean(diff.astype(np.float64) ** 2)))}

@@ -65,7 +65,9 @@ class PassSpec:
     how many point lights it emits (the fire), ``solids(settings)`` the solids it places in the
     world (the occluders), ``ground(settings, seed)`` the height field it is (the
     landscape). ``studies`` is the module holding its ``SWEEPS`` and ``BENCHES``
-    (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``.
+    (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``;
+    ``extremes`` the module holding its ``EXTREMES``, its stiff and extreme cases
+    (:mod:`noisefx.passes.extreme`), imported only by ``noisefx report`` and the tests.
     Its docs page is ``docs/effects/<name>.md`` (tests/test_docs.py checks every built-in
     effect has one, linked from the README).
     """
@@ -80,6 +82,7 @@ class PassSpec:
     solids: Callable[[Any], Sequence[Solid]] | None = None
     ground: Callable[[Any, int], Ground] | None = None
     studies: str = ""
+    extremes: str = ""
 
     def lights_of(self, settings: Any) -> int:
         """How many point lights this pass emits with ``settings`` (0 unless it declares

@@ -68,6 +68,11 @@ class Scenes(Protocol):
     def with_sets(self, config: Any, sets: Sequence[str]) -> Any:
         """``config`` with ``section.key=value`` overrides, validated like the file."""
 
+    def document(self, raw: Mapping[str, Any], source: str = "") -> Any:
+        """A scene from an already parsed TOML document (a dict), validated like a file;
+        ``source`` is the path assets resolve against (default: the bundled scenes'
+        folder)."""
+
     def available(self, ref: str) -> bool:
         """Whether the scene loads with the registered passes (its sections all exist)."""
 
@@ -126,6 +131,11 @@ class Session:
         """``config`` with ``section.key=value`` overrides (:meth:`Scenes.with_sets`)."""
         return self.need_scenes().with_sets(config, sets)
 
+    def document(self, raw: Mapping[str, Any], source: str = "") -> Any:
+        """A scene from a TOML document as a dict (:meth:`Scenes.document`); the user's
+        ``--set`` overrides are not applied."""
+        return self.need_scenes().document(raw, source)
+
     def host(self, config: Any) -> AbstractContextManager[Any]:
         """A scene host for ``config`` on this session's context, released after the block."""
         return self.need_scenes().host(self.ctx, config)
@@ -157,7 +167,10 @@ class Sweep:
     plot; ``takes_sets``: whether ``--set section.key=value`` overrides apply (otherwise they are
     rejected); ``needs_gl``: whether a GL context is made for it; ``notes``: a paragraph for the
     Markdown file (what each column and path means); ``highlight(row)``: rows labelled on the
-    plot besides the Pareto front (e.g. a target).
+    plot besides the Pareto front (e.g. a target); ``front_by``: a settings key whose values
+    each get their own Pareto front (``"function"``: a front per noise function, where one
+    front across functions would show only the cheapest function and hide the choice within
+    each).
     """
 
     name: str
@@ -172,6 +185,7 @@ class Sweep:
     needs_gl: bool = True
     notes: str = ""
     highlight: Callable[[Row], bool] | None = None
+    front_by: str | None = None
 
 
 def rows_of(result: Row | Sequence[Row]) -> Iterator[Row]:

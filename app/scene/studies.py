@@ -7,16 +7,18 @@ import the loader or the host; the harness (:mod:`noisefx.analysis`) hands them 
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import moderngl
 
 from noisefx.passes.api import BuildContext, Services
+from noisefx.paths import SCENES_ROOT
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
-from noisefx.scene.loader import load_scene
+from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.services import scene_services
 from noisefx.scene.standalone import standalone_build
@@ -31,6 +33,9 @@ class SceneStudies:
 
     def with_sets(self, config: SceneConfig, sets: Sequence[str]) -> SceneConfig:
         return apply_sets(config, list(sets))
+
+    def document(self, raw: Mapping[str, Any], source: str = "") -> SceneConfig:
+        return parse_document(dict(raw), Path(source) if source else SCENES_ROOT / "document.toml")
 
     def available(self, ref: str) -> bool:
         try:

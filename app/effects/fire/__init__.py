@@ -5,6 +5,7 @@ from noisefx.effects.fire.settings import FireSettings, FireUnit
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("fire", FireSettings, FirePass, Phase.TRANSLUCENT, scene="fire_campfire",
-                point_lights=lambda s: s.light_count(), studies="noisefx.effects.fire.studies")
+                point_lights=lambda s: s.light_count(), studies="noisefx.effects.fire.studies",
+                extremes="noisefx.effects.fire.extremes")
 
 __all__ = ["SPEC", "FirePass", "FireSettings", "FireUnit"]

@@ -6,6 +6,7 @@ from noisefx.effects.landscape.settings import LandscapeSettings
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("landscape", LandscapeSettings, LandscapePass, Phase.OPAQUE,
-                ground=landscape_ground, studies="noisefx.effects.landscape.studies")
+                ground=landscape_ground, studies="noisefx.effects.landscape.studies",
+                extremes="noisefx.effects.landscape.extremes")
 
 __all__ = ["SPEC", "LandscapePass", "LandscapeSettings"]

@@ -7,6 +7,7 @@ from noisefx.effects.occluders.settings import OccludersSettings
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("occluders", OccludersSettings, OccludersPass, Phase.OPAQUE,
-                solids=lambda settings: settings.solids)
+                solids=lambda settings: settings.solids,
+                extremes="noisefx.effects.occluders.extremes")
 
 __all__ = ["SPEC", "OccludersPass", "OccludersSettings"]

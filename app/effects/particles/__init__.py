@@ -6,6 +6,7 @@ from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("particles", ParticlesSettings, ParticlesPass, Phase.TRANSLUCENT,
-                studies="noisefx.effects.particles.studies")
+                studies="noisefx.effects.particles.studies",
+                extremes="noisefx.effects.particles.extremes")
 
 __all__ = ["SPEC", "ParticleSimulation", "ParticlesPass", "ParticlesSettings"]

@@ -105,4 +105,5 @@ def _gradient_texture(res: Resources, path: Path) -> moderngl.Texture:
     return tex
 
 
-SPEC = PassSpec("sky", SkySettings, SkyPass, Phase.BACKGROUND)
+SPEC = PassSpec("sky", SkySettings, SkyPass, Phase.BACKGROUND,
+                extremes="noisefx.effects.sky.extremes")
