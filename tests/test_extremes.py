@@ -22,9 +22,9 @@ from noisefx.scene.studies import SceneStudies
 CASES = [(effect, case) for effect, cases in extremes().items() for case in cases]
 
 
-def test_every_built_in_effect_with_a_study_declares_extremes() -> None:
-    """The effects the issue names have their cases in one place each (sky and occluders
-    too: a far camera)."""
+def test_every_built_in_effect_declares_extremes() -> None:
+    """Every built-in effect has its cases in one place (the sky and the occluders too: a
+    camera 9.9e6 m out)."""
     declared = set(extremes())
     assert {spec.name for spec in BUILTIN} <= declared
 

@@ -1,8 +1,9 @@
 """An effect from outside the package: a throw-away plugin written into a temporary folder
 (settings with two keys, a pass drawing from its own GLSL folder, a studies module with one
-sweep and one benchmark) joins through ``NOISEFX_PASS_MODULES`` alone - the scene schema, the
-generated scene reference, the host, ``noisefx report`` and ``noisefx bench`` - with no edit
-anywhere in noisefx (docs/adding-an-effect.md, "Plugins").
+sweep and one benchmark, an extremes module with one case) joins through
+``NOISEFX_PASS_MODULES`` alone - the scene schema, the generated scene reference, the host,
+``noisefx report`` (``all`` and ``extremes`` too) and ``noisefx bench`` - with no edit anywhere
+in noisefx (docs/adding-an-effect.md, "Plugins").
 
 In-process checks set the variable with monkeypatch (and check it is read each time, not
 cached: the plugin is gone again without it); the commands that make their own GL context
@@ -83,7 +84,28 @@ FILES = {
 
         SPECS = (PassSpec("nfx_tint", TintSettings, TintPass, Phase.BACKGROUND,
                           scene=str(HERE / "tint.toml"), glsl_root=HERE / "glsl",
-                          studies="nfx_plugin_tint.studies"),)
+                          studies="nfx_plugin_tint.studies",
+                          extremes="nfx_plugin_tint.extremes"),)
+        ''',
+    "extremes.py": '''
+        """The plugin's extreme case."""
+        from __future__ import annotations
+
+        from noisefx.passes.extreme import ExtremeCase, Measured
+
+        from nfx_plugin_tint import HERE
+
+
+        def _run(session) -> Measured:
+            config = session.scene(str(HERE / "tint.toml"), ["nfx_tint.gain=4.0"])
+            with session.host(config) as host:
+                host.frame(0)
+                top = int(host.read_rgb().max())
+            return Measured({"max": top}, f"brightest level {top}")
+
+
+        EXTREMES = (ExtremeCase("gain 4", "clips to white, no higher", _run,
+                                {"at most 255": lambda v: v["max"] <= 255}),)
         ''',
     "studies.py": '''
         """The plugin's sweep and benchmark."""
@@ -280,6 +302,23 @@ def test_report_lists_and_runs_the_plugin_sweep(plugin: Path, tmp_path: Path,
     monkeypatch.delenv(ENV_MODULES)           # the list is built from the registry each time
     assert main(["report", "--list"]) == 0
     assert SWEEP not in capsys.readouterr().out
+
+
+def test_report_all_and_extremes_take_the_plugin_s_sweep_and_case(
+        ctx, plugin: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``report all`` runs every registered sweep, the plugin's among them, and the plugin's
+    extreme case joins ``report extremes`` (run here on its own: the real ones take long)."""
+    from noisefx.analysis import extremes as extreme_cases
+    from noisefx.analysis import report_all
+    from noisefx.analysis.studies import extremes
+
+    assert SWEEP in report_all.registered_sweeps()
+    (case,) = extremes()[NAME]
+    assert list(extremes())[:-1] == [s.name for s in BUILTIN]     # after the built-in ones
+    found = extreme_cases.run_extremes(ctx, "test", table={NAME: (case,)})
+    assert [(r.effect, r.case.name, r.holds) for r in found.rows] == [(NAME, "gain 4", True)]
+    monkeypatch.delenv(ENV_MODULES)
+    assert NAME not in extremes()
 
 
 def test_bench_help_names_the_plugin_benchmark(plugin: Path,

@@ -1,12 +1,14 @@
 """Writing a sweep's rows: ``NAME.csv``, ``NAME.md`` and ``NAME.png`` (error against time).
 
 Columns, in order: ``case``, the settings keys (in order of first appearance), ``seconds``,
-``error``, the sweep's extra columns, ``pareto`` (1 on the front). CSV floats are written with
+``error``, the sweep's extra columns, ``pareto`` (1 on the front; with the sweep's
+``front_by``, on its group's front: one front per noise function). CSV floats are written with
 ``repr`` (they read back exactly); a missing value or ``nan`` is an empty cell. The Markdown
 file opens with one line naming the sweep, the renderer, the date and what was measured.
 
 The plot is log-log, error against time: every row with a reference is a point (coloured by
-the sweep's ``group_by`` setting), the Pareto front is ringed, joined and labelled, and so are
+the sweep's ``group_by`` setting), the Pareto front (each group's) is ringed, joined and
+labelled, and so are
 the sweep's ``highlight`` rows (a purple star); rows
 without a reference (``nan`` error) are vertical lines at their time. Zero errors sit on a floor
 a decade below the smallest non-zero one (said in the legend). It is drawn with matplotlib's
@@ -75,9 +77,11 @@ def header_line(result: SweepResult) -> str:
     sweep = result.sweep
     mode = " (--quick)" if result.quick else ""
     sets = f"; --set {' '.join(result.sets)}" if result.sets else ""
+    fronts = (f"the Pareto fronts, one per {sweep.front_by}" if sweep.front_by
+              else "the Pareto front")
     return (f"`noisefx report {sweep.name}`{mode}: {sweep.doc}. Renderer: {result.renderer or '?'};"
             f" {result.date}; time = {sweep.time_label}; error = {sweep.error_label}{sets}; "
-            f"{len(result.rows)} rows, {len(result.front)} on the Pareto front (pareto = 1).")
+            f"{len(result.rows)} rows, {len(result.front)} on {fronts} (pareto = 1).")
 
 
 def markdown_text(result: SweepResult) -> str:
@@ -130,11 +134,15 @@ def plot_png(result: SweepResult) -> bytes | None:
         ax.axhline(floor, color="0.7", lw=0.8, ls=":", label=f"error 0 drawn at {floor:.1e}")
     front = [rows[i] for i in result.front]
     front.sort(key=lambda r: r.seconds)
-    if front:
-        ax.step([r.seconds for r in front], [y(r) for r in front], where="post", color="k",
+    by = result.sweep.front_by
+    for g in dict.fromkeys(str(r.settings.get(by, "")) for r in front):   # one line per front
+        line = [r for r in front if str(r.settings.get(by, "")) == g]
+        ax.step([r.seconds for r in line], [y(r) for r in line], where="post", color="k",
                 lw=1.0, alpha=0.6)
+    if front:
         ax.scatter([r.seconds for r in front], [y(r) for r in front], s=70, facecolors="none",
-                   edgecolors="k", lw=1.2, label="Pareto front")
+                   edgecolors="k", lw=1.2,
+                   label=f"Pareto front per {by}" if by else "Pareto front")
         for k, r in enumerate(front):   # alternate above/below: neighbours often sit close
             ax.annotate(r.label, (r.seconds, y(r)), xytext=(6, 5 if k % 2 == 0 else -11),
                         textcoords="offset points", fontsize=7)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Any, TextIO
 
 from noisefx.analysis.studies import sweeps
-from noisefx.passes.study import RESERVED, Row, Session, Sweep, SweepError, rows_of
+from noisefx.passes.study import RESERVED, Row, Scenes, Session, Sweep, SweepError, rows_of
 from noisefx.scene.studies import SceneStudies
 
 
@@ -40,8 +40,13 @@ class SweepResult:
 
     @property
     def front(self) -> list[int]:
-        """Indices of the rows on the Pareto front (see :func:`pareto_front`)."""
-        return pareto_front([(r.seconds, r.error) for r in self.rows])
+        """Indices of the rows on the Pareto front (see :func:`pareto_front`), or on their
+        group's front when the sweep has ``front_by`` (:func:`pareto_fronts`)."""
+        points = [(r.seconds, r.error) for r in self.rows]
+        key = self.sweep.front_by
+        if key is None:
+            return pareto_front(points)
+        return pareto_fronts(points, [r.settings.get(key) for r in self.rows])
 
 
 def get_sweep(name: str) -> Sweep:
@@ -93,9 +98,27 @@ def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
     return sorted(front)
 
 
+def pareto_fronts(points: Sequence[tuple[float, float]], groups: Sequence[Any]) -> list[int]:
+    """Indices (ascending) of the points on their own group's Pareto front: :func:`pareto_front`
+    within each distinct value of ``groups`` (one per point), so a point is beaten only by
+    points of its group."""
+    members: dict[Any, list[int]] = {}
+    for i, group in enumerate(groups):
+        members.setdefault(group, []).append(i)
+    front: list[int] = []
+    for indices in members.values():
+        front += [indices[k] for k in pareto_front([points[i] for i in indices])]
+    return sorted(front)
+
+
 class Progress:
     """``[####------] 3/12 label  4.2 s`` on stderr: redrawn in place on a terminal, one line
-    per case otherwise (logs stay readable)."""
+    per case otherwise (logs stay readable).
+
+    Across several sweeps (``noisefx report all``) :meth:`stage` names the sweep about to run:
+    the bar then spans all of them and each line reads ``[##----] sweep 2/6 fire: 3/41 steps 8
+    jitter  40.1 s``.
+    """
 
     def __init__(self, stream: TextIO | None = None, width: int = 24) -> None:
         self.width = width
@@ -103,12 +126,25 @@ class Progress:
         self.start = time.perf_counter()
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self._shown = False
+        self._stage: tuple[int, int, str] | None = None
+
+    def stage(self, index: int, total: int, name: str) -> None:
+        """Sweep ``index`` (1-based) of ``total``, called ``name``, is starting; the cases
+        reported next belong to it."""
+        self._stage = (index, total, name)
 
     def __call__(self, index: int, total: int, label: str) -> None:
         """Case ``index`` (1-based) of ``total``, called ``label``, is starting."""
-        filled = round(self.width * (index - 1) / max(1, total))
+        done = (index - 1) / max(1, total)
+        prefix = ""
+        if self._stage is not None:
+            k, n, name = self._stage
+            done = (k - 1 + done) / max(1, n)
+            prefix = f"sweep {k}/{n} {name}: "
+        filled = round(self.width * done)
         bar = "#" * filled + "-" * (self.width - filled)
-        text = f"[{bar}] {index}/{total} {label}  {time.perf_counter() - self.start:.1f} s"
+        text = (f"[{bar}] {prefix}{index}/{total} {label}  "
+                f"{time.perf_counter() - self.start:.1f} s")
         if self.tty:
             self.stream.write(f"\r\x1b[K{text}")
         else:
@@ -124,17 +160,20 @@ class Progress:
 
 def run_sweep(sweep: Sweep, ctx: Any = None, renderer: str = "", quick: bool = False,
               sets: Sequence[str] = (), progress: Callable[[int, int, str], None] | None = None,
-              say: Callable[[str], None] = lambda text: None) -> SweepResult:
+              say: Callable[[str], None] = lambda text: None,
+              scenes: Scenes | None = None) -> SweepResult:
     """Run every case of ``sweep`` and collect the rows (nothing is written here).
 
-    ``progress(i, n, label)`` is called as case ``i`` of ``n`` starts (e.g. :class:`Progress`).
+    ``progress(i, n, label)`` is called as case ``i`` of ``n`` starts (e.g. :class:`Progress`);
+    ``scenes`` is the scene access handed to the sweep (default: a
+    :class:`~noisefx.scene.studies.SceneStudies`).
     """
     checked = check_sets(sweep, sets)
     cases = list(sweep.cases(quick))
     labels = [c.label for c in cases]
     if len(set(labels)) != len(labels):
         raise ValueError(f"sweep {sweep.name!r}: case labels must be unique")
-    session = Session(ctx, renderer, quick, checked, SceneStudies(), say)
+    session = Session(ctx, renderer, quick, checked, scenes or SceneStudies(), say)
     start = time.perf_counter()
     rows: list[Row] = []
     try:

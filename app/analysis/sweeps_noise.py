@@ -92,6 +92,7 @@ PRECISION_SWEEP = Sweep(
     error_label="max |GPU - float64| over the cluster",
     columns=("points",),
     group_by="path",
+    front_by="function",
     notes=("One row per function, hash back-end, magnitude and path: a cluster of `points` "
            "points within +-4 lattice units of a random centre of that magnitude "
            "(noisefx.analysis.precision.measure, the same seed and random stream as `noisefx bench "
@@ -100,7 +101,9 @@ PRECISION_SWEEP = Sweep(
            "readback, and for far-origin the float64 origin split on the CPU - after a first "
            "untimed call that also builds the program. Full: 7 functions x hashes 1,2 x 8 "
            "magnitudes, 20000 points; --quick: simplex3, fbm3 x hash 1 x 1e2, 1e5, 1e9, "
-           "2000 points."),
+           "2000 points. `pareto` marks each function's own front (one per function: the "
+           "functions compute different things, so one front across them would keep only the "
+           "cheapest function's rows)."),
 )
 
 # -- noise-speed -------------------------------------------------------------------------------

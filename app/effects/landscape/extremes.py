@@ -340,7 +340,8 @@ def _run_target(session: Session, target_px: str) -> Measured:
     v = {**finite(surf.shot), **mesh, "level": float(level), "max_level": c.get("max_level"),
          "min_level": c.get("min_level"), "segments": segments,
          "want_segments": 63 if fine else 1}
-    return Measured(v, f"every edge at level {v['max_level']:g} ({segments} segments); "
+    cells = f"{segments} segment{'s' if segments != 1 else ''}"
+    return Measured(v, f"every edge at level {v['max_level']:g} ({cells} per edge); "
                        f"{_mesh_text(v)}")
 
 
