@@ -9,7 +9,8 @@ argument parser), ``docs/scene-reference.md`` (from the scene schema) and
 Generated blocks sit between ``<!-- generated NAME: tools/update_docs.py -->`` and
 ``<!-- end generated NAME -->`` in the pages :func:`blocks` names: the effects table of the
 README, the noise function table, and the tables filled from the saved sweep reports
-(``docs/report/NAME.csv``). ``tests/test_docs.py`` fails when any of them is stale.
+(``docs/report/NAME.csv``) and the saved extreme cases (``docs/report/extremes.csv``).
+``tests/test_docs.py`` fails when any of them is stale.
 
 noisefx is imported from the installed package, and only by the generators that need it.
 """
@@ -294,15 +295,43 @@ def report_rows(name: str) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
+DATE = r"\d{4}-\d\d-\d\d[ T]\d\d:\d\d"
+
+
+def report_command(name: str, date: str | None) -> str:
+    """The command that wrote ``docs/report/NAME.*``: the ``noisefx report all`` of the saved
+    ``docs/report/report.md`` when ``date`` (the file's, from its header) lies within that run,
+    else ``noisefx report NAME --out docs/report``."""
+    page = REPORT_DIR / "report.md"
+    if date and page.is_file():
+        text = page.read_text()
+        command = re.search(r"^\| command \| `([^`]*)` \|", text, re.M)
+        dates = re.search(rf"^\| date \| ({DATE}) to ({DATE})", text, re.M)
+        if command and dates and dates.group(1) <= date <= dates.group(2):
+            return command.group(1)
+    return f"noisefx report {name} --out docs/report"
+
+
 def report_origin(name: str, page: Path) -> str:
     """Where a report's figures come from: its files, the command, renderer and date (read
     from the first line of ``docs/report/NAME.md``)."""
     header = (REPORT_DIR / f"{name}.md").read_text().split("\n", 1)[0]
-    found = re.search(r"Renderer: (.*?); (\d{4}-\d\d-\d\d[ T]\d\d:\d\d)", header)
+    found = re.search(rf"Renderer: (.*?); ({DATE})", header)
     where = f", {found.group(1)}, {found.group(2)}" if found else ""
+    command = report_command(name, found.group(2) if found else None)
     md, csv_file = (relative_link(REPORT_DIR / f"{name}.{ext}", page) for ext in ("md", "csv"))
-    return (f"From [`docs/report/{name}.csv`]({csv_file}) (`noisefx report {name} --out "
-            f"docs/report`{where}; every row and column: [{name}.md]({md})).")
+    return (f"From [`docs/report/{name}.csv`]({csv_file}) (`{command}`{where}; every row and "
+            f"column: [{name}.md]({md})).")
+
+
+def extremes_table(page: Path) -> str:
+    """The saved extreme cases (``docs/report/extremes.csv``): case, expected, measured, holds."""
+    lines = ["| effect | case | expected | measured | holds |", "|---|---|---|---|---|"]
+    for row in report_rows("extremes"):
+        holds = {"1": "yes", "0": f"**no**: {row['failed']}", "": "not run"}[row["holds"]]
+        lines.append(f"| {row['effect']} | {cell(row['case'])} | {cell(row['expected'])} | "
+                     f"{cell(row['measured'])} | {cell(holds)} |")
+    return "\n".join([*lines, "", report_origin("extremes", page)])
 
 
 def report_table(view: ReportView, page: Path) -> str:
@@ -355,6 +384,7 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
         ROOT / "README.md": {"effects": partial(effects_table, ROOT / "README.md"),
                              "frame-times": partial(frame_times, ROOT / "README.md")},
         DOCS / "noise.md": {"noise-functions": noise_table},
+        DOCS / "testing.md": {"extremes": partial(extremes_table, DOCS / "testing.md")},
     }
     for report in ("landscape", "fire", "particles"):
         page = effects / f"{report}.md"
