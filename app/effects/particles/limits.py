@@ -15,6 +15,7 @@ varyings) against these values.
 - :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.vert`` switches on.
 - :data:`INTEGRATORS`: integrator names; the index is ``PARTICLES_INTEGRATOR``.
 - :data:`SKIN`: how far outside a solid's surface a particle is pushed (metres).
+- the sprites' footprint (:data:`SPRITE_PX`: the smallest and largest diameter in pixels).
 - the compute kernels' layouts: work-group sizes (:data:`FLUID_GROUP` for every fluid kernel,
   :data:`SPLAT_GROUP` and :data:`RESOLVE_GROUP` for the voxel splat and resolve,
   :data:`BAKE_GROUP` for the vortex bake), the image units they bind just before a dispatch
@@ -48,6 +49,7 @@ VOXEL_BRICK = 4
 VOXEL_IMAGES: Mapping[str, int] = {"VOLUME": 0, "BRICKS": 1}
 BAKE_GROUP = 32
 BAKE_IMAGE = 0
+SPRITE_PX = (1.0, 64.0)
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,8 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     **{f"VOXEL_IMAGE_{name}": unit for name, unit in VOXEL_IMAGES.items()},
     "VORTEX_BAKE_GROUP": BAKE_GROUP,
     "VORTEX_BAKE_IMAGE": BAKE_IMAGE,
+    "SPRITE_MIN_PX": SPRITE_PX[0],
+    "SPRITE_MAX_PX": SPRITE_PX[1],
 }
 
 
