@@ -117,6 +117,22 @@ def test_every_program_variant_agrees_with_the_limits(ctx, render: str, fluid: b
         build.res.release()
 
 
+def test_the_sprite_splat_agrees_with_the_limits(ctx) -> None:
+    """sprites = "splat": both kernels have the emitter arrays of the Python length, the
+    resolve reads the sums' block, and no point program is built."""
+    s = dataclasses.replace(settings("sprites", False, "off", "rk2"), sprites="splat")
+    build = standalone_build(ctx, "particles")
+    try:
+        p = ParticlesPass(build, s)
+        assert p.splat is not None and p.voxels is None and not hasattr(p, "program")
+        for shader in (p.splat.splat_shader, p.splat.tiled_shader):
+            for name in ("u_emitter_first", "u_emitter_color"):
+                assert array_length(shader, name) == EMITTERS, name
+        assert "SpriteAccum" in p.splat.resolve
+    finally:
+        build.res.release()
+
+
 def test_the_step_captures_one_state_record_per_particle(ctx) -> None:
     """Unborn particles only age: stepping them writes their records back with age + dt and
     nothing else changed, at a stride of 36 bytes, and not a byte beyond the pool (the
@@ -151,6 +167,8 @@ def test_the_step_captures_one_state_record_per_particle(ctx) -> None:
 @pytest.mark.parametrize(("stages", "needs"), [
     ({"vertex": "particles/sprite.vert", "fragment": "particles/sprite.frag"}, "MAX_EMITTERS"),
     ({"vertex": "particles/step.vert"}, "MAX_EMITTERS"),
+    ({"vertex": "particles/sprite_resolve.vert", "fragment": "particles/sprite_resolve.frag"},
+     "SPRITE_SPLAT_WORDS"),
 ])
 def test_a_program_without_the_python_defines_stops_at_its_error(ctx, stages, needs) -> None:
     build = standalone_build(ctx, "particles")
@@ -161,7 +179,8 @@ def test_a_program_without_the_python_defines_stops_at_its_error(ctx, stages, ne
         build.res.release()
 
 
-@pytest.mark.parametrize("path", ["particles/voxel_splat.comp", "particles/fluid/advect.comp"])
+@pytest.mark.parametrize("path", ["particles/voxel_splat.comp", "particles/fluid/advect.comp",
+                                  "particles/sprite_splat.comp"])
 def test_a_compute_shader_without_the_python_defines_stops_at_its_error(ctx, path) -> None:
     build = standalone_build(ctx, "particles")
     try:
@@ -199,6 +218,8 @@ def work_group(ctx, shader: Any) -> tuple[int, int, int]:
     ("particles/voxel_splat.comp", {"VOXEL_RESOLVE": 1}, (8, 8, 4)),
     ("particles/voxel_splat.comp", {"VOXEL_BRICKS": 1}, (8, 8, 4)),
     ("particles/vortex_bake.comp", "vortex", (32, 1, 1)),
+    ("particles/sprite_splat.comp", "depth", (64, 1, 1)),       # one particle each
+    ("particles/sprite_splat.comp", "tiled", (8, 8, 1)),        # one tile of a sprite each
 ])
 def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, extra,
                                                                   want) -> None:
@@ -207,8 +228,11 @@ def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, ex
     (written here as numbers, so a change is made in limits.py and here)."""
     assert limits.FLUID_GROUP == (8, 4, 2) and limits.SPLAT_GROUP == 128
     assert limits.RESOLVE_GROUP == (8, 8, 4) and limits.BAKE_GROUP == 32
+    assert limits.SPRITE_GROUP == 64 and limits.SPRITE_TILE == 8
     if extra == "vortex":
         extra = vortex_defines(VORTEX["exact"])
+    elif extra in ("depth", "tiled"):
+        extra = {"DEPTH_REVERSED": 1, **({"SPRITE_SPLAT_TILED": 1} if extra == "tiled" else {})}
     build = standalone_build(ctx, "particles")
     try:
         shader = build.compute(path, {**limits.GLSL_DEFINES, **extra})
@@ -223,6 +247,10 @@ def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, ex
     ("particles/voxel_splat.comp", "VOXEL_SPLAT_GROUP"),
     ("particles/voxel_splat.comp", "VOXEL_BRICK"),
     ("particles/vortex_bake.comp", "VORTEX_BAKE_GROUP"),
+    ("particles/sprite_splat.comp", "SPRITE_SPLAT_GROUP"),
+    ("particles/sprite_splat.comp", "SPRITE_SPLAT_TILE"),
+    ("particles/sprite_splat.comp", "SPRITE_SPLAT_WORDS"),
+    ("particles/sprite_splat.comp", "SPRITE_MAX_PX"),
 ])
 def test_a_kernel_missing_one_layout_define_stops_at_its_error(ctx, path, missing) -> None:
     """Each layout value has no GLSL fallback: leave one out and the kernel does not build."""
@@ -230,6 +258,7 @@ def test_a_kernel_missing_one_layout_define_stops_at_its_error(ctx, path, missin
     build = standalone_build(ctx, "particles")
     try:
         with pytest.raises(ShaderError, match=r"noisefx\.effects\.particles\.limits"):
-            build.compute(path, {**defines, **vortex_defines(VORTEX["exact"])})
+            build.compute(path, {**defines, **vortex_defines(VORTEX["exact"]),
+                                 "DEPTH_REVERSED": 1})
     finally:
         build.res.release()

@@ -15,7 +15,14 @@ varyings) against these values.
 - :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.vert`` switches on.
 - :data:`INTEGRATORS`: integrator names; the index is ``PARTICLES_INTEGRATOR``.
 - :data:`SKIN`: how far outside a solid's surface a particle is pushed (metres).
-- the sprites' footprint (:data:`SPRITE_PX`: the smallest and largest diameter in pixels).
+- :data:`SPRITE_PATHS`: how ``render = "sprites"`` draws them (``sprites``: GL points or the
+  compute splat).
+- the sprites' footprint (:data:`SPRITE_PX`: the smallest and largest diameter in pixels, as
+  the points and the splat draw it) and the sprite splat's layout (:data:`SPRITE_GROUP`
+  invocations per work group, one per particle; :data:`SPRITE_TILE`: a sprite whose pixel box
+  is wider or taller than this goes to the tiled kernel, one work group of
+  ``SPRITE_TILE``:sup:`2` invocations per sprite; :data:`SPRITE_MAX_SCALE`: the finest
+  fixed-point scale of its sums, :data:`SPRITE_WORDS` 32-bit sums per pixel).
 - the compute kernels' layouts: work-group sizes (:data:`FLUID_GROUP` for every fluid kernel,
   :data:`SPLAT_GROUP` and :data:`RESOLVE_GROUP` for the voxel splat and resolve,
   :data:`BAKE_GROUP` for the vortex bake), the image units they bind just before a dispatch
@@ -49,7 +56,12 @@ VOXEL_BRICK = 4
 VOXEL_IMAGES: Mapping[str, int] = {"VOLUME": 0, "BRICKS": 1}
 BAKE_GROUP = 32
 BAKE_IMAGE = 0
+SPRITE_PATHS = ("points", "splat")
 SPRITE_PX = (1.0, 64.0)
+SPRITE_GROUP = 64
+SPRITE_TILE = 8
+SPRITE_MAX_SCALE = 1 << 24
+SPRITE_WORDS = 3
 
 
 @dataclass(frozen=True)
@@ -111,6 +123,9 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     "VORTEX_BAKE_IMAGE": BAKE_IMAGE,
     "SPRITE_MIN_PX": SPRITE_PX[0],
     "SPRITE_MAX_PX": SPRITE_PX[1],
+    "SPRITE_SPLAT_GROUP": SPRITE_GROUP,
+    "SPRITE_SPLAT_TILE": SPRITE_TILE,
+    "SPRITE_SPLAT_WORDS": SPRITE_WORDS,
 }
 
 

@@ -5,8 +5,8 @@ feedback (``glsl/particles/step.vert``), ping-ponging between them; before each 
 the grid fluid (:mod:`noisefx.effects.particles.fluid`) takes its own step with the emitters as
 heat sources. Everything depends only on the host's step index, the fixed dt and the pass's
 seed, so replay from reset or a snapshot is bit-identical. The pass draws the current buffer
-as point sprites (``render = "sprites"``) or hands it to the voxel renderer (``"voxels"``);
-only the chosen path is built.
+as sprites (``render = "sprites"``: GL points, or splatted by compute with ``sprites =
+"splat"``) or hands it to the voxel renderer (``"voxels"``); only the chosen path is built.
 
 Per-step counters (GL 4.3 storage buffer, summed over the steps since the last frame
 statistics): NaN/Inf states respawned, the largest substep count and the substeps beyond the
@@ -205,6 +205,11 @@ def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSet
 
 
 class ParticlesPass:
+    """Draws the simulation's pool by the chosen path, only that one built: GL point sprites
+    (``render = "sprites"``, ``sprites = "points"``), the compute sprite splat
+    (``sprites = "splat"``, :mod:`noisefx.effects.particles.splat`) or the voxels
+    (``render = "voxels"``, :mod:`noisefx.effects.particles.voxels`)."""
+
     name = "particles"
 
     def __init__(self, build: BuildContext, settings: ParticlesSettings) -> None:
@@ -212,7 +217,19 @@ class ParticlesPass:
         self.settings = s = grounded(settings, self.ground)     # emitters on_ground placed
         self.simulation = ParticleSimulation(build, s, build.services.solids)
         sim = self.simulation
-        if s.render == "sprites":
+        self.voxels = self.splat = None
+        if s.render == "voxels":
+            from noisefx.effects.particles.voxels import VoxelRenderer
+
+            self.state = GLState(depth_test=False, cull="front", blend="premultiplied")
+            self.voxels = VoxelRenderer(build, s, sim)
+        elif s.sprites == "splat":
+            from noisefx.effects.particles.splat import SpriteSplat
+
+            # the splat tests depth itself; its resolve only adds
+            self.state = GLState(depth_test=False, blend="additive")
+            self.splat = SpriteSplat(build, s, sim)
+        else:
             self.state = GLState(depth_test=True, blend="additive", program_point_size=True)
             self.program = build.program(vertex="particles/sprite.vert",
                                          fragment="particles/sprite.frag",
@@ -222,17 +239,9 @@ class ParticlesPass:
                 f"particles/sprites{i}", self.program,
                 [(b, state_format(sprite), *(f"in_{name}" for name in sprite))])
                 for i, b in enumerate(sim.buffers)]
-            self.voxels = None
-        else:
-            from noisefx.effects.particles.voxels import VoxelRenderer
-
-            self.state = GLState(depth_test=False, cull="front", blend="premultiplied")
-            self.voxels = VoxelRenderer(build, s, sim)
-        self._sprite_uniforms()
+            self._sprite_uniforms()
 
     def _sprite_uniforms(self) -> None:
-        if self.voxels is not None:
-            return
         s, lay = self.settings, self.simulation.layout
         colors = [tuple(e.color) for e in s.emitters]
         colors += [(0.0, 0.0, 0.0)] * (MAX_EMITTERS - len(colors))
@@ -249,12 +258,18 @@ class ParticlesPass:
         if self.voxels is not None:
             return False
         self.settings = grounded(settings, self.ground)
-        self._sprite_uniforms()
+        if self.splat is not None:
+            self.splat.update(self.settings)
+        else:
+            self._sprite_uniforms()
         return True
 
     def render(self, frame: FrameInputs) -> None:
         if self.voxels is not None:
             self.voxels.render(frame)
+            return
+        if self.splat is not None:
+            self.splat.render(frame)
             return
         s = self.settings
         self.program["u_view_projection"].write(frame.view_projection_relative.tobytes())
@@ -265,4 +280,7 @@ class ParticlesPass:
         self.vaos[self.simulation.current].render(moderngl.POINTS, vertices=s.count)
 
     def counters(self) -> dict[str, float]:
-        return {"particles": float(self.settings.count), **self.simulation.take_counters()}
+        out = {"particles": float(self.settings.count), **self.simulation.take_counters()}
+        if self.splat is not None:
+            out["splat_tiled"] = float(self.splat.tiled())   # sprites the tiled kernel drew
+        return out

@@ -20,7 +20,13 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from noisefx.effects.particles.fluid_settings import FluidSettings
-from noisefx.effects.particles.limits import INTEGRATORS, MAX_EMITTERS, MAX_SUBSTEPS, SHAPES
+from noisefx.effects.particles.limits import (
+    INTEGRATORS,
+    MAX_EMITTERS,
+    MAX_SUBSTEPS,
+    SHAPES,
+    SPRITE_PATHS,
+)
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
 from noisefx.passes.world import POINT
@@ -98,6 +104,10 @@ class ParticlesSettings:
                                      "the curl-noise vortex field")
     render: str = setting("sprites", Choice(("sprites", "voxels")),
                           "soft additive point sprites, or voxels ray marched like the fire")
+    sprites: str = setting("points", Choice(SPRITE_PATHS),
+                           "render = \"sprites\": drawn as GL points, or splatted by a compute "
+                           "shader into exact fixed-point sums (the same footprint, colour and "
+                           "depth test; no float16 rounding per sprite)")
     size: float = setting(0.03, Float(0.0, 1e3), "sprite diameter, metres", live="uniform")
     brightness: float = setting(0.05, Float(0.0, 1e6), "emission of one sprite (linear)",
                                 live="uniform")
