@@ -247,6 +247,7 @@ def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, ex
     ("particles/voxel_splat.comp", "VOXEL_SPLAT_GROUP"),
     ("particles/voxel_splat.comp", "VOXEL_BRICK"),
     ("particles/vortex_bake.comp", "VORTEX_BAKE_GROUP"),
+    ("particles/vortex_bake.comp", "VORTEX_BAKE_KEY_IMAGE_0"),
     ("particles/sprite_splat.comp", "SPRITE_SPLAT_GROUP"),
     ("particles/sprite_splat.comp", "SPRITE_SPLAT_TILE"),
     ("particles/sprite_splat.comp", "SPRITE_SPLAT_WORDS"),

@@ -26,7 +26,8 @@ varyings) against these values.
 - the compute kernels' layouts: work-group sizes (:data:`FLUID_GROUP` for every fluid kernel,
   :data:`SPLAT_GROUP` and :data:`RESOLVE_GROUP` for the voxel splat and resolve,
   :data:`BAKE_GROUP` for the vortex bake), the image units they bind just before a dispatch
-  (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE`; not Slots-managed: texture
+  (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE` and the key bakes'
+  :data:`BAKE_KEY_IMAGES`; not Slots-managed: texture
   units are) and :data:`VOXEL_BRICK` (voxels per edge of an occupancy brick).
 - the particle state (:data:`STATE`): one record per particle in the transform-feedback
   buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
@@ -56,6 +57,7 @@ VOXEL_BRICK = 4
 VOXEL_IMAGES: Mapping[str, int] = {"VOLUME": 0, "BRICKS": 1}
 BAKE_GROUP = 32
 BAKE_IMAGE = 0
+BAKE_KEY_IMAGES = (1, 2)
 SPRITE_PATHS = ("points", "splat")
 SPRITE_PX = (1.0, 64.0)
 SPRITE_GROUP = 64
@@ -121,6 +123,7 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     **{f"VOXEL_IMAGE_{name}": unit for name, unit in VOXEL_IMAGES.items()},
     "VORTEX_BAKE_GROUP": BAKE_GROUP,
     "VORTEX_BAKE_IMAGE": BAKE_IMAGE,
+    **{f"VORTEX_BAKE_KEY_IMAGE_{i}": unit for i, unit in enumerate(BAKE_KEY_IMAGES)},
     "SPRITE_MIN_PX": SPRITE_PX[0],
     "SPRITE_MAX_PX": SPRITE_PX[1],
     "SPRITE_SPLAT_GROUP": SPRITE_GROUP,

@@ -160,7 +160,7 @@ class ParticleSimulation:
         bind_vortex(self.noise, self.program, self.settings.vortex, step.time, self.seed,
                     self.origin)
         if self.bake is not None:
-            self.bake.step(step.time, self.seed, self.origin)
+            self.bake.step(step.time, self.seed, self.origin, step.index, step.dt)
             self.bake.bind(self.program)
         self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
         src = self.current

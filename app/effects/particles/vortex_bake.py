@@ -10,6 +10,15 @@ field is frozen over the step (the RK stages' time offsets are ignored), detail 
 cells is lost, and trilinear interpolation of a divergence-free field is not exactly
 divergence-free (measured in tests/test_particles_step.py). Tests and the convergence sweep
 use the exact field.
+
+The vortex's bake is the dear part (the fluid's resample is cheap), and its inputs change
+only with its clock: :class:`VortexBake` bakes the vortex alone at *key* steps and, every
+step, mixes the two key bakes around the step linearly in time and adds the fluid
+(``bake_every`` > 1), or bakes it once when the clock stands still (``speed`` = 0: nothing
+it depends on changes; the grid then equals the per-step bake's bit for bit). With
+``bake_every`` = 1 and a running clock it bakes vortex + fluid in one kernel every step. A key
+bake depends only on its step's time and the seed, so replaying from a snapshot gives the same
+grids.
 """
 
 from __future__ import annotations
@@ -19,7 +28,12 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.effects.particles.limits import BAKE_GROUP, BAKE_IMAGE, GLSL_DEFINES
+from noisefx.effects.particles.limits import (
+    BAKE_GROUP,
+    BAKE_IMAGE,
+    BAKE_KEY_IMAGES,
+    GLSL_DEFINES,
+)
 from noisefx.effects.particles.vortex import VortexSettings, bind_vortex, vortex_defines
 from noisefx.passes.api import BuildContext, set_uniforms
 
@@ -27,36 +41,101 @@ IMAGE_UNIT = BAKE_IMAGE         # bound just before the dispatch (as the fluid's
 
 
 class VortexBake:
-    """A 3D RGBA32F texture of the vortex velocity at cell centres, refreshed per step."""
+    """A 3D RGBA32F texture of the velocity (vortex + fluid) at cell centres, refreshed per
+    step; with key bakes (``bake_every`` > 1 or a still clock) two more of the vortex alone."""
 
     def __init__(self, build: BuildContext, settings: VortexSettings, lo: Any, hi: Any,
-                 occluder_values: dict[str, Any], fluid: Any = None) -> None:
+                 occluder_values: dict[str, Any], fluid: Any = None,
+                 keyed: bool | None = None) -> None:
+        """``keyed``: None bakes the vortex at key steps when ``bake_every`` > 1 or its clock
+        stands still; False bakes vortex + fluid every step (what tests compare against)."""
         self.settings = settings
         self.fluid = fluid
-        self.noise = build.noise
+        self.noise, self.res, self.ctx = build.noise, build.res, build.ctx
         self.cells = tuple(int(c) for c in settings.grid)
         self.lo = np.asarray(lo, dtype=np.float64)
         self.hi = np.asarray(hi, dtype=np.float64)
+        self.every = int(settings.bake_every)
+        self.still = settings.speed == 0.0           # the clock stands: one key bake for all
+        self.keyed = (self.still or self.every > 1) if keyed is None else keyed
         defines = {**GLSL_DEFINES, **vortex_defines(settings)}
         if fluid is not None:
             defines["PARTICLES_FLUID"] = 1
-        self.shader = build.compute("particles/vortex_bake.comp", defines)
-        self.texture = build.res.texture3d("particles/vortex_grid", self.cells, 4, dtype="f4")
+        box = {"u_bake_lo": tuple(self.lo), "u_bake_hi": tuple(self.hi),
+               "u_bake_cells": self.cells}
+        self.texture = self._grid("particles/vortex_grid")
         self.texture.filter = (moderngl.LINEAR, moderngl.LINEAR)
-        self.texture.repeat_x = self.texture.repeat_y = self.texture.repeat_z = False
         self.unit = build.slots.texture_unit("particles/vortex_grid")
-        set_uniforms(self.shader, {**occluder_values,
-                                   "u_bake_lo": tuple(self.lo), "u_bake_hi": tuple(self.hi),
-                                   "u_bake_cells": self.cells})
+        if self.keyed:
+            self.shader = build.compute("particles/vortex_bake.comp",
+                                        {**defines, "VORTEX_BAKE_KEY": 1})
+            self.combine = build.compute("particles/vortex_bake.comp",
+                                         {**defines, "VORTEX_BAKE_COMBINE": 1})
+            set_uniforms(self.combine, box)
+            self.keys = [self._grid(f"particles/vortex_key{i}") for i in range(2 - self.still)]
+            if self.still:
+                self.keys.append(self.keys[0])     # one key bake, for every step
+        else:
+            self.shader = build.compute("particles/vortex_bake.comp", defines)
+        set_uniforms(self.shader, {**occluder_values, **box})
+        self.held: tuple[int, int, int] | None = None   # (seed, first key step, second)
+        self.key_bakes = 0                              # vortex bakes so far (tests)
 
-    def step(self, t: float, seed: int, origin: Any) -> None:
-        """Bake the field at the step's start time ``t``."""
-        bind_vortex(self.noise, self.shader, self.settings, t, seed, origin)
+    def _grid(self, name: str) -> moderngl.Texture3D:
+        """An RGBA32F texture of the bake's cells, clamped at its edges."""
+        tex = self.res.texture3d(name, self.cells, 4, dtype="f4")
+        tex.repeat_x = tex.repeat_y = tex.repeat_z = False
+        return tex
+
+    def _groups(self) -> tuple[int, int, int]:
+        return -(-self.cells[0] // BAKE_GROUP), self.cells[1], self.cells[2]   # G x 1 x 1
+
+    def step(self, t: float, seed: int, origin: Any, index: int | None = None,
+             dt: float = 0.0) -> None:
+        """Bake the field of the step starting at ``t`` (step ``index`` of ``dt`` seconds:
+        ``t = index dt``; needed with key bakes)."""
+        if not self.keyed:
+            bind_vortex(self.noise, self.shader, self.settings, t, seed, origin)
+            if self.fluid is not None:
+                self.fluid.bind(self.shader)
+            self.texture.bind_to_image(IMAGE_UNIT, read=False, write=True)
+            self.shader.run(*self._groups())
+            return
+        if index is None:
+            raise ValueError("a keyed vortex bake needs the step's index")
+        first = 0 if self.still else index - index % self.every
+        second = first if self.still else first + self.every
+        self._keys(seed, origin, first, second, dt)
+        mix = 0.0 if self.still else (index - first) / self.every
+        self.combine["u_bake_mix"].value = mix
         if self.fluid is not None:
-            self.fluid.bind(self.shader)
+            self.fluid.bind(self.combine)
+        self.keys[0].bind_to_image(BAKE_KEY_IMAGES[0], read=True, write=False)
+        self.keys[1].bind_to_image(BAKE_KEY_IMAGES[1], read=True, write=False)
         self.texture.bind_to_image(IMAGE_UNIT, read=False, write=True)
-        groups = (-(-self.cells[0] // BAKE_GROUP), self.cells[1], self.cells[2])   # G x 1 x 1
-        self.shader.run(*groups)
+        self.combine.run(*self._groups())
+        self.ctx.memory_barrier()
+
+    def _keys(self, seed: int, origin: Any, first: int, second: int, dt: float) -> None:
+        """Make ``keys`` the vortex at steps ``first`` and ``second`` (kept while they are;
+        the old second key becomes the first when the steps move on by one interval)."""
+        held = self.held
+        if held == (seed, first, second):
+            return
+        if held is not None and held[0] == seed and held[2] == first and first != second:
+            self.keys.reverse()
+            todo = [(1, second)]
+        elif first == second:
+            todo = [(0, first)]
+        else:
+            todo = [(0, first), (1, second)]
+        for i, key in todo:
+            bind_vortex(self.noise, self.shader, self.settings, key * dt, seed, origin)
+            self.keys[i].bind_to_image(IMAGE_UNIT, read=False, write=True)
+            self.shader.run(*self._groups())
+            self.key_bakes += 1
+        self.ctx.memory_barrier()
+        self.held = (seed, first, second)
 
     def bind(self, program: Any) -> None:
         """Bind the grid to the step program's ``u_vortex_grid`` and its box uniforms."""
