@@ -34,7 +34,7 @@ import numpy as np
 import pytest
 
 from noisefx.effects.particles.fluid_settings import FluidSettings
-from noisefx.effects.particles.limits import SPRITE_MAX_SCALE, STATE_DTYPE
+from noisefx.effects.particles.limits import SPRITE_GROUP, SPRITE_MAX_SCALE, STATE_DTYPE
 from noisefx.effects.particles.particles import ParticlesPass
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.splat import fixed_scale
@@ -163,6 +163,14 @@ def test_the_fixed_point_scale_never_overflows_a_pixel(count, brightness, colors
     assert count * (bound * scale + 1.0) < 2.0 ** 32
     assert count * (bound * 2.0 * scale + 1.0) >= 2.0 ** 32 or scale == SPRITE_MAX_SCALE
     assert fixed_scale(count, 0.0, colors) == SPRITE_MAX_SCALE
+
+
+def test_the_largest_pool_fits_one_dispatch_row() -> None:
+    """The splat dispatches ceil(count / SPRITE_GROUP) work groups along x alone."""
+    from noisefx.effects.particles.settings import MAX_COUNT
+    from noisefx.effects.particles.splat import MAX_GROUPS
+
+    assert -(-MAX_COUNT // SPRITE_GROUP) <= MAX_GROUPS
 
 
 def test_the_particles_scene_gets_a_fine_scale() -> None:

@@ -76,11 +76,8 @@ class SpriteSplat:
                                      defines=GLSL_DEFINES)
         self.vao = build.res.vertex_array(f"{name}/splat_resolve", self.resolve)
         self.count = int(settings.count)
-        if math.ceil(self.count / SPRITE_GROUP) > MAX_GROUPS:     # (2M particles: 31,250)
-            from noisefx.effects.particles.particles import ParticleError
-
-            raise ParticleError(f"{self.count} particles need more than {MAX_GROUPS} work "
-                                f"groups of {SPRITE_GROUP} for the sprite splat")
+        # one dispatch row: the largest pool (MAX_COUNT) needs 31,250 groups, fewer than
+        # MAX_GROUPS (tests/test_particles_splat.py checks it)
         # the tile list's indirect dispatch, its length and room for every particle
         self.tiles = build.res.buffer(f"{name}/splat_tiles", EMPTY_TILES + bytes(4 * self.count))
         self.bounds = build.res.buffer(f"{name}/splat_bounds", EMPTY_BOUNDS)
