@@ -188,7 +188,7 @@ def divergence_fd(points: np.ndarray, h: float, **kw) -> np.ndarray:
 def test_settings_keys_defaults_and_documentation() -> None:
     names = [f.name for f in spec_fields(vx.VortexSettings)]
     assert names == ["enabled", "scale", "amplitude", "speed", "octaves", "ramp_distance",
-                     "grid"]
+                     "grid", "bake_every"]
     for f in spec_fields(vx.VortexSettings):    # each doc reaches the reference, whole
         doc = f.metadata["spec"].doc
         assert doc and doc in reference_row("[particles.vortex]", f.name), f.name
@@ -197,7 +197,8 @@ def test_settings_keys_defaults_and_documentation() -> None:
                            "particles.vortex")
     assert (got.scale, got.octaves, got.amplitude) == (2.0, 3, S.amplitude)
     for bad in ({"octaves": 5}, {"octaves": 0}, {"scale": 0.0}, {"ramp_distance": 0.0},
-                {"amplitude": -1.0}, {"enabled": 1}, {"swirl": 1.0}):
+                {"amplitude": -1.0}, {"enabled": 1}, {"swirl": 1.0}, {"bake_every": 0},
+                {"bake_every": 65}):
         with pytest.raises(SceneError):
             validate_section(vx.VortexSettings, bad, ctx, "particles.vortex")
 
