@@ -7,8 +7,8 @@ heat sources. Everything depends only on the host's step index, the fixed dt and
 seed, so replay from reset or a snapshot is bit-identical. The particles move by the host's
 step clamped to ``max_dt`` and the vortex's clock advances by the same clamped step
 (:func:`~noisefx.effects.particles.params.step_time`). The pass draws the current buffer
-as point sprites (``render = "sprites"``) or hands it to the voxel renderer (``"voxels"``);
-only the chosen path is built.
+as sprites (``render = "sprites"``: GL points, or splatted by compute with ``sprites =
+"splat"``) or hands it to the voxel renderer (``"voxels"``); only the chosen path is built.
 
 Per-step counters (GL 4.3 storage buffer, summed over the steps since the last frame
 statistics): NaN/Inf states respawned, the largest substep count and the substeps beyond the
@@ -162,7 +162,7 @@ class ParticleSimulation:
             self.ground_texture.use(self.ground_unit)
         bind_vortex(self.noise, self.program, self.settings.vortex, t, self.seed, self.origin)
         if self.bake is not None:
-            self.bake.step(t, self.seed, self.origin)
+            self.bake.step(t, self.seed, self.origin, step.index, dt)  # key steps of dt
             self.bake.bind(self.program)
         self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
         src = self.current
@@ -207,6 +207,11 @@ def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSet
 
 
 class ParticlesPass:
+    """Draws the simulation's pool by the chosen path, only that one built: GL point sprites
+    (``render = "sprites"``, ``sprites = "points"``), the compute sprite splat
+    (``sprites = "splat"``, :mod:`noisefx.effects.particles.splat`) or the voxels
+    (``render = "voxels"``, :mod:`noisefx.effects.particles.voxels`)."""
+
     name = "particles"
 
     def __init__(self, build: BuildContext, settings: ParticlesSettings) -> None:
@@ -214,7 +219,19 @@ class ParticlesPass:
         self.settings = s = grounded(settings, self.ground)     # emitters on_ground placed
         self.simulation = ParticleSimulation(build, s, build.services.solids)
         sim = self.simulation
-        if s.render == "sprites":
+        self.voxels = self.splat = None
+        if s.render == "voxels":
+            from noisefx.effects.particles.voxels import VoxelRenderer
+
+            self.state = GLState(depth_test=False, cull="front", blend="premultiplied")
+            self.voxels = VoxelRenderer(build, s, sim)
+        elif s.sprites == "splat":
+            from noisefx.effects.particles.splat import SpriteSplat
+
+            # the splat tests depth itself; its resolve only adds
+            self.state = GLState(depth_test=False, blend="additive")
+            self.splat = SpriteSplat(build, s, sim)
+        else:
             self.state = GLState(depth_test=True, blend="additive", program_point_size=True)
             self.program = build.program(vertex="particles/sprite.vert",
                                          fragment="particles/sprite.frag",
@@ -224,17 +241,9 @@ class ParticlesPass:
                 f"particles/sprites{i}", self.program,
                 [(b, state_format(sprite), *(f"in_{name}" for name in sprite))])
                 for i, b in enumerate(sim.buffers)]
-            self.voxels = None
-        else:
-            from noisefx.effects.particles.voxels import VoxelRenderer
-
-            self.state = GLState(depth_test=False, cull="front", blend="premultiplied")
-            self.voxels = VoxelRenderer(build, s, sim)
-        self._sprite_uniforms()
+            self._sprite_uniforms()
 
     def _sprite_uniforms(self) -> None:
-        if self.voxels is not None:
-            return
         s, lay = self.settings, self.simulation.layout
         colors = [tuple(e.color) for e in s.emitters]
         colors += [(0.0, 0.0, 0.0)] * (MAX_EMITTERS - len(colors))
@@ -251,12 +260,18 @@ class ParticlesPass:
         if self.voxels is not None:
             return False
         self.settings = grounded(settings, self.ground)
-        self._sprite_uniforms()
+        if self.splat is not None:
+            self.splat.update(self.settings)
+        else:
+            self._sprite_uniforms()
         return True
 
     def render(self, frame: FrameInputs) -> None:
         if self.voxels is not None:
             self.voxels.render(frame)
+            return
+        if self.splat is not None:
+            self.splat.render(frame)
             return
         s = self.settings
         self.program["u_view_projection"].write(frame.view_projection_relative.tobytes())
@@ -267,4 +282,7 @@ class ParticlesPass:
         self.vaos[self.simulation.current].render(moderngl.POINTS, vertices=s.count)
 
     def counters(self) -> dict[str, float]:
-        return {"particles": float(self.settings.count), **self.simulation.take_counters()}
+        out = {"particles": float(self.settings.count), **self.simulation.take_counters()}
+        if self.splat is not None:
+            out["splat_tiled"] = float(self.splat.tiled())   # sprites the tiled kernel drew
+        return out
