@@ -210,7 +210,7 @@ def benchmarks_markdown(folder: Path = BENCH_DIR) -> str:
 
 # --- generated blocks -------------------------------------------------------------------------
 
-HEADLINE_SCENES = ("showcase", "particles", "fire_campfire", "landscape")
+HEADLINE_SCENES = ("showcase", "showcase_far", "particles", "fire_campfire", "landscape")
 
 
 def frame_times(page: Path, path: Path = BENCH_DIR / "scenes.json") -> str:
