@@ -109,6 +109,49 @@ def test_a_snapshot_budget_thins_them_and_seeks_stay_exact() -> None:
         assert sim.state == state_at(frame) and report.steps < 40
 
 
+def test_a_capped_stepper_keeps_seeks_within_the_documented_bound() -> None:
+    """Seeking at random over 2,000 frames with room for 7 snapshots of 32 bytes: never more
+    than the budget, the interval E within max(snapshot_every, 2 H s / B) for the farthest
+    frame H reached so far, every seek inside the stretch walked replays fewer than E steps,
+    and every state is the one of a plain replay."""
+    import random
+
+    sim, budget = ChainSim(), 32 * 7
+    stepper = Stepper([(sim, 42)], 1 / 30, snapshot_every=3, snapshot_budget=budget)
+    rng, reached = random.Random(7), 0
+    for frame in [rng.randrange(2001) for _ in range(60)]:
+        report = stepper.advance_to(frame)
+        every = stepper.snapshot_every
+        assert stepper.snapshot_bytes() <= budget
+        assert every <= max(3, 2 * max(reached, frame) * 32 / budget)
+        if frame <= reached:
+            assert report.steps < every, (frame, report)
+        reached = max(reached, frame)
+        assert sim.state == state_at(frame)
+
+
+def test_a_budget_below_one_snapshot_keeps_none() -> None:
+    sim = ChainSim()
+    stepper = Stepper([(sim, 42)], 1 / 30, snapshot_every=5, snapshot_budget=31)
+    stepper.advance_to(50)
+    assert stepper.snapshots == {} and stepper.snapshot_every == 5
+    assert stepper.advance_to(12).reset and sim.state == state_at(12)
+
+
+def test_a_lower_budget_thins_at_once_and_no_interval_starts_none() -> None:
+    """``configure`` with a smaller budget thins what is held; with interval 0 (snapshots off)
+    it thins them without taking new ones."""
+    stepper = Stepper([(ChainSim(), 42)], 1 / 30, snapshot_every=5)
+    stepper.advance_to(100)
+    assert len(stepper.snapshots) == 20
+    stepper.configure(5, 32 * 6)
+    assert sorted(stepper.snapshots) == [20, 40, 60, 80, 100] and stepper.snapshot_every == 20
+    stepper.configure(0, 32 * 2)
+    assert sorted(stepper.snapshots) == [40, 80] and stepper.snapshot_every == 0
+    stepper.advance_to(300)
+    assert sorted(stepper.snapshots) == [40, 80]
+
+
 def test_a_scene_without_simulations_never_steps() -> None:
     stepper = Stepper([], 1 / 30)
     assert stepper.advance_to(500).steps == 0

@@ -4,8 +4,23 @@ Every simulation of a scene advances together, one step of ``dt = 1 / fps`` at a
 reset with its pass's seed. :meth:`Stepper.advance_to` brings them to any frame: forward by
 stepping; backward by restoring the latest snapshot at or before it (taken every
 ``snapshot_every`` steps, when that is > 0; also forward, past one) or by resetting and
-replaying; ``snapshot_budget`` bounds their memory. So a frame's state
-never depends on which frames were rendered before it, nor on the camera or the wall clock.
+replaying. So a frame's state never depends on which frames were rendered before it, nor on
+the camera or the wall clock.
+
+``snapshot_budget`` (bytes; ``render.snapshot_memory_mb``, or the demo's own when the scene
+sets none) bounds the snapshots' memory. Snapshots lie at multiples of the interval ``E`` (the
+scene's ``snapshot_every`` at first); whenever they exceed the budget (checked as each is
+taken), ``E`` doubles and the snapshots off its new multiples go (every other one). So the
+snapshots held stay evenly spaced and within the budget, and:
+
+- a seek to any frame of a stretch already stepped through restores the multiple of ``E`` at or
+  before it and replays fewer than ``E`` steps (the multiples of ``E`` were all taken on the way:
+  each was a multiple of the interval of its time, which divides ``E``);
+- ``E`` only doubles when ``H / (E/2)`` snapshots of ``s`` bytes each exceed the budget ``B``,
+  so ``E <= max(snapshot_every, 2 H s / B)`` with ``H`` the farthest frame reached: for a fixed
+  budget the seek cost grows with the reach (it must: ``B / s`` snapshots cannot be spaced
+  closer than ``H s / B``), never beyond twice that even spacing;
+- a budget below one snapshot keeps none: seeks then replay from a reset.
 
 With a :class:`~noisefx.scene.state_store.StateStore` (``capture --state-dir``) it also starts
 from the latest snapshot on disk that lies between where it is and where it goes, and writes one
@@ -88,16 +103,30 @@ class Stepper:
         """What the snapshots in memory hold."""
         return sum(_size(snap) for snap in self.snapshots.values())
 
+    def configure(self, every: int, budget: int) -> None:
+        """Take a new snapshot interval and budget (bytes, 0: no bound); the snapshots held are
+        thinned at once when over the new budget."""
+        self.snapshot_every, self.snapshot_budget = every, budget
+        self._bound()
+
     def _bound(self) -> None:
-        """Keep the snapshots within :attr:`snapshot_budget`: when over, every other one goes
-        and the interval doubles (so memory stays bounded however far the clock runs, and a
-        seek replays at most the interval)."""
+        """Keep the snapshots within :attr:`snapshot_budget`: when over, the interval doubles
+        and every snapshot off its multiples goes (see the module docstring); one snapshot alone
+        over the budget goes too."""
         if self.snapshot_budget <= 0:
             return
-        while self.snapshot_bytes() > self.snapshot_budget and len(self.snapshots) > 1:
-            self.snapshot_every *= 2
-            for k in [k for k in self.snapshots if k % self.snapshot_every]:
+        if not self.snapshots:
+            return
+        interval = self.snapshot_every or min(self.snapshots)   # 0: none taken from now on
+        while self.snapshot_bytes() > self.snapshot_budget:
+            if len(self.snapshots) == 1:
+                self.snapshots.clear()
+                return
+            interval *= 2
+            for k in [k for k in self.snapshots if k % interval]:
                 del self.snapshots[k]
+        if self.snapshot_every:
+            self.snapshot_every = interval
 
     def steps_to(self, frame: int) -> int:
         """How many steps :meth:`advance_to` would run to reach ``frame`` (memory snapshots
