@@ -1,7 +1,8 @@
 """The demo's controller without a window (noisefx.demo.controller): "use this view" makes the
 scene's own camera show exactly the free camera's frame; save writes a file that loads back to
 the scene shown; a scene switch moves hot reload to the new file; a script's bad ``set`` is a
-one-line error; snapshots are on by default within the budget."""
+one-line error; snapshots are on by default within the budget, or the scene's cap, and a
+live change keeps that policy."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ from noisefx.demo.script import Event
 from noisefx.demo.timeline import Timeline
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene
-from noisefx.scene.overrides import with_overrides
+from noisefx.scene.overrides import apply_sets, with_overrides
 from noisefx.scene.reload import Reloader
 
 SIZE = (64, 36)
@@ -79,3 +80,24 @@ def test_the_demo_takes_snapshots_within_a_budget(ctx: Any) -> None:
     stepper = demo.host.stepper
     assert stepper.snapshot_every == SNAPSHOT_EVERY and stepper.snapshot_budget == SNAPSHOT_MB << 20
     demo.host.release()
+
+
+def test_the_demo_keeps_its_snapshot_policy_and_takes_the_scenes_cap(ctx: Any) -> None:
+    """A light or camera change keeps the demo's interval (the scene sets none); a
+    ``render.snapshot_memory_mb`` becomes the budget, and 0 gives the demo's own back."""
+    demo = _demo(ctx, "particles")
+    demo.set_keys(("light.intensity=0.5",))
+    demo.use_view()
+    stepper = demo.host.stepper
+    assert stepper.snapshot_every == SNAPSHOT_EVERY and stepper.snapshot_budget == SNAPSHOT_MB << 20
+    demo.set_keys(("render.snapshot_memory_mb=64",))
+    assert demo.host.stepper.snapshot_budget == 64 << 20
+    assert demo.host.stepper.snapshot_every == SNAPSHOT_EVERY
+    demo.set_keys(("render.snapshot_memory_mb=0",))
+    assert demo.host.stepper.snapshot_budget == SNAPSHOT_MB << 20
+    demo.host.release()
+    config = apply_sets(with_overrides(load_scene("particles"), size=SIZE),
+                        ["render.snapshot_memory_mb=1.5"])
+    capped = Demo(SceneHost(ctx, config), config, lambda _: None, Timeline(config.render.fps))
+    assert capped.host.stepper.snapshot_budget == 3 << 19
+    capped.host.release()

@@ -31,7 +31,8 @@ from noisefx.schema.kinds import SceneError
 FLY_SPEED = 2.0            # world units per second at distance 1 (scaled by the orbit distance)
 SIM_CATCH_UP = 2           # most simulation steps per shown frame in real time
 SNAPSHOT_EVERY = 30        # the demo's snapshots (frames) when the scene sets none ...
-SNAPSHOT_MB = 512          # ... within this much memory (thinned when over)
+SNAPSHOT_MB = 512          # ... within this much memory (thinned when over), unless the
+                           # scene caps it (render.snapshot_memory_mb)
 REPLAY_PROGRESS = 30       # a replay longer than this many steps shows progress
 CAMERA_MODES = ("path", "orbit", "fly")
 
@@ -68,10 +69,16 @@ class Demo:
     # -- the clock and the frame ----------------------------------------------------------------
 
     def _prepare_host(self) -> None:
+        """The demo's snapshot policy on the host (idempotent, after every change): snapshots
+        every :data:`SNAPSHOT_EVERY` frames when the scene sets no interval, within the scene's
+        ``render.snapshot_memory_mb`` or else :data:`SNAPSHOT_MB`; and the timeline's clock."""
         stepper = self.host.stepper
-        if stepper.sims and stepper.snapshot_every == 0:
-            stepper.snapshot_every = SNAPSHOT_EVERY
-        stepper.snapshot_budget = SNAPSHOT_MB * 2**20
+        every = stepper.snapshot_every
+        if stepper.sims and every == 0:
+            every = SNAPSHOT_EVERY
+        budget = self.config.render.snapshot_budget or SNAPSHOT_MB * 2**20
+        if (every, budget) != (stepper.snapshot_every, stepper.snapshot_budget):
+            stepper.configure(every, budget)
         fps = self.config.render.fps
         self.timeline.fps = fps
         self.timeline.max_step = min(0.25, SIM_CATCH_UP / fps) if stepper.sims else 0.25
@@ -156,8 +163,7 @@ class Demo:
             return None
         new_scene = config.source != self.config.source
         self.config = config
-        if applied.new_host or new_scene:
-            self._prepare_host()
+        self._prepare_host()          # a render key may have reset the snapshot policy
         if new_scene:
             self.orbit, self.camera_mode = None, "path"
             self.timeline.seek(0)
@@ -186,7 +192,7 @@ class Demo:
             self.config = self.host.config
             self.error = self.reloader.error or ""
             self.message = messages[-1]
-        if self.host is not before:               # a new fps or seed: a new host
+        if messages or self.host is not before:   # a new host, or new render keys
             self._prepare_host()
 
     # -- files -----------------------------------------------------------------------------------

@@ -71,7 +71,8 @@ class SceneHost:
         self.passes: list[tuple[PassSpec, Pass, GLState]] = [
             self._build_pass(spec, config.passes[spec.name]) for spec in specs]
         self.stepper = Stepper(self._simulations(), 1.0 / config.render.fps,
-                               config.render.snapshot_every)
+                               config.render.snapshot_every,
+                               snapshot_budget=config.render.snapshot_budget)
         self.output = self.res.program(vertex="common/fullscreen.vert",
                                        fragment="output/output.frag")
         self._output_vao = self.res.vertex_array("output/fullscreen", self.output)
@@ -163,11 +164,16 @@ class SceneHost:
         self.stepper.snapshots.clear()
 
     def set_fixed(self, config: SceneConfig) -> None:
-        """Take ``config``'s camera, light and output keys (read every frame) and
-        ``render.snapshot_every``; the passes and simulations are unchanged."""
+        """Take ``config``'s camera, light and output keys (read every frame) and, when they
+        changed, ``render.snapshot_every`` and ``render.snapshot_memory_mb`` (otherwise the
+        stepper keeps its interval, doubled by the budget, and what the demo set); the passes
+        and simulations are unchanged."""
+        old, new = self.config.render, config.render
         self.config = dataclasses.replace(self.config, camera=config.camera,
-                                          light=config.light, render=config.render)
-        self.stepper.snapshot_every = config.render.snapshot_every
+                                          light=config.light, render=new)
+        if (old.snapshot_every, old.snapshot_memory_mb) != (new.snapshot_every,
+                                                            new.snapshot_memory_mb):
+            self.stepper.configure(new.snapshot_every, new.snapshot_budget)
 
     def _build_context(self, spec: PassSpec) -> BuildContext:
         search = (spec.glsl_root,) if spec.glsl_root else ()
@@ -213,7 +219,8 @@ class SceneHost:
         if self.collect_stats:
             self.ctx.finish()
             total = (time.perf_counter() - start) * 1000.0
-            self.stats = FrameStats(index, t, total, steps.steps, step_ms, tuple(stats))
+            self.stats = FrameStats(index, t, total, steps.steps, step_ms, tuple(stats),
+                                    len(self.stepper.snapshots), self.stepper.snapshot_bytes())
 
     def inputs(self, index: int, t: float, state: CameraState) -> FrameInputs:
         """The per-frame inputs of every pass for ``state`` at scene time ``t``."""

@@ -43,9 +43,20 @@ class RenderSection:
                               live="uniform")
     snapshot_every: int = setting(0, Int(0, 100_000),
                                   "simulation snapshots every N frames (0: none); rendering "
-                                  "an earlier frame then replays at most N steps (every "
-                                  "snapshot is kept: memory grows with the frames reached)",
-                                  live="uniform")
+                                  "an earlier frame then replays at most N steps (without "
+                                  "render.snapshot_memory_mb every snapshot is kept: memory "
+                                  "grows with the frames reached)", live="uniform")
+    snapshot_memory_mb: float = setting(0.0, Float(0.0, 1_000_000.0),
+                                        "MiB the simulation snapshots may hold (0: no cap); "
+                                        "when over, every other one goes and the interval "
+                                        "doubles, so a seek replays fewer steps than the "
+                                        "interval, which stays within twice the even spacing "
+                                        "of the frames reached", live="uniform")
+
+    @property
+    def snapshot_budget(self) -> int:
+        """``snapshot_memory_mb`` in bytes (0: no cap), the Stepper's ``snapshot_budget``."""
+        return int(self.snapshot_memory_mb * 2**20)
 
 
 @dataclass(frozen=True)

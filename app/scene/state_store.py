@@ -5,7 +5,8 @@ after step ``k`` can be written once and restored by any later run instead of re
 steps. A snapshot is valid only for what produced it, so it is filed under a key:
 
 * the scene's content as validated, minus what no simulation sees (the camera, and the output
-  keys ``render.size``, ``render.background``, ``render.exposure``, ``render.snapshot_every``);
+  keys ``render.size``, ``render.background``, ``render.exposure``, ``render.snapshot_every``,
+  ``render.snapshot_memory_mb``);
   asset files (a fire profile PNG) count by their bytes, not their path;
 * the code a simulation can run: the ``.py`` files of the layers up to the scene
   (:data:`SIM_CODE`) and every shader (editing the CLI or the capture keeps the snapshots);
@@ -36,7 +37,8 @@ from noisefx.paths import GLSL_ROOT
 
 MAGIC = b"noisefx-state 1\n"
 SIM_CODE = ("schema", "gl", "noise", "passes", "effects", "scene")
-OUTPUT_ONLY = frozenset({"size", "background", "exposure", "snapshot_every"})
+OUTPUT_ONLY = frozenset({"size", "background", "exposure", "snapshot_every",
+                         "snapshot_memory_mb"})
 _NAME = re.compile(r"step_(\d{9})\.state")
 
 

@@ -4,7 +4,8 @@ With statistics on, the host finishes the GPU around every pass (``ctx.finish()`
 clock: GPU timer queries do not measure execution on llvmpipe), so timings are honest but the
 frame runs a little slower than without. Primitives come from a ``GL_PRIMITIVES_GENERATED``
 query per pass; counters from the pass's optional ``counters()`` (culled patches, respawned
-particles, ...).
+particles, ...). Each frame also says how many simulation snapshots the host holds in memory
+and their bytes (bounded by ``render.snapshot_memory_mb``).
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ class FrameStats:
     steps: int                       # simulation steps run for this frame
     step_ms: float
     passes: tuple[PassStats, ...] = ()
+    snapshots: int = 0               # simulation snapshots held in memory after the frame
+    snapshot_bytes: int = 0          # what they hold (within render.snapshot_memory_mb)
 
     def as_json(self) -> dict[str, Any]:
         return asdict(self)
