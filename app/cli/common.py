@@ -122,15 +122,28 @@ class ProgressBar:
                    done == total)
 
     def frame(self, done: int, total: int, path: Path) -> None:
+        self.tick(done, total, path.name)
+
+    def tick(self, done: int, total: int, label: str) -> None:
+        """After each of ``total`` frames (``label``: what was done, e.g. the file written)."""
         now = time.perf_counter()
         if self._frames_start is None:      # the first frame's time counts from the replay end
             self._frames_start = self._replay_end or self.start
         per = (now - self._frames_start) / done
         if done == 1 and self._replay_end is not None and self._drawn:
             sys.stderr.write("\n")
-        self._draw(f"[{self._bar(done, total)}] {done}/{total} {path.name} "
+        self._draw(f"[{self._bar(done, total)}] {done}/{total} {label} "
                    f"{per * 1000:.1f} ms/frame ETA {_clock(per * (total - done))}",
                    done == total)
+
+    def clear(self) -> None:
+        """Take the bar off its line (before another line is printed); it is drawn again on
+        the next tick."""
+        if self._drawn:
+            sys.stderr.write("\r\x1b[K" if sys.stderr.isatty() else "\n")
+            sys.stderr.flush()
+            self._drawn = False
+            self._last = 0.0
 
     def close(self) -> None:
         if self._drawn:
