@@ -4,11 +4,12 @@ equal a fresh render, and ``noisefx soak`` reports bad input in one line (exit 2
 
 The soaks here are short (60 frames at 64x36, a warm-up of 12: the first 20 %), so the particle
 scenes run with a twentieth of their pool: a pool fills in ``count / rate`` seconds (4-5 s in
-the bundled scenes) and until then llvmpipe's rasteriser holds more memory every frame for the
-particles drawn, which a 2 s run cannot outgrow (measured at 64x36 with the full pool: +7.9 MiB
-after frame 12, at the tolerance's edge). A twentieth fills in 0.2-0.25 s, inside the warm-up;
-the emitters, fluid, vortex and rendering are the scene's. The full pools are soaked by
-``.ci/run`` (300 frames, the default 6 s warm-up; docs/soak.md).
+the bundled scenes) and while it fills llvmpipe holds more memory for the particles drawn,
+which a 2 s run cannot outgrow. Measured at 64x36 with the full pools, ``particles_million``
+rose 75 MiB above its warm-up's peak in 60 frames (the others stayed within 1 MiB, at twice
+the time). A twentieth fills in 0.2-0.25 s, inside the warm-up; the emitters, fluid, vortex
+and rendering are the scene's. The full pools are soaked by ``.ci/run`` (300 frames, the
+default 6 s warm-up; docs/soak.md).
 """
 
 from __future__ import annotations

@@ -11,8 +11,8 @@ particles'; None when no pass counts them), and the simulation snapshots held.
 lazily made noise tables, the driver's caches, Python's allocator, and above all the work
 growing while the simulations fill up. A particle pool fills in ``count / rate`` seconds (4 s
 in the bundled particle scenes, 5 s in ``showcase_far``), and until then llvmpipe's rasteriser
-holds more memory with every frame, for the particles drawn (measured: +30 MiB from frame 60 to
-120 of ``particles`` at 160x90, with the GL objects unchanged). So the warm-up is
+holds more memory with every frame, for the particles drawn (measured: +16 MiB from frame 60 to
+120 of ``particles`` at 160x90, with the GL objects unchanged, then flat). So the warm-up is
 :data:`WARMUP_SHARE` (20 %) of the frames, but at least :data:`WARMUP_SECONDS` (6 s) of scene
 time (180 frames at 30 fps), unless the caller names it. From the sample at its last frame on,
 the run is *flat* when
