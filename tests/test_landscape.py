@@ -13,7 +13,6 @@ colour is exact.
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import math
 from collections.abc import Mapping
@@ -23,6 +22,7 @@ import numpy as np
 import pytest
 
 from noisefx.effects.landscape import lod
+from noisefx.effects.landscape.extremes import Shot, landscape_pass, moved, shoot
 from noisefx.effects.landscape.grid import grid_centre
 from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
 from noisefx.gl.rawgl import RawGL
@@ -30,11 +30,10 @@ from noisefx.noise import ref_fractal
 from noisefx.noise.origin import period_vectors
 from noisefx.passes.camera import CameraState
 from noisefx.scene.config import SceneConfig
-from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from noisefx.schema.kinds import SceneError
-from tests.frames import hosted, image_rays, read_hdr
+from tests.frames import hosted, image_rays
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"
@@ -65,36 +64,9 @@ def scene(name: str, *sets: str, sky: bool = True, size: tuple[int, int] = SIZE)
     return apply_sets(cfg, [f"render.size=[{size[0]}, {size[1]}]", *sets])
 
 
-@dataclasses.dataclass
-class Shot:
-    """One rendered frame: 8-bit output, linear HDR (float64, top row first), window depth,
-    landscape stats."""
-
-    rgb: np.ndarray
-    hdr: np.ndarray
-    depth: np.ndarray
-    primitives: int
-    counters: dict[str, float]
-
-    def distance(self, host: SceneHost, camera: CameraState) -> np.ndarray:
-        return host.depth.distance(self.depth, camera.near, camera.far)
-
-
-def shoot(host: SceneHost, camera: CameraState | None = None, index: int = 0) -> Shot:
-    host.frame(index, camera=camera)
-    stats = {p.name: p for p in host.stats.passes} if host.stats else {}
-    land = stats.get("landscape")
-    return Shot(host.read_rgb(), read_hdr(host, top_first=True), host.targets.read_depth(),
-                land.primitives if land else 0, dict(land.counters) if land else {})
-
-
 def render(ctx, cfg: SceneConfig, camera: CameraState | None = None, index: int = 0) -> Shot:
     with hosted(ctx, cfg, stats=True) as host:
         return shoot(host, camera, index)
-
-
-def landscape_pass(host: SceneHost) -> Any:
-    return next(p for spec, p, _ in host.passes if spec.name == "landscape")
 
 
 def rgb_diff(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
@@ -102,13 +74,6 @@ def rgb_diff(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
     d = a.astype(np.float64) - b.astype(np.float64)
     return (float(np.sqrt(np.mean(d * d))), float(np.abs(d).max()),
             float((np.abs(d).max(-1) > 0).mean()))
-
-
-def moved(cam: CameraState, offset: Any) -> CameraState:
-    """``cam`` translated by ``offset`` (position and target together: the same view)."""
-    o = np.asarray(offset, dtype=np.float64)
-    return dataclasses.replace(cam, position=tuple(np.asarray(cam.position) + o),
-                               target=tuple(np.asarray(cam.target) + o))
 
 
 def pitched(xz: tuple[float, float], height: float, pitch_deg: float, fov: float, near: float,

@@ -74,6 +74,10 @@ class Shot:
     primitives: int
     counters: dict[str, float]
 
+    def distance(self, host: Any, camera: CameraState) -> np.ndarray:
+        """Each pixel's distance from the camera, metres (the host's depth convention)."""
+        return host.depth.distance(self.depth, camera.near, camera.far)
+
 
 def shoot(host: Any, camera: CameraState | None = None, index: int = 0) -> Shot:
     """Frame ``index`` seen from ``camera`` (default the scene's), with its statistics."""
