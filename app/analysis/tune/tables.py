@@ -48,9 +48,6 @@ class EffectTable:
     scale: float
     options: list[Option] = field(default_factory=list)
 
-    def own_option(self) -> Option | None:
-        return next((o for o in self.options if dict(o.point) == self.own), None)
-
 
 @dataclass
 class Tables:
