@@ -32,6 +32,7 @@ Vec3 = tuple[float, float, float]
 Cells = tuple[int, int, int]
 MIN_CELLS, MAX_CELLS = 4, 128
 MAX_ITERATIONS = 1000
+MAX_STEP_EVERY = 16            # fluid.step_every: the fluid advances at least every 16 steps
 SOLVERS = ("jacobi", "rbgs")
 BOX = Vec(3, Float(-1e5, 1e5))
 
@@ -71,6 +72,11 @@ class FluidSettings:
                               "pressure iterations per step, each about one pass over the "
                               "cells (0: none; the last step's pressure gradient is still "
                               "subtracted with `warm_start`)")
+    step_every: int = setting(1, Int(1, MAX_STEP_EVERY),
+                              "advance the fluid every this many particle steps, by that "
+                              "many steps' time at once, and hold its field in between (1: "
+                              "every step). The particles' step measures what it costs: "
+                              "`noisefx report particles`, the fluid-rate rows")
     warm_start: bool = setting(True, Bool(),
                                "start each projection from the last step's pressure (false: "
                                "from 0; the pressure then is no state)")

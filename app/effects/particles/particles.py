@@ -3,11 +3,12 @@
 :class:`ParticleSimulation` keeps the pool in two GPU buffers and advances it by transform
 feedback (``glsl/particles/step.vert``), ping-ponging between them; before each particle step
 the grid fluid (:mod:`noisefx.effects.particles.fluid`) takes its own step with the emitters as
-heat sources. Everything depends only on the host's step index, the fixed dt and the pass's
-seed, so replay from reset or a snapshot is bit-identical. The particles move by the host's
-step clamped to ``max_dt`` and the vortex's clock advances by the same clamped step
-(:func:`~noisefx.effects.particles.params.step_time`). The pass draws the current buffer
-as sprites (``render = "sprites"``: GL points, or splatted by compute with ``sprites =
+heat sources (with ``fluid.step_every`` = N, at every N-th step index, by N steps' time;
+its field is held in between). Everything depends only on the host's step index, the fixed
+dt and the pass's seed, so replay from reset or a snapshot is bit-identical. The particles
+move by the host's step clamped to ``max_dt`` and the vortex's clock advances by the same
+clamped step (:func:`~noisefx.effects.particles.params.step_time`). The pass draws the current
+buffer as sprites (``render = "sprites"``: GL points, or splatted by compute with ``sprites =
 "splat"``) or hands it to the voxel renderer (``"voxels"``); only the chosen path is built.
 
 Per-step counters (GL 4.3 storage buffer, summed over the steps since the last frame
@@ -143,16 +144,15 @@ class ParticleSimulation:
 
     def sources(self) -> list[Any]:
         """The emitters as the fluid's heat sources (simulation coordinates)."""
-        from noisefx.effects.particles.fluid import FluidSource
-
-        return [FluidSource(tuple(np.asarray(e.center) - self.origin), max(e.radius, 1e-3),
-                            e.temperature, (0.0, 0.0, 0.0)) for e in self.settings.emitters]
+        return fluid_sources(self.settings)
 
     def step(self, step: StepInputs) -> None:
         dt = step_dt(self.settings, step.dt)
         t = step_time(self.settings, step.index, step.dt)     # the vortex's clock: clamped too
         if self.fluid is not None:
-            self.fluid.step(dt, self.sources())
+            every = self.settings.fluid.step_every
+            if step.index % every == 0:       # a fluid step of `every` steps' time, then held
+                self.fluid.step(dt * every, self.sources())
             if self.bake is None:
                 self.fluid.bind(self.program)
         from noisefx.effects.particles.vortex import bind_vortex
@@ -196,6 +196,16 @@ class ParticleSimulation:
         if self.ground is not None:
             out["ground_contacts"] = float(ground)     # substeps that ended below the ground
         return out
+
+
+def fluid_sources(settings: ParticlesSettings) -> list[Any]:
+    """The emitters of ``settings`` as the fluid's heat sources (simulation coordinates:
+    centres minus ``origin``)."""
+    from noisefx.effects.particles.fluid import FluidSource
+
+    origin = np.asarray(settings.origin, dtype=np.float64)
+    return [FluidSource(tuple(np.asarray(e.center) - origin), max(e.radius, 1e-3),
+                        e.temperature, (0.0, 0.0, 0.0)) for e in settings.emitters]
 
 
 def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSettings:

@@ -4,13 +4,14 @@ run (by its study: :mod:`~noisefx.effects.particles.sweeps.convergence`,
 and the notes of its report.
 
 Rows come in this order: the convergence references, the convergence rows (scene field, then
-turning), the stiff rows, the fluid rows, then the goals (orders in the turning and the scene
-field, stiff, fluid), which read the rows measured before them.
+turning), the stiff rows, the fluid rows, the fluid-rate rows, then the goals (orders in the
+turning and the scene field, stiff, fluid, fluid rate), which read the rows measured before
+them.
 """
 
 from __future__ import annotations
 
-from noisefx.effects.particles.sweeps import convergence, fluid, stiff
+from noisefx.effects.particles.sweeps import convergence, fluid, fluid_rate, stiff
 from noisefx.effects.particles.sweeps.common import T
 from noisefx.effects.particles.sweeps.convergence import (
     CONVERGENCE_COUNT,
@@ -31,16 +32,16 @@ from noisefx.passes.study import Case, Row, Session, Sweep
 COLUMNS = ("ms_step", "steps", "mean_err", "max_err", "floor", "fit", "order",
            "err1_mean_lambda", "err1_max_lambda", "dispersion", "nan_respawns",
            "substeps_mean", "substeps_max", "bounded", "max_div", "mean_div", "ms",
-           "goal", "met")
+           "rel_rms", "mean_rel", "ke_ratio", "goal", "met")
 GOALS = {"turning": convergence.goal, "scene": convergence.goal, "stiff": stiff.goal,
-         "fluid": fluid.goal}
+         "fluid": fluid.goal, "fluid_rate": fluid_rate.goal}
 
 
 def cases(quick: bool) -> list[Case]:
     """Every case of the sweep, in the report's order (``quick``: fewer dts and counts)."""
     return [*convergence.reference_cases(), *convergence.cases(quick), *stiff.cases(quick),
-            *fluid.cases(quick), *convergence.goal_cases(), *stiff.goal_cases(),
-            *fluid.goal_cases()]
+            *fluid.cases(quick), *fluid_rate.cases(quick), *convergence.goal_cases(),
+            *stiff.goal_cases(), *fluid.goal_cases(), *fluid_rate.goal_cases()]
 
 
 def run(session: Session, case: Case) -> Row:
@@ -52,6 +53,8 @@ def run(session: Session, case: Case) -> Row:
         row = stiff.row(session, case, COLUMNS)
     elif kind == "fluid":
         row = fluid.row(session, case)
+    elif kind == "fluid_rate":
+        row = fluid_rate.row(session, case)
     else:
         row = GOALS[case.settings["field"]](session, case)
     session.state.setdefault("rows", []).append(row)
@@ -102,6 +105,14 @@ SWEEP = Sweep(
         "divergence_rows on the scene's grid (32 x 48 x 32 cells over 3.2 x 4.8 x 3.2 m, "
         "plume source, 30 warm steps, --quick 10): max / mean |div u| (1/s) over the fluid "
         "cells after one step with that solver and iteration count from the same state, and "
-        "that step's ms (median of 5, --quick 1). Stiff, fluid and goal rows are not plotted."),
+        "that step's ms (median of 5, --quick 1). Fluid-rate rows "
+        "(noisefx.effects.particles.fluid_rate, `fluid.step_every`): the particles scene's "
+        "fluid and emitters, 1 s warm-up, then "
+        f"{fluid_rate.STEPS[False]} particle steps (--quick {fluid_rate.STEPS[True]}) with "
+        "the fluid advanced every `rate` steps and held between, against every step at dt / "
+        "2; `rel_rms`: the field the particles see, relative RMS over the "
+        "faces and steps; `mean_rel`: the same of the time-mean fields; `ke_ratio`: mean "
+        "kinetic energy over the reference's; `ms`: the fluid's ms per particle step. Stiff, "
+        "fluid, fluid-rate and goal rows are not plotted."),
 )
 SWEEPS = (SWEEP,)
