@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import re
 from pathlib import Path
 
 import moderngl
@@ -467,7 +468,10 @@ def test_the_vortex_clock_advances_by_the_clamped_step(ctx, tmp_path: Path) -> N
     apart = np.linalg.norm(host_clock.x - res.x, axis=1)[moved]
     assert moved.sum() > 100 and np.median(apart) > 100 * POS_ABS      # the clocks differ
     compare(got, res, start, 0.1)
-    baked_cfg, _ = load_text(tmp_path, text, "baked.toml")
+    # the per-step bake (the scene's key bakes mix two clocks: tests/test_particles_vortex_bake)
+    per_step = re.sub(r"bake_every = \d+", "bake_every = 1", text)
+    assert "bake_every = 1" in per_step
+    baked_cfg, _ = load_text(tmp_path, per_step, "baked.toml")
     with hosted(ctx, baked_cfg) as host:
         host.frame(4)                                       # baked at step 3's start
         sim = particles_pass(host).simulation
