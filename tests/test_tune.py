@@ -5,6 +5,7 @@ written scene validates; with cached tables the same choice every time)."""
 from __future__ import annotations
 
 import itertools
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -112,6 +113,17 @@ def test_the_command_writes_a_valid_scene_and_is_deterministic_with_its_cache(
     assert (tmp_path / "400.toml").read_text() == text          # the same choice
     errors = [budgets[b] for b in sorted(budgets)]
     assert all(b <= a for a, b in itertools.pairwise(errors)), budgets
+    as_json = _tune(tmp_path, "--budget-ms", "400", "--out", str(tmp_path / "j.toml"), "--json")
+    assert as_json.returncode == 0, as_json.stderr
+    data = json.loads(as_json.stdout)                           # the whole stdout
+    assert data["bench"] == "tune" and data["cached_tables"] and data["budget_ms"] == 400
+    assert (tmp_path / "j.toml").read_text() == text
+    fire = data["chosen"]["fire"]
+    assert tuned.passes["fire"].steps == fire["point"]["steps"]
+    assert data["expected_ms"] == pytest.approx(data["base_ms"] + sum(
+        c["ms"] for c in data["chosen"].values()))
+    assert data["cheapest_ms"] <= data["expected_ms"] <= 0.9 * 400
+    assert data["measured_ms"] is None and data["ratio"] is None
 
 
 def test_bad_budgets_are_one_line_errors(tmp_path: Path) -> None:

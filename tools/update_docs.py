@@ -385,6 +385,38 @@ VIEWS = {
 }
 
 
+def _chosen(data: dict) -> str:
+    """A tune run's choice, effect by effect (knob = value)."""
+    parts = []
+    for name, c in data["chosen"].items():
+        values = ", ".join(f"`{k}` {v:g}" if isinstance(v, float) else f"`{k}` {v}"
+                           for k, v in sorted(c["point"].items()))
+        parts.append(f"{name}: {values}")
+    return "; ".join(parts)
+
+
+def tune_table(page: Path, folder: Path = BENCH_DIR) -> str:
+    """docs/tune.md's measured runs: every saved ``noisefx tune ... --verify --json``
+    (``docs/bench/tune_*.json``): the choice, expected and measured ms, their ratio and the
+    cheapest choice its tables allow."""
+    lines = ["| command | chosen | expected ms | measured ms | measured / expected | "
+             "cheapest choice ms | the scene as written ms |", "|---|---|---|---|---|---|---|"]
+    runs = [load_bench(p) for p in sorted(folder.glob("tune_*.json"))]
+    if not runs:
+        raise ValueError(f"{folder}: no tune_*.json (save `noisefx tune ... --verify --json`)")
+    for d in runs:
+        measured = "-" if d["measured_ms"] is None else f"{d['measured_ms']:.1f}"
+        ratio = "-" if d["ratio"] is None else f"{d['ratio']:.2f}"
+        lines.append(f"| `{d['command']}` | {_chosen(d)} | {d['expected_ms']:.1f} | {measured} "
+                     f"| {ratio} | {d['cheapest_ms']:.1f} | {d['scene_ms']:.1f} |")
+    first = runs[0]
+    link = relative_link(DOCS / "benchmarks.md", page)
+    return "\n".join([*lines, "", f"{first['renderer']}, {first['cpu_count']} CPUs, "
+                      f"{first['size'][0]}x{first['size'][1]}, "
+                      f"{', '.join(sorted({d['date'][:16] for d in runs}))}; each run's "
+                      f"tables and choice: [benchmarks]({link})."])
+
+
 def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
     """Every hand-written page with generated blocks: block name -> its generator."""
     effects = DOCS / "effects"
@@ -393,6 +425,7 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
                              "frame-times": partial(frame_times, ROOT / "README.md")},
         DOCS / "noise.md": {"noise-functions": noise_table},
         DOCS / "testing.md": {"extremes": partial(extremes_table, DOCS / "testing.md")},
+        DOCS / "tune.md": {"tune-measured": partial(tune_table, DOCS / "tune.md")},
     }
     for report in ("landscape", "fire", "particles"):
         page = effects / f"{report}.md"

@@ -9,12 +9,15 @@ nothing is written.
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import shlex
+import time
 from pathlib import Path
 
 from noisefx.analysis.studies import tunings
 from noisefx.analysis.tune.choose import BudgetError
-from noisefx.analysis.tune.run import report, sets_text, tune, write_scene
+from noisefx.analysis.tune.run import record, report, sets_text, tune, write_scene
 from noisefx.cli.common import (
     UsageError,
     add_backend,
@@ -67,6 +70,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-cache", action="store_true", help="measure again, cache nothing")
     p.add_argument("--verify", action="store_true",
                    help="render the tuned scene too and print its measured frame time")
+    p.add_argument("--json", action="store_true",
+                   help="print the run as JSON (the choice, expected and measured ms, the "
+                   "cheapest choice, renderer and command: docs/bench/tune_*.json)")
     add_backend(p)
 
 
@@ -88,6 +94,15 @@ def run(args: argparse.Namespace) -> int:
         except BudgetError as exc:
             raise UsageError(str(exc)) from None
         write_scene(result, out)
+        if args.json:
+            argv = ["noisefx", *getattr(args, "argv", ["tune", args.scene])]
+            data = record(result, args.budget_ms)
+            print(json.dumps({"bench": "tune", "command": shlex.join(argv),
+                              "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                              "backend": gl.backend, "renderer": gl.renderer,
+                              "gl_version": gl.version, "cpu_count": os.cpu_count(),
+                              "out": str(out), **data}, indent=2))
+            return 0
         print(report(result, args.budget_ms))
         print(f"wrote {out} ({' '.join(sets_text(result)) or 'no change'})")
         return 0

@@ -92,5 +92,22 @@ def report(result: TuneResult, budget_ms: float) -> str:
     return "\n".join(lines)
 
 
+def record(result: TuneResult, budget_ms: float) -> dict[str, Any]:
+    """The run as data (``noisefx tune --json``): the tables' scene, size and frame, the
+    budget, each effect's choice, the expected (and with verify the measured) ms, the
+    cheapest choice the tables allow and the report's text."""
+    t, c = result.tables, result.choice
+    cheapest = c.base_ms + sum(f[0].ms for f in c.fronts.values() if f)
+    measured = result.measured_ms
+    return {"scene": t.scene, "size": list(t.size), "frame": t.frame,
+            "budget_ms": budget_ms, "scene_ms": t.frame_ms, "base_ms": t.base_ms,
+            "cached_tables": result.cached,
+            "chosen": {name: {"point": dict(o.point), "ms": o.ms, "error": o.error}
+                       for name, o in sorted(c.options.items())},
+            "expected_ms": c.expected_ms, "measured_ms": measured,
+            "ratio": None if measured is None else measured / c.expected_ms,
+            "cheapest_ms": cheapest, "table": report(result, budget_ms)}
+
+
 def sets_text(result: TuneResult) -> Sequence[str]:
     return chosen_sets(result.choice.options)
