@@ -1,5 +1,5 @@
 """The particles sweep's helpers on synthetic data with known answers, and ``noisefx report
-particles --quick`` writing its rows, columns and goals.
+particles --quick`` writing its rows, columns and goals; `bench particles`' step parts.
 
 The thresholds are this test's own (each with its reason), not the sweep's constants: the
 report's figures are checked against them, and the sweep's fitted orders, ``bounded`` flags
@@ -8,6 +8,7 @@ and goal verdicts (``met``) are recomputed here from its rows and must agree.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from pathlib import Path
@@ -169,3 +170,21 @@ def test_bench_particles_prints_both_timings_and_their_ratio() -> None:
     assert r["ratio"] == pytest.approx(r["numpy_ms"] / r["gpu_ms"])
     bad = run_cli("bench", "particles", "--set", "particles.count=0")
     assert bad.returncode == 2 and "particles.count" in bad.stderr
+
+
+def test_the_step_parts_add_up_and_follow_the_settings(ctx) -> None:
+    """``bench particles``' second table: the fluid's step, the bake and the transform
+    feedback of the scene's step; each part 0 where the scene leaves it out."""
+    from noisefx.effects.particles.bench import step_parts
+    from noisefx.scene.loader import load_scene
+    from noisefx.scene.standalone import standalone_build
+
+    s = load_scene("particles").passes["particles"]
+    s = dataclasses.replace(s, count=2000)
+    got = step_parts(standalone_build(ctx, "particles"), s, (), 1 / 30, steps=4, warm=2)
+    assert got["fluid"] > 0 and got["bake"] > 0 and got["transform feedback"] > 0
+    assert got["step"] == pytest.approx(got["fluid"] + got["bake"] + got["transform feedback"])
+    bare = dataclasses.replace(s, fluid=dataclasses.replace(s.fluid, enabled=False),
+                               vortex=dataclasses.replace(s.vortex, grid=(0, 0, 0)))
+    none = step_parts(standalone_build(ctx, "particles"), bare, (), 1 / 30, steps=2, warm=1)
+    assert none["fluid"] == 0 and none["bake"] == 0 and none["transform feedback"] > 0

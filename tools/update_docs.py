@@ -385,6 +385,38 @@ VIEWS = {
 }
 
 
+def sprites_table(page: Path, folder: Path = BENCH_DIR) -> str:
+    """The particles page's points-against-splat table: the particles pass's median ms per
+    scene in the saved ``sprites_points.json`` and ``sprites_splat.json`` runs."""
+    runs = {name: load_bench(folder / f"sprites_{name}.json") for name in ("points", "splat")}
+    passes = {name: {s["scene"]: s["passes"].get("particles") for s in d["scenes"]}
+              for name, d in runs.items()}
+    frames = {name: {s["scene"]: s["frame_ms"] for s in d["scenes"]}
+              for name, d in runs.items()}
+    lines = ["| scene | points: sprites ms | splat: sprites ms | points: frame ms | "
+             "splat: frame ms |", "|---|---|---|---|---|"]
+    for scene in passes["points"]:
+        cells = [passes["points"][scene], passes["splat"].get(scene),
+                 frames["points"][scene], frames["splat"].get(scene)]
+        lines.append(f"| {scene} | " + " | ".join("-" if c is None else f"{c:.1f}"
+                                                   for c in cells) + " |")
+    link = relative_link(DOCS / "benchmarks.md", page)
+    d = runs["points"]
+    return "\n".join([*lines, "", f"{d['renderer']}, {d['cpu_count']} CPUs, "
+                      f"{d['date'][:16]}: `{d['command']}`, then the same with `\"splat\"` "
+                      f"([benchmarks]({link}#scenes-sprites_pointsjson))."])
+
+
+def demo_fps_table(page: Path, path: Path = BENCH_DIR / "demo.json") -> str:
+    """The saved window frame rates (``tools/demo_fps.py --json``): its table, renderer and
+    command."""
+    d = load_bench(path)
+    link = relative_link(DOCS / "benchmarks.md", page)
+    return "\n".join([str(d["table"]).strip(), "",
+                      f"{d['renderer']} ({d['backend']}), {d['cpu_count']} CPUs, "
+                      f"{d['date'][:16]}: `{d['command']}` ([benchmarks]({link}#demo-demojson))."])
+
+
 def _chosen(data: dict) -> str:
     """A tune run's choice, effect by effect (knob = value)."""
     parts = []
@@ -433,6 +465,9 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
         found.update({name: partial(report_table, view, page) for name, view in VIEWS.items()
                       if view.report == report})
         page_blocks[page] = found
+    page_blocks[effects / "particles.md"].update({
+        "particles-sprites": partial(sprites_table, effects / "particles.md"),
+        "demo-fps": partial(demo_fps_table, effects / "particles.md")})
     return page_blocks
 
 

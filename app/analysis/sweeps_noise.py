@@ -332,6 +332,7 @@ SPEED_SWEEP = Sweep(
     error_label="max |GPU - float64 twin| on a subset",
     columns=tuple(SPEED_COLUMNS),
     group_by="path",
+    front_by="function",     # one front per function: across them it hides the hash choice
     highlight=lambda row: row.settings.get("path") == "target",
     notes=("Paths: `gpu-grid` the pass that makes grid points from the pixel position "
            "(~57 points per lattice unit); `gpu-points` the sampler's pass over random points "

@@ -14,7 +14,9 @@ clock around ``ctx.finish()`` per step, median; numpy: wall clock per twin step
 (:func:`noisefx.effects.particles.step.step`, after :func:`noisefx.effects.particles.field.bake`
 for the baked field), median (float64, single-threaded numpy).
 
-Both sides step a :class:`~noisefx.effects.particles.standalone.Standalone` pool.
+Both sides step a :class:`~noisefx.effects.particles.standalone.Standalone` pool. With the
+fluid, a second table says where the scene's own step goes (:func:`step_parts`: the fluid's
+step, the bake, the transform feedback).
 """
 
 from __future__ import annotations
@@ -36,7 +38,9 @@ from noisefx.effects.particles.standalone import Standalone
 from noisefx.passes.api import BuildContext
 from noisefx.passes.study import Bench, BenchResult, Session, positive_int
 
-WARM_STEPS = 40                  # GPU steps before timing (4 s at 30 fps: the pool is born)
+WARM_STEPS = 150                 # GPU steps before timing: 5 s at 30 fps, the particles
+                                 # scene's pool (200,000 at 50,000/s) all born (at 40 steps,
+                                 # the value before, a third of it was)
 GPU_STEPS = 20
 NUMPY_STEPS = 3
 GOAL_RATIO = 5.0
@@ -150,6 +154,52 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
                         float(moving.mean()) if len(moving) else 0.0)
 
 
+def step_parts(build: BuildContext, settings: Any, solids: Sequence[Any], dt: float,
+               steps: int = 2 * GPU_STEPS, warm: int = WARM_STEPS) -> dict[str, float]:
+    """Where the scene's step goes: mean ms per step (wall clock, ``ctx.finish()`` around
+    each part) of the grid fluid's step, the vortex bake and the rest (uniforms and the
+    transform feedback of the pool), over ``steps`` steps of the running pool after ``warm``.
+    Means, not medians: with key bakes (``bake_every``) most steps only mix, a few bake."""
+    ctx = build.ctx
+    spent = {"fluid": 0.0, "bake": 0.0, "step": 0.0}
+
+    def timed(part: str, work: Callable[..., Any]) -> Callable[..., Any]:
+        def run(*args: Any, **kwargs: Any) -> Any:
+            ctx.finish()
+            start = time.perf_counter()
+            out = work(*args, **kwargs)
+            ctx.finish()
+            spent[part] += (time.perf_counter() - start) * 1000.0
+            return out
+        return run
+
+    with Standalone(build, settings, solids, seed=7, dt=dt) as sa:
+        for _ in range(warm):
+            sa.step()
+        sim = sa.sim
+        for part, owner in (("fluid", sim.fluid), ("bake", sim.bake)):
+            if owner is not None:
+                owner.step = timed(part, owner.step)       # type: ignore[method-assign]
+        whole = timed("step", sa.step)
+        for _ in range(steps):
+            whole()
+    means = {k: v / steps for k, v in spent.items()}
+    means["transform feedback"] = means["step"] - means["fluid"] - means["bake"]
+    return means
+
+
+def parts_table(parts: dict[str, float], count: int, steps: int) -> str:
+    """The step's parts as a Markdown table (ms and share of the step)."""
+    total = parts["step"]
+    lines = [f"The scene's step, part by part: mean ms per step over {steps} steps of the "
+             f"running pool ({count} particles, after {WARM_STEPS} steps), wall clock around "
+             "ctx.finish() per part.", "", "| part | ms | share |", "|---|---|---|"]
+    for part in ("fluid", "bake", "transform feedback", "step"):
+        share = parts[part] / total if total > 0 else float("nan")
+        lines.append(f"| {part} | {parts[part]:.1f} | {share:.0%} |")
+    return "\n".join(lines)
+
+
 def bench(session: Session, count: int = 200_000, sets: Sequence[str] = (),
           fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
     """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
@@ -199,7 +249,14 @@ def _check(session: Session, args: argparse.Namespace) -> None:
 
 def _run(session: Session, args: argparse.Namespace) -> BenchResult:
     report = bench(session, args.count, args.sets, args.fluid, progress=session.say)
-    return BenchResult(table(report), report.as_json())
+    text, data = table(report), report.as_json()
+    if args.fluid:
+        session.say("the scene's step, part by part")
+        s, solids, dt = scene_settings(session, args.count, sets=args.sets)
+        parts = step_parts(session.build_context("particles"), s, solids, dt)
+        text += "\n\n" + parts_table(parts, s.count, 2 * GPU_STEPS)
+        data["step_parts"] = parts
+    return BenchResult(text, data)
 
 
 BENCHES = (Bench(
