@@ -188,3 +188,32 @@ def test_the_step_parts_add_up_and_follow_the_settings(ctx) -> None:
                                vortex=dataclasses.replace(s.vortex, grid=(0, 0, 0)))
     none = step_parts(standalone_build(ctx, "particles"), bare, (), 1 / 30, steps=2, warm=1)
     assert none["fluid"] == 0 and none["bake"] == 0 and none["transform feedback"] > 0
+
+
+def test_the_scaling_fit_recovers_a_line_and_the_pools_keep_their_lifetimes() -> None:
+    from noisefx.effects.particles import scaling
+    from noisefx.scene.loader import load_scene
+
+    counts = [1000, 2000, 4000, 8000]
+    got = scaling.fit(counts, [5.0 + 0.002 * n for n in counts])
+    assert got["slope_ms_per_100k"] == pytest.approx(200.0)
+    assert got["intercept_ms"] == pytest.approx(5.0)
+    assert got["max_rel_residual"] < 1e-9
+    bent = scaling.fit(counts, [5.0 + 1e-7 * n * n for n in counts])
+    assert bent["max_rel_residual"] > 0.05                       # not a line: it shows
+    s = load_scene("particles").passes["particles"]
+    small = scaling.scaled(s, s.count // 8)
+    assert small.count == s.count // 8
+    assert [e.rate * 8 for e in small.emitters] == pytest.approx([e.rate for e in s.emitters])
+
+
+def test_bench_particles_scaling_prints_the_rows_and_the_line() -> None:
+    import json
+
+    result = run_cli("bench", "particles", "--count", "4000", "--scaling", "--json",
+                     timeout=600)
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)["scaling"]
+    assert [r["count"] for r in data["rows"]] == [500, 1000, 2000, 4000]
+    assert all(r["step"] > 0 and r["fluid"] > 0 for r in data["rows"])
+    assert set(data["fits"]) == {"step", "transform feedback"}

@@ -407,6 +407,16 @@ def sprites_table(page: Path, folder: Path = BENCH_DIR) -> str:
                       f"([benchmarks]({link}#scenes-sprites_pointsjson))."])
 
 
+def scaling_lines(page: Path, path: Path = BENCH_DIR / "particles_scaling.json") -> str:
+    """The saved ``bench particles --count N --scaling`` run: its rows, the fitted lines, its
+    command and renderer."""
+    d = load_bench(path)
+    link = relative_link(DOCS / "benchmarks.md", page)
+    body = str(d["table"]).split("\n\n", 1)[-1].strip()      # less the renderer line
+    return "\n".join([body, "", f"{d['renderer']}, {d['cpu_count']} CPUs, {d['date'][:16]}: "
+                      f"`{d['command']}` ([benchmarks]({link}#particles-particles_scalingjson))."])
+
+
 def demo_fps_table(page: Path, path: Path = BENCH_DIR / "demo.json") -> str:
     """The saved window frame rates (``tools/demo_fps.py --json``): its table, renderer and
     command."""
@@ -467,7 +477,8 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
         page_blocks[page] = found
     page_blocks[effects / "particles.md"].update({
         "particles-sprites": partial(sprites_table, effects / "particles.md"),
-        "demo-fps": partial(demo_fps_table, effects / "particles.md")})
+        "demo-fps": partial(demo_fps_table, effects / "particles.md"),
+        "particles-scaling": partial(scaling_lines, effects / "particles.md")})
     return page_blocks
 
 

@@ -241,6 +241,10 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="only the exact vortex row (no rows with the grid fluid)")
     parser.add_argument("--set", dest="sets", action="append", default=[],
                         metavar="SECTION.KEY=V", help="override a key of the particles scene")
+    parser.add_argument("--scaling", action="store_true",
+                        help="instead: the scene's step at COUNT / 8, / 4, / 2 and COUNT "
+                        "particles (rates scaled with the pool) and the line through them "
+                        "(ms per 100,000 particles; e.g. --count 1000000 --scaling)")
 
 
 def _check(session: Session, args: argparse.Namespace) -> None:
@@ -248,6 +252,8 @@ def _check(session: Session, args: argparse.Namespace) -> None:
 
 
 def _run(session: Session, args: argparse.Namespace) -> BenchResult:
+    if args.scaling:
+        return _scaling(session, args)
     report = bench(session, args.count, args.sets, args.fluid, progress=session.say)
     text, data = table(report), report.as_json()
     if args.fluid:
@@ -257,6 +263,22 @@ def _run(session: Session, args: argparse.Namespace) -> BenchResult:
         text += "\n\n" + parts_table(parts, s.count, 2 * GPU_STEPS)
         data["step_parts"] = parts
     return BenchResult(text, data)
+
+
+def _scaling(session: Session, args: argparse.Namespace) -> BenchResult:
+    """``--scaling``: the step's parts at fractions of ``--count`` and the fitted line."""
+    from noisefx.effects.particles import scaling
+
+    s, solids, dt = scene_settings(session, sets=args.sets)
+
+    def parts(settings: Any) -> dict[str, float]:
+        return step_parts(session.build_context("particles"), settings, solids, dt,
+                          steps=scaling.STEPS)
+
+    rows = scaling.scaling_rows(parts, s, args.count, progress=session.say)
+    text, data = scaling.table(rows, scaling.STEPS, WARM_STEPS)
+    return BenchResult(f"Renderer: {session.renderer}.\n\n{text}",
+                       {"renderer": session.renderer, "scaling": data})
 
 
 BENCHES = (Bench(

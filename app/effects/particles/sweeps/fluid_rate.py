@@ -1,12 +1,12 @@
 """The fluid-rate study of the particles sweep (``kind = fluid_rate``): what advancing the
 grid fluid only every N particle steps (``[particles.fluid] step_every``) costs in error and
-saves in ms, on the bundled particles scene's own fluid and emitters.
+saves in ms, on the bundled particles scene's own fluid, emitters and solids.
 
 :func:`noisefx.effects.particles.fluid_rate.fluid_rate_rows`: a 1 s warm-up, then 2 s
 (--quick 1 s) at each rate against the scene's fluid at every step with half the step. The
-goal row reads a rate as safe where all three of its errors stay within :data:`SAFE_FACTOR`
-times the scene's own step's (rate 1 against dt / 2) and its energy within
-:data:`SAFE_ENERGY` of the reference's.
+goal row reads a rate as safe where both of its errors (the seen field's, the time-mean
+field's) stay within :data:`SAFE_FACTOR` times the scene's own step's (rate 1 against dt / 2)
+and its energy within :data:`SAFE_ENERGY` of the reference's.
 """
 
 from __future__ import annotations
@@ -40,12 +40,16 @@ def measured(session: Session) -> list[dict[str, Any]]:
     """:func:`fluid_rate_rows` for every rate, once per run."""
     def make() -> list[dict[str, Any]]:
         q = session.quick
-        scene = session.need_scenes().load("particles").passes["particles"]
+        scenes = session.need_scenes()
+        config = scenes.load("particles")
+        scene = config.passes["particles"]
         build = session.build_context("particles")
         try:
             return fluid_rate_rows(build, scene.fluid, fluid_sources(scene), RATES[q],
                                    steps=STEPS[q], warm_steps=30, dt=FRAME_DT,
-                                   repeats=1 if q else 5)
+                                   repeats=1 if q else 5,
+                                   solids=scenes.services(config).solids,
+                                   origin=scene.origin)
         finally:
             build.res.release()
     return session.cached("fluid_rate", make)

@@ -107,7 +107,7 @@ SWEEP = Sweep(
         "cells after one step with that solver and iteration count from the same state, and "
         "that step's ms (median of 5, --quick 1). Fluid-rate rows "
         "(noisefx.effects.particles.fluid_rate, `fluid.step_every`): the particles scene's "
-        "fluid and emitters, 1 s warm-up, then "
+        "fluid, emitters and ball, 1 s warm-up, then "
         f"{fluid_rate.STEPS[False]} particle steps (--quick {fluid_rate.STEPS[True]}) with "
         "the fluid advanced every `rate` steps and held between, against every step at dt / "
         "2; `rel_rms`: the field the particles see, relative RMS over the "
