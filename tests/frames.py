@@ -10,14 +10,16 @@ image order (row 0 = the top row, as ``host.read_rgb()`` and PNG files).
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import Any
+
+import numpy as np
 
 from noisefx.passes.probe import image_rays, pixel_rays, read_hdr
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 
-__all__ = ["hosted", "image_rays", "pixel_rays", "read_hdr"]
+__all__ = ["hosted", "image_rays", "pixel_rays", "read_hdr", "replayed_frames"]
 
 
 @contextlib.contextmanager
@@ -32,3 +34,21 @@ def hosted(ctx: Any, cfg: SceneConfig, stats: bool = False) -> Iterator[SceneHos
         host.release()
 
 
+
+
+def replayed_frames(ctx: Any, cfg: SceneConfig, frame: int,
+                    runs: Sequence[tuple[int | None, int]]) -> list[np.ndarray]:
+    """Frame ``frame`` of ``cfg`` (``host.read_rgb()``) once per run ``(before, every)``: in a
+    fresh host that rendered frame ``before`` first (None: nothing) with
+    ``render.snapshot_every = every`` - so a run may replay from reset or restore a snapshot.
+    Determinism tests compare the images bit for bit."""
+    from noisefx.scene.overrides import apply_sets
+
+    images = []
+    for before, every in runs:
+        with hosted(ctx, apply_sets(cfg, [f"render.snapshot_every={every}"])) as host:
+            if before is not None:
+                host.frame(before)
+            host.frame(frame)
+            images.append(host.read_rgb())
+    return images

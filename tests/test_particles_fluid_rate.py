@@ -4,8 +4,8 @@
   its states are those of a separate grid stepped by 2 dt with the same sources, bit for bit;
 - a replay from reset or from a snapshot at a held step gives the same frames;
 - the key's range is checked;
-- the fluid-rate study's verdict (a rate is safe where its errors stay within 2x the scene
-  step's own and its energy within 5 %) on rows made up here.
+- the fluid-rate study's verdict (a rate is safe where its errors, the energy's too, stay
+  within 2x the scene step's own; the energy within 5 % at least) on rows made up here.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from noisefx.scene.overrides import apply_sets
 from noisefx.scene.standalone import standalone_build
 from noisefx.schema.fields import validate_section
 from noisefx.schema.kinds import Context, SceneError
-from tests.frames import hosted
+from tests.frames import replayed_frames
 
 DT = 1.0 / 30.0
 
@@ -61,14 +61,7 @@ def test_a_replay_from_reset_or_a_held_snapshot_gives_the_same_frames(ctx) -> No
     snapshot every 5 frames (restored at 5, a held step of step_every = 2): the same bits."""
     base = apply_sets(load_scene("particles"), [
         "render.size=[64, 36]", "particles.count=2000", "particles.fluid.step_every=2"])
-    images = []
-    for before, snapshots in ((None, 0), (11, 0), (9, 5)):
-        cfg = apply_sets(base, [f"render.snapshot_every={snapshots}"])
-        with hosted(ctx, cfg) as host:
-            if before is not None:
-                host.frame(before)
-            host.frame(7)
-            images.append(host.read_rgb())
+    images = replayed_frames(ctx, base, 7, [(None, 0), (11, 0), (9, 5)])
     assert images[0].max() > 0
     assert all((img == images[0]).all() for img in images[1:])
 
@@ -94,6 +87,10 @@ def test_the_verdict_reads_each_rate_against_the_scene_steps_own_error() -> None
     assert not fluid_rate.safe(rate_row(2, 0.121, 0.03, 1.0), own)    # seen field
     assert not fluid_rate.safe(rate_row(2, 0.06, 0.061, 1.0), own)    # mean field
     assert not fluid_rate.safe(rate_row(2, 0.06, 0.03, 0.94), own)    # energy lost
+    warm = rate_row(1, 0.06, 0.03, 1.05)          # rate 1 itself 5 % off in energy
+    assert fluid_rate.safe(warm, warm)
+    assert fluid_rate.safe(rate_row(2, 0.06, 0.03, 1.099), warm)      # within 2x its 5 %
+    assert not fluid_rate.safe(rate_row(2, 0.06, 0.03, 1.11), warm)
 
 
 class _Session:

@@ -27,7 +27,7 @@ from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.services import scene_services
 from noisefx.scene.standalone import standalone_build
-from tests.frames import hosted
+from tests.frames import replayed_frames
 
 DT = 1.0 / 30.0
 
@@ -141,13 +141,6 @@ def test_a_replay_from_reset_or_a_snapshot_gives_the_same_frames(ctx, bake_every
     base = apply_sets(load_scene("particles"), [
         "render.size=[64, 36]", "particles.count=2000",
         f"particles.vortex.bake_every={bake_every}"])
-    images = []
-    for before, snapshots in ((None, 0), (11, 0), (9, 4)):
-        cfg = apply_sets(base, [f"render.snapshot_every={snapshots}"])
-        with hosted(ctx, cfg) as host:
-            if before is not None:
-                host.frame(before)
-            host.frame(6)
-            images.append(host.read_rgb())
+    images = replayed_frames(ctx, base, 6, [(None, 0), (11, 0), (9, 4)])
     assert images[0].max() > 0
     assert all((img == images[0]).all() for img in images[1:])

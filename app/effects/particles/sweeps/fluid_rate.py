@@ -4,9 +4,9 @@ saves in ms, on the bundled particles scene's own fluid, emitters and solids.
 
 :func:`noisefx.effects.particles.fluid_rate.fluid_rate_rows`: a 1 s warm-up, then 2 s
 (--quick 1 s) at each rate against the scene's fluid at every step with half the step. The
-goal row reads a rate as safe where both of its errors (the seen field's, the time-mean
-field's) stay within :data:`SAFE_FACTOR` times the scene's own step's (rate 1 against dt / 2)
-and its energy within :data:`SAFE_ENERGY` of the reference's.
+goal row reads a rate as safe where its errors (the seen field's, the time-mean field's and
+the kinetic energy's) stay within :data:`SAFE_FACTOR` times the scene's own step's (rate 1
+against dt / 2; for the energy at least :data:`SAFE_ENERGY`).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from noisefx.passes.study import Case, Row, Session
 RATES = {False: (1, 2, 3, 4), True: (1, 2)}
 STEPS = {False: 60, True: 30}            # particle steps of 1/30 s after the warm-up
 SAFE_FACTOR = 2.0                        # a rate's errors within 2x the scene step's own
-SAFE_ENERGY = 0.05                       # and its kinetic energy within 5 %
+SAFE_ENERGY = 0.05                       # the energy: at least 5 % allowed
 
 
 def cases(quick: bool) -> list[Case]:
@@ -66,18 +66,20 @@ def row(session: Session, case: Case) -> Row:
 
 
 def safe(rate: Row, own: Row) -> bool:
-    """Whether ``rate``'s errors stay within SAFE_FACTOR x ``own``'s (rate 1) and its energy
-    within SAFE_ENERGY."""
+    """Whether ``rate``'s errors stay within SAFE_FACTOR x ``own``'s (rate 1's), its energy's
+    too (|ratio - 1|, with SAFE_ENERGY allowed however close rate 1 came)."""
+    energy = max(SAFE_FACTOR * abs(own.extra["ke_ratio"] - 1.0), SAFE_ENERGY)
     return (all(rate.extra[k] <= SAFE_FACTOR * own.extra[k] for k in ("rel_rms", "mean_rel"))
-            and abs(rate.extra["ke_ratio"] - 1.0) <= SAFE_ENERGY)
+            and abs(rate.extra["ke_ratio"] - 1.0) <= energy)
 
 
 def goal(session: Session, case: Case) -> Row:
     """Which rates are safe on the scene's plume; holds when rate 1 is (the measure is sane:
     the scene's own step against dt / 2)."""
     rows = sorted(rows_of_kind(session, "fluid_rate"), key=lambda r: r.settings["rate"])
-    want = (f"a rate is safe where its errors stay within {SAFE_FACTOR:g}x the scene step's "
-            f"own (rate 1 against dt / 2) and its energy within {SAFE_ENERGY:.0%}")
+    want = (f"a rate is safe where its errors (the seen field, the time-mean field, the "
+            f"energy) stay within {SAFE_FACTOR:g}x the scene step's own (rate 1 against dt / "
+            f"2; the energy within {SAFE_ENERGY:.0%} at least)")
     if not rows or rows[0].settings["rate"] != 1:
         return goal_row(case, f"{want}: no rate-1 row", None)
     own = rows[0]

@@ -64,7 +64,8 @@ def run(session: Session, case: Case) -> Row:
 SWEEP = Sweep(
     name="particles",
     doc="particles: Euler/RK2/RK4 x dt against RK4 at dt/16 (convergence orders), a stiff "
-        "vortex (no substeps vs adaptive), the fluid's divergence against pressure iterations",
+        "vortex (no substeps vs adaptive), the fluid's divergence against pressure iterations "
+        "and its error at a lower rate",
     cases=cases,
     run=run,
     time_label=f"seconds to simulate T = {T:g} s of the pool (ms per step x T / dt; "
