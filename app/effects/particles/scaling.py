@@ -6,12 +6,14 @@ emitters' rates scaled with it (the same lifetimes, so every pool is all born af
 warm-up), then a least-squares line through the step's ms against the count: the slope (ms
 per 100,000 particles: what a particle costs), the intercept (the fixed part: fluid and bake
 do not depend on the count) and the largest residual relative to the step's ms, which says
-whether the growth is linear.
+whether the growth is linear; the table also gives each row's transform feedback over the
+row before (2x for twice the particles is linear).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -61,10 +63,15 @@ def table(rows: Sequence[dict[str, Any]], steps: int, warm: int) -> tuple[str, d
             "transform feedback": fit(counts, [r["transform feedback"] for r in rows])}
     lines = [f"The scene's step against the pool (the emitters' rates scaled with it), mean "
              f"ms over {steps} steps after {warm}, wall clock around ctx.finish() per part.",
-             "", "| particles | fluid ms | bake ms | transform feedback ms | step ms |",
-             "|---|---|---|---|---|"]
+             "", "| particles | fluid ms | bake ms | transform feedback ms | step ms | "
+             "transform feedback / the row before |", "|---|---|---|---|---|---|"]
+    tf = [r["transform feedback"] for r in rows]
+    growth = ["-", *(f"{b / a:.2f}x for {n / m:g}x the particles"
+                     for (a, b), (m, n) in zip(itertools.pairwise(tf),
+                                               itertools.pairwise(counts), strict=True))]
     lines += [f"| {r['count']} | {r['fluid']:.1f} | {r['bake']:.1f} | "
-              f"{r['transform feedback']:.1f} | {r['step']:.1f} |" for r in rows]
+              f"{r['transform feedback']:.1f} | {r['step']:.1f} | {g} |"
+              for r, g in zip(rows, growth, strict=True)]
     lines.append("")
     for name, f in fits.items():
         lines.append(f"{name}: {f['slope_ms_per_100k']:.2f} ms per 100,000 particles + "
