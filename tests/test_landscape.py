@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -32,6 +31,7 @@ from noisefx.passes.camera import CameraState
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
+from noisefx.schema.fields import plain_document
 from noisefx.schema.kinds import SceneError
 from tests.frames import hosted, image_rays
 
@@ -45,19 +45,12 @@ MAGENTA = "render.background=[1.0, 0.0, 1.0]"     # linear (1, 0, 1): no terrain
 # helpers
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_plain(v) for v in value]
-    return value
-
 
 def scene(name: str, *sets: str, sky: bool = True, size: tuple[int, int] = SIZE) -> SceneConfig:
     """Bundled scene ``name`` at ``size`` with ``sets``; ``sky=False`` drops its [sky] table
     from the document before it is validated (the pass is then not built at all)."""
     base = load_scene(name)
-    raw = _plain(base.raw)
+    raw = plain_document(base.raw)
     if not sky:
         raw.pop("sky", None)
     cfg = parse_document(raw, base.source)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +32,7 @@ from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document, parse_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
-from noisefx.schema.fields import spec_fields
+from noisefx.schema.fields import plain_document, spec_fields
 from noisefx.schema.kinds import SceneError
 from tests import fixture_passes
 from tests.frames import hosted, image_rays, read_hdr
@@ -524,7 +523,7 @@ def test_occluders_meet_the_landscape_by_depth(ctx) -> None:
     the terrain's rasterized depth compare in one buffer), and each wins somewhere (measured:
     the ball shows on 1018 pixels, the terrain hides 346 of its pixels)."""
     base = load_scene("landscape_grazing")
-    raw = _plain(base.raw)
+    raw = plain_document(base.raw)
     size = ["render.size=[160, 90]"]
 
     def depth_of(doc: dict[str, Any]) -> DepthShot:
@@ -551,13 +550,6 @@ def test_occluders_meet_the_landscape_by_depth(ctx) -> None:
     print(f"ball pixels {on_ball.sum()}: shown {shown.sum()}, hidden by terrain {hidden.sum()}")
     assert shown.sum() > 100 and hidden.sum() > 50
 
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    return value
 
 
 # ---------------------------------------------------------------------------------------------
@@ -658,7 +650,7 @@ def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
     base = load_scene("landscape_grazing")
     lamp_at = np.array([500.0, 0.0, -866.0]) / 1000.0 * 8.0 + [0.0, 1.5, 0.0]
     lamp = {"position": lamp_at.tolist(), "color": [20.0, 14.0, 8.0], "radius": 0.1}
-    raw = _plain(base.raw)
+    raw = plain_document(base.raw)
     size = ["render.size=[160, 90]"]
     with hosted(ctx, apply_sets(parse_document(raw, base.source, specs=SPECS), size)) as host:
         cam = host.camera_at(0.0)
@@ -692,7 +684,7 @@ def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
 def test_occluders_lamp_golden(ctx, gl, update_goldens: bool) -> None:
     base = load_scene("occluders", specs=SPECS)
     lamp = {"position": [-0.5, 0.3, 1.3], "color": [1.6, 0.9, 0.4], "radius": 0.05}
-    cfg = apply_sets(parse_document({**_plain(base.raw), "test_lamp": lamp}, base.source,
+    cfg = apply_sets(parse_document({**plain_document(base.raw), "test_lamp": lamp}, base.source,
                                     specs=SPECS),
                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]"])
     with hosted(ctx, cfg) as host:

@@ -399,6 +399,16 @@ def validate_document(decls: Sequence[SectionDecl], raw: dict[str, Any], ctx: Co
     return values
 
 
+def plain_document(value: Any) -> Any:
+    """``value`` (a validated scene's document, ``SceneConfig.raw``: read-only mappings) as
+    plain dicts and lists, a copy to edit and validate again."""
+    if isinstance(value, Mapping):
+        return {k: plain_document(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain_document(v) for v in value]
+    return value
+
+
 def _section_table(decl: SectionDecl, value: object, ctx: Context) -> object:
     """A section's TOML value as the table its class validates: an array-of-tables section
     (``ITEMS``) takes the array (``[[name]]`` tables, or ``name = []`` for none) as that

@@ -33,6 +33,7 @@ from noisefx.passes.extreme import ExtremeCase, Measured
 from noisefx.passes.probe import image_rays, read_hdr
 from noisefx.passes.spec import pass_seed
 from noisefx.passes.study import Session
+from noisefx.schema.fields import plain_document
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"
@@ -45,19 +46,11 @@ MESH_PX = 0.05
 
 # -- scenes and frames -------------------------------------------------------------------------
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_plain(v) for v in value]
-    return value
-
-
 def scene(session: Session, name: str, *sets: str, size: tuple[int, int] = SIZE) -> Any:
     """Bundled scene ``name`` at ``size`` with ``sets``, its [sky] table dropped from the
     document before it is validated (the pass is then not built at all)."""
     base = session.scene(name)
-    raw = _plain(base.raw)
+    raw = plain_document(base.raw)
     raw.pop("sky", None)
     cfg = session.document(raw, str(base.source))
     return session.with_sets(cfg, [f"render.size=[{size[0]}, {size[1]}]", *sets])

@@ -35,6 +35,7 @@ from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.noise.ref_flow import wrap_time
 from noisefx.passes.extreme import ExtremeCase, Measured
 from noisefx.passes.study import Session
+from noisefx.schema.fields import plain_document
 
 WEEK_S = 604_800.0
 FAR = np.array([9.9e6, 0.0, -9.9e6])       # within the world range, +-1e7 m
@@ -51,19 +52,12 @@ def _twin_text(m: Mapping[str, Any]) -> str:
     return f"against the twin: positions err/tol {m['pos']:.3g}, velocities {m['vel']:.3g}"
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    return value
-
 
 def _scene(session: Session, count: int, rate: float, fps: float | None = None) -> Any:
     """The bundled particles scene at 96x54 with a pool of ``count`` born at ``rate`` per
     second (the same 4 s lifetimes), at ``fps`` if given."""
     base = session.scene("particles")
-    raw = _plain(base.raw)
+    raw = plain_document(base.raw)
     raw["render"]["size"] = [96, 54]
     if fps is not None:
         raw["render"]["fps"] = fps
