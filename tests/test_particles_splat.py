@@ -34,7 +34,7 @@ import numpy as np
 import pytest
 
 from noisefx.effects.particles.fluid_settings import FluidSettings
-from noisefx.effects.particles.limits import SPRITE_GROUP, SPRITE_MAX_SCALE, STATE_DTYPE
+from noisefx.effects.particles.limits import SPRITE_GROUP, SPRITE_MAX_SCALE
 from noisefx.effects.particles.particles import ParticlesPass
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.splat import fixed_scale
@@ -47,6 +47,7 @@ from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from tests.frames import hosted, read_hdr
+from tests.pools import pool
 from tests.scenes import GOLDEN_SIZE
 
 SIZE = (320, 180)
@@ -60,16 +61,6 @@ ULP = 2.0 ** -10                # float16's largest relative spacing
 
 # ---------------------------------------------------------------------------------------------
 # a pool the test chooses, drawn by the particles pass
-
-
-def pool(positions: Any, ages: Any = 0.0, life: float = 4.0) -> np.ndarray:
-    """A state array with these positions (simulation coordinates) and ages."""
-    p = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
-    state = np.zeros(len(p), dtype=STATE_DTYPE)
-    state["pos_age"][:, :3] = p
-    state["pos_age"][:, 3] = np.broadcast_to(np.asarray(ages, dtype=np.float32), len(p))
-    state["vel_life"][:, 3] = life
-    return state
 
 
 def particles_settings(count: int, sprites: str, size: float = 0.03,

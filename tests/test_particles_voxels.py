@@ -28,10 +28,10 @@ from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import parse_document
 from tests.frames import hosted, pixel_rays, read_hdr
+from tests.pools import pool
 
 SIZE = (160, 90)
 SOURCE = Path(__file__).parent / "scenes" / "voxels_test.toml"    # not a file
-STATE = np.dtype([("pos_age", "<f4", 4), ("vel_life", "<f4", 4), ("gen", "<u4")])
 COLOR = (1.0, 0.5, 0.25)
 SMOKE = (0.1, 0.1, 0.1)
 REL, ABS = 2e-3, 2e-5       # float16 target (1 ulp <= 2^-10 relative) + float32 march
@@ -39,16 +39,6 @@ REL, ABS = 2e-3, 2e-5       # float16 target (1 ulp <= 2^-10 relative) + float32
 
 # ---------------------------------------------------------------------------------------------
 # a pool the test chooses, voxelized through the host
-
-
-def pool(positions: Any, ages: Any = 0.0, life: float = 4.0) -> np.ndarray:
-    """A state array with these positions (simulation coordinates) and ages."""
-    p = np.asarray(positions, dtype=np.float32).reshape(-1, 3)
-    state = np.zeros(len(p), dtype=STATE)
-    state["pos_age"][:, :3] = p
-    state["pos_age"][:, 3] = np.broadcast_to(np.asarray(ages, dtype=np.float32), len(p))
-    state["vel_life"][:, 3] = life
-    return state
 
 
 def voxel_settings(count: int, cells=(8, 8, 8), lo=(0.0, 0.0, 0.0), hi=(1.0, 1.0, 1.0),
