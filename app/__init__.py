@@ -1,3 +1,3 @@
 """noisefx: GPU Perlin/simplex noise and the real-time effects built on it."""
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -1,0 +1,1 @@
+"""The noisefx pytest plugin (placeholder while the module is written)."""
