@@ -8,6 +8,9 @@
 //   flow3_grad / flow3_grad_at -> vec4(flow3, its analytic gradient), |d/dx_i| <= 3.2243.
 // Constants: rates m/256 turns/s, m = +-(16 + 5k), k = 0..7 (0.39 .. 1.25 rad/s); quintic fade
 //   (Perlin 2002); gradients noise_grad2 / noise_grad3 from hash.glsl. Twin: app/noise/ref_flow.py.
+// Standalone (#define NOISE_STANDALONE, what noisefx.noise.glsl exports): the time is the macro
+//   NOISE_TIME (a float literal, or the caller's own expression, e.g. (u_time)) instead of the
+//   uniform.
 //
 // Per lattice point with hash h: rate index (h >> 4) & 15 (bit 3: sign, bits 0-2: k); 2D: the
 // gradient noise_grad2(h) rotates in the plane by the angle a(t); 3D: the edge gradient
@@ -21,7 +24,12 @@
 #include "lib/noise/hash.glsl"
 #include "lib/noise/perlin3d.glsl"
 
-#ifndef NOISE_UNIFORM_TIME
+#ifdef NOISE_STANDALONE
+#ifndef NOISE_TIME
+#error "lib/noise/flow.glsl: NOISE_STANDALONE needs NOISE_TIME (seconds, wrapped to [0, 256))"
+#endif
+#define u_noise_time NOISE_TIME
+#elif !defined(NOISE_UNIFORM_TIME)
 #define NOISE_UNIFORM_TIME
 uniform float u_noise_time;  // seconds, wrapped to [0, 256) on the CPU
 #endif

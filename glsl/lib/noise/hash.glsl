@@ -20,6 +20,10 @@
 // remainder, so no float32 coordinate is ever large. noise_hashN = lattice hash of c + offset.
 // Several corners at once (same values as noise_hash3 of each): noise_hash3_corners (the 4
 // simplex corners), noise_hash3_cube (the 8 cube corners); back-end 3 shares work between them.
+// Standalone (#define NOISE_STANDALONE, what noisefx.noise.glsl exports): no uniform but back-end
+// 1's texture - the seed is the constant NOISE_SEED (a uint literal, e.g. 7u), and back-end 1
+// computes its gradients as back-ends 2 and 3 do (the NoiseGradients vectors, so the same values)
+// instead of reading that block.
 #ifndef NOISE_HASH_GLSL
 #define NOISE_HASH_GLSL
 
@@ -52,10 +56,12 @@ vec2 noise_grad2(in uint h)
 #if NOISE_HASH == 1
 // ---- back-end 1: permutation texture -----------------------------------------------------
 uniform usampler2D u_noise_perm;
+#ifndef NOISE_STANDALONE
 layout(std140) uniform NoiseGradients {
     vec4 u_noise_grad3[16];   // Perlin 2002 grad(h & 15): 12 cube edges + 4 repeats (w = 0)
     vec4 u_noise_grad4[32];   // the 32 edges of the 4-cube
 };
+#endif
 
 uint noise_perm_t(in int x, in int y) { return texelFetch(u_noise_perm, ivec2(x & 255, y & 255), 0).r; }
 
@@ -73,14 +79,23 @@ uint noise_lattice_hash4(in ivec4 c)
     return noise_perm_t(t + c.z, c.w);
 }
 
+#ifndef NOISE_STANDALONE
 vec3 noise_grad3(in uint h) { return u_noise_grad3[h & 15u].xyz; }
 float noise_grad3_dot(in uint h, in vec3 x) { return dot(u_noise_grad3[h & 15u].xyz, x); }
 vec4 noise_grad4(in uint h) { return u_noise_grad4[h & 31u]; }
+#endif
 
+#elif defined(NOISE_STANDALONE)
+#ifndef NOISE_SEED
+#error "lib/noise/hash.glsl: NOISE_STANDALONE needs NOISE_SEED (a uint literal, e.g. 7u)"
+#endif
+const uint u_noise_seed = NOISE_SEED;
 #else
-// ---- back-ends 2 and 3: gradients computed (same vectors as the NoiseGradients block) ----
 uniform uint u_noise_seed;
+#endif
 
+#if NOISE_HASH != 1 || defined(NOISE_STANDALONE)
+// ---- back-ends 2, 3 (and a standalone 1): gradients computed, the NoiseGradients vectors ----
 // The NoiseGradients vectors (twin tables GRAD3, GRAD4 in app/noise/ref_hash.py) computed
 // instead of looked up: dynamic indexing of a const array is a memory gather per lane on CPU
 // rasterizers (measured 1.2-1.4x slower there).
@@ -114,8 +129,11 @@ vec4 noise_grad4(in uint h)
     return zero == 0u ? vec4(0.0, s) : zero == 1u ? vec4(s.x, 0.0, s.yz)
          : zero == 2u ? vec4(s.xy, 0.0, s.z) : vec4(s, 0.0);
 }
+#endif
 
-#if NOISE_HASH == 2
+#if NOISE_HASH == 1
+// (its hashes are above)
+#elif NOISE_HASH == 2
 // ---- back-end 2: permutation polynomial mod 289 ---------------------------------------------
 // c mod 289 in [0, 289) for any int (GLSL's % is undefined for negative operands).
 uint noise_mod289(in int c) { return c >= 0 ? uint(c) % 289u : 288u - uint(-(c + 1)) % 289u; }
@@ -213,7 +231,6 @@ uvec4 noise_lattice_hash3_corners(in ivec3 c, in bvec3 o1, in bvec3 o2)
 #else
 #error "NOISE_HASH must be 1, 2 or 3"
 #endif
-#endif  // NOISE_HASH == 1
 
 #ifndef NOISE_HASH3_CORNERS_DEFINED
 // back-ends 1 and 2: the four corner hashes one by one

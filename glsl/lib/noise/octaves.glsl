@@ -15,19 +15,31 @@
 // NOISE_OCTAVE_BEGIN(i) puts the cell into the hash offset (noise_cell_offset: expand it only
 // after lib/noise/hash.glsl is included), NOISE_OCTAVE_OFFSET2/3/4(i) is the remainder to add
 // to the octave's coordinate p * f_i. Without NOISE_ORIGIN: nothing and zero vectors.
+// Standalone (#define NOISE_STANDALONE, what noisefx.noise.glsl exports): constants instead of
+// the block - NOISE_WEIGHTS (a vec4[NOISE_MAX_OCTAVES / 4] constructor), NOISE_LACUNARITY and
+// NOISE_OCTAVES (float literals) - under the block's member names.
 // Constants: none. Twin: app/noise/ref_fractal.py (octave_sum).
 #ifndef NOISE_OCTAVES_GLSL
 #define NOISE_OCTAVES_GLSL
 
 #ifndef NOISE_MAX_OCTAVES
-#error "lib/noise/octaves.glsl: NOISE_MAX_OCTAVES comes from noisefx.noise.params.MAX_OCTAVES"
+#error "lib/noise/octaves.glsl: NOISE_MAX_OCTAVES comes from noisefx.noise.glsl_defines()"
 #endif
 
+#ifdef NOISE_STANDALONE
+#if !defined(NOISE_WEIGHTS) || !defined(NOISE_LACUNARITY) || !defined(NOISE_OCTAVES)
+#error "lib/noise/octaves.glsl: NOISE_STANDALONE needs NOISE_WEIGHTS, _LACUNARITY, _OCTAVES"
+#endif
+const vec4 u_noise_weights[NOISE_MAX_OCTAVES / 4] = NOISE_WEIGHTS;
+const float u_noise_lacunarity = NOISE_LACUNARITY;
+const float u_noise_octaves = NOISE_OCTAVES;
+#else
 layout(std140) uniform NoiseOctaves {
     vec4 u_noise_weights[NOISE_MAX_OCTAVES / 4];   // octave i's = u_noise_weights[i / 4][i % 4]
     float u_noise_lacunarity;  // frequency ratio between octaves
     float u_noise_octaves;     // fractional count in [0, NOISE_MAX_OCTAVES]
 };
+#endif
 
 #ifdef NOISE_ORIGIN
 uniform ivec4 u_noise_octave_cell[NOISE_MAX_OCTAVES];   // lattice cell of origin * f_i (float64)

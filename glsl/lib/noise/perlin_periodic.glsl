@@ -8,13 +8,20 @@
 // Constants: quintic fade (Perlin 2002) - chosen over the 1985 cubic because tiles are used as
 //   textures, where C2 shading matters; gradients noise_grad2 / noise_grad3 from hash.glsl.
 //   Twin: app/noise/ref_perlin.py.
+// Standalone (#define NOISE_STANDALONE, what noisefx.noise.glsl exports): the period is the
+//   constant NOISE_PERIOD (an ivec3 constructor) instead of the uniform.
 #ifndef NOISE_PERLIN_PERIODIC_GLSL
 #define NOISE_PERLIN_PERIODIC_GLSL
 
 #include "lib/noise/hash.glsl"
 #include "lib/noise/perlin3d.glsl"
 
-#ifndef NOISE_UNIFORM_PERIOD
+#ifdef NOISE_STANDALONE
+#ifndef NOISE_PERIOD
+#error "lib/noise/perlin_periodic.glsl: NOISE_STANDALONE needs NOISE_PERIOD (an ivec3)"
+#endif
+const ivec3 u_noise_period = NOISE_PERIOD;
+#elif !defined(NOISE_UNIFORM_PERIOD)
 #define NOISE_UNIFORM_PERIOD
 uniform ivec3 u_noise_period;  // lattice cells per tile and axis; <= 0: axis not wrapped
 #endif
