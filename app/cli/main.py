@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from noisefx import __version__
 from noisefx.capture import CaptureError, Terminated
 from noisefx.capture.video import VideoUnavailableError
-from noisefx.cli import bench, capture, demo, encode, info, noise, report, soak, tune
+from noisefx.cli import bench, capture, demo, encode, glsl, info, noise, report, soak, tune
 from noisefx.cli.common import Parser, UsageError
 from noisefx.demo.script import ScriptError
 from noisefx.gl.context import ContextError
@@ -24,7 +24,7 @@ from noisefx.scene.state_store import StateError
 from noisefx.schema.kinds import SceneError
 
 COMMANDS = {"info": info, "capture": capture, "encode": encode, "demo": demo, "noise": noise,
-            "bench": bench, "report": report, "soak": soak, "tune": tune}
+            "glsl": glsl, "bench": bench, "report": report, "soak": soak, "tune": tune}
 
 __all__ = ["COMMANDS", "UsageError", "build_parser", "main"]
 
