@@ -246,6 +246,11 @@ def noise_table() -> str:
     return "\n".join(lines)
 
 
+def file_listing(path: Path, language: str = "python") -> str:
+    """The whole of ``path`` as a fenced code block (docs show an example as it is tested)."""
+    return f"```{language}\n{path.read_text(encoding='utf-8').rstrip()}\n```"
+
+
 def summary(doc: str | None) -> str:
     """The first clause of a docstring (up to the first ':' or sentence end), in Markdown."""
     text = " ".join((doc or "").split()).replace("``", "`")
@@ -465,7 +470,9 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
     page_blocks: dict[Path, dict[str, Callable[[], str]]] = {
         ROOT / "README.md": {"effects": partial(effects_table, ROOT / "README.md"),
                              "frame-times": partial(frame_times, ROOT / "README.md")},
-        DOCS / "noise.md": {"noise-functions": noise_table},
+        DOCS / "noise.md": {"noise-functions": noise_table,
+                            "noise-example": partial(file_listing,
+                                                     ROOT / "examples/noise_in_your_shader.py")},
         DOCS / "testing.md": {"extremes": partial(extremes_table, DOCS / "testing.md")},
         DOCS / "tune.md": {"tune-measured": partial(tune_table, DOCS / "tune.md")},
     }
