@@ -109,7 +109,7 @@ def ssim(a: np.ndarray, b: np.ndarray, data_range: float = 255.0,
 def levels_apart(a: np.ndarray, b: np.ndarray, atol: int = 2) -> dict[str, float]:
     """How far two 8-bit images (same-shape (H, W, C) uint8) are apart, in levels of 255:
     ``max`` the largest channel difference, ``off`` the pixels with a channel more than
-    ``atol`` off (the golden comparison's rule of tests/golden.py), ``bias`` the largest mean
+    ``atol`` off (the golden comparison's rule, noisefx.testing), ``bias`` the largest mean
     signed difference of a channel, ``rms`` over every channel."""
     signed = a.astype(np.int16) - b.astype(np.int16)
     if signed.ndim == 2:
