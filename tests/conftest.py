@@ -1,8 +1,10 @@
-"""Shared test fixtures: one headless GL context factory, the golden-image switch.
+"""Shared test fixtures: one headless GL context factory.
 
 ``ctx`` is a moderngl context from one session-wide headless context (EGL unless
 ``NOISEFX_BACKEND`` says otherwise); after every test that used it, ``ctx.error`` must be
-``GL_NO_ERROR``. Tests seed every random source themselves.
+``GL_NO_ERROR``. Tests seed every random source themselves. The goldens (the ``golden``
+fixture, ``--update-goldens``) come from noisefx's own pytest plugin, ``noisefx.testing.plugin``;
+``golden_renderer`` here names this context's renderer, so the plugin makes no second context.
 """
 
 from __future__ import annotations
@@ -13,10 +15,7 @@ import pytest
 
 from noisefx.gl.context import GLContext, create_headless
 
-
-def pytest_addoption(parser: pytest.Parser) -> None:
-    parser.addoption("--update-goldens", action="store_true", default=False,
-                     help="rewrite tests/golden/*.png from the current renderer (look at them!)")
+pytest_plugins = ["pytester"]   # tests/test_golden_plugin.py runs the plugin in throwaway projects
 
 
 @pytest.fixture(scope="session")
@@ -47,5 +46,6 @@ def sampler(gl: GLContext) -> Iterator[object]:
 
 
 @pytest.fixture
-def update_goldens(request: pytest.FixtureRequest) -> bool:
-    return bool(request.config.getoption("--update-goldens"))
+def golden_renderer(gl: GLContext) -> str:
+    """The renderer the goldens are compared against: the session context's, which renders them."""
+    return gl.renderer

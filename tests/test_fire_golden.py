@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.golden import check_golden
+from noisefx.testing import Golden
 from tests.scenes import render_golden_frame
 
 
@@ -17,5 +17,5 @@ from tests.scenes import render_golden_frame
     ("fire_occluder_fixed", "fire_occluder", ("fire.adaptive=false",)),
     ("fire_campfire_full", "fire_campfire", ('fire.resolution="full"',)),
 ])
-def test_fire_golden(ctx, gl, name, scene, sets, update_goldens: bool) -> None:
-    check_golden(name, render_golden_frame(ctx, scene, sets), gl.renderer, update_goldens)
+def test_fire_golden(ctx, golden: Golden, name, scene, sets) -> None:
+    golden(name, render_golden_frame(ctx, scene, sets))

@@ -1,8 +1,11 @@
-"""The golden-image harness (``tests/golden.py``) sees small features and ignores rounding.
+"""The golden rules (``noisefx.testing``) see small features and ignore rounding.
 
-Synthetic images check each rule of :func:`tests.golden.compare` on its own; mutations of the
-real sky scene (sun disc removed from a copy of ``sky.frag``, sun moved by 3 px) must fail the
-comparison with ``tests/golden/sky.png`` while the unmutated render passes it.
+Synthetic images check each rule of :func:`noisefx.testing.compare` on its own, the
+cross-driver margins against the same-renderer rules, and the golden files of
+:func:`noisefx.testing.assert_matches_golden` (update, missing, failure images, the renderer
+file, bad input); mutations of the real sky scene (sun disc removed from a copy of
+``sky.frag``, sun moved by 3 px) must fail the comparison with ``tests/golden/sky.png`` while
+the unmutated render passes it. The pytest plugin itself: ``tests/test_golden_plugin.py``.
 """
 
 from __future__ import annotations
@@ -22,12 +25,20 @@ import noisefx.paths
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene, parse_scene
 from noisefx.scene.overrides import with_overrides
-from tests import golden
+from noisefx.testing import (
+    CROSS_DRIVER,
+    DEFAULT,
+    DIFF_GAIN,
+    Tolerance,
+    assert_matches_golden,
+    compare,
+    largest_cluster,
+)
 from tests.frames import hosted
-from tests.golden import DEFAULT, Tolerance, check_golden, compare, largest_cluster
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
 
 W, H = GOLDEN_SIZE
+GOLDEN = Path(__file__).parent / "golden"
 
 
 def smooth_image(seed: int = 1234) -> np.ndarray:
@@ -199,27 +210,123 @@ def test_largest_cluster_equals_a_flood_fill_on_random_masks(density: float) -> 
         assert largest_cluster(mask)[0] == _flood_fill_largest(mask)
 
 
-# -- check_golden: update, missing, failure images -------------------------------------------
+# -- bad input and the cross-driver margins -------------------------------------------------
 
-def test_check_golden_update_missing_and_failure_files(tmp_path: Path, monkeypatch) -> None:
-    monkeypatch.setattr(golden, "GOLDEN", tmp_path / "golden")
-    monkeypatch.setattr(golden, "FAILED", tmp_path / "failed")
+@pytest.mark.parametrize(("actual", "message"), [
+    (np.zeros((4, 4, 3), dtype=np.float32), r"uint8 array, got float32 \(4, 4, 3\)"),
+    (np.zeros((2, 4, 4, 3), dtype=np.uint8), r"got uint8 \(2, 4, 4, 3\)"),
+    (np.zeros((0, 4), dtype=np.uint8), r"non-empty"),
+    ([[0, 1], [2, 3]], "numpy array, got list"),
+])
+def test_bad_images_are_one_line_value_errors(actual, message: str) -> None:
+    with pytest.raises(ValueError, match=message) as caught:
+        compare(actual, np.zeros((4, 4, 3), dtype=np.uint8))
+    assert "\n" not in str(caught.value) and str(caught.value).startswith("actual: ")
+
+
+@pytest.mark.parametrize("field", ["atol", "max_off", "max_cluster", "max_diff", "max_bias"])
+def test_a_negative_or_non_numeric_tolerance_is_refused(field: str) -> None:
+    for bad in (-1, float("nan"), "2", True):
+        with pytest.raises(ValueError, match=f"Tolerance.{field} must be a finite number"):
+            Tolerance(**{field: bad})
+
+
+def test_the_cross_driver_margins_pass_rounding_and_edges_and_still_fail_a_3x3() -> None:
+    """What the cross-driver margins add over DEFAULT, one rule at a time; what neither lets
+    through (a 3x3 feature)."""
     img = smooth_image()
-    with pytest.raises(pytest.fail.Exception, match="missing"):
-        check_golden("synthetic", img, "test renderer", update=False)
-    assert check_golden("synthetic", img, "test renderer", update=True) is None
+    once = shifted(img, np.int16(1))                     # unorm8 rounded the other way
+    assert not compare(once, img).ok and compare(once, img, CROSS_DRIVER).ok
+    rng = np.random.default_rng(7)                       # +-1 of rounding on top of +-3 noise
+    noisy = shifted(img, rng.choice(np.array([-4, -3, 3, 4], dtype=np.int16), size=img.shape))
+    c = compare(noisy, img, CROSS_DRIVER)
+    assert c.ok and c.max_diff == 4 and not compare(noisy, img).ok
+    edge = img.copy()                                    # 8 px of a shallow edge flipped
+    edge[70, 100:108] = 255 - img[70, 100:108]
+    assert not compare(edge, img).ok and compare(edge, img, CROSS_DRIVER).ok
+    blob = img.copy()
+    blob[60:63, 100:103] = shifted(img[60:63, 100:103], np.int16(10))
+    c = compare(blob, img, CROSS_DRIVER)
+    assert c.failures() == [f"a cluster of 9 off pixels at x, y (100, 60, 102, 62) "
+                            f"(allowed {CROSS_DRIVER.max_cluster})", ]
+
+
+# -- assert_matches_golden: update, missing, renderer, failure images ------------------------
+
+def no_gl(monkeypatch) -> None:
+    """Fail the test if the shared GL context is asked for (the renderer must be lazy)."""
+    import noisefx.gl.shared
+
+    def refuse(*_args: object) -> None:
+        raise AssertionError("the shared GL context was asked for")
+
+    monkeypatch.setattr(noisefx.gl.shared, "shared_context", refuse)
+
+
+def test_golden_update_missing_and_failure_files(tmp_path: Path, monkeypatch) -> None:
+    no_gl(monkeypatch)
+    path, results = tmp_path / "golden" / "synthetic.png", tmp_path / "results"
+    img = smooth_image()
+    with pytest.raises(AssertionError, match="missing: make it with `pytest --update-goldens`"):
+        assert_matches_golden(img, path, renderer="test renderer", results_dir=results)
+    assert assert_matches_golden(img, path, update=True, renderer="test renderer") is None
     assert (tmp_path / "golden" / "synthetic.renderer.txt").read_text() == "test renderer\n"
-    result = check_golden("synthetic", img, "test renderer", update=False)
-    assert result is not None and result.ok
-    assert not (tmp_path / "failed").exists()
+    assert np.array_equal(np.asarray(Image.open(path)), img)
+    result = assert_matches_golden(img, path, renderer="test renderer", results_dir=results)
+    assert result is not None and result.ok and result.tolerance == DEFAULT and result.note == ""
+    assert not results.exists()
     blob = img.copy()
     blob[5:8, 5:8] = shifted(img[5:8, 5:8], np.int16(30))
-    with pytest.raises(pytest.fail.Exception, match="cluster of 9"):
-        check_golden("synthetic", blob, "other renderer", update=False)
-    diff = np.asarray(Image.open(tmp_path / "failed" / "synthetic.diff.png"))
-    assert diff[6, 6, 0] == 255 and diff[0, 0, 0] == 0  # 30 levels x16, clipped; untouched 0
-    assert (tmp_path / "failed" / "synthetic.actual.png").exists()
-    assert (tmp_path / "failed" / "synthetic.expected.png").exists()
+    with pytest.raises(AssertionError, match="cluster of 9") as caught:
+        assert_matches_golden(blob, path, renderer="test renderer", results_dir=results)
+    message = str(caught.value)
+    for part in ("golden synthetic: ", "RMS ", "max diff 30 at", "golden from test renderer",
+                 "this run test renderer", f"images in {results}"):
+        assert part in message, message
+    diff = np.asarray(Image.open(results / "synthetic.diff.png"))
+    assert diff[6, 6, 0] == 255 and diff[0, 0, 0] == 0 and DIFF_GAIN * 30 > 255
+    assert np.array_equal(np.asarray(Image.open(results / "synthetic.actual.png")), blob)
+    assert np.array_equal(np.asarray(Image.open(results / "synthetic.expected.png")), img)
+    assert assert_matches_golden(img, path, renderer="test renderer", results_dir=results)
+    assert list(results.iterdir()) == []                 # a pass clears the stale images
+
+
+def test_a_golden_from_another_renderer_uses_the_cross_driver_margins(tmp_path: Path,
+                                                                     monkeypatch) -> None:
+    no_gl(monkeypatch)
+    path = tmp_path / "synthetic.png"
+    img = smooth_image()
+    assert_matches_golden(img, path, update=True, renderer="renderer A")
+    once = shifted(img, np.int16(1))
+    with pytest.raises(AssertionError, match=r"mean shift 1\.000"):
+        assert_matches_golden(once, path, renderer="renderer A")
+    result = assert_matches_golden(once, path, renderer="renderer B")
+    assert result is not None and result.tolerance == CROSS_DRIVER
+    assert result.note == ("golden from renderer A, this run renderer B: compared with the "
+                           "cross-driver margins")
+    assert result.note in result.summary()
+    strict = assert_matches_golden(img, path, renderer="renderer B", tolerance=DEFAULT)
+    assert strict is not None and strict.tolerance == DEFAULT and "tolerance given" in strict.note
+    (tmp_path / "synthetic.renderer.txt").unlink()       # unknown: not asked, cross-driver
+    result = assert_matches_golden(once, path)
+    assert result is not None and result.tolerance == CROSS_DRIVER
+    assert "an unknown renderer (no synthetic.renderer.txt), this run not asked" in result.note
+
+
+def test_golden_size_channels_and_names(tmp_path: Path, monkeypatch) -> None:
+    no_gl(monkeypatch)
+    path, results = tmp_path / "g.png", tmp_path / "results"
+    gray = smooth_image()[..., 0]
+    assert_matches_golden(gray[..., None], path, update=True, renderer="r")
+    assert Image.open(path).mode == "L"                  # (H, W, 1) is stored as (H, W)
+    assert assert_matches_golden(gray, path, renderer="r") is not None
+    with pytest.raises(AssertionError, match="the image is 256x144 with 3 channel"):
+        assert_matches_golden(smooth_image(), path, renderer="r", results_dir=results)
+    assert (results / "g.actual.png").exists() and not (results / "g.diff.png").exists()
+    with pytest.raises(ValueError, match=r"golden name '\.\./up'"):
+        assert_matches_golden(gray, path, renderer="r", name="../up")
+    with pytest.raises(ValueError, match=r"^image: expected"):
+        assert_matches_golden(gray.astype(np.float64), path, renderer="r")
 
 
 # -- mutations of the real sky golden --------------------------------------------------------
@@ -236,7 +343,7 @@ def render_sky(ctx, config: SceneConfig) -> np.ndarray:
 
 
 def sky_golden() -> np.ndarray:
-    return np.asarray(Image.open(golden.GOLDEN / "sky.png").convert("RGB"))
+    return np.asarray(Image.open(GOLDEN / "sky.png").convert("RGB"))
 
 
 class SkyProjection:

@@ -17,9 +17,9 @@ from noisefx.scene.loader import load_scene, parse_document, parse_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN, check_specs, draw_order, plugin_specs
 from noisefx.schema.fields import items_kind
+from noisefx.testing import Golden
 from tests import fixture_passes
 from tests.frames import hosted
-from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
 
 ALL = BUILTIN + fixture_passes.SPECS
@@ -112,8 +112,8 @@ def test_every_builtin_pass_has_a_bundled_scene_and_a_golden() -> None:
 
 
 @pytest.mark.parametrize("spec", BUILTIN, ids=lambda s: s.name)
-def test_golden_of_every_builtin_pass(ctx, gl, spec, update_goldens: bool) -> None:
-    check_golden(spec.name, render(ctx, scene_of(spec, BUILTIN)), gl.renderer, update_goldens)
+def test_golden_of_every_builtin_pass(ctx, golden: Golden, spec) -> None:
+    golden(spec.name, render(ctx, scene_of(spec, BUILTIN)))
 
 
 def test_phase_states_and_what_they_forbid() -> None:

@@ -7,8 +7,8 @@ import pytest
 
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets
+from noisefx.testing import Golden
 from tests.frames import hosted
-from tests.golden import check_golden
 from tests.scenes import GOLDEN_SIZE
 
 
@@ -24,8 +24,8 @@ def _render(ctx, sets: tuple[str, ...] = ()):
     ("landscape_grazing", ()),
     ("landscape_grazing_wireframe", ("landscape.wireframe=true",)),
 ])
-def test_grazing_golden(ctx, gl, name, sets, update_goldens: bool) -> None:
-    check_golden(name, _render(ctx, sets), gl.renderer, update_goldens)
+def test_grazing_golden(ctx, golden: Golden, name, sets) -> None:
+    golden(name, _render(ctx, sets))
 
 
 @pytest.mark.parametrize("wireframe", [False, True])

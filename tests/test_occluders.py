@@ -34,9 +34,9 @@ from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import plain_document, spec_fields
 from noisefx.schema.kinds import SceneError
+from noisefx.testing import Golden
 from tests import fixture_passes
 from tests.frames import hosted, image_rays, read_hdr
-from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, write_scene
 
 SPECS = BUILTIN + fixture_passes.SPECS
@@ -681,7 +681,7 @@ def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
 # 7. golden: the bundled scene lit by a lamp between the ball and the capsule
 
 
-def test_occluders_lamp_golden(ctx, gl, update_goldens: bool) -> None:
+def test_occluders_lamp_golden(ctx, golden: Golden) -> None:
     base = load_scene("occluders", specs=SPECS)
     lamp = {"position": [-0.5, 0.3, 1.3], "color": [1.6, 0.9, 0.4], "radius": 0.05}
     cfg = apply_sets(parse_document({**plain_document(base.raw), "test_lamp": lamp}, base.source,
@@ -690,4 +690,4 @@ def test_occluders_lamp_golden(ctx, gl, update_goldens: bool) -> None:
     with hosted(ctx, cfg) as host:
         host.frame(GOLDEN_FRAME)
         image = host.read_rgb()
-    check_golden("occluders_lamp", image, gl.renderer, update_goldens)
+    golden("occluders_lamp", image)

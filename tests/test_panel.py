@@ -20,9 +20,9 @@ from noisefx.scene.registry import BUILTIN
 from noisefx.scene.stats import FrameStats, PassStats
 from noisefx.schema.fields import unused_keys
 from noisefx.schema.kinds import Table, Tables
+from noisefx.testing import Golden
 from tests import fixture_passes
 from tests.frames import hosted
-from tests.golden import check_golden
 from tests.imgui_frames import (
     DT,
     draw_frames,
@@ -134,8 +134,7 @@ def panel_fbo(ctx):
     release_framebuffer(fb)
 
 
-def test_panel_over_the_sky_frame_matches_its_golden(ctx, gl, panel_fbo,
-                                                     update_goldens: bool) -> None:
+def test_panel_over_the_sky_frame_matches_its_golden(ctx, golden: Golden, panel_fbo) -> None:
     config = with_overrides(load_scene("sky"), size=PANEL_SIZE)
     with hosted(ctx, config) as host:
         host.frame(GOLDEN_FRAME)
@@ -147,7 +146,7 @@ def test_panel_over_the_sky_frame_matches_its_golden(ctx, gl, panel_fbo,
                             lambda i: changes.append(panel.draw(config, INFO)),
                             background=scene)
     assert changes == [None, None, None] and panel.error == ""
-    check_golden("panel_sky", image, gl.renderer, update_goldens)
+    golden("panel_sky", image)
     x, y, w, h = (int(v) for v in panel.window_rect)
     outside = np.ones(scene.shape[:2], dtype=bool)
     outside[y:y + h + 1, x:x + w + 1] = False

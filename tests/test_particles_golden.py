@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-from tests.golden import check_golden
+from noisefx.testing import Golden
 from tests.scenes import render_golden_frame
 
 
@@ -14,5 +14,5 @@ from tests.scenes import render_golden_frame
     ("particles_voxels", "particles", ('particles.render="voxels"',)),
     ("particles_fire", "particles_fire", ()),
 ])
-def test_particles_golden(ctx, gl, name, scene, sets, update_goldens: bool) -> None:
-    check_golden(name, render_golden_frame(ctx, scene, sets), gl.renderer, update_goldens)
+def test_particles_golden(ctx, golden: Golden, name, scene, sets) -> None:
+    golden(name, render_golden_frame(ctx, scene, sets))

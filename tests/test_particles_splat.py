@@ -322,7 +322,7 @@ def test_the_splat_adds_the_exact_sum_and_matches_the_points(ctx) -> None:
     sprite by 2^-20 at most, the target once); the points, rounding after every sprite, add
     less in the dense core. The two images differ by HDR RMS <= 0.015 and at most 20 % of a
     pixel (measured: 0.0071, 11.8 %)."""
-    from tests.golden import compare
+    from noisefx.testing import compare
 
     points, splat = scene_frame(ctx, "points"), scene_frame(ctx, "splat")
     twin = splat["twin"]

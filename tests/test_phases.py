@@ -18,9 +18,9 @@ from noisefx.passes.spec import pass_seed
 from noisefx.scene.loader import parse_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
+from noisefx.testing import compare
 from tests import fixture_passes
 from tests.frames import hosted
-from tests.golden import compare
 
 SPECS = BUILTIN + fixture_passes.SPECS
 LIGHT = (0.3, 0.4, 1.0)

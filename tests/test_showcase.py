@@ -12,13 +12,13 @@ import numpy as np
 from noisefx.scene.loader import DEFAULT_SCENE, load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
 from noisefx.scene.services import scene_services
+from noisefx.testing import Golden
 from tests.frames import hosted
-from tests.golden import check_golden
 from tests.scenes import render_golden_frame
 
 
-def test_showcase_golden(ctx: Any, gl: Any, update_goldens: bool) -> None:
-    check_golden("showcase", render_golden_frame(ctx, "showcase"), gl.renderer, update_goldens)
+def test_showcase_golden(ctx: Any, golden: Golden) -> None:
+    golden("showcase", render_golden_frame(ctx, "showcase"))
 
 
 def test_the_showcase_is_the_default_scene() -> None:
@@ -54,11 +54,10 @@ def test_frame_n_alone_equals_frame_n_after_the_frames_before(ctx: Any) -> None:
 FAR_FRAME = 235     # 7.8 s: by the house, the smoke up, the horizon 32 km behind it
 
 
-def test_showcase_far_golden(ctx: Any, gl: Any, update_goldens: bool) -> None:
+def test_showcase_far_golden(ctx: Any, golden: Golden) -> None:
     """The flight's last view: the house burning on the ridge, its smoke, the rings' terrain
     to the fogged horizon (235 simulation steps replayed)."""
-    check_golden("showcase_far", render_golden_frame(ctx, "showcase_far", frame=FAR_FRAME),
-                 gl.renderer, update_goldens)
+    golden("showcase_far", render_golden_frame(ctx, "showcase_far", frame=FAR_FRAME))
 
 
 def test_showcase_far_sees_32_km_on_the_rings() -> None:
@@ -108,7 +107,7 @@ def test_the_showcase_shifted_by_a_common_period_renders_the_same(ctx: Any) -> N
     heights 1.2e-10 m apart. The control: with the default pcg hash (no period) the same shift
     gives RMS 24.3 (another terrain, fire and vortex). Before the ground's twin kept its octave
     coordinates in float64 the shifted fire stood 2 cm lower (float32 rounding 1e7 m out)."""
-    from tests.golden import compare
+    from noisefx.testing import compare
     from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
 
     base = apply_sets(load_scene("showcase"),

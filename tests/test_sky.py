@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from contextlib import AbstractContextManager
 from pathlib import Path
 
@@ -11,8 +12,8 @@ from PIL import Image
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_scene
 from noisefx.scene.overrides import with_overrides
+from noisefx.testing import Golden
 from tests.frames import hosted
-from tests.golden import check_golden
 from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, read_png, run_cli, xvfb
 
 
@@ -21,10 +22,10 @@ def sky_host(ctx) -> AbstractContextManager[SceneHost]:
     return hosted(ctx, with_overrides(load_scene("sky"), size=GOLDEN_SIZE))
 
 
-def test_sky_golden(ctx, gl, update_goldens: bool) -> None:
+def test_sky_golden(ctx, golden: Golden) -> None:
     with sky_host(ctx) as host:
         host.frame(GOLDEN_FRAME)
-        check_golden("sky", host.read_rgb(), gl.renderer, update_goldens)
+        golden("sky", host.read_rgb())
 
 
 def test_same_frame_is_pixel_identical_and_time_moves_the_camera(ctx) -> None:
@@ -93,14 +94,17 @@ def test_gradient_asset_is_sampled(ctx, tmp_path: Path) -> None:
     assert centre[0] > 200 and centre[1] < 30, centre
 
 
-def test_osmesa_renders_the_sky_scene(tmp_path: Path) -> None:
-    """The OSMesa fallback draws the same frame (compared with the same golden)."""
+def test_osmesa_renders_the_sky_scene(tmp_path: Path, golden: Golden) -> None:
+    """The OSMesa fallback draws the same frame (compared with the same golden, under the
+    renderer string OSMesa reports: the same-renderer rules when it is the golden's; never
+    written, test_sky_golden writes the golden)."""
     result = run_cli("capture", "sky", "--backend", "osmesa", "--frame", str(GOLDEN_FRAME),
                      "--size", "x".join(map(str, GOLDEN_SIZE)), "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
-    assert "osmesa" in result.stderr
-    check_golden("sky", read_png(tmp_path / f"frame_{GOLDEN_FRAME:05d}.png"), "osmesa",
-                 update=False)
+    renderer = re.search(r"; osmesa: (.+)\)$", result.stderr.strip())
+    assert renderer, result.stderr
+    golden("sky", read_png(tmp_path / f"frame_{GOLDEN_FRAME:05d}.png"),
+           renderer=renderer.group(1), update=False)
 
 
 def test_window_shows_the_same_pixels_as_headless(tmp_path: Path) -> None:
