@@ -4,8 +4,12 @@ uses when the caller passes no context.
 
 Making an EGL context costs ~50-100 ms on llvmpipe and every program compiled in it is lost with
 it, so the helpers share one. It is never released before the process ends (the driver frees
-it then); :func:`shared_context` makes it current again before returning it, since a caller's
-own context may have been made current in between.
+it then). :func:`shared_context` makes it current before returning it, and leaves it so; a
+caller that keeps it calls ``gl.make_current()`` again before later GL work. moderngl's
+``with ctx:`` cannot restore a caller's own context afterwards: on EGL (glcontext 3.3) leaving
+the block makes *no* context current, whichever was current before (measured). So a script
+that uses its own moderngl context beside noisefx makes it current again
+(``ctx.__enter__()``) after a call into noisefx.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ _CONTEXTS: dict[str, GLContext] = {}
 
 def shared_context(backend: str = "auto") -> GLContext:
     """The process's headless context for ``backend`` ("auto", "egl" or "osmesa"; ``auto``
-    honours ``NOISEFX_BACKEND``), made once and made current. Raises
+    honours ``NOISEFX_BACKEND``), made once, made current. Raises
     :class:`noisefx.gl.context.ContextError` (one line) when none can be made."""
     key = resolve_backend(backend)
     gl = _CONTEXTS.get(key)
