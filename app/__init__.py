@@ -23,6 +23,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.2.0"
+"""This release of noisefx (PEP 440; CHANGELOG.md says what changed)."""
 
 if TYPE_CHECKING:
     from noisefx import noise, testing

@@ -3,8 +3,8 @@
 Usage: .venv/bin/python tools/update_docs.py           write every generated page and block
        .venv/bin/python tools/update_docs.py --check   exit 1 listing the stale files
 
-Generated pages, each opening with a one-line comment that says so: ``docs/cli.md`` (from the
-argument parser), ``docs/scene-reference.md`` (from the scene schema) and
+Generated pages, each opening with a one-line comment that says so: ``docs/api.md`` (from the
+public docstrings, :mod:`tools.api_docs`), ``docs/cli.md`` (from the argument parser), ``docs/scene-reference.md`` (from the scene schema) and
 ``docs/benchmarks.md`` (from the saved ``noisefx bench ... --json`` results in ``docs/bench``).
 Generated blocks sit between ``<!-- generated NAME: tools/update_docs.py -->`` and
 ``<!-- end generated NAME -->`` in the pages :func:`blocks` names: the effects table of the
@@ -232,6 +232,40 @@ def frame_times(page: Path, path: Path = BENCH_DIR / "scenes.json") -> str:
         f"{data['renderer']}, {data['cpu_count']} CPUs, {data['date'][:10]}: "
         f"`{data['command']}` (every scene and pass: [benchmarks]({link}#scenes-scenesjson)).",
     ])
+
+# the paper's headline figures (GeForce 8800 GT) and the saved runs they are set beside
+PAPER_FIGURES = (
+    ("3, landscape", "about 100 fps", ("landscape",)),
+    ("4, fire", "20 to 40 fps", ("fire_match", "fire_candle", "fire_campfire", "fire_house",
+                                 "fire_occluder")),
+    ("5, particles", "about 200,000 particles at 30 fps", ("particles",)),
+)
+
+
+def paper_figures(page: Path, path: Path = BENCH_DIR / "scenes.json",
+                  steps: Path = BENCH_DIR / "particles.json") -> str:
+    """docs/paper.md's table: each headline figure of the paper beside the saved ``bench
+    scenes`` frame rates of the scenes that show it (and the saved particle step)."""
+    data, step = load_bench(path), load_bench(steps)
+    rows = {r["scene"]: r for r in data["scenes"]}
+    lines = ["| paper section | paper (GeForce 8800 GT) | noisefx scene | size | frame ms | fps |",
+             "|---|---|---|---|---|---|"]
+    for section, theirs, scenes in PAPER_FIGURES:
+        for k, name in enumerate(scenes):
+            r = rows[name]
+            lead = f"| {section} | {theirs} " if k == 0 else "| | "
+            lines.append(f"{lead}| {name} | {r['size'][0]}x{r['size'][1]} | "
+                         f"{r['frame_ms']:.1f} | {r['fps']:.1f} |")
+    scene_row = step["rows"][0]
+    return "\n".join([
+        *lines, "",
+        f"{data['renderer']}, {data['cpu_count']} CPUs, {data['date'][:10]}: `{data['command']}`"
+        f". The particle step alone ({scene_row['name']}, {scene_row['count']:,} particles): "
+        f"{scene_row['gpu_ms']:.1f} ms ({1000 / scene_row['gpu_ms']:.1f} steps/s), "
+        f"{step['date'][:10]}: `{step['command']}` "
+        f"([benchmarks]({relative_link(DOCS / 'benchmarks.md', page)})).",
+    ])
+
 
 def noise_table() -> str:
     """Markdown table of the noise registry (name, input, output, parameters, doc)."""
@@ -466,6 +500,7 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
         ROOT / "README.md": {"effects": partial(effects_table, ROOT / "README.md"),
                              "frame-times": partial(frame_times, ROOT / "README.md")},
         DOCS / "noise.md": {"noise-functions": noise_table},
+        DOCS / "paper.md": {"paper-figures": partial(paper_figures, DOCS / "paper.md")},
         DOCS / "testing.md": {"extremes": partial(extremes_table, DOCS / "testing.md")},
         DOCS / "tune.md": {"tune-measured": partial(tune_table, DOCS / "tune.md")},
     }
@@ -508,11 +543,22 @@ def replace_blocks(text: str, renders: dict[str, Callable[[], str]]) -> str:
     return text
 
 
+# --- docs/api.md ------------------------------------------------------------------------------
+
+def api_page() -> str:
+    """docs/api.md: the public names and their docstrings (tools/api_docs.py)."""
+    from tools.api_docs import api_markdown
+
+    return generated_comment("the public docstrings (tools/api_docs.py)") + "\n\n" \
+        + api_markdown()
+
+
 # --- all together -----------------------------------------------------------------------------
 
 def pages() -> dict[Path, Callable[[], str]]:
     """Every wholly generated page and its generator."""
-    return {DOCS / "cli.md": cli_markdown,
+    return {DOCS / "api.md": api_page,
+            DOCS / "cli.md": cli_markdown,
             DOCS / "scene-reference.md": scene_reference_markdown,
             DOCS / "benchmarks.md": benchmarks_markdown}
 
