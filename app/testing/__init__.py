@@ -18,8 +18,6 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from noisefx.testing.golden import (
-        DIFF_GAIN,
-        UPDATE_COMMAND,
         Golden,
         assert_matches_golden,
         renderer_file,
@@ -36,9 +34,15 @@ if TYPE_CHECKING:
 __all__ = ["CROSS_DRIVER", "DEFAULT", "DIFF_GAIN", "UPDATE_COMMAND", "Comparison", "Golden",
            "Tolerance", "assert_matches_golden", "compare", "largest_cluster", "renderer_file"]
 
+DIFF_GAIN = 16
+"""Magnification of a failure's diff image: a difference of 16 levels shows at full brightness."""
+
+UPDATE_COMMAND = "pytest --update-goldens"
+"""The command a missing golden's message names (it writes the goldens and renderer files)."""
+
 _HOME = {"CROSS_DRIVER": "rules", "DEFAULT": "rules", "Comparison": "rules",
          "Tolerance": "rules", "compare": "rules", "largest_cluster": "rules",
-         "DIFF_GAIN": "golden", "UPDATE_COMMAND": "golden", "Golden": "golden",
+         "Golden": "golden",
          "assert_matches_golden": "golden", "renderer_file": "golden"}
 
 

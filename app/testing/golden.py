@@ -22,16 +22,11 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from noisefx.testing import DIFF_GAIN, UPDATE_COMMAND
 from noisefx.testing.rules import CROSS_DRIVER, DEFAULT, Comparison, Tolerance, check_image
 from noisefx.testing.rules import compare as compare_images
 
-__all__ = ["DIFF_GAIN", "UPDATE_COMMAND", "Golden", "assert_matches_golden", "renderer_file"]
-
-DIFF_GAIN = 16
-"""Magnification of the diff image: a difference of 16 levels shows at full brightness."""
-
-UPDATE_COMMAND = "pytest --update-goldens"
-"""The command a missing golden's message names."""
+__all__ = ["Golden", "assert_matches_golden", "renderer_file"]
 
 _NAME = re.compile(r"[A-Za-z0-9_.\-]+(/[A-Za-z0-9_.\-]+)*")
 _SUFFIXES = (".actual.png", ".expected.png", ".diff.png")
@@ -106,9 +101,11 @@ def assert_matches_golden(image: np.ndarray, path: str | os.PathLike[str], *,
 
 @dataclasses.dataclass(frozen=True)
 class Golden:
-    """The ``golden`` fixture: ``golden(name, image)`` compares ``image`` with
-    ``<goldens_dir>/<name>.png`` (:func:`assert_matches_golden`), leaves failure images in
-    ``results_dir`` and prints the figures (``golden NAME: RMS ...``) on a pass."""
+    """The ``golden`` fixture: ``golden(name, image, tolerance=None, *, renderer=None,
+    update=None)`` compares ``image`` with ``<goldens_dir>/<name>.png``
+    (:func:`assert_matches_golden`; with ``update`` it writes the golden instead), leaves
+    failure images in ``results_dir`` and prints the figures (``golden NAME: RMS ...``) on a
+    pass."""
 
     goldens_dir: Path
     results_dir: Path
