@@ -62,6 +62,7 @@ says which rules failed.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -85,7 +86,7 @@ class Tolerance:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if (isinstance(value, bool) or not isinstance(value, int | float)
+            if (isinstance(value, bool) or not isinstance(value, numbers.Real)
                     or not math.isfinite(value) or value < 0):
                 raise ValueError(f"Tolerance.{f.name} must be a finite number >= 0, "
                                  f"got {value!r}")
@@ -139,9 +140,10 @@ class Comparison:
     def summary(self) -> str:
         """The measured figures on one line (and the note, when there is one)."""
         bias = ", ".join(f"{b:+.3f}" for b in self.bias)
+        box = "" if self.cluster_box is None else f" at {self.cluster_box}"
         line = (f"RMS {self.rms:.3f}, {self.off} px off by > {self.tolerance.atol}, largest "
-                f"cluster {self.largest_cluster} px at {self.cluster_box}, max diff "
-                f"{self.max_diff} at {self.max_diff_at}, bias [{bias}]")
+                f"cluster {self.largest_cluster} px{box}, max diff {self.max_diff} at "
+                f"{self.max_diff_at}, bias [{bias}]")
         return f"{line}; {self.note}" if self.note else line
 
 
