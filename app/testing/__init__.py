@@ -16,6 +16,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from noisefx.testing import constants as _constants
+
 if TYPE_CHECKING:
     from noisefx.testing.golden import (
         Golden,
@@ -34,10 +36,10 @@ if TYPE_CHECKING:
 __all__ = ["CROSS_DRIVER", "DEFAULT", "DIFF_GAIN", "UPDATE_COMMAND", "Comparison", "Golden",
            "Tolerance", "assert_matches_golden", "compare", "largest_cluster", "renderer_file"]
 
-DIFF_GAIN = 16
+DIFF_GAIN = _constants.DIFF_GAIN
 """Magnification of a failure's diff image: a difference of 16 levels shows at full brightness."""
 
-UPDATE_COMMAND = "pytest --update-goldens"
+UPDATE_COMMAND = _constants.UPDATE_COMMAND
 """The command a missing golden's message names (it writes the goldens and renderer files)."""
 
 _HOME = {"CROSS_DRIVER": "rules", "DEFAULT": "rules", "Comparison": "rules",

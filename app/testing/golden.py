@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from noisefx.testing import DIFF_GAIN, UPDATE_COMMAND
+from noisefx.testing.constants import DIFF_GAIN, UPDATE_COMMAND
 from noisefx.testing.rules import CROSS_DRIVER, DEFAULT, Comparison, Tolerance, check_image
 from noisefx.testing.rules import compare as compare_images
 
