@@ -13,7 +13,7 @@ import tarfile
 import zipfile
 from pathlib import Path
 
-from tests.scenes import ROOT, read_png
+from tests.scenes import ROOT
 
 
 def source_copy(tmp_path: Path) -> Path:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import ast
 import importlib
 import inspect
+import itertools
 import re
 import sys
 import types
@@ -42,7 +43,7 @@ def attribute_docs(module: types.ModuleType) -> dict[str, str]:
         return {}
     docs: dict[str, str] = {}
     body = tree.body
-    for node, after in zip(body, body[1:], strict=False):
+    for node, after in itertools.pairwise(body):
         if not (isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant)
                 and isinstance(after.value.value, str)):
             continue
@@ -115,7 +116,7 @@ def entries() -> list[Entry]:
                 out.append(Entry(module_name, name, "module", "", inspect.getdoc(value) or ""))
             elif inspect.isclass(value):
                 out.append(Entry(module_name, name, "class", signature(value),
-                                 value.__doc__ and inspect.cleandoc(value.__doc__) or ""))
+                                 inspect.cleandoc(value.__doc__) if value.__doc__ else ""))
                 for member, kind, fn in _members(value):
                     sig = signature(fn) if kind == "method" else ""
                     out.append(Entry(module_name, f"{name}.{member}", kind, sig,

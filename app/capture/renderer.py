@@ -78,8 +78,9 @@ class Renderer:
     ``scene``: a bundled name, a ``.toml`` path or a :class:`~noisefx.scene.config.SceneConfig`;
     ``size``: (width, height), default the scene's ``render.size``; ``sets``: overrides,
     ``"section.key=value"`` strings as ``--set`` takes them or a mapping from the dotted key
-    to a value (``{"fire.steps": 64}``), validated as the scene file is; ``backend``: ``"auto"`` (EGL, then OSMesa; ``NOISEFX_BACKEND`` decides),
-    ``"egl"`` or ``"osmesa"``; ``ctx``: render in this moderngl context instead (GL >= 4.0
+    to a value (``{"fire.steps": 64}``), validated as the scene file is; ``backend``:
+    ``"auto"`` (EGL, then OSMesa; ``NOISEFX_BACKEND`` decides), ``"egl"`` or ``"osmesa"``;
+    ``ctx``: render in this moderngl context instead (GL >= 4.0
     core; the renderer does not release it). Frame ``i`` is the scene at ``t = i / fps``,
     whatever was rendered before it. :meth:`close` (or leaving the ``with`` block) releases
     every GL object the scene made.
