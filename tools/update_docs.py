@@ -5,10 +5,11 @@ Usage: .venv/bin/python tools/update_docs.py           write every generated pag
 
 Generated pages, each opening with a one-line comment that says so: ``docs/api.md`` (from the
 public docstrings, :mod:`tools.api_docs`), ``docs/cli.md`` (from the argument parser),
-``docs/scene-reference.md`` (from the scene schema) and ``docs/benchmarks.md`` (from the saved ``noisefx bench ... --json`` results in ``docs/bench``).
-Generated blocks sit between ``<!-- generated NAME: tools/update_docs.py -->`` and
-``<!-- end generated NAME -->`` in the pages :func:`blocks` names: the effects table of the
-README, the noise function table, the paper's figures beside ours, and the tables filled from the saved sweep reports
+``docs/scene-reference.md`` (from the scene schema) and ``docs/benchmarks.md`` (from the saved
+``noisefx bench ... --json`` results in ``docs/bench``). Generated blocks sit between
+``<!-- generated NAME: tools/update_docs.py -->`` and ``<!-- end generated NAME -->`` in the
+pages :func:`blocks` names: the effects table of the README, the noise function table, the
+paper's figures beside ours, and the tables filled from the saved sweep reports
 (``docs/report/NAME.csv``) and the saved extreme cases (``docs/report/extremes.csv``).
 ``tests/test_docs.py`` fails when any of them is stale.
 
