@@ -1,5 +1,5 @@
-"""The scripts in examples/ run (each in its own process, from another folder) and succeed:
-what docs/noise.md shows works as shown."""
+"""The scripts in examples/ run as a user runs them (a subprocess, from another folder) and do
+what they say."""
 
 from __future__ import annotations
 
@@ -7,19 +7,32 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+import numpy as np
 
-EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.py"))
-PRINTS = {"noise_in_your_shader.py": "max |GPU - float64| = "}   # what each must report
+import noisefx
+from tests.scenes import ROOT, read_png
 
-
-def test_every_example_is_checked() -> None:
-    assert EXAMPLES and {p.name for p in EXAMPLES} == set(PRINTS)
+EXAMPLES = ROOT / "examples"
 
 
-@pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
-def test_example_runs(script: Path, tmp_path: Path) -> None:
-    done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
-    assert done.returncode == 0, done.stdout + done.stderr
-    assert PRINTS[script.name] in done.stdout, done.stdout
+def test_contact_sheet_tiles_the_frames_render_returns(tmp_path: Path) -> None:
+    run = subprocess.run([sys.executable, str(EXAMPLES / "contact_sheet.py"), "fire_campfire",
+                          "sheet.png"], capture_output=True, text=True, cwd=tmp_path,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "8 frames 160x90" in run.stdout and "wrote sheet.png (646x182)" in run.stdout
+    sheet = read_png(tmp_path / "sheet.png")
+    assert sheet.shape == (182, 646, 3)
+    # tile (row 1, column 2) is frame 6 * 8 = 48
+    np.testing.assert_array_equal(sheet[92:182, 324:484],
+                                  noisefx.render("fire_campfire", 48, size=(160, 90)))
+    assert not sheet[:, 160:162].any()                # the gap between tiles stays black
+
+
+def test_noise_in_your_shader_matches_the_twin(tmp_path: Path) -> None:
+    """The example of docs/noise.md: its own program with noisefx.noise.glsl, within 2e-5 of
+    the float64 twin (it exits 1 above)."""
+    run = subprocess.run([sys.executable, str(EXAMPLES / "noise_in_your_shader.py")],
+                         capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "simplex3 256x128 (seed 7)" in run.stdout and "max |GPU - float64| = " in run.stdout
