@@ -7,7 +7,7 @@
 * :func:`glsl` - self-contained GLSL of one function for your own shader (no ``#version``,
   ``#include`` or, with hash back-ends 2 and 3, uniform); :func:`permutation_texture` - the one
   texture hash back-end 1 reads; :func:`glsl_defines` - the defines that compile the library
-  itself without uniforms, for :func:`noisefx.gl.resolve.resolve` users.
+  itself without uniforms, for :func:`noisefx.resolve` users.
 
 Everything else in ``noisefx.noise.*`` (the registry, samplers, bindings, twins) is the
 project's own machinery; see docs/noise.md.

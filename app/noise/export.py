@@ -113,7 +113,7 @@ def glsl_defines(*, hash: int = DEFAULT_HASH, seed: int = 0, **params: Any) -> d
     """The defines that compile ``glsl/lib/noise`` without uniforms (``NOISE_STANDALONE``):
     hash back-end, seed, ``NOISE_MAX_OCTAVES`` and every parameter (defaults where not given;
     ``time`` a number or a GLSL expression string, see :func:`glsl`). For
-    :func:`noisefx.gl.resolve.resolve` users: ``resolve(source, glsl_defines(seed=7))``.
+    :func:`noisefx.resolve` users: ``noisefx.resolve(source, glsl_defines(seed=7))``.
     Bad input is a one-line ``ValueError``."""
     p, expr = _normalized(None, hash, seed, params)
     return {
