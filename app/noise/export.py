@@ -27,13 +27,14 @@ import re
 import textwrap
 from collections.abc import Mapping
 from functools import cache
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import moderngl
 import numpy as np
 
-from noisefx import __version__, paths
+from noisefx import paths
 from noisefx.gl.glsl_flatten import flatten
 from noisefx.gl.glsl_names import defined_names
 from noisefx.gl.shaders import LINE_STRIDE, preprocess
@@ -206,7 +207,7 @@ def _header(fn: NoiseFunction, p: NoiseParams, body: str, params: Mapping[str, A
     match = re.search(rf"^(\w+)\s+{fn.name}\s*\(([^)]*)\)", body, re.M)
     signature = f"{match.group(1)} {fn.name}({match.group(2)})" if match else fn.call
     doc = _apply(renames, fn.doc)
-    lines = [f"// {call} - noisefx {__version__}",
+    lines = [f"// {call} - noisefx {_version()}",
              *textwrap.wrap(f"{signature}: {doc}", 96, initial_indent="// ",
                             subsequent_indent="//   "),
              "// Self-contained: no #version, no #include; other names start with noise_ / NOISE_.",
@@ -218,6 +219,14 @@ def _header(fn: NoiseFunction, p: NoiseParams, body: str, params: Mapping[str, A
     else:
         lines += ["// No uniforms: seed and parameters are the constants below."]
     return lines
+
+
+def _version() -> str:
+    """The installed noisefx's version (the package itself sits above this layer)."""
+    try:
+        return metadata.version("noisefx")
+    except metadata.PackageNotFoundError:
+        return "(not installed)"
 
 
 def permutation_texture(ctx: moderngl.Context, seed: int = 0) -> moderngl.Texture:
