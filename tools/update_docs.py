@@ -31,6 +31,8 @@ from functools import partial
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:       # run as a script: tools.api_docs is imported as a package
+    sys.path.insert(0, str(ROOT))
 DOCS = ROOT / "docs"
 BENCH_DIR = DOCS / "bench"
 REPORT_DIR = DOCS / "report"
