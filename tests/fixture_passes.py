@@ -27,7 +27,14 @@ import numpy as np
 
 from noisefx.noise.registry import get
 from noisefx.noise.settings import NoiseSettings, noise_table
-from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+from noisefx.passes.api import (
+    BuildContext,
+    FrameInputs,
+    GLState,
+    Pass,
+    StepInputs,
+    set_uniforms,
+)
 from noisefx.passes.lights import PointLight
 from noisefx.passes.spec import PassSpec, Phase
 from noisefx.schema.fields import setting
@@ -49,7 +56,7 @@ class BoxSettings:
     color: Vec3 = setting((0.8, 0.3, 0.2), RGB, "sRGB colour")
 
 
-class BoxPass:
+class BoxPass(Pass):
     name = "test_box"
 
     def __init__(self, build: BuildContext, settings: BoxSettings) -> None:
@@ -84,7 +91,7 @@ class QuadSettings:
                                    "the pattern's noise")
 
 
-class QuadPass:
+class QuadPass(Pass):
     name = "test_quad"
 
     def __init__(self, build: BuildContext, settings: QuadSettings) -> None:
@@ -168,7 +175,7 @@ class CounterSimulation:
         return np.frombuffer(self.snapshot(), dtype=np.float32).copy()
 
 
-class CounterPass:
+class CounterPass(Pass):
     name = "test_counter"
     state = GLState()   # opaque phase, but drawn over everything without depth
 
@@ -195,7 +202,7 @@ class LeakSettings:
     """Changes GL state behind the host's back and draws nothing (test pass)."""
 
 
-class LeakPass:
+class LeakPass(Pass):
     """Leaves blending, culling, wireframe, a depth function and a bound texture changed, as a
     careless pass would; the host must restore GL's defaults before the next pass."""
 
@@ -230,7 +237,7 @@ class LampSettings:
                             "source radius, metres (falloff 1 / (d^2 + r^2))")
 
 
-class LampPass:
+class LampPass(Pass):
     name = "test_lamp"
 
     def __init__(self, build: BuildContext, settings: LampSettings) -> None:

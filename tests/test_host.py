@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from noisefx.passes.api import GLState
+from noisefx.scene import host as scene_host
 from noisefx.passes.spec import PHASE_STATE, Phase, check_state
 from noisefx.scene.config import scene_decls
 from noisefx.scene.loader import load_scene, parse_document, parse_scene
@@ -208,3 +209,28 @@ def test_targets_survive_a_resize(ctx, spec) -> None:
         assert len(names) == len(set(names))          # the old targets were released
     fresh = render(ctx, apply_sets(cfg, ["render.size=[100, 60]"]))
     assert same(resized, fresh)
+
+
+def test_a_factory_that_makes_no_pass_is_named(ctx) -> None:
+    """The host calls every member of :class:`Pass` without probing, so a factory must make a
+    subclass of it; anything else stops the build with a TypeError naming the pass."""
+
+    class NotAPass:
+        name = "test_box"
+
+        def render(self, frame) -> None: ...
+
+    box = next(s for s in fixture_passes.SPECS if s.name == "test_box")
+    specs = tuple(dataclasses.replace(s, factory=lambda build, settings: NotAPass())
+                  if s is box else s for s in fixture_passes.SPECS)
+    cfg = load_scene(box.scene_name, specs=BUILTIN + specs)
+    with pytest.raises(TypeError, match="pass 'test_box': its factory made a NotAPass, not a "
+                       "noisefx.passes.api.Pass"):
+        with hosted(ctx, cfg):
+            pass
+
+
+def test_the_host_does_not_probe_its_passes() -> None:
+    """Every member the host uses is the base class's (issue 24: no getattr probing)."""
+    source = Path(scene_host.__file__).read_text()
+    assert "getattr(" not in source and "hasattr(" not in source

@@ -40,7 +40,7 @@ from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.splat import fixed_scale
 from noisefx.effects.particles.sprite_twin import sprite_colors, sprite_image
 from noisefx.effects.particles.vortex import VortexSettings
-from noisefx.passes.api import BuildContext, FrameInputs
+from noisefx.passes.api import BuildContext, FrameInputs, Pass
 from noisefx.passes.spec import PassSpec, Phase
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
@@ -80,7 +80,7 @@ class ProbeSettings:
     """No keys: the pool and its settings come from the test (``probe_spec``)."""
 
 
-class ProbePass:
+class ProbePass(Pass):
     """A ParticlesPass whose current state is ``state`` and whose simulation the host never
     sees (so never steps)."""
 

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 from noisefx.effects.particles.voxels import VoxelRenderer, mass_unit, split_shares
-from noisefx.passes.api import BuildContext, FrameInputs, GLState
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass
 from noisefx.passes.spec import PassSpec, Phase
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
@@ -68,7 +68,7 @@ class FakeSimulation:
         self.layout = SimpleNamespace(first=first)
 
 
-class ProbePass:
+class ProbePass(Pass):
     name = "voxel_probe"
     state = GLState(depth_test=False, cull="front", blend="premultiplied")   # ParticlesPass's
 

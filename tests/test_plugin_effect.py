@@ -49,7 +49,7 @@ FILES = {
 
         import moderngl
 
-        from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
+        from noisefx.passes.api import BuildContext, FrameInputs, Pass, set_uniforms
         from noisefx.passes.spec import PassSpec, Phase
         from noisefx.schema.fields import setting
         from noisefx.schema.kinds import Float, Vec
@@ -67,7 +67,7 @@ FILES = {
             gain: float = setting(1.0, Float(0.0, 4.0), "multiplier on color")
 
 
-        class TintPass:
+        class TintPass(Pass):
             name = "nfx_tint"
 
             def __init__(self, build: BuildContext, settings: TintSettings) -> None:

@@ -5,15 +5,17 @@ allocates only through ``build.res`` and never reaches into another pass. What o
 offers the others arrives as :class:`Services` in the build context (the solids, how many point
 lights are emitted) and in the frame inputs (this frame's point lights). Each frame it gets
 :class:`FrameInputs`: the fixed clock, the camera (float64 position, absolute and
-camera-relative matrices), the light, the shared targets and the depth convention. A pass may
-declare ``state`` (:class:`GLState`; default: its phase's), ``simulation`` (a
-:class:`Simulation` the host steps), ``counters()`` (numbers for the frame statistics) and
-``lights(frame)`` (the point lights it emits this frame: :mod:`noisefx.passes.lights`).
+camera-relative matrices), the light, the shared targets and the depth convention.
+
+Every pass subclasses :class:`Pass` and overrides ``render``; the base class gives every other
+member the host uses a default (its GL ``state``: the phase's; no ``simulation``; ``update``
+declines, so a change rebuilds the pass; no ``counters``; no ``lights``), so the host calls
+them all without probing.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
@@ -195,9 +197,29 @@ class Simulation(Protocol):
     def restore(self, snapshot: Any) -> None: ...
 
 
-class Pass(Protocol):
-    """A renderable effect; see the module docstring for the optional members."""
+class Pass:
+    """A renderable effect: subclass it, set ``name`` and override :meth:`render` and whatever
+    else the pass has. The host reads every member below; the defaults say "nothing"."""
 
-    name: str
+    name: str = ""
+    #: the GL state the host sets before :meth:`render` (None: the phase's default)
+    state: GLState | None = None
+    #: state kept between frames that the host steps on the fixed clock (None: none)
+    simulation: Simulation | None = None
 
-    def render(self, frame: FrameInputs) -> None: ...
+    def render(self, frame: FrameInputs) -> None:
+        """Draw this frame into the bound target (the host set :attr:`state` first)."""
+        raise NotImplementedError(f"{type(self).__name__}.render")
+
+    def update(self, settings: Any) -> bool:
+        """Take changed ``settings`` in place (only keys marked ``live="uniform"`` differ):
+        True when done, False (the default) to be built again instead."""
+        return False
+
+    def counters(self) -> Mapping[str, float]:
+        """Numbers for the frame statistics (``capture --stats``), by name."""
+        return {}
+
+    def lights(self, frame: FrameInputs) -> Sequence[PointLight]:
+        """The point lights this pass emits this frame (:mod:`noisefx.passes.lights`)."""
+        return ()

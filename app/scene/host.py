@@ -87,9 +87,7 @@ class SceneHost:
     def _build_pass(self, spec: PassSpec, settings: Any) -> tuple[PassSpec, Pass, GLState]:
         with self.res.owned_by(spec.name):
             made = spec.factory(self._build_context(spec), settings)
-        state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
-        check_state(spec.phase, state, spec.name)
-        return spec, made, state
+        return spec, made, _checked_state(spec, made)
 
     def _simulations(self) -> list[tuple[OwnedSimulation, int]]:
         """Each pass's simulation (reset with the pass's own seed; what its steps make is the
@@ -97,12 +95,12 @@ class SceneHost:
         seed = self.config.render.seed
         return [(OwnedSimulation(sim, self.res, spec.name), pass_seed(seed, spec.name))
                 for spec, p, _ in self.passes
-                if (sim := getattr(p, "simulation", None)) is not None]
+                if (sim := p.simulation) is not None]
 
     # -- live changes (the demo's panel, hot reload: noisefx.scene.live) -----------------------
 
     def has_simulation(self, name: str) -> bool:
-        return any(spec.name == name and getattr(p, "simulation", None) is not None
+        return any(spec.name == name and p.simulation is not None
                    for spec, p, _ in self.passes)
 
     def update_pass(self, name: str, settings: Any) -> bool:
@@ -110,8 +108,7 @@ class SceneHost:
         keys marked ``live="uniform"`` differ). False when the pass cannot take them in place
         (no ``update``, or it says so): build it again instead."""
         p = self.passes[self.pass_names().index(name)][1]
-        update = getattr(p, "update", None)
-        if update is None or not update(settings):
+        if not p.update(settings):
             return False
         self.config = self.config.with_pass(name, settings)
         return True
@@ -129,8 +126,7 @@ class SceneHost:
         try:
             with self.res.owned_by(trial):
                 made = spec.factory(self._build_context(spec), settings)
-            state = getattr(made, "state", None) or PHASE_STATE[spec.phase]
-            check_state(spec.phase, state, spec.name)
+            state = _checked_state(spec, made)
         except BaseException:
             self.res.release_owned(trial, keep=self._kept)
             self.res.retag(trial, name)
@@ -141,7 +137,7 @@ class SceneHost:
         self.res.retag(trial, name)
         self.passes[i] = (spec, made, state)
         self.config = self.config.with_pass(name, settings)
-        simulated = any(getattr(p, "simulation", None) is not None for p in (old, made))
+        simulated = any(p.simulation is not None for p in (old, made))
         if simulated:
             self.reset_simulations()
         return simulated
@@ -243,8 +239,7 @@ class SceneHost:
         """``inputs`` with this frame's point lights from every pass that emits them."""
         if not self.point_lights:
             return inputs
-        lights = [light for _, p, _ in self.passes if hasattr(p, "lights")
-                  for light in p.lights(inputs)]
+        lights = [light for _, p, _ in self.passes for light in p.lights(inputs)]
         return dataclasses.replace(inputs, point_lights=tuple(lights[: self.point_lights]))
 
     def _draw(self, inputs: FrameInputs) -> list[PassStats]:
@@ -277,9 +272,7 @@ class SceneHost:
             p.render(inputs)
         self.ctx.finish()
         ms = (time.perf_counter() - start) * 1000.0
-        counters = getattr(p, "counters", None)
-        return PassStats(name, ms, int(query.primitives),
-                         dict(counters()) if counters is not None else {})
+        return PassStats(name, ms, int(query.primitives), dict(p.counters()))
 
     def _output_step(self) -> None:
         unit = self.slots.texture_unit("output/hdr")
@@ -322,6 +315,17 @@ class SceneHost:
         recorded in :attr:`res`)."""
         self._queries.clear()
         self.res.release()
+
+
+def _checked_state(spec: PassSpec, made: Any) -> GLState:
+    """The GL state pass ``made`` of ``spec`` draws with (its own, else its phase's), checked
+    against the phase; a factory that made no :class:`Pass` is a TypeError naming it."""
+    if not isinstance(made, Pass):
+        raise TypeError(f"pass {spec.name!r}: its factory made a {type(made).__name__}, not a "
+                        "noisefx.passes.api.Pass (subclass it)")
+    state = made.state or PHASE_STATE[spec.phase]
+    check_state(spec.phase, state, spec.name)
+    return state
 
 
 def _inverse(m: np.ndarray) -> np.ndarray:

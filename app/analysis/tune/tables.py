@@ -112,7 +112,7 @@ def measure(ctx: Any, config: SceneConfig, frame: int, repeats: int) -> Measured
         first = max(0, frame - repeats)
         host.frame(first)                          # warm-up: compiles, replays the steps
         simulating = [spec.name for spec, p, _ in host.passes
-                      if getattr(p, "simulation", None) is not None]
+                      if p.simulation is not None]
         per: dict[str, list[float]] = {}
         frames: list[float] = []
         for i in range(first + 1, first + 1 + repeats):

@@ -33,7 +33,7 @@ from noisefx.noise.params import twin_kwargs
 from noisefx.noise.ref_flow import wrap_time, wrap_times
 from noisefx.noise.ref_fractal import exact_octave_point
 from noisefx.noise.registry import NoiseFunction, get
-from noisefx.passes.api import BuildContext, FrameInputs, GLState, set_uniforms
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, set_uniforms
 from noisefx.passes.ground import placed
 from noisefx.passes.lights import PointLight
 from noisefx.passes.transform import cube_corners, rotation_matrix
@@ -48,7 +48,7 @@ def turbulence_define(name: str) -> str:
     return f"FIRE_{name.upper()}"
 
 
-class FirePass:
+class FirePass(Pass):
     name = "fire"
 
     def __init__(self, build: BuildContext, settings: FireSettings) -> None:

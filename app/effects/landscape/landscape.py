@@ -35,7 +35,7 @@ from noisefx.effects.landscape.settings import LandscapeSettings
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise.origin import octave_frequencies, origin_split
 from noisefx.noise.registry import get
-from noisefx.passes.api import BuildContext, FrameInputs, linear_rgb, set_uniforms
+from noisefx.passes.api import BuildContext, FrameInputs, Pass, linear_rgb, set_uniforms
 from noisefx.passes.lights import point_light_uniforms
 
 GL_MAX_TESS_GEN_LEVEL = 0x8E7E
@@ -53,7 +53,7 @@ def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
     return max(1, min(patches, 65536 // int(max_level + 1.0) ** 2))
 
 
-class LandscapePass:
+class LandscapePass(Pass):
     name = "landscape"
 
     def __init__(self, build: BuildContext, settings: LandscapeSettings) -> None:

@@ -22,13 +22,13 @@ import moderngl
 import numpy as np
 
 from noisefx.effects.occluders.settings import OccludersSettings
-from noisefx.passes.api import BuildContext, FrameInputs, GLState, linear_rgb, set_uniforms
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, linear_rgb, set_uniforms
 from noisefx.passes.ground import placed
 from noisefx.passes.lights import point_light_uniforms
 from noisefx.passes.solids import MAX_OCCLUDERS, occluder_uniforms, solid_arrays
 
 
-class OccludersPass:
+class OccludersPass(Pass):
     name = "occluders"
     # depth clamp: a bounding box's back faces beyond the far plane would be clipped away with
     # the pixels of a surface in front of it; the fragment shader clips the hit itself

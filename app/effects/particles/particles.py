@@ -38,7 +38,7 @@ from noisefx.effects.particles.limits import (
 from noisefx.effects.particles.params import StepParams, cfl_length, step_dt, step_time
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.gl.context import ContextError
-from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, StepInputs, set_uniforms
 from noisefx.passes.ground import Ground, GroundMap, placed
 
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
@@ -216,7 +216,7 @@ def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSet
         settings, emitters=emitters)
 
 
-class ParticlesPass:
+class ParticlesPass(Pass):
     """Draws the simulation's pool by the chosen path, only that one built: GL point sprites
     (``render = "sprites"``, ``sprites = "points"``), the compute sprite splat
     (``sprites = "splat"``, :mod:`noisefx.effects.particles.splat`) or the voxels

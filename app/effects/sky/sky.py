@@ -21,7 +21,7 @@ import numpy as np
 from PIL import Image
 
 from noisefx.gl.resources import Resources
-from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
+from noisefx.passes.api import BuildContext, FrameInputs, Pass, set_uniforms
 from noisefx.passes.spec import PassSpec, Phase
 from noisefx.schema.fields import setting
 from noisefx.schema.kinds import Asset, Float, Vec
@@ -51,7 +51,7 @@ class SkySettings:
         "PNG whose column 0 (top to bottom) replaces the zenith-to-horizon blend")
 
 
-class SkyPass:
+class SkyPass(Pass):
     name = "sky"
 
     def __init__(self, build: BuildContext, settings: SkySettings) -> None:
