@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from noisefx.passes.api import GLState
-from noisefx.scene import host as scene_host
 from noisefx.passes.spec import PHASE_STATE, Phase, check_state
+from noisefx.scene import host as scene_host
 from noisefx.scene.config import scene_decls
 from noisefx.scene.loader import load_scene, parse_document, parse_scene
 from noisefx.scene.overrides import apply_sets
@@ -224,10 +224,10 @@ def test_a_factory_that_makes_no_pass_is_named(ctx) -> None:
     specs = tuple(dataclasses.replace(s, factory=lambda build, settings: NotAPass())
                   if s is box else s for s in fixture_passes.SPECS)
     cfg = load_scene(box.scene_name, specs=BUILTIN + specs)
-    with pytest.raises(TypeError, match="pass 'test_box': its factory made a NotAPass, not a "
-                       "noisefx.passes.api.Pass"):
-        with hosted(ctx, cfg):
-            pass
+    with pytest.raises(TypeError) as info, hosted(ctx, cfg):
+        pass
+    assert str(info.value).startswith("pass 'test_box': its factory made a NotAPass, not a "
+                                      "noisefx.passes.api.Pass")
 
 
 def test_the_host_does_not_probe_its_passes() -> None:
