@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -124,16 +125,34 @@ def plot_png(result: SweepResult) -> bytes | None:
     def y(r: Row) -> float:
         return r.error if r.error > 0 else floor
 
-    group = result.sweep.group_by
+    _plot_cases(ax, result, scored, y)
+    if any(rows[i].error <= 0 for i in scored):
+        ax.axhline(floor, color="0.7", lw=0.8, ls=":", label=f"error 0 drawn at {floor:.1e}")
+    _plot_front(ax, result, y)
+    _plot_marked(ax, result, scored, y)
+    timed = _plot_timed(ax, rows)
+    _label_axes(ax, result)
+    if scored or timed:
+        ax.legend(fontsize=7, loc="best")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", bbox_inches="tight")   # keeps labels past the axes
+    return buf.getvalue()
+
+
+def _plot_cases(ax: Any, result: SweepResult, scored: list[int],
+                y: Callable[[Row], float]) -> None:
+    """Every scored row, one colour per value of the sweep's ``group_by`` setting."""
+    rows, group = result.rows, result.sweep.group_by
     groups = list(dict.fromkeys(str(rows[i].settings.get(group, "")) for i in scored))
     for g in groups:
         members = [rows[i] for i in scored if str(rows[i].settings.get(group, "")) == g]
         ax.scatter([r.seconds for r in members], [y(r) for r in members], s=18, alpha=0.75,
                    label=f"{group} = {g}" if group else "cases")
-    if any(rows[i].error <= 0 for i in scored):
-        ax.axhline(floor, color="0.7", lw=0.8, ls=":", label=f"error 0 drawn at {floor:.1e}")
-    front = [rows[i] for i in result.front]
-    front.sort(key=lambda r: r.seconds)
+
+
+def _plot_front(ax: Any, result: SweepResult, y: Callable[[Row], float]) -> None:
+    """The Pareto front: a step line per ``front_by`` value, circled and labelled points."""
+    front = sorted((result.rows[i] for i in result.front), key=lambda r: r.seconds)
     by = result.sweep.front_by
     for g in dict.fromkeys(str(r.settings.get(by, "")) for r in front):   # one line per front
         line = [r for r in front if str(r.settings.get(by, "")) == g]
@@ -146,11 +165,21 @@ def plot_png(result: SweepResult) -> bytes | None:
         for k, r in enumerate(front):   # alternate above/below: neighbours often sit close
             ax.annotate(r.label, (r.seconds, y(r)), xytext=(6, 5 if k % 2 == 0 else -11),
                         textcoords="offset points", fontsize=7)
+
+
+def _plot_marked(ax: Any, result: SweepResult, scored: list[int],
+                 y: Callable[[Row], float]) -> None:
+    """The sweep's highlighted rows (e.g. the scene's own settings) off the front, starred."""
+    rows = result.rows
     marked = result.sweep.highlight or (lambda _: False)
     for r in (rows[i] for i in scored if i not in result.front and marked(rows[i])):
         ax.scatter([r.seconds], [y(r)], s=90, marker="*", color="tab:purple", zorder=3)
         ax.annotate(r.label, (r.seconds, y(r)), xytext=(6, -12), textcoords="offset points",
                     fontsize=7, fontweight="bold", color="tab:purple")
+
+
+def _plot_timed(ax: Any, rows: Sequence[Row]) -> list[Row]:
+    """Rows timed without a reference error, as labelled vertical lines; those rows."""
     timed = [r for r in rows if not math.isfinite(r.error)
              and math.isfinite(r.seconds) and r.seconds > 0]
     for r in timed:
@@ -159,17 +188,16 @@ def plot_png(result: SweepResult) -> bytes | None:
                     rotation=90, va="top", ha="right", fontsize=7, color="tab:red")
     if timed:
         ax.plot([], [], color="tab:red", ls="--", label="no reference (time only)")
+    return timed
+
+
+def _label_axes(ax: Any, result: SweepResult) -> None:
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(f"time: {result.sweep.time_label}")
     ax.set_ylabel(f"error: {result.sweep.error_label}")
     ax.set_title(f"{result.sweep.name} - {result.renderer or '?'} - {result.date}", fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    if scored or timed:
-        ax.legend(fontsize=7, loc="best")
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", bbox_inches="tight")   # keeps labels past the axes
-    return buf.getvalue()
 
 
 def write_report(result: SweepResult, out: Path) -> tuple[list[Path], list[str]]:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -58,60 +58,94 @@ class DemoOptions:
 
 
 @dataclass
-class _Input:
-    drag: tuple[float, float] | None = None
-    keys: dict[int, str] = field(default_factory=dict)
+class _Clock:
+    """The loop's wall-clock bookkeeping: frames drawn, the title's fps window."""
+
+    start: float
+    last_frame: float
+    last_title: float
+    drawn: int = 0
+    fps_frames: int = 0
+    fps: float = 0.0
 
 
-def run_demo(config: SceneConfig, options: DemoOptions,
-             say: Callable[[str], None] = lambda _: None) -> int:
-    """Open the window and run until closed (or the script ends); returns the frames drawn."""
-    window = Window(config.render.size, "noisefx", visible=options.visible)
-    glfw = window.glfw
-    governor = None
-    if options.make_governor is not None:
-        governor = options.make_governor(window.ctx, window.ctx.info.get("GL_RENDERER", ""))
-        config = apply_sets(config, list(governor.initial_sets()))
-    host = SceneHost(window.ctx, config, size=window.framebuffer_size())
-    overlay: PanelOverlay | None = None
-    if options.panel:
-        overlay = open_overlay(window.ctx, glfw, bundled_scenes(), load_scene, say)
-    timeline = Timeline(config.render.fps, frame=options.fixed_frame or 0,
-                        frozen=options.fixed_frame is not None,
-                        scripted=options.script is not None)
-    reloader = None
-    if options.reload is not None and config.source is not None:
-        reloader = Reloader(config.source, options.reload)
-        reloader.start(host)
-    demo = Demo(host, config, say, timeline, reloader, save_path=options.save_path,
-                screenshot_dir=options.screenshot_dir, governor=governor)
-    player = ScriptPlayer(options.script) if options.script is not None else None
-    if overlay is not None:
-        overlay.panel.controls = lambda imgui: draw_time_controls(imgui, demo)
-    state = _Input(keys={glfw.KEY_ESCAPE: "Escape", glfw.KEY_F12: "F12", glfw.KEY_TAB: "Tab",
-                         glfw.KEY_SPACE: "Space", glfw.KEY_LEFT: "Left",
-                         glfw.KEY_RIGHT: "Right"})
+class Viewer:
+    """The demo window as one object (after moderngl-window's ``WindowConfig``): the scene
+    host, the panel, the timeline and the script; one method per input event (``on_key``,
+    ``on_char``, ``on_button``, ``on_cursor``, ``on_scroll``, ``on_focus``; ``press`` for a
+    named key from glfw or a script) and one per frame (:meth:`frame`). :meth:`run` loops until
+    the window closes or the script ends and returns the frames drawn."""
 
-    def press(name: str) -> None:
+    def __init__(self, config: SceneConfig, options: DemoOptions,
+                 say: Callable[[str], None] = lambda _: None) -> None:
+        self.options, self.say = options, say
+        self.window = window = Window(config.render.size, "noisefx", visible=options.visible)
+        self.glfw = glfw = window.glfw
+        governor = None
+        if options.make_governor is not None:
+            governor = options.make_governor(window.ctx, window.ctx.info.get("GL_RENDERER", ""))
+            config = apply_sets(config, list(governor.initial_sets()))
+        self.fps_clock = config.render.fps
+        host = SceneHost(window.ctx, config, size=window.framebuffer_size())
+        self.overlay: PanelOverlay | None = None
+        if options.panel:
+            self.overlay = open_overlay(window.ctx, glfw, bundled_scenes(), load_scene, say)
+        self.timeline = Timeline(config.render.fps, frame=options.fixed_frame or 0,
+                                 frozen=options.fixed_frame is not None,
+                                 scripted=options.script is not None)
+        reloader = None
+        if options.reload is not None and config.source is not None:
+            reloader = Reloader(config.source, options.reload)
+            reloader.start(host)
+        self.demo = Demo(host, config, say, self.timeline, reloader,
+                         save_path=options.save_path, screenshot_dir=options.screenshot_dir,
+                         governor=governor)
+        self.player = ScriptPlayer(options.script) if options.script is not None else None
+        if self.overlay is not None:
+            self.overlay.panel.controls = lambda imgui: draw_time_controls(imgui, self.demo)
+        self.keys = {glfw.KEY_ESCAPE: "Escape", glfw.KEY_F12: "F12", glfw.KEY_TAB: "Tab",
+                     glfw.KEY_SPACE: "Space", glfw.KEY_LEFT: "Left", glfw.KEY_RIGHT: "Right"}
+        self.drag: tuple[float, float] | None = None
+        self.replay = _ReplayTitle(window, say, lambda: self.demo.config.source.stem)
+        self.index = self.timeline.frame
+        self.shown_error = ""
+        self._connect()
+
+    def _connect(self) -> None:
+        glfw, handle = self.glfw, self.window.handle
+        glfw.set_key_callback(handle, self.on_key)
+        glfw.set_char_callback(handle, self.on_char)
+        glfw.set_mouse_button_callback(handle, self.on_button)
+        glfw.set_cursor_pos_callback(handle, self.on_cursor)
+        glfw.set_scroll_callback(handle, self.on_scroll)
+        if self.overlay is not None:
+            glfw.set_window_focus_callback(handle, self.on_focus)
+
+    # -- input ------------------------------------------------------------------------------
+
+    def press(self, name: str) -> None:
         """A key, from glfw or a script: what it does in the window."""
+        glfw, timeline = self.glfw, self.timeline
         if name == "Escape":
-            glfw.set_window_should_close(window.handle, True)
+            glfw.set_window_should_close(self.window.handle, True)
         elif name == "F12":
-            demo.screenshot()
-        elif name == "Tab" and overlay is not None:
-            overlay.toggle(glfw.get_cursor_pos(window.handle))
+            self.demo.screenshot()
+        elif name == "Tab" and self.overlay is not None:
+            self.overlay.toggle(glfw.get_cursor_pos(self.window.handle))
         elif name == "Space":
             timeline.toggle()
         elif name in ("Left", "Right"):
             timeline.playing = False
             timeline.step(1 if name == "Right" else -1)
         elif name == "Ctrl+S":
-            demo.save()
+            self.demo.save()
 
-    def on_key(_w: object, key: int, _sc: int, action: int, mods: int) -> None:
+    def on_key(self, _w: object, key: int, _sc: int, action: int, mods: int) -> None:
+        """glfw's key callback: the panel first (Tab, typing), then the hotkeys."""
+        glfw, overlay = self.glfw, self.overlay
         if overlay is not None:
             if key == glfw.KEY_TAB and action == glfw.PRESS and not overlay.wants_text:
-                press("Tab")
+                self.press("Tab")
                 return
             if overlay.visible:
                 overlay.input.key(key, action, mods)
@@ -120,115 +154,152 @@ def run_demo(config: SceneConfig, options: DemoOptions,
         if action != glfw.PRESS:
             return
         if key == glfw.KEY_S and mods & glfw.MOD_CONTROL:
-            press("Ctrl+S")
-        elif key in state.keys:
-            press(state.keys[key])
+            self.press("Ctrl+S")
+        elif key in self.keys:
+            self.press(self.keys[key])
 
-    def on_char(_w: object, codepoint: int) -> None:
-        if overlay is not None and overlay.visible:
-            overlay.input.char(codepoint)
+    def on_char(self, _w: object, codepoint: int) -> None:
+        """glfw's character callback: text typed into the panel."""
+        if self.overlay is not None and self.overlay.visible:
+            self.overlay.input.char(codepoint)
 
-    def on_button(_w: object, button: int, action: int, mods: int) -> None:
+    def on_button(self, _w: object, button: int, action: int, mods: int) -> None:
+        """glfw's mouse button callback: the panel, then a drag that orbits the camera."""
+        glfw, overlay = self.glfw, self.overlay
         if overlay is not None and overlay.visible:
             overlay.input.button(button, action, mods)
         if button == glfw.MOUSE_BUTTON_LEFT:
             on_panel = overlay is not None and overlay.wants_mouse
             pressed = action == glfw.PRESS and not on_panel
-            state.drag = glfw.get_cursor_pos(window.handle) if pressed else None
+            self.drag = glfw.get_cursor_pos(self.window.handle) if pressed else None
 
-    def on_cursor(_w: object, x: float, y: float) -> None:
-        if overlay is not None and overlay.visible:
-            overlay.input.cursor(x, y)
-        if state.drag is not None:
-            px, py = state.drag
-            demo.drag(x - px, y - py)
-            state.drag = (x, y)
+    def on_cursor(self, _w: object, x: float, y: float) -> None:
+        """glfw's cursor callback: the panel, and the drag in progress."""
+        if self.overlay is not None and self.overlay.visible:
+            self.overlay.input.cursor(x, y)
+        if self.drag is not None:
+            px, py = self.drag
+            self.demo.drag(x - px, y - py)
+            self.drag = (x, y)
 
-    def on_scroll(_w: object, dx: float, dy: float) -> None:
+    def on_scroll(self, _w: object, dx: float, dy: float) -> None:
+        """glfw's scroll callback: the panel, else the camera's zoom."""
+        overlay = self.overlay
         if overlay is not None and overlay.visible:
             overlay.input.scroll(dx, dy)
             if overlay.wants_mouse:
                 return
-        demo.scroll(dy)
+        self.demo.scroll(dy)
 
-    glfw.set_key_callback(window.handle, on_key)
-    glfw.set_char_callback(window.handle, on_char)
-    glfw.set_mouse_button_callback(window.handle, on_button)
-    glfw.set_cursor_pos_callback(window.handle, on_cursor)
-    glfw.set_scroll_callback(window.handle, on_scroll)
-    if overlay is not None:
-        glfw.set_window_focus_callback(window.handle,
-                                       lambda _w, focused: overlay.input.focus(bool(focused)))
+    def on_focus(self, _w: object, focused: int) -> None:
+        """glfw's focus callback: the panel forgets held keys when the window loses focus."""
+        if self.overlay is not None:
+            self.overlay.input.focus(bool(focused))
 
-    replay = _ReplayTitle(window, say, lambda: demo.config.source.stem)
-    start = time.perf_counter()
-    drawn, last_title, last_frame_time, fps_frames, fps = 0, start, start, 0, 0.0
-    index = timeline.frame
-    shown_error = ""
-    try:
-        while not window.should_close() and not demo.quit:
-            glfw.poll_events()
-            now = time.perf_counter()
-            wall_dt, last_frame_time = now - last_frame_time, now
-            size = window.framebuffer_size()
-            if min(size) <= 0:  # minimized: nothing to draw, don't spin
-                time.sleep(0.05)
-                continue
-            demo.host.resize(size)
-            due = player.due(drawn) if player is not None else []
-            for event in (e for e in due if e.action not in AFTER_DRAW):
-                demo.run_event(event, press)
-            dt = 1.0 / config.render.fps if player is not None else min(wall_dt, 0.1)
-            if not (overlay is not None and overlay.wants_keyboard):
-                demo.fly(_fly_input(glfw, window.handle), dt)
-            demo.fly(demo.scripted_fly(), dt)
-            if drawn > 0:
-                demo.advance(wall_dt)
-            if drawn > 2:                   # the first frames compile and replay
-                demo.govern(wall_dt * 1000.0, now)
-            index = timeline.frame
-            demo.poll_reload()
-            demo.host.collect_stats = now - last_title >= 0.5   # one measured frame per title
-            demo.render(index, replay)
-            window.present(demo.host.targets.output_fbo)
-            drawn += 1
-            fps_frames += 1
-            last = options.frames is not None and drawn >= options.frames
-            if last and options.screenshot:
-                write_png_atomic(options.screenshot, window.read_screen_rgb())
-            change = None
-            if overlay is not None:
-                if demo.error != shown_error:          # a reload's or a build's problem
-                    overlay.panel.error = shown_error = demo.error
-                info = FrameInfo(index, fps, wall_dt * 1000.0, demo.host.stats,
-                                 demo.config.source.stem)
-                change = overlay.draw(demo.config, info, window.window_size(), size, wall_dt)
-            if last and options.panel_screenshot:
-                write_png_atomic(options.panel_screenshot, window.read_screen_rgb())
-            window.swap()
-            for event in (e for e in due if e.action in AFTER_DRAW):
-                demo.run_event(event, press)
-            if now - last_title >= 0.5:
-                fps = fps_frames / (now - last_title)
-                window.set_title(_title(demo.config.source.stem, fps, index, demo.host.stats))
-                last_title, fps_frames = now, 0
-            if overlay is not None:
-                commands, overlay.panel.commands = overlay.panel.commands, []
-                for command in commands:
-                    command()
-            if change is not None:
-                demo.apply(change.config)
-            if last or (player is not None and player.finished):
-                break
-    finally:
+    # -- frames -----------------------------------------------------------------------------
+
+    def run(self) -> int:
+        """Draw frames until the window closes or the script ends; the frames drawn."""
+        now = time.perf_counter()
+        clock = _Clock(start=now, last_frame=now, last_title=now)
+        try:
+            while not self.window.should_close() and not self.demo.quit:
+                self.glfw.poll_events()
+                if not self.frame(clock):
+                    break
+        finally:
+            self.close()
+        elapsed = time.perf_counter() - clock.start
+        drawn = clock.drawn
+        rate = f" in {elapsed:.1f} s ({drawn / elapsed:.1f} fps)" if drawn and elapsed > 0 else ""
+        self.say(f"demo: {drawn} frame(s) drawn{rate}; last frame shown: {self.index}")
+        return drawn
+
+    def frame(self, clock: _Clock) -> bool:
+        """One turn of the loop: events due, camera, time, render, panel, swap. False when
+        this was the last frame (``--frames`` reached or the script finished)."""
+        demo, window = self.demo, self.window
+        now = time.perf_counter()
+        wall_dt, clock.last_frame = now - clock.last_frame, now
+        size = window.framebuffer_size()
+        if min(size) <= 0:  # minimized: nothing to draw, don't spin
+            time.sleep(0.05)
+            return True
+        demo.host.resize(size)
+        due = self.player.due(clock.drawn) if self.player is not None else []
+        for event in (e for e in due if e.action not in AFTER_DRAW):
+            demo.run_event(event, self.press)
+        self._advance(clock, wall_dt, now)
+        demo.host.collect_stats = now - clock.last_title >= 0.5   # one measured frame a title
+        demo.render(self.index, self.replay)
+        window.present(demo.host.targets.output_fbo)
+        clock.drawn += 1
+        clock.fps_frames += 1
+        last = self.options.frames is not None and clock.drawn >= self.options.frames
+        change = self._draw_panel(clock, wall_dt, size, last)
+        for event in (e for e in due if e.action in AFTER_DRAW):
+            demo.run_event(event, self.press)
+        self._title(clock, now)
+        if self.overlay is not None:
+            commands, self.overlay.panel.commands = self.overlay.panel.commands, []
+            for command in commands:
+                command()
+        if change is not None:
+            demo.apply(change.config)
+        return not (last or (self.player is not None and self.player.finished))
+
+    def _advance(self, clock: _Clock, wall_dt: float, now: float) -> None:
+        """Fly the camera, advance the timeline, govern the budget, poll reloads."""
+        demo = self.demo
+        dt = 1.0 / self.fps_clock if self.player is not None else min(wall_dt, 0.1)
+        if not (self.overlay is not None and self.overlay.wants_keyboard):
+            demo.fly(_fly_input(self.glfw, self.window.handle), dt)
+        demo.fly(demo.scripted_fly(), dt)
+        if clock.drawn > 0:
+            demo.advance(wall_dt)
+        if clock.drawn > 2:                   # the first frames compile and replay
+            demo.govern(wall_dt * 1000.0, now)
+        self.index = self.timeline.frame
+        demo.poll_reload()
+
+    def _draw_panel(self, clock: _Clock, wall_dt: float, size: tuple[int, int],
+                    last: bool) -> Any:
+        """Screenshots of the last frame around the panel, the panel itself, the swap; the
+        panel's change, if any."""
+        window, options, overlay, demo = self.window, self.options, self.overlay, self.demo
+        if last and options.screenshot:
+            write_png_atomic(options.screenshot, window.read_screen_rgb())
+        change = None
         if overlay is not None:
-            overlay.close()
-        demo.host.release()
-        window.close()
-    elapsed = time.perf_counter() - start
-    rate = f" in {elapsed:.1f} s ({drawn / elapsed:.1f} fps)" if drawn and elapsed > 0 else ""
-    say(f"demo: {drawn} frame(s) drawn{rate}; last frame shown: {index}")
-    return drawn
+            if demo.error != self.shown_error:          # a reload's or a build's problem
+                overlay.panel.error = self.shown_error = demo.error
+            info = FrameInfo(self.index, clock.fps, wall_dt * 1000.0, demo.host.stats,
+                             demo.config.source.stem)
+            change = overlay.draw(demo.config, info, window.window_size(), size, wall_dt)
+        if last and options.panel_screenshot:
+            write_png_atomic(options.panel_screenshot, window.read_screen_rgb())
+        window.swap()
+        return change
+
+    def _title(self, clock: _Clock, now: float) -> None:
+        if now - clock.last_title >= 0.5:
+            clock.fps = clock.fps_frames / (now - clock.last_title)
+            self.window.set_title(_title(self.demo.config.source.stem, clock.fps, self.index,
+                                         self.demo.host.stats))
+            clock.last_title, clock.fps_frames = now, 0
+
+    def close(self) -> None:
+        """The panel, the scene's GL objects and the window, in that order."""
+        if self.overlay is not None:
+            self.overlay.close()
+        self.demo.host.release()
+        self.window.close()
+
+
+def run_demo(config: SceneConfig, options: DemoOptions,
+             say: Callable[[str], None] = lambda _: None) -> int:
+    """Open the window and run until closed (or the script ends); returns the frames drawn."""
+    return Viewer(config, options, say).run()
 
 
 class _ReplayTitle:

@@ -101,63 +101,79 @@ def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
     evaluate (see the module docstring).
     """
     reader = read or _file_reader(root or paths.GLSL_ROOT)
-    files: list[str] = []
-    included: set[str] = set()
-    out: list[str] = []
-    macros = Macros({key: define_body(value) for key, value in (defines or {}).items()})
+    expander = _Expander(reader, defines or {})
+    expander.included.add(entry)
+    expander.expand(entry, (), top=True)
+    return Preprocessed("\n".join(expander.out), tuple(expander.files))
 
-    def index_of(name: str) -> int:
-        files.append(name)
-        return len(files) - 1
 
-    def expand(name: str, stack: tuple[str, ...], top: bool) -> None:
-        idx = index_of(name)
-        lines = _read(reader, name, stack).split("\n")
+class _Expander:
+    """One :func:`preprocess` run: the files read so far (their index is the ``#line`` source
+    number), the include-once set, the output lines and the macros known so far."""
+
+    def __init__(self, reader: Callable[[str], str], defines: Mapping[str, Define]) -> None:
+        self.reader, self.defines = reader, defines
+        self.files: list[str] = []
+        self.included: set[str] = set()
+        self.out: list[str] = []
+        self.macros = Macros({key: define_body(value) for key, value in defines.items()})
+
+    def expand(self, name: str, stack: tuple[str, ...], top: bool) -> None:
+        """Paste file ``name`` (``top``: the entry, with its ``#version`` and the defines),
+        following its includes; ``stack``: the files that include it."""
+        self.files.append(name)
+        idx = len(self.files) - 1
+        lines = _read(self.reader, name, stack).split("\n")
         if len(lines) >= LINE_STRIDE:
             raise ShaderError(f"file longer than {LINE_STRIDE - 1} lines", name)
-        start = 0
-        if top:
-            version_at = _find_version(lines)
-            if version_at is None:
-                raise ShaderError("no #version directive before the first statement", name)
-            out.extend(lines[: version_at + 1])
-            for key, value in sorted((defines or {}).items()):
-                out.append(format_define(key, value))
-            out.append(_line_directive(version_at + 2, idx))
-            macros.version(lines[version_at])
-            start = version_at + 1
+        number = self._version_and_defines(lines, name, idx) if top else 0
         branches = Branches()
         in_block = False
-        number = start
         while number < len(lines):
             first = number
             text, number = logical_line(lines, number)
-            joined = number - first - 1                    # physical lines swallowed
-            line_no = first + 1
             code, starts_in_block, in_block = code_part(text, in_block)
             directive = None if starts_in_block else DIRECTIVE.match(code)
             if directive is None:
-                out.append(text)
+                self.out.append(text)
             else:
-                word, rest = directive.group(1), directive.group(2).strip()
-                where = (name, line_no, text)
-                if word == "include":
-                    handle_include(text, rest, where, branches, idx, stack)
-                else:
-                    if word in CONDITIONALS:
-                        branches.directive(word, rest, where, macros)
-                    elif word in ("define", "undef"):
-                        macros.directive(word, rest, where, branches.state)
-                    elif word == "error" and branches.state is LIVE:
-                        raise ShaderError(f"#error {rest}", name, line_no, text)
-                    elif word == "version" and not top:
-                        raise ShaderError("#version in an included file", name, line_no, text)
-                    out.append(text)
-            out.extend([""] * joined)
+                where = (name, first + 1, text)
+                self._directive(directive.group(1), directive.group(2).strip(), where,
+                                branches, idx, stack, top)
+            self.out.extend([""] * (number - first - 1))   # physical lines swallowed
         branches.close()
 
-    def handle_include(text: str, rest: str, where: tuple[str, int, str],
-                       branches: Branches, idx: int, stack: tuple[str, ...]) -> None:
+    def _version_and_defines(self, lines: list[str], name: str, idx: int) -> int:
+        """Copy the entry up to its ``#version``, then the defines and a ``#line``; the index
+        of the line after ``#version``."""
+        version_at = _find_version(lines)
+        if version_at is None:
+            raise ShaderError("no #version directive before the first statement", name)
+        self.out.extend(lines[: version_at + 1])
+        for key, value in sorted(self.defines.items()):
+            self.out.append(format_define(key, value))
+        self.out.append(_line_directive(version_at + 2, idx))
+        self.macros.version(lines[version_at])
+        return version_at + 1
+
+    def _directive(self, word: str, rest: str, where: tuple[str, int, str],
+                   branches: Branches, idx: int, stack: tuple[str, ...], top: bool) -> None:
+        name, line_no, text = where
+        if word == "include":
+            self._include(text, rest, where, branches, idx, stack)
+            return
+        if word in CONDITIONALS:
+            branches.directive(word, rest, where, self.macros)
+        elif word in ("define", "undef"):
+            self.macros.directive(word, rest, where, branches.state)
+        elif word == "error" and branches.state is LIVE:
+            raise ShaderError(f"#error {rest}", name, line_no, text)
+        elif word == "version" and not top:
+            raise ShaderError("#version in an included file", name, line_no, text)
+        self.out.append(text)
+
+    def _include(self, text: str, rest: str, where: tuple[str, int, str],
+                 branches: Branches, idx: int, stack: tuple[str, ...]) -> None:
         name, number, _ = where
         match = INCLUDE_TARGET.match(rest)
         if match is None:
@@ -167,7 +183,7 @@ def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
         if state is DEAD:
             # no '#include "..."' text left behind: moderngl pastes its own includes for that
             # pattern anywhere in a source, comments too
-            out.append(f"// not included (untaken branch): {match.group(1)}")
+            self.out.append(f"// not included (untaken branch): {match.group(1)}")
             return
         if state is not LIVE:
             raise ShaderError(f"#include inside a condition the loader cannot evaluate "
@@ -176,15 +192,11 @@ def preprocess(entry: str, defines: Mapping[str, Define] | None = None, *,
         if child in stack or child == name:
             chain = " -> ".join((*stack, name, child))
             raise ShaderError(f"include cycle: {chain}", name, number, text)
-        if child not in included:
-            included.add(child)
-            out.append(_line_directive(1, len(files)))
-            expand(child, (*stack, name), top=False)
-        out.append(_line_directive(number + 1, idx))
-
-    included.add(entry)
-    expand(entry, (), top=True)
-    return Preprocessed("\n".join(out), tuple(files))
+        if child not in self.included:
+            self.included.add(child)
+            self.out.append(_line_directive(1, len(self.files)))
+            self.expand(child, (*stack, name), top=False)
+        self.out.append(_line_directive(number + 1, idx))
 
 
 # -- conditionals ---------------------------------------------------------------------------
