@@ -42,7 +42,8 @@ from noisefx.effects.fire.image_twin import (
     twin_march,
     twin_unit,
 )
-from noisefx.effects.fire.settings import OLD_VARIANTS, VARIANTS
+from noisefx.effects.fire.settings import MAX_SAMPLES, OLD_VARIANTS, VARIANTS
+from noisefx.gl.depth import STANDARD
 from noisefx.gl.shaders import ShaderError, preprocess
 from noisefx.noise.registry import get
 from noisefx.passes.api import LIBRARY_DEFINES
@@ -364,11 +365,13 @@ def test_the_fire_entry_needs_its_turbulence_define() -> None:
     """Without FIRE_<NAME> the entry stops at its #error (the loader names fire/fire.frag and
     the line); with each variant's define it preprocesses."""
     lines = (Path(__file__).parents[1] / "glsl" / ENTRY).read_text().split("\n")
+    base = {**LIBRARY_DEFINES, **STANDARD.define, "NOISE_HASH": 3,
+            "FIRE_MAX_SAMPLES": MAX_SAMPLES}
     with pytest.raises(ShaderError) as err:
-        preprocess(ENTRY, {**LIBRARY_DEFINES, "NOISE_HASH": 3})
+        preprocess(ENTRY, base)
     assert err.value.file == ENTRY and lines[err.value.line - 1].startswith("#error")
     for variant in VARIANTS:
-        preprocess(ENTRY, {**LIBRARY_DEFINES, "NOISE_HASH": 3, turbulence_define(variant): 1})
+        preprocess(ENTRY, {**base, turbulence_define(variant): 1})
 
 
 @pytest.mark.parametrize("variant", VARIANTS)

@@ -12,12 +12,15 @@ their test in tests/test_particles_limits.py.
 
 from __future__ import annotations
 
+import re
 from collections import Counter
+from pathlib import Path
 from typing import Any
 
 import moderngl
 import pytest
 
+import noisefx.paths
 from noisefx.noise.params import MAX_OCTAVES
 from noisefx.passes.solids import MAX_OCCLUDERS
 from noisefx.scene.loader import bundled_scenes, load_scene
@@ -28,6 +31,7 @@ OCCLUDER_ARRAYS = ("u_occluder_shape", "u_occluder_center", "u_occluder_axes",
                    "u_occluder_params", "u_occluder_color")
 OCTAVE_ARRAYS = ("u_noise_octave_cell", "u_noise_octave_frac")
 LIGHT_ARRAYS = ("u_point_position", "u_point_color")
+SHADER_SUFFIXES = {".glsl", ".vert", ".frag", ".tesc", ".tese", ".geom", ".comp"}
 
 
 def programs(host: Any) -> list[tuple[str, Any]]:
@@ -78,3 +82,38 @@ def test_each_limit_was_read_back_somewhere(seen: Counter) -> None:
     if not seen:
         pytest.skip("run with the scene tests above (selected alone, nothing was collected)")
     assert seen["occluders"] > 0 and seen["octaves"] > 0 and seen["lights"] > 0, dict(seen)
+
+
+# -- no fallback values in the GLSL --------------------------------------------------------
+
+_IFNDEF = re.compile(r"^\s*#\s*ifndef\s+(\w+)\s*$")
+_DEFINE = re.compile(r"^\s*#\s*define\s+(\w+)\s+(\S.*)$")
+
+
+def fallbacks(text: str) -> list[tuple[int, str]]:
+    """``(line, name)`` of every ``#ifndef X`` directly followed by ``#define X value``: a
+    second source for a value Python should pass (an include guard defines no value)."""
+    lines = text.splitlines()
+    found = []
+    for i, line in enumerate(lines[:-1]):
+        guard = _IFNDEF.match(line)
+        define = _DEFINE.match(lines[i + 1])
+        if guard and define and define.group(1) == guard.group(1):
+            found.append((i + 1, guard.group(1)))
+    return found
+
+
+def test_no_glsl_file_keeps_a_fallback_value() -> None:
+    """Every define a shader reads comes from Python (``#ifndef X`` / ``#error`` in the GLSL):
+    ``#ifndef X`` + ``#define X value`` would let the GLSL and Python drift apart."""
+    root = Path(noisefx.paths.GLSL_ROOT)
+    files = sorted(p for p in root.rglob("*") if p.suffix in SHADER_SUFFIXES)
+    assert len(files) > 40
+    found = [f"{p.relative_to(root)}:{line} {name}" for p in files
+             for line, name in fallbacks(p.read_text(encoding="utf-8"))]
+    assert found == []
+
+
+def test_the_fallback_scan_sees_one() -> None:
+    text = "#ifndef GUARD_GLSL\n#define GUARD_GLSL\n#ifndef FOO_MAX\n#define FOO_MAX 8\n#endif\n"
+    assert fallbacks(text) == [(3, "FOO_MAX")]

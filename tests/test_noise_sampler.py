@@ -7,6 +7,7 @@ import pytest
 
 from noisefx.gl.shaders import ShaderError, preprocess
 from noisefx.noise import reference, registry
+from noisefx.noise.bindings import NoiseBindings
 from noisefx.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, normalize
 from noisefx.noise.registry import NoiseFunction, get
 from noisefx.noise.sampler import CHUNK_WIDTH, FRAGMENT, NoiseSampler, fragment_source
@@ -47,7 +48,8 @@ def test_fragment_source_pastes_include_and_call():
     assert '#include "lib/noise/simplex4d.glsl"' in text
     assert "    simplex4_grad(p, r);" in text
     assert "    r = simplex3(p);" in fragment_source(get("simplex3"))
-    pre = preprocess(FRAGMENT, {"NOISE_HASH": 2, "NOISE_DIM": 3, "NOISE_OUT": 1},
+    pre = preprocess(FRAGMENT, {**NoiseBindings.GLSL_DEFINES, "NOISE_HASH": 2, "NOISE_DIM": 3,
+                                "NOISE_OUT": 1, "NOISE_PACK": 1},
                      read=lambda path: fragment_source(get("simplex3")) if path == FRAGMENT
                      else (GLSL_ROOT / path).read_text())
     assert pre.source.count("#define NOISE_HASH_GLSL") == 1    # hash.glsl pasted once

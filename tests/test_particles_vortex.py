@@ -43,7 +43,7 @@ from noisefx.effects.particles import vortex as vx
 from noisefx.gl.resources import Resources
 from noisefx.noise import ref_flow
 from noisefx.noise.bindings import NoiseBindings
-from noisefx.noise.params import MAX_OCTAVES
+from noisefx.noise.params import MAX_COORD, MAX_OCTAVES
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, set_uniforms
 from noisefx.passes.solids import Solid
@@ -218,12 +218,14 @@ def test_reference_documents_the_table() -> None:
 
 
 def test_defines_uniforms_and_finest_frequency() -> None:
-    # the noise library's defines (its limits included: NOISE_MAX_OCTAVES, Python's)
+    # the noise library's defines (its limits included: NOISE_MAX_OCTAVES, NOISE_MAX_COORD,
+    # Python's)
+    limits = {"NOISE_MAX_OCTAVES": MAX_OCTAVES, "NOISE_MAX_COORD": MAX_COORD}
     assert vx.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "NOISE_ORIGIN": 1,
-                                    "NOISE_MAX_OCTAVES": MAX_OCTAVES, "VORTEX_MAX_OCTAVES": 4}
+                                    **limits, "VORTEX_MAX_OCTAVES": 4}
     off = dataclasses.replace(S, enabled=False)
-    assert vx.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3,
-                                      "NOISE_MAX_OCTAVES": MAX_OCTAVES, "VORTEX_MAX_OCTAVES": 4}
+    assert vx.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3, **limits,
+                                      "VORTEX_MAX_OCTAVES": 4}
     assert vx.vortex_defines(dataclasses.replace(S, amplitude=0.0))["VORTEX"] == 0
     assert vx.finest_frequency(S) == 2.0 / S.scale
     assert vx.finest_frequency(off) == 0.0

@@ -16,9 +16,12 @@ from noisefx.gl.glsl_names import defined_names
 from noisefx.gl.resolve import glsl_path, resolve
 from noisefx.gl.shaders import ShaderError
 from noisefx.noise import functions, glsl_defines, sample
+from noisefx.noise.bindings import NoiseBindings
+from noisefx.noise.params import NoiseParams
 from tests.bare_programs import evaluate, vertex_source
 
 TOL = 2e-5
+LIBRARY = NoiseBindings.defines(NoiseParams(hash=3))   # what every program of the project gets
 FUNCTIONS = {f.name: f for f in functions()}
 USER = """// the user's own shader, line 1
 #include "noisefx/lib/noise/simplex3d.glsl"
@@ -54,7 +57,7 @@ def test_resolved_user_source_compiles_and_matches_the_twin(ctx):
 def test_resolved_with_uniforms_by_default(ctx):
     """Plain defines: the library as the project compiles it (u_noise_seed and friends)."""
     fns = [FUNCTIONS["simplex3"]]
-    source = resolve(vertex_source(USER, fns), {"NOISE_HASH": 2, "NOISE_MAX_OCTAVES": 16})
+    source = resolve(vertex_source(USER, fns), NoiseBindings.defines(NoiseParams(hash=2)))
     pts = _points()
 
     def setup(prog: moderngl.Program) -> None:
@@ -67,16 +70,17 @@ def test_resolved_with_uniforms_by_default(ctx):
 
 def test_a_source_without_version_comes_back_without_one_and_maps_lines(ctx):
     user = "float broken() { return undefined_thing; }   // line 7 of the source\n"
-    source = resolve(USER + user, {"NOISE_MAX_OCTAVES": 16})
+    source = resolve(USER + user, LIBRARY)
     assert "#version" not in source
-    assert source.splitlines()[:2] == ["#define NOISE_MAX_OCTAVES 16", "#line 1 0"]
+    assert source.splitlines()[:4] == ["#define NOISE_HASH 3", "#define NOISE_MAX_COORD "
+                                       "268435456.0", "#define NOISE_MAX_OCTAVES 16", "#line 1 0"]
     program = "#version 410 core\n" + source + "\nvoid main() {}\n"
     with pytest.raises(moderngl.Error, match=r"0:7\(\d+\): error: `undefined_thing'"):
         ctx.program(vertex_shader=program)
 
 
 def test_own_includes_are_left_alone_and_untaken_branches_not_followed():
-    source = resolve('#version 430\n#include "mine.glsl"\n' + USER, {"NOISE_MAX_OCTAVES": 16})
+    source = resolve('#version 430\n#include "mine.glsl"\n' + USER, LIBRARY)
     assert '#include "mine.glsl"' in source
     assert "no_such_file" in source and '#include "noisefx' not in source
     assert source.splitlines()[-1].startswith("// noisefx.gl.resolve: #line source numbers: "
@@ -89,7 +93,9 @@ def test_own_includes_are_left_alone_and_untaken_branches_not_followed():
     ('#version 410\n#if FOO\n#include "noisefx/lib/noise/hash.glsl"\n#endif\n',
      "cannot evaluate"),
     ('void f() {}\n#version 410\n', "<source>:2: #version must be the first line"),
-    ('#version 410\n#include "noisefx/lib/noise/fractal.glsl"\n', "NOISE_MAX_OCTAVES"),
+    ('#version 410\n#include "noisefx/lib/noise/fractal.glsl"\n', "NOISE_HASH comes from"),
+    ('#version 410\n#define NOISE_HASH 3\n#include "noisefx/lib/noise/fractal.glsl"\n',
+     "NOISE_MAX_COORD comes from noisefx.noise.params.MAX_COORD"),
 ])
 def test_resolve_errors_name_the_file_and_line(source, needle):
     with pytest.raises(ShaderError, match=needle):

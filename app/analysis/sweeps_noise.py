@@ -1,8 +1,7 @@
 """The noise library's sweeps: ``noise-precision`` and ``noise-speed`` (see their docs below).
 
-Registered with :mod:`noisefx.analysis.sweep` on import (the harness imports every ``sweeps_*``
-module). The GL-heavy imports happen inside the run functions, so ``noisefx report --list``
-stays cheap.
+The study harness finds them through :data:`noisefx.analysis.studies.OWN_MODULES` (this
+module's ``SWEEPS``).
 """
 
 from __future__ import annotations
@@ -16,7 +15,14 @@ from typing import Any
 
 import numpy as np
 
+from noisefx.analysis import bench_noise
+from noisefx.analysis.bench_noise import RANDOM_BOX, START, STEP, peer_columns, peer_function
 from noisefx.analysis.precision import DEFAULT_FUNCTIONS, MAGNITUDES, POINTS, measure
+from noisefx.gl.timing import WARMUP_S, time_gpu
+from noisefx.noise import reference
+from noisefx.noise.grid import GridSampler, grid_points
+from noisefx.noise.registry import REGISTRY, get
+from noisefx.noise.sampler import NoiseSampler
 from noisefx.passes.study import Case, Row, Session, Sweep
 
 MI = 2**20
@@ -44,7 +50,6 @@ class _TimedSampler:
         self.seconds: list[float] = []
 
     def evaluate(self, name: str, points: np.ndarray, **params: Any) -> np.ndarray:
-        from noisefx.gl.timing import time_gpu
 
         values = self.sampler.evaluate(name, points, **params)
         times = time_gpu(self.ctx, lambda: self.sampler.evaluate(name, points, **params),
@@ -54,7 +59,6 @@ class _TimedSampler:
 
 
 def _sampler(session: Session) -> Any:
-    from noisefx.noise.sampler import NoiseSampler
 
     return session.cached("sampler", lambda: NoiseSampler(session.ctx), NoiseSampler.release)
 
@@ -122,8 +126,6 @@ GPU_PATHS = ("gpu-grid", "gpu-points", "end-to-end")
 
 
 def _speed_cases(quick: bool) -> list[Case]:
-    from noisefx.analysis.bench_noise import peer_function
-    from noisefx.noise.registry import REGISTRY
 
     s = SPEED_QUICK if quick else SPEED_FULL
     cases = [Case(f"target {TARGET_FUNCTION} end-to-end {TARGET_POINTS // MI}Mi vs peer",
@@ -151,7 +153,6 @@ def _median_seconds(work: Callable[[], object], repeats: int) -> float:
 
 def _max_error(values: np.ndarray, name: str, points: np.ndarray, **params: Any) -> float:
     """max |values - twin| over all components (points as the GPU saw them, in float64)."""
-    from noisefx.noise import reference
 
     ref = reference.evaluate(name, np.asarray(points, dtype=np.float64), **params)
     n = len(ref)
@@ -161,7 +162,6 @@ def _max_error(values: np.ndarray, name: str, points: np.ndarray, **params: Any)
 def default_hash(sampler: Any) -> int:
     """The back-end ``sampler.evaluate`` uses when no ``hash`` is given (found by comparing
     its simplex3 values with each back-end's twin: they differ by O(1), the match by ~1e-6)."""
-    from noisefx.noise.registry import get
 
     pts = np.random.default_rng(1).uniform(-50, 50, (256, 3)).astype(np.float32)
     got = sampler.evaluate("simplex3", pts)
@@ -173,7 +173,6 @@ def default_hash(sampler: Any) -> int:
 
 def _points(session: Session, dim: int, n: int) -> np.ndarray:
     """The run's random points: uniform in bench_noise.RANDOM_BOX, float32, seeded per dim."""
-    from noisefx.analysis.bench_noise import RANDOM_BOX
 
     def make() -> np.ndarray:
         rng = np.random.default_rng([RANDOM_SEED, dim])
@@ -192,10 +191,6 @@ def _speed_row(case: Case, seconds: float, n: int, error: float, error_points: i
 
 
 def _run_speed(session: Session, case: Case) -> Row | list[Row]:
-    from noisefx.analysis.bench_noise import START, STEP, peer_columns, peer_function
-    from noisefx.gl.timing import WARMUP_S, time_gpu
-    from noisefx.noise.grid import GridSampler, grid_points
-    from noisefx.noise.registry import get
 
     s = case.settings
     if s["path"] == "target":
@@ -245,7 +240,6 @@ def _run_speed(session: Session, case: Case) -> Row | list[Row]:
 
 
 def _peer_label(name: str) -> str:
-    from noisefx.analysis.bench_noise import peer_function
 
     peer = peer_function(name)
     return peer[0] if peer else ""
@@ -256,7 +250,6 @@ def _measure_target(session: Session, sampler: Any) -> dict[str, Any]:
     (the bench's own measurement: one number for both commands), else the same measurement
     here. Returns points, hash, seconds, peer, peer_seconds, error_points (float32 (k, 3): the
     first points of the same draw), and goal/met when the bench states a goal."""
-    from noisefx.analysis import bench_noise
 
     measured = getattr(bench_noise, "end_to_end_target", None)
     k = SPEED_QUICK["error_points"] if session.quick else SPEED_FULL["error_points"]
@@ -271,8 +264,6 @@ def _measure_target(session: Session, sampler: Any) -> dict[str, Any]:
                 "error_points": rng.uniform(*box, (k, 3)).astype(np.float32),
                 "goal": r.get("target_ratio", math.nan), "met": r.get("met", ""),
                 "measured_by": "bench_noise.end_to_end_target"}
-    from noisefx.analysis.bench_noise import peer_columns, peer_function
-    from noisefx.gl.timing import WARMUP_S, time_gpu
 
     rng = np.random.default_rng(TARGET_SEED)
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: stay < 200

@@ -10,13 +10,14 @@ number N: 0 is your source, the others are listed in a comment at the end of the
 line numbers are ``N * 10000 + L``). Any other ``#include`` (your own, for e.g. moderngl's
 ``ctx.includes``) is left as it is.
 
-The library reads a few defines: ``NOISE_HASH`` (1, 2 or 3; 3 when absent) and
-``NOISE_MAX_OCTAVES`` (16, fractal sums need it). Compiled so, it expects the uniforms the
-project binds (``u_noise_seed``, the ``NoiseOctaves`` block, ...); pass
-``noisefx.noise.glsl_defines(...)`` as ``defines`` instead for a library without uniforms
-(seed and parameters as constants). ``#version``: the defines go right after yours; a source
-without one is resolved as GLSL 4.10 and comes back without one (add yours in front: the
-``#line`` directives keep the numbers right).
+The library needs a few defines, each of which Python owns (no fallback value in the GLSL: a
+missing one is an ``#error`` naming where it comes from): ``NOISE_HASH`` (1, 2 or 3),
+``NOISE_MAX_OCTAVES`` and ``NOISE_MAX_COORD``. ``noisefx.noise.glsl_defines(...)`` gives them
+all for a library without uniforms (seed and parameters as constants); with the project's own
+``NoiseBindings.defines(params)`` the library expects the uniforms the project binds
+(``u_noise_seed``, the ``NoiseOctaves`` block, ...). ``#version``: the defines go right after
+yours; a source without one is resolved as GLSL 4.10 and comes back without one (add yours in
+front: the ``#line`` directives keep the numbers right).
 """
 
 from __future__ import annotations

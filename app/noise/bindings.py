@@ -51,7 +51,7 @@ import numpy as np
 
 from noisefx.gl.slots import Slots
 from noisefx.noise.origin import OriginSplit
-from noisefx.noise.params import MAX_OCTAVES, NoiseParams, normalize
+from noisefx.noise.params import MAX_COORD, MAX_OCTAVES, NoiseParams, normalize
 from noisefx.noise.permutation import perm_texture_data
 from noisefx.noise.ref_flow import wrap_time
 from noisefx.noise.ref_hash import gradient_block_bytes
@@ -82,7 +82,8 @@ class NoiseBindings:
 
     # The limits glsl/lib/noise reads as defines (it checks each with #ifndef ... #error):
     # Python owns the values.
-    GLSL_DEFINES: Mapping[str, int] = MappingProxyType({"NOISE_MAX_OCTAVES": MAX_OCTAVES})
+    GLSL_DEFINES: Mapping[str, int | float] = MappingProxyType(
+        {"NOISE_MAX_OCTAVES": MAX_OCTAVES, "NOISE_MAX_COORD": MAX_COORD})
 
     def __init__(self, ctx: moderngl.Context, slots: Slots | None = None,
                  on_build: Callable[[str, str, Any], None] | None = None) -> None:

@@ -38,7 +38,7 @@ from noisefx import paths
 from noisefx.gl.glsl_flatten import flatten
 from noisefx.gl.glsl_names import defined_names
 from noisefx.gl.shaders import LINE_STRIDE, preprocess
-from noisefx.noise.bindings import noise_params
+from noisefx.noise.bindings import NoiseBindings, noise_params
 from noisefx.noise.params import DEFAULT_HASH, MAX_OCTAVES, NoiseParams
 from noisefx.noise.permutation import perm_texture_data
 from noisefx.noise.registry import PARAMS, NoiseFunction, registry
@@ -112,14 +112,15 @@ def _normalized(fn: NoiseFunction | None, hash: int, seed: int, params: Mapping[
 
 def glsl_defines(*, hash: int = DEFAULT_HASH, seed: int = 0, **params: Any) -> dict[str, str]:
     """The defines that compile ``glsl/lib/noise`` without uniforms (``NOISE_STANDALONE``):
-    hash back-end, seed, ``NOISE_MAX_OCTAVES`` and every parameter (defaults where not given;
-    ``time`` a number or a GLSL expression string, see :func:`glsl`). For
-    :func:`noisefx.resolve` users: ``noisefx.resolve(source, glsl_defines(seed=7))``.
-    Bad input is a one-line ``ValueError``."""
+    hash back-end, seed, the limits (``NOISE_MAX_OCTAVES``, ``NOISE_MAX_COORD``) and every
+    parameter (defaults where not given; ``time`` a number or a GLSL expression string, see
+    :func:`glsl`). For :func:`noisefx.resolve` users:
+    ``noisefx.resolve(source, glsl_defines(seed=7))``. Bad input is a one-line ``ValueError``."""
     p, expr = _normalized(None, hash, seed, params)
     return {
         "NOISE_STANDALONE": "1", "NOISE_HASH": str(p.hash), "NOISE_SEED": f"{p.seed}u",
-        "NOISE_MAX_OCTAVES": str(MAX_OCTAVES), "NOISE_WEIGHTS": _weights(p.weights),
+        **{k: str(v) for k, v in NoiseBindings.GLSL_DEFINES.items()},
+        "NOISE_WEIGHTS": _weights(p.weights),
         "NOISE_LACUNARITY": _float(p.lacunarity), "NOISE_OCTAVES": _float(p.octaves),
         "NOISE_TIME": f"({expr})" if expr is not None else _float(p.time),
         "NOISE_PERIOD": "ivec3({}, {}, {})".format(*p.period),

@@ -34,6 +34,9 @@ from noisefx.noise.registry import NoiseFunction
 
 MAX_OCTAVES = 16     # octaves of a fractal sum; the GLSL gets it as NOISE_MAX_OCTAVES (a multiple
                      # of 4: the NoiseOctaves block packs the weights in vec4s)
+MAX_COORD = 2.0**28  # |coordinate| where simplex inputs are clamped (NOISE_MAX_COORD; the twin
+                     # clamps at it too): float32 has no fraction bits beyond 2^24, and the int
+                     # sums of 4 clamped coordinates stay below 2^31
 DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)
 DEFAULT_PERIOD = (16, 16, 16)
 COMMON = frozenset({"seed", "hash"})

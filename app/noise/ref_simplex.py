@@ -29,11 +29,11 @@ import math
 
 import numpy as np
 
+from noisefx.noise.params import MAX_COORD  # the GLSL's NOISE_MAX_COORD: one source
 from noisefx.noise.ref_hash import DEFAULT_HASH, grad2, grad3, grad4, hash2, hash3, hash4
 from noisefx.noise.registry import NoiseFunction
 
 RADIUS2 = 0.5
-MAX_COORD = 2.0**28   # inputs clamped to +-2^28, as in simplex_common.glsl
 SKEW = {n: (math.sqrt(n + 1.0) - 1.0) / n for n in (2, 3, 4)}            # F2, F3 = 1/3, F4
 UNSKEW = {n: (1.0 - 1.0 / math.sqrt(n + 1.0)) / n for n in (2, 3, 4)}   # G2, G3 = 1/6, G4
 # 1 / max over points and gradient choices of sum_k t_k^4 max_g (g . x_k), computed numerically by

@@ -35,7 +35,7 @@ uniform float u_inv_scale;          // 1 / noise scale (metres)
 uniform float u_jitter_shift;       // per-frame pixel shift of the jitter pattern (0: fixed)
 
 #ifndef FIRE_MAX_SAMPLES
-#define FIRE_MAX_SAMPLES 8192
+#error "fire/march.glsl: FIRE_MAX_SAMPLES comes from noisefx.effects.fire.settings.MAX_SAMPLES"
 #endif
 
 // interleaved gradient noise (Jimenez 2014): [0, 1), stratified over neighbouring pixels

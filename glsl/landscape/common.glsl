@@ -11,7 +11,7 @@
 #include "lib/noise/fractal2d.glsl"
 
 #ifndef LANDSCAPE_ABS
-#define LANDSCAPE_ABS 0
+#error "landscape/common.glsl: LANDSCAPE_ABS comes from the landscape pass (settings.absolute)"
 #endif
 
 uniform vec2 u_grid_offset;       // grid centre - camera, xz metres (|.| <= patch / 2)

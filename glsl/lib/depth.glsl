@@ -2,12 +2,13 @@
 // Inputs: depth in [0, 1] as read from the depth texture; u_depth_near / u_depth_far: the
 // camera's clip distances. Output: distance along the view axis (-z in view space).
 // DEPTH_REVERSED 1 (reversed-Z, float depth): depth = near (far - d) / ((far - near) d);
-// 0 (GL standard): NDC z = 2 depth - 1. The define comes from app.gl.depth.DepthConvention.
+// 0 (GL standard): NDC z = 2 depth - 1. The define comes from Python only
+// (noisefx.gl.depth.DepthConvention.define); nothing here may repeat it.
 #ifndef LIB_DEPTH_GLSL
 #define LIB_DEPTH_GLSL
 
 #ifndef DEPTH_REVERSED
-#define DEPTH_REVERSED 0
+#error "lib/depth.glsl: DEPTH_REVERSED comes from noisefx.gl.depth.DepthConvention.define"
 #endif
 
 uniform float u_depth_near;

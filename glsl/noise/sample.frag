@@ -40,7 +40,7 @@
 #endif
 
 #ifndef NOISE_PACK
-#define NOISE_PACK 1
+#error "noise/sample.frag: NOISE_PACK comes from noisefx.noise.sampler.points_per_texel"
 #endif
 #if NOISE_PACK != 1 && (NOISE_PACK != 4 || NOISE_OUT != 1)
 #error "NOISE_PACK must be 1, or 4 for scalar functions"

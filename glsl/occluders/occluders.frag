@@ -11,7 +11,7 @@
 #include "lib/point_lights.glsl"
 
 #ifndef DEPTH_REVERSED
-#define DEPTH_REVERSED 0
+#error "occluders/occluders.frag: DEPTH_REVERSED comes from noisefx.gl.depth.DepthConvention.define"
 #endif
 
 in vec3 v_rel;

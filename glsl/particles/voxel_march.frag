@@ -32,7 +32,7 @@ uniform float u_emission;
 #endif
 
 #ifndef VOXEL_MAX_SAMPLES
-#define VOXEL_MAX_SAMPLES 4096
+#error "particles/voxel_march.frag: VOXEL_MAX_SAMPLES comes from noisefx.effects.particles.limits"
 #endif
 
 // the box [lo, hi] (grid coordinates) along o + s dg: (entry, exit), entry clamped to 0 (the

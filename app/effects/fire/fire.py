@@ -27,7 +27,7 @@ import numpy as np
 from noisefx.effects.fire.half import HalfResolution
 from noisefx.effects.fire.occupancy import occupancy, radius_bound
 from noisefx.effects.fire.profile import load_profile, profile_stats
-from noisefx.effects.fire.settings import FireSettings, FireUnit
+from noisefx.effects.fire.settings import MAX_SAMPLES, FireSettings, FireUnit
 from noisefx.noise.origin import origin_split
 from noisefx.noise.params import twin_kwargs
 from noisefx.noise.ref_flow import wrap_time, wrap_times
@@ -64,7 +64,8 @@ class FirePass(Pass):
         if not self.units:
             return                  # intensity 0 or no unit with a size: build nothing
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
-                                   **build.depth.define, turbulence_define(self.fn.name): 1}
+                                   **build.depth.define, turbulence_define(self.fn.name): 1,
+                                   "FIRE_MAX_SAMPLES": MAX_SAMPLES}
         for key, on in (("FIRE_JITTER", s.jitter), ("FIRE_ADAPTIVE", s.adaptive),
                         ("FIRE_ADDITIVE", s.integration == "additive")):
             if on:

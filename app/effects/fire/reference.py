@@ -48,9 +48,10 @@ from typing import Protocol
 
 import numpy as np
 
+from noisefx.effects.fire.settings import MAX_SAMPLES  # the shader's FIRE_MAX_SAMPLES
+
 MODES = ("absorb", "additive")
 CHUNK_SAMPLES = 1 << 20          # rays x segments evaluated at once (memory bound)
-MAX_SAMPLES = 8192               # glsl/fire/march.glsl FIRE_MAX_SAMPLES
 
 
 class Turbulence(Protocol):

@@ -29,6 +29,8 @@ from noisefx.paths import ASSETS_ROOT
 from noisefx.schema.fields import Rule, SceneRule, setting
 from noisefx.schema.kinds import Asset, Bool, Choice, Float, Tables, Vec
 
+MAX_SAMPLES = 8192    # march samples per ray at most (FIRE_MAX_SAMPLES; the twin caps at it too)
+
 Vec3 = tuple[float, float, float]
 MAX_UNITS = 32
 MAX_STEPS = 4096.0

@@ -54,6 +54,7 @@ FLUID_IMAGES: Mapping[str, int] = {"STATE": 0, "STATE_OUT": 1, "INFO": 2, "DIV":
 SPLAT_GROUP = 128
 RESOLVE_GROUP = (8, 8, 4)
 VOXEL_BRICK = 4
+VOXEL_MAX_SAMPLES = 4096          # march samples per voxel ray (longer steps beyond, same integral)
 VOXEL_IMAGES: Mapping[str, int] = {"VOLUME": 0, "BRICKS": 1}
 BAKE_GROUP = 32
 BAKE_IMAGE = 0
@@ -120,6 +121,7 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     "VOXEL_SPLAT_GROUP": SPLAT_GROUP,
     **{f"VOXEL_RESOLVE_GROUP_{a}": n for a, n in zip("XYZ", RESOLVE_GROUP, strict=True)},
     "VOXEL_BRICK": VOXEL_BRICK,
+    "VOXEL_MAX_SAMPLES": VOXEL_MAX_SAMPLES,
     **{f"VOXEL_IMAGE_{name}": unit for name, unit in VOXEL_IMAGES.items()},
     "VORTEX_BAKE_GROUP": BAKE_GROUP,
     "VORTEX_BAKE_IMAGE": BAKE_IMAGE,

@@ -1,7 +1,7 @@
 // flow.glsl - flow noise (Perlin & Neyret 2001): improved Perlin noise whose lattice gradients
 //   rotate with time, each at its own rate, so the pattern swirls instead of sliding.
 // Inputs: vec2/vec3 p; uniform float u_noise_time = seconds wrapped on the CPU into
-//   [0, FLOW_PERIOD) (app.noise.ref_flow.wrap_time, in double): every rate is a whole number of
+//   [0, FLOW_PERIOD) (noisefx.noise.ref_flow.wrap_time, in double): every rate is a whole number of
 //   turns per FLOW_PERIOD = 256 s, so the wrap is exact, and float32 keeps 1.5e-5 s resolution.
 // Outputs: float, normalised: |flow2| <= 1, |flow3| <= 1 (1/scale = sup over the cell of
 //   sum_i w_i |g| |d_i|, reached at the cell centre: |g| sqrt(1/2) in 2D, sqrt(2) sqrt(3/4) in 3D);

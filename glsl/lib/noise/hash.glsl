@@ -4,8 +4,8 @@
 // Constants: Perlin 2002 permutation/gradients (app/noise/permutation.py), 289 = 17^2 polynomial
 // (webgl-noise), pcg3d/pcg4d (Jarzynski & Olano, JCGT 9(3), 2020). Twin: app/noise/ref_hash.py.
 //
-// Select the back-end with #define NOISE_HASH 1|2|3 (default 3, as app.noise.ref_hash.DEFAULT_HASH;
-// app.noise.bindings always defines it):
+// Select the back-end with #define NOISE_HASH 1|2|3 (no default here: Python passes it,
+// noisefx.noise.bindings.NoiseBindings.defines; its default is noisefx.noise.params.DEFAULT_HASH):
 //   1  permutation texture u_noise_perm (256x257 R8UI, texelFetch only): row y < 256 holds
 //      T(x,y) = P[(P[x]+y)&255], row 256 holds P. h2 = T(X,Y); h3 = P[(T(X,Y)+Z)&255];
 //      h4 = T((T(X,Y)+Z)&255, W). Lattice ints wrap with & 255 (two's complement). Period 256.
@@ -28,7 +28,7 @@
 #define NOISE_HASH_GLSL
 
 #ifndef NOISE_HASH
-#define NOISE_HASH 3
+#error "lib/noise/hash.glsl: NOISE_HASH comes from noisefx.noise.bindings.NoiseBindings.defines (or noisefx.noise.glsl_defines)"
 #endif
 
 // 16 unit directions at angles k*pi/8 (float32 roundings of cos/sin), all back-ends.

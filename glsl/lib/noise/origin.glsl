@@ -1,6 +1,6 @@
 // origin.glsl - the far-origin entry of render passes: noise at camera-relative points.
 // A pass sends points relative to the camera in noise units (local = (world - camera) / scale,
-// small float32) and binds the camera's split (app.noise.bindings / FrameInputs.noise_origin):
+// small float32) and binds the camera's split (noisefx.noise.bindings / FrameInputs.noise_origin):
 // u_noise_cell_origin (lattice cell of camera / scale, added inside every hash) and
 // u_noise_frac_origin (the small remainder). noise_origin_point3/4(local) sets the cell offset
 // and returns local + remainder: pass that to a single-octave function. Fractal sums

@@ -12,7 +12,9 @@
 
 // Inputs are clamped to +-2^28: float32 has no fraction bits beyond 2^24 anyway, and the int
 // sums of 4 clamped coordinates stay below 2^31 (no overflow, no undefined float->int casts).
-const float NOISE_MAX_COORD = 268435456.0;
+#ifndef NOISE_MAX_COORD
+#error "lib/noise/simplex_common.glsl: NOISE_MAX_COORD comes from noisefx.noise.params.MAX_COORD"
+#endif
 
 const uvec2 NOISE_F2_FIXED = uvec2(0x5db3d742u, 0xc265539du);   // (sqrt(3) - 1) / 2
 const uvec2 NOISE_F3_FIXED = uvec2(0x55555555u, 0x55555555u);   // 1 / 3
