@@ -39,6 +39,7 @@ import numpy as np
 
 from noisefx.noise import reference
 from noisefx.noise.grid import GridSampler, grid_points
+from noisefx.noise.params import DEFAULT_HASH
 from noisefx.noise.registry import REGISTRY, get
 from noisefx.noise.sampler import NoiseSampler
 
@@ -210,8 +211,6 @@ def end_to_end_target(ctx: moderngl.Context, repeats: int = 3, seed: int = 2026
     peer_rate, ratio (end_to_end / peer_rate), target_ratio, met; rates in samples/s. Without
     pyfastnoiselite peer is "" and peer_rate, ratio nan.
     """
-    from noisefx.noise.params import DEFAULT_HASH
-
     name = "simplex3"
     top = np.nextafter(np.float32(TARGET_BOX[1]), np.float32(0))   # float32 rounding: < 200
     points = np.minimum(np.random.default_rng(seed).uniform(*TARGET_BOX, (TARGET_POINTS, 3))

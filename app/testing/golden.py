@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from noisefx.atomic import write_atomic, write_bytes_atomic
 from noisefx.testing.constants import DIFF_GAIN, UPDATE_COMMAND
 from noisefx.testing.rules import CROSS_DRIVER, DEFAULT, Comparison, Tolerance, check_image
 from noisefx.testing.rules import compare as compare_images
@@ -140,7 +141,7 @@ class Golden:
 def _this_renderer(renderer: str | None) -> str:
     if renderer is not None:
         return renderer
-    from noisefx.gl.shared import shared_context  # GL only when needed
+    from noisefx.gl.shared import shared_context  # lazy: GL (moderngl) only when asked
 
     return shared_context().renderer
 
@@ -176,14 +177,10 @@ def _read_png(path: Path) -> np.ndarray:
 
 
 def _write_png(path: Path, image: np.ndarray) -> None:
-    from noisefx.atomic import write_atomic
-
     write_atomic(path, lambda tmp: Image.fromarray(image).save(tmp, format="PNG"))
 
 
 def _write_text(path: Path, text: str) -> None:
-    from noisefx.atomic import write_bytes_atomic
-
     write_bytes_atomic(path, text.encode())
 
 

@@ -95,7 +95,7 @@ def golden(request: pytest.FixtureRequest, update_goldens: bool,
            golden_renderer: str | None) -> Golden:
     """``golden(name, image, tolerance=None)``: compare ``image`` with
     ``<goldens dir>/<name>.png`` (or write it with ``--update-goldens``)."""
-    from noisefx.testing.golden import Golden
+    from noisefx.testing.golden import Golden  # lazy: numpy and Pillow only for a golden test
 
     return Golden(goldens_dir=goldens_dir(request.config),
                   results_dir=results_dir(request.config, request.node.name),

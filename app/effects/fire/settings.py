@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, ClassVar
 
+from noisefx.effects.fire.profile import check_profile
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
 from noisefx.passes.world import POINT
@@ -66,8 +67,6 @@ class ProfileReadable(Rule):
     """The unit's profile PNG must load as a flame profile (RGBA, 2..4096 px a side)."""
 
     def check(self, obj: Any, prefix: str) -> Iterator[tuple[str, object, str]]:
-        from noisefx.effects.fire.profile import check_profile
-
         if obj.profile is None:
             return                  # the bundled default
         reason = check_profile(obj.profile)
