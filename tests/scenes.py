@@ -106,6 +106,22 @@ def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
         return host.read_rgb()
 
 
+def parse_text(text: str, source: Path | None = None, specs=None):
+    """``text`` parsed as a scene file at ``source`` (a path that does not exist by default)
+    with ``specs`` (the built-in passes by default)."""
+    from noisefx.scene.loader import parse_scene
+
+    return parse_scene(text, source or Path("/nonexistent/scene.toml"), specs=specs)
+
+
+def scene_error(text: str, key: str, source: Path | None = None, specs=None):
+    """Parse ``text`` (:func:`parse_text`) expecting a one-line SceneError about ``key`` that
+    names the file first (:func:`expect_scene_error`); returns it."""
+    err = expect_scene_error(lambda: parse_text(text, source, specs), key)
+    assert str(err).startswith(err.file + ": ")
+    return err
+
+
 def expect_scene_error(parse, key: str):
     """Call ``parse()`` expecting a SceneError about ``key`` with a one-line message of the
     form ``file: key = value: allowed``; returns the error for further checks."""

@@ -17,7 +17,7 @@ import pytest
 from noisefx import paths
 from noisefx.effects.sky import SkySettings as SkySection
 from noisefx.scene.camera_path import Keyframe
-from noisefx.scene.config import SceneConfig, scene_decls
+from noisefx.scene.config import scene_decls
 from noisefx.scene.docs import reference_markdown
 from noisefx.scene.loader import bundled_scenes, load_scene, parse_scene
 from noisefx.scene.overrides import with_overrides
@@ -25,21 +25,12 @@ from noisefx.scene.registry import BUILTIN
 from noisefx.scene.sections import CameraSection, LightSection, RenderSection
 from noisefx.schema.fields import UsedBy, items_kind, spec_fields, unused_keys
 from noisefx.schema.kinds import SceneError, Table, Tables
-from tests.scenes import expect_scene_error
+from tests.scenes import parse_text, scene_error
 
 PALETTE = paths.ASSETS_ROOT / "palettes" / "sky_default.png"
 PNG_BYTES = PALETTE.read_bytes()
 
 
-def parse(text: str, source: Path | None = None) -> SceneConfig:
-    return parse_scene(text, source or Path("/nonexistent/scene.toml"))
-
-
-def error(text: str, key: str, source: Path | None = None) -> SceneError:
-    """Parse ``text``, expecting a SceneError about ``key``; checks the message shape."""
-    err = expect_scene_error(lambda: parse(text, source), key)
-    assert str(err).startswith(err.file + ": ")
-    return err
 
 
 # ---------------------------------------------------------------------------------------------
@@ -47,7 +38,7 @@ def error(text: str, key: str, source: Path | None = None) -> SceneError:
 
 
 def test_empty_file_gives_the_documented_defaults() -> None:
-    cfg = parse("")
+    cfg = parse_text("")
     assert cfg.render == RenderSection()
     assert cfg.render.size == (640, 360) and cfg.render.fps == 30.0 and cfg.render.seed == 0
     assert cfg.render.background == (0.0, 0.0, 0.0)
@@ -71,7 +62,7 @@ def test_light_direction_default_is_stored_normalized() -> None:
 
 
 def test_every_section_parsed() -> None:
-    cfg = parse("""
+    cfg = parse_text("""
         [render]
         size = [320, 200]
         fps = 24
@@ -124,14 +115,14 @@ def test_every_section_parsed() -> None:
 
 
 def test_empty_sky_table_builds_the_pass_with_defaults() -> None:
-    cfg = parse("[sky]\n")
+    cfg = parse_text("[sky]\n")
     assert cfg.sky == SkySection()
     assert cfg.sky.gradient is None
     assert list(cfg.pass_sections()) == ["sky"]
 
 
 def test_config_is_frozen() -> None:
-    cfg = parse("[sky]\n")
+    cfg = parse_text("[sky]\n")
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.render = RenderSection()  # type: ignore[misc]
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -217,40 +208,40 @@ def test_scene_error_pickles() -> None:
 
 
 def test_unknown_key_suggests_the_close_one() -> None:
-    err = error("[camera]\nfvo = 60\n", "camera.fvo")
+    err = scene_error("[camera]\nfvo = 60\n", "camera.fvo")
     assert "did you mean 'fov'?" in str(err)
     assert err.value == 60
 
 
 def test_unknown_key_far_from_everything_lists_the_allowed_keys() -> None:
-    err = error("[sky]\nbanana = 1\n", "sky.banana")
+    err = scene_error("[sky]\nbanana = 1\n", "sky.banana")
     assert "allowed:" in str(err) and "sun_size" in str(err)
 
 
 def test_unknown_key_in_a_keyframe() -> None:
-    err = error("[[camera.path]]\ntime = 0\nposition = [0, 0, 1]\ntarget = [0, 0, 0]\n"
+    err = scene_error("[[camera.path]]\ntime = 0\nposition = [0, 0, 1]\ntarget = [0, 0, 0]\n"
                 "tagret = [1, 1, 1]\n", "camera.path[0].tagret")
     assert "did you mean 'target'?" in str(err)
 
 
 def test_unknown_table_suggests_the_close_one() -> None:
-    err = error("[skyy]\nzenith = [0, 0, 1]\n", "skyy")
+    err = scene_error("[skyy]\nzenith = [0, 0, 1]\n", "skyy")
     assert "unknown section" in str(err) and "did you mean 'sky'?" in str(err)
 
 
 def test_unknown_top_level_key_points_at_its_section() -> None:
-    err = error("fps = 30\n", "fps")
+    err = scene_error("fps = 30\n", "fps")
     assert "did you mean 'render.fps'?" in str(err)
 
 
 def test_section_that_is_not_a_table() -> None:
-    error("render = 5\n", "render")
-    error("[[render]]\nfps = 3\n", "render")
+    scene_error("render = 5\n", "render")
+    scene_error("[[render]]\nfps = 3\n", "render")
 
 
 def test_path_that_is_not_an_array_of_tables() -> None:
-    error("[camera]\npath = 5\n", "camera.path")
-    error("[camera]\npath = [1, 2]\n", "camera.path[0]")
+    scene_error("[camera]\npath = 5\n", "camera.path")
+    scene_error("[camera]\npath = [1, 2]\n", "camera.path[0]")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -270,25 +261,25 @@ def test_path_that_is_not_an_array_of_tables() -> None:
     ("[render]\nfps = 1979-05-27\n", "render.fps", "got date/time"),
 ])
 def test_wrong_types(text: str, key: str, words: str) -> None:
-    assert words in str(error(text, key))
+    assert words in str(scene_error(text, key))
 
 
 def test_int_accepted_for_float_and_big_int_rejected_for_float() -> None:
-    assert parse("[render]\nfps = 60\n").render.fps == 60.0
-    error("[render]\nfps = 9223372036854775807\n", "render.fps")
+    assert parse_text("[render]\nfps = 60\n").render.fps == 60.0
+    scene_error("[render]\nfps = 9223372036854775807\n", "render.fps")
 
 
 @pytest.mark.parametrize("literal", ["nan", "inf", "-inf", "+nan"])
 def test_nan_and_inf_are_rejected_with_the_key_named(literal: str) -> None:
-    assert "NaN and inf" in str(error(f"[sky]\nexposure = {literal}\n", "sky.exposure"))
-    assert "element [1]" in str(error(f"[camera]\nposition = [0, {literal}, 1]\n",
+    assert "NaN and inf" in str(scene_error(f"[sky]\nexposure = {literal}\n", "sky.exposure"))
+    assert "element [1]" in str(scene_error(f"[camera]\nposition = [0, {literal}, 1]\n",
                                       "camera.position"))
-    error(f"[camera]\nfar = {literal}\n", "camera.far")
-    error(f"[light]\ndirection = [{literal}, 0, 0]\n", "light.direction")
+    scene_error(f"[camera]\nfar = {literal}\n", "camera.far")
+    scene_error(f"[light]\ndirection = [{literal}, 0, 0]\n", "light.direction")
 
 
 def test_choice_suggests_the_close_value() -> None:
-    assert "did you mean 'smooth'?" in str(error('[camera]\npath_interp = "smoth"\n',
+    assert "did you mean 'smooth'?" in str(scene_error('[camera]\npath_interp = "smoth"\n',
                                                  "camera.path_interp"))
 
 
@@ -324,34 +315,34 @@ def test_choice_suggests_the_close_value() -> None:
      "camera.path[0].fov"),
 ])
 def test_out_of_range(text: str, key: str) -> None:
-    assert "unknown" not in str(error(text, key))
+    assert "unknown" not in str(scene_error(text, key))
 
 
 def test_range_message_says_what_is_allowed() -> None:
-    assert str(error("[sky]\nsun_size = 30\n", "sky.sun_size")).endswith(
+    assert str(scene_error("[sky]\nsun_size = 30\n", "sky.sun_size")).endswith(
         "sky.sun_size = 30: a finite number in 0.05..20")
 
 
 def test_far_must_exceed_near() -> None:
-    assert "camera.near" in str(error("[camera]\nnear = 5\nfar = 5\n", "camera.far"))
-    error("[camera]\nnear = 5\nfar = 1\n", "camera.far")
+    assert "camera.near" in str(scene_error("[camera]\nnear = 5\nfar = 5\n", "camera.far"))
+    scene_error("[camera]\nnear = 5\nfar = 1\n", "camera.far")
 
 
 def test_position_must_differ_from_target() -> None:
-    error("[camera]\nposition = [0, 1, 0]\ntarget = [0, 1, 0]\n", "camera.position")
-    error("[[camera.path]]\ntime = 0\nposition = [1, 1, 1]\ntarget = [1, 1, 1]\n",
+    scene_error("[camera]\nposition = [0, 1, 0]\ntarget = [0, 1, 0]\n", "camera.position")
+    scene_error("[[camera.path]]\ntime = 0\nposition = [1, 1, 1]\ntarget = [1, 1, 1]\n",
           "camera.path[0].position")
 
 
 def test_up_parallel_to_view_is_rejected() -> None:
-    error("[camera]\nposition = [0, 5, 0]\ntarget = [0, 0, 0]\n", "camera.up")
-    error("[[camera.path]]\ntime = 0\nposition = [0, 1, 5]\ntarget = [0, 0, 0]\n"
+    scene_error("[camera]\nposition = [0, 5, 0]\ntarget = [0, 0, 0]\n", "camera.up")
+    scene_error("[[camera.path]]\ntime = 0\nposition = [0, 1, 5]\ntarget = [0, 0, 0]\n"
           "[[camera.path]]\ntime = 1\nposition = [0, 9, 0]\ntarget = [0, 0, 0]\n",
           "camera.path[1].target")
 
 
 def test_huge_and_tiny_direction_components_normalize_cleanly() -> None:
-    cfg = parse("[light]\ndirection = [1e300, 1e300, 0]\n[camera]\nup = [0, 1e-310, 0]\n")
+    cfg = parse_text("[light]\ndirection = [1e300, 1e300, 0]\n[camera]\nup = [0, 1e-310, 0]\n")
     assert cfg.light.direction == pytest.approx((math.sqrt(0.5), math.sqrt(0.5), 0.0))
     assert cfg.camera.up == (0.0, 1.0, 0.0)
 
@@ -362,12 +353,12 @@ def _path(*times: float) -> str:
 
 
 def test_path_times_must_strictly_increase() -> None:
-    assert "camera.path[1].time" in str(error(_path(0, 2, 2), "camera.path[2].time"))
-    error(_path(0, 3, 1), "camera.path[2].time")
+    assert "camera.path[1].time" in str(scene_error(_path(0, 2, 2), "camera.path[2].time"))
+    scene_error(_path(0, 3, 1), "camera.path[2].time")
 
 
 def test_keyframe_required_keys() -> None:
-    err = error("[[camera.path]]\ntime = 0\nposition = [0, 0, 1]\n", "camera.path[0].target")
+    err = scene_error("[[camera.path]]\ntime = 0\nposition = [0, 0, 1]\n", "camera.path[0].target")
     assert "required" in str(err) and "<missing>" in str(err)
 
 
@@ -384,38 +375,40 @@ def _scene_dir(tmp_path: Path) -> Path:
 def test_asset_relative_to_the_scene_folder(tmp_path: Path) -> None:
     scenes = _scene_dir(tmp_path)
     (scenes / "grad.png").write_bytes(PNG_BYTES)
-    cfg = parse('[sky]\ngradient = "grad.png"\n', scenes / "s.toml")
+    cfg = parse_text('[sky]\ngradient = "grad.png"\n', scenes / "s.toml")
     assert cfg.sky.gradient == (scenes / "grad.png").resolve()
     assert cfg.sky.gradient.is_absolute()
 
 
 def test_asset_falls_back_to_the_bundled_assets_folder(tmp_path: Path) -> None:
-    cfg = parse('[sky]\ngradient = "palettes/sky_default.png"\n', _scene_dir(tmp_path) / "s.toml")
+    cfg = parse_text('[sky]\ngradient = "palettes/sky_default.png"\n',
+                     _scene_dir(tmp_path) / "s.toml")
     assert cfg.sky.gradient == PALETTE.resolve()
 
 
 def test_missing_asset(tmp_path: Path) -> None:
-    err = error('[sky]\ngradient = "nope.png"\n', "sky.gradient", _scene_dir(tmp_path) / "s.toml")
+    err = scene_error('[sky]\ngradient = "nope.png"\n', "sky.gradient",
+                      _scene_dir(tmp_path) / "s.toml")
     assert "not found" in str(err)
 
 
 def test_asset_with_the_wrong_extension(tmp_path: Path) -> None:
     scenes = _scene_dir(tmp_path)
     (scenes / "grad.jpg").write_bytes(PNG_BYTES)
-    assert ".png" in str(error('[sky]\ngradient = "grad.jpg"\n', "sky.gradient",
+    assert ".png" in str(scene_error('[sky]\ngradient = "grad.jpg"\n', "sky.gradient",
                                scenes / "s.toml"))
 
 
 def test_asset_that_is_not_a_png(tmp_path: Path) -> None:
     scenes = _scene_dir(tmp_path)
     (scenes / "fake.png").write_text("not an image")
-    error('[sky]\ngradient = "fake.png"\n', "sky.gradient", scenes / "s.toml")
+    scene_error('[sky]\ngradient = "fake.png"\n', "sky.gradient", scenes / "s.toml")
 
 
 def test_asset_dotdot_escape_is_rejected(tmp_path: Path) -> None:
     scenes = _scene_dir(tmp_path)
     (tmp_path / "secret.png").write_bytes(PNG_BYTES)
-    err = error('[sky]\ngradient = "../secret.png"\n', "sky.gradient", scenes / "s.toml")
+    err = scene_error('[sky]\ngradient = "../secret.png"\n', "sky.gradient", scenes / "s.toml")
     assert "inside" in str(err)
 
 
@@ -424,10 +417,10 @@ def test_asset_absolute_path_outside_is_rejected(tmp_path: Path) -> None:
     outside = tmp_path / "elsewhere" / "x.png"
     outside.parent.mkdir()
     outside.write_bytes(PNG_BYTES)
-    error(f'[sky]\ngradient = "{outside}"\n', "sky.gradient", scenes / "s.toml")
+    scene_error(f'[sky]\ngradient = "{outside}"\n', "sky.gradient", scenes / "s.toml")
     # an absolute path inside the scene folder is fine
     (scenes / "ok.png").write_bytes(PNG_BYTES)
-    cfg = parse(f'[sky]\ngradient = "{scenes / "ok.png"}"\n', scenes / "s.toml")
+    cfg = parse_text(f'[sky]\ngradient = "{scenes / "ok.png"}"\n', scenes / "s.toml")
     assert cfg.sky.gradient == (scenes / "ok.png").resolve()
 
 
@@ -436,7 +429,7 @@ def test_asset_symlink_escape_is_rejected(tmp_path: Path) -> None:
     scenes = _scene_dir(tmp_path)
     (tmp_path / "outside.png").write_bytes(PNG_BYTES)
     (scenes / "link.png").symlink_to(tmp_path / "outside.png")
-    err = error('[sky]\ngradient = "link.png"\n', "sky.gradient", scenes / "s.toml")
+    err = scene_error('[sky]\ngradient = "link.png"\n', "sky.gradient", scenes / "s.toml")
     assert str((tmp_path / "outside.png").resolve()) in str(err)
 
 
@@ -445,7 +438,7 @@ def test_asset_symlink_escape_is_rejected(tmp_path: Path) -> None:
 
 
 def test_with_overrides_replaces_and_validates() -> None:
-    cfg = parse("[sky]\n")
+    cfg = parse_text("[sky]\n")
     new = with_overrides(cfg, size=(256, 144), fps=60, seed=3)
     assert new.render.size == (256, 144) and new.render.fps == 60.0 and new.render.seed == 3
     assert new.sky == cfg.sky and new.camera == cfg.camera and cfg.render.size == (640, 360)
@@ -463,7 +456,7 @@ def test_with_overrides_replaces_and_validates() -> None:
 ])
 def test_with_overrides_rejects_bad_values(kwargs: dict[str, object], key: str) -> None:
     with pytest.raises(SceneError) as info:
-        with_overrides(parse(""), **kwargs)  # type: ignore[arg-type]
+        with_overrides(parse_text(""), **kwargs)  # type: ignore[arg-type]
     assert info.value.key == key and key in str(info.value) and "\n" not in str(info.value)
     assert "(override)" in info.value.file
 
@@ -478,7 +471,7 @@ def _cam(times: tuple[float, ...], xs: tuple[float, ...], interp: str = "linear"
     text = "".join(f"[[camera.path]]\ntime = {t}\nposition = [{x}, 1, 5]\ntarget = [0, 1, 0]\n"
                    + (f"fov = {f}\n" if f is not None else "")
                    for t, x, f in zip(times, xs, fovs, strict=True))
-    return parse(f'[camera]\npath_interp = "{interp}"\nfov = 40\n' + text).camera
+    return parse_text(f'[camera]\npath_interp = "{interp}"\nfov = 40\n' + text).camera
 
 
 def test_camera_without_path_is_static() -> None:
@@ -720,11 +713,11 @@ def test_an_emitter_key_its_shape_does_not_use_is_an_error(shape: str, key: str,
     a shape uses are fine, written or not."""
     head = "[particles]\n[[particles.emitters]]\nshape = \"disk\"\nnormal = [1.0, 0.0, 0.0]\n"
     text = head + f"[[particles.emitters]]\nshape = \"{shape}\"\n{key} = {value}\n"
-    err = error(text, f"particles.emitters[1].{key}")
+    err = scene_error(text, f"particles.emitters[1].{key}")
     assert err.allowed == f'not used by shape "{shape}"', str(err)
-    ok = parse("[particles]\n[[particles.emitters]]\nshape = \"point\"\nradius = 0.4\n")
+    ok = parse_text("[particles]\n[[particles.emitters]]\nshape = \"point\"\nradius = 0.4\n")
     assert ok.particles.emitters[0].radius == 0.4
-    assert parse(head).particles.emitters[0].normal == (1.0, 0.0, 0.0)
+    assert parse_text(head).particles.emitters[0].normal == (1.0, 0.0, 0.0)
 
 
 @pytest.mark.parametrize("name", bundled_scenes())

@@ -22,6 +22,7 @@ import pytest
 
 from noisefx.noise import ref_flow, reference
 from noisefx.noise.registry import NoiseFunction, get
+from tests.numbers import f32
 
 TOL = 2e-5
 GRAD_TOL = 2e-5
@@ -30,9 +31,6 @@ FD_TOL = 1e-7
 BACKENDS = (1, 2, 3)
 SHIFT = (137, 59, -211)
 
-
-def f32(points: np.ndarray) -> np.ndarray:
-    return np.asarray(points, dtype=np.float32).astype(np.float64)
 
 
 def points(n: int, scale: float, seed: int = 1234) -> np.ndarray:

@@ -23,7 +23,7 @@ import pytest
 
 from noisefx.noise import params as noise_params
 from noisefx.noise import ref_hash, ref_perlin
-from noisefx.noise.sampler import NoiseSampler
+from tests.numbers import f32
 
 GPU_TOL = 2e-5
 TWIN_JAVA_TOL = 1e-12
@@ -39,28 +39,6 @@ LIPSCHITZ = {"perlin3_improved": ref_perlin.IMPROVED3_LIPSCHITZ,
              "perlin3_periodic": ref_perlin.IMPROVED3_LIPSCHITZ,
              "perlin2_periodic": ref_perlin.PERLIN2_LIPSCHITZ}
 PERIOD = (5, 7, 3)
-MAX_POINTS = 200_000   # the largest evaluation in these tests (and test_noise_flow.py)
-_samplers: dict[int, NoiseSampler] = {}
-
-
-def sampler(ctx: object) -> NoiseSampler:
-    """One sampler per context, so programs compile once per test session.
-
-    Sized once for :data:`MAX_POINTS`: growing its targets later releases the bound framebuffer
-    first, and moderngl then re-binds the deleted one (GL_INVALID_OPERATION) - see the report.
-    """
-    key = id(ctx)
-    if key not in _samplers:
-        _samplers.clear()
-        _samplers[key] = NoiseSampler(ctx)
-        _samplers[key].evaluate("perlin3_improved", np.zeros((MAX_POINTS, 3)))
-    return _samplers[key]
-
-
-def f32(points: np.ndarray) -> np.ndarray:
-    """Points rounded to float32 (what the GPU gets), back in float64 for the twin."""
-    return np.asarray(points, dtype=np.float32).astype(np.float64)
-
 
 def twin(name: str, points: np.ndarray, **kw: object) -> np.ndarray:
     return getattr(ref_perlin, name)(points, **kw)
@@ -186,9 +164,9 @@ def test_twin_reproduces_perlin_2002_reference_value_for_value() -> None:
     assert err <= TWIN_JAVA_TOL
 
 
-def test_gpu_reproduces_perlin_2002_reference(ctx) -> None:
+def test_gpu_reproduces_perlin_2002_reference(ctx, sampler) -> None:
     pts = f32(reference_points())
-    gpu = sampler(ctx).evaluate("perlin3_improved", pts, seed=0, hash=1)
+    gpu = sampler.evaluate("perlin3_improved", pts, seed=0, hash=1)
     ref = np.array([java.noise(*p) for p in pts])
     err = np.abs(gpu - ref).max()
     print(f"GPU vs Perlin 2002 reference: max abs error {err:.3g}")
@@ -230,9 +208,9 @@ def test_his_values_need_the_permutation_hash_and_every_claim_names_it() -> None
 
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name", FUNCS)
-def test_gpu_matches_twin_1e5_points(ctx, name: str, backend: int) -> None:
+def test_gpu_matches_twin_1e5_points(ctx, sampler, name: str, backend: int) -> None:
     pts = random_points(100_000, DIM[name], 1000.0)
-    gpu = sampler(ctx).evaluate(name, pts, hash=backend, **extra(name))
+    gpu = sampler.evaluate(name, pts, hash=backend, **extra(name))
     ref = twin(name, pts, hash=backend, **extra(name))
     err = np.abs(gpu - ref).max()
     print(f"{name} hash {backend}: max abs error {err:.3g}")
@@ -242,22 +220,22 @@ def test_gpu_matches_twin_1e5_points(ctx, name: str, backend: int) -> None:
 # -- lattice points, bounds, continuity ----------------------------------------------------------
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_exactly_zero_at_integer_lattice_points(ctx, backend: int) -> None:
+def test_exactly_zero_at_integer_lattice_points(ctx, sampler, backend: int) -> None:
     rng = np.random.default_rng(1234)
     for name in FUNCS:
         ints = rng.integers(-5000, 5000, (4096, DIM[name])).astype(np.float64)
         ints[:4] = [[0] * DIM[name], [-1] * DIM[name], [255] * DIM[name], [289] * DIM[name]]
         assert np.all(twin(name, ints, hash=backend, **extra(name)) == 0.0), name
-        gpu = sampler(ctx).evaluate(name, ints, hash=backend, **extra(name))
+        gpu = sampler.evaluate(name, ints, hash=backend, **extra(name))
         assert np.all(gpu == 0.0), name
 
 
-def test_values_stay_within_the_stated_bounds(ctx) -> None:
+def test_values_stay_within_the_stated_bounds(ctx, sampler) -> None:
     # The bounds are sups over gradient choices; sampled values stay inside (GPU + tolerance).
     for name in FUNCS:
         pts = random_points(200_000, DIM[name], 300.0, seed=99)
         values = twin(name, pts, **extra(name))
-        gpu = sampler(ctx).evaluate(name, pts, **extra(name))
+        gpu = sampler.evaluate(name, pts, **extra(name))
         print(f"{name}: max |n| {np.abs(values).max():.4f} (bound {BOUND[name]:.7f})")
         assert np.abs(values).max() <= BOUND[name]
         assert np.abs(gpu).max() <= BOUND[name] + GPU_TOL
@@ -275,7 +253,7 @@ def test_lipschitz_continuity_of_the_twin() -> None:
         assert np.all(diff <= bound + 1e-12)
 
 
-def test_no_jump_across_cell_faces_on_gpu(ctx) -> None:
+def test_no_jump_across_cell_faces_on_gpu(ctx, sampler) -> None:
     # Pairs straddling integer planes (negative ones too): floor/int mistakes would show as jumps.
     rng = np.random.default_rng(1234)
     h = 2.0**-10
@@ -288,8 +266,8 @@ def test_no_jump_across_cell_faces_on_gpu(ctx) -> None:
         step = np.zeros_like(base)
         step[rows, axis] = h
         a, b = f32(base), f32(base + step)
-        ga = sampler(ctx).evaluate(name, a, **extra(name))
-        gb = sampler(ctx).evaluate(name, b, **extra(name))
+        ga = sampler.evaluate(name, a, **extra(name))
+        gb = sampler.evaluate(name, b, **extra(name))
         bound = LIPSCHITZ[name] * np.abs(b - a).sum(axis=1) + 2 * GPU_TOL
         assert np.all(np.abs(gb - ga) <= bound), name
 
@@ -319,14 +297,13 @@ def test_periodic_shift_by_the_period_is_exact_in_the_twin(backend: int) -> None
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_periodic_tiles_join_seamlessly_on_gpu(ctx, backend: int) -> None:
-    s = sampler(ctx)
+def test_periodic_tiles_join_seamlessly_on_gpu(ctx, sampler, backend: int) -> None:
     for name, dim in (("perlin2_periodic", 2), ("perlin3_periodic", 3)):
         for period in ((1, 1, 1), (3, 5, 7), (256, 1, 300)):
             per = np.array(period[:dim], dtype=np.float64)
             pts = dyadic_points(20_000, dim, scale=200)
-            a = s.evaluate(name, pts, hash=backend, period=period)
-            b = s.evaluate(name, pts + per, hash=backend, period=period)
+            a = sampler.evaluate(name, pts, hash=backend, period=period)
+            b = sampler.evaluate(name, pts + per, hash=backend, period=period)
             err = np.abs(a - b).max()
             assert err <= GPU_TOL, (name, period, err)
             # the tile's faces: x = 0 against x = period (and both sides of the seam)
@@ -334,15 +311,15 @@ def test_periodic_tiles_join_seamlessly_on_gpu(ctx, backend: int) -> None:
             face[:, 0] = 0.0
             far = face.copy()
             far[:, 0] = per[0]
-            fa = s.evaluate(name, face, hash=backend, period=period)
-            fb = s.evaluate(name, far, hash=backend, period=period)
+            fa = sampler.evaluate(name, face, hash=backend, period=period)
+            fb = sampler.evaluate(name, far, hash=backend, period=period)
             assert np.abs(fa - fb).max() <= GPU_TOL
             h = 2.0**-12
             inside, outside = far.copy(), far.copy()
             inside[:, 0] -= h
             outside[:, 0] += h
-            gi = s.evaluate(name, inside, hash=backend, period=period)
-            go = s.evaluate(name, outside, hash=backend, period=period)
+            gi = sampler.evaluate(name, inside, hash=backend, period=period)
+            go = sampler.evaluate(name, outside, hash=backend, period=period)
             lip = ref_perlin.PERLIN2_LIPSCHITZ if dim == 2 else ref_perlin.IMPROVED3_LIPSCHITZ
             assert np.abs(gi - go).max() <= lip * 2 * h + 2 * GPU_TOL
 
@@ -361,21 +338,20 @@ def test_periodic_equals_plain_noise_when_the_period_is_the_hash_period() -> Non
 
 # -- determinism, seeds, back-ends ---------------------------------------------------------------
 
-def test_gpu_is_deterministic_and_seeds_change_the_field(ctx) -> None:
-    s = sampler(ctx)
+def test_gpu_is_deterministic_and_seeds_change_the_field(ctx, sampler) -> None:
     pts = random_points(50_000, 3, 200.0)
     for backend in BACKENDS:
         for name in FUNCS:
             p = pts[:, : DIM[name]]
             # a 64-cell period keeps >= 4096 distinct cells, so correlations are well resolved
             kw = {"period": 64} if "periodic" in name else {}
-            a = s.evaluate(name, p, hash=backend, seed=0, **kw)
-            assert np.array_equal(a, s.evaluate(name, p, hash=backend, seed=0, **kw))
+            a = sampler.evaluate(name, p, hash=backend, seed=0, **kw)
+            assert np.array_equal(a, sampler.evaluate(name, p, hash=backend, seed=0, **kw))
             # back-end 2's seed translates the lattice by its base-289 digits (ref_hash), so
             # seed 1 is seed 0 moved by one cell (lag-1 correlation ~ -0.13 in 2D): use a seed
             # whose digits move it far away; back-ends 1 and 3 get seed 1 as well.
             for seed in (123_456_789,) if backend == 2 else (1, 123_456_789):
-                b = s.evaluate(name, p, hash=backend, seed=seed, **kw)
+                b = sampler.evaluate(name, p, hash=backend, seed=seed, **kw)
                 assert np.abs(b - twin(name, p, hash=backend, seed=seed, **kw)).max() <= GPU_TOL
                 corr = np.corrcoef(a, b)[0, 1]
                 # independent fields: |corr| ~ 1/sqrt(number of cells sampled) << 0.1
@@ -409,13 +385,12 @@ def extreme_points(dim: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_extreme_inputs_huge_negative_lattice_and_period_one(ctx, backend: int) -> None:
-    s = sampler(ctx)
+def test_extreme_inputs_huge_negative_lattice_and_period_one(ctx, sampler, backend: int) -> None:
     for name in FUNCS:
         pts = extreme_points(DIM[name])
         for kw in (extra(name), {"period": 1}) if "periodic" in name else (extra(name),):
             ref = twin(name, pts, hash=backend, **kw)
-            gpu = s.evaluate(name, pts, hash=backend, **kw)
+            gpu = sampler.evaluate(name, pts, hash=backend, **kw)
             assert np.all(np.isfinite(ref)) and np.all(np.isfinite(gpu))
             assert np.abs(gpu - ref).max() <= GPU_TOL, (name, kw)
 

@@ -29,7 +29,7 @@ from noisefx.passes.solids import MAX_OCCLUDERS, Solid
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.docs import reference_markdown
 from noisefx.scene.host import SceneHost
-from noisefx.scene.loader import load_scene, parse_document, parse_scene
+from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import plain_document, spec_fields
@@ -37,7 +37,13 @@ from noisefx.schema.kinds import SceneError
 from noisefx.testing import Golden
 from tests import fixture_passes
 from tests.frames import hosted, image_rays, read_hdr
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, expect_scene_error, write_scene
+from tests.scenes import (
+    GOLDEN_FRAME,
+    GOLDEN_SIZE,
+    parse_text,
+    scene_error,
+    write_scene,
+)
 
 SPECS = BUILTIN + fixture_passes.SPECS
 GLSL = Path(__file__).parent / "glsl"
@@ -79,12 +85,12 @@ direction = [-0.4, 0.8, 0.5]
 
 
 def parse(text: str, specs=SPECS) -> SceneConfig:
-    return parse_scene(text, Path("/x/occluders_test.toml"), specs=specs)
+    return parse_text(text, specs=specs)
 
 
 def error(text: str, key: str) -> SceneError:
-    """Parse ``text`` expecting a one-line SceneError about ``key``."""
-    return expect_scene_error(lambda: parse(text), key)
+    """Parse ``text`` expecting a one-line SceneError about ``key`` (tests/scenes.py)."""
+    return scene_error(text, key, specs=SPECS)
 
 
 def interior(index: np.ndarray) -> np.ndarray:

@@ -51,6 +51,7 @@ from noisefx.scene.docs import reference_markdown
 from noisefx.schema.fields import SectionDecl, setting, spec_fields, validate_section
 from noisefx.schema.kinds import Context, SceneError, Table
 from noisefx.schema.reference import markdown_reference
+from tests.numbers import f32
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 PROBE = "test_particles_vortex/probe.vert"
@@ -73,9 +74,6 @@ MIXED = [Solid(shape="sphere", center=(0.3, 0.2, -0.1), radius=0.6),
          Solid(shape="capsule", center=(-1.2, 0.5, 0.3), radius=0.2, length=1.0,
                rotation=(0.0, 40.0, 10.0))]
 
-
-def f32(x: np.ndarray) -> np.ndarray:
-    return np.asarray(x, dtype=np.float32).astype(np.float64)
 
 
 class Probe:

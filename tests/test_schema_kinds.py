@@ -7,7 +7,6 @@ arrays of tables, and ``--set`` parsing."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import ClassVar
 
 import pytest
@@ -18,28 +17,24 @@ from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.passes.spec import PassSpec, Phase
 from noisefx.scene.config import scene_decls
 from noisefx.scene.docs import reference_markdown
-from noisefx.scene.loader import parse_scene
 from noisefx.scene.overrides import apply_sets, parse_set
 from noisefx.scene.registry import BUILTIN
 from noisefx.schema.fields import Needs, SceneRule, setting
 from noisefx.schema.kinds import Bool, Float, KindError, List, SceneError, Tables
 from noisefx.schema.reference import markdown_reference
 from tests import fixture_passes
+from tests.scenes import parse_text, scene_error
 
 SPECS = BUILTIN + fixture_passes.SPECS
 
 
 def parse(text: str, specs=SPECS):
-    return parse_scene(text, Path("/x/s.toml"), specs=specs)
+    return parse_text(text, specs=specs)
 
 
 def error(text: str, key: str, specs=SPECS) -> str:
-    with pytest.raises(SceneError) as info:
-        parse(text, specs)
-    message = str(info.value)
-    assert info.value.key == key, message
-    assert "\n" not in message and f": {key} = " in message
-    return message
+    """The one-line message of the SceneError about ``key`` (tests/scenes.py)."""
+    return str(scene_error(text, key, specs=specs))
 
 
 def test_bool_kind_takes_only_toml_booleans() -> None:
