@@ -1,18 +1,46 @@
-"""Overrides: ``--set section.key=value``, the command line's ``--size/--fps/--seed`` and the
-demo panel's edits (:func:`apply_values`), merged into the parsed document and validated again
-with the file's checks and messages."""
+"""Overrides: typed :class:`Override` s (the key path and a value, as code in the process
+speaks: sweeps, the tuner, the window), ``--set section.key=value`` strings (the edges only:
+the command line, scene files, demo scripts; :func:`parse_set` turns one into an
+:class:`Override`), the command line's ``--size/--fps/--seed`` and the demo panel's edits
+(:func:`apply_values`); all merged into the parsed document and validated again with the
+file's checks and messages."""
 
 from __future__ import annotations
 
 import copy
 import tomllib
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from noisefx.scene.config import SceneConfig, scene_decls
 from noisefx.scene.loader import build, context
 from noisefx.schema.fields import items_kind
-from noisefx.schema.kinds import SceneError, suggest
+from noisefx.schema.kinds import SceneError, suggest, toml_literal
+
+
+@dataclass(frozen=True)
+class Override:
+    """One scene key set to a value: ``Override(("fire", "steps"), 64)``. Applied by
+    :func:`apply_overrides`, validated exactly like the file (kinds, rules, messages); the
+    value None removes the key (back to its default). ``str()`` is the ``--set`` spelling."""
+
+    path: tuple[str, ...]
+    value: object
+
+    @classmethod
+    def at(cls, dotted: str, value: object) -> Override:
+        """``Override.at("fire.steps", 64)``: the path from a dotted key."""
+        return cls(tuple(dotted.split(".")), value)
+
+    def __str__(self) -> str:
+        return f"{'.'.join(self.path)}={toml_literal(self.value)}"
+
+
+def apply_overrides(cfg: SceneConfig, overrides: Sequence[Override], label: str = "overrides"
+                    ) -> SceneConfig:
+    """``cfg`` with every :class:`Override` applied (errors name ``<label>`` as the file)."""
+    return _override(cfg, [(list(o.path), o.value) for o in overrides], label)
 
 
 def parse_set(text: str) -> tuple[list[str], object]:
@@ -35,9 +63,16 @@ def parse_set(text: str) -> tuple[list[str], object]:
 
 
 def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> SceneConfig:
-    """``cfg`` with ``section.key=value`` overrides, validated exactly like the file (same
-    kinds, rules and messages; errors name the key and ``<label>`` as the file)."""
+    """``cfg`` with ``section.key=value`` strings (the edges: the command line, scripts),
+    validated exactly like the file (same kinds, rules and messages; errors name the key and
+    ``<label>`` as the file)."""
     return _override(cfg, [parse_set(text) for text in sets], label)
+
+
+def override_of(text: str) -> Override:
+    """``"section.key=value"`` as an :class:`Override` (:func:`parse_set`'s rules)."""
+    path, value = parse_set(text)
+    return Override(tuple(path), value)
 
 
 def apply_values(cfg: SceneConfig, items: Sequence[tuple[Sequence[str], object]],
