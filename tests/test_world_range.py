@@ -2,7 +2,8 @@
 ``noisefx.passes.world``): a scene 9.9e6 m out loads, and a point past 1e7 is a one-line scene
 error. That the occluders scene moved 9.9e6 m out renders the same image (everything is drawn
 relative to the camera, and the solids are analytic; measured: bit for bit the same) is the
-occluders' extreme case, ``noisefx.effects.occluders.extremes`` (tests/test_extremes.py)."""
+occluders' extreme case, ``noisefx.effects.occluders.studies.extremes``
+(tests/test_extremes.py)."""
 
 from __future__ import annotations
 

@@ -8,6 +8,6 @@ from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("occluders", OccludersSettings, OccludersPass, Phase.OPAQUE,
                 solids=lambda settings: settings.solids,
-                extremes="noisefx.effects.occluders.extremes")
+                extremes="noisefx.effects.occluders.studies.extremes")
 
 __all__ = ["SPEC", "OccludersPass", "OccludersSettings"]

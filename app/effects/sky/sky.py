@@ -106,4 +106,4 @@ def _gradient_texture(res: Resources, path: Path) -> moderngl.Texture:
 
 
 SPEC = PassSpec("sky", SkySettings, SkyPass, Phase.BACKGROUND,
-                extremes="noisefx.effects.sky.extremes")
+                extremes="noisefx.effects.sky.studies.extremes")
