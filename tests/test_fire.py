@@ -1,18 +1,18 @@
 """The fire pass through the scene host: step-count independence, the march against its float64
-twin (``noisefx.effects.fire.reference``), units off screen, occluders cutting the flame,
+twin (``noisefx.effects.fire.twin.march``), units off screen, occluders cutting the flame,
 adaptive against fixed stepping, a zero-size unit, jitter determinism, the noise variants,
 what gets built, and bad inputs. The stiff and extreme cases (step counts 1 and 4096, a
 camera inside a unit, t = 1e6 s and a week, a unit 9.9e6 m out, ...) are declared in
-``noisefx.effects.fire.extremes`` and run by ``tests/test_extremes.py``.
+``noisefx.effects.fire.studies.extremes`` and run by ``tests/test_extremes.py``.
 
 Scenes are built in-process as parsed documents (no files but the bad-input ones) over a black
 background without a sky, so the linear HDR target holds exactly what the fire adds: with
 premultiplied blending over black, the HDR pixel is the march's radiance ``L``. The scene, the
 rays, the jitter and the comparison with the float64 twin are
-``noisefx.effects.fire.image_twin`` (the fire's extreme cases measure with them too:
-``noisefx.effects.fire.extremes``, run by tests/test_extremes.py). Renders are 160x90; every
-tolerance was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values are in the
-docstrings.
+``noisefx.effects.fire.studies.twin_check`` (the fire's extreme cases measure with them too:
+``noisefx.effects.fire.studies.extremes``, run by tests/test_extremes.py). Renders are 160x90;
+every tolerance was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values are
+in the docstrings.
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from noisefx.effects.fire import reference
 from noisefx.effects.fire.fire import ENTRY, turbulence_define
-from noisefx.effects.fire.image_twin import (
+from noisefx.effects.fire.settings import OLD_VARIANTS, VARIANTS
+from noisefx.effects.fire.studies.twin_check import (
     CAMERA,
     FLAT,
     FPS,
@@ -42,7 +42,7 @@ from noisefx.effects.fire.image_twin import (
     twin_march,
     twin_unit,
 )
-from noisefx.effects.fire.settings import OLD_VARIANTS, VARIANTS
+from noisefx.effects.fire.twin import march
 from noisefx.gl.shaders import ShaderError, preprocess
 from noisefx.noise.registry import get
 from noisefx.passes.api import LIBRARY_DEFINES
@@ -127,7 +127,7 @@ def test_zero_weights_match_the_reference_march(ctx, integration, jitter, rotati
 
 
 # ---------------------------------------------------------------------------------------------
-# 3. units off screen (a camera inside a unit: noisefx.effects.fire.extremes)
+# 3. units off screen (a camera inside a unit: noisefx.effects.fire.studies.extremes)
 
 
 def test_unit_partly_off_screen(ctx) -> None:
@@ -163,7 +163,7 @@ def ray_box(host: SceneHost, cfg: SceneConfig, shot: Shot) -> tuple[np.ndarray, 
     """(entry, exit) of every pixel's ray through unit 0's marched box, (h, w) each."""
     dirs, _ = pixel_rays(host, shot.camera)
     origins = np.broadcast_to(np.asarray(shot.camera.position, dtype=np.float64), dirs.shape)
-    entry, exit_ = reference.box_interval(twin_unit(host, cfg), origins, dirs)
+    entry, exit_ = march.box_interval(twin_unit(host, cfg), origins, dirs)
     return entry.reshape(host.size[::-1]), exit_.reshape(host.size[::-1])
 
 
@@ -274,7 +274,7 @@ def test_two_overlapping_units(ctx) -> None:
 
 # The step counts 1 and 4096, roughness 100, density 1e4, units that draw nothing, a camera
 # inside a unit, t = 1e6 s and a week, a unit 9.9e6 m out: the fire's extreme cases,
-# declared in noisefx.effects.fire.extremes and run by tests/test_extremes.py.
+# declared in noisefx.effects.fire.studies.extremes and run by tests/test_extremes.py.
 
 
 def test_a_zero_size_unit_beside_another_changes_nothing(ctx) -> None:

@@ -1,4 +1,4 @@
-"""The float64 fire march (noisefx.effects.fire.reference): exactness on constant density, the
+"""The float64 fire march (noisefx.effects.fire.twin.march): exactness on constant density, the
 sampler, the occluder modes, misses and cameras inside, rotation, convergence, early exit."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from noisefx.effects.fire.profile import load_profile
-from noisefx.effects.fire.reference import (
+from noisefx.effects.fire.twin.march import (
     UnitParams,
     bilinear,
     box_interval,

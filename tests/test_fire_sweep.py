@@ -156,7 +156,7 @@ def test_fire_sweep_is_registered_and_takes_sets() -> None:
 
 def test_fire_report_quick_writes_the_rows_and_columns(tmp_path: Path) -> None:
     from noisefx.analysis.report import read_csv
-    from noisefx.effects.fire.sweep import COLUMNS, _cases
+    from noisefx.effects.fire.studies.sweep import COLUMNS, _cases
 
     result = run_cli("report", "fire", "--quick", "--set", "render.size=[160, 90]",
                      "--out", str(tmp_path), timeout=300)

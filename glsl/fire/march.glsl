@@ -8,7 +8,7 @@
 // s_end)], its sample at a_k + j len_k (j: the ray's jitter, 0.5 without). FIRE_ADAPTIVE: s_end
 // stops at the occluder, so the last segment ends on its surface, shortened; otherwise the
 // march stops at the first sample behind it (the sample's banding). Out: premultiplied
-// (L, 1 - T) in linear HDR. Twin: app/effects/fire/reference.py.
+// (L, 1 - T) in linear HDR. Twin: app/effects/fire/twin/march.py.
 // Included by fire/fire.frag after the fire_turbulence(p) it picks, so only the chosen noise is
 // compiled.
 #include "lib/depth.glsl"

@@ -6,6 +6,6 @@ from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("fire", FireSettings, FirePass, Phase.TRANSLUCENT, scene="fire_campfire",
                 point_lights=lambda s: s.light_count(), studies="noisefx.effects.fire.studies",
-                extremes="noisefx.effects.fire.extremes")
+                extremes="noisefx.effects.fire.studies.extremes")
 
 __all__ = ["SPEC", "FirePass", "FireSettings", "FireUnit"]

@@ -1,4 +1,5 @@
-"""Float64 reference of the fire pass's ray march: the same discrete integral as the GPU.
+"""The float64 twin of the fire's ray march (``glsl/fire/march.glsl``): the same discrete
+integral as the GPU, and the same per-pixel jitter (:func:`ign`).
 
 Vectorised numpy over a batch of rays, for tests and the error sweep. Turbulence is zero unless
 a callable ``turbulence(points_world (N, 3)) -> (N,)`` is given (a noise twin; it closes over
@@ -38,13 +39,15 @@ Model (the GPU's, step for step):
   taken iff T before it >= t_min); by default every sample is taken (the exact discrete sum).
 
 :func:`continuous` is the same integral with a very fine step (adaptive, no jitter): the
-limit the discrete one converges to.
+limit the discrete one converges to. :func:`ign` is the ray's jitter (interleaved gradient
+noise of the pixel, ``fire_jitter`` in march.glsl) and :func:`jitter_of` where float32 agrees
+with it.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -258,3 +261,22 @@ def continuous(unit: UnitParams, origins: np.ndarray, dirs: np.ndarray,
     fine = replace(unit, steps=float(steps), adaptive=True)
     return march(fine, origins, dirs, s_occ=s_occ, jitter=0.5, turbulence=turbulence,
                  max_samples=None)
+
+
+def ign(size: tuple[int, int], shift: float = 0.0, dtype: Any = np.float64) -> np.ndarray:
+    """Interleaved gradient noise of every pixel (h*w,), row 0 = bottom:
+    fract(52.9829189 fract(dot(floor(frag_xy) + shift, (0.06711056, 0.00583715))))."""
+    w, h = size
+    ys, xs = np.mgrid[0:h, 0:w]
+    x, y = xs.ravel().astype(dtype) + dtype(shift), ys.ravel().astype(dtype) + dtype(shift)
+    f = x * dtype(0.06711056) + y * dtype(0.00583715)
+    f = f - np.floor(f)
+    g = dtype(52.9829189) * f
+    return (g - np.floor(g)).astype(np.float64)
+
+
+def jitter_of(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(jitter, usable): the float64 IGN and where float32 evaluation agrees with it (a value
+    within float32 rounding of the fract wrap could read 0.99999 on one side, 0 on the other)."""
+    j64, j32 = ign(size), ign(size, dtype=np.float32)
+    return j64, np.abs(j64 - j32) < 1e-3

@@ -1,5 +1,5 @@
 """The fire's stiff and extreme cases, each measured in the twin scene of
-:mod:`noisefx.effects.fire.image_twin` (one 1.1 m unit alone over black, 160x90, two octaves
+:mod:`noisefx.effects.fire.studies.twin_check` (one 1.1 m unit alone over black, 160x90, two octaves
 of turbulence, jitter on unless said): step counts 1 and 4096, roughness 100, density 1e4,
 units that draw nothing, a camera inside a unit, a week-long run and a unit 1e7 m out.
 
@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.fire.image_twin import (
+from noisefx.effects.fire.settings import VARIANTS
+from noisefx.effects.fire.studies.twin_check import (
     ABS,
     REL,
     UNIT,
@@ -26,7 +27,6 @@ from noisefx.effects.fire.image_twin import (
     twin_march,
     twin_unit,
 )
-from noisefx.effects.fire.settings import VARIANTS
 from noisefx.passes.extreme import ExtremeCase, Measured
 from noisefx.passes.study import Session
 

@@ -8,8 +8,8 @@ float16 (:func:`noisefx.passes.probe.read_hdr`: row 0 = the bottom row, as ``gl_
 each pixel's ray is built from the host's camera-relative inverse view-projection through the
 pixel centre (:func:`noisefx.passes.probe.pixel_rays`, in the same bottom-up order), as the
 rasterizer interpolates the unit box's back face. :func:`twin_march` marches the same rays
-through :func:`noisefx.effects.fire.reference.march` (float64), with the pass's float64
-turbulence twin when asked. The extreme cases (:mod:`noisefx.effects.fire.extremes`) and
+through :func:`noisefx.effects.fire.twin.march.march` (float64), with the pass's float64
+turbulence twin when asked. The extreme cases (:mod:`noisefx.effects.fire.studies.extremes`) and
 ``tests/test_fire.py`` measure with it; the tolerances were measured on llvmpipe (Mesa 22.3.6,
 LLVM 15) first.
 """
@@ -22,8 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.fire import reference
 from noisefx.effects.fire.profile import load_profile
+from noisefx.effects.fire.twin import march
+from noisefx.effects.fire.twin.march import jitter_of
 from noisefx.passes.camera import CameraState
 from noisefx.passes.probe import pixel_rays, read_hdr
 from noisefx.passes.transform import rotation_matrix
@@ -84,25 +85,6 @@ def shoot(host: Any, index: int = 0) -> Shot:
     return Shot(read_hdr(host), host.targets.read_depth()[::-1].astype(np.float64), cam)
 
 
-def ign(size: tuple[int, int], shift: float = 0.0, dtype: Any = np.float64) -> np.ndarray:
-    """Interleaved gradient noise of every pixel (h*w,), row 0 = bottom:
-    fract(52.9829189 fract(dot(floor(frag_xy) + shift, (0.06711056, 0.00583715))))."""
-    w, h = size
-    ys, xs = np.mgrid[0:h, 0:w]
-    x, y = xs.ravel().astype(dtype) + dtype(shift), ys.ravel().astype(dtype) + dtype(shift)
-    f = x * dtype(0.06711056) + y * dtype(0.00583715)
-    f = f - np.floor(f)
-    g = dtype(52.9829189) * f
-    return (g - np.floor(g)).astype(np.float64)
-
-
-def jitter_of(size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """(jitter, usable): the float64 IGN and where float32 evaluation agrees with it (a value
-    within float32 rounding of the fract wrap could read 0.99999 on one side, 0 on the other)."""
-    j64, j32 = ign(size), ign(size, dtype=np.float32)
-    return j64, np.abs(j64 - j32) < 1e-3
-
-
 def occluder_distance(host: Any, shot: Shot, dirs: np.ndarray, forward: np.ndarray
                       ) -> np.ndarray:
     """Distance along each ray to the opaque surface, from the depth buffer as the shader
@@ -114,7 +96,7 @@ def occluder_distance(host: Any, shot: Shot, dirs: np.ndarray, forward: np.ndarr
 
 
 def twin_unit(host: Any, cfg: Any, index: int = 0, **over: Any
-              ) -> reference.UnitParams:
+              ) -> march.UnitParams:
     """The reference's parameters of unit ``index`` of ``cfg`` (``over`` replaces fields);
     the marched box's half side is the pass's (the profile's non-empty radius)."""
     s = cfg.fire
@@ -125,7 +107,7 @@ def twin_unit(host: Any, cfg: Any, index: int = 0, **over: Any
                   mode=s.integration, steps=s.steps, adaptive=s.adaptive,
                   box_width=u.width * fire_pass(host).radius[u.profile_path])
     values.update(over)
-    return reference.UnitParams(**values)
+    return march.UnitParams(**values)
 
 
 def twin_march(host: Any, cfg: Any, shot: Shot, *, index: int = 0,
@@ -153,7 +135,7 @@ def twin_march(host: Any, cfg: Any, shot: Shot, *, index: int = 0,
         def turb(points: np.ndarray) -> np.ndarray:
             return p.turbulence_at(points, index, t) + turbulence_shift
     unit = twin_unit(host, cfg, index, **over)
-    radiance, opacity = reference.march(unit, origins, dirs, s_occ=s_occ, jitter=j,
+    radiance, opacity = march.march(unit, origins, dirs, s_occ=s_occ, jitter=j,
                                         turbulence=turb, t_min=1e-4)
     if alpha:
         return radiance.reshape(h, w, 3), opacity.reshape(h, w), usable.reshape(h, w)
