@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from noisefx.effects.landscape.error import true_heights
+from noisefx.effects.landscape.studies.error import true_heights
 from noisefx.passes.depthview import ViewInfo, surface_points
 from noisefx.passes.spec import pass_seed
 from noisefx.scene.loader import load_scene

@@ -1,7 +1,7 @@
 """The landscape pass through the scene host: no cracks, culling, the two levels of detail, no
 popping, the flat plane, raw float32 far out, what gets built, and depth. The extreme cases (a
 camera below the ground and 10 km up, target_px 0.01 and 1e4, 0 and 16 octaves, far origins
-1e7 m out) are declared in ``noisefx.effects.landscape.extremes`` and run by
+1e7 m out) are declared in ``noisefx.effects.landscape.studies.extremes`` and run by
 ``tests/test_extremes.py``.
 
 Renders are 320x180 (the grazing scene is 640x360 on disk) and every tolerance below was
@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from noisefx.effects.landscape import lod
-from noisefx.effects.landscape.extremes import Shot, landscape_pass, moved, shoot
 from noisefx.effects.landscape.grid import grid_centre
 from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
+from noisefx.effects.landscape.studies.twin_check import Shot, landscape_pass, moved, shoot
+from noisefx.effects.landscape.twin.common import focal_px, octave_constant, octave_count
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise import ref_fractal
 from noisefx.noise.origin import period_vectors
@@ -221,32 +221,32 @@ def test_tessellation_level_is_clamped(ctx, max_level: int) -> None:
 def _far_count(cfg: SceneConfig) -> tuple[float, float]:
     """(clamped, unclamped) octave count at the far plane, the scene's values and size."""
     s, cam = cfg.landscape, cfg.camera
-    focal = lod.focal_px(cam.fov, cfg.render.size[1])
+    focal = focal_px(cam.fov, cfg.render.size[1])
     kw = dict(scale=s.noise.scale, focal=focal, octave_px=s.octave_px,
               lacunarity=s.lacunarity())
-    clamped = float(lod.octave_count(cam.far, lo=s.min_octaves, hi=s.octaves, **kw))
-    free = float(lod.octave_count(cam.far, lo=-math.inf, hi=math.inf, **kw))
+    clamped = float(octave_count(cam.far, lo=s.min_octaves, hi=s.octaves, **kw))
+    free = float(octave_count(cam.far, lo=-math.inf, hi=math.inf, **kw))
     return clamped, free
 
 
 @pytest.mark.parametrize("name", [FLIGHT, GRAZING])
 def test_octave_count_formula_and_its_clamp(name: str) -> None:
-    """lod.octave_count with the scene's values: the count falls by one per doubling of the
+    """octave_count with the scene's values: the count falls by one per doubling of the
     distance, and is clamped to [min_octaves, octaves]; beyond k / lac^(min_octaves - 1) it is
     exactly min_octaves."""
     cfg = load_scene(name)
     s, cam = cfg.landscape, cfg.camera
-    focal = lod.focal_px(cam.fov, cfg.render.size[1])
+    focal = focal_px(cam.fov, cfg.render.size[1])
     kw = dict(scale=s.noise.scale, focal=focal, octave_px=s.octave_px,
               lacunarity=s.lacunarity(), lo=s.min_octaves, hi=s.octaves)
-    k = lod.octave_constant(s.noise.scale, focal, s.octave_px)
+    k = octave_constant(s.noise.scale, focal, s.octave_px)
     d_min = k / s.lacunarity() ** (s.min_octaves - 1.0)       # where the formula hits min
     d_max = k / s.lacunarity() ** (s.octaves - 1.0)           # and where it hits octaves
-    assert lod.octave_count(0.5 * d_max, **kw) == s.octaves
-    assert lod.octave_count(d_min * 1.001, **kw) == s.min_octaves
-    assert lod.octave_count(1e9, **kw) == s.min_octaves
+    assert octave_count(0.5 * d_max, **kw) == s.octaves
+    assert octave_count(d_min * 1.001, **kw) == s.min_octaves
+    assert octave_count(1e9, **kw) == s.min_octaves
     mid = math.sqrt(d_min * d_max)
-    assert lod.octave_count(2.0 * mid, **kw) == pytest.approx(lod.octave_count(mid, **kw) - 1.0)
+    assert octave_count(2.0 * mid, **kw) == pytest.approx(octave_count(mid, **kw) - 1.0)
     clamped, free = _far_count(cfg)
     assert clamped == min(max(free, s.min_octaves), s.octaves)
 
@@ -349,8 +349,9 @@ def test_grid_recentring_across_a_patch_boundary_is_invisible(ctx, name: str) ->
 
 
 # A camera below the ground and 10 km up, target_px 0.01 and 1e4, 0 and 16 octaves: the
-# landscape's extreme cases, declared in noisefx.effects.landscape.extremes (with the float64
-# geometry they are measured with) and run by tests/test_extremes.py.
+# landscape's extreme cases, declared in noisefx.effects.landscape.studies.extremes (measured
+# against the float64 twins: studies/twin_check.py, twin/tese.py) and run by
+# tests/test_extremes.py.
 
 
 def test_min_octaves_above_octaves_is_rejected() -> None:
@@ -389,7 +390,7 @@ def test_flat_plane_depth_and_colour(ctx) -> None:
 
 
 # Far origins 1.39e7 m (whole patches: bit-identical) and 1.0e7 m (off the patch grid): the
-# extreme cases of noisefx.effects.landscape.extremes.
+# extreme cases of noisefx.effects.landscape.studies.extremes.
 
 
 def test_raw_float32_coordinates_fail_far_out() -> None:
@@ -475,7 +476,7 @@ def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
         assert (seq[1:] >= seq[:-1] * (1.0 - 1e-6)).all(), col
     w, h = SIZE
     s = cfg.landscape
-    k = lod.octave_constant(s.noise.scale, lod.focal_px(cam.fov, h), s.octave_px)
+    k = octave_constant(s.noise.scale, focal_px(cam.fov, h), s.octave_px)
     full_to = k / s.lacunarity() ** (s.octaves - 1.0)       # all octaves nearer than this
     eye = np.asarray(cam.position)
     for row, col in ((h - 1, w // 2), (h - 10, w // 2), (h - 30, w // 2)):

@@ -1,13 +1,13 @@
-"""The sweep's screen-space geometric error (noisefx.effects.landscape.error), checked on a flat
-plane where the answer is known in closed form: with a level camera, a vertical segment of
-height h at view depth z projects to exactly h * focal_px / z pixels."""
+"""The sweep's screen-space geometric error (noisefx.effects.landscape.studies.error), checked on a
+flat plane where the answer is known in closed form: with a level camera, a vertical segment
+of height h at view depth z projects to exactly h * focal_px / z pixels."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from noisefx.effects.landscape import error as le
-from noisefx.effects.landscape import lod
+from noisefx.effects.landscape.studies import error as le
+from noisefx.effects.landscape.twin.common import focal_px
 from tests.frames import hosted
 from tests.test_landscape import GRAZING, scene
 
@@ -39,7 +39,7 @@ def test_vertical_offset_projects_as_focal_over_depth(ctx, monkeypatch) -> None:
     err = le.geometric_error(depth, depth, view, cfg.landscape, seed=0)
     mask = le.terrain_mask(depth, view.depth)
     z = view.depth.distance(depth[mask], view.near, view.far)       # view depth
-    expected = lod.focal_px(state.fov, view.size[1]) * 1.0 / z
+    expected = focal_px(state.fov, view.size[1]) * 1.0 / z
     assert abs(err["max_px"] - expected.max()) < 1e-3 * expected.max()
     assert abs(err["p95_px"] - np.percentile(expected, 95)) < 1e-3 * expected.max()
 

@@ -2,7 +2,7 @@
 // Inputs: grid-local xz (metres; the noise origin is the grid centre, split per octave on the
 // CPU: lib/noise/origin via the NoiseOctaves far-origin uniforms). Outputs: heights (metres),
 // octave counts and tessellation levels. Formulas and their float64 mirror:
-// app/effects/landscape/lod.py. Defines: LANDSCAPE_ABS (turbulence2 instead of fbm2),
+// app/effects/landscape/twin/common.py. Defines: LANDSCAPE_ABS (turbulence2 instead of fbm2),
 // LANDSCAPE_OCTAVE_LOD (octave count from distance), LANDSCAPE_UNIFORM (every edge at
 // u_uniform_level), LANDSCAPE_RINGS (the rings' patches of several sizes: landscape/rings.glsl).
 #ifndef LANDSCAPE_COMMON_GLSL

@@ -1,4 +1,4 @@
-"""The landscape pass: its settings, LOD rules, patch grid and the pass itself."""
+"""The landscape pass: its settings, patch grid, ground service and the pass itself."""
 
 from noisefx.effects.landscape.ground import landscape_ground
 from noisefx.effects.landscape.landscape import LandscapePass
@@ -7,6 +7,6 @@ from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("landscape", LandscapeSettings, LandscapePass, Phase.OPAQUE,
                 ground=landscape_ground, studies="noisefx.effects.landscape.studies",
-                extremes="noisefx.effects.landscape.extremes")
+                extremes="noisefx.effects.landscape.studies.extremes")
 
 __all__ = ["SPEC", "LandscapePass", "LandscapeSettings"]

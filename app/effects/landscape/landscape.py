@@ -21,7 +21,6 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.effects.landscape import lod
 from noisefx.effects.landscape.grid import (
     EDGE_COARSE,
     EDGE_FINE,
@@ -32,6 +31,7 @@ from noisefx.effects.landscape.grid import (
     ring_points,
 )
 from noisefx.effects.landscape.settings import LandscapeSettings
+from noisefx.effects.landscape.twin.common import height_bounds, octave_constant
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise.origin import octave_frequencies, origin_split
 from noisefx.noise.registry import get
@@ -108,7 +108,7 @@ class LandscapePass:
         if self.counting:
             self.counter_buffer = build.res.buffer("landscape/counters", reserve=16)
             self.counter_binding = build.slots.storage_binding("landscape/counters")
-        lo, hi = lod.height_bounds(self.params.weights, s.octaves, s.absolute)
+        lo, hi = height_bounds(self.params.weights, s.octaves, s.absolute)
         self.height_lo, self.height_hi = s.height_scale * lo, s.height_scale * hi
         lac = self.params.lacunarity          # the value the NoiseOctaves block carries
         self.break_freq = float(octave_frequencies(lac, BREAK_OCTAVE + 1)[-1])
@@ -136,8 +136,8 @@ class LandscapePass:
             "u_octaves": s.octaves,
             "u_min_octaves": s.min_octaves,
             "u_inv_log2_lac": self.inv_log2_lac,
-            "u_octave_k": lod.octave_constant(scale, focal, s.octave_px),
-            "u_normal_k": lod.octave_constant(scale, focal, s.normal_px),
+            "u_octave_k": octave_constant(scale, focal, s.octave_px),
+            "u_normal_k": octave_constant(scale, focal, s.normal_px),
             "u_focal_px": focal,
             "u_target_px": s.target_px,
             "u_max_level": self.max_level,

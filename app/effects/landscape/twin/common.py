@@ -1,5 +1,6 @@
-"""The landscape's level-of-detail rules in float64: the same formulas as
-``glsl/landscape/common.glsl`` (tests compare them; the pass computes its uniforms here).
+"""The float64 twin of ``glsl/landscape/common.glsl``'s level-of-detail rules: the same
+formulas (tests compare them; the pass computes its uniforms with them, and the evaluation
+stage's twin, :mod:`.tese`, its octave counts).
 
 * Tessellation: an edge's level is the projected diameter of the sphere around it (centre the
   edge's midpoint, diameter its length; both from the two endpoints only, so the two patches

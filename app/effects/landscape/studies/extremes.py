@@ -1,37 +1,42 @@
-"""The landscape's stiff and extreme cases, and the float64 geometry they are measured with: a
-camera below the ground and 10 km up, tessellation targets 0.01 and 1e4 px, 0 and 16
-octaves, and far origins 1.0e7 and 1.39e7 m out.
+"""The landscape's stiff and extreme cases: a camera below the ground and 10 km up,
+tessellation targets 0.01 and 1e4 px, 0 and 16 octaves, and far origins 1.0e7 and 1.39e7 m
+out.
 
 Each renders the grazing scene (a level camera 3 m above fBm hills looking at a 4 km horizon)
-at 320x180 without its sky, reads the depth buffer back as world points
-(:class:`Surface`, :mod:`noisefx.passes.depthview`) and compares them with float64 twins: the
-mesh the tessellator should have made (:func:`mesh_error`: cells with LOD heights at their
-corners), the height field with every octave (:func:`field_error`), the sweep's screen-space
-error (:func:`screen_error`). Every tolerance was measured on llvmpipe (Mesa 22.3.6, LLVM 15)
-first; the measured values are in the docstrings. Run by ``tests/test_extremes.py`` and
-``noisefx report extremes``.
+at 320x180 without its sky, reads the depth buffer back as world points and compares them
+with the float64 twins (:mod:`noisefx.effects.landscape.studies.twin_check`): the mesh the
+tessellator should have made (cells with LOD heights at their corners,
+:mod:`noisefx.effects.landscape.twin.tese`), the height field with every octave, the sweep's
+screen-space error. Every tolerance was measured on llvmpipe (Mesa 22.3.6, LLVM 15) first;
+the measured values are in the docstrings. Run by ``tests/test_extremes.py`` and ``noisefx
+report extremes``.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from noisefx.effects.landscape import error as le
-from noisefx.effects.landscape import lod
-from noisefx.effects.landscape.grid import grid_centre
-from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
-from noisefx.gl.rawgl import RawGL
-from noisefx.noise import ref_fractal
+from noisefx.effects.landscape.studies import error as le
+from noisefx.effects.landscape.studies.twin_check import (
+    field_error,
+    finite,
+    grid_offsets,
+    mesh_error,
+    moved,
+    on_twin_mesh,
+    rgb_rms,
+    screen_error,
+    segments_at,
+    shoot,
+    surface_of,
+)
+from noisefx.effects.landscape.twin import tese
 from noisefx.noise.origin import period_vectors
 from noisefx.passes.camera import CameraState
 from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.probe import image_rays, read_hdr
-from noisefx.passes.spec import pass_seed
 from noisefx.passes.study import Session
 from noisefx.schema.fields import plain_document
 
@@ -44,7 +49,7 @@ GRAZING = "landscape_grazing"
 MESH_PX = 0.05
 
 
-# -- scenes and frames -------------------------------------------------------------------------
+# -- scenes ------------------------------------------------------------------------------------
 
 def scene(session: Session, name: str, *sets: str, size: tuple[int, int] = SIZE) -> Any:
     """Bundled scene ``name`` at ``size`` with ``sets``, its [sky] table dropped from the
@@ -56,193 +61,7 @@ def scene(session: Session, name: str, *sets: str, size: tuple[int, int] = SIZE)
     return session.with_sets(cfg, [f"render.size=[{size[0]}, {size[1]}]", *sets])
 
 
-@dataclasses.dataclass
-class Shot:
-    """One rendered frame: 8-bit output, linear HDR (float64, top row first), window depth,
-    landscape stats."""
-
-    rgb: np.ndarray
-    hdr: np.ndarray
-    depth: np.ndarray
-    primitives: int
-    counters: dict[str, float]
-
-    def distance(self, host: Any, camera: CameraState) -> np.ndarray:
-        """Each pixel's distance from the camera, metres (the host's depth convention)."""
-        return host.depth.distance(self.depth, camera.near, camera.far)
-
-
-def shoot(host: Any, camera: CameraState | None = None, index: int = 0) -> Shot:
-    """Frame ``index`` seen from ``camera`` (default the scene's), with its statistics."""
-    host.collect_stats = True
-    host.frame(index, camera=camera)
-    stats = {p.name: p for p in host.stats.passes} if host.stats else {}
-    land = stats.get("landscape")
-    return Shot(host.read_rgb(), read_hdr(host, top_first=True), host.targets.read_depth(),
-                land.primitives if land else 0, dict(land.counters) if land else {})
-
-
-def landscape_pass(host: Any) -> Any:
-    """The host's landscape pass."""
-    return next(p for spec, p, _ in host.passes if spec.name == "landscape")
-
-
-def moved(cam: CameraState, offset: Any) -> CameraState:
-    """``cam`` translated by ``offset`` (position and target together: the same view)."""
-    o = np.asarray(offset, dtype=np.float64)
-    return dataclasses.replace(cam, position=tuple(np.asarray(cam.position) + o),
-                               target=tuple(np.asarray(cam.target) + o))
-
-
-def finite(shot: Shot) -> dict[str, bool]:
-    """The frame's HDR and depth are finite and the depth within [0, 1]."""
-    return {"hdr_finite": bool(np.isfinite(shot.hdr).all()),
-            "depth_ok": bool(np.isfinite(shot.depth).all() and shot.depth.min() >= 0.0
-                             and shot.depth.max() <= 1.0)}
-
-
-def rgb_rms(a: np.ndarray, b: np.ndarray) -> float:
-    """Root mean square difference of two 8-bit images, over every channel."""
-    d = a.astype(np.float64) - b.astype(np.float64)
-    return float(np.sqrt(np.mean(d * d)))
-
-
-# -- the terrain as geometry, and its twins ------------------------------------------------------
-
-def twin_height(cfg: Any, params: Any, x: np.ndarray, z: np.ndarray, count: float) -> np.ndarray:
-    """float64 twin of the GPU height (grid centre at the origin) with ``count`` octaves."""
-    s = cfg.landscape
-    pts = np.column_stack([np.ravel(x), np.ravel(z)]) / s.noise.scale
-    return s.height_scale * ref_fractal.noise_octaves2(
-        pts, count, seed=params.seed, hash=params.hash, weights=params.weights,
-        lacunarity=params.lacunarity, octaves=params.octaves)
-
-
-@dataclasses.dataclass(frozen=True)
-class Surface:
-    """One frame's terrain as float64 geometry: the depth buffer's point behind every terrain
-    pixel (noisefx.passes.depthview.surface_points), with what the LOD twin needs."""
-
-    shot: Shot
-    view: le.ViewInfo
-    mask: np.ndarray          # (h, w) terrain pixels, top row first
-    world: np.ndarray         # (N, 3) world points of the terrain pixels (mask order)
-    distance: np.ndarray      # (N,) metres from the camera
-    rays: np.ndarray          # (h, w, 3) unit pixel rays, top row first
-    focal: float              # px (the LOD formulas' focal length)
-    pass_: Any                # the landscape pass (params, height bounds)
-    seed: int                 # the landscape's pass seed
-
-
-def surface_of(host: Any, camera: CameraState | None = None) -> Surface:
-    """Render frame 0 from ``camera`` (default the scene's) and read its terrain back."""
-    state = camera or host.camera_at(0.0)
-    shot = shoot(host, state)
-    frame = host.inputs(0, 0.0, state)
-    view = le.ViewInfo(host.size, frame.camera_position, frame.view_relative,
-                       frame.projection, state.near, state.far, host.depth)
-    mask = le.terrain_mask(shot.depth, host.depth)
-    rel = le.surface_points(shot.depth, view)[mask]
-    return Surface(shot, view, mask, rel + view.camera, np.linalg.norm(rel, axis=1),
-                   image_rays(host, state)[0], frame.focal_px, landscape_pass(host),
-                   pass_seed(host.config.render.seed, "landscape"))
-
-
-def lod_heights(cfg: Any, surf: Surface, xz: np.ndarray) -> np.ndarray:
-    """float64 twin of the evaluation shader's height at world ``xz`` (N, 2): the fractal
-    with the octave count the LOD gives there (``landscape_lod_distance`` and
-    ``landscape_octaves`` in glsl/landscape/common.glsl; lod.octave_count). Octave floor(c)
-    fades in with frac(c), so between whole counts the height is linear in c."""
-    s, lp = cfg.landscape, surf.pass_
-    cam = surf.view.camera
-    mid = 0.5 * (lp.height_lo + lp.height_hi)
-    d = np.sqrt((xz[:, 0] - cam[0]) ** 2 + (cam[1] - mid) ** 2 + (xz[:, 1] - cam[2]) ** 2)
-    counts = np.full(len(xz), s.octaves)
-    if s.octave_lod:
-        counts = lod.octave_count(d, scale=s.noise.scale, focal=surf.focal,
-                                  octave_px=s.octave_px, lacunarity=lp.params.lacunarity,
-                                  lo=s.min_octaves, hi=s.octaves)
-    out = np.empty(len(xz))
-    whole = np.floor(counts)
-    for k in np.unique(whole):
-        at = whole == k
-        lo = twin_height(cfg, lp.params, xz[at, 0], xz[at, 1], float(k))
-        hi = twin_height(cfg, lp.params, xz[at, 0], xz[at, 1], float(k) + 1.0)
-        out[at] = lo + (counts[at] - k) * (hi - lo)
-    return out
-
-
-def mesh_error(cfg: Any, surf: Surface, segments: int) -> np.ndarray:
-    """|rendered height - twin mesh| (metres) at every terrain pixel, for patches each
-    tessellated into ``segments`` x ``segments`` equal cells whose corners carry
-    :func:`lod_heights`. A cell is two flat triangles split along one of its diagonals (which
-    one is the tessellator's choice: GL leaves it to the implementation), so the smaller of
-    the two diagonals' errors counts."""
-    s = cfg.landscape
-    centre = grid_centre(surf.view.camera[[0, 2]], s.patch_size)
-    cell = s.patch_size / segments
-    local = (surf.world[:, [0, 2]] - centre) / cell
-    ij = np.floor(local)
-    u, v = (local - ij).T
-    corners = np.concatenate([(ij + ab) * cell + centre for ab in ((0, 0), (1, 0), (0, 1),
-                                                                    (1, 1))])
-    unique, back = np.unique(corners, axis=0, return_inverse=True)
-    h00, h10, h01, h11 = lod_heights(cfg, surf, unique)[back.ravel()].reshape(4, -1)
-    main = np.where(u >= v, h00 + u * (h10 - h00) + v * (h11 - h10),
-                    h00 + v * (h01 - h00) + u * (h11 - h01))          # split 00-11
-    anti = np.where(u + v <= 1.0, h00 + u * (h10 - h00) + v * (h01 - h00),
-                    h11 + (1.0 - u) * (h01 - h11) + (1.0 - v) * (h10 - h11))   # split 10-01
-    y = surf.world[:, 1]
-    return np.minimum(np.abs(y - main), np.abs(y - anti))
-
-
-def field_error(cfg: Any, surf: Surface) -> np.ndarray:
-    """|rendered height - the height field with every octave| (metres) at every terrain
-    pixel (noisefx.effects.landscape.error.true_heights)."""
-    truth = le.true_heights(surf.world[:, [0, 2]], cfg.landscape, surf.seed)
-    return np.abs(surf.world[:, 1] - truth)
-
-
-def screen_error(cfg: Any, surf: Surface) -> dict[str, float]:
-    """The sweep's screen-space geometric error of this frame against the full height field
-    (its own depth as the coverage reference: only the vertical part)."""
-    return le.geometric_error(surf.shot.depth, surf.shot.depth, surf.view, cfg.landscape,
-                              surf.seed)
-
-
-def segments_at(ctx: Any, level: float) -> int:
-    """Segments per edge of a patch tessellated at ``level`` with fractional_odd_spacing: the
-    level clamped to [1, GL_MAX_TESS_GEN_LEVEL - 1] and rounded up to an odd integer (GL 4.6
-    section 11.2.2); an odd whole level gives that many equal segments."""
-    raw = RawGL.of(ctx)
-    gl_max = raw.integer(GL_MAX_TESS_GEN_LEVEL, 64) if raw is not None else 64
-    n = math.ceil(min(max(level, 1.0), gl_max - 1.0))
-    return n if n % 2 == 1 else n + 1
-
-
-def grid_offsets(cfg: Any, surf: Surface, y: float) -> tuple[np.ndarray, np.ndarray]:
-    """For every pixel ray: whether it reaches height ``y`` (going that way), and the xz
-    where it does, relative to the grid centre, (h, w) and (h, w, 2). The patch grid is the
-    square |offset| <= extent / 2."""
-    cam = surf.view.camera
-    r = surf.rays
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = (y - cam[1]) / r[..., 1]
-    reaches = np.isfinite(t) & (t > 0.0)
-    p = cam[[0, 2]] + np.where(reaches, t, 0.0)[..., None] * r[..., [0, 2]]
-    return reaches, p - grid_centre(cam[[0, 2]], cfg.landscape.patch_size)
-
-
-def on_twin_mesh(mesh: np.ndarray, full: np.ndarray, surf: Surface) -> dict[str, float]:
-    """How well the terrain pixels lie on the twin mesh (``mesh``: :func:`mesh_error`), seen
-    side-on in px, and how far the full-octave field (``full``: :func:`field_error`) is at
-    p95: :data:`ON_MESH` says what must hold (the check tells the tessellated mesh from the
-    field it samples)."""
-    px = mesh * surf.focal / surf.distance
-    return {"mesh_pixels": len(mesh), "mesh_max_m": float(mesh.max()),
-            "mesh_max_px": float(px.max()), "mesh_p99_px": float(np.percentile(px, 99)),
-            "full_p95_m": float(np.percentile(full, 95))}
-
+# -- what must hold ---------------------------------------------------------------------------
 
 ON_MESH = {
     "over 10000 terrain pixels": lambda v: v["mesh_pixels"] > 10000,
@@ -273,8 +92,8 @@ def _run_below(session: Session) -> Measured:
     with session.host(cfg) as host:
         cam = moved(host.camera_at(0.0), (0.0, -63.0, 0.0))
         surf = surface_of(host, cam)
-    ground = float(twin_height(cfg, surf.pass_.params, np.array([0.0]), np.array([0.0]),
-                               12.0)[0])
+    ground = float(tese.height(cfg.landscape, surf.pass_.params, np.array([0.0]),
+                               np.array([0.0]), 12.0)[0])
     reaches, offset = grid_offsets(cfg, surf, surf.pass_.height_hi)
     must = reaches & (np.abs(offset) <= 0.5 * cfg.landscape.extent).all(axis=-1)
     err = screen_error(cfg, surf)

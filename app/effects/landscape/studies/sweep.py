@@ -7,10 +7,11 @@ One view - frame 180 of the bundled ``landscape`` flight (t = 6 s, 640x360, or t
 screen-space LOD over target triangle sizes; and the octave cut-off over its projected
 wavelength. Each row: the landscape pass's ms/frame (wall clock around ``ctx.finish()``,
 median), primitives generated, the screen-space geometric error against the float64 height
-field (:mod:`noisefx.effects.landscape.error`: max and 95th percentile, px) and the image RMSE
-against the reference render. The reference: the same view on a patch grid 4x finer with
-target 0.5 px, levels up to 64 and every octave everywhere (a uniform level-64 grid fine
-enough to resolve the noise would be ~1e9 triangles here: it did not finish in 10 minutes).
+field (:mod:`noisefx.effects.landscape.studies.error`: max and 95th percentile, px) and the
+image RMSE against the reference render. The reference: the same view on a patch grid 4x
+finer with target 0.5 px, levels up to 64 and every octave everywhere (a uniform level-64
+grid fine enough to resolve the noise would be ~1e9 triangles here: it did not finish in 10
+minutes).
 """
 
 from __future__ import annotations
@@ -19,8 +20,8 @@ import math
 import statistics
 from typing import Any
 
-from noisefx.effects.landscape import far
-from noisefx.effects.landscape.error import ViewInfo, geometric_error, image_rmse
+from noisefx.effects.landscape.studies import far
+from noisefx.effects.landscape.studies.error import ViewInfo, geometric_error, image_rmse
 from noisefx.passes.spec import pass_seed
 from noisefx.passes.study import Case, Row, Session, Sweep
 
@@ -216,7 +217,7 @@ SWEEP = Sweep(
            "a static view 500 m up towards a point D away on the grid of one patch size and "
            "on the rings (`layout = \"rings\"`) at the scene's target, fog at D; its "
            "reference is the rings with patches 4x smaller at target 0.5 px "
-           "(noisefx.effects.landscape.far). FAR GOAL: at 30 km the rings cost <= 1/4 of the "
-           "grid's ms at no worse p95 error."),
+           "(noisefx.effects.landscape.studies.far). FAR GOAL: at 30 km the rings cost <= 1/4 "
+           "of the grid's ms at no worse p95 error."),
 )
 SWEEPS = (SWEEP,)
