@@ -1,5 +1,5 @@
 """The particles' grid fluid (app/effects/particles/fluid.py, glsl/particles/fluid/*.comp,
-glsl/particles/fluid_sample.glsl) against its float64 twin (fluid_reference.py) and its
+glsl/particles/fluid_sample.glsl) against its float64 twin (twin/fluid.py) and its
 physical promises.
 
 Tolerances and why:
@@ -29,8 +29,9 @@ import pytest
 
 from noisefx import paths
 from noisefx.effects.particles import fluid as fl
-from noisefx.effects.particles import fluid_reference as ref
 from noisefx.effects.particles.fluid_settings import FluidSettings
+from noisefx.effects.particles.studies.fluid import divergence_rows, fluid_step_ms, plume_source
+from noisefx.effects.particles.twin import fluid as twin_fluid
 from noisefx.gl.shaders import preprocess
 from noisefx.passes.api import LIBRARY_DEFINES
 from noisefx.passes.solids import Solid
@@ -62,15 +63,15 @@ def grid(build, settings: FluidSettings = SMALL, solids=(), origin=(0.0, 0.0, 0.
     return fl.FluidGrid(build, settings, solids, origin)
 
 
-def fields(g: fl.FluidGrid) -> ref.Fields:
-    return ref.from_state(g.state_array())
+def fields(g: fl.FluidGrid) -> twin_fluid.Fields:
+    return twin_fluid.from_state(g.state_array())
 
 
-def random_state(rng, geo: ref.Geometry, ambient: float) -> ref.Fields:
+def random_state(rng, geo: twin_fluid.Geometry, ambient: float) -> twin_fluid.Fields:
     nx, ny, nz = geo.cells
     u, v, w = (rng.normal(size=s) for s in ((nx + 1, ny, nz), (nx, ny + 1, nz), (nx, ny, nz + 1)))
     t = ambient + 2.0 * rng.random((nx, ny, nz))
-    return ref.Fields(np.where(geo.free[0], u, 0.0), np.where(geo.free[1], v, 0.0),
+    return twin_fluid.Fields(np.where(geo.free[0], u, 0.0), np.where(geo.free[1], v, 0.0),
                     np.where(geo.free[2], w, 0.0), np.where(geo.solid, ambient, t))
 
 
@@ -124,10 +125,10 @@ def test_cell_info_matches_the_float64_twin(build, solids, open_top: bool) -> No
     s = dataclasses.replace(TINY, open_top=open_top)
     g = grid(build, s, solids, ORIGIN)
     solid = g.solid_cells().transpose(2, 1, 0)
-    twin = ref.solid_cells(s, solids, ORIGIN)
+    twin = twin_fluid.solid_cells(s, solids, ORIGIN)
     assert (solid == twin).all()
     assert solid.sum() == {(): 0, SPHERE: 32, BOX: 12, SPHERE + BOX: 44}[solids]
-    geo = ref.geometry(s, solid)
+    geo = twin_fluid.geometry(s, solid)
     info = g.info_array().transpose(2, 1, 0, 3)
     nx, ny, nz = s.cells
     np.testing.assert_allclose(info[:nx, :ny, :nz, 1], geo.inv_diag, rtol=1e-6)
@@ -168,16 +169,16 @@ def test_one_step_matches_the_float64_twin(build, case: str) -> None:
     dt = 1.0 if case.endswith("1 s") else 0.1
     sources = [] if case == "advection only" else SOURCES
     g = grid(build, s, SPHERE, ORIGIN)
-    geo = ref.geometry(s, g.solid_cells().transpose(2, 1, 0))
+    geo = twin_fluid.geometry(s, g.solid_cells().transpose(2, 1, 0))
     rng = np.random.default_rng(7)
-    state = ref.to_state(random_state(rng, geo, s.ambient), s.ambient).astype(np.float32)
+    state = twin_fluid.to_state(random_state(rng, geo, s.ambient), s.ambient).astype(np.float32)
     p0 = rng.normal(size=s.cells[::-1]) * 0.01 * ~g.solid_cells()
     p0 = p0.astype(np.float32)
     g.restore(state.tobytes() + (p0.tobytes() if s.warm_start else b""))
     g.step(dt, sources)
     spheres, values = fl.source_arrays(sources, g.h, s.max_speed)
     f32 = lambda x: x.astype(np.float32).astype(np.float64)    # noqa: E731
-    want, p_want = ref.step(state.astype(np.float64), geo, s, dt, f32(spheres), f32(values),
+    want, p_want = twin_fluid.step(state.astype(np.float64), geo, s, dt, f32(spheres), f32(values),
                           p0.transpose(2, 1, 0).astype(np.float64))
     got = g.state_array().astype(np.float64)
     scale = np.abs(want).reshape(-1, 4).max(axis=0)
@@ -199,9 +200,9 @@ def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(build) -> N
     over-relaxation (1.6) lowers the max further. Measured max 0.381 -> 0.063 / 0.026 /
     0.0071 Jacobi, 0.068 / 0.018 / 0.0042 Gauss-Seidel, 0.024 / 0.0052 / 0.0020 SOR."""
     s = dataclasses.replace(SMALL, warm_start=False)
-    rows = fl.divergence_rows(build, dataclasses.replace(s, relaxation=1.0), counts=COUNTS,
+    rows = divergence_rows(build, dataclasses.replace(s, relaxation=1.0), counts=COUNTS,
                               repeats=1, warm_steps=30)
-    rows += [dict(r, solver="sor") for r in fl.divergence_rows(
+    rows += [dict(r, solver="sor") for r in divergence_rows(
         build, s, counts=COUNTS, solvers=("rbgs",), repeats=1, warm_steps=30)]
     by = {(r["solver"], r["iterations"]): r for r in rows}
     for solver in ("jacobi", "rbgs", "sor"):
@@ -219,7 +220,7 @@ def test_divergence_falls_as_iterations_rise_and_red_black_is_faster(build) -> N
 def test_warm_start_leaves_less_divergence(build) -> None:
     """The default warm start (the last step's pressure as the first guess) after the same
     30 plume steps: less divergence at 20 iterations than from p = 0."""
-    cold, warm = (fl.divergence_rows(build, dataclasses.replace(SMALL, warm_start=w),
+    cold, warm = (divergence_rows(build, dataclasses.replace(SMALL, warm_start=w),
                                     counts=(20,), solvers=("rbgs",), repeats=1)[0]
                   for w in (False, True))
     assert warm["max_div"] < 0.5 * cold["max_div"]
@@ -231,13 +232,13 @@ def test_warm_start_leaves_less_divergence(build) -> None:
 
 def test_a_hot_source_rises_and_stays_finite_for_200_steps(build) -> None:
     g = grid(build)
-    src = fl.plume_source(SMALL)
+    src = plume_source(SMALL)
     for _ in range(200):
         g.step(DT, [src])
     st = g.state_array()
     assert np.isfinite(st).all()
-    f = ref.from_state(st)
-    centres = ref.cell_centres(SMALL)
+    f = twin_fluid.from_state(st)
+    centres = twin_fluid.cell_centres(SMALL)
     above = ((np.hypot(centres[..., 0] - src.center[0], centres[..., 2] - src.center[2])
               < src.radius) & (centres[..., 1] > src.center[1]))
     v_centre = 0.5 * (f.v[:, :-1] + f.v[:, 1:])
@@ -257,7 +258,7 @@ def test_no_flow_into_a_solid_sphere(build) -> None:
     s = dataclasses.replace(SMALL, cooling=0.2)
     sphere = (Solid(shape="sphere", center=(0.0, 1.2, 0.0), radius=0.4),)
     g = grid(build, s, sphere)
-    src = fl.plume_source(s)
+    src = plume_source(s)
     for _ in range(240):
         g.step(DT, [src])
     f = fields(g)
@@ -274,7 +275,7 @@ def test_no_flow_into_a_solid_sphere(build) -> None:
         assert (face[touching] == 0.0).all(), a
     assert (f.t[solid] == SMALL.ambient).all()
     # warm air beside the sphere's equator: the plume flowed around it
-    c = ref.cell_centres(SMALL)
+    c = twin_fluid.cell_centres(SMALL)
     ring = (~solid & (np.abs(c[..., 1] - 1.2) < 0.1)
             & (np.hypot(c[..., 0], c[..., 2]) < 0.6))
     assert f.t[ring].max() > s.ambient + 0.04
@@ -288,7 +289,7 @@ def test_no_flow_into_a_solid_sphere(build) -> None:
                          ids=["rbgs", "jacobi vorticity"])
 def test_snapshot_restore_replays_bit_identically(build, settings) -> None:
     g = grid(build, settings, SPHERE, ORIGIN + np.array([0.3, -4.0, 0.0]))
-    src = fl.plume_source(settings)
+    src = plume_source(settings)
     for _ in range(10):
         g.step(DT, [src])
     snap = g.snapshot()
@@ -310,9 +311,9 @@ def test_snapshot_restore_replays_bit_identically(build, settings) -> None:
 def test_zero_dt_changes_nothing(build) -> None:
     g = grid(build)
     for _ in range(5):
-        g.step(DT, [fl.plume_source(SMALL)])
+        g.step(DT, [plume_source(SMALL)])
     before = g.snapshot()
-    g.step(0.0, [fl.plume_source(SMALL, temperature=100.0)])
+    g.step(0.0, [plume_source(SMALL, temperature=100.0)])
     assert g.snapshot() == before
 
 
@@ -323,7 +324,7 @@ def test_one_second_steps_and_huge_temperatures_stay_finite(build, temperature: 
     velocity component to max_speed before the projection."""
     s = dataclasses.replace(SMALL, buoyancy=1e4, vorticity=50.0, source_rate=1e4)
     g = grid(build, s, SPHERE, ORIGIN)
-    src = dataclasses.replace(fl.plume_source(s), temperature=temperature,
+    src = dataclasses.replace(plume_source(s), temperature=temperature,
                               velocity=(1e9, -1e9, 0.0))
     for _ in range(20):
         g.step(1.0, [src])
@@ -339,9 +340,9 @@ def test_bad_steps_and_snapshots_are_errors(build) -> None:
         with pytest.raises(ValueError, match="dt"):
             g.step(dt)
     with pytest.raises(ValueError, match="at most 32"):
-        g.step(DT, [fl.plume_source(TINY)] * 33)
+        g.step(DT, [plume_source(TINY)] * 33)
     with pytest.raises(ValueError, match="not finite"):
-        g.step(DT, [dataclasses.replace(fl.plume_source(TINY), temperature=float("nan"))])
+        g.step(DT, [dataclasses.replace(plume_source(TINY), temperature=float("nan"))])
     with pytest.raises(ValueError, match="snapshot"):
         g.restore(b"\0" * 16)
 
@@ -374,7 +375,7 @@ def test_fluid_sample_matches_the_twin_sampler(ctx, build) -> None:
     ambient outside it) against the twin's trilinear samples of the read-back state."""
     s = dataclasses.replace(SMALL, ambient=2.0)
     g = grid(build, s, SPHERE, ORIGIN)
-    src = fl.plume_source(s, temperature=3.0)
+    src = plume_source(s, temperature=3.0)
     for _ in range(40):
         g.step(DT, [dataclasses.replace(src, velocity=(0.4, 0.0, -0.3))])
     rng = np.random.default_rng(3)
@@ -388,8 +389,8 @@ def test_fluid_sample_matches_the_twin_sampler(ctx, build) -> None:
     assert 1000 < inside.sum() < len(pts)
     want = np.zeros((len(pts), 4))
     want[:, 3] = s.ambient
-    want[inside, :3] = ref.velocity(f, gcoord[inside])
-    want[inside, 3] = ref.sample_temperature(f, gcoord[inside])
+    want[inside, :3] = twin_fluid.velocity(f, gcoord[inside])
+    want[inside, 3] = twin_fluid.sample_temperature(f, gcoord[inside])
     speed = np.abs(want[:, :3]).max()
     assert speed > 0.2
     llvmpipe = "llvmpipe" in ctx.info["GL_RENDERER"]
@@ -418,7 +419,7 @@ def test_builds_only_what_the_settings_need(build) -> None:
 
 
 def test_fluid_step_ms_measures(build) -> None:
-    ms = fl.fluid_step_ms(build, TINY, steps=3, warmup=1)
+    ms = fluid_step_ms(build, TINY, steps=3, warmup=1)
     assert ms > 0.0
 
 
@@ -442,12 +443,12 @@ def test_cells_below_the_ground_are_solid_as_the_twin_says(build) -> None:
     origin = np.array([1000.0, -0.5, -2000.0])     # the grid spans y -0.5 .. 1.5 in the world
     g = fl.FluidGrid(build, TINY, (), origin, ground)
     solid = g.solid_cells().transpose(2, 1, 0)
-    twin = ref.solid_cells(TINY, (), origin, ground)
+    twin = twin_fluid.solid_cells(TINY, (), origin, ground)
     assert (solid == twin).all()
     assert 0 < solid.sum() < solid.size                   # the hills cut through the grid
     # below a solid cell of a column every cell is solid too (a height field)
     assert (np.diff(solid.astype(int), axis=1) <= 0).all()
-    geo = ref.geometry(TINY, solid)
+    geo = twin_fluid.geometry(TINY, solid)
     info = g.info_array().transpose(2, 1, 0, 3)
     nx, ny, nz = TINY.cells
     np.testing.assert_allclose(info[:nx, :ny, :nz, 1], geo.inv_diag, rtol=1e-6)

@@ -20,8 +20,8 @@ import pytest
 from noisefx.effects.particles.fluid import FluidGrid
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.particles import fluid_sources
-from noisefx.effects.particles.standalone import Standalone
-from noisefx.effects.particles.sweeps import fluid_rate
+from noisefx.effects.particles.studies import fluid_rate
+from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.passes.study import Row
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets

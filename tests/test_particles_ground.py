@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles.standalone import Standalone
+from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.passes.api import Services
 from noisefx.passes.ground import GroundMap
 from noisefx.scene.loader import load_scene

@@ -24,7 +24,8 @@ from noisefx.effects.particles import limits
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.particles import ParticlesPass
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
-from noisefx.effects.particles.vortex import VortexSettings, vortex_defines
+from noisefx.effects.particles.vortex import VortexSettings
+from noisefx.effects.particles.vortex_program import vortex_defines
 from noisefx.gl.shaders import ShaderError
 from noisefx.passes.api import Services, set_uniforms
 from noisefx.passes.solids import Solid

@@ -1,6 +1,6 @@
 """The particles' sprites by compute splat (``particles.sprites = "splat"``,
 :mod:`noisefx.effects.particles.splat`) against the GL points they replace and the float64
-twin (:mod:`noisefx.effects.particles.sprite_twin`).
+twin (:mod:`noisefx.effects.particles.twin.sprite`).
 
 Most tests drive the real :class:`~noisefx.effects.particles.particles.ParticlesPass` from a
 test pass (``sprite_probe``, translucent) that writes a hand-made pool into its current state
@@ -38,7 +38,7 @@ from noisefx.effects.particles.limits import SPRITE_GROUP, SPRITE_MAX_SCALE
 from noisefx.effects.particles.particles import ParticlesPass
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.splat import fixed_scale
-from noisefx.effects.particles.sprite_twin import sprite_colors, sprite_image
+from noisefx.effects.particles.twin.sprite import sprite_colors, sprite_image
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.api import BuildContext, FrameInputs
 from noisefx.passes.spec import PassSpec, Phase

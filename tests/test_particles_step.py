@@ -1,16 +1,16 @@
 """The particles' transform-feedback step (glsl/particles/step.vert) against its float64 twin
-(app/effects/particles/step.py, field.py, random.py; its parameters from params.py, the same
-object the GPU's uniforms come from), its convergence orders, the solids, determinism through
+(app/effects/particles/twin/: step.py, field.py, random.py; its parameters from params.py, the
+same object the GPU's uniforms come from), its convergence orders, the solids, determinism through
 the host, and respawns. The stiff and extreme inputs (dt 0 and 1 s, speed 1e4, NaN, 1 and
 2,000,000 particles, a week, 9.9e6 m out) are declared in
-``noisefx.effects.particles.extremes`` and run by tests/test_extremes.py.
+``noisefx.effects.particles.studies.extremes`` and run by tests/test_extremes.py.
 
-The mixed pool and the comparison with the twin are ``noisefx.effects.particles.twin_check``
-(shared with those cases). Tolerances (float32 on the GPU vs float64 in the twin): positions
-within ``POS_REL`` x the step's displacement + ``POS_ABS`` (float32 rounding of coordinates of
-a few metres is ~2.4e-7 per operation; the vortex field's own GPU error is ~1e-5 of its value,
-tests/test_particles_vortex.py), velocities within that over the time lived, ages within 2
-ulp, generations and the hash bit for bit.
+The mixed pool and the comparison with the twin are
+``noisefx.effects.particles.studies.twin_check`` (shared with those cases). Tolerances (float32
+on the GPU vs float64 in the twin): positions within ``POS_REL`` x the step's displacement +
+``POS_ABS`` (float32 rounding of coordinates of a few metres is ~2.4e-7 per operation; the
+vortex field's own GPU error is ~1e-5 of its value, tests/test_particles_vortex.py), velocities
+within that over the time lived, ages within 2 ulp, generations and the hash bit for bit.
 """
 
 from __future__ import annotations
@@ -24,15 +24,12 @@ import moderngl
 import numpy as np
 import pytest
 
-from noisefx.effects.particles import field as twin_field
-from noisefx.effects.particles import random as twin_random
-from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.emitters import emitter_of
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.params import StepParams, relative_solids
 from noisefx.effects.particles.settings import ParticlesSettings
-from noisefx.effects.particles.standalone import Standalone
-from noisefx.effects.particles.twin_check import (
+from noisefx.effects.particles.studies.standalone import Standalone
+from noisefx.effects.particles.studies.twin_check import (
     DT,
     EMITTERS,
     FAST,
@@ -44,6 +41,9 @@ from noisefx.effects.particles.twin_check import (
     twin_match,
     ulp,
 )
+from noisefx.effects.particles.twin import field as twin_field
+from noisefx.effects.particles.twin import random as twin_random
+from noisefx.effects.particles.twin import step as twin_step
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes import solids as geo
 from noisefx.scene.loader import load_scene
@@ -64,7 +64,7 @@ def standalone(ctx, settings, solids=(), **kwargs) -> Standalone:
 def compare(gpu: np.ndarray, res: twin_step.StepResult, start: np.ndarray, dt: float = DT
             ) -> dict[str, float]:
     """Assert the GPU's step equals the twin's, every figure of
-    ``noisefx.effects.particles.twin_check.twin_match``; returns the worst ratios (for the
+    ``noisefx.effects.particles.studies.twin_check.twin_match``; returns the worst ratios (for the
     record)."""
     m = twin_match(gpu, res, start, dt)
     for key in ("gen", "nan_ages", "ages", "life", "finite"):
@@ -308,8 +308,8 @@ def test_convergence_orders_on_the_gpu(ctx) -> None:
     0.3 (measured 1.82 over dt 0.025-0.05), RK4 limited to ~3 (measured 3.36) - the curl of
     C2 noise is C1 and every lattice plane a step crosses costs O(h^3) (the float64 twin: 3.6
     -> 3.0 from dt 0.2 to 0.006 in a 0.4 m/s field)."""
-    from noisefx.effects.particles.sweeps.common import field_settings
-    from noisefx.effects.particles.sweeps.convergence import convergence
+    from noisefx.effects.particles.studies.common import field_settings
+    from noisefx.effects.particles.studies.convergence import convergence
 
     dts = [2.0 / n for n in (10, 14, 20, 28, 40)]
     builds = lambda: standalone_build(ctx, "particles")  # noqa: E731
@@ -434,7 +434,7 @@ def test_frame_n_is_the_same_in_two_processes(ctx, tmp_path: Path) -> None:
 # -- stiff and extreme, respawns ---------------------------------------------------------------
 
 # dt 0 and 1 s, speed 1e4, NaN injection, 1 and 2,000,000 particles, a week, 9.9e6 m out: the
-# particles' extreme cases, declared in noisefx.effects.particles.extremes and run by
+# particles' extreme cases, declared in noisefx.effects.particles.studies.extremes and run by
 # tests/test_extremes.py.
 
 

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from noisefx.effects.particles.limits import STATE_DTYPE
-from noisefx.effects.particles.sweeps import common, convergence, stiff
-from noisefx.effects.particles.sweeps.sweep import COLUMNS, cases
+from noisefx.effects.particles.studies import common, convergence, stiff
+from noisefx.effects.particles.studies.sweep import COLUMNS, cases
 from tests.scenes import run_cli
 
 INTEGRATORS = ("euler", "rk2", "rk4")
@@ -175,7 +175,7 @@ def test_bench_particles_prints_both_timings_and_their_ratio() -> None:
 def test_the_step_parts_add_up_and_follow_the_settings(ctx) -> None:
     """``bench particles``' second table: the fluid's step, the bake and the transform
     feedback of the scene's step; each part 0 where the scene leaves it out."""
-    from noisefx.effects.particles.bench import step_parts
+    from noisefx.effects.particles.studies.bench import step_parts
     from noisefx.scene.loader import load_scene
     from noisefx.scene.standalone import standalone_build
 
@@ -191,7 +191,7 @@ def test_the_step_parts_add_up_and_follow_the_settings(ctx) -> None:
 
 
 def test_the_scaling_fit_recovers_a_line_and_the_pools_keep_their_lifetimes() -> None:
-    from noisefx.effects.particles import scaling
+    from noisefx.effects.particles.studies import scaling
     from noisefx.scene.loader import load_scene
 
     counts = [1000, 2000, 4000, 8000]

@@ -40,6 +40,8 @@ import numpy as np
 import pytest
 
 from noisefx.effects.particles import vortex as vx
+from noisefx.effects.particles import vortex_program
+from noisefx.effects.particles.twin import vortex as twin_vortex
 from noisefx.gl.resources import Resources
 from noisefx.noise import ref_flow
 from noisefx.noise.bindings import NoiseBindings
@@ -91,9 +93,9 @@ class Probe:
     def __call__(self, points: np.ndarray, dt_offset: float | np.ndarray = 0.0, *,
                  settings: vx.VortexSettings = S, t: float = 3.0, seed: int = SEED,
                  solids: list[Solid] | tuple = (), origin=(0.0, 0.0, 0.0)) -> np.ndarray:
-        prog = self.res.program(vertex=PROBE,
-                                defines={**LIBRARY_DEFINES, **vx.vortex_defines(settings)},
-                                varyings=("out_velocity",), search=(GLSL,))
+        defines = {**LIBRARY_DEFINES, **vortex_program.vortex_defines(settings)}
+        prog = self.res.program(vertex=PROBE, defines=defines, varyings=("out_velocity",),
+                                search=(GLSL,))
         data = np.zeros((len(points), 4), dtype=np.float32)
         data[:, :3] = points
         data[:, 3] = dt_offset
@@ -101,7 +103,7 @@ class Probe:
         out = self.ctx.buffer(reserve=len(points) * 12)
         vao = self.ctx.vertex_array(prog, [(vbo, "4f", "in_point")], skip_errors=True)
         try:
-            vx.bind_vortex(self.noise, prog, settings, t, seed, origin)
+            vortex_program.bind_vortex(self.noise, prog, settings, t, seed, origin)
             occ = geo.occluder_uniforms(solids, origin)
             set_uniforms(prog, {k: np.asarray(v, dtype=np.float32)
                                 if k in ("u_occluder_center", "u_occluder_axes",
@@ -127,13 +129,13 @@ def probe(gl):
 
 def sent_time(t: float, settings: vx.VortexSettings = S) -> float:
     """The step time whose flow clock is exactly the float32 u_vortex_time the GPU gets."""
-    clock = vx.noise_params(settings, t, 0).time                 # float32, as u_noise_time
+    clock = vortex_program.noise_params(settings, t, 0).time     # float32, as u_noise_time
     return clock / settings.speed
 
 
 def twin(points: np.ndarray, t: float | np.ndarray = 3.0, *, settings: vx.VortexSettings = S,
          seed: int = SEED, solids=(), origin=(0.0, 0.0, 0.0)) -> np.ndarray:
-    return vx.vortex_velocity(points, t, settings, seed, solids, origin)
+    return twin_vortex.vortex_velocity(points, t, settings, seed, solids, origin)
 
 
 def near_points(solids, n: int, lo: float, hi: float, box=(-1.6, 2.0), seed: int = 1
@@ -219,15 +221,15 @@ def test_reference_documents_the_table() -> None:
 
 def test_defines_uniforms_and_finest_frequency() -> None:
     # the noise library's defines (its limits included: NOISE_MAX_OCTAVES, Python's)
-    assert vx.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "NOISE_ORIGIN": 1,
+    assert vortex_program.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "NOISE_ORIGIN": 1,
                                     "NOISE_MAX_OCTAVES": MAX_OCTAVES, "VORTEX_MAX_OCTAVES": 4}
     off = dataclasses.replace(S, enabled=False)
-    assert vx.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3,
+    assert vortex_program.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3,
                                       "NOISE_MAX_OCTAVES": MAX_OCTAVES, "VORTEX_MAX_OCTAVES": 4}
-    assert vx.vortex_defines(dataclasses.replace(S, amplitude=0.0))["VORTEX"] == 0
+    assert vortex_program.vortex_defines(dataclasses.replace(S, amplitude=0.0))["VORTEX"] == 0
     assert vx.finest_frequency(S) == 2.0 / S.scale
     assert vx.finest_frequency(off) == 0.0
-    p = vx.noise_params(S, 1e6, 2**32 + 5)
+    p = vortex_program.noise_params(S, 1e6, 2**32 + 5)
     assert p.seed == 5 and p.hash == 3
     assert p.time == float(np.float32(ref_flow.wrap_time(S.speed * 1e6)))
     assert 0.0 <= p.time < 256.0
@@ -239,7 +241,7 @@ def test_defines_uniforms_and_finest_frequency() -> None:
         x = np.array([1e5, -3.3, 7.0]) * (vx.frequency(S) * 2.0 ** k)
         assert np.array_equal(split.cells[k], np.floor(x).astype(np.int64))
         assert np.array_equal(split.fracs[k], x - np.floor(x))
-    u = vx.vortex_uniforms(S)
+    u = vortex_program.vortex_uniforms(S)
     assert u == {"u_vortex_speed": S.speed, "u_vortex_frequency": vx.frequency(S),
                  "u_vortex_gain": S.amplitude * vx.VORTEX_GAIN, "u_vortex_ramp": S.ramp_distance}
 
@@ -300,8 +302,9 @@ def test_disabled_field_is_zero_and_compiles_no_noise(ctx, probe) -> None:
     off = dataclasses.replace(S, enabled=False)
     assert np.all(probe(pts, settings=off, solids=SPHERE) == 0.0)
     assert np.all(twin(pts, settings=off, solids=SPHERE) == 0.0)
-    prog = probe.res.program(vertex=PROBE, defines={**LIBRARY_DEFINES, **vx.vortex_defines(off)},
-                             varyings=("out_velocity",), search=(GLSL,))
+    defines = {**LIBRARY_DEFINES, **vortex_program.vortex_defines(off)}
+    prog = probe.res.program(vertex=PROBE, defines=defines, varyings=("out_velocity",),
+                             search=(GLSL,))
     assert not any(name.startswith(("u_vortex", "u_noise")) for name in prog)
 
 

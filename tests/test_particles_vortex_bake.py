@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from noisefx.effects.particles.standalone import Standalone
+from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.vortex_bake import VortexBake
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets

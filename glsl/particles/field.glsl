@@ -7,7 +7,7 @@
 // (app/effects/particles/vortex_bake.py); beyond its box the edge values continue.
 // Both files are included unconditionally (the loader's include-once ignores #if); what a
 // scene does not use is switched off by its defines and folded away by the compiler.
-// Twin: app/effects/particles/field.py.
+// Twin: app/effects/particles/twin/field.py.
 #ifndef PARTICLES_FIELD_GLSL
 #define PARTICLES_FIELD_GLSL
 

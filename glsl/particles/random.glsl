@@ -1,7 +1,7 @@
 // particles/random.glsl - per-particle random numbers: the PCG hash (O'Neill; the RXS-M-XS
 // output of a 32-bit LCG step) chained over (seed, particle index, generation, stream), so a
 // respawned particle's numbers depend only on who it is and how often it was born.
-// Output: particles_random(...) in [0, 1) (24 bits). Twin: app/effects/particles/random.py.
+// Output: particles_random(...) in [0, 1) (24 bits). Twin: app/effects/particles/twin/random.py.
 #ifndef PARTICLES_RANDOM_GLSL
 #define PARTICLES_RANDOM_GLSL
 

@@ -18,7 +18,7 @@
 // Constants: the limits, shape and integrator ids, the skin and the state layout come from
 //   Python (noisefx.effects.particles.limits.GLSL_DEFINES; the in/out records below are its
 //   STATE, checked against it by tests/test_particles_limits.py).
-// Twin: app/effects/particles/step.py (the same step in float64 numpy).
+// Twin: app/effects/particles/twin/step.py (the same step in float64 numpy).
 #include "particles/random.glsl"
 #include "particles/emitters.glsl"
 #include "particles/field.glsl"

@@ -27,7 +27,7 @@
 //   Box and capsule distances are only C1 (Hessian jumps on the planes through a box's edges
 //   and a capsule's segment ends): the tangential velocity may jump across those planes.
 // Constants: VORTEX_SHIFT - arbitrary lattice shifts (octave 0's are curl3's), not multiples of
-//   any hash period. Twin: app/effects/particles/vortex.py (vortex_velocity).
+//   any hash period. Twin: app/effects/particles/twin/vortex.py (vortex_velocity).
 #ifndef PARTICLES_VORTEX_GLSL
 #define PARTICLES_VORTEX_GLSL
 
@@ -35,7 +35,7 @@
 #include "lib/noise/flow.glsl"
 
 #ifndef VORTEX
-#error "define VORTEX 0 or 1 (noisefx.effects.particles.vortex.vortex_defines)"
+#error "define VORTEX 0 or 1 (noisefx.effects.particles.vortex_program.vortex_defines)"
 #endif
 
 #if VORTEX

@@ -7,6 +7,6 @@ from noisefx.passes.spec import PassSpec, Phase
 
 SPEC = PassSpec("particles", ParticlesSettings, ParticlesPass, Phase.TRANSLUCENT,
                 studies="noisefx.effects.particles.studies",
-                extremes="noisefx.effects.particles.extremes")
+                extremes="noisefx.effects.particles.studies.extremes")
 
 __all__ = ["SPEC", "ParticleSimulation", "ParticlesPass", "ParticlesSettings"]

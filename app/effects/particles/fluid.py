@@ -24,15 +24,13 @@ beyond it, so a plume leaves (and air may enter) there.
 
 Deterministic: every invocation writes only its own texel, red-black sweeps read only the
 other colour, no atomics; the same steps from the same state give bit-identical textures.
-Twin: :mod:`noisefx.effects.particles.fluid_reference` (float64, the same operations).
+Twin: :mod:`noisefx.effects.particles.twin.fluid` (float64, the same operations). What it
+costs and how far its projection gets: :mod:`noisefx.effects.particles.studies.fluid`.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import statistics
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -40,7 +38,6 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.effects.particles.fluid_reference import ground_columns
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.limits import (
     FLUID_GROUP,
@@ -48,6 +45,7 @@ from noisefx.effects.particles.limits import (
     GLSL_DEFINES,
     MAX_FLUID_SOURCES,
 )
+from noisefx.effects.particles.twin.fluid import ground_columns
 from noisefx.passes.api import BuildContext, set_uniforms
 from noisefx.passes.ground import Ground
 from noisefx.passes.solids import Solid, occluder_uniforms
@@ -323,70 +321,3 @@ class FluidGrid:
         if not fluid.any():
             return 0.0, 0.0
         return float(div[fluid].max()), float(div[fluid].mean())
-
-
-# -- measuring ---------------------------------------------------------------------------------
-
-
-def plume_source(settings: FluidSettings, temperature: float = 1.0) -> FluidSource:
-    """A hot ball on the box's floor, centred, an eighth of the box's width across: the
-    benchmark's and the tests' emitter."""
-    lo, hi = np.asarray(settings.lo), np.asarray(settings.hi)
-    centre = ((lo[0] + hi[0]) / 2, lo[1] + 0.1 * (hi[1] - lo[1]), (lo[2] + hi[2]) / 2)
-    return FluidSource(tuple(map(float, centre)), float(0.125 * (hi[0] - lo[0])), temperature)
-
-
-def fluid_step_ms(build: BuildContext, settings: FluidSettings | None = None,
-                  steps: int = 20, warmup: int = 5, solids: Sequence[Solid] = (),
-                  dt: float = 1.0 / 30.0) -> float:
-    """Median wall-clock ms of one :meth:`FluidGrid.step` (around ``ctx.finish()``) with the
-    plume source, after ``warmup`` steps (the default settings unless given); the grid is
-    made in ``build`` (a standalone build context; released with it by the caller)."""
-    settings = settings or FluidSettings()
-    ctx = build.ctx
-    grid = FluidGrid(build, settings, solids)
-    sources = [plume_source(settings)]
-    for _ in range(warmup):
-        grid.step(dt, sources)
-    times = []
-    for _ in range(steps):
-        ctx.finish()
-        start = time.perf_counter()
-        grid.step(dt, sources)
-        ctx.finish()
-        times.append((time.perf_counter() - start) * 1000.0)
-    return statistics.median(times)
-
-
-def divergence_rows(build: BuildContext, settings: FluidSettings | None = None,
-                    counts: Sequence[int] = (0, 5, 10, 20, 40, 80),
-                    solvers: Sequence[str] = ("jacobi", "rbgs"), warm_steps: int = 30,
-                    repeats: int = 5, dt: float = 1.0 / 30.0) -> list[dict[str, Any]]:
-    """The sweep "divergence after projection against iteration count and ms": a plume is
-    run ``warm_steps`` steps (the settings' own solver and iterations), then from that same
-    state one step with each solver and count; per row the max and mean |div u| (1/s) after
-    it and the step's median ms over ``repeats`` runs from the same state. The grids are
-    made in ``build`` (a standalone build context; released with it by the caller)."""
-    settings = settings or FluidSettings()
-    ctx = build.ctx
-    rows = []
-    warm = FluidGrid(build, settings)
-    sources = [plume_source(settings)]
-    for _ in range(warm_steps):
-        warm.step(dt, sources)
-    start_state = warm.snapshot()
-    for solver in solvers:
-        grid = FluidGrid(build, dataclasses.replace(settings, solver=solver))
-        for count in counts:
-            times = []
-            for _ in range(repeats):
-                grid.restore(start_state)
-                ctx.finish()
-                t0 = time.perf_counter()
-                grid.step(dt, sources, iterations=count)
-                ctx.finish()
-                times.append((time.perf_counter() - t0) * 1000.0)
-            top, mean = grid.divergence()
-            rows.append({"solver": solver, "iterations": int(count), "max_div": top,
-                         "mean_div": mean, "ms": statistics.median(times)})
-    return rows

@@ -8,7 +8,7 @@ radius in simulation coordinates, rounded to the float32 values the GPU gets) an
 relative to the simulation origin.
 :class:`~noisefx.effects.particles.particles.ParticleSimulation` builds one from its settings
 and sets :meth:`StepParams.uniforms` on its step program; the float64 twin
-(:func:`noisefx.effects.particles.step.step`) steps with the same object
+(:func:`noisefx.effects.particles.twin.step.step`) steps with the same object
 (:meth:`StepParams.of_simulation`), so there is no second derivation to drift apart.
 """
 

@@ -92,7 +92,7 @@ class ParticleSimulation:
             self.fluid = FluidGrid(build, s.fluid, solids, self.origin,
                                    build.services.ground)
             defines["PARTICLES_FLUID"] = 1
-        from noisefx.effects.particles.vortex import vortex_defines
+        from noisefx.effects.particles.vortex_program import vortex_defines
 
         defines.update(vortex_defines(s.vortex))
         self.bake = None
@@ -155,7 +155,7 @@ class ParticleSimulation:
                 self.fluid.step(dt * every, self.sources())
             if self.bake is None:
                 self.fluid.bind(self.program)
-        from noisefx.effects.particles.vortex import bind_vortex
+        from noisefx.effects.particles.vortex_program import bind_vortex
 
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed})
         if self.ground_texture is not None:

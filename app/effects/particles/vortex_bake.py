@@ -34,7 +34,8 @@ from noisefx.effects.particles.limits import (
     BAKE_KEY_IMAGES,
     GLSL_DEFINES,
 )
-from noisefx.effects.particles.vortex import VortexSettings, bind_vortex, vortex_defines
+from noisefx.effects.particles.vortex import VortexSettings
+from noisefx.effects.particles.vortex_program import bind_vortex, vortex_defines
 from noisefx.passes.api import BuildContext, set_uniforms
 
 IMAGE_UNIT = BAKE_IMAGE         # bound just before the dispatch (as the fluid's kernels do)

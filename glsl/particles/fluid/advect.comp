@@ -12,7 +12,7 @@
 // non-zero and the flow is slower in its direction (a push, never a brake); in order.
 // Stable at any dt: every transported value is a convex combination of old ones.
 // In: state, cell info. Out: state, padding 0 / ambient.
-// Twin: fluid_reference.advect.
+// Twin: twin/fluid.py (advect).
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 

@@ -4,7 +4,7 @@
 // clamped; 0 where the gradient vanishes), h the mean cell edge; a face takes the mean of its
 // two cells' (the cell below at the open top) and u += dt f, clamped to +-max_speed; fixed
 // faces stay 0. In place on the state; in: curl, cell info.
-// Twin: fluid_reference.confine.
+// Twin: twin/fluid.py (confine).
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 

@@ -2,7 +2,7 @@
 // particles/fluid/curl.comp - vorticity at cell centres for the confinement: omega = curl of
 // the cell-centred velocity (central differences over 2h; neighbours clamped into the grid),
 // |omega| in w; 0 in solid cells. In: state, cell info. Out: curl.
-// Twin: fluid_reference.curl.
+// Twin: twin/fluid.py (curl).
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 

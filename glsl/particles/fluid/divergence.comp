@@ -3,7 +3,7 @@
 // cells), 1/s, and, with u_zero_pressure, the pressure's zero start (otherwise the last
 // step's pressure is the first guess: warm start). In: state, cell info.
 // Out: (divergence, the cell's inverse pressure diagonal) (what the iterations read),
-// pressure. Twin: fluid_reference.divergence.
+// pressure. Twin: twin/fluid.py (divergence).
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 

@@ -2,7 +2,7 @@
 // particles/fluid/gradient.comp - the projection's last step: u -= grad p on every free face
 // ((p_after - p_before) / h; p = 0 beyond the open top); fixed faces (0 since advect.comp) and
 // padding untouched. In place on the state; in: pressure, cell info.
-// Twin: fluid_reference.subtract.
+// Twin: twin/fluid.py (subtract).
 #include "particles/fluid/grid.glsl"
 #include "particles/fluid/info.glsl"
 

@@ -3,7 +3,7 @@
 // and no term across a fixed face (Neumann: solid neighbours hold p = 0 and their term is
 // absent from the diagonal, which solids.comp stored inverted in the cell info and
 // divergence.comp copied beside div u; 0 for solid and enclosed cells). The kernel declares
-// u_p (binding 4) and u_div (binding 3, rg32f) before this include. Twin: fluid_reference.relax.
+// u_p (binding 4) and u_div (binding 3, rg32f) before this include. Twin: twin/fluid.py (relax).
 #ifndef PARTICLES_FLUID_PRESSURE_GLSL
 #define PARTICLES_FLUID_PRESSURE_GLSL
 

@@ -6,7 +6,7 @@
 // the simulation origin), y = 1 / diagonal of the pressure equation (sum of 1/h^2 over the
 // faces towards fluid neighbours, and the open top; 0 for solid or enclosed cells), z = the
 // free faces' bits (a face is fixed on a closed wall or beside a solid cell).
-// Out: cell info. Twin: fluid_reference.cell_info.
+// Out: cell info. Twin: twin/fluid.py (cell_info).
 #include "particles/fluid/grid.glsl"
 #include "lib/occluders.glsl"
 

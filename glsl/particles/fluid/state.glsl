@@ -1,6 +1,6 @@
 // particles/fluid/state.glsl - reading the state image u_state (declared by the kernel before
 // this include, after particles/fluid/grid.glsl): clamped loads of one staggered array and its
-// trilinear samples at grid coordinates. Twin: app/effects/particles/fluid_reference.py.
+// trilinear samples at grid coordinates. Twin: app/effects/particles/twin/fluid.py.
 #ifndef PARTICLES_FLUID_STATE_GLSL
 #define PARTICLES_FLUID_STATE_GLSL
 

@@ -8,11 +8,11 @@ every particle:
 1. ageing by the clamped step, the unborn / born-this-step / dead / NaN-Inf rules (a NaN/Inf
    position, velocity, age or lifetime; a NaN/Inf lifetime becomes the emitter's again) and
    the spawn positions per emitter shape (:func:`spawn_positions`, from the PCG twin
-   :mod:`noisefx.effects.particles.random`);
+   :mod:`noisefx.effects.particles.twin.random`);
 2. the substep count ``n = clamp(ceil(|u(x, t0)| T / cfl_length), 1, max_substeps)`` (a
    NaN or infinite speed: ``max_substeps``), explicit
    Euler, midpoint RK2 or classic RK4 through ``field(points, dt_offset)``
-   (:mod:`noisefx.effects.particles.field`), the push-out of the solids after every substep
+   (:mod:`noisefx.effects.particles.twin.field`), the push-out of the solids after every substep
    (the float64 SDF and normal of :mod:`noisefx.passes.solids`), and the velocity output
    ``(x - start) / T``;
 3. the counters (NaN/Inf respawns, the largest substep count, the substeps beyond the first
@@ -32,10 +32,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from noisefx.effects.particles.emitters import emitter_of
-from noisefx.effects.particles.field import Field
 from noisefx.effects.particles.limits import MAX_SUBSTEPS, SHAPES, SKIN, STATE_DTYPE
 from noisefx.effects.particles.params import StepParams
-from noisefx.effects.particles.random import particles_random
+from noisefx.effects.particles.twin.field import Field
+from noisefx.effects.particles.twin.random import particles_random
 from noisefx.passes import solids as geometry
 from noisefx.passes.ground import GroundMap
 

@@ -1,7 +1,7 @@
 """The particles' stiff and extreme cases: dt 0 and 1 s, a drift of 1e4 m/s, NaN injected into
 the state buffer, 1 and 2,000,000 particles, a week-long run and a pool 9.9e6 m out.
 
-Most step the mixed pool of :mod:`noisefx.effects.particles.twin_check` (4096 particles in
+Most step the mixed pool of :mod:`noisefx.effects.particles.studies.twin_check` (4096 particles in
 every state the step tells apart, three solids, a fast vortex) once on the GPU and once in the
 float64 twin and compare them figure by figure (:data:`~.twin_check.TWIN_CHECKS`: generations
 bit for bit, ages within 2 ulp, positions and velocities within their tolerances); the dt and
@@ -17,12 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import field as twin_field
-from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.params import StepParams
 from noisefx.effects.particles.settings import Emitter
-from noisefx.effects.particles.standalone import Standalone
-from noisefx.effects.particles.twin_check import (
+from noisefx.effects.particles.studies.standalone import Standalone
+from noisefx.effects.particles.studies.twin_check import (
     DT,
     ORIGIN,
     SOLIDS,
@@ -31,6 +29,8 @@ from noisefx.effects.particles.twin_check import (
     settings,
     twin_match,
 )
+from noisefx.effects.particles.twin import field as twin_field
+from noisefx.effects.particles.twin import step as twin_step
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.noise.ref_flow import wrap_time
 from noisefx.passes.extreme import ExtremeCase, Measured

@@ -1,9 +1,9 @@
 """What the particles sweep's studies share: the pools they step, their start states, the
 fields they step in and how errors and goals are recorded.
 
-Every run steps a :class:`~noisefx.effects.particles.standalone.Standalone` pool by transform
-feedback in a standalone build context the session makes (``Builds``: a fresh one per call),
-never a scene. The pools are vortex-only (:func:`pool_settings`: no drift, no fluid, no
+Every run steps a :class:`~noisefx.effects.particles.studies.standalone.Standalone` pool by
+transform feedback in a standalone build context the session makes (``Builds``: a fresh one
+per call), never a scene. The pools are vortex-only (:func:`pool_settings`: no drift, no fluid, no
 solids, lifetimes :data:`LIFE` far beyond any run, so nobody respawns); the fields are
 :func:`field_settings`.
 """
@@ -20,7 +20,7 @@ import numpy as np
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.limits import STATE_DTYPE
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
-from noisefx.effects.particles.standalone import Standalone
+from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.api import BuildContext
 from noisefx.passes.study import Case, Row, Session

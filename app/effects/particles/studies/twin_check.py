@@ -1,13 +1,13 @@
 """The particles' GPU step against its float64 twin on a pool in every state the step tells
 apart: what ``tests/test_particles_step.py`` and the particles' extreme cases
-(:mod:`noisefx.effects.particles.extremes`) compare with.
+(:mod:`noisefx.effects.particles.studies.extremes`) compare with.
 
 :func:`settings` is a pool of :data:`N` particles at a far-ish origin with four emitters of
 three shapes, three solids and a fast vortex field; :func:`mixed_state` fills it with
 particles unborn, born this step, born at the step's end, alive, dying, NaN/Inf-injected and
 inside a solid. :func:`twin_match` compares one GPU step with the twin's
-(:func:`noisefx.effects.particles.step.step`) and gives each figure by name; :data:`TWIN_CHECKS`
-says what must hold of them.
+(:func:`noisefx.effects.particles.twin.step.step`) and gives each figure by name;
+:data:`TWIN_CHECKS` says what must hold of them.
 
 Tolerances (float32 on the GPU vs float64 in the twin): positions within ``POS_REL`` x the
 step's displacement + ``POS_ABS`` (float32 rounding of coordinates of a few metres is ~2.4e-7
@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.params import relative_solids
 from noisefx.effects.particles.settings import Emitter, ParticlesSettings
-from noisefx.effects.particles.standalone import Standalone
+from noisefx.effects.particles.studies.standalone import Standalone
+from noisefx.effects.particles.twin import step as twin_step
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes import solids as geo
 from noisefx.passes.solids import Solid

@@ -1,7 +1,24 @@
-"""The ``particles`` sweep's declaration: its cases in order, the columns, how each case is
-run (by its study: :mod:`~noisefx.effects.particles.sweeps.convergence`,
-:mod:`~noisefx.effects.particles.sweeps.stiff`, :mod:`~noisefx.effects.particles.sweeps.fluid`)
-and the notes of its report.
+"""The ``particles`` sweep: integrators and step sizes against position error, a stiff field,
+the grid fluid's divergence against pressure iterations and its error at a lower rate - one
+module per study - and here its declaration: its cases in order, the columns, how each case
+is run (by its study) and the notes of its report.
+
+Issue: "Reference: RK4 at dt/16 over T = 2 s from the same start, in the same field. For Euler
+/ RK2 / RK4 x a sweep of dt, record ms per step and mean/max position error; fit the
+convergence order (expect ~ 1, 2, 4). A stiff case (high-frequency, high-amplitude vortex
+field): Euler without substeps drifts or blows up, the adaptive scheme stays bounded - both in
+the table. Also fluid: divergence after projection against iteration count and ms."
+
+- :mod:`~noisefx.effects.particles.studies.common`: the pools, start states and fields the
+  studies share;
+- :mod:`~noisefx.effects.particles.studies.convergence`: Euler / RK2 / RK4 x dt against RK4
+  at dt_min / 16, the fitted orders and their goal;
+- :mod:`~noisefx.effects.particles.studies.stiff`: a stiff vortex, no substeps against
+  adaptive, and its goal;
+- :mod:`~noisefx.effects.particles.studies.fluid`: the fluid's divergence against the
+  pressure iterations, and its goal;
+- :mod:`~noisefx.effects.particles.studies.fluid_rate`: the fluid advanced every N particle
+  steps against every step at half the step, and which rates are safe.
 
 Rows come in this order: the convergence references, the convergence rows (scene field, then
 turning), the stiff rows, the fluid rows, the fluid-rate rows, then the goals (orders in the
@@ -11,15 +28,15 @@ them.
 
 from __future__ import annotations
 
-from noisefx.effects.particles.sweeps import convergence, fluid, fluid_rate, stiff
-from noisefx.effects.particles.sweeps.common import T
-from noisefx.effects.particles.sweeps.convergence import (
+from noisefx.effects.particles.studies import convergence, fluid, fluid_rate, stiff
+from noisefx.effects.particles.studies.common import T
+from noisefx.effects.particles.studies.convergence import (
     CONVERGENCE_COUNT,
     FIT_POINTS,
     FLOOR_MARGIN,
     TIMING_COUNT,
 )
-from noisefx.effects.particles.sweeps.stiff import (
+from noisefx.effects.particles.studies.stiff import (
     BOUNDED_ERROR,
     BOUNDED_INDEX,
     STIFF_CFL,
@@ -77,7 +94,7 @@ SWEEP = Sweep(
     needs_gl=True,
     notes=(
         "Every run steps a ParticleSimulation by transform feedback outside a scene "
-        "(noisefx.effects.particles.standalone.Standalone; renderer in the header). "
+        "(noisefx.effects.particles.studies.standalone.Standalone; renderer in the header). "
         "Convergence rows "
         f"(`kind = convergence`): {CONVERGENCE_COUNT[False]} particles (--quick "
         f"{CONVERGENCE_COUNT[True]}) uniform in [-1, 1]^3, T = {T:g} s, no substeps, "
@@ -92,7 +109,7 @@ SWEEP = Sweep(
         f"{TIMING_COUNT[False]} particles (--quick {TIMING_COUNT[True]}) with that "
         "integrator and field; `seconds` (plotted, scene field only) = ms_step x steps. The "
         "flow noise is C2, its curl C1: RK4's order in the scene field, where particles cross "
-        "many noise cells, tends to 3 (see noisefx.effects.particles.sweeps.convergence); "
+        "many noise cells, tends to 3 (see noisefx.effects.particles.studies.convergence); "
         "in the turning field it is 4. "
         "Stiff rows: scale 0.2 m, amplitude 2 m/s (finest wavelength lambda 0.1 m), frame dt "
         f"1/30 s, {STIFF_COUNT[False]} particles (--quick {STIFF_COUNT[True]}) uniform in "
@@ -107,7 +124,7 @@ SWEEP = Sweep(
         "plume source, 30 warm steps, --quick 10): max / mean |div u| (1/s) over the fluid "
         "cells after one step with that solver and iteration count from the same state, and "
         "that step's ms (median of 5, --quick 1). Fluid-rate rows "
-        "(noisefx.effects.particles.fluid_rate, `fluid.step_every`): the particles scene's "
+        "(noisefx.effects.particles.studies.fluid_rate, `fluid.step_every`): the particles scene's "
         "fluid, emitters and ball, 1 s warm-up, then "
         f"{fluid_rate.STEPS[False]} particle steps (--quick {fluid_rate.STEPS[True]}) with "
         "the fluid advanced every `rate` steps and held between, against every step at dt / "

@@ -33,8 +33,7 @@ from typing import Any
 import numpy as np
 
 from noisefx.effects.particles.limits import INTEGRATORS
-from noisefx.effects.particles.standalone import Standalone
-from noisefx.effects.particles.sweeps.common import (
+from noisefx.effects.particles.studies.common import (
     FRAME_DT,
     Builds,
     T,
@@ -46,6 +45,7 @@ from noisefx.effects.particles.sweeps.common import (
     position_error,
     start_state,
 )
+from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.passes.study import Case, Row, Session
 
 # steps over T (dt = T / n, about sqrt(2) apart): dt 0.2 .. 0.0125 s (--quick 0.2 .. 0.05)

@@ -24,8 +24,7 @@ from typing import Any
 import numpy as np
 
 from noisefx.effects.particles.limits import INTEGRATORS
-from noisefx.effects.particles.standalone import Standalone
-from noisefx.effects.particles.sweeps.common import (
+from noisefx.effects.particles.studies.common import (
     FRAME_DT,
     Builds,
     builds,
@@ -37,6 +36,7 @@ from noisefx.effects.particles.sweeps.common import (
     rows_of_kind,
     start_state,
 )
+from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.vortex import finest_frequency
 from noisefx.passes.study import Case, Row, Session
 

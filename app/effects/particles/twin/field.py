@@ -4,7 +4,7 @@
 A field is a callable ``field(points (N, 3), dt_offset (N,) or float) -> (N, 3)`` in
 simulation coordinates (metres from the pass's origin), ``dt_offset`` seconds after the step's
 start (:data:`Field`). :func:`scene_field` builds the exact one (drift + the vortex twin
-:func:`noisefx.effects.particles.vortex.vortex_velocity` + the grid fluid sampled from its
+:func:`noisefx.effects.particles.twin.vortex.vortex_velocity` + the grid fluid sampled from its
 velocity texture when one is given: :class:`FluidSampler`), :func:`simulation_field` the one a
 :class:`~noisefx.effects.particles.particles.ParticleSimulation` steps with, also when it
 bakes vortex + fluid on a grid (``[particles.vortex] grid``: :class:`BakedSampler`, the baked
@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import fluid_reference
-from noisefx.effects.particles.vortex import vortex_velocity
+from noisefx.effects.particles.twin import fluid as twin_fluid
+from noisefx.effects.particles.twin.vortex import vortex_velocity
 
 Field = Callable[[np.ndarray, Any], np.ndarray]
 
@@ -135,9 +135,9 @@ class FluidSampler:
     """``fluid_velocity`` of ``glsl/particles/fluid_sample.glsl`` on a copy of the grid's
     state texture: each component trilinear between its own staggered faces, clamped at its
     array's ends (GL LINEAR filtering with the shader's clamp;
-    :func:`noisefx.effects.particles.fluid_reference.velocity`), 0 outside the box."""
+    :func:`noisefx.effects.particles.twin.fluid.velocity`), 0 outside the box."""
 
-    fields: Any                # fluid_reference.Fields of the state texture (float64)
+    fields: Any                # twin_fluid.Fields of the state texture (float64)
     lo: np.ndarray             # (3,) the uniforms' float32 values
     inv_h: np.ndarray
     cells: np.ndarray          # (3,) float
@@ -147,7 +147,7 @@ class FluidSampler:
         """From a :class:`~noisefx.effects.particles.fluid.FluidGrid` (reads its texture back)."""
         u = grid.uniforms()
         f32 = lambda x: np.asarray(x, dtype=np.float32).astype(np.float64)  # noqa: E731
-        return cls(fluid_reference.from_state(grid.state_array()), f32(u["u_fluid_lo"]),
+        return cls(twin_fluid.from_state(grid.state_array()), f32(u["u_fluid_lo"]),
                    f32(u["u_fluid_inv_h"]), f32(u["u_fluid_cells"]))
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
@@ -155,5 +155,5 @@ class FluidSampler:
         inside = np.all((g >= 0.0) & (g <= self.cells), axis=1)
         out = np.zeros_like(g)
         if inside.any():
-            out[inside] = fluid_reference.velocity(self.fields, g[inside])
+            out[inside] = twin_fluid.velocity(self.fields, g[inside])
         return out

@@ -1,5 +1,5 @@
 """``noisefx bench particles``: ms per step of a particle pool through transform feedback
-against the same step vectorised in numpy (:mod:`noisefx.effects.particles.step`) on the same
+against the same step vectorised in numpy (:mod:`noisefx.effects.particles.twin.step`) on the same
 machine, in one run.
 
 Both sides step the same pool in the same field with the same integrator: the scene
@@ -11,10 +11,11 @@ for the twin), and the exact vortex alone. The grid fluid's own step is timed on
 side (the same work for both; ``noisefx report particles`` has its ms). Each side starts from
 the same state: the pool after ``warm`` GPU steps (every particle born and moving). GPU: wall
 clock around ``ctx.finish()`` per step, median; numpy: wall clock per twin step
-(:func:`noisefx.effects.particles.step.step`, after :func:`noisefx.effects.particles.field.bake`
-for the baked field), median (float64, single-threaded numpy).
+(:func:`noisefx.effects.particles.twin.step.step`, after
+:func:`noisefx.effects.particles.twin.field.bake` for the baked field), median (float64,
+single-threaded numpy).
 
-Both sides step a :class:`~noisefx.effects.particles.standalone.Standalone` pool. With the
+Both sides step a :class:`~noisefx.effects.particles.studies.standalone.Standalone` pool. With the
 fluid, a second table says where the scene's own step goes (:func:`step_parts`: the fluid's
 step, the bake, the transform feedback).
 """
@@ -31,10 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import field as twin_field
-from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.params import step_time
-from noisefx.effects.particles.standalone import Standalone
+from noisefx.effects.particles.studies.standalone import Standalone
+from noisefx.effects.particles.twin import field as twin_field
+from noisefx.effects.particles.twin import step as twin_step
 from noisefx.passes.api import BuildContext
 from noisefx.passes.study import Bench, BenchResult, Session, positive_int
 
@@ -115,7 +116,7 @@ def bench_row(build: BuildContext, name: str, settings: Any, solids: Sequence[An
 
     Both sides do the particles' step: with a baked grid that includes the bake (the GPU's
     compute pass; the twin's exact field at the cell centres,
-    :func:`~noisefx.effects.particles.field.bake`); the grid fluid's own step is left out of
+    :func:`~noisefx.effects.particles.twin.field.bake`); the grid fluid's own step is left out of
     both (its texture is read once for the twin)."""
     ctx = build.ctx
     with Standalone(build, settings, solids, seed=7, dt=dt) as sa:
@@ -267,7 +268,7 @@ def _run(session: Session, args: argparse.Namespace) -> BenchResult:
 
 def _scaling(session: Session, args: argparse.Namespace) -> BenchResult:
     """``--scaling``: the step's parts at fractions of ``--count`` and the fitted line."""
-    from noisefx.effects.particles import scaling
+    from noisefx.effects.particles.studies import scaling
 
     s, solids, dt = scene_settings(session, sets=args.sets)
 
@@ -285,6 +286,6 @@ BENCHES = (Bench(
     name="particles",
     help="ms per step of the particle pool: transform feedback vs the numpy twin",
     description="Step the particles scene's pool through transform feedback and through the "
-    "same step vectorised in numpy (noisefx.effects.particles.step: same field, same "
+    "same step vectorised in numpy (noisefx.effects.particles.twin.step: same field, same "
     "integrator) and print both ms per step and their ratio.",
     arguments=_arguments, check=_check, run=_run),)

@@ -1,7 +1,7 @@
 """``noisefx bench particles --count N --scaling``: how the scene's step grows with the pool.
 
-The particles scene's step (:func:`noisefx.effects.particles.bench.step_parts`: the fluid, the
-bake, the transform feedback) at N / 8, N / 4, N / 2 and N particles, each pool with its
+The particles scene's step (:func:`noisefx.effects.particles.studies.bench.step_parts`: the
+fluid, the bake, the transform feedback) at N / 8, N / 4, N / 2 and N particles, each pool with its
 emitters' rates scaled with it (the same lifetimes, so every pool is all born after the same
 warm-up), then a least-squares line through the step's ms against the count: the slope (ms
 per 100,000 particles: what a particle costs), the intercept (the fixed part: fluid and bake

@@ -1,5 +1,6 @@
-"""Float64 twin of the grid fluid (``glsl/particles/fluid/*.comp``, :mod:`.fluid`): the same
-operations in the same order on numpy arrays indexed ``[i, j, k]`` (x, y, z), for the tests.
+"""The float64 twin of the grid fluid (``glsl/particles/fluid/*.comp``,
+:mod:`noisefx.effects.particles.fluid`): the same operations in the same order on numpy arrays
+indexed ``[i, j, k]`` (x, y, z), for the tests; the pass uploads its :func:`ground_columns`.
 
 Arrays: ``u`` (nx + 1, ny, nz) x-faces at grid (i, j + 1/2, k + 1/2), ``v`` (nx, ny + 1, nz),
 ``w`` (nx, ny, nz + 1), ``t`` (nx, ny, nz) cell temperatures; :func:`from_state` /
@@ -215,7 +216,8 @@ def source_weight(sphere: np.ndarray, x: np.ndarray, rate_dt: float) -> np.ndarr
 def advect(f: Fields, geo: Geometry, s: FluidSettings, dt: float, spheres: np.ndarray,
            values: np.ndarray) -> Fields:
     """advect.comp: transport, decay/cooling, buoyancy, sources, clamp, boundaries.
-    ``spheres`` / ``values``: (n, 4) source uniforms (:func:`..fluid.source_arrays`)."""
+    ``spheres`` / ``values``: (n, 4) source uniforms
+    (:func:`noisefx.effects.particles.fluid.source_arrays`)."""
     decay, cool = math.exp(-s.dissipation * dt), math.exp(-s.cooling * dt)
     rate_dt, buoy_dt, amb, top = s.source_rate * dt, s.buoyancy * dt, s.ambient, s.max_speed
     nx, ny, nz = geo.cells

@@ -4,7 +4,7 @@
 standalone build context the scene layer makes (``session.build_context("particles")`` in a
 study, ``noisefx.scene.standalone.standalone_build`` in tests), with a framebuffer bound for
 the transform feedback and the host's :class:`~noisefx.passes.api.StepInputs`, plus the
-twin's parameters and field for the same step (:mod:`noisefx.effects.particles.step`). The
+twin's parameters and field for the same step (:mod:`noisefx.effects.particles.twin.step`). The
 solids are the caller's (the world's, as the solids service hands them to the pass).
 """
 
@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles import field as twin_field
-from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.params import StepParams, step_time
 from noisefx.effects.particles.particles import ParticleSimulation
+from noisefx.effects.particles.twin import field as twin_field
+from noisefx.effects.particles.twin import step as twin_step
 from noisefx.passes.api import BuildContext, StepInputs
 
 
