@@ -1,6 +1,7 @@
-"""An effect from outside the package: a throw-away plugin written into a temporary folder
-(settings with two keys, a pass drawing from its own GLSL folder, a studies module with one
-sweep and one benchmark, an extremes module with one case) joins through
+"""An effect from outside the package: a throw-away plugin written into a temporary folder,
+built from the effect template (docs/adding-an-effect.md; tests/test_effect_template.py checks
+it: settings with two keys, a pass drawing from its own GLSL folder, the float64 twin of its
+fragment stage, and studies/ with one sweep, one benchmark and one extreme case) joins through
 ``NOISEFX_PASS_MODULES`` alone - the scene schema, the generated scene reference, the host,
 ``noisefx report`` (``all`` and ``extremes`` too) and ``noisefx bench`` - with no edit anywhere
 in noisefx (docs/adding-an-effect.md, "Plugins").
@@ -41,20 +42,31 @@ COLOR = (0.25, 0.5, 0.75)        # the pass's default linear colour
 FILES = {
     "__init__.py": '''
         """A plugin effect made by tests/test_plugin_effect.py: a flat full-screen colour."""
+        from __future__ import annotations
+
+        from pathlib import Path
+
+        from noisefx.passes.spec import PassSpec, Phase
+
+        from nfx_plugin_tint.nfx_tint import TintPass
+        from nfx_plugin_tint.settings import TintSettings
+
+        HERE = Path(__file__).parent
+
+        SPECS = (PassSpec("nfx_tint", TintSettings, TintPass, Phase.BACKGROUND,
+                          scene=str(HERE / "tint.toml"), glsl_root=HERE / "glsl",
+                          studies="nfx_plugin_tint.studies",
+                          extremes="nfx_plugin_tint.studies.extremes"),)
+        ''',
+    "settings.py": '''
+        """The plugin's section, [nfx_tint]."""
         # ruff: noqa: RUF009
         from __future__ import annotations
 
         from dataclasses import dataclass
-        from pathlib import Path
 
-        import moderngl
-
-        from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
-        from noisefx.passes.spec import PassSpec, Phase
         from noisefx.schema.fields import setting
         from noisefx.schema.kinds import Float, Vec
-
-        HERE = Path(__file__).parent
 
 
         @dataclass(frozen=True)
@@ -65,6 +77,16 @@ FILES = {
                 (0.25, 0.5, 0.75), Vec(3, Float(0.0, 1.0), label="RGB"),
                 "linear colour of every pixel")
             gain: float = setting(1.0, Float(0.0, 4.0), "multiplier on color")
+        ''',
+    "nfx_tint.py": '''
+        """The plugin's pass: one full-screen triangle of the settings' colour."""
+        from __future__ import annotations
+
+        import moderngl
+
+        from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
+
+        from nfx_plugin_tint.settings import TintSettings
 
 
         class TintPass:
@@ -80,14 +102,22 @@ FILES = {
                 s = self.settings
                 set_uniforms(self.program, {"u_color": tuple(c * s.gain for c in s.color)})
                 self.vao.render(moderngl.TRIANGLES, vertices=3)
-
-
-        SPECS = (PassSpec("nfx_tint", TintSettings, TintPass, Phase.BACKGROUND,
-                          scene=str(HERE / "tint.toml"), glsl_root=HERE / "glsl",
-                          studies="nfx_plugin_tint.studies",
-                          extremes="nfx_plugin_tint.extremes"),)
         ''',
-    "extremes.py": '''
+    "twin/__init__.py": '''
+        """The plugin's float64 twins: fill.py, of glsl/nfx_tint/fill.frag."""
+        ''',
+    "twin/fill.py": '''
+        """The float64 twin of glsl/nfx_tint/fill.frag: every pixel the colour times the gain."""
+        from __future__ import annotations
+
+        import numpy as np
+
+
+        def color(rgb, gain: float) -> np.ndarray:
+            """The linear colour of every pixel (3,), float64."""
+            return np.asarray(rgb, dtype=np.float64) * gain
+        ''',
+    "studies/extremes.py": '''
         """The plugin's extreme case."""
         from __future__ import annotations
 
@@ -107,8 +137,8 @@ FILES = {
         EXTREMES = (ExtremeCase("gain 4", "clips to white, no higher", _run,
                                 {"at most 255": lambda v: v["max"] <= 255}),)
         ''',
-    "studies.py": '''
-        """The plugin's sweep and benchmark."""
+    "studies/__init__.py": '''
+        """The plugin's studies: one sweep and one benchmark (its extreme case: extremes.py)."""
         from __future__ import annotations
 
         from noisefx.passes.study import Bench, BenchResult, Case, Row, Sweep
@@ -254,14 +284,17 @@ def test_plugin_keys_in_the_generated_reference(plugin: Path) -> None:
 
 
 def test_plugin_pass_draws_from_its_glsl_root(ctx, plugin: Path) -> None:
-    """Every pixel of the HDR target is the colour times the gain, rounded to float16 (the
-    target's format: exact for these values), and the program is the plugin's own files."""
+    """Every pixel of the HDR target is the colour times the gain (the plugin's twin of its
+    fragment stage), rounded to float16 (the target's format: exact for these values), and
+    the program is the plugin's own files."""
+    from nfx_plugin_tint.twin import fill
+
     cfg = apply_sets(load_scene(str(plugin / "tint.toml")), [f"{NAME}.gain=2.0"])
     with hosted(ctx, cfg) as host:
         host.frame(0)
         hdr = read_hdr(host)
         built = [b for b in host.built() if b.owner == NAME]
-    expected = np.float16(np.array(COLOR) * 2.0).astype(np.float64)
+    expected = np.float16(fill.color(COLOR, 2.0)).astype(np.float64)
     assert hdr.shape == (18, 32, 3) and (hdr == expected).all()
     assert [b.name for b in built if b.kind == "program"] == ["nfx_tint/fill.vert+"
                                                               "nfx_tint/fill.frag"]
