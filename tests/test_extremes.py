@@ -1,5 +1,5 @@
 """Every effect's stiff and extreme cases, as each declares them in its room
-(``app/effects/<name>/extremes.py``, listed by ``PassSpec.extremes``; the types are
+(``app/effects/<name>/studies/extremes.py``, listed by ``PassSpec.extremes``; the types are
 ``noisefx.passes.extreme``): one test per case, failing with the checks that do not hold and
 what was measured. ``noisefx report extremes`` runs the same declarations and tabulates them.
 

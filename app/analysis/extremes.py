@@ -168,7 +168,7 @@ def markdown_text(result: ExtremesResult) -> str:
     """``extremes.md``: one header line (renderer, date, the summary) and the table."""
     mode = " --quick" if result.quick else ""
     return (f"`noisefx report {NAME}{mode}`: every effect's stiff and extreme cases "
-            f"(declared in `app/effects/<name>/extremes.py`). Renderer: {result.renderer}; "
+            f"(declared in `app/effects/<name>/studies/extremes.py`). Renderer: {result.renderer}; "
             f"{result.date}; {summary_line(result)}.\n\n{table_markdown(result)}\n")
 
 

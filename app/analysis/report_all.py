@@ -242,9 +242,10 @@ def page_markdown(result: AllResult) -> str:
     if result.extremes is not None:
         x = result.extremes
         lines += ["## Stiff and extreme cases", "",
-                  f"Declared in each effect's `extremes.py`, run one by one (the tests run the "
-                  f"same declarations: `tests/test_extremes.py`); {summary_line(x)}. Also in "
-                  f"[extremes.md](extremes.md) and [extremes.csv](extremes.csv) (every figure).",
+                  f"Declared in each effect's `studies/extremes.py`, run one by one (the tests "
+                  f"run the same declarations: `tests/test_extremes.py`); {summary_line(x)}. "
+                  "Also in [extremes.md](extremes.md) and [extremes.csv](extremes.csv) (every "
+                  "figure).",
                   "", table_markdown(x), ""]
     problems = result.problems
     if problems:

@@ -2,15 +2,15 @@
 measured, :class:`Measured`.
 
 Each effect lists its cases in one place, the ``EXTREMES`` tuple of the module its spec names
-(``PassSpec.extremes``, usually ``noisefx.effects.<name>.extremes``): huge coordinates, week-long
-run times, step counts and tessellation targets at their range ends, a camera inside a volume
-or below the ground, NaN in a buffer, one particle and two million. A case runs through the
-:class:`~noisefx.passes.study.Session` a study gets (scenes, hosts and standalone build
-contexts, never the scene layer itself) and returns a :class:`Measured`: the figures by name
-and one line for a report. Its ``checks`` name what must hold of those figures; the case holds
-when every check does. ``tests/test_extremes.py`` runs every declared case (a failing check
-fails its test and names the check), and ``noisefx report extremes`` / ``noisefx report all``
-show them as a table (case, expected, measured, holds).
+(``PassSpec.extremes``: ``noisefx.effects.<name>.studies.extremes``, in the effect's
+``studies/``): huge coordinates, week-long run times, step counts and tessellation targets at
+their range ends, a camera inside a volume or below the ground, NaN in a buffer, one particle
+and two million. A case runs through the :class:`~noisefx.passes.study.Session` a study gets
+(scenes, hosts and standalone build contexts, never the scene layer itself) and returns a
+:class:`Measured`: the figures by name and one line for a report. Its ``checks`` name what must
+hold of those figures; the case holds when every check does. ``tests/test_extremes.py`` runs
+every declared case (a failing check fails its test and names the check), and ``noisefx report
+extremes`` / ``noisefx report all`` show them as a table (case, expected, measured, holds).
 """
 
 from __future__ import annotations

@@ -1,10 +1,11 @@
 """What an effect declares about measuring itself: sweeps (error against run time) and
 benchmarks, and the :class:`Session` they run in.
 
-An effect's spec names a studies module (``PassSpec.studies``) that holds ``SWEEPS`` (a tuple
-of :class:`Sweep`) and/or ``BENCHES`` (a tuple of :class:`Bench`); ``noisefx report`` and
-``noisefx bench`` are built from those declarations, so no command names an effect. A study
-lives in its effect's room but runs scenes, which sit in a layer above the effects: it gets
+An effect's spec names its studies package (``PassSpec.studies``, its ``studies/``) whose
+``__init__`` holds ``SWEEPS`` (a tuple of :class:`Sweep`) and/or ``BENCHES`` (a tuple of
+:class:`Bench`); ``noisefx report`` and ``noisefx bench`` are built from those declarations, so
+no command names an effect, and nothing that renders imports them. A study lives in its
+effect's room but runs scenes, which sit in a layer above the effects: it gets
 them through ``session.scenes`` (:class:`Scenes`, which the scene layer implements and the
 harness hands in), never by importing the scene layer.
 
