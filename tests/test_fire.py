@@ -27,7 +27,7 @@ import pytest
 from PIL import Image
 
 from noisefx.effects.fire.fire import ENTRY, turbulence_define
-from noisefx.effects.fire.settings import OLD_VARIANTS, VARIANTS
+from noisefx.effects.fire.settings import MAX_SAMPLES, OLD_VARIANTS, VARIANTS
 from noisefx.effects.fire.studies.twin_check import (
     CAMERA,
     FLAT,
@@ -43,6 +43,7 @@ from noisefx.effects.fire.studies.twin_check import (
     twin_unit,
 )
 from noisefx.effects.fire.twin import march
+from noisefx.gl.depth import STANDARD
 from noisefx.gl.shaders import ShaderError, preprocess
 from noisefx.noise.registry import get
 from noisefx.passes.api import LIBRARY_DEFINES
@@ -364,11 +365,13 @@ def test_the_fire_entry_needs_its_turbulence_define() -> None:
     """Without FIRE_<NAME> the entry stops at its #error (the loader names fire/fire.frag and
     the line); with each variant's define it preprocesses."""
     lines = (Path(__file__).parents[1] / "glsl" / ENTRY).read_text().split("\n")
+    base = {**LIBRARY_DEFINES, **STANDARD.define, "NOISE_HASH": 3,
+            "FIRE_MAX_SAMPLES": MAX_SAMPLES}
     with pytest.raises(ShaderError) as err:
-        preprocess(ENTRY, {**LIBRARY_DEFINES, "NOISE_HASH": 3})
+        preprocess(ENTRY, base)
     assert err.value.file == ENTRY and lines[err.value.line - 1].startswith("#error")
     for variant in VARIANTS:
-        preprocess(ENTRY, {**LIBRARY_DEFINES, "NOISE_HASH": 3, turbulence_define(variant): 1})
+        preprocess(ENTRY, {**base, turbulence_define(variant): 1})
 
 
 @pytest.mark.parametrize("variant", VARIANTS)

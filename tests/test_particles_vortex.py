@@ -45,7 +45,7 @@ from noisefx.effects.particles.twin import vortex as twin_vortex
 from noisefx.gl.resources import Resources
 from noisefx.noise import ref_flow
 from noisefx.noise.bindings import NoiseBindings
-from noisefx.noise.params import MAX_OCTAVES
+from noisefx.noise.params import MAX_COORD, MAX_OCTAVES
 from noisefx.passes import solids as geo
 from noisefx.passes.api import LIBRARY_DEFINES, set_uniforms
 from noisefx.passes.solids import Solid
@@ -53,6 +53,7 @@ from noisefx.scene.docs import reference_markdown
 from noisefx.schema.fields import SectionDecl, setting, spec_fields, validate_section
 from noisefx.schema.kinds import Context, SceneError, Table
 from noisefx.schema.reference import markdown_reference
+from tests.numbers import f32
 
 GLSL = Path(__file__).resolve().parent / "glsl"
 PROBE = "test_particles_vortex/probe.vert"
@@ -75,9 +76,6 @@ MIXED = [Solid(shape="sphere", center=(0.3, 0.2, -0.1), radius=0.6),
          Solid(shape="capsule", center=(-1.2, 0.5, 0.3), radius=0.2, length=1.0,
                rotation=(0.0, 40.0, 10.0))]
 
-
-def f32(x: np.ndarray) -> np.ndarray:
-    return np.asarray(x, dtype=np.float32).astype(np.float64)
 
 
 class Probe:
@@ -220,12 +218,14 @@ def test_reference_documents_the_table() -> None:
 
 
 def test_defines_uniforms_and_finest_frequency() -> None:
-    # the noise library's defines (its limits included: NOISE_MAX_OCTAVES, Python's)
+    # the noise library's defines (its limits included: NOISE_MAX_OCTAVES, NOISE_MAX_COORD,
+    # Python's)
+    limits = {"NOISE_MAX_OCTAVES": MAX_OCTAVES, "NOISE_MAX_COORD": MAX_COORD}
     assert vortex_program.vortex_defines(S) == {"VORTEX": 1, "NOISE_HASH": 3, "NOISE_ORIGIN": 1,
-                                    "NOISE_MAX_OCTAVES": MAX_OCTAVES, "VORTEX_MAX_OCTAVES": 4}
+                                                **limits, "VORTEX_MAX_OCTAVES": 4}
     off = dataclasses.replace(S, enabled=False)
-    assert vortex_program.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3,
-                                      "NOISE_MAX_OCTAVES": MAX_OCTAVES, "VORTEX_MAX_OCTAVES": 4}
+    assert vortex_program.vortex_defines(off) == {"VORTEX": 0, "NOISE_HASH": 3, **limits,
+                                                  "VORTEX_MAX_OCTAVES": 4}
     assert vortex_program.vortex_defines(dataclasses.replace(S, amplitude=0.0))["VORTEX"] == 0
     assert vx.finest_frequency(S) == 2.0 / S.scale
     assert vx.finest_frequency(off) == 0.0

@@ -84,12 +84,12 @@ FILES = {
 
         import moderngl
 
-        from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
+        from noisefx.passes.api import BuildContext, FrameInputs, Pass, set_uniforms
 
         from nfx_plugin_tint.settings import TintSettings
 
 
-        class TintPass:
+        class TintPass(Pass):
             name = "nfx_tint"
 
             def __init__(self, build: BuildContext, settings: TintSettings) -> None:
