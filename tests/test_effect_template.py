@@ -20,10 +20,13 @@ copies of that plugin:
 4. nothing outside ``studies/`` imports ``studies/`` (``lint-imports`` checks the same for the
    whole of noisefx: the scene layer reaches a study only through ``PassSpec.studies`` and
    ``.extremes``);
-5. a twin imports no GL: none of the modules it imports, directly or through others, is
-   moderngl, glcontext or ``noisefx.gl`` (a package's ``__init__`` is not counted for its
-   submodules); and each twin module is named after a stage of ``glsl/<name>/``: a file's stem,
-   a stage's extension (``tese``) or a subfolder (``fluid/``);
+5. a twin imports no GL: neither it nor a module of its effect it imports (directly or through
+   other modules of the effect) imports moderngl, glcontext, ``noisefx.gl`` or a module that
+   imports one of those itself (``noisefx.passes.api``, ``noisefx.noise.bindings``, the effect's
+   GPU helpers); and each twin module is named after a stage of ``glsl/<name>/``: a file's stem,
+   a stage's extension (``tese``) or a subfolder (``fluid/``). (What the layers below import in
+   turn is theirs: a twin may import its effect's settings, whose noise table,
+   ``noisefx.noise.settings``, imports the noise bindings.)
 6. the spec's ``studies=`` is ``<package>.studies`` and ``extremes=`` is
    ``<package>.studies.extremes``, or empty, and ``studies/extremes.py`` exists exactly when
    ``extremes=`` names it.
@@ -193,7 +196,7 @@ def deviations(effect: Effect) -> list[str]:
     # 5. twins: no GL, named after a stage
     stages = stage_names(effect.glsl)
     for module in sorted(m for m in own if _under(m, f"{pkg}.twin")):
-        chain = gl_chain(modules, module)
+        chain = gl_chain(modules, module, pkg)
         if chain:
             out.append(f"{module}: a twin that imports GL ({' -> '.join(chain)})")
         short = module.rpartition(".")[2]
@@ -212,18 +215,27 @@ def deviations(effect: Effect) -> list[str]:
     return out
 
 
-def gl_chain(modules: Modules, start: str) -> list[str] | None:
-    """The shortest chain of imports from ``start`` to a GL module (breadth first, in name
-    order), or None."""
+def gl_chain(modules: Modules, start: str, package: str) -> list[str] | None:
+    """The shortest chain of imports (breadth first, in name order) from ``start`` through
+    modules of ``package`` to GL (rule 5: a GL module, or one that imports a GL module
+    itself, then that), or None."""
+    def gl_step(name: str) -> str | None:
+        if _is_gl(name):
+            return name
+        direct = modules.imports(name) if name in modules.paths else set()
+        return next((g for g in sorted(direct) if _is_gl(g)), None)
+
     before: dict[str, str | None] = {start: None}
     queue = [start]
     for name in queue:
-        if _is_gl(name):
-            chain = [name]
+        found = gl_step(name)
+        if found is not None:
+            chain = [found] if found != name else []
+            chain.append(name)
             while (step := before[chain[-1]]) is not None:
                 chain.append(step)
             return chain[::-1]
-        if name in modules.paths:
+        if name in modules.paths and _under(name, package):
             for imported in sorted(modules.imports(name) - before.keys()):
                 before[imported] = name
                 queue.append(imported)
@@ -327,6 +339,11 @@ def _twin_reaches_gl_through_the_pass(e: Effect) -> Effect:
     return e
 
 
+def _twin_imports_the_pass_api(e: Effect) -> Effect:
+    _append(e.folder / "twin" / "fill.py", "\nfrom noisefx.passes.api import set_uniforms\n")
+    return e
+
+
 def _twin_named_after_no_stage(e: Effect) -> Effect:
     shutil.move(e.folder / "twin" / "fill.py", e.folder / "twin" / "tint_math.py")
     return e
@@ -374,6 +391,9 @@ BROKEN: dict[str, tuple[Callable[[Effect], Effect], list[str]]] = {
         f"{PKG}.twin.fill: a twin that imports GL ({PKG}.twin.fill -> moderngl)"]),
     "a twin reaches GL through the pass": (_twin_reaches_gl_through_the_pass, [
         f"{PKG}.twin.fill: a twin that imports GL ({PKG}.twin.fill -> {PKG}.nfx_tint -> "
+        "moderngl)"]),
+    "a twin imports a GL module of noisefx": (_twin_imports_the_pass_api, [
+        f"{PKG}.twin.fill: a twin that imports GL ({PKG}.twin.fill -> noisefx.passes.api -> "
         "moderngl)"]),
     "a twin named after no stage": (_twin_named_after_no_stage, [
         f"{PKG}.twin.tint_math: a twin named after no stage of nfx_tint/ (fill, frag, vert)"]),
