@@ -23,9 +23,10 @@ import math
 
 import numpy as np
 import pytest
-from test_noise_perlin import cell_sup, dx_sup_terms, f32, random_points, sampler, value_sup_terms
+from test_noise_perlin import cell_sup, dx_sup_terms, random_points, value_sup_terms
 
 from noisefx.noise import ref_flow, ref_hash, ref_perlin
+from tests.numbers import f32
 
 GPU_TOL = 2e-5
 TURB_TOL = 2e-5
@@ -58,11 +59,11 @@ def test_scales_and_lipschitz_constants_are_derived() -> None:
 
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name", FUNCS)
-def test_gpu_matches_twin_1e5_points(ctx, name: str, backend: int) -> None:
+def test_gpu_matches_twin_1e5_points(ctx, sampler, name: str, backend: int) -> None:
     pts = random_points(100_000, DIM[name], 1000.0)
     worst = 0.0
     for t in (1.75, 200.123):
-        gpu = sampler(ctx).evaluate(name, pts, hash=backend, time=t)
+        gpu = sampler.evaluate(name, pts, hash=backend, time=t)
         ref = twin(name, pts, hash=backend, time=t)
         worst = max(worst, float(np.abs(gpu - ref).max()))
     print(f"{name} hash {backend}: max abs error {worst:.3g}")
@@ -70,15 +71,14 @@ def test_gpu_matches_twin_1e5_points(ctx, name: str, backend: int) -> None:
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_one_week_of_run_time_stays_exact_and_frames_still_move(ctx, backend: int) -> None:
+def test_one_week_of_run_time_stays_exact_and_frames_still_move(ctx, sampler, backend: int) -> None:
     # The trap the wrap avoids: raw float32 seconds cannot tell two 60 fps frames apart.
     assert np.float32(WEEK + 1.0 / 60.0) == np.float32(WEEK)
-    s = sampler(ctx)
     for name in FUNCS:
         pts = random_points(20_000, DIM[name], 100.0, seed=3)
         frames = []
         for t in (WEEK, WEEK + 1.0 / 60.0):
-            gpu = s.evaluate(name, pts, hash=backend, time=ref_flow.wrap_time(t))
+            gpu = sampler.evaluate(name, pts, hash=backend, time=ref_flow.wrap_time(t))
             ref = twin(name, pts, hash=backend, time=t)       # the twin wraps in double itself
             assert np.abs(gpu - ref).max() <= GPU_TOL, (name, t)
             frames.append(gpu)
@@ -118,7 +118,7 @@ def test_twin_is_periodic_in_time_with_the_common_rate_period() -> None:
 
 # -- structure: time 0, lattice points, rotation -------------------------------------------------
 
-def test_time_zero_is_scaled_improved_perlin(ctx) -> None:
+def test_time_zero_is_scaled_improved_perlin(ctx, sampler) -> None:
     pts = random_points(50_000, 3, 300.0)
     for backend in BACKENDS:
         p3 = ref_perlin.perlin3_improved(pts, hash=backend)
@@ -127,18 +127,18 @@ def test_time_zero_is_scaled_improved_perlin(ctx) -> None:
         p2 = ref_perlin.perlin2_periodic(pts[:, :2], hash=backend, period=0)
         f2 = ref_flow.flow2(pts[:, :2], hash=backend, time=0.0)
         assert np.abs(f2 - ref_flow.FLOW2_SCALE * p2).max() <= 1e-15
-        gpu = sampler(ctx).evaluate("flow3", pts, hash=backend, time=0.0)
+        gpu = sampler.evaluate("flow3", pts, hash=backend, time=0.0)
         assert np.abs(gpu - ref_flow.FLOW3_SCALE * p3).max() <= GPU_TOL
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_exactly_zero_at_lattice_points_at_any_time(ctx, backend: int) -> None:
+def test_exactly_zero_at_lattice_points_at_any_time(ctx, sampler, backend: int) -> None:
     rng = np.random.default_rng(1234)
     for name in FUNCS:
         ints = rng.integers(-5000, 5000, (4096, DIM[name])).astype(np.float64)
         for t in (0.0, 3.3, WEEK):
             assert np.all(twin(name, ints, hash=backend, time=t) == 0.0)
-            gpu = sampler(ctx).evaluate(name, ints, hash=backend, time=ref_flow.wrap_time(t))
+            gpu = sampler.evaluate(name, ints, hash=backend, time=ref_flow.wrap_time(t))
             assert np.all(gpu == 0.0), (name, t)
 
 
@@ -171,13 +171,13 @@ def test_rates_planes_and_gradient_lengths() -> None:
 
 # -- bounds, continuity --------------------------------------------------------------------------
 
-def test_values_stay_within_one(ctx) -> None:
+def test_values_stay_within_one(ctx, sampler) -> None:
     for name in FUNCS:
         pts = random_points(100_000, DIM[name], 300.0, seed=8)
         for t in (0.0, 10.0, 123.4):
             ref = twin(name, pts, time=t)
             assert np.abs(ref).max() <= 1.0
-        gpu = sampler(ctx).evaluate(name, pts, time=123.4)
+        gpu = sampler.evaluate(name, pts, time=123.4)
         print(f"{name}: max |n| {np.abs(ref).max():.4f}")
         assert np.abs(gpu).max() <= 1.0 + GPU_TOL
 
@@ -198,16 +198,15 @@ def test_lipschitz_continuity_in_space_and_time() -> None:
 
 # -- determinism, seeds, back-ends, extremes -----------------------------------------------------
 
-def test_gpu_is_deterministic_and_seeds_change_the_field(ctx) -> None:
-    s = sampler(ctx)
+def test_gpu_is_deterministic_and_seeds_change_the_field(ctx, sampler) -> None:
     pts = random_points(50_000, 3, 200.0)
     for backend in BACKENDS:
         for name in FUNCS:
             p = pts[:, : DIM[name]]
-            a = s.evaluate(name, p, hash=backend, time=2.5)
-            assert np.array_equal(a, s.evaluate(name, p, hash=backend, time=2.5))
+            a = sampler.evaluate(name, p, hash=backend, time=2.5)
+            assert np.array_equal(a, sampler.evaluate(name, p, hash=backend, time=2.5))
             # back-end 2 seeds translate the lattice (see test_noise_perlin.py): a far seed
-            b = s.evaluate(name, p, hash=backend, time=2.5, seed=123_456_789)
+            b = sampler.evaluate(name, p, hash=backend, time=2.5, seed=123_456_789)
             assert abs(np.corrcoef(a, b)[0, 1]) < 0.1 and np.abs(a - b).mean() > 0.1
 
 
@@ -223,7 +222,7 @@ def test_backends_agree_statistically() -> None:
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_extreme_inputs_huge_negative_and_edge_times(ctx, backend: int) -> None:
+def test_extreme_inputs_huge_negative_and_edge_times(ctx, sampler, backend: int) -> None:
     rows = [(1e9, 0.3, 0.7), (-1e9, 0.25, -0.5), (3e9, 0.5, 0.5), (1e20, 0.1, 0.2),
             (-1e30, 1e30, 0.5), (0.0, 0.0, 0.0), (-1.0, -2.0, -3.0), (-0.5, -0.25, -1e-7)]
     for name in FUNCS:
@@ -231,7 +230,7 @@ def test_extreme_inputs_huge_negative_and_edge_times(ctx, backend: int) -> None:
         for t in (0.0, float(np.float32(255.99998)), -3.25, 1e12):
             sent = float(np.float32(ref_flow.wrap_time(t)))   # what the GPU can be told
             ref = twin(name, pts, hash=backend, time=sent)
-            gpu = sampler(ctx).evaluate(name, pts, hash=backend, time=sent)
+            gpu = sampler.evaluate(name, pts, hash=backend, time=sent)
             assert np.all(np.isfinite(ref)) and np.all(np.isfinite(gpu))
             assert np.abs(gpu - ref).max() <= GPU_TOL, (name, t)
 
@@ -250,11 +249,11 @@ TURBULENCE_SETTINGS = [
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("params", TURBULENCE_SETTINGS,
                          ids=["default", "lac2.13-16oct", "frac-neg", "16x1", "0oct"])
-def test_flow_turbulence3_gpu_matches_twin(ctx, backend: int, params: dict) -> None:
+def test_flow_turbulence3_gpu_matches_twin(ctx, sampler, backend: int, params: dict) -> None:
     from noisefx.noise import reference
 
     pts = random_points(8_000, 3, 1000.0)       # x 15 cases: ~1e5 points over many cells
-    gpu = sampler(ctx).evaluate("flow_turbulence3", pts, hash=backend, **params)
+    gpu = sampler.evaluate("flow_turbulence3", pts, hash=backend, **params)
     ref = reference.evaluate("flow_turbulence3", pts, hash=backend, **params)
     print(f"hash {backend} {params}: max |GPU - twin| {np.abs(gpu - ref).max():.3g}")
     assert np.all(np.isfinite(gpu))
@@ -288,7 +287,8 @@ def test_flow_turbulence3_takes_one_time_per_point() -> None:
 
 
 @pytest.mark.parametrize("backend, period", [(1, 256.0), (2, 289.0)])
-def test_flow_turbulence3_far_origin_is_the_local_field(ctx, backend: int, period: float) -> None:
+def test_flow_turbulence3_far_origin_is_the_local_field(ctx, sampler, backend: int,
+                                                        period: float) -> None:
     """The far-origin path per octave on the cube lattice: an origin of whole lattice periods
     (|o| ~ 1e6, lacunarity 2 keeps every octave's origin a whole number of periods) gives the
     field at the local points, within TURB_TOL of the twin there."""
@@ -296,7 +296,7 @@ def test_flow_turbulence3_far_origin_is_the_local_field(ctx, backend: int, perio
 
     origin = np.array([1000.0, -3000.0, 77.0]) * period
     local = random_points(20_000, 3, 100.0)
-    gpu = sampler(ctx).evaluate("flow_turbulence3", local + origin, origin=origin, hash=backend,
+    gpu = sampler.evaluate("flow_turbulence3", local + origin, origin=origin, hash=backend,
                                 time=5.5)
     ref = reference.evaluate("flow_turbulence3", local, hash=backend, time=5.5)
     assert np.abs(gpu - ref).max() <= TURB_TOL
