@@ -25,6 +25,7 @@ import moderngl
 import numpy as np
 
 from noisefx.effects.particles.emitters import EmitterLayout
+from noisefx.effects.particles.fluid import FluidGrid, FluidSource
 from noisefx.effects.particles.limits import (
     ATTRIBUTES,
     GLSL_DEFINES,
@@ -37,9 +38,14 @@ from noisefx.effects.particles.limits import (
 )
 from noisefx.effects.particles.params import StepParams, cfl_length, step_dt, step_time
 from noisefx.effects.particles.settings import ParticlesSettings
+from noisefx.effects.particles.splat import SpriteSplat
+from noisefx.effects.particles.vortex_bake import VortexBake
+from noisefx.effects.particles.vortex_program import bind_vortex, vortex_defines
+from noisefx.effects.particles.voxels import VoxelRenderer
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, StepInputs, set_uniforms
 from noisefx.passes.ground import Ground, GroundMap, placed
+from noisefx.passes.solids import occluder_uniforms
 
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
@@ -71,7 +77,6 @@ class ParticleSimulation:
         self.rates = tuple(e.rate for e in s.emitters)
         self.solids = solids
         self.noise = build.noise
-        from noisefx.passes.solids import occluder_uniforms
 
         # the solids relative to the simulation origin, for the step and the bake alike
         self.occluder_values = occluder_uniforms(solids, self.origin)
@@ -87,18 +92,13 @@ class ParticleSimulation:
             self.ground_unit = build.slots.texture_unit("particles/ground")
             defines["PARTICLES_GROUND"] = 1
         if s.fluid.enabled:
-            from noisefx.effects.particles.fluid import FluidGrid
-
             self.fluid = FluidGrid(build, s.fluid, solids, self.origin,
                                    build.services.ground)
             defines["PARTICLES_FLUID"] = 1
-        from noisefx.effects.particles.vortex_program import vortex_defines
 
         defines.update(vortex_defines(s.vortex))
         self.bake = None
         if s.vortex.baked:
-            from noisefx.effects.particles.vortex_bake import VortexBake
-
             self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
                                    self.occluder_values, self.fluid)
             defines["VORTEX_BAKED"] = 1
@@ -155,7 +155,6 @@ class ParticleSimulation:
                 self.fluid.step(dt * every, self.sources())
             if self.bake is None:
                 self.fluid.bind(self.program)
-        from noisefx.effects.particles.vortex_program import bind_vortex
 
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed})
         if self.ground_texture is not None:
@@ -201,7 +200,6 @@ class ParticleSimulation:
 def fluid_sources(settings: ParticlesSettings) -> list[Any]:
     """The emitters of ``settings`` as the fluid's heat sources (simulation coordinates:
     centres minus ``origin``)."""
-    from noisefx.effects.particles.fluid import FluidSource
 
     origin = np.asarray(settings.origin, dtype=np.float64)
     return [FluidSource(tuple(np.asarray(e.center) - origin), max(e.radius, 1e-3),
@@ -231,13 +229,9 @@ class ParticlesPass(Pass):
         sim = self.simulation
         self.voxels = self.splat = None
         if s.render == "voxels":
-            from noisefx.effects.particles.voxels import VoxelRenderer
-
             self.state = GLState(depth_test=False, cull="front", blend="premultiplied")
             self.voxels = VoxelRenderer(build, s, sim)
         elif s.sprites == "splat":
-            from noisefx.effects.particles.splat import SpriteSplat
-
             # the splat tests depth itself; its resolve only adds
             self.state = GLState(depth_test=False, blend="additive")
             self.splat = SpriteSplat(build, s, sim)

@@ -99,7 +99,14 @@ class VoxelRenderer:
         self.density = float(s.voxel_density)
         self.emission = float(s.voxel_emission)
         self.unit = mass_unit(s.count)
-        # the sums' channels: one per distinct emitter colour, then the smoke's
+        self._channels(s)
+        self._programs(build)
+        self._buffers(build)
+        self._bindings(build)
+        self._static_uniforms()
+
+    def _channels(self, s: Any) -> None:
+        """The sums' channels: one per distinct emitter colour, then the smoke's."""
         self.channel_colors: list[tuple[float, float, float]] = []
         channel = []
         for e in s.emitters:
@@ -109,10 +116,10 @@ class VoxelRenderer:
             channel.append(self.channel_colors.index(rgb))
         self.emitter_channel = tuple(channel)
         self.channel_colors.append(tuple(float(c) for c in s.smoke))
-        voxels = int(np.prod(self.cells))
-        name = build.name
 
-        # the layouts (work groups, VOXEL_BRICK, image units) come with GLSL_DEFINES
+    def _programs(self, build: BuildContext) -> None:
+        """The splat's four kernels and the march (the layouts - work groups, VOXEL_BRICK,
+        image units - come with GLSL_DEFINES)."""
         self.splat_shader = build.compute("particles/voxel_splat.comp", GLSL_DEFINES)
         self.dispatch_shader = build.compute("particles/voxel_splat.comp",
                                              {**GLSL_DEFINES, "VOXEL_DISPATCH": 1})
@@ -123,6 +130,10 @@ class VoxelRenderer:
         self.program = build.program(vertex="particles/voxel_march.vert",
                                      fragment="particles/voxel_march.frag",
                                      defines={**build.depth.define, **GLSL_DEFINES})
+
+    def _buffers(self, build: BuildContext) -> None:
+        """The sums, the bounds, the indirect dispatch, the volume and its bricks, the box."""
+        name, voxels = build.name, int(np.prod(self.cells))
         self.accum = build.res.buffer(f"{name}/voxel_accum",
                                       bytes(4 * len(self.channel_colors) * voxels))
         self.bounds = build.res.buffer(f"{name}/voxel_bounds", EMPTY_BOUNDS.tobytes())
@@ -138,6 +149,9 @@ class VoxelRenderer:
         self.vao = build.res.vertex_array(f"{name}/voxel_march", self.program,
                                           [(self.vbo, "3f", "in_corner")])
 
+    def _bindings(self, build: BuildContext) -> None:
+        """Storage and uniform binding points and texture units, set on every block."""
+        name = build.name
         self.state_binding = build.slots.storage_binding(f"{name}/voxel_state")
         self.accum_binding = build.slots.storage_binding(f"{name}/voxel_accum")
         self.bounds_binding = build.slots.storage_binding(f"{name}/voxel_bounds")
@@ -157,7 +171,6 @@ class VoxelRenderer:
                                (self.program, {"VoxelBox": self.box_binding})):
             for block, binding in blocks.items():
                 shader[block].binding = binding
-        self._static_uniforms()
 
     def _static_uniforms(self) -> None:
         s, lay = self.settings, self.sim.layout

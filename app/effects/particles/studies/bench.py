@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from noisefx.effects.particles.params import step_time
+from noisefx.effects.particles.studies import scaling
 from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.twin import field as twin_field
 from noisefx.effects.particles.twin import step as twin_step
@@ -268,7 +269,6 @@ def _run(session: Session, args: argparse.Namespace) -> BenchResult:
 
 def _scaling(session: Session, args: argparse.Namespace) -> BenchResult:
     """``--scaling``: the step's parts at fractions of ``--count`` and the fitted line."""
-    from noisefx.effects.particles.studies import scaling
 
     s, solids, dt = scene_settings(session, sets=args.sets)
 

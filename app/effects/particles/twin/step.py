@@ -213,33 +213,50 @@ def step(state: np.ndarray, p: StepParams, field: Field,
     if fresh.any():
         x[fresh] = spawn_positions(p, k[fresh], index[fresh], gen_next[fresh])
         v[fresh] = 0.0
+    counts, broke, gen, age = _advance(field, p, x, v, age, dt32, gen, gen_next, k, index)
+    nan = int(bad.sum()) + broke
+    return StepResult(_packed(x, v, age, life, gen), x, v, nan, int(counts.max(initial=1)),
+                      int(counts.sum()), int(np.maximum(counts - 1, 0).sum()), counts)
+
+
+def _advance(field: Field, p: StepParams, x: np.ndarray, v: np.ndarray, age: np.ndarray,
+             dt32: np.float32, gen: np.ndarray, gen_next: np.ndarray, k: np.ndarray,
+             index: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, np.ndarray]:
+    """Advect the living particles for the part of the step they lived (``x`` and ``v`` in
+    place); a particle the field breaks (non-finite) respawns. Returns the substep counts,
+    how many broke, and the generations and ages after."""
+    n_all = len(x)
     counts = np.zeros(n_all, dtype=np.int64)
-    nan = int(bad.sum())
     with np.errstate(invalid="ignore"):
         lived = np.minimum(dt32, age)
         move = (age >= 0) & (lived > 0)
-    if move.any():
-        lv = lived[move].astype(np.float64)
-        t = (dt32 - lived[move]).astype(np.float64)
-        start = x[move]
-        end, counts[move] = advect(field, start, t, lv, p)
-        with np.errstate(invalid="ignore", over="ignore"):
-            vel = (end - start) / lv[:, None]
-        x[move], v[move] = end, vel
-        broke = np.zeros(n_all, dtype=bool)
-        broke[move] = ~(_finite(end) & _finite(vel))
-        if broke.any():
-            nan += int(broke.sum())
-            gen = np.where(broke, gen_next, gen).astype(_U32)     # gen + 1 once per step
-            age = np.where(broke, np.float32(0.0), age)
-            x[broke] = spawn_positions(p, k[broke], index[broke], gen_next[broke])
-            v[broke] = 0.0
-    out = np.zeros(n_all, dtype=STATE_DTYPE)
+    if not move.any():
+        return counts, 0, gen, age
+    lv = lived[move].astype(np.float64)
+    t = (dt32 - lived[move]).astype(np.float64)
+    start = x[move]
+    end, counts[move] = advect(field, start, t, lv, p)
+    with np.errstate(invalid="ignore", over="ignore"):
+        vel = (end - start) / lv[:, None]
+    x[move], v[move] = end, vel
+    broke = np.zeros(n_all, dtype=bool)
+    broke[move] = ~(_finite(end) & _finite(vel))
+    if broke.any():
+        gen = np.where(broke, gen_next, gen).astype(_U32)     # gen + 1 once per step
+        age = np.where(broke, np.float32(0.0), age)
+        x[broke] = spawn_positions(p, k[broke], index[broke], gen_next[broke])
+        v[broke] = 0.0
+    return counts, int(broke.sum()), gen, age
+
+
+def _packed(x: np.ndarray, v: np.ndarray, age: np.ndarray, life: np.ndarray,
+            gen: np.ndarray) -> np.ndarray:
+    """The state records (:data:`STATE_DTYPE`, float32 as the GPU stores them)."""
+    out = np.zeros(len(x), dtype=STATE_DTYPE)
     with np.errstate(over="ignore", invalid="ignore"):
         out["pos_age"][:, :3] = x
         out["pos_age"][:, 3] = age
         out["vel_life"][:, :3] = v
     out["vel_life"][:, 3] = life
     out["gen"] = gen
-    return StepResult(out, x, v, nan, int(counts.max(initial=1)), int(counts.sum()),
-                      int(np.maximum(counts - 1, 0).sum()), counts)
+    return out
