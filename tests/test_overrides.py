@@ -6,8 +6,9 @@ from __future__ import annotations
 import pytest
 
 from noisefx.scene.loader import load_scene
-from noisefx.scene.overrides import Override, apply_overrides, apply_sets, override_of
+from noisefx.scene.overrides import apply_overrides, apply_sets
 from noisefx.schema.kinds import SceneError
+from noisefx.schema.override import Override, parse_override
 
 
 def test_an_override_is_its_set_string() -> None:
@@ -17,7 +18,7 @@ def test_an_override_is_its_set_string() -> None:
     assert [str(o) for o in typed] == ["fire.steps=64", "fire.jitter=false",
                                        "render.size=[64, 36]", 'fire.variant="turbulence4"']
     assert apply_overrides(cfg, typed) == apply_sets(cfg, [str(o) for o in typed])
-    assert [override_of(str(o)) for o in typed] == [
+    assert [parse_override(str(o)) for o in typed] == [
         Override(o.path, list(o.value) if isinstance(o.value, tuple) else o.value)
         for o in typed]
 

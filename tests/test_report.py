@@ -14,10 +14,12 @@ from PIL import Image
 
 from noisefx.analysis import report
 from noisefx.analysis.studies import register, unregister
-from noisefx.analysis.sweep import check_sets, get_sweep, pareto_front, run_sweep
+from noisefx.analysis.sweep import check_overrides, get_sweep, pareto_front, run_sweep
 from noisefx.atomic import write_bytes_atomic
 from noisefx.cli.main import main
 from noisefx.passes.study import Case, Row, Session, Sweep, SweepError
+from noisefx.schema.kinds import SceneError
+from noisefx.schema.override import Override, parse_override
 from tests.scenes import run_cli
 
 FAKE = "test-fake-sweep"
@@ -159,16 +161,19 @@ def test_without_matplotlib_csv_and_markdown_are_written_with_one_note(
     assert "Traceback" not in err
 
 
-def test_sets_are_checked() -> None:
+def test_overrides_are_checked() -> None:
+    """A sweep takes the user's overrides only when it says so; the strings are read at the
+    command line (``parse_override``: a malformed one is a one-line SceneError there)."""
     scene_based = Sweep("scened", "takes sets", lambda q: [], lambda s, c: [], takes_sets=True)
-    assert check_sets(scene_based, ["render.size=64", "sky.exposure = 2"]) == (
-        "render.size=64", "sky.exposure = 2")
+    given = [parse_override("render.size=64"), parse_override("sky.exposure = 2")]
+    assert check_overrides(scene_based, given) == (Override(("render", "size"), 64),
+                                                   Override(("sky", "exposure"), 2))
     for bad in ("render=64", "render.size", ".size=1", "render.=1"):
-        with pytest.raises(SweepError, match=r"section\.key=value"):
-            check_sets(scene_based, [bad])
+        with pytest.raises(SceneError, match=r"section\.key=value"):
+            parse_override(bad)
     plain = Sweep("plain", "takes none", lambda q: [], lambda s, c: [])
-    with pytest.raises(SweepError, match="takes no --set"):
-        check_sets(plain, ["render.size=64"])
+    with pytest.raises(SweepError, match=r"takes no --set overrides .*'render\.size=64'"):
+        check_overrides(plain, given)
 
 
 def test_unknown_sweep_suggests_a_name() -> None:

@@ -77,7 +77,8 @@ def header_line(result: SweepResult) -> str:
     """One line: sweep, renderer, date, what the time and error are."""
     sweep = result.sweep
     mode = " (--quick)" if result.quick else ""
-    sets = f"; --set {' '.join(result.sets)}" if result.sets else ""
+    sets = (f"; --set {' '.join(str(o) for o in result.overrides)}" if result.overrides
+            else "")
     fronts = (f"the Pareto fronts, one per {sweep.front_by}" if sweep.front_by
               else "the Pareto front")
     return (f"`noisefx report {sweep.name}`{mode}: {sweep.doc}. Renderer: {result.renderer or '?'};"

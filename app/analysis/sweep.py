@@ -24,6 +24,7 @@ from typing import Any, TextIO
 from noisefx.analysis.studies import sweeps
 from noisefx.passes.study import RESERVED, Row, Scenes, Session, Sweep, SweepError, rows_of
 from noisefx.scene.studies import SceneStudies
+from noisefx.schema.override import Override
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class SweepResult:
     renderer: str
     date: str            # local date and time of the run, ISO (minutes)
     quick: bool
-    sets: tuple[str, ...]
+    overrides: tuple[Override, ...]   # the user's, as run (``str()``: their --set spelling)
     seconds: float       # wall time of the whole run
 
     @property
@@ -59,19 +60,12 @@ def get_sweep(name: str) -> Sweep:
     raise SweepError(f"unknown sweep {name!r}{hint} (known: {', '.join(table) or 'none'})")
 
 
-def check_sets(sweep: Sweep, sets: Sequence[str]) -> tuple[str, ...]:
-    """Validate ``--set`` overrides for ``sweep``: it must take them, each ``section.key=value``."""
-    if not sets:
-        return ()
-    if not sweep.takes_sets:
+def check_overrides(sweep: Sweep, overrides: Sequence[Override]) -> tuple[Override, ...]:
+    """The user's overrides for ``sweep``: :class:`SweepError` unless it takes them."""
+    if overrides and not sweep.takes_sets:
         raise SweepError(f"sweep {sweep.name!r} takes no --set overrides (it is not "
-                         f"scene-based), got {sets[0]!r}")
-    for text in sets:
-        key, eq, _ = text.partition("=")
-        section, dot, name = key.strip().partition(".")
-        if not (eq and dot and section and name):
-            raise SweepError(f"--set expects section.key=value, got {text!r}")
-    return tuple(sets)
+                         f"scene-based), got {str(overrides[0])!r}")
+    return tuple(overrides)
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -159,7 +153,8 @@ class Progress:
 
 
 def run_sweep(sweep: Sweep, ctx: Any = None, renderer: str = "", quick: bool = False,
-              sets: Sequence[str] = (), progress: Callable[[int, int, str], None] | None = None,
+              overrides: Sequence[Override] = (),
+              progress: Callable[[int, int, str], None] | None = None,
               say: Callable[[str], None] = lambda text: None,
               scenes: Scenes | None = None) -> SweepResult:
     """Run every case of ``sweep`` and collect the rows (nothing is written here).
@@ -168,7 +163,7 @@ def run_sweep(sweep: Sweep, ctx: Any = None, renderer: str = "", quick: bool = F
     ``scenes`` is the scene access handed to the sweep (default: a
     :class:`~noisefx.scene.studies.SceneStudies`).
     """
-    checked = check_sets(sweep, sets)
+    checked = check_overrides(sweep, overrides)
     cases = list(sweep.cases(quick))
     labels = [c.label for c in cases]
     if len(set(labels)) != len(labels):

@@ -22,10 +22,11 @@ from noisefx.analysis import extremes as extreme_cases
 from noisefx.analysis.report import markdown_text, write_report
 from noisefx.analysis.report_all import PAGE, Machine, run_all
 from noisefx.analysis.studies import ALL, EXTREMES, sweeps
-from noisefx.analysis.sweep import Progress, check_sets, get_sweep, run_sweep
+from noisefx.analysis.sweep import Progress, check_overrides, get_sweep, run_sweep
 from noisefx.cli.common import UsageError, add_backend, say
 from noisefx.gl.context import GLContext, create_headless
 from noisefx.passes.study import SweepError
+from noisefx.schema.override import parse_override
 
 DEFAULT_OUT = Path("out/report")
 ALL_DOC = (f"every sweep above, then the extreme cases; DIR/{PAGE} links each sweep's files")
@@ -83,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         return _run_many(args)
     try:
         sweep = get_sweep(args.name)
-        check_sets(sweep, args.sets)
+        overrides = check_overrides(sweep, [parse_override(text) for text in args.sets])
     except SweepError as exc:
         raise _usage(str(exc)) from None
     if args.out.exists() and not args.out.is_dir():
@@ -95,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = run_sweep(sweep, gl.ctx if gl else None,
                            f"{gl.backend}: {gl.renderer}" if gl else "no GL", args.quick,
-                           args.sets, progress, say)
+                           overrides, progress, say)
     finally:
         progress.close()
         if gl is not None:

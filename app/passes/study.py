@@ -24,6 +24,9 @@ from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from noisefx.schema.kinds import SceneError
+from noisefx.schema.override import Override, parse_override
+
 RESERVED = frozenset({"case", "seconds", "error", "pareto"})   # columns every report has
 
 
@@ -66,8 +69,8 @@ class Scenes(Protocol):
     def load(self, ref: str) -> Any:
         """A bundled scene by name (or a ``.toml`` path), validated."""
 
-    def with_sets(self, config: Any, sets: Sequence[str]) -> Any:
-        """``config`` with ``section.key=value`` overrides, validated like the file."""
+    def with_overrides(self, config: Any, overrides: Sequence[Override]) -> Any:
+        """``config`` with the overrides applied, validated like the file."""
 
     def document(self, raw: Mapping[str, Any], source: str = "") -> Any:
         """A scene from an already parsed TOML document (a dict), validated like a file;
@@ -96,8 +99,8 @@ class Session:
     """What a study gets for every case of one run.
 
     ``ctx`` is the moderngl context (``None`` for a sweep with ``needs_gl=False`` and while a
-    benchmark only checks its arguments); ``sets`` the user's ``section.key=value`` overrides
-    (empty unless the sweep takes them); ``scenes`` the scene layer's :class:`Scenes`;
+    benchmark only checks its arguments); ``overrides`` the user's (``--set`` on the command
+    line; empty unless the sweep takes them); ``scenes`` the scene layer's :class:`Scenes`;
     ``state`` a scratch dict shared by the cases of this run (e.g. one random stream drawn in
     order); ``say(text)`` reports progress inside a long case (stderr in the CLI).
     """
@@ -105,7 +108,7 @@ class Session:
     ctx: Any
     renderer: str
     quick: bool
-    sets: tuple[str, ...] = ()
+    overrides: tuple[Override, ...] = ()
     scenes: Scenes | None = None
     say: Callable[[str], None] = lambda text: None
     state: dict[str, Any] = field(default_factory=dict)
@@ -122,15 +125,14 @@ class Session:
                 self._cleanups.append(lambda: release(value))
         return self.state[key]
 
-    def scene(self, ref: str, sets: Sequence[str] = ()) -> Any:
-        """Scene ``ref`` with ``sets``, then the user's ``--set`` overrides (which win),
-        applied."""
+    def scene(self, ref: str, overrides: Sequence[Override] = ()) -> Any:
+        """Scene ``ref`` with ``overrides``, then the user's (which win), applied."""
         scenes = self.need_scenes()
-        return scenes.with_sets(scenes.load(ref), [*sets, *self.sets])
+        return scenes.with_overrides(scenes.load(ref), [*overrides, *self.overrides])
 
-    def with_sets(self, config: Any, sets: Sequence[str]) -> Any:
-        """``config`` with ``section.key=value`` overrides (:meth:`Scenes.with_sets`)."""
-        return self.need_scenes().with_sets(config, sets)
+    def with_overrides(self, config: Any, overrides: Sequence[Override]) -> Any:
+        """``config`` with ``overrides`` applied (:meth:`Scenes.with_overrides`)."""
+        return self.need_scenes().with_overrides(config, overrides)
 
     def document(self, raw: Mapping[str, Any], source: str = "") -> Any:
         """A scene from a TOML document as a dict (:meth:`Scenes.document`); the user's
@@ -243,6 +245,15 @@ def positive_int(text: str) -> int:
     if value == 0:
         raise argparse.ArgumentTypeError("must be >= 1")
     return value
+
+
+def override_arg(text: str) -> Override:
+    """``section.key=value`` as an :class:`~noisefx.schema.override.Override` (argparse type:
+    the string stays at the command line)."""
+    try:
+        return parse_override(text)
+    except SceneError as exc:
+        raise argparse.ArgumentTypeError(exc.allowed) from None
 
 
 def size_arg(text: str) -> tuple[int, int]:

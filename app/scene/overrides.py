@@ -8,33 +8,14 @@ file's checks and messages."""
 from __future__ import annotations
 
 import copy
-import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from noisefx.scene.config import SceneConfig, scene_decls
 from noisefx.scene.loader import build, context
 from noisefx.schema.fields import items_kind
-from noisefx.schema.kinds import SceneError, suggest, toml_literal
-
-
-@dataclass(frozen=True)
-class Override:
-    """One scene key set to a value: ``Override(("fire", "steps"), 64)``. Applied by
-    :func:`apply_overrides`, validated exactly like the file (kinds, rules, messages); the
-    value None removes the key (back to its default). ``str()`` is the ``--set`` spelling."""
-
-    path: tuple[str, ...]
-    value: object
-
-    @classmethod
-    def at(cls, dotted: str, value: object) -> Override:
-        """``Override.at("fire.steps", 64)``: the path from a dotted key."""
-        return cls(tuple(dotted.split(".")), value)
-
-    def __str__(self) -> str:
-        return f"{'.'.join(self.path)}={toml_literal(self.value)}"
+from noisefx.schema.kinds import SceneError, suggest
+from noisefx.schema.override import Override, parse_override
 
 
 def apply_overrides(cfg: SceneConfig, overrides: Sequence[Override], label: str = "overrides"
@@ -44,22 +25,9 @@ def apply_overrides(cfg: SceneConfig, overrides: Sequence[Override], label: str 
 
 
 def parse_set(text: str) -> tuple[list[str], object]:
-    """``"section.key=value"`` -> (key path, value). The value is read as a TOML value
-    (``2``, ``true``, ``[256, 144]``, ``"x"``); anything that is not one is a plain string, so
-    ``fire.variant=flow_turbulence3`` works without quotes."""
-    key, sep, value_text = text.partition("=")
-    parts = key.strip().split(".")
-    if not sep or len(parts) < 2 or not all(p.strip() for p in parts):
-        raise SceneError("--set", "", text, "expected section.key=value, e.g. sky.sun_size=2")
-    if any(not p.replace("_", "").isalnum() for p in parts):
-        raise SceneError("--set", key.strip(), value_text, "keys are names like sky.sun_size "
-                         "(arrays of tables such as camera.path cannot be set one entry at a "
-                         "time)")
-    try:
-        value = tomllib.loads(f"v = {value_text.strip()}")["v"]
-    except tomllib.TOMLDecodeError:
-        value = value_text.strip()
-    return [p.strip() for p in parts], value
+    """``"section.key=value"`` -> (key path, value) (:func:`parse_override`'s rules)."""
+    o = parse_override(text)
+    return list(o.path), o.value
 
 
 def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> SceneConfig:
@@ -68,11 +36,6 @@ def apply_sets(cfg: SceneConfig, sets: Sequence[str], label: str = "--set") -> S
     ``<label>`` as the file)."""
     return _override(cfg, [parse_set(text) for text in sets], label)
 
-
-def override_of(text: str) -> Override:
-    """``"section.key=value"`` as an :class:`Override` (:func:`parse_set`'s rules)."""
-    path, value = parse_set(text)
-    return Override(tuple(path), value)
 
 
 def apply_values(cfg: SceneConfig, items: Sequence[tuple[Sequence[str], object]],

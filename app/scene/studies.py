@@ -19,10 +19,11 @@ from noisefx.paths import SCENES_ROOT
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
-from noisefx.scene.overrides import apply_sets
+from noisefx.scene.overrides import apply_overrides
 from noisefx.scene.services import scene_services
 from noisefx.scene.standalone import standalone_build
 from noisefx.schema.kinds import SceneError
+from noisefx.schema.override import Override
 
 
 class SceneStudies:
@@ -31,8 +32,9 @@ class SceneStudies:
     def load(self, ref: str) -> SceneConfig:
         return load_scene(ref)
 
-    def with_sets(self, config: SceneConfig, sets: Sequence[str]) -> SceneConfig:
-        return apply_sets(config, list(sets))
+    def with_overrides(self, config: SceneConfig, overrides: Sequence[Override]
+                       ) -> SceneConfig:
+        return apply_overrides(config, list(overrides))
 
     def document(self, raw: Mapping[str, Any], source: str = "") -> SceneConfig:
         return parse_document(dict(raw), Path(source) if source else SCENES_ROOT / "document.toml")

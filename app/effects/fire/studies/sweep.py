@@ -29,6 +29,7 @@ from noisefx.passes.depthview import ViewInfo, surface_points, terrain_mask
 from noisefx.passes.metrics import luma, psnr, rmse, ssim
 from noisefx.passes.study import Case, Row, Session, Sweep
 from noisefx.passes.transform import rotation_matrix
+from noisefx.schema.override import Override
 
 SCENE = "fire_sweep"                    # one unit, static camera, no point light
 OCCLUDER_SCENE = "fire_sweep_occluder"  # the same with a sphere through the flame
@@ -89,20 +90,20 @@ def _occluders_available(session: Session) -> bool:
 
 def _base(session: Session, scene: str):
     def make():
-        size = [f"render.size=[{QUICK_SIZE[0]}, {QUICK_SIZE[1]}]"] if session.quick else []
+        size = [Override.at("render.size", list(QUICK_SIZE))] if session.quick else []
         return session.scene(scene, size)
     return session.cached(f"base:{scene}", make)
 
 
 def _config(session: Session, scene: str, settings: dict[str, Any], frozen: bool = False):
-    sets = [f"fire.steps={settings['steps']}",
-            f"fire.jitter={str(settings['jitter']).lower()}"]
+    overrides = [Override.at("fire.steps", settings["steps"]),
+                 Override.at("fire.jitter", bool(settings["jitter"]))]
     for key in ("adaptive", "animate_jitter"):
         if key in settings:
-            sets.append(f"fire.{key}={str(settings[key]).lower()}")
+            overrides.append(Override.at(f"fire.{key}", bool(settings[key])))
     if frozen:
-        sets += ["fire.speed=0", "fire.rise=0"]
-    return session.with_sets(_base(session, scene), sets)
+        overrides += [Override.at("fire.speed", 0), Override.at("fire.rise", 0)]
+    return session.with_overrides(_base(session, scene), overrides)
 
 
 def _hdr(host: Any) -> np.ndarray:
@@ -161,7 +162,8 @@ def _sequence(session: Session, cfg, pairs: int) -> dict[str, Any]:
 def _background(session: Session, scene: str) -> np.ndarray:
     """The scene's HDR frame without fire (static camera and sky: any frame)."""
     return session.cached(f"background:{scene}", lambda: _still(
-        session, session.with_sets(_base(session, scene), ["fire.intensity=0"]), 0)["hdr"])
+        session, session.with_overrides(_base(session, scene),
+                                        [Override.at("fire.intensity", 0)]), 0)["hdr"])
 
 
 def _reference(session: Session, scene: str) -> dict[str, Any]:

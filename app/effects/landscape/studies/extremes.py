@@ -39,6 +39,7 @@ from noisefx.passes.camera import CameraState
 from noisefx.passes.extreme import ExtremeCase, Measured
 from noisefx.passes.study import Session
 from noisefx.schema.fields import plain_document
+from noisefx.schema.override import Override
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"
@@ -51,14 +52,15 @@ MESH_PX = 0.05
 
 # -- scenes ------------------------------------------------------------------------------------
 
-def scene(session: Session, name: str, *sets: str, size: tuple[int, int] = SIZE) -> Any:
-    """Bundled scene ``name`` at ``size`` with ``sets``, its [sky] table dropped from the
+def scene(session: Session, name: str, *overrides: Override,
+          size: tuple[int, int] = SIZE) -> Any:
+    """Bundled scene ``name`` at ``size`` with ``overrides``, its [sky] table dropped from the
     document before it is validated (the pass is then not built at all)."""
     base = session.scene(name)
     raw = plain_document(base.raw)
     raw.pop("sky", None)
     cfg = session.document(raw, str(base.source))
-    return session.with_sets(cfg, [f"render.size=[{size[0]}, {size[1]}]", *sets])
+    return session.with_overrides(cfg, [Override.at("render.size", list(size)), *overrides])
 
 
 # -- what must hold ---------------------------------------------------------------------------
@@ -145,8 +147,8 @@ def _run_target(session: Session, target_px: str) -> Measured:
     2.85 m at 1e4: every 64 m patch is flat). 0.01 on a 4 x 4 grid (the full grid at level 64
     is 25M triangles on llvmpipe)."""
     fine = target_px == "0.01"
-    extent = ("landscape.extent=256.0",) if fine else ()
-    cfg = scene(session, GRAZING, f"landscape.target_px={target_px}", *extent)
+    extent = (Override.at("landscape.extent", 256.0),) if fine else ()
+    cfg = scene(session, GRAZING, Override.at("landscape.target_px", float(target_px)), *extent)
     with session.host(cfg) as host:
         surf = surface_of(host)
         level = surf.pass_.max_level if fine else 1.0
@@ -177,12 +179,14 @@ def _run_octaves(session: Session) -> Measured:
     zero) is bit-identical to 12 and so is the float64 field (octaves 12-15 weigh nothing,
     and adding 0.0 changes no sum), and its screen-space error against that field is within
     the bounds of the camera below the ground (measured p95 1.23, max 3.19 px)."""
-    cfg0 = scene(session, GRAZING, "landscape.octaves=0.0", "landscape.min_octaves=0.0")
+    cfg0 = scene(session, GRAZING, Override.at("landscape.octaves", 0.0),
+                 Override.at("landscape.min_octaves", 0.0))
     with session.host(cfg0) as host:
         zero = surface_of(host)
-    with session.host(scene(session, GRAZING, "landscape.noise.weights=[0.0]")) as host:
+    with session.host(scene(session, GRAZING,
+                            Override.at("landscape.noise.weights", [0.0]))) as host:
         flat = shoot(host)
-    cfg16 = scene(session, GRAZING, "landscape.octaves=16.0")
+    cfg16 = scene(session, GRAZING, Override.at("landscape.octaves", 16.0))
     with session.host(cfg16) as host:
         sixteen = surface_of(host)
     cfg12 = scene(session, GRAZING)
@@ -217,7 +221,7 @@ def _run_whole_patches(session: Session) -> Measured:
     m, a whole number of 64 m patches, so the grid samples the same terrain points: the image
     must be bit-identical to the view near the origin (measured: identical). The camera is
     off the patch corners (17.3, -5.1) so the float64 grid offset is exercised."""
-    cfg = scene(session, GRAZING, "landscape.noise.hash=2")
+    cfg = scene(session, GRAZING, Override.at("landscape.noise.hash", 2))
     shift = _shift(16, -16, cfg.landscape.noise.scale)
     with session.host(cfg) as host:
         near = moved(host.camera_at(0.0), (17.3, 0.0, -5.1))
@@ -240,10 +244,11 @@ def _run_off_grid(session: Session) -> Measured:
     rms 34.3 for the same shift (at this commit: 3.06, 0.06 %, 2.32 and 34.2). Must: rms < 6,
     <= 0.5 % pixels > 32 levels, finer tessellation closer, pcg far off."""
     results, shift = {}, np.zeros(2)
-    for key, sets in (("h2", ("landscape.noise.hash=2",)),
-                      ("h2fine", ("landscape.noise.hash=2", "landscape.target_px=3.0")),
-                      ("pcg", ())):
-        cfg = scene(session, GRAZING, *sets)
+    h2 = Override.at("landscape.noise.hash", 2)
+    for key, overrides in (("h2", (h2,)),
+                           ("h2fine", (h2, Override.at("landscape.target_px", 3.0))),
+                           ("pcg", ())):
+        cfg = scene(session, GRAZING, *overrides)
         shift = _shift(20, 20, cfg.landscape.noise.scale)
         with session.host(cfg) as host:
             near = host.camera_at(0.0)

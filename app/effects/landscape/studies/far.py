@@ -17,6 +17,7 @@ import math
 from typing import Any
 
 from noisefx.passes.study import Case, Row
+from noisefx.schema.override import Override
 
 DISTANCES_FULL = (4000.0, 10000.0, 30000.0)
 DISTANCES_QUICK = (4000.0, 30000.0)
@@ -35,19 +36,20 @@ def cases(quick: bool) -> list[Case]:
     return out
 
 
-def sets_for(case: Case, patch_size: float) -> list[str]:
-    """The ``--set`` lines of a view-distance case on a scene with ``patch_size`` patches."""
+def overrides_for(case: Case, patch_size: float) -> list[Override]:
+    """The overrides of a view-distance case on a scene with ``patch_size`` patches."""
     d = case.settings["distance"]
     patches = 2 * math.ceil(d / patch_size)                 # whole, even, >= 2 D
-    out = ["camera.path=[]", f"camera.position=[0.0, {CAMERA_HEIGHT}, 0.0]",
-           f"camera.target=[0.0, 0.0, {-d}]", f"camera.far={1.5 * d}",
-           f"landscape.extent={patches * patch_size}", f"landscape.fog_distance={d}",
-           "landscape.uniform_level=0"]
+    at = Override.at
+    out = [at("camera.path", []), at("camera.position", [0.0, CAMERA_HEIGHT, 0.0]),
+           at("camera.target", [0.0, 0.0, -d]), at("camera.far", 1.5 * d),
+           at("landscape.extent", patches * patch_size), at("landscape.fog_distance", d),
+           at("landscape.uniform_level", 0)]
     if case.settings["kind"] == "far-reference":
-        return [*out, 'landscape.layout="rings"', f"landscape.patch_size={patch_size / 4}",
-                "landscape.ring_patches=64", "landscape.target_px=0.5",
-                "landscape.max_level=64", "landscape.octave_lod=false"]
-    return [*out, f'landscape.layout="{case.settings["layout"]}"']
+        return [*out, at("landscape.layout", "rings"), at("landscape.patch_size", patch_size / 4),
+                at("landscape.ring_patches", 64), at("landscape.target_px", 0.5),
+                at("landscape.max_level", 64), at("landscape.octave_lod", False)]
+    return [*out, at("landscape.layout", case.settings["layout"])]
 
 
 def goal(rows: list[Row]) -> Row:

@@ -24,6 +24,7 @@ from noisefx.effects.landscape.studies import far
 from noisefx.effects.landscape.studies.error import ViewInfo, geometric_error, image_rmse
 from noisefx.passes.spec import pass_seed
 from noisefx.passes.study import Case, Row, Session, Sweep
+from noisefx.schema.override import Override
 
 SCENE = "landscape"
 FRAME = 180
@@ -57,25 +58,25 @@ def _base(session: Session):
     return session.cached("base", lambda: session.scene(SCENE))
 
 
-def _sets_for(case: Case, base) -> list[str]:
-    s = case.settings
+def _overrides_for(case: Case, base) -> list[Override]:
+    s, at = case.settings, Override.at
     kind = s["kind"]
     if kind.startswith("far"):
-        return far.sets_for(case, base.passes["landscape"].patch_size)
+        return far.overrides_for(case, base.passes["landscape"].patch_size)
     if kind == "reference":
         ls = base.passes["landscape"]
-        return [f"landscape.patch_size={ls.patch_size / 4}", "landscape.target_px=0.5",
-                "landscape.max_level=64", "landscape.uniform_level=0",
-                "landscape.octave_lod=false", "landscape.culling=true"]
+        return [at("landscape.patch_size", ls.patch_size / 4), at("landscape.target_px", 0.5),
+                at("landscape.max_level", 64), at("landscape.uniform_level", 0),
+                at("landscape.octave_lod", False), at("landscape.culling", True)]
     if kind == "uniform":
-        return [f"landscape.uniform_level={s['uniform_level']}", "landscape.max_level=64",
-                "landscape.octave_lod=false"]
-    out = ["landscape.uniform_level=0"]
+        return [at("landscape.uniform_level", s["uniform_level"]),
+                at("landscape.max_level", 64), at("landscape.octave_lod", False)]
+    out = [at("landscape.uniform_level", 0)]
     for key in ("target_px", "octave_px"):
         if key in s:
-            out.append(f"landscape.{key}={s[key]}")
+            out.append(at(f"landscape.{key}", s[key]))
     if "octave_lod" in s:
-        out.append(f"landscape.octave_lod={str(s['octave_lod']).lower()}")
+        out.append(at("landscape.octave_lod", bool(s["octave_lod"])))
     return out
 
 
@@ -103,7 +104,7 @@ def _render(session: Session, cfg, repeats: int) -> dict[str, Any]:
 
 def _case_config(session: Session, case: Case):
     base = _base(session)
-    return session.with_sets(base, _sets_for(case, base))
+    return session.with_overrides(base, _overrides_for(case, base))
 
 
 def _reference(session: Session) -> dict[str, Any]:

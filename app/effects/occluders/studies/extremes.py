@@ -14,6 +14,7 @@ import numpy as np
 from noisefx.passes.extreme import ExtremeCase, Measured
 from noisefx.passes.metrics import levels_apart
 from noisefx.passes.study import Session
+from noisefx.schema.override import Override
 
 SHIFT = np.array([9.9e6, 0.0, -9.9e6])
 SIZE, FRAME = (256, 144), 45          # the golden's size and frame (tests/scenes.py)
@@ -32,7 +33,7 @@ def _frame(session: Session, config: Any) -> np.ndarray:
 def _run_far(session: Session) -> Measured:
     """The occluders scene at the golden's size and frame, and the same with the camera (and
     its path) and every solid moved by :data:`SHIFT`, compared in 8-bit levels."""
-    base = session.scene("occluders", [f"render.size=[{SIZE[0]}, {SIZE[1]}]"])
+    base = session.scene("occluders", [Override.at("render.size", list(SIZE))])
     cam = base.camera
     path = tuple(dataclasses.replace(k, position=_moved(k.position), target=_moved(k.target))
                  for k in cam.path)

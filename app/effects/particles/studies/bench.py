@@ -38,7 +38,8 @@ from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.twin import field as twin_field
 from noisefx.effects.particles.twin import step as twin_step
 from noisefx.passes.api import BuildContext
-from noisefx.passes.study import Bench, BenchResult, Session, positive_int
+from noisefx.passes.study import Bench, BenchResult, Session, override_arg, positive_int
+from noisefx.schema.override import Override
 
 WARM_STEPS = 150                 # GPU steps before timing: 5 s at 30 fps, the particles
                                  # scene's pool (200,000 at 50,000/s) all born (at 40 steps,
@@ -83,11 +84,11 @@ ROWS = (("scene: baked vortex + fluid", True, True),     # (name, fluid, baked)
 
 
 def scene_settings(session: Session, count: int | None = None, fluid: bool = True,
-                   baked: bool | None = None, sets: Sequence[str] = ()
+                   baked: bool | None = None, overrides: Sequence[Override] = ()
                    ) -> tuple[Any, tuple[Any, ...], float]:
     """The bundled ``particles`` scene's (settings, solids, dt) with ``count`` particles, the
     fluid on or off, the vortex baked on its grid or exact (None: as the scene says)."""
-    cfg = session.with_sets(session.need_scenes().load("particles"), list(sets))
+    cfg = session.with_overrides(session.need_scenes().load("particles"), list(overrides))
     s = cfg.passes["particles"]
     if count is not None:
         s = dataclasses.replace(s, count=int(count))
@@ -202,7 +203,7 @@ def parts_table(parts: dict[str, float], count: int, steps: int) -> str:
     return "\n".join(lines)
 
 
-def bench(session: Session, count: int = 200_000, sets: Sequence[str] = (),
+def bench(session: Session, count: int = 200_000, overrides: Sequence[Override] = (),
           fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
     """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
     rows = []
@@ -212,7 +213,7 @@ def bench(session: Session, count: int = 200_000, sets: Sequence[str] = (),
         if progress:
             progress(name)
         s, solids, dt = scene_settings(session, count, with_fluid, None if baked else False,
-                                       sets)
+                                       overrides)
         if baked and not s.vortex.baked:
             continue                                # the scene (or --set) does not bake
         rows.append(bench_row(session.build_context("particles"), name, s, solids, dt))
@@ -241,7 +242,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="particles in the pool (default 200000)")
     parser.add_argument("--no-fluid", dest="fluid", action="store_false",
                         help="only the exact vortex row (no rows with the grid fluid)")
-    parser.add_argument("--set", dest="sets", action="append", default=[],
+    parser.add_argument("--set", dest="sets", action="append", default=[], type=override_arg,
                         metavar="SECTION.KEY=V", help="override a key of the particles scene")
     parser.add_argument("--scaling", action="store_true",
                         help="instead: the scene's step at COUNT / 8, / 4, / 2 and COUNT "
@@ -250,7 +251,7 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check(session: Session, args: argparse.Namespace) -> None:
-    scene_settings(session, args.count, args.fluid, sets=args.sets)   # before any GL
+    scene_settings(session, args.count, args.fluid, overrides=args.sets)   # before any GL
 
 
 def _run(session: Session, args: argparse.Namespace) -> BenchResult:
@@ -260,7 +261,7 @@ def _run(session: Session, args: argparse.Namespace) -> BenchResult:
     text, data = table(report), report.as_json()
     if args.fluid:
         session.say("the scene's step, part by part")
-        s, solids, dt = scene_settings(session, args.count, sets=args.sets)
+        s, solids, dt = scene_settings(session, args.count, overrides=args.sets)
         parts = step_parts(session.build_context("particles"), s, solids, dt)
         text += "\n\n" + parts_table(parts, s.count, 2 * GPU_STEPS)
         data["step_parts"] = parts
@@ -270,7 +271,7 @@ def _run(session: Session, args: argparse.Namespace) -> BenchResult:
 def _scaling(session: Session, args: argparse.Namespace) -> BenchResult:
     """``--scaling``: the step's parts at fractions of ``--count`` and the fitted line."""
 
-    s, solids, dt = scene_settings(session, sets=args.sets)
+    s, solids, dt = scene_settings(session, overrides=args.sets)
 
     def parts(settings: Any) -> dict[str, float]:
         return step_parts(session.build_context("particles"), settings, solids, dt,

@@ -13,6 +13,7 @@ import numpy as np
 from noisefx.passes.extreme import ExtremeCase, Measured
 from noisefx.passes.metrics import levels_apart
 from noisefx.passes.study import Session
+from noisefx.schema.override import Override
 
 SHIFT = np.array([9.9e6, 0.0, -9.9e6])
 FRAME = 45
@@ -21,7 +22,7 @@ FRAME = 45
 def _run_far(session: Session) -> Measured:
     """The sky scene at 256x144, frame 45, seen from its own camera and from the same camera
     moved by :data:`SHIFT` (position and target: the same view direction)."""
-    config = session.scene("sky", ["render.size=[256, 144]"])
+    config = session.scene("sky", [Override.at("render.size", [256, 144])])
     images = []
     with session.host(config) as host:
         cam = host.camera_at(host.clock.time(FRAME))
