@@ -10,6 +10,7 @@ from pathlib import Path
 from noisefx.analysis.tune.choose import Option
 from noisefx.analysis.tune.governor import Governor
 from noisefx.analysis.tune.tables import EffectTable, Tables
+from noisefx.schema.override import Override
 from tests.scenes import run_cli, xvfb
 
 
@@ -24,18 +25,19 @@ def _tables() -> Tables:
 def _feed(g: Governor, ms: float, seconds: float, start: float, fps: float = 30.0):
     out, t = [], start
     while t < start + seconds:
-        sets = g.observe(ms, t)
-        if sets:
-            out.append((t, sets))
+        overrides = g.observe(ms, t)
+        if overrides:
+            out.append((t, [str(o) for o in overrides]))
         t += 1.0 / fps
     return out, t
 
 
 def test_the_initial_choice_fits_the_budget() -> None:
     g = Governor(_tables(), 60.0)
-    assert g.initial_sets() == ["fire.steps=16.0"]          # 10 + 40 <= 54
-    assert Governor(_tables(), 35.0).initial_sets() == ["fire.steps=8.0"]   # 10 + 20 <= 31.5
-    assert Governor(_tables(), 30.0).initial_sets() == ["fire.steps=4.0"]
+    assert g.initial_overrides() == [Override.at("fire.steps", 16.0)]       # 10 + 40 <= 54
+    assert Governor(_tables(), 35.0).initial_overrides() == [Override.at("fire.steps", 8.0)]
+    assert Governor(_tables(), 30.0).initial_overrides() == [Override.at("fire.steps", 4.0)]
+    assert str(g.initial_overrides()[0]) == "fire.steps=16.0"   # what the CLI prints
 
 
 def test_in_the_band_or_a_short_excursion_changes_nothing() -> None:

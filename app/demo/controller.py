@@ -24,10 +24,11 @@ from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.live import Applied, apply_config
 from noisefx.scene.loader import load_scene
-from noisefx.scene.overrides import apply_sets, with_overrides
+from noisefx.scene.overrides import apply_overrides, apply_sets, with_overrides
 from noisefx.scene.reload import Reloader
 from noisefx.scene.writer import WriteError, scene_text
 from noisefx.schema.kinds import SceneError
+from noisefx.schema.override import Override
 
 FLY_SPEED = 2.0            # world units per second at distance 1 (scaled by the orbit distance)
 SIM_CATCH_UP = 2           # most simulation steps per shown frame in real time
@@ -49,11 +50,11 @@ class FrameGovernor(Protocol):
     budget_ms: float
     last_reason: str
 
-    def initial_sets(self) -> Sequence[str]:
+    def initial_overrides(self) -> Sequence[Override]:
         """The knobs for the budget as given, applied before the first frame."""
 
-    def observe(self, frame_ms: float, now: float) -> Sequence[str] | None:
-        """One shown frame's wall time; ``--set`` lines when the knobs should change."""
+    def observe(self, frame_ms: float, now: float) -> Sequence[Override] | None:
+        """One shown frame's wall time; the overrides when the knobs should change."""
 
 
 @dataclass
@@ -197,14 +198,16 @@ class Demo:
         """Give the governor (if any) this frame's wall time; apply the knobs it asks for."""
         if self.governor is None:
             return
-        sets = self.governor.observe(frame_ms, now)
-        if sets:
-            self.set_keys(tuple(sets))
-            self.message = f"{self.governor.last_reason}: {' '.join(sets)}"
+        overrides = self.governor.observe(frame_ms, now)
+        if overrides:
+            self.apply(apply_overrides(self.config, overrides, "--budget-ms"))
+            self.message = (f"{self.governor.last_reason}: "
+                            f"{' '.join(str(o) for o in overrides)}")
             self.say(f"demo: {self.message}")
 
     def set_keys(self, sets: tuple[str, ...]) -> None:
-        """``section.key=value`` changes, validated like ``--set`` (SceneError when bad)."""
+        """``section.key=value`` changes from a script, validated like ``--set`` (SceneError
+        when bad)."""
         self.apply(apply_sets(self.config, list(sets)))
 
     def poll_reload(self) -> None:

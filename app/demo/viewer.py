@@ -35,7 +35,7 @@ from noisefx.gl.window import Window
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import bundled_scenes, load_scene
-from noisefx.scene.overrides import apply_sets
+from noisefx.scene.overrides import apply_overrides
 from noisefx.scene.reload import Reloader
 from noisefx.scene.stats import FrameStats
 
@@ -84,7 +84,7 @@ class Viewer:
         governor = None
         if options.make_governor is not None:
             governor = options.make_governor(window.ctx, window.ctx.info.get("GL_RENDERER", ""))
-            config = apply_sets(config, list(governor.initial_sets()))
+            config = apply_overrides(config, governor.initial_overrides(), "--budget-ms")
         self.fps_clock = config.render.fps
         host = SceneHost(window.ctx, config, size=window.framebuffer_size())
         self.overlay: PanelOverlay | None = None

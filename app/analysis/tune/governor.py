@@ -20,7 +20,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from noisefx.analysis.tune.choose import BudgetError, Choice, choose
-from noisefx.analysis.tune.tables import Tables, chosen_sets
+from noisefx.analysis.tune.tables import Tables, chosen_overrides
+from noisefx.schema.override import Override
 
 BAND_LOW = 0.75
 HOLD_S = 1.0
@@ -50,13 +51,13 @@ class Governor:
         except BudgetError:
             return None
 
-    def initial_sets(self) -> list[str]:
-        """The ``--set`` lines of the choice for the budget as given (applied at start)."""
-        return list(chosen_sets(self.choice.options)) if self.choice is not None else []
+    def initial_overrides(self) -> list[Override]:
+        """The overrides of the choice for the budget as given (applied at start)."""
+        return chosen_overrides(self.choice.options) if self.choice is not None else []
 
-    def observe(self, frame_ms: float, now: float) -> Sequence[str] | None:
-        """One frame's wall time (ms) at wall clock ``now`` (s); the ``--set`` lines of a new
-        choice when one is due, else None."""
+    def observe(self, frame_ms: float, now: float) -> Sequence[Override] | None:
+        """One frame's wall time (ms) at wall clock ``now`` (s); the overrides of a new choice
+        when one is due, else None."""
         self._frames.append((now, frame_ms))
         while self._frames and self._frames[0][0] < now - self.hold_s:
             self._frames.popleft()
@@ -82,7 +83,7 @@ class Governor:
         self.last_reason = (f"frame {mean:.0f} ms {'over' if side > 0 else 'under'} the "
                             f"budget's band for {self.hold_s:g} s: re-tuned for "
                             f"{self.budget_ms / k:.0f} ms of the tables' time")
-        return list(chosen_sets(new.options))
+        return chosen_overrides(new.options)
 
     def cheapest(self) -> Choice:
         """Every effect at its cheapest point (the budget is out of reach)."""

@@ -18,13 +18,13 @@ from noisefx.analysis.tune.tables import (
     Tables,
     cache_key,
     cached_tables,
-    chosen_sets,
+    chosen_overrides,
     measure,
     measure_tables,
 )
 from noisefx.atomic import write_bytes_atomic
 from noisefx.scene.config import SceneConfig
-from noisefx.scene.overrides import apply_sets
+from noisefx.scene.overrides import apply_overrides
 from noisefx.scene.writer import scene_text
 
 
@@ -47,7 +47,7 @@ def tune(ctx: Any, renderer: str, name: str, config: SceneConfig, budget_ms: flo
         cache_dir, key,
         lambda: measure_tables(ctx, renderer, name, config, known, frame, repeats, say))
     choice = choose(tables.options(), tables.base_ms, budget_ms)
-    chosen = apply_sets(config, chosen_sets(choice.options))
+    chosen = apply_overrides(config, chosen_overrides(choice.options), "tuner")
     result = TuneResult(tables, cached, choice, chosen)
     if verify:
         say("tune: rendering the chosen scene to check the prediction")
@@ -110,4 +110,5 @@ def record(result: TuneResult, budget_ms: float) -> dict[str, Any]:
 
 
 def sets_text(result: TuneResult) -> Sequence[str]:
-    return chosen_sets(result.choice.options)
+    """The choice as ``--set`` lines (what the command line prints)."""
+    return [str(o) for o in chosen_overrides(result.choice.options)]

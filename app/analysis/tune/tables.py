@@ -18,7 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import statistics
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -30,8 +30,9 @@ from noisefx.atomic import write_bytes_atomic
 from noisefx.passes.tuning import Tuning
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
-from noisefx.scene.overrides import apply_sets
+from noisefx.scene.overrides import apply_overrides
 from noisefx.scene.state_store import scene_key
+from noisefx.schema.override import Override
 
 CACHE_VERSION = 1
 
@@ -86,15 +87,11 @@ class Tables:
                    float(data["frame_ms"]), float(data["base_ms"]), effects)
 
 
-def literal(value: Any) -> str:
-    """``value`` as the TOML a ``--set`` reads (strings quoted, booleans lower case)."""
-    if isinstance(value, tuple):
-        value = list(value)
-    return json.dumps(value)
-
-
-def point_sets(effect: str, point: Mapping[str, Any]) -> list[str]:
-    return [f"{effect}.{k}={literal(v)}" for k, v in sorted(point.items())]
+def point_overrides(effect: str, point: Mapping[str, Any]) -> list[Override]:
+    """A table point of ``effect`` as overrides of its section's keys (tuples as lists, as a
+    scene file holds them)."""
+    return [Override((effect, k), list(v) if isinstance(v, tuple) else v)
+            for k, v in sorted(point.items())]
 
 
 @dataclass
@@ -147,10 +144,12 @@ def measure_tables(ctx: Any, renderer: str, name: str, config: SceneConfig,
         points = [dict(p) for p in tuning.points(settings)]
         reference = dict(tuning.reference(settings))
         say(f"tune: {effect}: reference {reference}")
-        ref = measure(ctx, apply_sets(config, point_sets(effect, reference)), frame, repeats)
+        ref = measure(ctx, apply_overrides(config, point_overrides(effect, reference)), frame,
+                      repeats)
         raw: list[tuple[dict[str, Any], float, float]] = []
         for k, point in enumerate(points, 1):
-            got = measure(ctx, apply_sets(config, point_sets(effect, point)), frame, repeats)
+            got = measure(ctx, apply_overrides(config, point_overrides(effect, point)), frame,
+                          repeats)
             err = rmse(got.rgb, ref.rgb)
             raw.append((point, got.ms.get(effect, 0.0), err))
             say(f"tune: {effect} {k}/{len(points)} {point}: {got.ms.get(effect, 0.0):.1f} ms, "
@@ -194,6 +193,6 @@ def cached_tables(cache_dir: Path | None, key: str, make: Callable[[], Tables]
     return tables, False
 
 
-def chosen_sets(options: Mapping[str, Option]) -> Sequence[str]:
-    """The ``--set`` lines of a choice."""
-    return [s for name, o in sorted(options.items()) for s in point_sets(name, o.point)]
+def chosen_overrides(options: Mapping[str, Option]) -> list[Override]:
+    """The overrides of a choice (``str()`` of each: its ``--set`` line)."""
+    return [s for name, o in sorted(options.items()) for s in point_overrides(name, o.point)]
