@@ -1,6 +1,6 @@
 """Shared helpers for tests that render through the scene host: a host for a block, the HDR
 target read back, and the view ray through every pixel centre (the last two are the pass
-API's, :mod:`noisefx.passes.probe`, which the extreme cases measure with too).
+API's, :mod:`noisefx.study.probe`, which the extreme cases measure with too).
 
 Conventions (say which one a test uses): GL rows go bottom-up, so arrays read straight from a
 texture have row 0 = the bottom row (as ``gl_FragCoord``); ``top_first=True`` flips them to
@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.passes.probe import image_rays, pixel_rays, read_hdr
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
+from noisefx.study.probe import image_rays, pixel_rays, read_hdr
 
 __all__ = ["hosted", "image_rays", "pixel_rays", "read_hdr", "replayed_frames"]
 

@@ -1,6 +1,6 @@
 """Every effect's stiff and extreme cases, as each declares them in its room
 (``app/effects/<name>/studies/extremes.py``, listed by ``PassSpec.extremes``; the types are
-``noisefx.passes.extreme``): one test per case, failing with the checks that do not hold and
+``noisefx.study.extreme``): one test per case, failing with the checks that do not hold and
 what was measured. ``noisefx report extremes`` runs the same declarations and tabulates them.
 
 The declarations hold the measurements and the bounds; the docstrings of their modules say
@@ -14,10 +14,10 @@ from typing import Any
 import pytest
 
 from noisefx.analysis.studies import extremes
-from noisefx.passes.extreme import ExtremeCase
-from noisefx.passes.study import Session
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.studies import SceneStudies
+from noisefx.study.extreme import ExtremeCase
+from noisefx.study.harness import Session
 
 CASES = [(effect, case) for effect, cases in extremes().items() for case in cases]
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from noisefx.passes.metrics import (
+from noisefx.study.metrics import (
     K1,
     K2,
     LUMA,

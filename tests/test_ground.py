@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from noisefx.effects.landscape.studies.error import true_heights
-from noisefx.passes.depthview import ViewInfo, surface_points
 from noisefx.passes.spec import pass_seed
 from noisefx.scene.loader import load_scene
 from noisefx.scene.services import scene_services
 from noisefx.schema.kinds import SceneError
+from noisefx.study.depthview import ViewInfo, surface_points
 from tests.frames import hosted
 from tests.scenes import write_scene
 

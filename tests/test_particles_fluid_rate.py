@@ -22,12 +22,12 @@ from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.particles import fluid_sources
 from noisefx.effects.particles.studies import fluid_rate
 from noisefx.effects.particles.studies.standalone import Standalone
-from noisefx.passes.study import Row
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.standalone import standalone_build
 from noisefx.schema.fields import validate_section
 from noisefx.schema.kinds import Context, SceneError
+from noisefx.study.harness import Row
 from tests.frames import replayed_frames
 
 DT = 1.0 / 30.0

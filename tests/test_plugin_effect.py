@@ -121,13 +121,14 @@ FILES = {
         """The plugin's extreme case."""
         from __future__ import annotations
 
-        from noisefx.passes.extreme import ExtremeCase, Measured
+        from noisefx.schema.override import Override
+        from noisefx.study.extreme import ExtremeCase, Measured
 
         from nfx_plugin_tint import HERE
 
 
         def _run(session) -> Measured:
-            config = session.scene(str(HERE / "tint.toml"), ["nfx_tint.gain=4.0"])
+            config = session.scene(str(HERE / "tint.toml"), [Override.at("nfx_tint.gain", 4.0)])
             with session.host(config) as host:
                 host.frame(0)
                 top = int(host.read_rgb().max())
@@ -141,7 +142,7 @@ FILES = {
         """The plugin's studies: one sweep and one benchmark (its extreme case: extremes.py)."""
         from __future__ import annotations
 
-        from noisefx.passes.study import Bench, BenchResult, Case, Row, Sweep
+        from noisefx.study.harness import Bench, BenchResult, Case, Row, Sweep
 
         from nfx_plugin_tint import HERE
 

@@ -17,9 +17,9 @@ from noisefx.analysis.studies import register, unregister
 from noisefx.analysis.sweep import check_overrides, get_sweep, pareto_front, run_sweep
 from noisefx.atomic import write_bytes_atomic
 from noisefx.cli.main import main
-from noisefx.passes.study import Case, Row, Session, Sweep, SweepError
 from noisefx.schema.kinds import SceneError
 from noisefx.schema.override import Override, parse_override
+from noisefx.study.harness import Case, Row, Session, Sweep, SweepError
 from tests.scenes import run_cli
 
 FAKE = "test-fake-sweep"

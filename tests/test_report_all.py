@@ -23,8 +23,9 @@ from noisefx.analysis.studies import register, sweeps, unregister
 from noisefx.analysis.sweep import Progress, pareto_front, pareto_fronts, run_sweep
 from noisefx.cli.main import main
 from noisefx.gl.rawgl import RawGL
-from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.study import Case, Row, Session, Sweep
+from noisefx.schema.override import Override
+from noisefx.study.extreme import ExtremeCase, Measured
+from noisefx.study.harness import Case, Row, Session, Sweep
 
 FAKE, BROKEN = "test-all-fake", "test-all-broken"
 
@@ -44,7 +45,7 @@ def _run(session: Session, case: Case) -> Row:
 
 def _scened(session: Session, case: Case) -> Row:
     """Hosts one small scene, so the page can say what it rendered at."""
-    with session.host(session.scene("sky", ["render.size=[48, 27]"])) as host:
+    with session.host(session.scene("sky", [Override.at("render.size", [48, 27])])) as host:
         host.frame(0)
     return Row(case.label, {}, 0.01, 0.5)
 

@@ -1,6 +1,6 @@
 """The benchmarks that belong to no effect: noise speed, noise precision and whole scenes
 (``noisefx bench noise | precision | scenes``), declared like an effect's
-(:class:`~noisefx.passes.study.Bench`) so the command line lists them the same way.
+(:class:`~noisefx.study.harness.Bench`) so the command line lists them the same way.
 """
 
 from __future__ import annotations
@@ -11,7 +11,9 @@ from collections.abc import Sequence
 from noisefx.analysis import bench_noise, bench_scene, precision
 from noisefx.noise.registry import REGISTRY
 from noisefx.noise.sampler import NoiseSampler
-from noisefx.passes.study import (
+from noisefx.scene.loader import load_scene
+from noisefx.scene.overrides import apply_sets, with_overrides
+from noisefx.study.harness import (
     Bench,
     BenchResult,
     Session,
@@ -19,8 +21,6 @@ from noisefx.passes.study import (
     positive_int,
     size_arg,
 )
-from noisefx.scene.loader import load_scene
-from noisefx.scene.overrides import apply_sets, with_overrides
 
 
 def _names(text: str) -> list[str]:

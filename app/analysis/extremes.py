@@ -1,8 +1,8 @@
 """Running every declared stiff and extreme case and writing them as a table.
 
 The cases are each effect's ``EXTREMES`` (:func:`noisefx.analysis.studies.extremes`,
-declared with :mod:`noisefx.passes.extreme`). :func:`run_extremes` runs them one by one, each
-in its own :class:`~noisefx.passes.study.Session` (so nothing one case made leaks into the
+declared with :mod:`noisefx.study.extreme`). :func:`run_extremes` runs them one by one, each
+in its own :class:`~noisefx.study.harness.Session` (so nothing one case made leaks into the
 next), and records what it measured, which checks failed, a raised error instead of a
 measurement, and a GL error left behind (``ctx.error`` is read after every case: one fails the
 case). ``noisefx report extremes`` writes ``extremes.md`` (case · expected · measured ·
@@ -25,9 +25,9 @@ from typing import Any
 
 from noisefx.analysis.studies import extremes
 from noisefx.atomic import write_bytes_atomic
-from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.study import Scenes, Session
 from noisefx.scene.studies import SceneStudies
+from noisefx.study.extreme import ExtremeCase, Measured
+from noisefx.study.harness import Scenes, Session
 
 NAME = "extremes"        # the files' stem and the report name (`noisefx report extremes`)
 

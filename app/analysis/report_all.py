@@ -33,9 +33,9 @@ from noisefx.analysis.report import write_report
 from noisefx.analysis.studies import sweeps as registered_sweeps
 from noisefx.analysis.sweep import Progress, SweepResult, run_sweep
 from noisefx.atomic import write_bytes_atomic
-from noisefx.passes.extreme import ExtremeCase
-from noisefx.passes.study import Sweep
 from noisefx.scene.studies import SceneStudies
+from noisefx.study.extreme import ExtremeCase
+from noisefx.study.harness import Sweep
 
 PAGE = "report.md"
 

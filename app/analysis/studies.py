@@ -1,15 +1,15 @@
 """Which sweeps and benchmarks exist: the noise library's (this package's studies modules)
 and every registered effect's (the module its spec names in ``PassSpec.studies``).
 
-A studies module holds ``SWEEPS`` (a tuple of :class:`~noisefx.passes.study.Sweep`) and/or
-``BENCHES`` (a tuple of :class:`~noisefx.passes.study.Bench`) and/or ``TUNING`` (the effect's
-knobs for the frame-budget tuner, :class:`~noisefx.passes.tuning.Tuning`). ``noisefx report`` and
+A studies module holds ``SWEEPS`` (a tuple of :class:`~noisefx.study.harness.Sweep`) and/or
+``BENCHES`` (a tuple of :class:`~noisefx.study.harness.Bench`) and/or ``TUNING`` (the effect's
+knobs for the frame-budget tuner, :class:`~noisefx.study.tuning.Tuning`). ``noisefx report`` and
 ``noisefx bench`` list exactly these, so a new effect's sweep or benchmark appears with no
 command-line edit. :func:`register` adds a sweep by hand (tests use throw-away ones).
 
 The stiff and extreme cases come from the same registry: the module each spec names in
 ``PassSpec.extremes`` holds ``EXTREMES`` (a tuple of
-:class:`~noisefx.passes.extreme.ExtremeCase`); :func:`extremes` lists them by effect.
+:class:`~noisefx.study.extreme.ExtremeCase`); :func:`extremes` lists them by effect.
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ import importlib
 from collections.abc import Iterator
 from types import ModuleType
 
-from noisefx.passes.extreme import ExtremeCase
-from noisefx.passes.study import Bench, Sweep
-from noisefx.passes.tuning import Tuning
 from noisefx.scene.registry import active_specs
+from noisefx.study.extreme import ExtremeCase
+from noisefx.study.harness import Bench, Sweep
+from noisefx.study.tuning import Tuning
 
 OWN_MODULES = ("noisefx.analysis.sweeps_noise", "noisefx.analysis.benches")
 ALL, EXTREMES = "all", "extremes"     # `noisefx report all | extremes`: never a sweep's name

@@ -1,9 +1,9 @@
 """The sweep harness: "error against run time" for every effect.
 
-A :class:`~noisefx.passes.study.Sweep` (declared in an effect's studies module, or in
+A :class:`~noisefx.study.harness.Sweep` (declared in an effect's studies module, or in
 :mod:`noisefx.analysis.sweeps_noise` for the noise library) is a named list of cases.
 :func:`run_sweep` runs each case through the sweep's ``run`` callback in one
-:class:`~noisefx.passes.study.Session` - with the scene layer's scene access
+:class:`~noisefx.study.harness.Session` - with the scene layer's scene access
 (:class:`noisefx.scene.studies.SceneStudies`) handed in, so a sweep renders scenes without
 importing the layer above it - and collects the rows. :mod:`noisefx.analysis.report` turns
 them into ``NAME.csv``, ``NAME.md`` and a log-log ``NAME.png`` with the Pareto front
@@ -22,9 +22,9 @@ from dataclasses import dataclass
 from typing import Any, TextIO
 
 from noisefx.analysis.studies import sweeps
-from noisefx.passes.study import RESERVED, Row, Scenes, Session, Sweep, SweepError, rows_of
 from noisefx.scene.studies import SceneStudies
 from noisefx.schema.override import Override
+from noisefx.study.harness import RESERVED, Row, Scenes, Session, Sweep, SweepError, rows_of
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from noisefx.noise import reference
 from noisefx.noise.grid import GridSampler, grid_points
 from noisefx.noise.registry import REGISTRY, get
 from noisefx.noise.sampler import NoiseSampler
-from noisefx.passes.study import Case, Row, Session, Sweep
+from noisefx.study.harness import Case, Row, Session, Sweep
 
 MI = 2**20
 

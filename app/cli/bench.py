@@ -19,8 +19,8 @@ import time
 from noisefx.analysis.studies import benches
 from noisefx.cli.common import Parser, UsageError, add_backend, say
 from noisefx.gl.context import create_headless
-from noisefx.passes.study import Bench, Session, SweepError
 from noisefx.scene.studies import SceneStudies
+from noisefx.study.harness import Bench, Session, SweepError
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

@@ -11,10 +11,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from noisefx.gl.context import BACKENDS
-from noisefx.passes.study import non_negative_int, positive_int, size_arg
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
+from noisefx.study.harness import non_negative_int, positive_int, size_arg
 
 BACKEND_HELP = "headless OpenGL: egl, osmesa, or auto (EGL then OSMesa; env NOISEFX_BACKEND)"
 

@@ -25,8 +25,8 @@ from noisefx.analysis.studies import ALL, EXTREMES, sweeps
 from noisefx.analysis.sweep import Progress, check_overrides, get_sweep, run_sweep
 from noisefx.cli.common import UsageError, add_backend, say
 from noisefx.gl.context import GLContext, create_headless
-from noisefx.passes.study import SweepError
 from noisefx.schema.override import parse_override
+from noisefx.study.harness import SweepError
 
 DEFAULT_OUT = Path("out/report")
 ALL_DOC = (f"every sweep above, then the extreme cases; DIR/{PAGE} links each sweep's files")

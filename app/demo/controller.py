@@ -17,9 +17,10 @@ from typing import Protocol
 
 from noisefx import paths
 from noisefx.atomic import write_atomic, write_png_atomic
+from noisefx.demo.orbit import OrbitCamera
 from noisefx.demo.script import Event, ScriptError
 from noisefx.demo.timeline import Timeline
-from noisefx.passes.camera import CameraState, OrbitCamera
+from noisefx.passes.camera import CameraState
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.live import Applied, apply_config

@@ -65,10 +65,10 @@ class PassSpec:
     how many point lights it emits (the fire), ``solids(settings)`` the solids it places in the
     world (the occluders), ``ground(settings, seed)`` the height field it is (the
     landscape). ``studies`` is its studies package (``<package>.studies``) holding its
-    ``SWEEPS`` and ``BENCHES`` (:mod:`noisefx.passes.study`), imported only by ``noisefx
+    ``SWEEPS`` and ``BENCHES`` (:mod:`noisefx.study.harness`), imported only by ``noisefx
     report`` and ``noisefx bench``; ``extremes`` the module holding its ``EXTREMES``
     (``<package>.studies.extremes``), its stiff and extreme cases
-    (:mod:`noisefx.passes.extreme`), imported only by ``noisefx report`` and the tests.
+    (:mod:`noisefx.study.extreme`), imported only by ``noisefx report`` and the tests.
     Its docs page is ``docs/effects/<name>.md`` (tests/test_docs.py checks every built-in
     effect has one, linked from the README).
     """

@@ -1,4 +1,4 @@
-"""Scene access for studies: the scene layer's side of :class:`noisefx.passes.study.Scenes`.
+"""Scene access for studies: the scene layer's side of :class:`noisefx.study.harness.Scenes`.
 
 An effect's sweeps and benchmarks live in its package, below the scene layer, so they cannot
 import the loader or the host; the harness (:mod:`noisefx.analysis`) hands them a

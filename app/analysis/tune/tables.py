@@ -27,12 +27,12 @@ import numpy as np
 
 from noisefx.analysis.tune.choose import Option
 from noisefx.atomic import write_bytes_atomic
-from noisefx.passes.tuning import Tuning
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.overrides import apply_overrides
 from noisefx.scene.state_store import scene_key
 from noisefx.schema.override import Override
+from noisefx.study.tuning import Tuning
 
 CACHE_VERSION = 1
 

@@ -27,8 +27,8 @@ from noisefx.effects.fire.studies.twin_check import (
     twin_march,
     twin_unit,
 )
-from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.study import Session
+from noisefx.study.extreme import ExtremeCase, Measured
+from noisefx.study.harness import Session
 
 TWO_OCTAVES = {"weights": [1.0, 0.5]}
 WEEK_S = 604_800.0                      # seconds in a week

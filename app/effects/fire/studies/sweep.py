@@ -25,11 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.passes.depthview import ViewInfo, surface_points, terrain_mask
-from noisefx.passes.metrics import luma, psnr, rmse, ssim
-from noisefx.passes.study import Case, Row, Session, Sweep
 from noisefx.passes.transform import rotation_matrix
 from noisefx.schema.override import Override
+from noisefx.study.depthview import ViewInfo, surface_points, terrain_mask
+from noisefx.study.harness import Case, Row, Session, Sweep
+from noisefx.study.metrics import luma, psnr, rmse, ssim
 
 SCENE = "fire_sweep"                    # one unit, static camera, no point light
 OCCLUDER_SCENE = "fire_sweep_occluder"  # the same with a sphere through the flame

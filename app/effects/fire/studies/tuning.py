@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from noisefx.passes.tuning import Tuning, scaled
+from noisefx.study.tuning import Tuning, scaled
 
 FACTORS = (0.5, 0.75, 1.0, 1.5)
 

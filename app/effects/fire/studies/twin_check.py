@@ -4,9 +4,9 @@ the rays, the jitter, the occluder distances and the comparison.
 The scene (:func:`document`) is the fire alone over a black background without a sky, so the
 linear HDR target holds exactly what the fire adds: with premultiplied blending over black,
 the HDR pixel is the march's radiance ``L``. The HDR target is RGBA16F and is read back as
-float16 (:func:`noisefx.passes.probe.read_hdr`: row 0 = the bottom row, as ``gl_FragCoord``);
+float16 (:func:`noisefx.study.probe.read_hdr`: row 0 = the bottom row, as ``gl_FragCoord``);
 each pixel's ray is built from the host's camera-relative inverse view-projection through the
-pixel centre (:func:`noisefx.passes.probe.pixel_rays`, in the same bottom-up order), as the
+pixel centre (:func:`noisefx.study.probe.pixel_rays`, in the same bottom-up order), as the
 rasterizer interpolates the unit box's back face. :func:`twin_march` marches the same rays
 through :func:`noisefx.effects.fire.twin.march.march` (float64), with the pass's float64
 turbulence twin when asked. The extreme cases (:mod:`noisefx.effects.fire.studies.extremes`) and
@@ -26,8 +26,8 @@ from noisefx.effects.fire.profile import load_profile
 from noisefx.effects.fire.twin import march
 from noisefx.effects.fire.twin.march import jitter_of
 from noisefx.passes.camera import CameraState
-from noisefx.passes.probe import pixel_rays, read_hdr
 from noisefx.passes.transform import rotation_matrix
+from noisefx.study.probe import pixel_rays, read_hdr
 
 SIZE = (160, 90)
 FPS = 30.0

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from noisefx.effects.landscape.ground import landscape_ground
-from noisefx.passes.depthview import ViewInfo, project, surface_points, terrain_mask
+from noisefx.study.depthview import ViewInfo, project, surface_points, terrain_mask
 
 __all__ = ["ViewInfo", "geometric_error", "image_rmse", "project", "surface_points",
            "terrain_mask", "true_heights"]

@@ -36,10 +36,10 @@ from noisefx.effects.landscape.studies.twin_check import (
 from noisefx.effects.landscape.twin import tese
 from noisefx.noise.origin import period_vectors
 from noisefx.passes.camera import CameraState
-from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.study import Session
 from noisefx.schema.fields import plain_document
 from noisefx.schema.override import Override
+from noisefx.study.extreme import ExtremeCase, Measured
+from noisefx.study.harness import Session
 
 SIZE = (320, 180)
 GRAZING = "landscape_grazing"

@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from noisefx.passes.study import Case, Row
 from noisefx.schema.override import Override
+from noisefx.study.harness import Case, Row
 
 DISTANCES_FULL = (4000.0, 10000.0, 30000.0)
 DISTANCES_QUICK = (4000.0, 30000.0)

@@ -23,8 +23,8 @@ from typing import Any
 from noisefx.effects.landscape.studies import far
 from noisefx.effects.landscape.studies.error import ViewInfo, geometric_error, image_rmse
 from noisefx.passes.spec import pass_seed
-from noisefx.passes.study import Case, Row, Session, Sweep
 from noisefx.schema.override import Override
+from noisefx.study.harness import Case, Row, Session, Sweep
 
 SCENE = "landscape"
 FRAME = 180

@@ -1,7 +1,7 @@
 """The landscape's frames against its float64 twins: how a frame is taken (:class:`Shot`,
 :func:`shoot`: 8-bit output, linear HDR, depth and the pass's statistics), read back as
 geometry (:class:`Surface`: the depth buffer's point behind every terrain pixel,
-:mod:`noisefx.passes.depthview`) and compared with the twin mesh (:func:`mesh_error`,
+:mod:`noisefx.study.depthview`) and compared with the twin mesh (:func:`mesh_error`,
 :mod:`noisefx.effects.landscape.twin.tese`), the height field with every octave
 (:func:`field_error`) and the sweep's screen-space error (:func:`screen_error`). The extreme
 cases (:mod:`noisefx.effects.landscape.studies.extremes`) and ``tests/test_landscape.py``
@@ -21,8 +21,8 @@ from noisefx.effects.landscape.studies import error as le
 from noisefx.effects.landscape.twin import tese
 from noisefx.gl.rawgl import RawGL
 from noisefx.passes.camera import CameraState
-from noisefx.passes.probe import image_rays, read_hdr
 from noisefx.passes.spec import pass_seed
+from noisefx.study.probe import image_rays, read_hdr
 
 # -- frames ------------------------------------------------------------------------------------
 
@@ -82,7 +82,7 @@ def rgb_rms(a: np.ndarray, b: np.ndarray) -> float:
 @dataclasses.dataclass(frozen=True)
 class Surface:
     """One frame's terrain as float64 geometry: the depth buffer's point behind every terrain
-    pixel (noisefx.passes.depthview.surface_points), with what the LOD twin needs."""
+    pixel (noisefx.study.depthview.surface_points), with what the LOD twin needs."""
 
     shot: Shot
     view: le.ViewInfo

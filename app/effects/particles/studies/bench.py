@@ -38,8 +38,8 @@ from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.twin import field as twin_field
 from noisefx.effects.particles.twin import step as twin_step
 from noisefx.passes.api import BuildContext
-from noisefx.passes.study import Bench, BenchResult, Session, override_arg, positive_int
 from noisefx.schema.override import Override
+from noisefx.study.harness import Bench, BenchResult, Session, override_arg, positive_int
 
 WARM_STEPS = 150                 # GPU steps before timing: 5 s at 30 fps, the particles
                                  # scene's pool (200,000 at 50,000/s) all born (at 40 steps,

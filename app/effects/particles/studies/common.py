@@ -23,7 +23,7 @@ from noisefx.effects.particles.settings import Emitter, ParticlesSettings
 from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.api import BuildContext
-from noisefx.passes.study import Case, Row, Session
+from noisefx.study.harness import Case, Row, Session
 
 Builds = Callable[[], BuildContext]     # a fresh standalone build context per call
 

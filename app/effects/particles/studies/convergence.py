@@ -46,7 +46,7 @@ from noisefx.effects.particles.studies.common import (
     start_state,
 )
 from noisefx.effects.particles.studies.standalone import Standalone
-from noisefx.passes.study import Case, Row, Session
+from noisefx.study.harness import Case, Row, Session
 
 # steps over T (dt = T / n, about sqrt(2) apart): dt 0.2 .. 0.0125 s (--quick 0.2 .. 0.05)
 CONVERGENCE_STEPS = {False: (10, 14, 20, 28, 40, 57, 80, 113, 160), True: (10, 14, 20, 28, 40)}

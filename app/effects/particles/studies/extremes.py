@@ -33,9 +33,9 @@ from noisefx.effects.particles.twin import field as twin_field
 from noisefx.effects.particles.twin import step as twin_step
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.noise.ref_flow import wrap_time
-from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.study import Session
 from noisefx.schema.fields import plain_document
+from noisefx.study.extreme import ExtremeCase, Measured
+from noisefx.study.harness import Session
 
 WEEK_S = 604_800.0
 FAR = np.array([9.9e6, 0.0, -9.9e6])       # within the world range, +-1e7 m

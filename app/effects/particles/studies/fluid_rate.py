@@ -40,7 +40,7 @@ from noisefx.effects.particles.particles import fluid_sources
 from noisefx.effects.particles.studies.common import FRAME_DT, goal_row, rows_of_kind
 from noisefx.passes.api import BuildContext
 from noisefx.passes.solids import Solid
-from noisefx.passes.study import Case, Row, Session
+from noisefx.study.harness import Case, Row, Session
 
 # -- the measurement ---------------------------------------------------------------------------
 

@@ -38,7 +38,7 @@ from noisefx.effects.particles.studies.common import (
 )
 from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.vortex import finest_frequency
-from noisefx.passes.study import Case, Row, Session
+from noisefx.study.harness import Case, Row, Session
 
 STIFF_COUNT = {False: 200_000, True: 30_000}
 STIFF_T = {False: 2.0, True: 0.5}

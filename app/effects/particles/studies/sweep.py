@@ -44,7 +44,7 @@ from noisefx.effects.particles.studies.stiff import (
     STIFF_SUBSTEPS,
     STIFF_T,
 )
-from noisefx.passes.study import Case, Row, Session, Sweep
+from noisefx.study.harness import Case, Row, Session, Sweep
 
 COLUMNS = ("ms_step", "steps", "mean_err", "max_err", "floor", "fit", "order",
            "err1_mean_lambda", "err1_max_lambda", "dispersion", "nan_respawns",

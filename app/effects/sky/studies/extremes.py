@@ -10,10 +10,10 @@ import dataclasses
 
 import numpy as np
 
-from noisefx.passes.extreme import ExtremeCase, Measured
-from noisefx.passes.metrics import levels_apart
-from noisefx.passes.study import Session
 from noisefx.schema.override import Override
+from noisefx.study.extreme import ExtremeCase, Measured
+from noisefx.study.harness import Session
+from noisefx.study.metrics import levels_apart
 
 SHIFT = np.array([9.9e6, 0.0, -9.9e6])
 FRAME = 45

@@ -5,7 +5,7 @@ Each effect lists its cases in one place, the ``EXTREMES`` tuple of the module i
 (``PassSpec.extremes``: ``noisefx.effects.<name>.studies.extremes``, in the effect's
 ``studies/``): huge coordinates, week-long run times, step counts and tessellation targets at
 their range ends, a camera inside a volume or below the ground, NaN in a buffer, one particle
-and two million. A case runs through the :class:`~noisefx.passes.study.Session` a study gets
+and two million. A case runs through the :class:`~noisefx.study.harness.Session` a study gets
 (scenes, hosts and standalone build contexts, never the scene layer itself) and returns a
 :class:`Measured`: the figures by name and one line for a report. Its ``checks`` name what must
 hold of those figures; the case holds when every check does. ``tests/test_extremes.py`` runs
@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from noisefx.passes.study import Session
+from noisefx.study.harness import Session
 
 
 @dataclass(frozen=True)
