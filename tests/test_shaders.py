@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from noisefx.gl.shaders import ShaderCache, ShaderError, map_driver_log, preprocess
+from noisefx.gl.shaders import ShaderCache, ShaderError, map_driver_log, preprocess, recording
 
 
 def reader(files: dict[str, str]):
@@ -384,4 +384,32 @@ def test_programs_are_cached_by_files_and_defines(ctx, tmp_path: Path) -> None:
     assert a is b and a is not c
     assert len(built) == 2
     for prog in (a, c):
+        prog.release()
+
+
+def test_recording_gets_every_program_as_its_stages_before_the_driver(ctx,
+                                                                     tmp_path: Path) -> None:
+    """Each program once per compile (a cached one is not compiled again), its stages in
+    pipeline order with the entry file and the preprocessed source; one the driver rejects
+    is noted too; nested recordings each see all; none open, nothing is kept."""
+    write_tree(tmp_path, {"v.vert": VERT,
+                          "f.frag": "#version 410 core\nout vec4 c;\n"
+                                    "void main() { c = vec4(float(K)); }\n",
+                          "bad.frag": "#version 410 core\nout vec4 c;\n"
+                                      "void main() { c = nope; }\n"})
+    cache = ShaderCache(ctx, tmp_path)
+    with recording() as outer:
+        a = cache.program(vertex="v.vert", fragment="f.frag", defines={"K": 1})
+        with recording() as inner:
+            assert cache.program(vertex="v.vert", fragment="f.frag", defines={"K": 1}) is a
+            with pytest.raises(ShaderError):
+                cache.program(vertex="v.vert", fragment="bad.frag")
+    b = cache.program(vertex="v.vert", fragment="f.frag", defines={"K": 2})
+    assert [[(s.kind, s.entry) for s in prog] for prog in outer] == [
+        [("vertex_shader", "v.vert"), ("fragment_shader", "f.frag")],
+        [("vertex_shader", "v.vert"), ("fragment_shader", "bad.frag")]]
+    assert inner == outer[1:]
+    assert "#define K 1" in outer[0][1].source and "#line" in outer[0][1].source
+    assert outer[0][1].source == preprocess("f.frag", {"K": 1}, root=tmp_path).source
+    for prog in (a, b):
         prog.release()

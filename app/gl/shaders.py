@@ -29,12 +29,18 @@ Preprocessing is plain string work (testable without a GPU):
 GLSL >= 3.30 semantics are assumed: ``#line L`` makes the *next* line number L. Mesa sometimes
 reports source number 0 for errors inside an included file, so the file index is also encoded in
 the line number (``index * LINE_STRIDE + line``); the mapping trusts that over the source number.
+
+:func:`recording` collects every program handed to the driver while it is open, stage by
+stage (the shader cache's programs and compute shaders, the noise sampler's programs): what a
+second compiler checks (``tests/test_reference_compiler.py``) and how a test sees that
+nothing was compiled.
 """
 
 from __future__ import annotations
 
+import contextlib
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -58,8 +64,9 @@ from noisefx.gl.glsl_text import (
     logical_line,
 )
 
-__all__ = ["LINE_STRIDE", "Define", "Preprocessed", "ShaderCache", "ShaderError",
-           "compile_error", "format_define", "map_driver_log", "preprocess"]
+__all__ = ["LINE_STRIDE", "Define", "Preprocessed", "ShaderCache", "ShaderError", "Stage",
+           "compile_error", "format_define", "map_driver_log", "note_stages", "preprocess",
+           "recording"]
 
 LINE_STRIDE = 10000  # lines per file in the encoded #line numbers; files must be shorter
 _VERSION = re.compile(r"^\s*#\s*version\b")
@@ -252,6 +259,45 @@ def _find_version(lines: Sequence[str]) -> int | None:
     return None
 
 
+@dataclass(frozen=True)
+class Stage:
+    """One stage as it was handed to the driver: moderngl's name of its kind
+    (``vertex_shader`` ... ``fragment_shader``, ``compute_shader``), the file it was made from
+    (relative to its glsl root) and its preprocessed source."""
+
+    kind: str
+    entry: str
+    source: str
+
+
+_recorders: list[list[tuple[Stage, ...]]] = []
+
+
+@contextlib.contextmanager
+def recording() -> Iterator[list[tuple[Stage, ...]]]:
+    """A list that receives every program compiled in this process while the block runs, as
+    the tuple of its :class:`Stage` s in pipeline order (a compute shader is a tuple of one),
+    noted before the driver sees them (a program the driver rejects is in it too); nested
+    blocks each get every program."""
+    programs: list[tuple[Stage, ...]] = []
+    _recorders.append(programs)
+    try:
+        yield programs
+    finally:
+        _recorders.remove(programs)
+
+
+def note_stages(pre: Mapping[str, Preprocessed]) -> None:
+    """Hand one program's stages, about to be compiled (moderngl stage name -> preprocessed
+    source), to every open :func:`recording`; a no-op when none is open."""
+    if not _recorders:
+        return
+    program = tuple(Stage(kind, p.files[0] if p.files else "", p.source)
+                    for kind, p in pre.items())
+    for programs in _recorders:
+        programs.append(program)
+
+
 _STAGES = ("vertex_shader", "tess_control_shader", "tess_evaluation_shader",
            "geometry_shader", "fragment_shader")
 
@@ -311,6 +357,7 @@ class ShaderCache:
             return self._cache[key]
         pre = {stage: preprocess(path, defines, root=roots)
                for stage, path in stages.items() if path}
+        note_stages(pre)
         try:
             prog = self.ctx.program(**{s: p.source for s, p in pre.items()},
                                     varyings=tuple(varyings))
@@ -327,6 +374,7 @@ class ShaderCache:
         if key in self._cache:
             return self._cache[key]
         pre = preprocess(path, defines, root=self.root)
+        note_stages({"compute_shader": pre})
         try:
             shader = self.ctx.compute_shader(pre.source)
         except Exception as exc:

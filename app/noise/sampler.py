@@ -35,7 +35,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.gl.shaders import compile_error, preprocess
+from noisefx.gl.shaders import compile_error, note_stages, preprocess
 from noisefx.gl.slots import Slots
 from noisefx.gl.timing import WARMUP_S, time_gpu
 from noisefx.noise.bindings import NoiseBindings, noise_params
@@ -143,6 +143,7 @@ class NoiseSampler:
 
             vert = preprocess(VERTEX, defines)
             frag = preprocess(FRAGMENT, defines, read=read)
+            note_stages({"vertex_shader": vert, "fragment_shader": frag})
             try:
                 prog = self.ctx.program(vertex_shader=vert.source, fragment_shader=frag.source)
             except Exception as exc:      # moderngl.Error carries the driver log
