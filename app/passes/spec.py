@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from noisefx.gl.caps import Capabilities, GLNeed, unmet_needs
 from noisefx.gl.state import GLState
 from noisefx.passes.api import BuildContext, Pass
 from noisefx.passes.ground import Ground
@@ -68,6 +69,9 @@ class PassSpec:
     (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``;
     ``extremes`` the module holding its ``EXTREMES``, its stiff and extreme cases
     (:mod:`noisefx.passes.extreme`), imported only by ``noisefx report`` and the tests.
+    ``requires`` is what it needs of the GL context beyond the OpenGL 4.0 core every context
+    has (:class:`~noisefx.gl.caps.GLNeed`: a version, extensions, limits); the host checks
+    every pass's before it builds any (:meth:`unmet`).
     Its docs page is ``docs/effects/<name>.md`` (tests/test_docs.py checks every built-in
     effect has one, linked from the README).
     """
@@ -83,6 +87,12 @@ class PassSpec:
     ground: Callable[[Any, int], Ground] | None = None
     studies: str = ""
     extremes: str = ""
+    requires: tuple[GLNeed, ...] = ()
+
+    def unmet(self, caps: Capabilities) -> list[str]:
+        """One line per need of :attr:`requires` that ``caps`` lacks (empty: it can be
+        built on that context)."""
+        return unmet_needs(self.requires, caps)
 
     def lights_of(self, settings: Any) -> int:
         """How many point lights this pass emits with ``settings`` (0 unless it declares
@@ -103,6 +113,24 @@ class PassSpec:
     def scene_name(self) -> str:
         """The scene that shows this pass (``scene``, else the pass's name)."""
         return self.scene or self.name
+
+
+def unbuildable(specs: Sequence[PassSpec], caps: Capabilities) -> dict[str, str]:
+    """The passes of ``specs`` that ``caps`` cannot build, each with what it lacks (its unmet
+    needs joined by ``; and ``), in order."""
+    out = {}
+    for spec in specs:
+        lines = spec.unmet(caps)
+        if lines:
+            out[spec.name] = "; and ".join(lines)
+    return out
+
+
+def refusal(missing: dict[str, str], caps: Capabilities, total: int) -> str:
+    """The one line a scene with the ``missing`` passes (of ``total``) fails with."""
+    where = f"OpenGL {caps.version_text}" + (f" on {caps.renderer}" if caps.renderer else "")
+    listed = "; ".join(f"{name} needs {line}" for name, line in missing.items())
+    return f"this context ({where}) cannot build {len(missing)} of {total} passes: {listed}"
 
 
 def pass_seed(render_seed: int, name: str) -> int:

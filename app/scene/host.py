@@ -15,6 +15,9 @@
    reads back and the window blits.
 
 Depth follows :mod:`noisefx.gl.depth` (reversed-Z with float depth where GL 4.5 allows).
+Before anything is built the host checks what every pass needs of the context
+(``PassSpec.requires``): a scene whose passes cannot all be built raises
+:class:`UnbuildableError`, one line naming each such pass and what it needs.
 ``built()`` lists every GL object the scene allocated; ``stats`` (when enabled) the last
 frame's :class:`~noisefx.scene.stats.FrameStats`.
 """
@@ -32,6 +35,8 @@ import numpy as np
 from pyrr import matrix44
 
 from noisefx.gl import state as gl_state
+from noisefx.gl.caps import Capabilities
+from noisefx.gl.context import ContextError
 from noisefx.gl.depth import STANDARD, DepthConvention
 from noisefx.gl.rawgl import RawGL
 from noisefx.gl.resources import Built, Resources
@@ -40,7 +45,15 @@ from noisefx.gl.targets import SceneTargets
 from noisefx.noise.bindings import NoiseBindings
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, linear_rgb
 from noisefx.passes.camera import CameraState
-from noisefx.passes.spec import PHASE_STATE, PassSpec, Phase, check_state, pass_seed
+from noisefx.passes.spec import (
+    PHASE_STATE,
+    PassSpec,
+    Phase,
+    check_state,
+    pass_seed,
+    refusal,
+    unbuildable,
+)
 from noisefx.scene.clock import FixedClock
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.services import scene_services
@@ -48,11 +61,31 @@ from noisefx.scene.simulation import OwnedSimulation, Stepper, StepProgress, Ste
 from noisefx.scene.stats import FrameStats, PassStats
 
 
+class UnbuildableError(ContextError):
+    """The context cannot build some of a scene's passes: one line listing every one with
+    what it needs (raised before anything is built; the CLI prints it and exits 2)."""
+
+    def __init__(self, message: str, missing: dict[str, str]) -> None:
+        super().__init__(message)
+        self.missing = missing
+
+
+def check_buildable(ctx: moderngl.Context, specs: Sequence[PassSpec]) -> None:
+    """Raise :class:`UnbuildableError` naming every pass of ``specs`` that ``ctx`` cannot
+    build (:attr:`PassSpec.requires`); nothing is built either way."""
+    caps = Capabilities.of(ctx)
+    missing = unbuildable(specs, caps)
+    if missing:
+        raise UnbuildableError(refusal(missing, caps, len(specs)), missing)
+
+
 class SceneHost:
     """Owns the passes, simulations and render targets of one scene on one context."""
 
     def __init__(self, ctx: moderngl.Context, config: SceneConfig,
                  size: tuple[int, int] | None = None) -> None:
+        specs = [config.spec(name) for name in config.passes]
+        check_buildable(ctx, specs)          # before anything is made: the whole list
         self.ctx, self.config = ctx, config
         self.clock = FixedClock(config.render.fps)
         self.res = Resources(ctx)
@@ -63,7 +96,6 @@ class SceneHost:
         self.depth = (DepthConvention(reversed=True, float_depth=True)
                       if self.raw is not None and self.raw.has_clip_control else STANDARD)
         self.size = tuple(int(v) for v in (size or config.render.size))
-        specs = [config.spec(name) for name in config.passes]
         self.services = scene_services(config)
         self.point_lights = self.services.point_lights
         translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)

@@ -29,6 +29,9 @@ varyings) against these values.
   (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE` and the key bakes'
   :data:`BAKE_KEY_IMAGES`; not Slots-managed: texture
   units are) and :data:`VOXEL_BRICK` (voxels per edge of an occupancy brick).
+- what the particles need of the context (:data:`GL_NEED`, the spec's ``requires``): OpenGL
+  4.3 (the step's ``#version 430`` storage block, the compute kernels) and a storage block in
+  the vertex stage, which 4.3 allows a driver not to offer (its minimum is 0).
 - the particle state (:data:`STATE`): one record per particle in the transform-feedback
   buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
   lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
@@ -42,6 +45,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from noisefx.gl.caps import GLNeed
+
+GL_NEED = GLNeed("storage buffers in the step", 430,
+                 limits=(("GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS", 1),))
 MAX_EMITTERS = 8
 MAX_FLUID_SOURCES = 32
 MAX_SUBSTEPS = 64

@@ -27,6 +27,7 @@ import numpy as np
 from noisefx.effects.particles.emitters import EmitterLayout
 from noisefx.effects.particles.limits import (
     ATTRIBUTES,
+    GL_NEED,
     GLSL_DEFINES,
     MAX_EMITTERS,
     STATE_BYTES,
@@ -37,6 +38,7 @@ from noisefx.effects.particles.limits import (
 )
 from noisefx.effects.particles.params import StepParams, cfl_length, step_dt, step_time
 from noisefx.effects.particles.settings import ParticlesSettings
+from noisefx.gl.caps import Capabilities
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
 from noisefx.passes.ground import Ground, GroundMap, placed
@@ -56,8 +58,9 @@ class ParticleSimulation:
                  solids: tuple[Any, ...]) -> None:
         s = self.settings = settings
         ctx = build.ctx
-        if ctx.version_code < 430:
-            raise ParticleError("particles need OpenGL 4.3 (storage buffers in the step)")
+        lacking = GL_NEED.unmet(Capabilities.of(ctx))    # the spec's: the host checked it
+        if lacking is not None:                            # first, a standalone build not
+            raise ParticleError(f"particles need {lacking}")
         nbytes = s.count * STATE_BYTES
         if nbytes > MAX_BUFFER_BYTES:
             raise ParticleError(f"{s.count} particles need {nbytes >> 20} MiB per state "
