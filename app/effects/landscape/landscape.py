@@ -32,6 +32,7 @@ from noisefx.effects.landscape.grid import (
     ring_points,
 )
 from noisefx.effects.landscape.settings import LandscapeSettings
+from noisefx.gl.caps import Capabilities, GLNeed
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise.origin import octave_frequencies, origin_split
 from noisefx.noise.registry import get
@@ -41,6 +42,15 @@ from noisefx.passes.lights import point_light_uniforms
 GL_MAX_TESS_GEN_LEVEL = 0x8E7E
 BREAK_OCTAVE = 5          # the octave whose frequency breaks up the material transitions
 _NO_LEVEL = 0xFFFFFFFF
+# the counters (statistics only: without them the landscape renders the same): landscape.tesc
+# is #version 410 and declares its storage block through '#extension
+# GL_ARB_shader_storage_buffer_object : require', which fails to compile where the extension
+# is not offered (GLSL 4.60 section 3.3), whatever the GL version; and GL 4.3 lets a driver
+# offer no storage block in the tessellation control stage (its minimum is 0 in the
+# tessellation limits table of the 4.3 to 4.6 core specifications)
+COUNTER_NEED = GLNeed("the landscape's counters",
+                      extensions=("GL_ARB_shader_storage_buffer_object",),
+                      limits=(("GL_MAX_TESS_CONTROL_SHADER_STORAGE_BLOCKS", 1),))
 
 
 def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
@@ -65,7 +75,7 @@ class LandscapePass:
         raw = RawGL.of(ctx)
         gl_max = raw.integer(GL_MAX_TESS_GEN_LEVEL, 64) if raw is not None else 64
         self.max_level = float(min(s.max_level, gl_max))
-        self.counting = ctx.version_code >= 430
+        self.counting = COUNTER_NEED.unmet(Capabilities.of(ctx)) is None
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
                                    "LANDSCAPE_ABS": int(s.absolute),
                                    "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
