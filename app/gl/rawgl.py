@@ -70,7 +70,13 @@ class RawGL:
 
     @property
     def has_clip_control(self) -> bool:
-        return self._clip is not None and self.ctx.version_code >= 450
+        """Whether glClipControl may be called: core in OpenGL 4.5, or through
+        GL_ARB_clip_control below it. The pointer alone says nothing: eglGetProcAddress may
+        return one for a function the context does not support (EGL 1.5, section 3.10), so
+        the version or the extension string decides."""
+        supported = (self.ctx.version_code >= 450
+                     or "GL_ARB_clip_control" in self.ctx.extensions)
+        return self._clip is not None and supported
 
     def clip_control(self, zero_to_one: bool) -> None:
         """Depth range of NDC: [0, 1] (reversed-Z) or GL's default [-1, 1]."""
