@@ -5,6 +5,10 @@
 ``GL_NO_ERROR``. Tests seed every random source themselves. The goldens (the ``golden``
 fixture, ``--update-goldens``) come from noisefx's own pytest plugin, ``noisefx.testing.plugin``;
 ``golden_renderer`` here names this context's renderer, so the plugin makes no second context.
+
+``--gl41`` runs the tests marked ``gl41`` (the goldens and the bad-input tests) under the GL
+4.1 profile (``tests/gl_profile.py``): Mesa overridden to what macOS offers, set in every
+test process before its context is made.
 """
 
 from __future__ import annotations
@@ -14,8 +18,32 @@ from collections.abc import Iterator
 import pytest
 
 from noisefx.gl.context import GLContext, create_headless
+from tests import gl_profile
 
 pytest_plugins = ["pytester"]   # tests/test_golden_plugin.py runs the plugin in throwaway projects
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--gl41", action="store_true",
+                     help="run the tests marked gl41 on Mesa overridden to OpenGL 4.1 without "
+                     "compute, storage buffers, image load/store and clip control")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    # in the controller and in every xdist worker (they get the same options), before any
+    # fixture makes a context: Mesa reads the overrides when a context is created
+    if config.getoption("--gl41"):
+        gl_profile.enter()
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if not config.getoption("--gl41"):
+        return
+    keep = [item for item in items if item.get_closest_marker("gl41") is not None]
+    dropped = [item for item in items if item.get_closest_marker("gl41") is None]
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+    items[:] = keep
 
 
 @pytest.fixture(scope="session")

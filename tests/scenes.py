@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tests import gl_profile
 from tests.frames import hosted as hosted  # the one hosting helper; re-exported for callers
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -101,9 +102,34 @@ def render_golden_frame(ctx, scene: str, sets: tuple[str, ...] = (),
 
     cfg = apply_sets(load_scene(scene),
                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *sets])
+    refused_or_skip(ctx, cfg)
     with hosted(ctx, cfg) as host:
         host.frame(frame)
         return host.read_rgb()
+
+
+def refused_or_skip(ctx, cfg) -> None:
+    """Under the GL 4.1 profile (``tests/gl_profile.py``), for a scene with passes the
+    profile cannot build: check the refusal - :class:`~noisefx.scene.host.UnbuildableError`,
+    one line naming exactly those passes with the lines ``gl_profile.REFUSED`` gives, raised
+    before any stage is compiled - then skip the golden, saying so. A scene it can build, or
+    any scene outside the profile, passes through (a refusal there fails the test that hosts
+    it)."""
+    if not gl_profile.active():
+        return
+    from noisefx.gl.shaders import recording
+    from noisefx.scene.host import SceneHost, UnbuildableError
+
+    wanted = {name: line for name, line in gl_profile.REFUSED.items() if name in cfg.passes}
+    if not wanted:
+        return
+    with recording() as stages, pytest.raises(UnbuildableError) as info:
+        SceneHost(ctx, cfg)
+    message = str(info.value)
+    assert "\n" not in message
+    assert info.value.missing == wanted, message
+    assert stages == [], "stages compiled before the refusal"
+    pytest.skip(f"refused on the GL 4.1 profile, as it must be: {message}")
 
 
 def expect_scene_error(parse, key: str):

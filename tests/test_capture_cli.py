@@ -51,6 +51,7 @@ def test_seed_and_set_on_the_command_line(tmp_path: Path) -> None:
     (["--seed", "-3"], "--seed"),
     (["--stats", "s.txt"], ".json"),
 ])
+@pytest.mark.gl41
 def test_bad_overrides_exit_2_with_one_line_naming_the_key(
         args: list[str], needle: str, tmp_path: Path,
         capsys: pytest.CaptureFixture[str]) -> None:
@@ -83,6 +84,7 @@ def test_set_on_a_section_the_scene_lacks(capsys: pytest.CaptureFixture[str],
     assert "has no [sky] table" in capsys.readouterr().err
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("where", ["file", "proc"])
 def test_out_that_cannot_be_created_is_one_line(where: str, tmp_path: Path) -> None:
     if where == "file":

@@ -110,6 +110,7 @@ def test_a_damaged_snapshot_is_ignored_and_replayed(tmp_path: Path) -> None:
     (["--gif", "x.png"], ".gif"),
     (["--webp", "x.gif"], ".webp"),
 ])
+@pytest.mark.gl41
 def test_bad_capture_options_exit_2_with_one_line(args: list[str], needle: str, tmp_path: Path,
                                                   capsys: pytest.CaptureFixture[str]) -> None:
     code, err = main_exit(["capture", "sky", "--out", str(tmp_path / "o"), *args], capsys)
@@ -117,6 +118,7 @@ def test_bad_capture_options_exit_2_with_one_line(args: list[str], needle: str, 
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.gl41
 def test_a_state_dir_that_is_a_file_is_one_line(tmp_path: Path,
                                                 capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "s").write_text("x")

@@ -70,6 +70,7 @@ BAD_SCENES = {
 }
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("case", sorted(BAD_SCENES))
 def test_bad_scene_exits_2_with_one_line_and_writes_nothing(
         case: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -100,6 +101,7 @@ def test_bad_scene_exits_2_with_one_line_and_writes_nothing(
     (["demo", "sky", "--screenshot", "x.png"], "--frames"),
     (["bogus"], "invalid choice"),
 ])
+@pytest.mark.gl41
 def test_bad_arguments_exit_2_one_line(args: list[str], needle: str, tmp_path: Path,
                                        capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
@@ -110,6 +112,7 @@ def test_bad_arguments_exit_2_one_line(args: list[str], needle: str, tmp_path: P
     assert not out.exists()
 
 
+@pytest.mark.gl41
 def test_out_must_be_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     target = tmp_path / "file.txt"
     target.write_text("keep me")
@@ -118,6 +121,7 @@ def test_out_must_be_a_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert target.read_text() == "keep me"
 
 
+@pytest.mark.gl41
 def test_bad_backend_environment(monkeypatch: pytest.MonkeyPatch,
                                  capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.setenv("NOISEFX_BACKEND", "directx")
@@ -126,6 +130,7 @@ def test_bad_backend_environment(monkeypatch: pytest.MonkeyPatch,
     assert err.count("\n") == 1 and "NOISEFX_BACKEND" in err
 
 
+@pytest.mark.gl41
 def test_no_display_for_the_window(monkeypatch: pytest.MonkeyPatch,
                                    capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
@@ -135,6 +140,7 @@ def test_no_display_for_the_window(monkeypatch: pytest.MonkeyPatch,
     assert err.count("\n") == 1 and "no display: use `noisefx capture`" in err
 
 
+@pytest.mark.gl41
 def test_missing_egl_library(monkeypatch: pytest.MonkeyPatch,
                              capsys: pytest.CaptureFixture[str]) -> None:
     def no_egl(*args: object, **kwargs: object) -> None:
@@ -147,6 +153,7 @@ def test_missing_egl_library(monkeypatch: pytest.MonkeyPatch,
     assert "egl unavailable" in err and "libegl" in err
 
 
+@pytest.mark.gl41
 def test_old_gl_is_refused(monkeypatch: pytest.MonkeyPatch,
                            capsys: pytest.CaptureFixture[str]) -> None:
     def gl33(*args: object, **kwargs: object) -> None:

@@ -70,6 +70,7 @@ def test_list_names_every_function(capsys):
     (["glsl", "simplex3", "--origin", "1"], "unrecognized arguments"),
     (["glsl", "simplex3", "--list"], "--list takes no NAME"),
 ])
+@pytest.mark.gl41
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(args, needle, tmp_path: Path,
                                                             capsys):
     target = tmp_path / "x.glsl"

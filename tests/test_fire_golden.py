@@ -17,5 +17,6 @@ from tests.scenes import render_golden_frame
     ("fire_occluder_fixed", "fire_occluder", ("fire.adaptive=false",)),
     ("fire_campfire_full", "fire_campfire", ('fire.resolution="full"',)),
 ])
+@pytest.mark.gl41
 def test_fire_golden(ctx, golden: Golden, name, scene, sets) -> None:
     golden(name, render_golden_frame(ctx, scene, sets))

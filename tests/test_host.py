@@ -20,7 +20,7 @@ from noisefx.schema.fields import items_kind
 from noisefx.testing import Golden
 from tests import fixture_passes
 from tests.frames import hosted
-from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
+from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE, refused_or_skip
 
 ALL = BUILTIN + fixture_passes.SPECS
 LEAKY = (fixture_passes.LEAK, *ALL)
@@ -111,9 +111,12 @@ def test_every_builtin_pass_has_a_bundled_scene_and_a_golden() -> None:
         assert spec.name in load_scene(spec.scene_name).passes
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("spec", BUILTIN, ids=lambda s: s.name)
 def test_golden_of_every_builtin_pass(ctx, golden: Golden, spec) -> None:
-    golden(spec.name, render(ctx, scene_of(spec, BUILTIN)))
+    cfg = scene_of(spec, BUILTIN)
+    refused_or_skip(ctx, cfg)
+    golden(spec.name, render(ctx, cfg))
 
 
 def test_phase_states_and_what_they_forbid() -> None:

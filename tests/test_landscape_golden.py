@@ -24,6 +24,7 @@ def _render(ctx, sets: tuple[str, ...] = ()):
     ("landscape_grazing", ()),
     ("landscape_grazing_wireframe", ("landscape.wireframe=true",)),
 ])
+@pytest.mark.gl41
 def test_grazing_golden(ctx, golden: Golden, name, sets) -> None:
     golden(name, _render(ctx, sets))
 

@@ -39,6 +39,7 @@ def test_noise_writes_8_and_16_bit_pngs(tmp_path: Path) -> None:
     (["bench", "noise", "--functions", "nope"], "unknown function"),
     (["bench", "precision", "--hashes", "3"], "pcg"),
 ])
+@pytest.mark.gl41
 def test_noise_bad_inputs_exit_2(args: list[str], needle: str, tmp_path: Path,
                                  capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "x.png"

@@ -681,6 +681,7 @@ def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
 # 7. golden: the bundled scene lit by a lamp between the ball and the capsule
 
 
+@pytest.mark.gl41
 def test_occluders_lamp_golden(ctx, golden: Golden) -> None:
     base = load_scene("occluders", specs=SPECS)
     lamp = {"position": [-0.5, 0.3, 1.3], "color": [1.6, 0.9, 0.4], "radius": 0.05}

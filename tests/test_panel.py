@@ -134,6 +134,7 @@ def panel_fbo(ctx):
     release_framebuffer(fb)
 
 
+@pytest.mark.gl41
 def test_panel_over_the_sky_frame_matches_its_golden(ctx, golden: Golden, panel_fbo) -> None:
     config = with_overrides(load_scene("sky"), size=PANEL_SIZE)
     with hosted(ctx, config) as host:

@@ -14,5 +14,6 @@ from tests.scenes import render_golden_frame
     ("particles_voxels", "particles", ('particles.render="voxels"',)),
     ("particles_fire", "particles_fire", ()),
 ])
+@pytest.mark.gl41
 def test_particles_golden(ctx, golden: Golden, name, scene, sets) -> None:
     golden(name, render_golden_frame(ctx, scene, sets))

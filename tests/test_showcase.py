@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 
 from noisefx.scene.loader import DEFAULT_SCENE, load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
@@ -17,6 +18,7 @@ from tests.frames import hosted
 from tests.scenes import render_golden_frame
 
 
+@pytest.mark.gl41
 def test_showcase_golden(ctx: Any, golden: Golden) -> None:
     golden("showcase", render_golden_frame(ctx, "showcase"))
 
@@ -54,6 +56,7 @@ def test_frame_n_alone_equals_frame_n_after_the_frames_before(ctx: Any) -> None:
 FAR_FRAME = 235     # 7.8 s: by the house, the smoke up, the horizon 32 km behind it
 
 
+@pytest.mark.gl41
 def test_showcase_far_golden(ctx: Any, golden: Golden) -> None:
     """The flight's last view: the house burning on the ridge, its smoke, the rings' terrain
     to the fogged horizon (235 simulation steps replayed)."""

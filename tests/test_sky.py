@@ -7,6 +7,7 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from noisefx.scene.host import SceneHost
@@ -22,6 +23,7 @@ def sky_host(ctx) -> AbstractContextManager[SceneHost]:
     return hosted(ctx, with_overrides(load_scene("sky"), size=GOLDEN_SIZE))
 
 
+@pytest.mark.gl41
 def test_sky_golden(ctx, golden: Golden) -> None:
     with sky_host(ctx) as host:
         host.frame(GOLDEN_FRAME)
@@ -94,6 +96,7 @@ def test_gradient_asset_is_sampled(ctx, tmp_path: Path) -> None:
     assert centre[0] > 200 and centre[1] < 30, centre
 
 
+@pytest.mark.gl41
 def test_osmesa_renders_the_sky_scene(tmp_path: Path, golden: Golden) -> None:
     """The OSMesa fallback draws the same frame (compared with the same golden, under the
     renderer string OSMesa reports: the same-renderer rules when it is the golden's; never
