@@ -3,8 +3,10 @@
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
+# glslang-tools: glslangValidator, the reference compiler tests/test_reference_compiler.py runs
 DEB_PACKAGES=(libegl1 libegl-mesa0 libgl1 libglx-mesa0 libgl1-mesa-dri libosmesa6 xvfb xauth
-              libx11-6 libxrandr2 libxinerama1 libxcursor1 libxi6 libxext6 libxrender1)
+              libx11-6 libxrandr2 libxinerama1 libxcursor1 libxi6 libxext6 libxrender1
+              glslang-tools)
 
 say() { echo "noisefx: $*" >&2; }
 

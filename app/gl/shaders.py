@@ -262,12 +262,21 @@ def _find_version(lines: Sequence[str]) -> int | None:
 @dataclass(frozen=True)
 class Stage:
     """One stage as it was handed to the driver: moderngl's name of its kind
-    (``vertex_shader`` ... ``fragment_shader``, ``compute_shader``), the file it was made from
-    (relative to its glsl root) and its preprocessed source."""
+    (``vertex_shader`` ... ``fragment_shader``, ``compute_shader``) and its preprocessed
+    source (with the file table its ``#line`` directives refer to)."""
 
     kind: str
-    entry: str
-    source: str
+    pre: Preprocessed
+
+    @property
+    def entry(self) -> str:
+        """The file it was made from (relative to its glsl root)."""
+        return self.pre.files[0] if self.pre.files else ""
+
+    @property
+    def source(self) -> str:
+        """The text the driver compiles."""
+        return self.pre.source
 
 
 _recorders: list[list[tuple[Stage, ...]]] = []
@@ -292,8 +301,7 @@ def note_stages(pre: Mapping[str, Preprocessed]) -> None:
     source), to every open :func:`recording`; a no-op when none is open."""
     if not _recorders:
         return
-    program = tuple(Stage(kind, p.files[0] if p.files else "", p.source)
-                    for kind, p in pre.items())
+    program = tuple(Stage(kind, p) for kind, p in pre.items())
     for programs in _recorders:
         programs.append(program)
 

@@ -35,7 +35,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.gl.shaders import compile_error, note_stages, preprocess
+from noisefx.gl.shaders import Preprocessed, compile_error, note_stages, preprocess
 from noisefx.gl.slots import Slots
 from noisefx.gl.timing import WARMUP_S, time_gpu
 from noisefx.noise.bindings import NoiseBindings, noise_params
@@ -73,6 +73,31 @@ def fragment_source(fn: NoiseFunction) -> str:
     body = call if ";" in call else f"r = {call};"
     return (template.replace("//@NOISE_INCLUDE", f'#include "{fn.include}"')
             .replace("//@NOISE_CALL", "    " + body))
+
+
+def program_sources(fn: NoiseFunction, hash: int = DEFAULT_HASH, origin: bool = False,
+                    grid: bool = False) -> tuple[Preprocessed, Preprocessed]:
+    """The vertex and fragment stages :meth:`NoiseSampler.program` compiles for ``fn`` with
+    hash back-end ``hash`` (``origin``: the far-origin variant, ``grid``: points from the pixel
+    position), preprocessed; no GL needed."""
+    defines: dict[str, int] = {
+        **NoiseBindings.defines(NoiseParams(hash=int(hash)), origin),
+        "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out, "NOISE_PACK": points_per_texel(fn.out)}
+    if grid:
+        defines["NOISE_GRID"] = 1
+    return preprocess(VERTEX, defines), preprocess(FRAGMENT, defines, read=_reader(fn))
+
+
+def _reader(fn: NoiseFunction) -> Callable[[str], str]:
+    """File text for the loader: ``sample.frag`` with ``fn`` pasted in, the rest from glsl/."""
+    frag_text = fragment_source(fn)
+
+    def read(path: str) -> str:
+        if path == FRAGMENT:
+            return frag_text
+        return (GLSL_ROOT / path).read_text(encoding="utf-8")
+
+    return read
 
 
 @dataclass(frozen=True)
@@ -129,20 +154,8 @@ class NoiseSampler:
         fn = _resolve(name)
         key = (fn.name, int(hash), bool(origin), bool(grid))
         if key not in self._programs:
-            defines: dict[str, int] = {
-                **self.bindings.defines(NoiseParams(hash=int(hash)), origin),
-                "NOISE_DIM": fn.dim, "NOISE_OUT": fn.out, "NOISE_PACK": points_per_texel(fn.out)}
-            if grid:
-                defines["NOISE_GRID"] = 1
-            frag_text = fragment_source(fn)
-
-            def read(path: str) -> str:
-                if path == FRAGMENT:
-                    return frag_text
-                return (GLSL_ROOT / path).read_text(encoding="utf-8")
-
-            vert = preprocess(VERTEX, defines)
-            frag = preprocess(FRAGMENT, defines, read=read)
+            vert, frag = program_sources(fn, hash, origin, grid)
+            read = _reader(fn)
             note_stages({"vertex_shader": vert, "fragment_shader": frag})
             try:
                 prog = self.ctx.program(vertex_shader=vert.source, fragment_shader=frag.source)
