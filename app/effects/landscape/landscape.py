@@ -201,6 +201,9 @@ class LandscapePass:
                              self.params.lacunarity)
         self.noise.bind(prog, self.fn, self.params, split)
         if self.counter_buffer is not None:
+            # the zeros wait for the last frame's atomics (BUFFER_UPDATE_BARRIER_BIT: OpenGL
+            # 4.6 core, 7.13.2 Shader Memory Access Synchronization)
+            prog.ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)
             self.counter_buffer.write(np.array([0, 0, 0, _NO_LEVEL], dtype=np.uint32).tobytes())
             self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
             self._counted = True
@@ -215,6 +218,10 @@ class LandscapePass:
         out: dict[str, float] = {"patches": float(self.patch_count)}
         if self.counter_buffer is None or not self._counted:
             return out
+        # the control shader's atomics are shader writes: the read-back must see them
+        # (BUFFER_UPDATE_BARRIER_BIT, OpenGL 4.6 core, 7.13.2 Shader Memory Access
+        # Synchronization)
+        self.program.ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)
         patches, culled, top, bottom = np.frombuffer(self.counter_buffer.read(), np.uint32)
         out.update(patches_shaded=float(patches), patches_culled=float(culled),
                    max_level=float(top) / 1000.0,

@@ -57,7 +57,7 @@ class ParticleSimulation:
     def __init__(self, build: BuildContext, settings: ParticlesSettings,
                  solids: tuple[Any, ...]) -> None:
         s = self.settings = settings
-        ctx = build.ctx
+        ctx = self.ctx = build.ctx
         lacking = GL_NEED.unmet(Capabilities.of(ctx))    # the spec's: the host checked it
         if lacking is not None:                            # first, a standalone build not
             raise ParticleError(f"particles need {lacking}")
@@ -191,7 +191,13 @@ class ParticleSimulation:
         return np.frombuffer(self.buffers[self.current].read(), dtype=STATE_DTYPE).copy()
 
     def take_counters(self) -> dict[str, float]:
-        """The counters since the last call (then zeroed)."""
+        """The counters since the last call (then zeroed).
+
+        The step's atomics are shader writes: reading the buffer back (and the zeros written
+        over it) needs BUFFER_UPDATE_BARRIER_BIT first (OpenGL 4.6 core, 7.13.2 Shader Memory
+        Access Synchronization), or another driver may hand back the values before the last
+        step's increments."""
+        self.ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)
         nan, top, total, ground = np.frombuffer(self.counter_buffer.read(), dtype=np.uint32)
         self.counter_buffer.write(np.zeros(4, dtype=np.uint32).tobytes())
         out = {"nan_respawns": float(nan), "max_substeps": float(max(top, 1)),

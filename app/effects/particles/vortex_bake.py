@@ -93,13 +93,22 @@ class VortexBake:
     def step(self, t: float, seed: int, origin: Any, index: int | None = None,
              dt: float = 0.0) -> None:
         """Bake the field of the step starting at ``t`` (step ``index`` of ``dt`` seconds:
-        ``t = index dt``; needed with key bakes)."""
+        ``t = index dt``; needed with key bakes).
+
+        Barriers (OpenGL 4.6 core, 7.13.2 Shader Memory Access Synchronization; image stores
+        are incoherent with the texture fetches of other commands): before the grid is
+        written, SHADER_IMAGE_ACCESS_BARRIER_BIT, so the stores wait for the fetches the
+        last step made of it (write after read); after it, TEXTURE_FETCH_BARRIER_BIT, so the
+        step's fetches through ``u_vortex_grid`` see this bake (read after write). llvmpipe
+        runs commands in order and forgives both; other drivers need them."""
+        self.ctx.memory_barrier(moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
         if not self.keyed:
             bind_vortex(self.noise, self.shader, self.settings, t, seed, origin)
             if self.fluid is not None:
                 self.fluid.bind(self.shader)
             self.texture.bind_to_image(IMAGE_UNIT, read=False, write=True)
             self.shader.run(*self._groups())
+            self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT)
             return
         if index is None:
             raise ValueError("a keyed vortex bake needs the step's index")
