@@ -154,15 +154,18 @@ def test_particles_report_quick_writes_the_rows_and_goals(tmp_path: Path) -> Non
 
 
 def test_bench_particles_prints_both_timings_and_their_ratio() -> None:
-    """``noisefx bench particles`` on a small pool: the renderer, both ms and the ratio
-    (a benchmark: no timing is asserted)."""
+    """``noisefx bench particles`` on a small pool: the renderer, both ms and the ratio, the
+    steps it warmed up and timed as asked (a benchmark: no timing is asserted)."""
     import json
 
-    result = run_cli("bench", "particles", "--count", "2000", "--no-fluid", "--json",
-                     timeout=300)
+    result = run_cli("bench", "particles", "--count", "2000", "--no-fluid", "--warm", "40",
+                     "--steps", "5", "--json", timeout=300)
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["renderer"] and report["goal_ratio"] == 5.0
+    assert (report["warm_steps"], report["gpu_steps"], report["numpy_steps"]) == (40, 5, 3)
+    assert "(wall clock around ctx.finish(), 5 steps)" in report["table"]
+    assert "after 40 steps" in report["table"]
     rows = report["rows"]
     assert [r["name"] for r in rows] == ["exact vortex"]
     r = rows[0]
@@ -170,6 +173,8 @@ def test_bench_particles_prints_both_timings_and_their_ratio() -> None:
     assert r["ratio"] == pytest.approx(r["numpy_ms"] / r["gpu_ms"])
     bad = run_cli("bench", "particles", "--set", "particles.count=0")
     assert bad.returncode == 2 and "particles.count" in bad.stderr
+    bad = run_cli("bench", "particles", "--steps", "0")
+    assert bad.returncode == 2 and "--steps" in bad.stderr and bad.stderr.count("\n") == 1
 
 
 def test_the_step_parts_add_up_and_follow_the_settings(ctx) -> None:

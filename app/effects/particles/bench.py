@@ -36,7 +36,7 @@ from noisefx.effects.particles import step as twin_step
 from noisefx.effects.particles.params import step_time
 from noisefx.effects.particles.standalone import Standalone
 from noisefx.passes.api import BuildContext
-from noisefx.passes.study import Bench, BenchResult, Session, positive_int
+from noisefx.passes.study import Bench, BenchResult, Session, non_negative_int, positive_int
 
 WARM_STEPS = 150                 # GPU steps before timing: 5 s at 30 fps, the particles
                                  # scene's pool (200,000 at 50,000/s) all born (at 40 steps,
@@ -69,9 +69,16 @@ class BenchRow:
 class BenchReport:
     renderer: str
     rows: list[BenchRow]
+    warm: int = WARM_STEPS           # GPU steps before timing
+    steps: int = GPU_STEPS           # timed GPU steps per row (numpy: NUMPY_STEPS at most)
+
+    @property
+    def numpy_steps(self) -> int:
+        return min(NUMPY_STEPS, self.steps)
 
     def as_json(self) -> dict[str, Any]:
-        return {"renderer": self.renderer, "goal_ratio": GOAL_RATIO,
+        return {"renderer": self.renderer, "goal_ratio": GOAL_RATIO, "warm_steps": self.warm,
+                "gpu_steps": self.steps, "numpy_steps": self.numpy_steps,
                 "rows": [r.as_json() for r in self.rows]}
 
 
@@ -188,11 +195,12 @@ def step_parts(build: BuildContext, settings: Any, solids: Sequence[Any], dt: fl
     return means
 
 
-def parts_table(parts: dict[str, float], count: int, steps: int) -> str:
+def parts_table(parts: dict[str, float], count: int, steps: int,
+                warm: int = WARM_STEPS) -> str:
     """The step's parts as a Markdown table (ms and share of the step)."""
     total = parts["step"]
     lines = [f"The scene's step, part by part: mean ms per step over {steps} steps of the "
-             f"running pool ({count} particles, after {WARM_STEPS} steps), wall clock around "
+             f"running pool ({count} particles, after {warm} steps), wall clock around "
              "ctx.finish() per part.", "", "| part | ms | share |", "|---|---|---|"]
     for part in ("fluid", "bake", "transform feedback", "step"):
         share = parts[part] / total if total > 0 else float("nan")
@@ -201,9 +209,12 @@ def parts_table(parts: dict[str, float], count: int, steps: int) -> str:
 
 
 def bench(session: Session, count: int = 200_000, sets: Sequence[str] = (),
-          fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
-    """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
-    rows = []
+          fluid: bool = True, progress: Callable[[str], None] | None = None,
+          warm: int = WARM_STEPS, steps: int = GPU_STEPS) -> BenchReport:
+    """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid), each timed
+    over ``steps`` GPU steps (numpy: at most NUMPY_STEPS) after ``warm``."""
+    report = BenchReport(session.renderer, [], warm, steps)
+    rows = report.rows
     for name, with_fluid, baked in ROWS:
         if with_fluid and not fluid:
             continue
@@ -213,15 +224,16 @@ def bench(session: Session, count: int = 200_000, sets: Sequence[str] = (),
                                        sets)
         if baked and not s.vortex.baked:
             continue                                # the scene (or --set) does not bake
-        rows.append(bench_row(session.build_context("particles"), name, s, solids, dt))
-    return BenchReport(session.renderer, rows)
+        rows.append(bench_row(session.build_context("particles"), name, s, solids, dt,
+                              gpu_steps=steps, numpy_steps=report.numpy_steps, warm=warm))
+    return report
 
 
 def table(report: BenchReport) -> str:
     lines = [f"Renderer: {report.renderer}; ms per step (median): transform feedback "
-             f"(wall clock around ctx.finish(), {GPU_STEPS} steps) vs the float64 numpy twin "
-             f"of the same step ({NUMPY_STEPS} steps), the same pool, field and integrator "
-             f"(scene `particles`, after {WARM_STEPS} steps); goal: numpy / GPU >= "
+             f"(wall clock around ctx.finish(), {report.steps} steps) vs the float64 numpy "
+             f"twin of the same step ({report.numpy_steps} steps), the same pool, field and "
+             f"integrator (scene `particles`, after {report.warm} steps); goal: numpy / GPU >= "
              f"{GOAL_RATIO:g}.", "",
              "| field | particles | integrator | substeps | transform feedback ms | numpy ms "
              "| numpy / GPU | goal |", "|---|---|---|---|---|---|---|---|"]
@@ -245,6 +257,12 @@ def _arguments(parser: argparse.ArgumentParser) -> None:
                         help="instead: the scene's step at COUNT / 8, / 4, / 2 and COUNT "
                         "particles (rates scaled with the pool) and the line through them "
                         "(ms per 100,000 particles; e.g. --count 1000000 --scaling)")
+    parser.add_argument("--warm", type=non_negative_int, default=WARM_STEPS, metavar="N",
+                        help=f"GPU steps before timing (default {WARM_STEPS}: the scene's "
+                        "pool all born)")
+    parser.add_argument("--steps", type=positive_int, default=GPU_STEPS, metavar="N",
+                        help=f"timed GPU steps per row (default {GPU_STEPS}; the numpy twin "
+                        f"at most {NUMPY_STEPS}, the part-by-part table twice N)")
 
 
 def _check(session: Session, args: argparse.Namespace) -> None:
@@ -254,13 +272,15 @@ def _check(session: Session, args: argparse.Namespace) -> None:
 def _run(session: Session, args: argparse.Namespace) -> BenchResult:
     if args.scaling:
         return _scaling(session, args)
-    report = bench(session, args.count, args.sets, args.fluid, progress=session.say)
+    report = bench(session, args.count, args.sets, args.fluid, progress=session.say,
+                   warm=args.warm, steps=args.steps)
     text, data = table(report), report.as_json()
     if args.fluid:
         session.say("the scene's step, part by part")
         s, solids, dt = scene_settings(session, args.count, sets=args.sets)
-        parts = step_parts(session.build_context("particles"), s, solids, dt)
-        text += "\n\n" + parts_table(parts, s.count, 2 * GPU_STEPS)
+        parts = step_parts(session.build_context("particles"), s, solids, dt,
+                           steps=2 * args.steps, warm=args.warm)
+        text += "\n\n" + parts_table(parts, s.count, 2 * args.steps, args.warm)
         data["step_parts"] = parts
     return BenchResult(text, data)
 
@@ -273,12 +293,13 @@ def _scaling(session: Session, args: argparse.Namespace) -> BenchResult:
 
     def parts(settings: Any) -> dict[str, float]:
         return step_parts(session.build_context("particles"), settings, solids, dt,
-                          steps=scaling.STEPS)
+                          steps=args.steps, warm=args.warm)
 
     rows = scaling.scaling_rows(parts, s, args.count, progress=session.say)
-    text, data = scaling.table(rows, scaling.STEPS, WARM_STEPS)
+    text, data = scaling.table(rows, args.steps, args.warm)
     return BenchResult(f"Renderer: {session.renderer}.\n\n{text}",
-                       {"renderer": session.renderer, "scaling": data})
+                       {"renderer": session.renderer, "warm_steps": args.warm,
+                        "gpu_steps": args.steps, "scaling": data})
 
 
 BENCHES = (Bench(

@@ -21,7 +21,6 @@ import numpy as np
 
 FRACTIONS = (0.125, 0.25, 0.5, 1.0)
 PER = 100_000                    # the slope's unit: ms per this many particles
-STEPS = 20
 
 
 def scaled(settings: Any, count: int) -> Any:
