@@ -167,12 +167,17 @@ is wall clock around `ctx.finish()` (GPU timer queries do not measure execution 
 median of several runs after a warm-up; a peer is measured in the same run on the same points,
 so compare ratios within one run. Tests never assert on time.
 
-On a machine with an NVIDIA GPU, `tools/gpu-bench [OUT]` runs `bench noise`, `bench scenes`
-(every bundled scene), `bench particles --count 1000000` and `report all --quick` headless
-through EGL into one folder (JSON per command, the quick report, `summary.md` with the renderer
-and each command's time), installing nothing from the network (a wheel folder made with
-`tools/gpu-bench --wheels DIR` can be carried). Its results join this page as a GPU column once
-they are saved here; no GPU has been lent to this project so far, so every figure below is
+On a machine with a GPU, `tools/gpu-bench [OUT]` runs `info`, `bench noise`, `bench scenes`
+(every bundled scene at 1280x720 and at 1920x1080), `bench particles --count 1000000` (against
+the numpy twin), `bench particles --count 4000000 --scaling` (the step at 0.5, 1, 2 and 4
+million) and `report all --quick` headless through EGL into one folder, within 8 minutes (JSON
+per command, the quick report, `summary.md` with the renderer, each command's exit status and
+time, the frame ms of every scene, the noise samples/s, the particles' step and the passes the
+context builds), installing nothing from the network (a wheel folder made with
+`tools/gpu-bench --wheels DIR` can be carried). CI runs it as `--dry-run` on llvmpipe (the same
+files at small sizes) and checks the folder, so a real run only changes the numbers
+([testing](testing.md#what-runs-where)). Its results join this page as a GPU column once they
+are saved here; no GPU has been lent to this project so far, so every figure below is
 llvmpipe's."""
 
 
