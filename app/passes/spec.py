@@ -65,9 +65,10 @@ class PassSpec:
     :class:`~noisefx.passes.api.Services` before building any pass): ``point_lights(settings)``
     how many point lights it emits (the fire), ``solids(settings)`` the solids it places in the
     world (the occluders), ``ground(settings, seed)`` the height field it is (the
-    landscape). ``studies`` is the module holding its ``SWEEPS`` and ``BENCHES``
-    (:mod:`noisefx.passes.study`), imported only by ``noisefx report`` and ``noisefx bench``;
-    ``extremes`` the module holding its ``EXTREMES``, its stiff and extreme cases
+    landscape). ``studies`` is its studies package (``<package>.studies``) holding its
+    ``SWEEPS`` and ``BENCHES`` (:mod:`noisefx.passes.study`), imported only by ``noisefx
+    report`` and ``noisefx bench``; ``extremes`` the module holding its ``EXTREMES``
+    (``<package>.studies.extremes``), its stiff and extreme cases
     (:mod:`noisefx.passes.extreme`), imported only by ``noisefx report`` and the tests.
     ``requires`` is what it needs of the GL context beyond the OpenGL 4.0 core every context
     has (:class:`~noisefx.gl.caps.GLNeed`: a version, extensions, limits); the host checks

@@ -8,7 +8,7 @@
 // s_end)], its sample at a_k + j len_k (j: the ray's jitter, 0.5 without). FIRE_ADAPTIVE: s_end
 // stops at the occluder, so the last segment ends on its surface, shortened; otherwise the
 // march stops at the first sample behind it (the sample's banding). Out: premultiplied
-// (L, 1 - T) in linear HDR. Twin: app/effects/fire/reference.py.
+// (L, 1 - T) in linear HDR. Twin: app/effects/fire/twin/march.py.
 // Included by fire/fire.frag after the fire_turbulence(p) it picks, so only the chosen noise is
 // compiled.
 #include "lib/depth.glsl"
@@ -35,7 +35,7 @@ uniform float u_inv_scale;          // 1 / noise scale (metres)
 uniform float u_jitter_shift;       // per-frame pixel shift of the jitter pattern (0: fixed)
 
 #ifndef FIRE_MAX_SAMPLES
-#define FIRE_MAX_SAMPLES 8192
+#error "fire/march.glsl: FIRE_MAX_SAMPLES comes from noisefx.effects.fire.settings.MAX_SAMPLES"
 #endif
 
 // interleaved gradient noise (Jimenez 2014): [0, 1), stratified over neighbouring pixels

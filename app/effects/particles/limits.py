@@ -29,9 +29,6 @@ varyings) against these values.
   (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE` and the key bakes'
   :data:`BAKE_KEY_IMAGES`; not Slots-managed: texture
   units are) and :data:`VOXEL_BRICK` (voxels per edge of an occupancy brick).
-- what the particles need of the context (:data:`GL_NEED`, the spec's ``requires``): OpenGL
-  4.3 (the step's ``#version 430`` storage block, the compute kernels) and a storage block in
-  the vertex stage, which 4.3 allows a driver not to offer (its minimum is 0).
 - the particle state (:data:`STATE`): one record per particle in the transform-feedback
   buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
   lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
@@ -45,10 +42,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from noisefx.gl.caps import GLNeed
-
-GL_NEED = GLNeed("storage buffers in the step", 430,
-                 limits=(("GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS", 1),))
 MAX_EMITTERS = 8
 MAX_FLUID_SOURCES = 32
 MAX_SUBSTEPS = 64
@@ -61,6 +54,7 @@ FLUID_IMAGES: Mapping[str, int] = {"STATE": 0, "STATE_OUT": 1, "INFO": 2, "DIV":
 SPLAT_GROUP = 128
 RESOLVE_GROUP = (8, 8, 4)
 VOXEL_BRICK = 4
+VOXEL_MAX_SAMPLES = 4096          # march samples per voxel ray (longer steps beyond, same integral)
 VOXEL_IMAGES: Mapping[str, int] = {"VOLUME": 0, "BRICKS": 1}
 BAKE_GROUP = 32
 BAKE_IMAGE = 0
@@ -127,6 +121,7 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     "VOXEL_SPLAT_GROUP": SPLAT_GROUP,
     **{f"VOXEL_RESOLVE_GROUP_{a}": n for a, n in zip("XYZ", RESOLVE_GROUP, strict=True)},
     "VOXEL_BRICK": VOXEL_BRICK,
+    "VOXEL_MAX_SAMPLES": VOXEL_MAX_SAMPLES,
     **{f"VOXEL_IMAGE_{name}": unit for name, unit in VOXEL_IMAGES.items()},
     "VORTEX_BAKE_GROUP": BAKE_GROUP,
     "VORTEX_BAKE_IMAGE": BAKE_IMAGE,

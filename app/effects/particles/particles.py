@@ -27,7 +27,6 @@ import numpy as np
 from noisefx.effects.particles.emitters import EmitterLayout
 from noisefx.effects.particles.limits import (
     ATTRIBUTES,
-    GL_NEED,
     GLSL_DEFINES,
     MAX_EMITTERS,
     STATE_BYTES,
@@ -38,11 +37,17 @@ from noisefx.effects.particles.limits import (
 )
 from noisefx.effects.particles.params import StepParams, cfl_length, step_dt, step_time
 from noisefx.effects.particles.settings import ParticlesSettings
-from noisefx.gl.caps import Capabilities
+from noisefx.gl.caps import Capabilities, GLNeed
 from noisefx.gl.context import ContextError
-from noisefx.passes.api import BuildContext, FrameInputs, GLState, StepInputs, set_uniforms
+from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, StepInputs, set_uniforms
 from noisefx.passes.ground import Ground, GroundMap, placed
 
+# what the particles need of the context (the spec's ``requires``; the host checks it before
+# building any pass): OpenGL 4.3 (the step's #version 430 storage block, the compute kernels)
+# and a storage block in the vertex stage, which 4.3 allows a driver not to offer (the minimum
+# of GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS is 0)
+GL_NEED = GLNeed("storage buffers in the step", 430,
+                 limits=(("GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS", 1),))
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
 
@@ -95,7 +100,7 @@ class ParticleSimulation:
             self.fluid = FluidGrid(build, s.fluid, solids, self.origin,
                                    build.services.ground)
             defines["PARTICLES_FLUID"] = 1
-        from noisefx.effects.particles.vortex import vortex_defines
+        from noisefx.effects.particles.vortex_program import vortex_defines
 
         defines.update(vortex_defines(s.vortex))
         self.bake = None
@@ -158,7 +163,7 @@ class ParticleSimulation:
                 self.fluid.step(dt * every, self.sources())
             if self.bake is None:
                 self.fluid.bind(self.program)
-        from noisefx.effects.particles.vortex import bind_vortex
+        from noisefx.effects.particles.vortex_program import bind_vortex
 
         set_uniforms(self.program, {"u_dt": dt, "u_seed": self.seed})
         if self.ground_texture is not None:
@@ -225,7 +230,7 @@ def grounded(settings: ParticlesSettings, ground: Ground | None) -> ParticlesSet
         settings, emitters=emitters)
 
 
-class ParticlesPass:
+class ParticlesPass(Pass):
     """Draws the simulation's pool by the chosen path, only that one built: GL point sprites
     (``render = "sprites"``, ``sprites = "points"``), the compute sprite splat
     (``sprites = "splat"``, :mod:`noisefx.effects.particles.splat`) or the voxels
