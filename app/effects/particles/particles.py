@@ -42,11 +42,18 @@ from noisefx.effects.particles.splat import SpriteSplat
 from noisefx.effects.particles.vortex_bake import VortexBake
 from noisefx.effects.particles.vortex_program import bind_vortex, vortex_defines
 from noisefx.effects.particles.voxels import VoxelRenderer
+from noisefx.gl.caps import Capabilities, GLNeed
 from noisefx.gl.context import ContextError
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, StepInputs, set_uniforms
 from noisefx.passes.ground import Ground, GroundMap, placed
 from noisefx.passes.solids import occluder_uniforms
 
+# what the particles need of the context (the spec's ``requires``; the host checks it before
+# building any pass): OpenGL 4.3 (the step's #version 430 storage block, the compute kernels)
+# and a storage block in the vertex stage, which 4.3 allows a driver not to offer (the minimum
+# of GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS is 0)
+GL_NEED = GLNeed("storage buffers in the step", 430,
+                 limits=(("GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS", 1),))
 MAX_BUFFER_BYTES = 1 << 30             # per state buffer: 2M particles need 72 MB
 
 
@@ -61,9 +68,10 @@ class ParticleSimulation:
     def __init__(self, build: BuildContext, settings: ParticlesSettings,
                  solids: tuple[Any, ...]) -> None:
         s = self.settings = settings
-        ctx = build.ctx
-        if ctx.version_code < 430:
-            raise ParticleError("particles need OpenGL 4.3 (storage buffers in the step)")
+        ctx = self.ctx = build.ctx
+        lacking = GL_NEED.unmet(Capabilities.of(ctx))    # the spec's: the host checked it
+        if lacking is not None:                            # first, a standalone build not
+            raise ParticleError(f"particles need {lacking}")
         nbytes = s.count * STATE_BYTES
         if nbytes > MAX_BUFFER_BYTES:
             raise ParticleError(f"{s.count} particles need {nbytes >> 20} MiB per state "
@@ -187,7 +195,13 @@ class ParticleSimulation:
         return np.frombuffer(self.buffers[self.current].read(), dtype=STATE_DTYPE).copy()
 
     def take_counters(self) -> dict[str, float]:
-        """The counters since the last call (then zeroed)."""
+        """The counters since the last call (then zeroed).
+
+        The step's atomics are shader writes: reading the buffer back (and the zeros written
+        over it) needs BUFFER_UPDATE_BARRIER_BIT first (OpenGL 4.6 core, 7.13.2 Shader Memory
+        Access Synchronization), or another driver may hand back the values before the last
+        step's increments."""
+        self.ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)
         nan, top, total, ground = np.frombuffer(self.counter_buffer.read(), dtype=np.uint32)
         self.counter_buffer.write(np.zeros(4, dtype=np.uint32).tobytes())
         out = {"nan_respawns": float(nan), "max_substeps": float(max(top, 1)),

@@ -22,7 +22,6 @@ step, the bake, the transform feedback).
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import statistics
 import time
@@ -39,7 +38,8 @@ from noisefx.effects.particles.twin import field as twin_field
 from noisefx.effects.particles.twin import step as twin_step
 from noisefx.passes.api import BuildContext
 from noisefx.schema.override import Override
-from noisefx.study.harness import Bench, BenchResult, Session, override_arg, positive_int
+from noisefx.study.harness import Bench, BenchResult, Session
+from noisefx.study.options import non_negative_int, option, override_arg, positive_int
 
 WARM_STEPS = 150                 # GPU steps before timing: 5 s at 30 fps, the particles
                                  # scene's pool (200,000 at 50,000/s) all born (at 40 steps,
@@ -72,9 +72,16 @@ class BenchRow:
 class BenchReport:
     renderer: str
     rows: list[BenchRow]
+    warm: int = WARM_STEPS           # GPU steps before timing
+    steps: int = GPU_STEPS           # timed GPU steps per row (numpy: NUMPY_STEPS at most)
+
+    @property
+    def numpy_steps(self) -> int:
+        return min(NUMPY_STEPS, self.steps)
 
     def as_json(self) -> dict[str, Any]:
-        return {"renderer": self.renderer, "goal_ratio": GOAL_RATIO,
+        return {"renderer": self.renderer, "goal_ratio": GOAL_RATIO, "warm_steps": self.warm,
+                "gpu_steps": self.steps, "numpy_steps": self.numpy_steps,
                 "rows": [r.as_json() for r in self.rows]}
 
 
@@ -191,11 +198,12 @@ def step_parts(build: BuildContext, settings: Any, solids: Sequence[Any], dt: fl
     return means
 
 
-def parts_table(parts: dict[str, float], count: int, steps: int) -> str:
+def parts_table(parts: dict[str, float], count: int, steps: int,
+                warm: int = WARM_STEPS) -> str:
     """The step's parts as a Markdown table (ms and share of the step)."""
     total = parts["step"]
     lines = [f"The scene's step, part by part: mean ms per step over {steps} steps of the "
-             f"running pool ({count} particles, after {WARM_STEPS} steps), wall clock around "
+             f"running pool ({count} particles, after {warm} steps), wall clock around "
              "ctx.finish() per part.", "", "| part | ms | share |", "|---|---|---|"]
     for part in ("fluid", "bake", "transform feedback", "step"):
         share = parts[part] / total if total > 0 else float("nan")
@@ -204,9 +212,12 @@ def parts_table(parts: dict[str, float], count: int, steps: int) -> str:
 
 
 def bench(session: Session, count: int = 200_000, overrides: Sequence[Override] = (),
-          fluid: bool = True, progress: Callable[[str], None] | None = None) -> BenchReport:
-    """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid)."""
-    rows = []
+          fluid: bool = True, progress: Callable[[str], None] | None = None,
+          warm: int = WARM_STEPS, steps: int = GPU_STEPS) -> BenchReport:
+    """The rows of :data:`ROWS` (``fluid`` False: only those without the fluid), each timed
+    over ``steps`` GPU steps (numpy: at most NUMPY_STEPS) after ``warm``."""
+    report = BenchReport(session.renderer, [], warm, steps)
+    rows = report.rows
     for name, with_fluid, baked in ROWS:
         if with_fluid and not fluid:
             continue
@@ -216,15 +227,16 @@ def bench(session: Session, count: int = 200_000, overrides: Sequence[Override] 
                                        overrides)
         if baked and not s.vortex.baked:
             continue                                # the scene (or --set) does not bake
-        rows.append(bench_row(session.build_context("particles"), name, s, solids, dt))
-    return BenchReport(session.renderer, rows)
+        rows.append(bench_row(session.build_context("particles"), name, s, solids, dt,
+                              gpu_steps=steps, numpy_steps=report.numpy_steps, warm=warm))
+    return report
 
 
 def table(report: BenchReport) -> str:
     lines = [f"Renderer: {report.renderer}; ms per step (median): transform feedback "
-             f"(wall clock around ctx.finish(), {GPU_STEPS} steps) vs the float64 numpy twin "
-             f"of the same step ({NUMPY_STEPS} steps), the same pool, field and integrator "
-             f"(scene `particles`, after {WARM_STEPS} steps); goal: numpy / GPU >= "
+             f"(wall clock around ctx.finish(), {report.steps} steps) vs the float64 numpy "
+             f"twin of the same step ({report.numpy_steps} steps), the same pool, field and "
+             f"integrator (scene `particles`, after {report.warm} steps); goal: numpy / GPU >= "
              f"{GOAL_RATIO:g}.", "",
              "| field | particles | integrator | substeps | transform feedback ms | numpy ms "
              "| numpy / GPU | goal |", "|---|---|---|---|---|---|---|---|"]
@@ -237,50 +249,61 @@ def table(report: BenchReport) -> str:
 
 # -- the command: noisefx bench particles ---------------------------------------------------------
 
-def _arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--count", type=positive_int, default=200_000,
-                        help="particles in the pool (default 200000)")
-    parser.add_argument("--no-fluid", dest="fluid", action="store_false",
-                        help="only the exact vortex row (no rows with the grid fluid)")
-    parser.add_argument("--set", dest="sets", action="append", default=[], type=override_arg,
-                        metavar="SECTION.KEY=V", help="override a key of the particles scene")
-    parser.add_argument("--scaling", action="store_true",
-                        help="instead: the scene's step at COUNT / 8, / 4, / 2 and COUNT "
-                        "particles (rates scaled with the pool) and the line through them "
-                        "(ms per 100,000 particles; e.g. --count 1000000 --scaling)")
+@dataclass(frozen=True)
+class ParticlesOptions:
+    """``noisefx bench particles``'s options."""
+
+    count: int = option(200_000, "particles in the pool (default 200000)", type=positive_int)
+    fluid: bool = option(True, "only the exact vortex row (no rows with the grid fluid)",
+                         flags=("--no-fluid",), action="store_false")
+    sets: tuple[Override, ...] = option([], "override a key of the particles scene",
+                                        flags=("--set",), type=override_arg, action="append",
+                                        metavar="SECTION.KEY=V")
+    scaling: bool = option(False, "instead: the scene's step at COUNT / 8, / 4, / 2 and COUNT "
+                           "particles (rates scaled with the pool) and the line through them "
+                           "(ms per 100,000 particles; e.g. --count 1000000 --scaling)",
+                           action="store_true")
+    warm: int = option(WARM_STEPS, f"GPU steps before timing (default {WARM_STEPS}: the "
+                       "scene's pool all born)", type=non_negative_int, metavar="N")
+    steps: int = option(GPU_STEPS, f"timed GPU steps per row (default {GPU_STEPS}; the numpy "
+                        f"twin at most {NUMPY_STEPS}, the part-by-part table twice N)",
+                        type=positive_int, metavar="N")
 
 
-def _check(session: Session, args: argparse.Namespace) -> None:
+def _check(session: Session, args: ParticlesOptions) -> None:
     scene_settings(session, args.count, args.fluid, overrides=args.sets)   # before any GL
 
 
-def _run(session: Session, args: argparse.Namespace) -> BenchResult:
+def _run(session: Session, args: ParticlesOptions) -> BenchResult:
     if args.scaling:
         return _scaling(session, args)
-    report = bench(session, args.count, args.sets, args.fluid, progress=session.say)
+    report = bench(session, args.count, args.sets, args.fluid, progress=session.say,
+                   warm=args.warm, steps=args.steps)
     text, data = table(report), report.as_json()
     if args.fluid:
         session.say("the scene's step, part by part")
         s, solids, dt = scene_settings(session, args.count, overrides=args.sets)
-        parts = step_parts(session.build_context("particles"), s, solids, dt)
-        text += "\n\n" + parts_table(parts, s.count, 2 * GPU_STEPS)
+        parts = step_parts(session.build_context("particles"), s, solids, dt,
+                           steps=2 * args.steps, warm=args.warm)
+        text += "\n\n" + parts_table(parts, s.count, 2 * args.steps, args.warm)
         data["step_parts"] = parts
     return BenchResult(text, data)
 
 
-def _scaling(session: Session, args: argparse.Namespace) -> BenchResult:
+def _scaling(session: Session, args: ParticlesOptions) -> BenchResult:
     """``--scaling``: the step's parts at fractions of ``--count`` and the fitted line."""
 
     s, solids, dt = scene_settings(session, overrides=args.sets)
 
     def parts(settings: Any) -> dict[str, float]:
         return step_parts(session.build_context("particles"), settings, solids, dt,
-                          steps=scaling.STEPS)
+                          steps=args.steps, warm=args.warm)
 
     rows = scaling.scaling_rows(parts, s, args.count, progress=session.say)
-    text, data = scaling.table(rows, scaling.STEPS, WARM_STEPS)
+    text, data = scaling.table(rows, args.steps, args.warm)
     return BenchResult(f"Renderer: {session.renderer}.\n\n{text}",
-                       {"renderer": session.renderer, "scaling": data})
+                       {"renderer": session.renderer, "warm_steps": args.warm,
+                        "gpu_steps": args.steps, "scaling": data})
 
 
 BENCHES = (Bench(
@@ -289,4 +312,4 @@ BENCHES = (Bench(
     description="Step the particles scene's pool through transform feedback and through the "
     "same step vectorised in numpy (noisefx.effects.particles.twin.step: same field, same "
     "integrator) and print both ms per step and their ratio.",
-    arguments=_arguments, check=_check, run=_run),)
+    options=ParticlesOptions, check=_check, run=_run),)
