@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -9,7 +11,10 @@ import moderngl
 import numpy as np
 import pytest
 
+from noisefx.analysis.studies import benches
 from noisefx.cli.main import main
+from noisefx.schema.override import Override
+from noisefx.study.options import add_arguments, options_from
 from tests.scenes import main_exit, read_png, run_cli, write_scene
 
 COMMANDS = [["info"], ["capture"], ["demo"], ["noise"], ["bench"], ["bench", "noise"],
@@ -163,3 +168,20 @@ def test_old_gl_is_refused(monkeypatch: pytest.MonkeyPatch,
     assert main(["info", "--backend", "egl"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "OpenGL 4.0" in err
+
+
+def test_bench_options_are_typed_dataclasses_the_cli_fills() -> None:
+    """Every benchmark declares its options as a frozen dataclass (noisefx.study.options); the
+    parser built from it gives back an instance with the defaults and the converted values."""
+    table = benches()
+    assert {"noise", "precision", "scenes", "particles"} <= set(table)
+    for item in table.values():
+        assert dataclasses.is_dataclass(item.options), item.name
+    parser = argparse.ArgumentParser()
+    add_arguments(parser, table["particles"].options)
+    opts = options_from(table["particles"].options, vars(parser.parse_args(
+        ["--count", "1000", "--no-fluid", "--set", "particles.seed_rate=2"])))
+    assert (opts.count, opts.fluid, opts.scaling) == (1000, False, False)
+    assert opts.sets == (Override(("particles", "seed_rate"), 2),)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        opts.count = 5

@@ -57,3 +57,15 @@ def test_the_shape_checks_see_what_they_look_for(tmp_path: Path) -> None:
         "def eager():\n    from noisefx import paths\n")
     assert max(functions(tmp_path))[0] == MAX_LINES + 1
     assert unmarked_imports(tmp_path) == ["long.py:69 from noisefx import paths"]
+
+
+def test_no_argparse_namespace_below_the_command_line() -> None:
+    """Benchmarks take typed options (noisefx.study.options); only noisefx.cli parses."""
+    found = []
+    for path in sorted(APP.rglob("*.py")):
+        if path.relative_to(APP).parts[0] == "cli":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        found += [f"{path.relative_to(APP)}:{node.lineno}" for node in ast.walk(tree)
+                  if isinstance(node, ast.Attribute) and node.attr == "Namespace"]
+    assert found == []

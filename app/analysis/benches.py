@@ -7,24 +7,20 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from noisefx.analysis import bench_noise, bench_scene, precision
 from noisefx.noise.registry import REGISTRY
 from noisefx.noise.sampler import NoiseSampler
 from noisefx.scene.loader import load_scene
-from noisefx.scene.overrides import apply_sets, with_overrides
-from noisefx.study.harness import (
-    Bench,
-    BenchResult,
-    Session,
-    SweepError,
-    positive_int,
-    size_arg,
-)
+from noisefx.scene.overrides import apply_overrides, with_overrides
+from noisefx.schema.override import Override
+from noisefx.study.harness import Bench, BenchResult, Session, SweepError
+from noisefx.study.options import option, override_arg, positive_int, size_arg
 
 
-def _names(text: str) -> list[str]:
-    return [name for name in text.split(",") if name]
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(name for name in text.split(",") if name)
 
 
 def _ints(text: str) -> tuple[int, ...]:
@@ -42,55 +38,62 @@ def _check_functions(names: Sequence[str] | None) -> None:
 
 # -- noise ---------------------------------------------------------------------------------------
 
-def _noise_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--functions", type=_names, metavar="A,B",
-                        help=f"subset of: {', '.join(sorted(REGISTRY))}")
-    parser.add_argument("--hashes", type=_ints, default=(1, 2, 3), metavar="1,2,3",
-                        help="hash back-ends (default all)")
-    parser.add_argument("--grid", type=size_arg, default=(2048, 1024), metavar="WxH",
-                        help="points per pass as a grid (default 2048x1024)")
-    parser.add_argument("--repeats", type=positive_int, default=5, help="runs per median")
+@dataclass(frozen=True)
+class NoiseOptions:
+    """``noisefx bench noise``'s options."""
+
+    functions: tuple[str, ...] | None = option(
+        None, f"subset of: {', '.join(sorted(REGISTRY))}", type=_names, metavar="A,B")
+    hashes: tuple[int, ...] = option((1, 2, 3), "hash back-ends (default all)", type=_ints,
+                                     metavar="1,2,3")
+    grid: tuple[int, int] = option((2048, 1024), "points per pass as a grid (default "
+                                   "2048x1024)", type=size_arg, metavar="WxH")
+    repeats: int = option(5, "runs per median", type=positive_int)
 
 
-def _noise_check(session: Session, args: argparse.Namespace) -> None:
-    _check_functions(args.functions)
-    if any(h not in (1, 2, 3) for h in args.hashes):
-        raise SweepError(f"--hashes takes 1, 2 and 3, got {args.hashes}")
+def _noise_check(session: Session, opts: NoiseOptions) -> None:
+    _check_functions(opts.functions)
+    if any(h not in (1, 2, 3) for h in opts.hashes):
+        raise SweepError(f"--hashes takes 1, 2 and 3, got {opts.hashes}")
 
 
-def _noise_run(session: Session, args: argparse.Namespace) -> BenchResult:
-    report = bench_noise.bench(session.ctx, args.functions, args.hashes, args.grid,
-                               repeats=args.repeats, progress=session.say)
+def _noise_run(session: Session, opts: NoiseOptions) -> BenchResult:
+    report = bench_noise.bench(session.ctx, opts.functions, opts.hashes, opts.grid,
+                               repeats=opts.repeats, progress=session.say)
     return BenchResult(bench_noise.table(report), report.as_json())
 
 
 # -- precision -----------------------------------------------------------------------------------
 
-def _precision_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--functions", type=_names, metavar="A,B",
-                        help=f"subset (default: {', '.join(precision.DEFAULT_FUNCTIONS)})")
-    parser.add_argument("--hashes", type=_ints, default=(1,), metavar="1,2",
-                        help="hash back-ends 1 and/or 2")
+@dataclass(frozen=True)
+class PrecisionOptions:
+    """``noisefx bench precision``'s options."""
+
+    functions: tuple[str, ...] | None = option(
+        None, f"subset (default: {', '.join(precision.DEFAULT_FUNCTIONS)})", type=_names,
+        metavar="A,B")
+    hashes: tuple[int, ...] = option((1,), "hash back-ends 1 and/or 2", type=_ints,
+                                     metavar="1,2")
 
 
-def _precision_check(session: Session, args: argparse.Namespace) -> None:
-    _check_functions(args.functions)
-    for name in args.functions or ():
+def _precision_check(session: Session, opts: PrecisionOptions) -> None:
+    _check_functions(opts.functions)
+    for name in opts.functions or ():
         if not precision.supported(name):
             raise SweepError(f"{name}: no float64 precision reference (only single noises and "
                              "simplex octave sums)")
-    if any(h not in (1, 2, 3) for h in args.hashes):
-        raise SweepError(f"--hashes takes 1, 2 and 3, got {args.hashes}")
-    if 3 in args.hashes:
+    if any(h not in (1, 2, 3) for h in opts.hashes):
+        raise SweepError(f"--hashes takes 1, 2 and 3, got {opts.hashes}")
+    if 3 in opts.hashes:
         raise SweepError("hash 3 (pcg) has no period to reduce the float64 reference by; "
                          "use --hashes 1,2")
 
 
-def _precision_run(session: Session, args: argparse.Namespace) -> BenchResult:
+def _precision_run(session: Session, opts: PrecisionOptions) -> BenchResult:
     sampler = NoiseSampler(session.ctx)
     try:
-        rows = precision.measure(sampler, args.functions or precision.DEFAULT_FUNCTIONS,
-                                 args.hashes)
+        rows = precision.measure(sampler, opts.functions or precision.DEFAULT_FUNCTIONS,
+                                 opts.hashes)
     finally:
         sampler.release()
     text = (f"Renderer: {session.renderer}; max |GPU - float64|, naive / far-origin path; "
@@ -101,36 +104,40 @@ def _precision_run(session: Session, args: argparse.Namespace) -> BenchResult:
 
 # -- scenes --------------------------------------------------------------------------------------
 
-def _scenes_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("scenes", nargs="+", metavar="SCENE",
-                        help="scene .toml files or bundled names")
-    parser.add_argument("--frames", type=positive_int, default=20, help="timed frames per scene")
-    parser.add_argument("--start", type=int, default=0, help="first frame index (default 0)")
-    parser.add_argument("--size", type=size_arg, help="override render.size")
-    parser.add_argument("--set", dest="sets", action="append", default=[],
-                        metavar="SECTION.KEY=V", help="override a key in every scene")
+@dataclass(frozen=True)
+class ScenesOptions:
+    """``noisefx bench scenes``'s options."""
+
+    scenes: tuple[str, ...] = option((), "scene .toml files or bundled names", nargs="+",
+                                     metavar="SCENE", positional=True)
+    frames: int = option(20, "timed frames per scene", type=positive_int)
+    start: int = option(0, "first frame index (default 0)", type=int)
+    size: tuple[int, int] | None = option(None, "override render.size", type=size_arg)
+    sets: tuple[Override, ...] = option([], "override a key in every scene", flags=("--set",),
+                                        type=override_arg, action="append",
+                                        metavar="SECTION.KEY=V")
 
 
-def _configs(args: argparse.Namespace) -> list:
+def _configs(opts: ScenesOptions) -> list:
     configs = []
-    for name in args.scenes:
-        config = with_overrides(load_scene(name), size=args.size)
-        configs.append((name, apply_sets(config, args.sets)))
+    for name in opts.scenes:
+        config = with_overrides(load_scene(name), size=opts.size)
+        configs.append((name, apply_overrides(config, opts.sets, "--set")))
     return configs
 
 
-def _scenes_check(session: Session, args: argparse.Namespace) -> None:
-    _configs(args)      # every scene validated before any is rendered
-    if args.start < 0:
-        raise SweepError(f"--start must be >= 0, got {args.start}")
+def _scenes_check(session: Session, opts: ScenesOptions) -> None:
+    _configs(opts)      # every scene validated before any is rendered
+    if opts.start < 0:
+        raise SweepError(f"--start must be >= 0, got {opts.start}")
 
 
-def _scenes_run(session: Session, args: argparse.Namespace) -> BenchResult:
+def _scenes_run(session: Session, opts: ScenesOptions) -> BenchResult:
     timings = []
-    for name, config in _configs(args):
+    for name, config in _configs(opts):
         session.say(name)
-        timings.append(bench_scene.bench_scene(session.ctx, name, config, args.frames,
-                                               start=args.start))
+        timings.append(bench_scene.bench_scene(session.ctx, name, config, opts.frames,
+                                               start=opts.start))
     return BenchResult(bench_scene.table(timings, session.renderer),
                        {"renderer": session.renderer,
                         "scenes": [t.as_json() for t in timings]})
@@ -141,13 +148,13 @@ BENCHES = (
           "numpy twin",
           description="Samples/s of every noise function and hash back-end on the GPU (grid "
           "and point paths), the numpy twin and pyfastnoiselite on the same points.",
-          run=_noise_run, arguments=_noise_arguments, check=_noise_check),
+          run=_noise_run, options=NoiseOptions, check=_noise_check),
     Bench("precision", help="error vs float64 at |x| = 1e2..1e9, naive and far-origin paths",
           description="Max |GPU - float64| for clusters of points at |x| = 1e2 .. 1e9, raw "
           "float32 vs the far-origin path.",
-          run=_precision_run, arguments=_precision_arguments, check=_precision_check),
+          run=_precision_run, options=PrecisionOptions, check=_precision_check),
     Bench("scenes", help="ms per frame of whole scenes (median, per pass)",
           description="Render each scene offscreen and print the median frame and per-pass "
           "ms after a warm-up (docs/benchmarks.md's per-scene figures).",
-          run=_scenes_run, arguments=_scenes_arguments, check=_scenes_check),
+          run=_scenes_run, options=ScenesOptions, check=_scenes_check),
 )

@@ -21,6 +21,7 @@ from noisefx.cli.common import Parser, UsageError, add_backend, say
 from noisefx.gl.context import create_headless
 from noisefx.scene.studies import SceneStudies
 from noisefx.study.harness import Bench, Session, SweepError
+from noisefx.study.options import add_arguments, options_from
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -31,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     what.required = True
     for item in table.values():
         p = what.add_parser(item.name, help=item.help, description=item.description)
-        item.arguments(p)
+        add_arguments(p, item.options)
         p.add_argument("--json", action="store_true", help="print JSON")
         add_backend(p)
 
@@ -42,16 +43,17 @@ def _session(ctx: object, renderer: str) -> Session:
 
 def run(args: argparse.Namespace) -> int:
     item: Bench = benches()[args.bench]
+    opts = options_from(item.options, vars(args))    # typed: nothing below sees argparse
     if item.check is not None:
         try:
-            item.check(_session(None, ""), args)      # before any GL context
+            item.check(_session(None, ""), opts)      # before any GL context
         except (SweepError, ValueError) as exc:
             raise UsageError(str(exc).splitlines()[0]) from None
     gl = create_headless(args.backend)
     try:
         session = _session(gl.ctx, gl.renderer)
         try:
-            result = item.run(session, args)
+            result = item.run(session, opts)
         finally:
             session.close()
         if args.json:

@@ -14,7 +14,7 @@ from noisefx.gl.context import BACKENDS
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
-from noisefx.study.harness import non_negative_int, positive_int, size_arg
+from noisefx.study.options import non_negative_int, positive_int, size_arg
 
 BACKEND_HELP = "headless OpenGL: egl, osmesa, or auto (EGL then OSMesa; env NOISEFX_BACKEND)"
 

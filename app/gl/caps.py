@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 
 import moderngl
 
+from noisefx.gl.rawgl import RawGL
+
 __all__ = ["LIMIT_ENUMS", "Capabilities", "GLNeed", "unmet_needs"]
 
 # glGetIntegerv enums of the limits a need may name (moderngl's ctx.info lacks them)
@@ -51,8 +53,6 @@ class Capabilities:
     def of(cls, ctx: moderngl.Context) -> Capabilities:
         """Read ``ctx`` (current). The limits come through the context's own function
         pointers (:class:`noisefx.gl.rawgl.RawGL`); a context without them reports none."""
-        from noisefx.gl.rawgl import RawGL
-
         version = int(ctx.version_code)
         raw = RawGL.of(ctx)
         limits: dict[str, int] = {}

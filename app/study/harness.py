@@ -18,14 +18,12 @@ more :class:`Row` s. A :class:`Bench` adds its own command-line options and retu
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from noisefx.schema.kinds import SceneError
-from noisefx.schema.override import Override, parse_override
+from noisefx.schema.override import Override
 
 RESERVED = frozenset({"case", "seconds", "error", "pareto"})   # columns every report has
 
@@ -209,56 +207,25 @@ class BenchResult:
 
 
 @dataclass(frozen=True)
+class NoOptions:
+    """The options of a benchmark that takes none."""
+
+
+@dataclass(frozen=True)
 class Bench:
     """``noisefx bench NAME``: a benchmark with its own options.
 
-    ``arguments(parser)`` adds its options (``--json`` and ``--backend`` are added for every
-    benchmark); ``check(session, args)`` validates them before a GL context is made (raise
-    :class:`SweepError` or :class:`ValueError` with one line); ``run(session, args)``
-    measures on ``session.ctx`` and returns a :class:`BenchResult`.
+    ``options`` is a frozen dataclass of typed fields declared with
+    :func:`noisefx.study.options.option` (the command line maps them to argparse and adds
+    ``--json`` and ``--backend`` for every benchmark); ``check(session, opts)`` validates an
+    instance before a GL context is made (raise :class:`SweepError` or :class:`ValueError`
+    with one line); ``run(session, opts)`` measures on ``session.ctx`` and returns a
+    :class:`BenchResult`.
     """
 
     name: str
     help: str
     description: str
-    run: Callable[[Session, argparse.Namespace], BenchResult]
-    arguments: Callable[[argparse.ArgumentParser], None] = lambda parser: None
-    check: Callable[[Session, argparse.Namespace], None] | None = None
-
-
-# -- argument types for a benchmark's options (argparse ``type=``; the CLI uses the same) --------
-
-def non_negative_int(text: str) -> int:
-    """An integer >= 0 (argparse type)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """An integer >= 1 (argparse type)."""
-    value = non_negative_int(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError("must be >= 1")
-    return value
-
-
-def override_arg(text: str) -> Override:
-    """``section.key=value`` as an :class:`~noisefx.schema.override.Override` (argparse type:
-    the string stays at the command line)."""
-    try:
-        return parse_override(text)
-    except SceneError as exc:
-        raise argparse.ArgumentTypeError(exc.allowed) from None
-
-
-def size_arg(text: str) -> tuple[int, int]:
-    """``WIDTHxHEIGHT`` (argparse type)."""
-    parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise argparse.ArgumentTypeError(f"size must be WIDTHxHEIGHT like 256x144, got {text!r}")
-    return int(parts[0]), int(parts[1])
+    run: Callable[[Session, Any], BenchResult]
+    options: type = NoOptions
+    check: Callable[[Session, Any], None] | None = None

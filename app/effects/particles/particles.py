@@ -85,7 +85,6 @@ class ParticleSimulation:
         self.rates = tuple(e.rate for e in s.emitters)
         self.solids = solids
         self.noise = build.noise
-
         # the solids relative to the simulation origin, for the step and the bake alike
         self.occluder_values = occluder_uniforms(solids, self.origin)
         self.fluid = None
