@@ -1,8 +1,8 @@
 """The noise registry: one :class:`NoiseFunction` per GLSL entry point, with its float64 twin.
 
 A name is the GLSL function, the registry key and the twin's name at once. Families contribute
-``ENTRIES`` lists (``ref_simplex``, ``ref_fractal``, and the Perlin/flow engineer's ``ref_perlin``
-and ``ref_flow``); :data:`REGISTRY` merges them on first access (lazily, so family modules can
+``ENTRIES`` lists (``ref_simplex``, ``ref_fractal``, ``ref_curl``, ``ref_perlin`` and
+``ref_flow``); :data:`REGISTRY` merges them on first access (lazily, so family modules can
 import :class:`NoiseFunction` from here without an import cycle).
 
 ``call`` contract (see ``glsl/noise/sample.frag`` and :mod:`noisefx.noise.sampler`): a GLSL
@@ -22,8 +22,7 @@ import numpy as np
 
 PARAMS = frozenset({"time", "period", "weights", "lacunarity", "octaves"})
 
-# Modules whose ENTRIES are merged; the Perlin/flow engineer adds "noisefx.noise.ref_perlin" and
-# "noisefx.noise.ref_flow" here when their entries are ready.
+# Modules whose ENTRIES are merged (a new family of functions adds its module here).
 FAMILIES: tuple[str, ...] = ("noisefx.noise.ref_simplex", "noisefx.noise.ref_fractal",
                              "noisefx.noise.ref_curl", "noisefx.noise.ref_perlin",
                              "noisefx.noise.ref_flow")

@@ -1,7 +1,7 @@
 """The fluid study of the particles sweep (``kind = fluid``): the grid fluid's divergence after
 projection against the pressure solver and its iteration count, and the step's ms.
 
-:func:`divergence_rows` (the fluid engineer's measurement) on the scene's grid
+:func:`divergence_rows` (the fluid's own measurement) on the scene's grid
 (:data:`GRID`): a plume run 30 steps (--quick 10), then from that state one step with each
 solver and iteration count (:data:`FLUID_COUNTS`); max/mean |div u| after it and the step's
 ms (median of 5, --quick 1). :func:`plume_source` is its emitter and the tests',
