@@ -142,7 +142,10 @@ FILES = {
         """The plugin's studies: one sweep and one benchmark (its extreme case: extremes.py)."""
         from __future__ import annotations
 
+        from dataclasses import dataclass
+
         from noisefx.study.harness import Bench, BenchResult, Case, Row, Sweep
+        from noisefx.study.options import option, positive_int
 
         from nfx_plugin_tint import HERE
 
@@ -161,11 +164,14 @@ FILES = {
                         _cases, _run, columns=("pixels",), needs_gl=False),)
 
 
-        def _arguments(parser) -> None:
-            parser.add_argument("--frames", type=int, default=2, help="frames to render")
+        @dataclass(frozen=True)
+        class TintOptions:
+            """The benchmark's options."""
+
+            frames: int = option(2, "frames to render", type=positive_int)
 
 
-        def _bench(session, args) -> BenchResult:
+        def _bench(session, args: TintOptions) -> BenchResult:
             config = session.scene(str(HERE / "tint.toml"))
             with session.host(config) as host:
                 for i in range(args.frames):
@@ -177,7 +183,7 @@ FILES = {
 
         BENCHES = (Bench("nfx-tint-frames", "render the tint plugin's scene (plugin test)",
                          "Renders the plugin's scene for --frames frames.", _bench,
-                         _arguments),)
+                         TintOptions),)
         ''',
     "tint.toml": '''
         [render]
