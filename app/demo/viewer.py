@@ -239,7 +239,7 @@ class Viewer:
         change = self._draw_panel(clock, wall_dt, size, last)
         for event in (e for e in due if e.action in AFTER_DRAW):
             demo.run_event(event, self.press)
-        self._title(clock, now)
+        self._update_title(clock, now)
         if self.overlay is not None:
             commands, self.overlay.panel.commands = self.overlay.panel.commands, []
             for command in commands:
@@ -281,7 +281,8 @@ class Viewer:
         window.swap()
         return change
 
-    def _title(self, clock: _Clock, now: float) -> None:
+    def _update_title(self, clock: _Clock, now: float) -> None:
+        """Every half second: the fps over that time, the frame and the slowest pass."""
         if now - clock.last_title >= 0.5:
             clock.fps = clock.fps_frames / (now - clock.last_title)
             self.window.set_title(_title(self.demo.config.source.stem, clock.fps, self.index,

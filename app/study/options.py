@@ -44,14 +44,9 @@ def option(default: Any, help: str, *, flags: tuple[str, ...] = (),
            positional: bool = False) -> Any:
     """A field of an options dataclass with its command-line spelling (see the module)."""
     spec = OptionSpec(help, flags, type, action, nargs, metavar, positional)
-    if isinstance(default, list | dict):
-        return field(default_factory=lambda: type_copy(default), metadata={"option": spec})
+    if isinstance(default, list):    # an appended option's default: a fresh list each time
+        return field(default_factory=lambda: list(default), metadata={"option": spec})
     return field(default=default, metadata={"option": spec})
-
-
-def type_copy(value: Any) -> Any:
-    """A fresh copy of a mutable default."""
-    return list(value) if isinstance(value, list) else dict(value)
 
 
 def _default(f: dataclasses.Field) -> Any:
