@@ -29,6 +29,7 @@ from noisefx.noise.sampler import program_sources
 from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import bundled_scenes, load_scene
 from noisefx.scene.overrides import apply_sets
+from noisefx.study.reference_pass import REFERENCE_SHADER
 from tests import reference_compiler as rc
 from tests.bare_programs import vertex_source
 
@@ -67,7 +68,8 @@ def scene_variants() -> Iterator[tuple[str, tuple[str, ...]]]:
 
 def scene_programs(ctx) -> list[tuple[Stage, ...]]:
     """What the bundled scenes and the demo panel hand the driver (scenes built and frame 0
-    rendered: what a pass compiles when it first draws counts too)."""
+    rendered: what a pass compiles when it first draws counts too), and the benchmarks'
+    reference pass."""
     with recording() as programs:
         for name, sets in scene_variants():
             host = SceneHost(ctx, apply_sets(load_scene(name), list(sets)))
@@ -76,6 +78,8 @@ def scene_programs(ctx) -> list[tuple[Stage, ...]]:
             finally:
                 host.release()
         ShaderCache(ctx).program(vertex="demo/imgui.vert", fragment="demo/imgui.frag").release()
+        ShaderCache(ctx).program(vertex="common/fullscreen.vert",
+                                 fragment=REFERENCE_SHADER).release()   # bench --json times it
     return programs
 
 

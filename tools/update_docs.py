@@ -165,7 +165,10 @@ BENCH_INTRO = """\
 Saved results of `noisefx bench WHAT --json`, one file per run in `docs/bench/`. Every timing
 is wall clock around `ctx.finish()` (GPU timer queries do not measure execution on llvmpipe),
 median of several runs after a warm-up; a peer is measured in the same run on the same points,
-so compare ratios within one run. Tests never assert on time.
+so compare ratios within one run. A saved run also records the load average
+before and after it and the ms of the reference pass (a fixed full-screen ALU-bound shader,
+`noisefx.study.reference_pass`, timed after the bench in the same process): a figure's ratio to
+it is what another machine or a busier run should reproduce. Tests never assert on time.
 
 On a machine with a GPU, `tools/gpu-bench [OUT]` runs `info`, `bench noise`, `bench scenes`
 (every bundled scene at 1280x720 and at 1920x1080), `bench particles --count 1000000` (against
@@ -201,8 +204,20 @@ def bench_section(path: Path, data: dict) -> str:
     return "\n".join([
         f"## {data['bench']}: `{path.name}`", "", "```sh", str(data["command"]), "```", "",
         f"Renderer: {data['renderer']} ({data['backend']}, {data['gl_version']}); "
-        f"{data['cpu_count']} CPUs; {data['date']}.", "",
+        f"{data['cpu_count']} CPUs; {data['date']}. {machine_note(data)}", "",
         str(data["table"]).strip(), ""])
+
+
+def machine_note(data: dict) -> str:
+    """What a saved run says about its machine: the load average before and after and the
+    reference pass's ms (``bench --json`` records them; older files do not)."""
+    if "reference_ms" not in data:
+        return "Saved before runs recorded the load and the reference pass."
+    size = "x".join(str(v) for v in data.get("reference_size", ()))
+    load = ", ".join(f"{key[5:]} {' / '.join(f'{v:.2f}' for v in data.get(key) or [])}"
+                     for key in ("load_before", "load_after"))
+    return (f"Load average (1 / 5 / 15 min) {load}; the reference pass "
+            f"(`noisefx.study.reference_pass`, {size}) {data['reference_ms']:.1f} ms.")
 
 
 def benchmarks_markdown(folder: Path = BENCH_DIR) -> str:
@@ -229,16 +244,21 @@ def frame_times(page: Path, path: Path = BENCH_DIR / "scenes.json") -> str:
     missing = [s for s in HEADLINE_SCENES if s not in rows]
     if missing:
         raise ValueError(f"{path}: no {', '.join(missing)} (rerun its command with them)")
-    lines = ["| scene | size | frame ms | fps |", "|---|---|---|---|"]
+    ref = data.get("reference_ms")
+    lines = ["| scene | size | frame ms | fps | x reference |", "|---|---|---|---|---|"]
     for name in HEADLINE_SCENES:
         r = rows[name]
+        ratio = f"{r['frame_ms'] / ref:.1f}" if ref else "-"
         lines.append(f"| {name} | {r['size'][0]}x{r['size'][1]} | {r['frame_ms']:.1f} | "
-                     f"{r['fps']:.1f} |")
+                     f"{r['fps']:.1f} | {ratio} |")
     link = relative_link(DOCS / "benchmarks.md", page)
     return "\n".join([
         *lines, "",
         f"{data['renderer']}, {data['cpu_count']} CPUs, {data['date'][:10]}: "
-        f"`{data['command']}` (every scene and pass: [benchmarks]({link}#scenes-scenesjson)).",
+        f"`{data['command']}` (every scene and pass: [benchmarks]({link}#scenes-scenesjson)). "
+        + (f"x reference: the frame's ms over the same run's reference pass ({ref:.1f} ms), "
+           "comparable across machines and loads." if ref else
+           "This run predates the reference pass: no ratio."),
     ])
 
 # the paper's headline figures (GeForce 8800 GT) and the saved runs they are set beside

@@ -5,7 +5,10 @@ every effect's, :func:`noisefx.analysis.studies.benches`), each with its own opt
 Without ``--json`` the benchmark's table is printed; with it one JSON object: the bench's data
 with ``bench``, ``command`` (the exact command line), ``date``, ``renderer``, ``backend``,
 ``gl_version``, ``cpu_count`` and ``table`` beside it, so a saved result
-(``docs/bench/*.json``) says what produced it.
+(``docs/bench/*.json``) says what produced it; and what makes runs comparable: the load average
+before and after (``load_before``, ``load_after``: 1, 5, 15 minutes) and ``reference_ms``, the
+median ms of the fixed reference pass (:mod:`noisefx.study.reference_pass`) timed after the
+bench in the same run, at ``reference_size``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from noisefx.gl.context import create_headless
 from noisefx.scene.studies import SceneStudies
 from noisefx.study.harness import Bench, Session, SweepError
 from noisefx.study.options import add_arguments, options_from
+from noisefx.study.reference_pass import REFERENCE_SIZE, load_average, reference_ms
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
             item.check(_session(None, ""), opts)      # before any GL context
         except (SweepError, ValueError) as exc:
             raise UsageError(str(exc).splitlines()[0]) from None
+    load_before = load_average()
     gl = create_headless(args.backend)
     try:
         session = _session(gl.ctx, gl.renderer)
@@ -57,7 +62,11 @@ def run(args: argparse.Namespace) -> int:
         finally:
             session.close()
         if args.json:
-            print(json.dumps(document(item, args, gl, result.data, result.table), indent=2))
+            machine = {"load_before": load_before, "load_after": load_average(),
+                       "reference_ms": reference_ms(gl.ctx),
+                       "reference_size": list(REFERENCE_SIZE)}
+            print(json.dumps({**document(item, args, gl, result.data, result.table),
+                              **machine}, indent=2))
         else:
             print(result.table)
         return 0
