@@ -24,7 +24,7 @@ from typing import Any
 import moderngl
 import numpy as np
 
-from noisefx.effects.fire.half import HalfResolution
+from noisefx.effects.fire.half import HalfResolution, Rect, screen_rect
 from noisefx.effects.fire.occupancy import occupancy, radius_bound
 from noisefx.effects.fire.profile import load_profile, profile_stats
 from noisefx.effects.fire.settings import MAX_SAMPLES, FireSettings, FireUnit
@@ -211,8 +211,9 @@ class FirePass(Pass):
         s, prog = self.settings, self.program
         prog["u_view_projection"].write(frame.view_projection_relative.tobytes())
         forward = -np.asarray(frame.view_relative, dtype=np.float64)[:3, 2]
+        rect = self._screen_rect(frame) if self.half is not None else None
         if self.half is not None:
-            self.half.begin(frame, self.depth_unit).use(self.march_depth_unit)
+            self.half.begin(frame, self.depth_unit, rect).use(self.march_depth_unit)
             depth_unit = self.march_depth_unit
         else:
             frame.targets.depth_copy.use(self.depth_unit)
@@ -230,7 +231,22 @@ class FirePass(Pass):
         for i in order:
             self._draw_unit(frame, i)
         if self.half is not None:
-            self.half.finish(frame, self.depth_unit)
+            self.half.finish(frame, self.depth_unit, rect)
+
+    def box_corners(self, frame: FrameInputs) -> np.ndarray:
+        """Every unit's box corners (8 per unit), camera-relative, as ``fire.vert`` places
+        them."""
+        local = cube_corners().reshape(-1, 3)[:, :3].astype(np.float64)
+        out = []
+        for i, unit in enumerate(self.units):
+            b = unit.width * self.radius[unit.profile_path]
+            corners = np.stack([local[:, 0] * b, 0.5 * (local[:, 1] + 1.0), local[:, 2] * b], 1)
+            rel = (np.asarray(unit.position, np.float64) - frame.camera_position)
+            out.append(rel + corners * unit.size @ self.rotations[i].T)
+        return np.unique(np.concatenate(out), axis=0)
+
+    def _screen_rect(self, frame: FrameInputs) -> Rect | None:
+        return screen_rect(self.box_corners(frame), frame.view_projection_relative, frame.size)
 
     def _distance(self, frame: FrameInputs, i: int) -> float:
         return float(np.linalg.norm(self._axis_point(i, 0.5) - frame.camera_position))

@@ -7,6 +7,11 @@ half-resolution premultiplied target against that depth (blended "over" each oth
 they would be over the scene), and ``glsl/fire/composite.frag`` weights the 4 half texels
 around each pixel by bilinear weight and depth agreement. The march costs ~1/4; the fire is
 soft, so the loss is mostly at silhouettes of thin occluders (measured in the fire sweep).
+
+The depth reduce and the composite are full-screen passes, but the fire covers only its units'
+boxes: both run under a scissor box around the boxes' screen rectangle (:func:`screen_rect`,
+padded by the texels the upsample reads), the whole screen only when a box reaches behind the
+camera. Outside it the composite would blend zero fire, so the image is unchanged.
 """
 
 from __future__ import annotations
@@ -14,10 +19,47 @@ from __future__ import annotations
 from typing import Any
 
 import moderngl
+import numpy as np
 
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 
 TARGETS = "fire/halfres/"     # name prefix of the size-dependent objects (remade on resize)
+# full-resolution pixels the composite's scissor adds around the boxes: the upsample reads the
+# half texels within one texel of each pixel, so fire marched at a box's edge reaches 3 pixels
+PAD_FULL = 4
+PAD_HALF = 2                  # half texels around them: every texel the composite reads is reduced
+NEAR_W = 1e-6                 # a corner with clip w below this is behind the camera
+
+Rect = tuple[int, int, int, int]      # x, y, width, height in pixels (GL: y from the bottom)
+
+
+def screen_rect(points: np.ndarray, view_projection: np.ndarray, size: tuple[int, int],
+                pad: int = PAD_FULL) -> Rect | None:
+    """The pixel rectangle (clipped to ``size``) covering camera-relative ``points`` (N, 3),
+    the corners of convex boxes, under the row-vector ``view_projection``, grown by ``pad``
+    pixels; None (the whole screen) when a point is behind the camera, where the projection of
+    the corners no longer bounds the box's; width 0 when all of it is off screen."""
+    p = np.concatenate([np.asarray(points, np.float64), np.ones((len(points), 1))], axis=1)
+    clip = p @ np.asarray(view_projection, dtype=np.float64)
+    if len(clip) == 0 or np.any(clip[:, 3] <= NEAR_W):
+        return None
+    ndc = clip[:, :2] / clip[:, 3:4]
+    lo = np.floor((ndc.min(axis=0) + 1.0) * 0.5 * size) - pad
+    hi = np.ceil((ndc.max(axis=0) + 1.0) * 0.5 * size) + pad
+    x0, y0 = (int(v) for v in np.clip(lo, 0, size))
+    x1, y1 = (int(v) for v in np.clip(hi, 0, size))
+    return x0, y0, max(0, x1 - x0), max(0, y1 - y0)
+
+
+def half_rect(rect: Rect | None, half: tuple[int, int]) -> Rect | None:
+    """The half-resolution texels the composite reads for the pixels of ``rect``, grown by
+    :data:`PAD_HALF` and clipped to ``half``."""
+    if rect is None:
+        return None
+    x0, y0 = max(0, rect[0] // 2 - PAD_HALF), max(0, rect[1] // 2 - PAD_HALF)
+    x1 = min(half[0], (rect[0] + rect[2] + 1) // 2 + PAD_HALF)
+    y1 = min(half[1], (rect[1] + rect[3] + 1) // 2 + PAD_HALF)
+    return x0, y0, max(0, x1 - x0), max(0, y1 - y0)
 
 
 def half_size(size: tuple[int, int]) -> tuple[int, int]:
@@ -57,9 +99,10 @@ class HalfResolution:
         self.fbo = self.res.framebuffer(f"{TARGETS}fbo", [self.color])
         self.depth_fbo = self.res.framebuffer(f"{TARGETS}depth_fbo", [self.depth])
 
-    def begin(self, frame: FrameInputs, full_depth_unit: int) -> Any:
-        """Reduce the depth copy and bind the cleared half-resolution colour target; returns
-        the half depth texture for the march to read."""
+    def begin(self, frame: FrameInputs, full_depth_unit: int, rect: Rect | None) -> Any:
+        """Reduce the depth copy (within what the composite of ``rect`` reads: see
+        :func:`screen_rect`) and bind the cleared half-resolution colour target; returns the
+        half depth texture for the march to read."""
         self._ensure(frame.size)
         assert self.size is not None
         frame.targets.depth_copy.use(full_depth_unit)
@@ -67,14 +110,16 @@ class HalfResolution:
         self.depth_fbo.viewport = (0, 0, *self.size)
         set_uniforms(self.reduce, {"u_depth_copy": full_depth_unit,
                                    "u_full_size": tuple(frame.size)})
-        self.reduce_vao.render(moderngl.TRIANGLES, vertices=3)
+        _scissored(self.depth_fbo, half_rect(rect, self.size),
+                   lambda: self.reduce_vao.render(moderngl.TRIANGLES, vertices=3))
         self.fbo.use()
         self.fbo.viewport = (0, 0, *self.size)
         self.fbo.clear(0.0, 0.0, 0.0, 0.0)
         return self.depth
 
-    def finish(self, frame: FrameInputs, full_depth_unit: int) -> None:
-        """Composite the half-resolution fire over the scene's HDR target."""
+    def finish(self, frame: FrameInputs, full_depth_unit: int, rect: Rect | None) -> None:
+        """Composite the half-resolution fire over the scene's HDR target, within ``rect``
+        (None: the whole screen)."""
         assert self.size is not None
         frame.targets.use()
         frame.targets.depth_copy.use(full_depth_unit)
@@ -85,4 +130,17 @@ class HalfResolution:
             "u_half_depth": self.depth_unit, "u_half_size": self.size,
             "u_depth_near": frame.camera.near, "u_depth_far": frame.camera.far,
         })
-        self.composite_vao.render(moderngl.TRIANGLES, vertices=3)
+        _scissored(frame.targets.fbo, rect,
+                   lambda: self.composite_vao.render(moderngl.TRIANGLES, vertices=3))
+
+
+def _scissored(fbo: Any, rect: Rect | None, draw: Any) -> None:
+    """``draw()`` into the bound ``fbo`` under the scissor box ``rect`` (None: unclipped;
+    nothing when it is empty), leaving the scissor test off again."""
+    if rect is not None and (rect[2] <= 0 or rect[3] <= 0):
+        return
+    fbo.scissor = rect
+    try:
+        draw()
+    finally:
+        fbo.scissor = None
