@@ -251,7 +251,7 @@ class LampPass(Pass):
         pass
 
 
-LEAK = PassSpec("test_leak", LeakSettings, LeakPass, Phase.BACKGROUND, glsl_root=GLSL)
+LEAK = PassSpec("test_leak", LeakSettings, LeakPass, Phase.OPAQUE, glsl_root=GLSL)   # drawn first
 
 SPECS: tuple[PassSpec, ...] = (
     PassSpec("test_box", BoxSettings, BoxPass, Phase.OPAQUE,

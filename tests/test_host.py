@@ -50,7 +50,7 @@ def same(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 # The frame's phases in the order docs/architecture.md ("The phases of a frame") states them.
-FRAME_PHASES = (Phase.BACKGROUND, Phase.OPAQUE, Phase.TRANSLUCENT)
+FRAME_PHASES = (Phase.OPAQUE, Phase.BACKGROUND, Phase.TRANSLUCENT)   # the sky after the opaque
 
 
 def expected_order(specs) -> list[str]:
@@ -121,7 +121,7 @@ def test_golden_of_every_builtin_pass(ctx, golden: Golden, spec) -> None:
 
 
 def test_phase_states_and_what_they_forbid() -> None:
-    assert PHASE_STATE[Phase.BACKGROUND] == GLState()
+    assert PHASE_STATE[Phase.BACKGROUND] == GLState(depth_test=True, at_far=True)   # no write
     assert PHASE_STATE[Phase.OPAQUE] == GLState(depth_test=True, depth_write=True)
     assert not PHASE_STATE[Phase.TRANSLUCENT].depth_write
     assert PHASE_STATE[Phase.TRANSLUCENT].blend is not None

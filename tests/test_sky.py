@@ -47,7 +47,7 @@ def test_sky_scene_builds_only_the_sky_program(ctx) -> None:
         built = host.built()
         total = host.res.total_bytes()
     programs = [b.name for b in built if b.kind == "program"]
-    assert programs == ["common/fullscreen.vert+sky/sky.frag",
+    assert programs == ["sky/sky.vert+sky/sky.frag",           # the sky at the far plane
                         "common/fullscreen.vert+output/output.frag"]   # the host's output step
     textures = sorted(b.name for b in built if b.kind == "texture")
     # no gradient texture (none asked for), no depth copy (no translucent pass), no noise tables

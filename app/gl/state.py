@@ -27,7 +27,9 @@ class GLState:
     instead), for a pass whose fragment shader writes its own depth and discards what lies
     outside near..far (the occluders rasterize bounding boxes that may cross the far plane);
     set through raw GL (:mod:`noisefx.gl.rawgl`), so a context without its function pointers
-    draws without it.
+    draws without it. ``at_far``: the depth test also passes at equal depth (reversed-Z:
+    GEQUAL, else LEQUAL), so a full-screen pass drawn at the far plane (the sky) covers only
+    the pixels still at the clear depth.
     """
 
     depth_test: bool = False
@@ -36,6 +38,7 @@ class GLState:
     cull: str | None = None
     program_point_size: bool = False
     depth_clamp: bool = False
+    at_far: bool = False
 
     def __post_init__(self) -> None:
         if self.blend not in (None, "additive", "premultiplied", "alpha"):
@@ -60,7 +63,7 @@ def apply(ctx: moderngl.Context, fbo: moderngl.Framebuffer, state: GLState,
     flags = moderngl.NOTHING
     if state.depth_test:
         flags |= moderngl.DEPTH_TEST
-        ctx.depth_func = depth.func
+        ctx.depth_func = depth.func + ("=" if state.at_far else "")
     if state.blend is not None:
         flags |= moderngl.BLEND
         ctx.blend_func = _BLEND[state.blend]

@@ -26,19 +26,20 @@ from noisefx.passes.solids import Solid
 class Phase(enum.IntEnum):
     """When a pass draws, and the GL state it gets unless it declares its own.
 
-    BACKGROUND: no depth test or write (the sky). OPAQUE: depth test and write (landscape,
-    occluders). Then the host copies depth into a sampled texture. TRANSLUCENT: depth test on,
-    write off, blending; may read the depth copy (fire, particles). The output step (exposure,
-    tone map, sRGB) follows.
+    OPAQUE: depth test and write (landscape, occluders). BACKGROUND: drawn after them, only
+    where their depth left the far plane, without writing depth (the sky: it shades only the
+    pixels nothing covers). Then the host copies depth into a sampled texture. TRANSLUCENT:
+    depth test on, write off, blending; may read the depth copy (fire, particles). The output
+    step (exposure, tone map, sRGB) follows. The values are the draw order.
     """
 
-    BACKGROUND = 0
-    OPAQUE = 1
+    OPAQUE = 0
+    BACKGROUND = 1
     TRANSLUCENT = 2
 
 
 PHASE_STATE = {
-    Phase.BACKGROUND: GLState(),
+    Phase.BACKGROUND: GLState(depth_test=True, at_far=True),
     Phase.OPAQUE: GLState(depth_test=True, depth_write=True),
     Phase.TRANSLUCENT: GLState(depth_test=True, depth_write=False, blend="premultiplied"),
 }

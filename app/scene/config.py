@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from noisefx.passes.spec import PassSpec
+from noisefx.passes.spec import PassSpec, Phase
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.sections import CameraSection, LightSection, RenderSection
 from noisefx.schema.fields import SectionDecl, items_kind
@@ -71,7 +71,7 @@ FIXED: tuple[SectionDecl, ...] = (
 
 def scene_decls(specs: Sequence[PassSpec]) -> tuple[SectionDecl, ...]:
     """The document's sections: the fixed ones, then one optional section per pass spec."""
-    phase = {0: "background", 1: "opaque", 2: "translucent"}
+    phase = {int(p): p.name.lower() for p in Phase}
 
     def intro(s: PassSpec) -> str:
         if items_kind(s.settings) is not None:     # written as [[name]], one table per entry

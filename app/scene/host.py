@@ -7,8 +7,9 @@
 1. sets the fixed clock (``t = i / fps``) and brings every simulation to step ``i``
    (:class:`~noisefx.scene.simulation.Stepper`: forward, or rewind to a snapshot / reset and
    replay; never the camera, never the wall clock);
-2. renders the phases into one linear HDR target with one depth buffer: background (no depth),
-   opaque (depth test + write), the depth copy (only if a translucent pass exists),
+2. renders the phases into one linear HDR target with one depth buffer: opaque (depth test +
+   write), background (the sky, only where the depth is still at the far plane), the depth
+   copy (only if a translucent pass exists),
    translucent (depth test, no write, blending), each pass with its declared GL state set
    before it and GL's defaults restored after it;
 3. runs the output step (``render.exposure``, tone map, sRGB) into the 8-bit image that capture

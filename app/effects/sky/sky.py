@@ -1,6 +1,10 @@
 """The sky pass (background phase): a full-screen gradient sky with a sun disc where the light
 points, written as linear HDR radiance (the output step tone-maps it).
 
+Drawn after the opaque passes at the far plane with the depth test passing at equal depth
+(:class:`~noisefx.gl.state.GLState` ``at_far``), so it shades only the pixels the terrain and
+the solids left empty (``glsl/sky/sky.vert``).
+
 Built only when the scene has a ``[sky]`` section. With ``sky.gradient`` set, the PNG's first
 column replaces the zenith->horizon blend (compiled in with ``SKY_GRADIENT``; no texture
 otherwise). View rays come from the camera-relative inverse view-projection, so the sky is the
@@ -56,8 +60,8 @@ class SkyPass(Pass):
 
     def __init__(self, build: BuildContext, settings: SkySettings) -> None:
         self.settings = settings
-        defines = {"SKY_GRADIENT": 1} if settings.gradient else {}
-        self.program = build.program(vertex="common/fullscreen.vert", fragment="sky/sky.frag",
+        defines = {**build.depth.define, **({"SKY_GRADIENT": 1} if settings.gradient else {})}
+        self.program = build.program(vertex="sky/sky.vert", fragment="sky/sky.frag",
                                      defines=defines)
         self.vao = build.res.vertex_array("sky/fullscreen", self.program)
         self.texture = None
