@@ -17,18 +17,18 @@ from tests.scenes import write_scene
 
 def test_encode_decode_round_trip() -> None:
     snap = [(b"\x00\x01" * 5, None), b"", (1, 2.5, "x", True, [b"abc"])]
-    assert decode(encode(snap)) == snap
+    assert decode(encode(snap, 3, "k"), step=3, key="k") == snap
 
 
 @pytest.mark.parametrize("cut", [1, 10, 30])
 def test_a_truncated_or_foreign_file_is_refused(cut: int) -> None:
-    data = encode([(b"x" * 100, b"y" * 7)])
+    data = encode([(b"x" * 100, b"y" * 7)], 0, "k")
     with pytest.raises(ValueError):
         decode(data[:-cut])
     with pytest.raises(ValueError):
         decode(b"PK\x03\x04" + data)
     with pytest.raises(TypeError, match="cannot be saved"):
-        encode([object()])
+        encode([object()], 0, "k")
 
 
 def test_the_key_ignores_camera_and_output_keys_but_not_what_a_simulation_sees() -> None:

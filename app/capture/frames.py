@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -62,6 +62,7 @@ class CaptureResult:
     steps: int = 0                  # simulation steps run (replay included)
     loaded: int | None = None       # the step of the disk snapshot it started from, if any
     saved: int = 0                  # snapshots written to the state folder
+    state_notes: tuple[str, ...] = ()   # a line per damaged or mismatched snapshot met
 
 
 def frame_name(index: int) -> str:
@@ -94,9 +95,12 @@ def supersampled(config: SceneConfig, k: int) -> SceneConfig:
 def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: str = "auto",
             progress: Progress | None = None, stats_path: Path | None = None,
             state_dir: Path | None = None, supersample: int = 1,
-            state_every: int = DISK_EVERY) -> CaptureResult:
+            state_every: int = DISK_EVERY,
+            on_state: Callable[[str], None] | None = None) -> CaptureResult:
     """Render ``frames`` (ascending) of ``config`` headless and write one PNG per frame into
-    ``out_dir``; ``state_dir`` keeps simulation snapshots for later shards and runs."""
+    ``out_dir``; ``state_dir`` keeps simulation snapshots for later shards and runs, and
+    ``on_state`` gets a line for each snapshot there that is damaged or not this scene's
+    (never used: replayed and rewritten; also in :attr:`CaptureResult.state_notes`)."""
     gl = create_headless(backend)
     stats: list[dict[str, Any]] = []
     try:
@@ -105,7 +109,7 @@ def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: 
         store = None
         if state_dir is not None and host.stepper.sims:
             version = gl.ctx.info.get("GL_VERSION", "?")
-            store = open_store(state_dir, config, f"{gl.renderer} | {version}")
+            store = open_store(state_dir, config, f"{gl.renderer} | {version}", on_state)
             host.stepper.store, host.stepper.disk_every = store, state_every
         _make_folder(out_dir)
         start = time.perf_counter()
@@ -140,7 +144,8 @@ def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: 
         result = CaptureResult(paths, elapsed, gl.backend, gl.renderer,
                                (w // supersample, h // supersample), stats,
                                steps=host.stepper.total_steps, loaded=replay.loaded,
-                               saved=store.saved if store else 0)
+                               saved=store.saved if store else 0,
+                               state_notes=tuple(store.notes) if store else ())
         host.release()
         return result
     finally:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from noisefx.capture import capture, terminate_as_interrupt
@@ -87,6 +88,15 @@ def outputs(args: argparse.Namespace) -> dict[str, Path]:
     return wanted
 
 
+def _line_above(progress: ProgressBar | None) -> Callable[[str], None]:
+    """Print a line on stderr, the progress bar (if drawn) taken off its line first."""
+    def line(text: str) -> None:
+        if progress:
+            progress.clear()
+        print(text, file=sys.stderr)
+    return line
+
+
 def run(args: argparse.Namespace) -> int:
     config = load(args)  # validate everything before anything touches the disk
     if args.out.exists() and not args.out.is_dir():
@@ -108,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
         with terminate_as_interrupt():
             result = capture(config, frames, args.out, backend=args.backend, progress=progress,
                              stats_path=args.stats, state_dir=args.state_dir, supersample=k,
-                             state_every=args.state_every)
+                             state_every=args.state_every, on_state=_line_above(progress))
     finally:
         if progress:
             progress.close()

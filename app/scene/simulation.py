@@ -151,11 +151,13 @@ class Stepper:
             return
         step, snaps = found
         if len(snaps) != len(self.sims):
+            self.store.reject(step, f"holds {len(snaps)} simulation(s), not {len(self.sims)}")
             return
         try:
             for (sim, _), snap in zip(self.sims, snaps, strict=True):
                 sim.restore(snap)
         except (ValueError, TypeError):       # not this scene's state after all: start over
+            self.store.reject(step, "does not fit this scene's simulations")
             for sim, seed in self.sims:
                 sim.reset(seed)
             self.step, report.reset = 0, True

@@ -8,42 +8,67 @@ steps. A snapshot is valid only for what produced it, so it is filed under a key
   keys ``render.size``, ``render.background``, ``render.exposure``, ``render.snapshot_every``,
   ``render.snapshot_memory_mb``);
   asset files (a fire profile PNG) count by their bytes, not their path;
-* the code a simulation can run: the ``.py`` files of the layers up to the scene
-  (:data:`SIM_CODE`) and every shader (editing the CLI or the capture keeps the snapshots);
+* the code a simulation can run (:func:`code_files`): every ``.py`` file of the package but the
+  uses above the scene and the studies (:data:`NOT_SIM_CODE`: editing the CLI, the capture or a
+  sweep keeps the snapshots), every file under ``glsl/``, and the modules of the pass plugins
+  named in ``NOISEFX_PASS_MODULES``;
 * the GL renderer and version (another driver's float results differ, so its states would not
   equal a replay there).
 
-Files are ``DIR/<key>/step_<k>.state``, each written atomically (a temporary file, then a
-rename), so an interrupted run leaves only whole snapshots; a file that does not read back
-(truncated by hand, another format) is ignored like a missing one. The format is a magic line,
-a JSON header describing the snapshot's structure (tuples, lists, None, numbers, strings,
-bytes) and the bytes blobs after it: never pickle, so a shared folder cannot run code.
+Files are ``DIR/<key>/step_<k>.state``, each written atomically (:mod:`noisefx.atomic`), so an
+interrupted run leaves only whole snapshots. The format (:data:`FORMAT`): a magic line with the
+format's number, the header's length and its BLAKE2b-256 digest, a JSON header, the bytes blobs.
+The header holds the format, the step, the key, the snapshot's structure (tuples, lists, None,
+numbers, strings, bytes) and each blob's size and BLAKE2b-256 digest: never pickle, so a shared
+folder cannot run code. Every one of these is checked on load (:func:`decode`): a file that is
+damaged (a flipped byte anywhere, truncated, padded), of another format, step or key is never
+used; the store says so in one line (``state: step_10: digest mismatch (blob 0); replaying``),
+and the step is computed again and its file rewritten.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import hashlib
+import importlib.util
 import json
+import os
 import re
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from functools import cache
 from pathlib import Path
 from typing import Any
 
 from noisefx.atomic import write_atomic
 from noisefx.paths import GLSL_ROOT
+from noisefx.scene.registry import ENV_MODULES
 
-MAGIC = b"noisefx-state 1\n"
-SIM_CODE = ("schema", "gl", "noise", "passes", "effects", "scene")
+FORMAT = 2
+_PREFIX = b"noisefx-state "
+MAGIC = _PREFIX + str(FORMAT).encode() + b"\n"
+_LENGTH = struct.Struct("<Q")
+_DIGEST = 32                              # bytes of a BLAKE2b digest here
+_HEAD = len(MAGIC) + _LENGTH.size + _DIGEST
+NOT_SIM_CODE = frozenset({"cli", "capture", "demo", "analysis", "testing", "study",
+                          "__main__.py", "glsl", "assets"})
 OUTPUT_ONLY = frozenset({"size", "background", "exposure", "snapshot_every",
                          "snapshot_memory_mb"})
 _NAME = re.compile(r"step_(\d{9})\.state")
+Note = Callable[[str], None]
 
 
 class StateError(Exception):
     """The state folder cannot be used (not a folder, not writable): one line."""
+
+
+class StateFileError(ValueError):
+    """A state file that is not whole, or not the snapshot asked for; ``str()`` says why in a
+    few words (``digest mismatch (blob 0)``, ``holds step 20``)."""
+
+
+def _blake(data: bytes) -> bytes:
+    return hashlib.blake2b(data, digest_size=_DIGEST).digest()
 
 
 def _canonical(value: Any) -> Any:
@@ -63,16 +88,61 @@ def _canonical(value: Any) -> Any:
     return repr(value)
 
 
-@cache
-def code_digest() -> str:
-    """sha256 over the simulations' Python sources and every shader (names and bytes)."""
-    h = hashlib.sha256()
+def _is_sim_code(rel: Path) -> bool:
+    """Whether the package's module ``rel`` can run in a simulation (not a use, not a study)."""
+    parts = rel.parts
+    if parts[0] in NOT_SIM_CODE or "__pycache__" in parts:
+        return False
+    return not (parts[0] == "effects" and len(parts) > 3 and parts[2] == "studies")
+
+
+def _plugin_files(plugins: str) -> Iterator[tuple[str, Path, Path]]:
+    """("plugin", root, file) of each module named in ``plugins`` (comma-separated), a
+    package's every ``.py`` file; names that cannot be found are left to the registry."""
+    for name in filter(None, (m.strip() for m in plugins.split(","))):
+        try:
+            spec = importlib.util.find_spec(name)
+        except (ImportError, ValueError):
+            continue
+        if spec is None:
+            continue
+        if spec.submodule_search_locations:
+            for folder in map(Path, spec.submodule_search_locations):
+                yield from (("plugin", folder.parent, p) for p in sorted(folder.rglob("*.py"))
+                            if "__pycache__" not in p.parts)
+        elif spec.origin and Path(spec.origin).is_file():
+            yield "plugin", Path(spec.origin).parent, Path(spec.origin)
+
+
+def code_files(plugins: str) -> list[tuple[Path, Path]]:
+    """(root, file) of everything :func:`code_digest` covers, in its order: the package's
+    simulation code (all but :data:`NOT_SIM_CODE` and the effects' studies), every file under
+    ``glsl/``, the modules of the pass plugins ``plugins`` (as ``NOISEFX_PASS_MODULES``)."""
     package = Path(__file__).resolve().parents[1]
-    files = [*((package, p) for sub in SIM_CODE for p in (package / sub).rglob("*.py")),
-             *((GLSL_ROOT, p) for p in GLSL_ROOT.rglob("*") if p.is_file())]
-    for root, path in sorted(files, key=lambda rp: (str(rp[0]), str(rp[1]))):
-        h.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    modules = [("py", package, p) for p in sorted(package.rglob("*.py"))
+               if _is_sim_code(p.relative_to(package))]
+    shaders = [("glsl", GLSL_ROOT, p) for p in sorted(GLSL_ROOT.rglob("*")) if p.is_file()]
+    return [(root, path) for _, root, path in [*modules, *shaders, *_plugin_files(plugins)]]
+
+
+@cache
+def _digest(plugins: str) -> str:
+    h = hashlib.sha256()
+    for root, path in code_files(plugins):
+        h.update(str(path.relative_to(root).as_posix()).encode() + b"\0")
+        h.update(_LENGTH.pack(path.stat().st_size) + path.read_bytes())
     return h.hexdigest()
+
+
+def code_digest() -> str:
+    """sha256 over the names and bytes of :func:`code_files` (the pass plugins of
+    ``NOISEFX_PASS_MODULES`` as set now); computed once per process and plugin list."""
+    return _digest(os.environ.get(ENV_MODULES, ""))
+
+
+def clear_code_digest() -> None:
+    """Forget the digests computed (the code changed on disk: tests)."""
+    _digest.cache_clear()
 
 
 def scene_key(config: Any, renderer: str) -> str:
@@ -87,8 +157,9 @@ def scene_key(config: Any, renderer: str) -> str:
 
 # -- the file format -----------------------------------------------------------------------
 
-def encode(snapshot: Any) -> bytes:
-    """``snapshot`` (tuples, lists, None, bool/int/float/str, bytes) as one byte string."""
+def encode(snapshot: Any, step: int, key: str) -> bytes:
+    """``snapshot`` (tuples, lists, None, bool/int/float/str, bytes) of ``step`` under ``key``
+    as one byte string (the module docstring's format)."""
     blobs: list[bytes] = []
 
     def tree(v: Any) -> Any:
@@ -103,55 +174,133 @@ def encode(snapshot: Any) -> bytes:
             return {"v": v}
         raise TypeError(f"a snapshot holds a {type(v).__name__}, which cannot be saved")
 
-    header = json.dumps({"tree": tree(snapshot), "sizes": [len(b) for b in blobs]}).encode()
-    return MAGIC + struct.pack("<Q", len(header)) + header + b"".join(blobs)
+    structure = tree(snapshot)
+    header = json.dumps({"format": FORMAT, "step": step, "key": key, "tree": structure,
+                         "blobs": [[len(b), _blake(b).hex()] for b in blobs]}).encode()
+    return MAGIC + _LENGTH.pack(len(header)) + _blake(header) + header + b"".join(blobs)
 
 
-def decode(data: bytes) -> Any:
-    """The snapshot :func:`encode` wrote (ValueError when ``data`` is not one, whole)."""
-    if not data.startswith(MAGIC) or len(data) < len(MAGIC) + 8:
-        raise ValueError("not a noisefx state file")
-    at = len(MAGIC)
-    (n,) = struct.unpack_from("<Q", data, at)
-    at += 8
+def _header_bytes(data: bytes) -> bytes:
+    """The header of ``data``, its magic line, length and digest checked."""
+    if not data:
+        raise StateFileError("empty file")
+    line = data[:len(_PREFIX) + 8].partition(b"\n")
+    if not line[0].startswith(_PREFIX) or not line[1]:
+        raise StateFileError("not a noisefx state file")
+    version = line[0][len(_PREFIX):]
+    if version != str(FORMAT).encode():
+        shown = version.decode() if version.isdigit() else "unknown"
+        raise StateFileError(f"format {shown}, this version reads {FORMAT}")
+    if len(data) < _HEAD:
+        raise StateFileError("truncated")
+    (n,) = _LENGTH.unpack_from(data, len(MAGIC))
+    header = data[_HEAD:_HEAD + n]
+    if len(header) < n:
+        raise StateFileError("truncated")
+    if _blake(header) != data[len(MAGIC) + _LENGTH.size:_HEAD]:
+        raise StateFileError("header digest mismatch")
+    return header
+
+
+def _field(header: dict[str, Any], name: str, kind: type) -> Any:
+    value = header.get(name)
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        raise StateFileError(f"header: {name} is not {'a list' if kind is list else kind.__name__}")
+    return value
+
+
+def _parse(raw: bytes) -> dict[str, Any]:
+    """The header's JSON, its fields' types checked (not the tree: :func:`_tree` does)."""
     try:
-        header = json.loads(data[at:at + n])
-    except (ValueError, UnicodeDecodeError):
-        raise ValueError("a damaged state header") from None
-    at += n
-    blobs = []
-    for size in header["sizes"]:
-        blobs.append(data[at:at + size])
+        header = json.loads(raw)
+    except (ValueError, RecursionError):
+        raise StateFileError("header does not parse") from None
+    if not isinstance(header, dict):
+        raise StateFileError("header does not parse")
+    if _field(header, "format", int) != FORMAT:
+        raise StateFileError(f"header: format {header['format']}, this version reads {FORMAT}")
+    _field(header, "step", int)
+    _field(header, "key", str)
+    for entry in _field(header, "blobs", list):
+        if not (isinstance(entry, list) and len(entry) == 2 and isinstance(entry[0], int)
+                and not isinstance(entry[0], bool) and entry[0] >= 0
+                and isinstance(entry[1], str) and re.fullmatch("[0-9a-f]{64}", entry[1])):
+            raise StateFileError("header: a blob is not [size, digest]")
+    _field(header, "tree", dict)
+    return header
+
+
+def _blobs(header: dict[str, Any], body: memoryview) -> list[bytes]:
+    """The blobs in ``body`` (all that follows the header), each size and digest checked."""
+    sizes = [size for size, _ in header["blobs"]]
+    if sum(sizes) != len(body):
+        raise StateFileError("truncated" if sum(sizes) > len(body) else "padded")
+    blobs, at = [], 0
+    for i, (size, digest) in enumerate(header["blobs"]):
+        blob = bytes(body[at:at + size])
+        if _blake(blob).hex() != digest:
+            raise StateFileError(f"digest mismatch (blob {i})")
+        blobs.append(blob)
         at += size
-    if at != len(data):
-        raise ValueError("a truncated or padded state file")
+    return blobs
 
-    def value(node: dict[str, Any]) -> Any:
-        if "b" in node:
-            return blobs[node["b"]]
-        if "t" in node:
-            return tuple(value(x) for x in node["t"])
-        if "l" in node:
-            return [value(x) for x in node["l"]]
-        return node["v"]
 
-    return value(header["tree"])
+def _tree(node: Any, blobs: list[bytes], used: set[int]) -> Any:
+    """The value a header's tree node describes (StateFileError if it is not one)."""
+    if not isinstance(node, dict) or len(node) != 1:
+        raise StateFileError("header: a tree node is not one {kind: value}")
+    ((kind, value),) = node.items()
+    if kind == "b" and isinstance(value, int) and not isinstance(value, bool) \
+            and 0 <= value < len(blobs) and value not in used:
+        used.add(value)
+        return blobs[value]
+    if kind in ("t", "l") and isinstance(value, list):
+        items = [_tree(x, blobs, used) for x in value]
+        return tuple(items) if kind == "t" else items
+    if kind == "v" and (value is None or isinstance(value, bool | int | float | str)):
+        return value
+    raise StateFileError(f"header: a tree node {kind!r} is not a snapshot's")
+
+
+def decode(data: bytes, step: int | None = None, key: str | None = None) -> Any:
+    """The snapshot :func:`encode` wrote, every digest and field checked, and its step and key
+    when given (:class:`StateFileError`, a ValueError, when ``data`` is not that, whole)."""
+    raw = _header_bytes(data)
+    header = _parse(raw)
+    if step is not None and header["step"] != step:
+        raise StateFileError(f"holds step {header['step']}")
+    if key is not None and header["key"] != key:
+        raise StateFileError("holds the state of another key")
+    blobs = _blobs(header, memoryview(data)[_HEAD + len(raw):])
+    used: set[int] = set()
+    try:
+        value = _tree(header["tree"], blobs, used)
+    except RecursionError:
+        raise StateFileError("header does not parse") from None
+    if len(used) != len(blobs):
+        raise StateFileError("header: a blob is not in the tree")
+    return value
 
 
 # -- the store -------------------------------------------------------------------------------
 
 @dataclasses.dataclass
 class StateStore:
-    """Snapshots of one scene (its key) in ``root``; counts what it read and wrote."""
+    """Snapshots of one scene (its key) in ``root``; counts what it read and wrote, and says
+    each file it found damaged or mismatched to ``on_note`` (one line) and in :attr:`notes`."""
 
     root: Path
     key: str
+    on_note: Note | None = None
     loaded: int = 0     # snapshots restored from disk
     saved: int = 0      # snapshots written
-    damaged: set[int] = dataclasses.field(default_factory=set)   # unreadable files seen
+    damaged: set[int] = dataclasses.field(default_factory=set)   # files not to use
+    whole: set[int] = dataclasses.field(default_factory=set)     # files read back whole
+    notes: list[str] = dataclasses.field(default_factory=list)
 
     @property
     def folder(self) -> Path:
+        """The key's folder of snapshots."""
         return self.root / self.key
 
     def steps(self) -> list[int]:
@@ -162,39 +311,75 @@ class StateStore:
                       if (m := _NAME.fullmatch(p.name)))
 
     def path(self, step: int) -> Path:
+        """The file of ``step``'s snapshot."""
         return self.folder / f"step_{step:09d}.state"
 
+    def read(self, step: int) -> list[Any]:
+        """The snapshots (one per simulation) of ``step`` on disk, every check passed
+        (StateFileError when not; OSError when it cannot be read)."""
+        snaps = decode(self.path(step).read_bytes(), step=step, key=self.key)
+        if not isinstance(snaps, list):
+            raise StateFileError("holds no list of snapshots")
+        return snaps
+
+    def reject(self, step: int, why: str, then: str = "replaying") -> None:
+        """``step``'s file is not to be used (``why``): said in one line, rewritten when the
+        step is saved."""
+        self.damaged.add(step)
+        self.whole.discard(step)
+        line = f"state: step_{step}: {why}; {then}"
+        self.notes.append(line)
+        if self.on_note is not None:
+            self.on_note(line)
+
+    def _check(self, step: int, then: str) -> list[Any] | None:
+        """``step``'s snapshots if its file is whole, else None (rejected, said)."""
+        try:
+            snaps = self.read(step)
+        except StateFileError as exc:
+            self.reject(step, str(exc), then)
+        except OSError as exc:
+            self.reject(step, f"cannot be read ({exc.strerror or exc})", then)
+        else:
+            self.whole.add(step)
+            return snaps
+        return None
+
     def load_best(self, lo: int, hi: int) -> tuple[int, list[Any]] | None:
-        """The latest readable snapshot with ``lo < step <= hi``, or None."""
+        """The latest whole snapshot with ``lo < step <= hi``, or None; each file passed over as
+        damaged or mismatched is said once."""
         for step in reversed([s for s in self.steps() if lo < s <= hi]):
-            try:
-                snaps = decode(self.path(step).read_bytes())
-            except (OSError, ValueError, KeyError, TypeError, struct.error):
-                self.damaged.add(step)   # as if missing; rewritten when reached
+            if step in self.damaged:
                 continue
-            if isinstance(snaps, list):
+            snaps = self._check(step, "replaying")
+            if snaps is not None:
                 self.loaded += 1
                 return step, snaps
         return None
 
     def save(self, step: int, snapshots: Sequence[Any]) -> None:
-        """Write the snapshot of ``step`` unless a readable one is there (any run's snapshot of
-        a step is the same)."""
+        """Write the snapshot of ``step`` unless a whole one is there (any run's snapshot of a
+        step is the same); a damaged or mismatched file there is said and rewritten."""
         path = self.path(step)
-        if path.exists() and step not in self.damaged:
+        if step in self.whole:
             return
-        self.damaged.discard(step)
-        data = encode(list(snapshots))
+        if step not in self.damaged and path.exists() \
+                and self._check(step, "rewritten") is not None:
+            return
+        data = encode(list(snapshots), step, self.key)
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             write_atomic(path, lambda tmp: tmp.write_bytes(data))
         except OSError as exc:
             raise StateError(f"cannot write {path}: {exc.strerror or exc}") from None
+        self.damaged.discard(step)
+        self.whole.add(step)
         self.saved += 1
 
 
-def open_store(root: Path, config: Any, renderer: str) -> StateStore:
-    """The store of ``config``'s snapshots under ``root`` (created when first written)."""
+def open_store(root: Path, config: Any, renderer: str, on_note: Note | None = None) -> StateStore:
+    """The store of ``config``'s snapshots under ``root`` (created when first written);
+    ``on_note`` gets the line of each damaged or mismatched file it meets."""
     if root.exists() and not root.is_dir():
         raise StateError(f"--state-dir {root} exists and is not a folder")
-    return StateStore(root, scene_key(config, renderer))
+    return StateStore(root, scene_key(config, renderer), on_note)
