@@ -100,17 +100,14 @@ def test_the_digest_covers_every_module_the_host_imports_and_every_shader() -> N
     assert not families - covered
 
 
-def test_only_the_uses_and_the_studies_are_left_out() -> None:
-    """What the digest skips: the CLI, capture, demo, analysis, testing, the study harness and
-    each effect's studies (nothing that renders imports them), ``__main__``."""
+def test_only_the_uses_above_the_scene_are_left_out() -> None:
+    """What the digest skips: the CLI, capture, demo, analysis, testing and ``__main__``."""
     covered = {path.resolve() for _, path in state_store.code_files("")}
     skipped = {p.relative_to(PACKAGE) for p in PACKAGE.rglob("*.py")
                if p.resolve() not in covered and "__pycache__" not in p.parts}
-    tops = {p.parts[0] for p in skipped}
-    assert tops <= {"cli", "capture", "demo", "analysis", "testing", "study", "__main__.py",
-                    "effects"}
-    assert all(p.parts[2] == "studies" for p in skipped if p.parts[0] == "effects")
-    assert Path("cli/main.py") in skipped and Path("capture/frames.py") in skipped
+    assert {p.parts[0] for p in skipped} == {"cli", "capture", "demo", "analysis", "testing",
+                                             "__main__.py"}
+    assert Path("study/tuning.py") not in skipped and Path("paths.py") not in skipped
 
 
 def test_the_key_changes_with_the_code_digest(monkeypatch: pytest.MonkeyPatch) -> None:

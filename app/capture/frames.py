@@ -12,7 +12,8 @@ together are the whole run. Before the first frame the simulations are replayed 
 progress); with a :class:`~noisefx.scene.state_store.StateStore` folder they start from the
 latest snapshot on disk instead and write one at the first frame (when they had to replay to
 it), every ``state_every`` steps (:data:`DISK_EVERY` by default), and one for the frame after
-the last (where the next shard starts).
+the last (where the next shard starts). A snapshot there that is damaged or not this scene's
+is never used: it is said to ``on_state`` (one line), replayed and rewritten.
 """
 
 from __future__ import annotations

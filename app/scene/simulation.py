@@ -24,7 +24,10 @@ snapshots held stay evenly spaced and within the budget, and:
 
 With a :class:`~noisefx.scene.state_store.StateStore` (``capture --state-dir``) it also starts
 from the latest snapshot on disk that lies between where it is and where it goes, and writes one
-every ``disk_every`` steps it runs (and whenever :meth:`Stepper.save` is called).
+every ``disk_every`` steps it runs (and whenever :meth:`Stepper.save` is called). A file on disk
+is used only when it reads back whole with its step and key and fits the simulations; any other
+is rejected by the store (one line), the next earlier one is tried, and the step is run and its
+file rewritten when reached.
 """
 
 from __future__ import annotations
@@ -145,24 +148,32 @@ class Stepper:
             self.store.save(self.step, [sim.snapshot() for sim, _ in self.sims])
 
     def _load(self, frame: int, report: StepReport) -> None:
+        """Restore the latest whole snapshot on disk after the current step and at or before
+        ``frame``; one that does not fit the simulations is rejected (said, rewritten when
+        reached) and the next earlier one tried."""
         assert self.store is not None and self.step is not None
-        found = self.store.load_best(self.step, frame)
-        if found is None:
-            return
-        step, snaps = found
+        while (found := self.store.load_best(self.step, frame)) is not None:
+            step, snaps = found
+            why = self._restore_all(snaps, report)
+            if why is None:
+                self.step, report.loaded = step, step
+                return
+            self.store.reject(step, why)
+
+    def _restore_all(self, snaps: list[Any], report: StepReport) -> str | None:
+        """Restore each simulation from ``snaps``; why not, when they do not fit (after a
+        partial restore the simulations start over from a reset)."""
         if len(snaps) != len(self.sims):
-            self.store.reject(step, f"holds {len(snaps)} simulation(s), not {len(self.sims)}")
-            return
+            return f"holds {len(snaps)} simulation(s), not {len(self.sims)}"
         try:
             for (sim, _), snap in zip(self.sims, snaps, strict=True):
                 sim.restore(snap)
         except (ValueError, TypeError):       # not this scene's state after all: start over
-            self.store.reject(step, "does not fit this scene's simulations")
             for sim, seed in self.sims:
                 sim.reset(seed)
             self.step, report.reset = 0, True
-            return
-        self.step, report.loaded = step, step
+            return "does not fit this scene's simulations"
+        return None
 
     def _restore(self, k: int, report: StepReport) -> None:
         for (sim, _), snap in zip(self.sims, self.snapshots[k], strict=True):

@@ -9,9 +9,9 @@ steps. A snapshot is valid only for what produced it, so it is filed under a key
   ``render.snapshot_memory_mb``);
   asset files (a fire profile PNG) count by their bytes, not their path;
 * the code a simulation can run (:func:`code_files`): every ``.py`` file of the package but the
-  uses above the scene and the studies (:data:`NOT_SIM_CODE`: editing the CLI, the capture or a
-  sweep keeps the snapshots), every file under ``glsl/``, and the modules of the pass plugins
-  named in ``NOISEFX_PASS_MODULES``;
+  uses above the scene (:data:`NOT_SIM_CODE`: editing the CLI or the capture keeps the
+  snapshots), every file under ``glsl/``, and the modules of the pass plugins named in
+  ``NOISEFX_PASS_MODULES``;
 * the GL renderer and version (another driver's float results differ, so its states would not
   equal a replay there).
 
@@ -50,8 +50,8 @@ MAGIC = _PREFIX + str(FORMAT).encode() + b"\n"
 _LENGTH = struct.Struct("<Q")
 _DIGEST = 32                              # bytes of a BLAKE2b digest here
 _HEAD = len(MAGIC) + _LENGTH.size + _DIGEST
-NOT_SIM_CODE = frozenset({"cli", "capture", "demo", "analysis", "testing", "study",
-                          "__main__.py", "glsl", "assets"})
+NOT_SIM_CODE = frozenset({"cli", "capture", "demo", "analysis", "testing", "__main__.py",
+                          "glsl", "assets"})
 OUTPUT_ONLY = frozenset({"size", "background", "exposure", "snapshot_every",
                          "snapshot_memory_mb"})
 _NAME = re.compile(r"step_(\d{9})\.state")
@@ -89,11 +89,9 @@ def _canonical(value: Any) -> Any:
 
 
 def _is_sim_code(rel: Path) -> bool:
-    """Whether the package's module ``rel`` can run in a simulation (not a use, not a study)."""
-    parts = rel.parts
-    if parts[0] in NOT_SIM_CODE or "__pycache__" in parts:
-        return False
-    return not (parts[0] == "effects" and len(parts) > 3 and parts[2] == "studies")
+    """Whether the package's module ``rel`` counts: all but the uses above the scene (the
+    studies count: the tuner's cache is keyed by :func:`scene_key` too)."""
+    return rel.parts[0] not in NOT_SIM_CODE and "__pycache__" not in rel.parts
 
 
 def _plugin_files(plugins: str) -> Iterator[tuple[str, Path, Path]]:
@@ -116,7 +114,7 @@ def _plugin_files(plugins: str) -> Iterator[tuple[str, Path, Path]]:
 
 def code_files(plugins: str) -> list[tuple[Path, Path]]:
     """(root, file) of everything :func:`code_digest` covers, in its order: the package's
-    simulation code (all but :data:`NOT_SIM_CODE` and the effects' studies), every file under
+    modules but :data:`NOT_SIM_CODE`, every file under
     ``glsl/``, the modules of the pass plugins ``plugins`` (as ``NOISEFX_PASS_MODULES``)."""
     package = Path(__file__).resolve().parents[1]
     modules = [("py", package, p) for p in sorted(package.rglob("*.py"))
