@@ -19,8 +19,12 @@ from typing import Any
 import numpy as np
 import pytest
 
+from noisefx.capture import capture
 from noisefx.cli.main import main
 from noisefx.scene import state_store
+from noisefx.scene.loader import load_scene
+from noisefx.scene.overrides import apply_sets, with_overrides
+from noisefx.scene.simulation import Stepper
 from tests.scenes import main_exit, read_png
 
 SCENE = ["particles", "--size", "32x18", "--set", "particles.count=2000"]
@@ -158,6 +162,23 @@ def test_a_mismatched_snapshot_met_between_frames_is_stepped_over_and_rewritten(
     lines = [line for line in err.splitlines() if line.startswith("state:")]
     assert lines == ["state: step_15: holds step 10; replaying"], err
     state_store.decode(path.read_bytes(), step=15, key=runs["key"])
+
+
+def test_the_python_api_says_it_too(runs: dict[str, Any], tmp_path: Path) -> None:
+    """``capture(..., on_state=)`` gets the line as it happens; the result keeps them."""
+    state = tmp_path / "state"
+    shutil.copytree(runs["warm"], state)
+    _step_20_over_10(_step(state / runs["key"], 10), runs)
+    config = apply_sets(with_overrides(load_scene("particles"), size=(32, 18)),
+                        ["particles.count=2000"])
+    lines: list[str] = []
+    result = capture(config, range(10, 12), tmp_path / "out", state_dir=state,
+                     on_state=lines.append)
+    assert result.state_notes == tuple(lines) == ("state: step_10: holds step 20; replaying",)
+    assert result.loaded is None and result.steps == 12
+    for name, rgb in _frames(tmp_path / "out").items():
+        assert np.array_equal(rgb, runs["fresh"][name]), name
+    assert _step(state / runs["key"], 10).read_bytes() == runs["good"][10]
 
 
 # -- the format and the store, without GL -----------------------------------------------------
@@ -311,9 +332,7 @@ class _Chain:
         (self.state,) = snapshot
 
 
-def _stepper(root: Path, lines: list[str], sims: int = 1) -> Any:
-    from noisefx.scene.simulation import Stepper
-
+def _stepper(root: Path, lines: list[str], sims: int = 1) -> Stepper:
     return Stepper([(_Chain(), 3 + i) for i in range(sims)], 1 / 30, store=_store(root, lines),
                    disk_every=5)
 

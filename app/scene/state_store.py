@@ -94,9 +94,9 @@ def _is_sim_code(rel: Path) -> bool:
     return rel.parts[0] not in NOT_SIM_CODE and "__pycache__" not in rel.parts
 
 
-def _plugin_files(plugins: str) -> Iterator[tuple[str, Path, Path]]:
-    """("plugin", root, file) of each module named in ``plugins`` (comma-separated), a
-    package's every ``.py`` file; names that cannot be found are left to the registry."""
+def _plugin_files(plugins: str) -> Iterator[tuple[Path, Path]]:
+    """(root, file) of each module named in ``plugins`` (comma-separated), a package's every
+    ``.py`` file; names that cannot be found are left to the registry."""
     for name in filter(None, (m.strip() for m in plugins.split(","))):
         try:
             spec = importlib.util.find_spec(name)
@@ -106,28 +106,28 @@ def _plugin_files(plugins: str) -> Iterator[tuple[str, Path, Path]]:
             continue
         if spec.submodule_search_locations:
             for folder in map(Path, spec.submodule_search_locations):
-                yield from (("plugin", folder.parent, p) for p in sorted(folder.rglob("*.py"))
+                yield from ((folder.parent, p) for p in sorted(folder.rglob("*.py"))
                             if "__pycache__" not in p.parts)
         elif spec.origin and Path(spec.origin).is_file():
-            yield "plugin", Path(spec.origin).parent, Path(spec.origin)
+            yield Path(spec.origin).parent, Path(spec.origin)
 
 
 def code_files(plugins: str) -> list[tuple[Path, Path]]:
     """(root, file) of everything :func:`code_digest` covers, in its order: the package's
-    modules but :data:`NOT_SIM_CODE`, every file under
-    ``glsl/``, the modules of the pass plugins ``plugins`` (as ``NOISEFX_PASS_MODULES``)."""
+    modules but :data:`NOT_SIM_CODE`, every file under ``glsl/``, the modules of the pass
+    plugins ``plugins`` (as ``NOISEFX_PASS_MODULES``)."""
     package = Path(__file__).resolve().parents[1]
-    modules = [("py", package, p) for p in sorted(package.rglob("*.py"))
+    modules = [(package, p) for p in sorted(package.rglob("*.py"))
                if _is_sim_code(p.relative_to(package))]
-    shaders = [("glsl", GLSL_ROOT, p) for p in sorted(GLSL_ROOT.rglob("*")) if p.is_file()]
-    return [(root, path) for _, root, path in [*modules, *shaders, *_plugin_files(plugins)]]
+    shaders = [(GLSL_ROOT, p) for p in sorted(GLSL_ROOT.rglob("*")) if p.is_file()]
+    return [*modules, *shaders, *_plugin_files(plugins)]
 
 
 @cache
 def _digest(plugins: str) -> str:
     h = hashlib.sha256()
-    for root, path in code_files(plugins):
-        h.update(str(path.relative_to(root).as_posix()).encode() + b"\0")
+    for root, path in code_files(plugins):     # names relative: a copy elsewhere keys the same
+        h.update(path.relative_to(root).as_posix().encode() + b"\0")
         h.update(_LENGTH.pack(path.stat().st_size) + path.read_bytes())
     return h.hexdigest()
 
