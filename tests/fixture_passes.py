@@ -177,7 +177,9 @@ class CounterSimulation:
 
 class CounterPass(Pass):
     name = "test_counter"
-    state = GLState()   # opaque phase, but drawn over everything without depth
+    # opaque phase, drawn first with depth (as every opaque pass: the sky draws after it where
+    # the depth is still clear; GL writes no depth without the depth test)
+    state = GLState(depth_test=True, depth_write=True)
 
     def __init__(self, build: BuildContext, settings: CounterSettings) -> None:
         self.simulation = CounterSimulation(build, settings.cells)

@@ -109,9 +109,9 @@ def test_stats_file_has_every_frame_and_pass(tmp_path: Path) -> None:
     assert [f["index"] for f in data["frames"]] == [0, 1, 2]
     assert [f["steps"] for f in data["frames"]] == [0, 1, 1]
     last = data["frames"][-1]
-    assert [p["name"] for p in last["passes"]] == ["sky", "test_counter"]
-    assert last["passes"][1]["primitives"] == 48
-    assert last["passes"][1]["counters"] == {"steps_taken": 2.0}
+    assert [p["name"] for p in last["passes"]] == ["test_counter", "sky"]   # draw order
+    assert last["passes"][0]["primitives"] == 48
+    assert last["passes"][0]["counters"] == {"steps_taken": 2.0}
     assert all(p["ms"] > 0 for f in data["frames"] for p in f["passes"])
 
 

@@ -128,7 +128,11 @@ def test_phase_states_and_what_they_forbid() -> None:
     with pytest.raises(ValueError, match="only opaque passes may write depth"):
         check_state(Phase.TRANSLUCENT, GLState(depth_test=True, depth_write=True), "x")
     with pytest.raises(ValueError, match="do not blend"):
-        check_state(Phase.OPAQUE, GLState(blend="additive"), "x")
+        check_state(Phase.OPAQUE, GLState(blend="additive", depth_test=True, depth_write=True),
+                    "x")
+    for no_depth in (GLState(depth_test=True), GLState(depth_write=True)):
+        with pytest.raises(ValueError, match="opaque passes test and write depth"):
+            check_state(Phase.OPAQUE, no_depth, "x")
     with pytest.raises(ValueError):
         GLState(blend="multiply")
 

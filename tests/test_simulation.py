@@ -181,6 +181,11 @@ def numpy_counter(seed: int, cells: int, steps: int) -> np.ndarray:
     return x
 
 
+def counter_of(host: SceneHost) -> Any:
+    """The host's test_counter pass (the sky draws after it)."""
+    return next(p for spec, p, _ in host.passes if spec.name == "test_counter")
+
+
 def counter_host(ctx, sets: tuple[str, ...] = ()) -> AbstractContextManager[SceneHost]:
     """A host for the counter scene with ``sets``, released after the block."""
     return hosted(ctx, apply_sets(load_scene(COUNTER, specs=SPECS), list(sets)))
@@ -189,7 +194,7 @@ def counter_host(ctx, sets: tuple[str, ...] = ()) -> AbstractContextManager[Scen
 def test_gpu_counter_steps_like_its_numpy_model(ctx) -> None:
     with counter_host(ctx) as host:
         host.frame(6)
-        sim = host.passes[-1][1].simulation
+        sim = counter_of(host).simulation
         from noisefx.passes.spec import pass_seed
 
         expected = numpy_counter(pass_seed(11, "test_counter"), 24, 6)
@@ -202,13 +207,13 @@ def test_gpu_counter_steps_like_its_numpy_model(ctx) -> None:
 def test_gpu_counter_rewinds_through_snapshots_bit_for_bit(ctx) -> None:
     with counter_host(ctx) as fresh:
         fresh.frame(37)
-        alone = fresh.passes[-1][1].simulation.values()
+        alone = counter_of(fresh).simulation.values()
         image = fresh.read_rgb()
     with counter_host(ctx, ("render.snapshot_every=10",)) as host:
         host.frame(90)
         host.frame(37)          # restores the snapshot of step 30 and replays 7 steps
         assert host.stepper.last.restored == 30 and host.stepper.last.steps == 7
-        assert np.array_equal(host.passes[-1][1].simulation.values(), alone)
+        assert np.array_equal(counter_of(host).simulation.values(), alone)
         assert np.array_equal(host.read_rgb(), image)
 
 
@@ -219,7 +224,7 @@ def test_frame_statistics_name_every_pass_with_time_primitives_and_counters(ctx)
         stats = host.stats
         assert stats is not None and stats.index == 4 and stats.steps == 4
         by_name = {p.name: p for p in stats.passes}
-        assert list(by_name) == ["sky", "test_counter"]
+        assert list(by_name) == ["test_counter", "sky"]          # draw order: the sky after
         assert by_name["sky"].primitives == 1                 # one full-screen triangle
         assert by_name["test_counter"].primitives == 2 * 24   # two triangles per bar
         assert by_name["test_counter"].counters == {"steps_taken": 4.0}

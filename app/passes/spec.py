@@ -46,10 +46,17 @@ PHASE_STATE = {
 
 
 def check_state(phase: Phase, state: GLState, name: str) -> None:
-    """Reject a state its phase forbids: only opaque passes write depth, opaque passes do not
-    blend (they are drawn before the depth copy and must stay order-independent)."""
+    """Reject a state its phase forbids: only opaque passes write depth and every one tests and
+    writes it (the
+    sky is drawn after them where the depth is still clear: an opaque pass that wrote none
+    would vanish under it), opaque passes do not blend (they are drawn before the depth copy
+    and must stay order-independent)."""
     if state.depth_write and phase is not Phase.OPAQUE:
         raise ValueError(f"pass {name}: only opaque passes may write depth")
+    if phase is Phase.OPAQUE and not (state.depth_write and state.depth_test):
+        raise ValueError(f"pass {name}: opaque passes test and write depth (the sky is drawn "
+                         "after them where the depth is still clear; GL writes no depth "
+                         "without the test)")
     if state.blend is not None and phase is Phase.OPAQUE:
         raise ValueError(f"pass {name}: opaque passes do not blend (use the translucent phase)")
 
