@@ -20,8 +20,8 @@ _HELD = {signal.SIGINT, signal.SIGTERM}
 
 
 @contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
-    """Delay SIGINT/SIGTERM until the block is done (POSIX; elsewhere a no-op)."""
+def signals_held() -> Iterator[None]:
+    """Delay SIGINT/SIGTERM until the block is done (POSIX; elsewhere a no-op); blocks nest."""
     if not hasattr(signal, "pthread_sigmask"):
         yield
         return
@@ -36,7 +36,7 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     """``write(tmp)`` then rename ``tmp`` to ``path``; interrupts wait until it is done, and a
     failure leaves neither a temporary file nor a partial ``path``."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with _signals_held():
+    with signals_held():
         try:
             write(tmp)
             os.replace(tmp, path)
@@ -64,7 +64,7 @@ def atomic_path(path: Path) -> Iterator[Path]:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         yield tmp
-        with _signals_held():
+        with signals_held():
             os.replace(tmp, path)
     finally:
         if tmp.exists():

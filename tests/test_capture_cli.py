@@ -115,7 +115,11 @@ def test_stats_file_has_every_frame_and_pass(tmp_path: Path) -> None:
     assert all(p["ms"] > 0 for f in data["frames"] for p in f["passes"])
 
 
-def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
+@pytest.mark.parametrize("signum, code, why", [(signal.SIGTERM, 143, "terminated"),
+                                              (signal.SIGINT, 130, "interrupted")],
+                         ids=["SIGTERM", "SIGINT"])
+def test_a_signal_leaves_only_complete_frames_and_says_how_many(
+        signum: int, code: int, why: str, tmp_path: Path) -> None:
     out = tmp_path / "frames"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.Popen([sys.executable, "-m", "noisefx", "capture", "sky", "--frames", "2000",
@@ -124,10 +128,10 @@ def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
     deadline = time.time() + 60
     while time.time() < deadline and len(list(out.glob("frame_*.png"))) < 3:
         time.sleep(0.02)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 143, err
-    assert "terminated" in err.splitlines()[-1]
+    assert proc.returncode == code, err
+    assert why in err.splitlines()[-1]
     assert "Traceback" not in err
     assert list(out.glob(".*")) == []          # no temporary files
     frames = sorted(out.glob("frame_*.png"))
@@ -136,6 +140,10 @@ def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
         with Image.open(path) as img:
             img.load()
             assert img.size == (320, 180)
+    # the line before says how many are complete, where, and how to render the rest
+    n = len(frames)
+    assert err.splitlines()[-2] == (f"  {n} of 2000 frames complete in {out}: frame_00000.png to "
+                                    f"frame_{n - 1:05d}.png; --frames {n}:2000 renders the rest")
 
 
 def test_demo_window_shows_the_frame_capture_writes(tmp_path: Path) -> None:
@@ -167,22 +175,14 @@ class FakeClock:
         return self.now
 
 
-def test_ms_per_frame_counts_from_the_first_frame_not_the_context(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """``capture --frames 0:4`` with a fake clock: making the context (and the scene's
-    programs) takes 100 s, each frame 0.25 s. The bar's ms/frame is 250.0 - counted from the
-    first frame's start, not from the process or the context (before: 25250.0 ms/frame, the
-    context's 100 s spread over the 4 frames)."""
-    import functools
-
+def _slow(monkeypatch: pytest.MonkeyPatch, clock: FakeClock, step: float) -> None:
+    """On ``clock``: making the context (and the scene's programs) takes 100 s, each replay
+    step ``step`` s, each frame written 0.25 s."""
     from noisefx.capture import frames as capture_frames
-    from noisefx.cli import capture as capture_cli
-    from noisefx.cli.common import ProgressBar
+    from noisefx.scene.host import SceneHost
 
-    clock = FakeClock()
-    monkeypatch.setattr(capture_cli, "ProgressBar", functools.partial(ProgressBar, clock=clock))
     make_context, write_png = capture_frames.create_headless, capture_frames.write_png_atomic
+    advance = SceneHost.advance_to
 
     def slow_context(*args, **kwargs):
         clock.now += 100.0
@@ -192,32 +192,47 @@ def test_ms_per_frame_counts_from_the_first_frame_not_the_context(
         clock.now += 0.25
         return write_png(*args, **kwargs)
 
+    def slow_replay(host, index, on_step=None):
+        def stepped(done: int, total: int) -> None:
+            clock.now += step
+            on_step(done, total)
+        return advance(host, index, stepped if on_step else None)
+
+    monkeypatch.setattr(capture_frames, "perf_counter", clock)
     monkeypatch.setattr(capture_frames, "create_headless", slow_context)
     monkeypatch.setattr(capture_frames, "write_png_atomic", frame_written)
+    monkeypatch.setattr(SceneHost, "advance_to", slow_replay)
+
+
+def test_ms_per_frame_counts_from_the_first_frame_not_the_context(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``capture --frames 0:4`` with a fake clock: making the context takes 100 s, each frame
+    0.25 s. The bar's ms/frame and the summary's are 250.0 - counted from the first frame's
+    start, not from the process or the context (before: 25250.0 ms/frame, the context's 100 s
+    spread over the 4 frames)."""
+    _slow(monkeypatch, clock := FakeClock(), 0.0)
     code, err = main_exit(["capture", "sky", "--size", "32x18", "--frames", "0:4",
                            "--out", str(tmp_path)], capsys)
     assert code == 0, err
-    last = err.split("\r")[-1]
-    assert "4/4 frame_00003.png 250.0 ms/frame ETA 0:00" in last, err
+    assert "frames 4/4 frame_00003.png 250.0 ms/frame ETA 0:00\n" in err, err
+    assert " in 1.00 s (250.0 ms/frame; " in err and "replayed" not in err, err
+    assert clock.now == 1101.0
 
 
-def test_the_replay_rate_counts_from_the_replay_not_the_context(
-        capsys: pytest.CaptureFixture[str]) -> None:
-    """The bar on a fake clock: made 100 s before the capture begins (the context), then 12
-    replay steps of 0.5 s and 2 frames of 0.25 s: 500.0 ms/step and 250.0 ms/frame."""
-    from noisefx.cli.common import ProgressBar
-
-    clock = FakeClock()
-    bar = ProgressBar(2, interval=0.0, clock=clock)
-    clock.now += 100.0
-    bar.begin()
-    for k in range(1, 13):
-        clock.now += 0.5
-        bar.replay(k, 12)
-    for k in range(1, 3):
-        clock.now += 0.25
-        bar.frame(k, 2, Path(f"frame_{k:05d}.png"))
-    bar.close()
-    err = capsys.readouterr().err
-    assert "step 12/12 500.0 ms/step ETA 0:00" in err, err
-    assert "2/2 frame_00002.png 250.0 ms/frame ETA 0:00" in err, err
+def test_the_replay_is_reported_on_its_own_not_in_ms_per_frame(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The context takes 100 s, then 12 replay steps of 0.5 s and 2 frames of 0.25 s: the bar
+    and the summary say 500.0 ms/step and 250.0 ms/frame, and the replay has its own line
+    (before: the summary said 3250.0 ms/frame, the replay spread over the frames)."""
+    _slow(monkeypatch, FakeClock(), 0.5)
+    code, err = main_exit(["capture", "particles", "--size", "32x18", "--frames", "12:14",
+                           "--out", str(tmp_path)], capsys)
+    assert code == 0, err
+    lines = err.splitlines()
+    assert "replay step 12/12 500.0 ms/step ETA 0:00" in lines, err
+    assert "frames 2/2 frame_00013.png 250.0 ms/frame ETA 0:00" in lines, err
+    assert "replayed 12 steps to frame 12 in 6.00 s (500.0 ms/step)" in lines, err
+    assert lines[-1].startswith("wrote 2 frame(s) 32x18 to ") and \
+        " in 0.50 s (250.0 ms/frame; " in lines[-1], err

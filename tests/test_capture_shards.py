@@ -133,4 +133,4 @@ def test_the_replay_before_the_first_frame_shows_progress_with_an_eta(
     code, err = main_exit(["capture", "particles", "--size", "64x36", "--frame", "12",
                            "--out", str(tmp_path)], capsys)
     assert code == 0, err
-    assert "replay [" in err and "step 12/12" in err and "ETA" in err
+    assert "replay step 12/12 " in err and "ETA" in err

@@ -23,6 +23,7 @@ from noisefx.analysis.studies import register, sweeps, unregister
 from noisefx.analysis.sweep import Progress, pareto_front, pareto_fronts, run_sweep
 from noisefx.cli.main import main
 from noisefx.gl.rawgl import RawGL
+from noisefx.progress import Display
 from noisefx.schema.override import Override
 from noisefx.study.extreme import ExtremeCase, Measured
 from noisefx.study.harness import Case, Row, Session, Sweep
@@ -114,22 +115,12 @@ def test_the_noise_precision_sweep_has_a_front_per_function() -> None:
     assert sweeps()["noise-precision"].front_by == "function"
 
 
-def test_progress_shows_the_sweep_and_the_case_on_one_bar() -> None:
-    out = io.StringIO()
-    progress = Progress(out, width=10)
-    progress.stage(2, 4, "fire")
-    progress(1, 2, "steps 4")
-    progress(2, 2, "steps 8")
-    lines = out.getvalue().splitlines()
-    assert re.match(r"\[(#{2}|#{3})-+\] sweep 2/4 fire: 1/2 steps 4  \d+\.\d s", lines[0])
-    assert lines[1].startswith("[####------] sweep 2/4 fire: 2/2 steps 8")   # (1 + 1/2) / 4
-
-
 def test_report_all_writes_every_sweep_and_a_page_linking_them(fake: dict[str, Sweep], ctx: Any,
                                                                tmp_path: Path) -> None:
     out = tmp_path / "report"
     text = io.StringIO()
-    result = report_all.run_all(ctx, _machine(), out, quick=True, progress=Progress(text),
+    every_case = Display(text, live=False, every=0.0)       # a line per case
+    result = report_all.run_all(ctx, _machine(), out, quick=True, progress=Progress(every_case),
                                 sweeps=fake, extreme_table=CASES)
     names = sorted(p.name for p in out.iterdir())
     assert names == sorted([f"{FAKE}.csv", f"{FAKE}.md", f"{FAKE}.png", "test-all-scened.csv",

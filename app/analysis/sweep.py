@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import difflib
 import math
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, TextIO
+from typing import Any
 
 from noisefx.analysis.studies import sweeps
+from noisefx.progress import Display
 from noisefx.scene.studies import SceneStudies
 from noisefx.schema.override import Override
 from noisefx.study.harness import RESERVED, Row, Scenes, Session, Sweep, SweepError, rows_of
@@ -106,20 +106,18 @@ def pareto_fronts(points: Sequence[tuple[float, float]], groups: Sequence[Any]) 
 
 
 class Progress:
-    """``[####------] 3/12 label  4.2 s`` on stderr: redrawn in place on a terminal, one line
-    per case otherwise (logs stay readable).
+    """A sweep's cases on a :class:`~noisefx.progress.Display` (the one every long command
+    uses: a bar redrawn on a terminal, plain lines every few seconds in a log):
+    ``3/12 label (25 %) 4.2 s``.
 
     Across several sweeps (``noisefx report all``) :meth:`stage` names the sweep about to run:
-    the bar then spans all of them and each line reads ``[##----] sweep 2/6 fire: 3/41 steps 8
-    jitter  40.1 s``.
+    the bar then spans all of them and the text reads ``sweep 2/6 fire: 3/41 steps 8 jitter
+    (22 %) 40.1 s``.
     """
 
-    def __init__(self, stream: TextIO | None = None, width: int = 24) -> None:
-        self.width = width
-        self.stream = stream or sys.stderr
-        self.start = time.perf_counter()
-        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
-        self._shown = False
+    def __init__(self, display: Display | None = None) -> None:
+        self.display = display if display is not None else Display()
+        self.start = self.display.clock()
         self._stage: tuple[int, int, str] | None = None
 
     def stage(self, index: int, total: int, name: str) -> None:
@@ -130,26 +128,17 @@ class Progress:
     def __call__(self, index: int, total: int, label: str) -> None:
         """Case ``index`` (1-based) of ``total``, called ``label``, is starting."""
         done = (index - 1) / max(1, total)
-        prefix = ""
+        prefix, last = "", index >= total
         if self._stage is not None:
             k, n, name = self._stage
             done = (k - 1 + done) / max(1, n)
-            prefix = f"sweep {k}/{n} {name}: "
-        filled = round(self.width * done)
-        bar = "#" * filled + "-" * (self.width - filled)
-        text = (f"[{bar}] {prefix}{index}/{total} {label}  "
-                f"{time.perf_counter() - self.start:.1f} s")
-        if self.tty:
-            self.stream.write(f"\r\x1b[K{text}")
-        else:
-            self.stream.write(text + "\n")
-        self.stream.flush()
-        self._shown = True
+            prefix, last = f"sweep {k}/{n} {name}: ", last and k >= n
+        seconds = self.display.clock() - self.start
+        self.display.show(done, f"{prefix}{index}/{total} {label} ({done * 100:.0f} %) "
+                          f"{seconds:.1f} s", final=last)
 
     def close(self) -> None:
-        if self._shown and self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
+        self.display.close()
 
 
 def run_sweep(sweep: Sweep, ctx: Any = None, renderer: str = "", quick: bool = False,

@@ -18,33 +18,36 @@ the last (where the next shard starts).
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from time import perf_counter
 from typing import Any, Protocol
 
-from noisefx.atomic import write_atomic, write_png_atomic
+from noisefx.atomic import signals_held, write_atomic, write_png_atomic
 from noisefx.capture.supersample import downsample
 from noisefx.gl.context import create_headless
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.overrides import with_overrides
+from noisefx.scene.simulation import StepReport
 from noisefx.scene.state_store import open_store
 
 DISK_EVERY = 100     # steps between snapshots written to a state folder
 
 
 class Progress(Protocol):
-    def begin(self) -> None:
-        """Once, with the context and the scene built, before the first replay step or frame
-        (what follows is timed from here)."""
+    """What a capture reports as it goes (the CLI draws it: :class:`noisefx.progress.Display`).
+    ``seconds`` are the capture's own measurements, the ones :class:`CaptureResult` keeps, so a
+    bar and a summary made from them show the same rates."""
 
-    def replay(self, done: int, total: int) -> None:
-        """After each simulation step replayed before the first frame."""
+    def replay(self, done: int, total: int, seconds: float) -> None:
+        """After each simulation step replayed before the first frame; ``seconds`` since the
+        replay began (the context and the scene's programs are built by then)."""
 
-    def frame(self, done: int, total: int, path: Path) -> None:
-        """After each frame written."""
+    def frame(self, done: int, total: int, path: Path, seconds: float) -> None:
+        """After each frame written; ``seconds`` since the first frame's start. Called with
+        SIGINT/SIGTERM held off, so a frame on disk is a frame reported: keep it quick."""
 
 
 class CaptureError(Exception):
@@ -60,6 +63,9 @@ class CaptureResult:
     size: tuple[int, int]
     stats: list[dict[str, Any]] = field(default_factory=list)
     steps: int = 0                  # simulation steps run (replay included)
+    replay_steps: int = 0           # of those, the steps run before the first frame
+    replay_seconds: float = 0.0     # their time (the last step's report)
+    frame_seconds: float = 0.0      # first frame's start to the last frame written: ms/frame
     loaded: int | None = None       # the step of the disk snapshot it started from, if any
     saved: int = 0                  # snapshots written to the state folder
 
@@ -108,43 +114,72 @@ def capture(config: SceneConfig, frames: Sequence[int], out_dir: Path, backend: 
             store = open_store(state_dir, config, f"{gl.renderer} | {version}")
             host.stepper.store, host.stepper.disk_every = store, state_every
         _make_folder(out_dir)
-        start = time.perf_counter()
-        paths: list[Path] = []
-        if progress:
-            progress.begin()
+        start = perf_counter()
         try:
-            replay = host.advance_to(frames[0], progress.replay if progress else None)
+            replay, replay_seconds = _replay(host, frames[0], progress)
             if store is not None and replay.steps:      # a rerun of this shard starts here
                 host.stepper.save()
-            for n, index in enumerate(frames, start=1):
-                host.frame(index)
-                path = out_dir / frame_name(index)
-                rgb = downsample(host.read_rgb(), supersample)
-                try:
-                    write_png_atomic(path, rgb)
-                except OSError as exc:
-                    raise CaptureError(f"cannot write {path}: {exc.strerror or exc}") from None
-                paths.append(path)
-                if host.stats is not None:
-                    stats.append(host.stats.as_json())
-                if progress:
-                    progress.frame(n, len(frames), path)
+            paths, frame_seconds = _write_frames(host, frames, out_dir, supersample, progress,
+                                                 stats)
             if store is not None:       # where the next shard starts
                 host.advance_to(frames[-1] + 1)
                 host.stepper.save()
         finally:
             if stats_path is not None:
                 _write_stats(stats_path, config, gl.renderer, stats)
-        elapsed = time.perf_counter() - start
+        elapsed = perf_counter() - start
         w, h = host.size
         result = CaptureResult(paths, elapsed, gl.backend, gl.renderer,
                                (w // supersample, h // supersample), stats,
                                steps=host.stepper.total_steps, loaded=replay.loaded,
-                               saved=store.saved if store else 0)
+                               saved=store.saved if store else 0, replay_steps=replay.steps,
+                               replay_seconds=replay_seconds, frame_seconds=frame_seconds)
         host.release()
         return result
     finally:
         gl.release()
+
+
+def _replay(host: SceneHost, first: int, progress: Progress | None) -> tuple[StepReport, float]:
+    """The simulations advanced to frame ``first``, each step reported; (what it did, its
+    seconds: as the last step reported them)."""
+    start = perf_counter()
+    seconds: float | None = None
+
+    def on_step(done: int, total: int) -> None:
+        nonlocal seconds
+        seconds = perf_counter() - start
+        if progress is not None:
+            progress.replay(done, total, seconds)
+
+    report = host.advance_to(first, on_step)
+    return report, seconds if seconds is not None else perf_counter() - start
+
+
+def _write_frames(host: SceneHost, frames: Sequence[int], out_dir: Path, supersample: int,
+                  progress: Progress | None, stats: list[dict[str, Any]]
+                  ) -> tuple[list[Path], float]:
+    """Render and write each of ``frames``; (the paths, seconds from the first frame's start
+    to the last one written)."""
+    paths: list[Path] = []
+    start = perf_counter()
+    seconds = 0.0
+    for n, index in enumerate(frames, start=1):
+        host.frame(index)
+        path = out_dir / frame_name(index)
+        rgb = downsample(host.read_rgb(), supersample)
+        with signals_held():        # written, counted and reported as one
+            try:
+                write_png_atomic(path, rgb)
+            except OSError as exc:
+                raise CaptureError(f"cannot write {path}: {exc.strerror or exc}") from None
+            paths.append(path)
+            if host.stats is not None:
+                stats.append(host.stats.as_json())
+            seconds = perf_counter() - start
+            if progress:
+                progress.frame(n, len(frames), path, seconds)
+    return paths, seconds
 
 
 def _write_stats(path: Path, config: SceneConfig, renderer: str,

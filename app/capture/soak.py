@@ -61,7 +61,7 @@ NAN_COUNTER = "nan_respawns"  # the counter a pass reports NaN/Inf respawns unde
 MIB = 2**20
 
 SampleHook = Callable[["SoakSample"], None]
-FrameHook = Callable[[int, int], None]      # (frames done, frames in all)
+FrameHook = Callable[[int, int, float], None]   # (frames done, frames in all, seconds so far)
 
 
 @dataclass(frozen=True)
@@ -153,13 +153,15 @@ def soak_host(host: SceneHost, frames: int, every: int, warmup: int | None = Non
     """Render frames ``0 .. frames-1`` of ``host`` in order and judge what it held after
     ``warmup`` frames (default: :func:`warmup_frames`; see the module docstring);
     ``on_sample`` gets each sample as it is taken, ``on_frame`` the progress after each
-    frame."""
+    frame (with the seconds since the first one began: the result's ``seconds`` is the last
+    frame's, so a bar and the summary show the same ms/frame)."""
     warmup = check_plan(frames, every, host.config.render.fps, warmup)
     start = time.perf_counter()
     wanted = set(sample_frames(frames, every, warmup))
     samples: list[SoakSample] = []
     errors, first_error = 0, None
     nan: int | None = None
+    seconds = 0.0
     for index in range(frames):
         host.collect_stats = index in wanted    # the counters add up between measured frames
         host.frame(index)
@@ -174,11 +176,12 @@ def soak_host(host: SceneHost, frames: int, every: int, warmup: int | None = Non
             samples.append(sample)
             if on_sample is not None:
                 on_sample(sample)
+        seconds = time.perf_counter() - start
         if on_frame is not None:
-            on_frame(index + 1, frames)
+            on_frame(index + 1, frames, seconds)
     host.collect_stats = False
     verdict = judge(samples, warmup, first_error)
-    return SoakResult(samples, verdict, time.perf_counter() - start, first_error)
+    return SoakResult(samples, verdict, seconds, first_error)
 
 
 def _add_nan(total: int | None, host: SceneHost) -> int | None:

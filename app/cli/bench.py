@@ -18,9 +18,10 @@ import json
 import os
 import shlex
 import time
+from collections.abc import Callable
 
 from noisefx.analysis.studies import benches
-from noisefx.cli.common import Parser, UsageError, add_backend, say
+from noisefx.cli.common import Parser, UsageError, add_backend, add_quiet, display, say_on
 from noisefx.gl.context import create_headless
 from noisefx.scene.studies import SceneStudies
 from noisefx.study.harness import Bench, Session, SweepError
@@ -38,25 +39,27 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         p = what.add_parser(item.name, help=item.help, description=item.description)
         add_arguments(p, item.options)
         p.add_argument("--json", action="store_true", help="print JSON")
+        add_quiet(p)
         add_backend(p)
 
 
-def _session(ctx: object, renderer: str) -> Session:
+def _session(ctx: object, renderer: str, say: Callable[[str], None]) -> Session:
     return Session(ctx, renderer, quick=False, scenes=SceneStudies(), say=say)
 
 
 def run(args: argparse.Namespace) -> int:
     item: Bench = benches()[args.bench]
     opts = options_from(item.options, vars(args))    # typed: nothing below sees argparse
+    shown = display(args)
     if item.check is not None:
         try:
-            item.check(_session(None, ""), opts)      # before any GL context
+            item.check(_session(None, "", say_on(shown)), opts)      # before any GL context
         except (SweepError, ValueError) as exc:
             raise UsageError(str(exc).splitlines()[0]) from None
     load_before = load_average()
     gl = create_headless(args.backend)
     try:
-        session = _session(gl.ctx, gl.renderer)
+        session = _session(gl.ctx, gl.renderer, say_on(shown))
         try:
             result = item.run(session, opts)
         finally:

@@ -5,24 +5,26 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
-from noisefx.capture import capture, terminate_as_interrupt
+from noisefx.capture import CaptureResult, capture, terminate_as_interrupt
 from noisefx.capture.encode import FORMATS, check_format, encode_frames
 from noisefx.capture.frames import DISK_EVERY
 from noisefx.capture.ranges import parse_frames
 from noisefx.capture.supersample import MAX_SUPERSAMPLE
 from noisefx.capture.video import even_size
 from noisefx.cli.common import (
-    ProgressBar,
+    CaptureProgress,
     UsageError,
     add_backend,
+    add_quiet,
     add_scene_options,
     check_output_file,
+    display,
     load,
     non_negative,
     positive,
-    say,
 )
 from noisefx.scene.loader import bundled_scenes
 from noisefx.scene.sections import MAX_SIZE
@@ -75,6 +77,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                          help=f"also write the frames as {FORMAT_HELP[fmt]}, at render.fps")
     cap.add_argument("--stats", type=Path, metavar="FILE.json",
                      help="write frame statistics (ms per pass, primitives, counters) per frame")
+    add_quiet(cap, " (an interrupt still says which frames are complete)")
     add_backend(cap)
 
 
@@ -103,28 +106,44 @@ def run(args: argparse.Namespace) -> int:
     videos = outputs(args)
     first = args.frame or 0
     frames = args.frames if args.frames is not None else range(first, first + 1)
-    progress = ProgressBar(len(frames)) if len(frames) > 1 or frames[0] > 0 else None
+    shown = display(args)
+    progress = CaptureProgress(shown, frames, args.out, len(frames) > 1 or frames[0] > 0)
     try:
         with terminate_as_interrupt():
             result = capture(config, frames, args.out, backend=args.backend, progress=progress,
                              stats_path=args.stats, state_dir=args.state_dir, supersample=k,
                              state_every=args.state_every)
+    except KeyboardInterrupt:
+        shown.close()
+        print(f"  {progress.interrupted()}", file=sys.stderr)      # also when --quiet
+        raise
     finally:
-        if progress:
-            progress.close()
-    per = result.seconds / len(frames)
-    print(f"wrote {len(result.paths)} frame(s) {w}x{h} to {args.out} in {result.seconds:.2f} s "
-          f"({per * 1000:.1f} ms/frame; {result.backend}: {result.renderer})", file=sys.stderr)
-    if args.state_dir is not None:
-        start = f"from the snapshot of step {result.loaded}" if result.loaded is not None \
-            else "from step 0"
-        say(f"simulation: {result.steps} step(s) run {start}; {result.saved} snapshot(s) "
-            f"written to {args.state_dir}")
+        shown.close()
+    _summary(args, result, frames, shown.say)
     with terminate_as_interrupt():
         for fmt, path in videos.items():
             if fmt in ("mp4", "webm") and even_size(w, h) != (w, h):
-                say(f"{fmt}: padded {w}x{h} to {even_size(w, h)[0]}x{even_size(w, h)[1]} "
-                    "(yuv420p needs even sizes)")
+                shown.say(f"  {fmt}: padded {w}x{h} to {even_size(w, h)[0]}x"
+                          f"{even_size(w, h)[1]} (yuv420p needs even sizes)")
             encode_frames(result.paths, path, config.render.fps, fmt)
-            say(f"wrote {path} ({len(result.paths)} frames at {config.render.fps:g} fps)")
+            shown.say(f"  wrote {path} ({len(result.paths)} frames at {config.render.fps:g} fps)")
     return 0
+
+
+def _summary(args: argparse.Namespace, result: CaptureResult, frames: range,
+             say: Callable[[str], None]) -> None:
+    """The replay on its own line, then the frames at the ms/frame the bar showed."""
+    if result.replay_steps:
+        per_step = result.replay_seconds / result.replay_steps
+        say(f"replayed {result.replay_steps} step{'s' * (result.replay_steps != 1)} to frame "
+            f"{frames[0]} in {result.replay_seconds:.2f} s ({per_step * 1000:.1f} ms/step)")
+    w, h = result.size
+    per = result.frame_seconds / max(len(result.paths), 1)
+    say(f"wrote {len(result.paths)} frame(s) {w}x{h} to {args.out} in "
+        f"{result.frame_seconds:.2f} s ({per * 1000:.1f} ms/frame; {result.backend}: "
+        f"{result.renderer})")
+    if args.state_dir is not None:
+        start = f"from the snapshot of step {result.loaded}" if result.loaded is not None \
+            else "from step 0"
+        say(f"  simulation: {result.steps} step(s) run {start}; {result.saved} snapshot(s) "
+            f"written to {args.state_dir}")

@@ -1,16 +1,17 @@
 """What every command shares: the one-line usage error (exit 2), the parser that reports its
 errors in one line, argument types, the scene options (``--size/--seed/--fps/--set``), output
-checks and the progress bar."""
+checks, ``--quiet`` and capture's progress (on :class:`noisefx.progress.Display`)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
-import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from noisefx.capture.frames import frame_name
 from noisefx.gl.context import BACKENDS
+from noisefx.progress import Display, rate_text
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
@@ -84,81 +85,60 @@ def say(text: str) -> None:
     print(f"  {text}", file=sys.stderr)
 
 
-def _clock(seconds: float) -> str:
-    seconds = max(0, round(seconds))
-    h, rest = divmod(seconds, 3600)
-    return f"{h}:{rest // 60:02d}:{rest % 60:02d}" if h else f"{rest // 60}:{rest % 60:02d}"
+def add_quiet(p: argparse.ArgumentParser, also: str = "") -> None:
+    """``-q/--quiet`` on a long command: nothing on stderr but errors (``also``: what else a
+    command still prints, for its help)."""
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing on stderr but "
+                   f"errors: no progress, no summary{also}")
 
 
-class ProgressBar:
-    """Capture's progress on stderr, redrawn in place (at most every ``interval`` seconds):
-    ``replay [####------] step 120/600 2.1 ms/step ETA 0:01`` while the simulations are replayed
-    to the first frame, then ``[#####-----] 5/10 frame_00004.png 12.3 ms/frame ETA 0:06``.
+def display(args: argparse.Namespace) -> Display:
+    """The command's progress display on stderr (silent with ``--quiet``)."""
+    return Display(quiet=getattr(args, "quiet", False))
 
-    The rates count from :meth:`begin` (capture calls it once the context and the scene are
-    built): ms/step from the replay's start, ms/frame from the first frame's start (the
-    replay's end, or ``begin`` when there is none), so neither includes making the context
-    and compiling the programs. ``clock``: seconds (tests give a fake one)."""
 
-    def __init__(self, total: int, width: int = 30, interval: float = 0.1,
-                 clock: Callable[[], float] = time.perf_counter) -> None:
-        self.total, self.width, self.interval = total, width, interval
-        self.clock = clock
-        self.start = self._last = clock()       # until begin(): the bar's creation
-        self._frames_start: float | None = None
-        self._replay_end: float | None = None
-        self._drawn = False
+def say_on(shown: Display) -> Callable[[str], None]:
+    """:func:`say` on ``shown``: an indented line (above its bar), nothing when quiet."""
+    return lambda text: shown.say(f"  {text}")
 
-    def _bar(self, done: int, total: int) -> str:
-        filled = round(self.width * done / max(total, 1))
-        return "#" * filled + "-" * (self.width - filled)
 
-    def _draw(self, text: str, final: bool) -> None:
-        now = self.clock()
-        if not final and now - self._last < self.interval:
-            return
-        self._last = now
-        sys.stderr.write(f"\r{text}\x1b[K" if sys.stderr.isatty() else f"\r{text}")
-        sys.stderr.flush()
-        self._drawn = True
+class CaptureProgress:
+    """Capture's progress (:class:`noisefx.capture.frames.Progress`) on ``display``:
+    ``replay step 120/600 2.1 ms/step ETA 0:01`` while the simulations are replayed to the
+    first frame, then ``frames 5/10 frame_00004.png 12.3 ms/frame ETA 0:06`` (``show_frames``
+    False: the replay only). The rates are the capture's own measurements, the ones its
+    summary prints, so both show the same ms/frame. It keeps count of the frames complete for
+    the line an interrupt prints (:meth:`interrupted`)."""
 
-    def begin(self) -> None:
-        """The capture is about to replay or render its first frame: the rates count from
-        now."""
-        self.start = self.clock()
+    def __init__(self, display: Display, frames: Sequence[int], out: Path,
+                 show_frames: bool = True) -> None:
+        self.display, self.frames, self.out = display, frames, out
+        self.show_frames = show_frames
+        self.done = 0
+        self.step: tuple[int, int] | None = None
 
-    def replay(self, done: int, total: int) -> None:
-        self._replay_end = self.clock()
-        per = (self._replay_end - self.start) / done
-        self._draw(f"replay [{self._bar(done, total)}] step {done}/{total} "
-                   f"{per * 1000:.1f} ms/step ETA {_clock(per * (total - done))}",
-                   done == total)
+    def replay(self, done: int, total: int, seconds: float) -> None:
+        self.step = (done, total)
+        self.display.show(done / max(total, 1),
+                          rate_text("replay step", done, total, seconds, "step"), done >= total)
 
-    def frame(self, done: int, total: int, path: Path) -> None:
-        self.tick(done, total, path.name)
+    def frame(self, done: int, total: int, path: Path, seconds: float) -> None:
+        self.done = done
+        if self.show_frames:
+            self.display.show(done / max(total, 1), rate_text("frames", done, total, seconds,
+                                                              "frame", path.name), done >= total)
 
-    def tick(self, done: int, total: int, label: str) -> None:
-        """After each of ``total`` frames (``label``: what was done, e.g. the file written)."""
-        now = self.clock()
-        if self._frames_start is None:      # the first frame's time counts from the replay end
-            self._frames_start = self._replay_end or self.start
-        per = (now - self._frames_start) / done
-        if done == 1 and self._replay_end is not None and self._drawn:
-            sys.stderr.write("\n")
-        self._draw(f"[{self._bar(done, total)}] {done}/{total} {label} "
-                   f"{per * 1000:.1f} ms/frame ETA {_clock(per * (total - done))}",
-                   done == total)
-
-    def clear(self) -> None:
-        """Take the bar off its line (before another line is printed); it is drawn again on
-        the next tick."""
-        if self._drawn:
-            sys.stderr.write("\r\x1b[K" if sys.stderr.isatty() else "\n")
-            sys.stderr.flush()
-            self._drawn = False
-            self._last = 0.0
-
-    def close(self) -> None:
-        if self._drawn:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+    def interrupted(self) -> str:
+        """``5 of 2000 frames complete in out: frame_00000.png to frame_00004.png; --frames
+        5:2000 renders the rest`` (or where the replay stopped when no frame is complete)."""
+        n, frames = self.done, self.frames
+        text = f"{n} of {len(frames)} frames complete"
+        if n == 0:
+            if self.step is not None and self.step[0] < self.step[1]:
+                text += f" (stopped in the replay at step {self.step[0]}/{self.step[1]})"
+            return text
+        names = frame_name(frames[0]) + (f" to {frame_name(frames[n - 1])}" if n > 1 else "")
+        text += f" in {self.out}: {names}"
+        if n < len(frames) and isinstance(frames, range):
+            text += f"; --frames {frames[n]}:{frames.stop} renders the rest"
+        return text

@@ -10,7 +10,7 @@ from pathlib import Path
 from noisefx.capture import terminate_as_interrupt
 from noisefx.capture.encode import FORMATS, check_format, encode_frames
 from noisefx.capture.ranges import parse_frames
-from noisefx.cli.common import UsageError, check_output_file, number, say
+from noisefx.cli.common import UsageError, add_quiet, check_output_file, display, number, say_on
 
 _FRAME = re.compile(r"frame_(\d{5,})\.png")
 
@@ -27,6 +27,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                      help="frames per second (default 30; use the scene's render.fps)")
     enc.add_argument("--frames", type=parse_frames, metavar="N|A:B",
                      help="only these frames (default: all in DIR)")
+    add_quiet(enc)
 
 
 def frame_files(folder: Path, wanted: range | None) -> list[Path]:
@@ -62,5 +63,5 @@ def run(args: argparse.Namespace) -> int:
     paths = frame_files(args.frames_dir, args.frames)
     with terminate_as_interrupt():
         encode_frames(paths, args.out, args.fps, fmt)
-    say(f"wrote {args.out} ({len(paths)} frames at {args.fps:g} fps)")
+    say_on(display(args))(f"wrote {args.out} ({len(paths)} frames at {args.fps:g} fps)")
     return 0

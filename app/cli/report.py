@@ -23,7 +23,7 @@ from noisefx.analysis.report import markdown_text, write_report
 from noisefx.analysis.report_all import PAGE, Machine, run_all
 from noisefx.analysis.studies import ALL, EXTREMES, sweeps
 from noisefx.analysis.sweep import Progress, check_overrides, get_sweep, run_sweep
-from noisefx.cli.common import UsageError, add_backend, say
+from noisefx.cli.common import UsageError, add_backend, add_quiet, display, say_on
 from noisefx.gl.context import GLContext, create_headless
 from noisefx.schema.override import parse_override
 from noisefx.study.harness import SweepError
@@ -62,6 +62,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         metavar="SECTION.KEY=VALUE",
                         help="override a setting of a scene-based sweep's base scene "
                         "(repeatable); sweeps that are not scene-based reject it")
+    add_quiet(report)
     add_backend(report)
 
 
@@ -92,11 +93,12 @@ def run(args: argparse.Namespace) -> int:
     gl = None
     if sweep.needs_gl:
         gl = create_headless(args.backend)
-    progress = Progress()
+    shown = display(args)
+    progress = Progress(shown)
     try:
         result = run_sweep(sweep, gl.ctx if gl else None,
                            f"{gl.backend}: {gl.renderer}" if gl else "no GL", args.quick,
-                           overrides, progress, say)
+                           overrides, progress, say_on(shown))
     finally:
         progress.close()
         if gl is not None:
@@ -105,8 +107,8 @@ def run(args: argparse.Namespace) -> int:
     print(markdown_text(result), end="")
     for note in notes:
         print(f"noisefx report: {note}", file=sys.stderr)
-    print(f"wrote {', '.join(str(p) for p in paths)} ({len(result.rows)} rows, "
-          f"{len(result.front)} on the Pareto front; {result.seconds:.1f} s)", file=sys.stderr)
+    shown.say(f"wrote {', '.join(str(p) for p in paths)} ({len(result.rows)} rows, "
+              f"{len(result.front)} on the Pareto front; {result.seconds:.1f} s)")
     return 0
 
 
@@ -124,16 +126,17 @@ def _run_many(args: argparse.Namespace) -> int:
     if args.out.exists() and not args.out.is_dir():
         raise _usage(f"--out {args.out} exists and is not a folder")
     gl = create_headless(args.backend)
-    progress = Progress()
+    shown = display(args)
+    progress = Progress(shown)
     try:
         machine = _machine(gl, args)
         if args.name == ALL:
-            result = run_all(gl.ctx, machine, args.out, args.quick, progress, say)
+            result = run_all(gl.ctx, machine, args.out, args.quick, progress, say_on(shown))
             problems, seconds = result.problems, result.seconds
             written = [args.out / PAGE]
         else:
             found = extreme_cases.run_extremes(gl.ctx, machine.renderer, args.quick,
-                                               progress, say)
+                                               progress, say_on(shown))
             written = extreme_cases.write_extremes(found, args.out)
             problems = [f"{r.effect}: {r.case.name}: {r.error or '; '.join(r.failures)}"
                         for r in found.failed]
@@ -144,6 +147,6 @@ def _run_many(args: argparse.Namespace) -> int:
         gl.release()
     for line in problems:
         print(f"noisefx report: {line}", file=sys.stderr)
-    print(f"wrote {', '.join(str(p) for p in written)} ({seconds:.1f} s"
-          f"{f'; {len(problems)} problems' if problems else ''})", file=sys.stderr)
+    shown.say(f"wrote {', '.join(str(p) for p in written)} ({seconds:.1f} s"
+              f"{f'; {len(problems)} problems' if problems else ''})")
     return 1 if problems else 0

@@ -5,7 +5,8 @@ the frame, resident memory, the GL objects the scene holds and their bytes, the 
 left a GL error, the NaN/Inf respawns the simulations count (``nan_respawns``) and the
 snapshots held. Then the verdict (:mod:`noisefx.capture.soak`): exit 0 when flat, 1 with a
 one-line reason on stderr when not, 2 for bad input. ``--json`` prints one JSON object instead
-(samples, verdict, what ran where). A progress bar goes to stderr when it is a terminal.
+(samples, verdict, what ran where). Progress goes to stderr (a bar on a terminal, a line every
+few seconds in a log; none with ``--quiet``).
 """
 
 from __future__ import annotations
@@ -30,8 +31,9 @@ from noisefx.capture.soak import (
     table_header,
     table_row,
 )
-from noisefx.cli.common import ProgressBar, UsageError, add_backend, add_scene_options, load
+from noisefx.cli.common import UsageError, add_backend, add_quiet, add_scene_options, display, load
 from noisefx.cli.common import positive as positive_arg
+from noisefx.progress import rate_text
 from noisefx.scene.loader import bundled_scenes
 
 DEFAULT_FRAMES = 300
@@ -63,6 +65,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_scene_options(p, f"override render.size (default "
                       f"{DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]})")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_quiet(p)
     add_backend(p)
 
 
@@ -75,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     context: dict[str, Any] = {}
-    progress = ProgressBar(args.frames) if sys.stderr.isatty() else None
+    shown = display(args)
 
     def on_context(gl: Any) -> None:
         context["gl"] = gl
@@ -89,21 +92,18 @@ def run(args: argparse.Namespace) -> int:
     def on_sample(sample: SoakSample) -> None:
         if args.json:
             return
-        if progress is not None:
-            progress.clear()
         print(table_row(sample), flush=True)
 
-    def on_frame(done: int, total: int) -> None:
-        if progress is not None:
-            progress.tick(done, total, "frames")
+    def on_frame(done: int, total: int, seconds: float) -> None:    # the summary's seconds
+        shown.show(done / total, rate_text("frames", done, total, seconds, "frame"),
+                   done >= total)
 
     try:
         with terminate_as_interrupt():
             result = soak(config, args.frames, args.every, warmup, args.backend, on_sample,
                           on_frame, on_context)
     finally:
-        if progress is not None:
-            progress.close()
+        shown.close()
     verdict = result.verdict
     per = result.seconds / args.frames
     if args.json:

@@ -21,13 +21,15 @@ from noisefx.analysis.tune.run import record, report, sets_text, tune, write_sce
 from noisefx.cli.common import (
     UsageError,
     add_backend,
+    add_quiet,
     add_scene_options,
     check_output_file,
+    display,
     load,
     non_negative,
     number,
     positive,
-    say,
+    say_on,
 )
 from noisefx.gl.context import create_headless
 from noisefx.scene.loader import bundled_scenes
@@ -73,6 +75,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true",
                    help="print the run as JSON (the choice, expected and measured ms, the "
                    "cheapest choice, renderer and command: docs/bench/tune_*.json)")
+    add_quiet(p)
     add_backend(p)
 
 
@@ -90,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         try:
             result = tune(gl.ctx, gl.renderer, name, config, args.budget_ms, args.frame,
-                          args.repeats, cache, verify=args.verify, say=say)
+                          args.repeats, cache, verify=args.verify,
+                          say=say_on(display(args)))
         except BudgetError as exc:
             raise UsageError(str(exc)) from None
         write_scene(result, out)
