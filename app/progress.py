@@ -18,13 +18,10 @@ import os
 import sys
 import time
 from collections.abc import Callable
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
-from rich.console import Console
-from rich.live import Live
-from rich.progress_bar import ProgressBar
-from rich.table import Table
-from rich.text import Text
+if TYPE_CHECKING:
+    from rich.live import Live
 
 PLAIN_EVERY = 5.0      # seconds between plain lines in a file or pipe
 REDRAW_EVERY = 0.1     # seconds between redraws on a terminal
@@ -93,6 +90,8 @@ class Display:
         if self.quiet:
             return
         if self._live is not None:
+            from rich.text import Text  # only on a terminal: a log never pays for rich
+
             self._live.console.print(Text(text), soft_wrap=True)
         else:
             self._write(text)
@@ -106,6 +105,13 @@ class Display:
         self.stream.flush()
 
     def _redraw(self, fraction: float, text: str) -> None:
+        # only on a terminal: a log (and every test's subprocess) never pays for importing rich
+        from rich.console import Console
+        from rich.live import Live
+        from rich.progress_bar import ProgressBar
+        from rich.table import Table
+        from rich.text import Text
+
         grid = Table.grid(padding=(0, 1))
         grid.add_row(ProgressBar(total=1.0, completed=min(max(fraction, 0.0), 1.0),
                                  width=BAR_WIDTH), Text(text, no_wrap=True, overflow="ellipsis"))

@@ -176,3 +176,38 @@ def test_soak_bar_and_summary_give_the_same_ms_per_frame(
     bar = re.findall(r"frames 20/20 ([\d.]+) ms/frame", got.err)
     summary = re.findall(r"^flat: 20 frames in [\d.]+ s \(([\d.]+) ms/frame\)", got.out, re.M)
     assert bar and bar == summary, (got.err, got.out)
+
+
+def test_the_interrupt_line_names_the_frames_complete_or_the_replay_step() -> None:
+    from noisefx.cli.common import CaptureProgress
+    from noisefx.progress import Display
+
+    shown = Display(io.StringIO(), quiet=True)
+    progress = CaptureProgress(shown, range(40, 80), Path("out"))
+    assert progress.interrupted() == "0 of 40 frames complete"
+    progress.replay(12, 40, 1.0)
+    assert progress.interrupted() == "0 of 40 frames complete (stopped in the replay at step 12/40)"
+    progress.replay(40, 40, 2.0)
+    progress.frame(1, 40, Path("out/frame_00040.png"), 0.1)
+    assert progress.interrupted() == ("1 of 40 frames complete in out: frame_00040.png; "
+                                      "--frames 41:80 renders the rest")
+    progress.frame(40, 40, Path("out/frame_00079.png"), 4.0)
+    assert progress.interrupted() == "40 of 40 frames complete in out: frame_00040.png to " \
+                                     "frame_00079.png"
+
+
+def test_report_quiet_prints_nothing_on_stderr(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    from noisefx.analysis.studies import register, unregister
+    from noisefx.study.harness import Case, Row, Sweep
+
+    name = "test-progress-quiet"
+    register(Sweep(name, "two cases, no GL", lambda quick: [Case("a"), Case("b")],
+                   lambda session, case: [Row(case.label, {"k": case.label}, 0.1, 0.01, {})],
+                   needs_gl=False))
+    try:
+        code, err = main_exit(["report", name, "--quiet", "--out", str(tmp_path)], capsys)
+    finally:
+        unregister(name)
+    assert code == 0 and err == "", err
+    assert (tmp_path / f"{name}.csv").is_file()
