@@ -53,11 +53,13 @@ def test_a_change_rewrites_its_line_and_keeps_the_comment(tmp_path: Path) -> Non
     diff = _changed_lines(original, text)
     assert len([d for d in diff if d.startswith("+ ")]) == 2, diff
     added = [d for d in diff if d.startswith("+ ")]
-    assert any(d.startswith("+ sun_size = 3.0  # angular radius") for d in added), diff
+    # the comment kept at its column (the value as long as before)
+    assert "+ sun_size = 3.0                 # angular radius of the sun disc, degrees" in added
+    assert "- sun_size = 1.2                 # angular radius of the sun disc, degrees" in diff
     assert any("exposure = 1.25" in d for d in added), diff
 
 
-def test_a_changed_emitter_rewrites_the_array_and_loads_back(tmp_path: Path) -> None:
+def test_a_changed_emitter_is_merged_and_loads_back(tmp_path: Path) -> None:
     config = load_scene("particles")
     s = config.particles
     first = dataclasses.replace(s.emitters[0], rate=s.emitters[0].rate * 0.5)
