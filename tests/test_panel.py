@@ -15,7 +15,7 @@ import pytest
 from noisefx.demo.panel import FrameInfo, Panel
 from noisefx.demo.widgets import panel_widgets, widget_tree
 from noisefx.scene.loader import bundled_scenes, load_scene, parse_document
-from noisefx.scene.overrides import with_overrides
+from noisefx.scene.overrides import apply_sets, with_overrides
 from noisefx.scene.registry import BUILTIN
 from noisefx.scene.stats import FrameStats, PassStats
 from noisefx.schema.fields import unused_keys
@@ -272,6 +272,23 @@ def test_a_value_the_schema_rejects_is_shown_and_not_applied(session) -> None:
     assert driver.panel.pending == {}                  # the control shows the old value again
     driver.drag(("particles", "max_substeps"), 50.0)
     assert driver.changes and driver.panel.error == ""  # a valid change clears the message
+
+
+@pytest.mark.parametrize(("scene", "key", "value", "line"), [
+    ("particles", ("particles", "emitters", 0, "rate"), 3000.0,
+     "particles.emitters[0].rate=3000.0"),
+    ("fire_campfire", ("fire", "units", 1, "position"), (1.0, 0.0, 2.0),
+     "fire.units[1].position=[1.0, 0.0, 2.0]"),
+    ("fire_campfire", ("occluders", 4, "radius"), 0.2, "occluders[4].radius=0.2"),
+])
+def test_an_entrys_edit_is_logged_as_the_set_that_replays_it(session, scene, key, value,
+                                                              line) -> None:
+    driver = Driver(session, load_scene(scene))
+    driver.panel.pending[key] = value
+    change = driver.frame()
+    assert change is not None and change.sets == (line,) and driver.panel.edit_log == [line]
+    replayed = apply_sets(driver.config, [line])
+    assert dict(replayed.passes) == dict(change.config.passes)
 
 
 def test_the_scene_combo_switches_scene(session) -> None:

@@ -3,10 +3,11 @@
 Every change goes through :func:`noisefx.scene.overrides.apply_values`, the path ``--set``
 takes: the key merged into the scene's TOML document and the whole document validated again
 (kinds, rules, cross-section rules, asset checks), so the panel can only produce a scene that
-the file could have said. A key inside an array of tables (``fire.units[0].size``) is set by
-rewriting that whole array from its current entries (``--set`` cannot address one entry);
-an entry is written with the keys its shape uses only, and a change of shape drops the keys
-the new one does not use (the file may not write them: ``UsedBy`` rules).
+the file could have said. A key inside an array of tables (``fire.units[0].size``) is set in
+that entry alone, as ``--set fire.units[0].size=...`` does (:func:`set_line` is an edit's
+replayable ``--set``); a change of an entry's shape drops the keys the new one does not use
+(the file may not write them: ``UsedBy`` rules). Adding and removing entries rewrite the array
+from its current entries, each written with the keys its shape uses only.
 Errors name the file as ``panel``.
 """
 
@@ -22,32 +23,27 @@ from noisefx.scene.config import SceneConfig
 from noisefx.scene.overrides import apply_values
 from noisefx.schema.fields import items_kind, spec_fields, unused_keys
 from noisefx.schema.kinds import SceneError
+from noisefx.schema.override import Override
 
 LABEL = "panel"
 
 
 def edit(config: SceneConfig, key: Key, value: Any) -> SceneConfig:
     """``config`` with ``key`` set to ``value`` (None: unset, its default applies), validated;
-    raises :class:`SceneError` (one line) when the schema rejects it."""
+    raises :class:`SceneError` (one line) when the schema rejects it. The same as ``--set``
+    of :func:`set_line` ``(key, value)``."""
     index = next((i for i, part in enumerate(key) if isinstance(part, int)), None)
-    if index is None:
-        return apply_values(config, [([str(p) for p in key], _toml(value))], LABEL)
-    array, entry, rest = key[:index], int(key[index]), key[index + 1:]
-    entries = entries_of(config, array)
-    if not 0 <= entry < len(entries) or not rest:
-        raise SceneError(LABEL, key_text(key), value, "no such entry")
-    table = entries[entry]
-    for part in rest[:-1]:
-        table = table.setdefault(str(part), {})
-    name = str(rest[-1])
-    if value is None:
-        table.pop(name, None)
-    else:
-        table[name] = _toml(value)
-    if len(rest) == 1:      # a new shape drops the keys it does not use (not the one edited)
-        for unused in unused_keys(type(current(config, array)[entry]), table) - {name}:
-            table.pop(unused, None)
-    return _set_entries(config, array, entries)
+    if index is not None:
+        entries = current(config, key[:index])
+        if not 0 <= int(key[index]) < len(entries) or len(key) == index + 1:
+            raise SceneError(LABEL, key_text(key), value, "no such entry")
+    return apply_values(config, [(list(key), _toml(value))], LABEL)
+
+
+def set_line(key: Key, value: Any) -> str:
+    """A panel edit as the ``--set`` that replays it (``occluders[4].radius=0.2``; what the
+    panel's history shows)."""
+    return str(Override(tuple(key), _toml(value)))
 
 
 def add_entry(config: SceneConfig, array: Key) -> SceneConfig:

@@ -45,10 +45,12 @@ class FrameInfo:
 
 @dataclass(frozen=True)
 class Change:
-    """A new validated config to show; ``scene`` is set when the user switched scenes."""
+    """A new validated config to show; ``scene`` is set when the user switched scenes;
+    ``sets`` are the edits in it as the ``--set`` lines that replay them."""
 
     config: SceneConfig
     scene: str | None = None
+    sets: tuple[str, ...] = ()
 
 
 class Panel:
@@ -65,6 +67,7 @@ class Panel:
         self.expand = expand
         self.error = ""
         self.pending: dict[Key, Any] = {}
+        self.edit_log: list[str] = []      # the values edited, as replayable --set lines
         self.history: deque[float] = deque(maxlen=HISTORY)
         self.item_rects: dict[Key, tuple[float, float, float, float]] = {}
         self.window_rect = (0.0, 0.0, 0.0, 0.0)
@@ -97,6 +100,7 @@ class Panel:
                 imgui.push_text_wrap_pos(0.0)
                 imgui.text_colored(ERROR_COLOUR, self.error)
                 imgui.pop_text_wrap_pos()
+            self._last_edit()
             imgui.push_item_width(-imgui.get_content_region_avail().x * 0.42)
             for group in self._groups(config):
                 if imgui.collapsing_header(f"{group.title}##section",
@@ -257,8 +261,10 @@ class Panel:
                requests: list[Callable[[SceneConfig], SceneConfig]]) -> Change | None:
         """Validate the requests and, once no item is active, the pending values."""
         steps = list(requests)
+        sets: tuple[str, ...] = ()
         if self.pending and not self.imgui.is_any_item_active():
             steps += [lambda c, k=k, v=v: edits.edit(c, k, v) for k, v in self.pending.items()]
+            sets = tuple(edits.set_line(k, v) for k, v in self.pending.items())
             self.pending.clear()
         if not steps:
             return None
@@ -270,7 +276,17 @@ class Panel:
             self.error = str(err)
             return None
         self.error = ""
-        return Change(new) if new != config else None
+        if new == config:
+            return None
+        self.edit_log += sets
+        return Change(new, sets=sets)
+
+    def _last_edit(self) -> None:
+        """The last value edited, as the ``--set`` that replays it (the log's tooltip: all)."""
+        if self.edit_log:
+            self.imgui.text_disabled(f"--set {self.edit_log[-1]}")
+            _tooltip(self.imgui, "the edits so far, replayable as --set:\n"
+                     + "\n".join(self.edit_log[-20:]))
 
 
 def _doc(widget: Widget) -> str:

@@ -19,9 +19,20 @@ rejected; arrays must have exactly the listed length; unknown keys and tables ar
 Asset paths resolve relative to the scene file's folder, then the bundled assets folder,
 and must stay inside one of them (no `../` or symlink escapes). Colours are sRGB (display)
 values 0..1, as a colour picker shows them; passes decode them to linear light.
-`noisefx capture|demo|report --set section.key=value` (repeatable) overrides any key with the
-same checks and messages; the value is read as TOML (`2`, `true`, `[256, 144]`), else as a
-string.
+`noisefx capture|demo|report|bench --set section.key=value` (repeatable) overrides any key
+with the same checks and messages; the value is read as TOML (`2`, `true`, `[256, 144]`), else
+as a string. A key of one entry of an array of tables is addressed by the entry's index,
+from 0 in file order: `--set particles.emitters[0].rate=3000`,
+`--set fire.units[1].position=[1,0,2]`, `--set occluders[4].radius=0.2` (an index past the end
+is an error naming the array's length; setting an entry's `shape` drops the keys the new shape
+does not use). A demo script's `set`, the demo panel's edits and `noisefx tune`'s choices
+speak the same keys.
+
+A scene saved by the demo (or written by `noisefx tune --out`) is the original file edited in
+place: every comment and blank line stays, only the changed keys' lines are rewritten (their
+trailing comments kept, at the same column, even a comment the new value makes stale: the
+words are the user's), a key is added only when its value is not the default, and an entry
+added to or removed from an array of tables touches that entry's lines only.
 """
 
 

@@ -31,7 +31,7 @@ from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
 from noisefx.scene.overrides import apply_overrides
 from noisefx.scene.state_store import scene_key
-from noisefx.schema.override import Override
+from noisefx.schema.override import Override, parse_key
 from noisefx.study.tuning import Tuning
 
 CACHE_VERSION = 1
@@ -89,8 +89,9 @@ class Tables:
 
 def point_overrides(effect: str, point: Mapping[str, Any]) -> list[Override]:
     """A table point of ``effect`` as overrides of its section's keys (tuples as lists, as a
-    scene file holds them)."""
-    return [Override((effect, k), list(v) if isinstance(v, tuple) else v)
+    scene file holds them); a point's key may name a key of one entry of an array of tables
+    (``emitters[0].rate``: the override ``particles.emitters[0].rate``)."""
+    return [Override((effect, *parse_key(k)), list(v) if isinstance(v, tuple) else v)
             for k, v in sorted(point.items())]
 
 
