@@ -25,6 +25,7 @@ from noisefx.demo import DemoOptions, run_demo
 from noisefx.demo.script import load_script
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import DEFAULT_SCENE
+from noisefx.scene.overrides import with_overrides
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -66,6 +67,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    window, args.size = args.size, None      # --size is the window's, not the scene's
     config = load(args)
     if args.screenshot and not args.frames:
         raise UsageError("--screenshot needs --frames N (it writes the last frame)")
@@ -76,12 +78,13 @@ def run(args: argparse.Namespace) -> int:
     if args.budget_ms is not None:
         if not args.budget_ms > 0:
             raise UsageError(f"--budget-ms must be > 0, got {args.budget_ms:g}")
-        make_governor = partial(budget_governor, args, config)
+        measured = with_overrides(config, size=window)      # timed at the window's size
+        make_governor = partial(budget_governor, args, measured)
     options = DemoOptions(frames=args.frames, fixed_frame=args.frame,
                           screenshot=args.screenshot, screenshot_dir=args.screenshot_dir,
                           panel=not args.no_panel, script=script, save_path=args.save,
                           reload=None if args.no_reload else (lambda: load(args)),
-                          make_governor=make_governor)
+                          make_governor=make_governor, window_size=window)
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0
 

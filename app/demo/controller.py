@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
 
+import numpy as np
+
 from noisefx import paths
 from noisefx.atomic import write_atomic, write_png_atomic
 from noisefx.demo.orbit import OrbitCamera
@@ -77,6 +79,7 @@ class Demo:
     quit: bool = False
     shots: int = 0
     _original: str | None = None           # the scene file's text, for saving with comments
+    shown: int | None = None               # the frame index last rendered
     governor: FrameGovernor | None = None  # --budget-ms: re-tunes the knobs live
 
     def __post_init__(self) -> None:
@@ -113,6 +116,23 @@ class Demo:
         if progress is not None and self.host.stepper.steps_to(index) > REPLAY_PROGRESS:
             self.host.advance_to(index, progress)
         self.host.frame(index, self.camera())
+        self.shown = index
+
+    def scene_image(self) -> np.ndarray:
+        """The frame shown as the scene renders it: at the scene's ``render.size``, which the
+        window's need not be (``demo --size``, a resized window). Then it is rendered again
+        offscreen at the scene's size - what ``capture`` of the saved scene writes - and the
+        window's frame after it."""
+        window, size = self.host.size, tuple(self.config.render.size)
+        if window == size or self.shown is None:
+            return self.host.read_rgb()
+        self.host.resize(size)
+        try:
+            self.host.frame(self.shown, self.camera())
+            return self.host.read_rgb()
+        finally:
+            self.host.resize(window)
+            self.host.frame(self.shown, self.camera())
 
     # -- the camera ------------------------------------------------------------------------------
 
@@ -254,12 +274,13 @@ class Demo:
         return target
 
     def screenshot(self, path: Path | None = None) -> Path:
-        """The scene's image of the frame shown (never the panel)."""
+        """The scene's image of the frame shown (never the panel), at the scene's size
+        (:meth:`scene_image`)."""
         if path is None:
             self.shots += 1
             stamp = time.strftime("%Y%m%d-%H%M%S")
             path = self.screenshot_dir / f"noisefx-{stamp}-{self.shots}.png"
-        write_png_atomic(path, self.host.read_rgb())
+        write_png_atomic(path, self.scene_image())
         self.say(f"screenshot: {path}")
         return path
 

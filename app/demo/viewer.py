@@ -55,6 +55,9 @@ class DemoOptions:
     # --budget-ms: makes the governor on the window's context (ctx, renderer), which measures
     # its tables there when they are not cached; its knobs are applied before the first frame
     make_governor: Callable[[Any, str], FrameGovernor] | None = None
+    # --size: the window's size (None: the scene's render.size); the scene keeps its own, which
+    # a save writes and screenshots are rendered at
+    window_size: tuple[int, int] | None = None
 
 
 @dataclass
@@ -79,7 +82,8 @@ class Viewer:
     def __init__(self, config: SceneConfig, options: DemoOptions,
                  say: Callable[[str], None] = lambda _: None) -> None:
         self.options, self.say = options, say
-        self.window = window = Window(config.render.size, "noisefx", visible=options.visible)
+        self.window = window = Window(options.window_size or config.render.size, "noisefx",
+                                      visible=options.visible)
         self.glfw = glfw = window.glfw
         governor = None
         if options.make_governor is not None:
