@@ -69,3 +69,20 @@ def test_a_save_keeps_the_scenes_size_and_the_screenshot_equals_its_render(
     assert np.array_equal(image, _render(ctx, load_scene(str(saved)), 3))
     assert np.array_equal(image, _render(ctx, apply_sets(config, ["occluders[1].radius=0.6"]),
                                          3))
+
+
+def test_a_save_keeps_the_words_the_file_has_now(ctx: Any, tmp_path: Path) -> None:
+    """A comment added to the scene file while the demo runs (no reload needed: comments
+    change nothing) is kept by the save, beside the demo's own change."""
+    source = _scene(tmp_path, "occluders")
+    config = load_scene(str(source))
+    demo = Demo(SceneHost(ctx, config, size=WINDOW), config, lambda _: None,
+                Timeline(config.render.fps))
+    try:
+        source.write_text(source.read_text() + "# a note added in an editor\n")
+        demo.run_event(Event(0, "set", ("light.intensity=0.5",)), lambda _: None)
+        saved = demo.save(tmp_path / "saved.toml")
+    finally:
+        demo.host.release()
+    text = saved.read_text()
+    assert text.endswith("# a note added in an editor\n") and "intensity = 0.5" in text

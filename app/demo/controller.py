@@ -260,7 +260,7 @@ class Demo:
         screen. Returns the path, or None (the reason in :attr:`error`)."""
         target = path or self.default_save_path()
         try:
-            text = scene_text(self.config, target, self._original)
+            text = scene_text(self.config, target, self._file_text())
             target.parent.mkdir(parents=True, exist_ok=True)
             write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
         except (WriteError, OSError) as exc:
@@ -272,6 +272,17 @@ class Demo:
         self.message = f"saved {target}"
         self.say(self.message)
         return target
+
+    def _file_text(self) -> str | None:
+        """The scene file as it is now (its words, which a save keeps: edited since the demo
+        started, hot-reloaded or not), else as it was when it was loaded."""
+        source = self.config.source
+        try:
+            if source is not None and source.is_file():
+                return source.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            pass
+        return self._original
 
     def screenshot(self, path: Path | None = None) -> Path:
         """The scene's image of the frame shown (never the panel), at the scene's size
