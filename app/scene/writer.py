@@ -102,6 +102,8 @@ def _table_lines(prefix: str, table: dict[str, Any], array: bool = False) -> lis
 
 
 def full_text(config: SceneConfig, base: Path) -> str:
+    """The whole scene as TOML, every key explicit: the form written when there is no
+    original to edit (or the edited one would not load back the same)."""
     lines = [f"# {config.source.name if config.source else 'scene'}: written by noisefx "
              "(every key explicit)"]
     for name, table in document(config, base).items():
