@@ -124,8 +124,9 @@ def test_the_levels_at_size_changes_are_the_coarse_edges_size_on_screen(
     """The grazing scene on rings of 8 patches of 16 m: the largest and smallest level the
     control shader sets equal the twin's, and in each view the twin read at the top of the
     bound gives another largest or smallest (so the view tells the rules apart). Measured:
-    equal to 1e-6; read at the top of the bound, from 3 m up the smallest level is 4.0, not
-    5.8, and from under the bound's top (140 m) the largest 20, not 16."""
+    equal to 1e-6; with the shader reading them at the top of the bound, from 3 m up the
+    smallest level was 4.0, not 5.8, and from under the bound's top (139 m) the largest 20,
+    not 16."""
     cfg = scene(GRAZING, *FINE_RINGS, sky=False, size=SMALL)
     with hosted(ctx, cfg, stats=True) as host:
         cam = GRAZING_VIEWS[view] or host.camera_at(0.0)

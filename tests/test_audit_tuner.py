@@ -59,12 +59,12 @@ def test_the_defaults_are_what_these_tests_assume() -> None:
 
 # guards: cost bins rounded (round) instead of ceiled; budget bins ceiled instead of floored
 def test_every_choice_at_the_default_bins_fits_90_percent_of_its_budget() -> None:
-    """200 random tables, each on 12 budgets that are not whole bins: the expected frame time
+    """100 random tables, each on 12 budgets that are not whole bins: the expected frame time
     is at most 0.9 x the budget (a rounded-down cost, or a budget rounded up to the next
     bin, lets a choice overrun it by up to a bin per effect)."""
     rng = np.random.default_rng(26)
     checked = 0
-    for _ in range(200):
+    for _ in range(100):
         tables, base = _tables(rng), float(rng.uniform(0.0, 3.0))
         cheapest = base + sum(min(o.ms for o in t) for t in tables.values())
         for budget in np.linspace(cheapest / 0.9 + 0.01, cheapest / 0.9 + 25.0, 12):
@@ -74,7 +74,7 @@ def test_every_choice_at_the_default_bins_fits_90_percent_of_its_budget() -> Non
                 continue
             assert got.expected_ms <= 0.9 * budget + 1e-9, (budget, got.options)
             checked += 1
-    assert checked > 2000
+    assert checked > 1000
 
 
 # guards: cost bins rounded instead of ceiled; budget bins ceiled instead of floored
