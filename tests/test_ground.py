@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from noisefx.effects.fire.fire import grounded_units
 from noisefx.effects.landscape.studies.error import true_heights
 from noisefx.passes.spec import pass_seed
 from noisefx.scene.loader import load_scene
@@ -86,12 +87,12 @@ def test_the_ground_is_the_landscape_twin_and_the_rest_stands_on_it(tmp_path: Pa
     h = float(true_heights(np.array([[x, z]]), config.landscape, seed)[0])
     assert services.ground.height((x, z))[0] == h
     assert services.ground.normal((x, z))[0, 1] < 0.97         # a slope: more than 14 degrees
-    (solid,) = services.solids
+    solid = services.solids[0]          # then its plinth (tests/test_grounded.py)
     assert solid.center == (x, 1.0 + h, z) and not solid.on_ground
 
 
 def test_a_grounded_fire_stands_on_the_rendered_slope(ctx: Any, tmp_path: Path) -> None:
-    """The unit's base is the twin's height at its (x, z) (float64, exact), and the terrain
+    """The unit's base is on the twin's lowest ground under it (float64), and the terrain
     rendered around it (looked at from 3 m above, 2 px triangles) is the twin's: every pixel
     of the 9x9 block at the centre sits within 1 cm of the twin's height at its own (x, z)
     (measured: 1.1 mm at most, the tessellation's flat triangles and the depth's precision)."""
@@ -122,7 +123,9 @@ def test_a_grounded_fire_stands_on_the_rendered_slope(ctx: Any, tmp_path: Path) 
     grounded = _scene(tmp_path, FIRE, (x, z))
     with hosted(ctx, grounded) as host:
         fire = next(p for spec, p, _ in host.passes if spec.name == "fire")
-        assert fire.units[0].position == (x, 0.25 + h, z)
+        assert fire.units == list(grounded_units(grounded.fire.drawn,
+                                                 scene_services(grounded).ground))
+        assert fire.units[0].position[1] - 0.25 <= h              # on the lowest ground
 
 
 @pytest.mark.parametrize("extra, key", [

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from noisefx.effects.fire.fire import grounded_units
 from noisefx.scene.loader import DEFAULT_SCENE, load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
 from noisefx.scene.services import scene_services
@@ -28,13 +29,16 @@ def test_the_showcase_is_the_default_scene() -> None:
 
 
 def test_the_fire_and_the_emitters_stand_on_the_terrain(ctx: Any) -> None:
+    """The campfire on the lowest ground under its base (tests/test_grounded.py checks the
+    rule), the emitters above the ground at their centres."""
     config = with_overrides(load_scene("showcase"), size=(64, 36))
     ground = scene_services(config).ground
     with hosted(ctx, config) as host:
         passes = {spec.name: p for spec, p, _ in host.passes}
-        unit = passes["fire"].units[0]
+        (unit,) = passes["fire"].units
+        assert (unit,) == grounded_units(config.fire.drawn, ground)
         x, y, z = unit.position
-        assert y == float(ground.height((x, z))[0])               # 0 m above the terrain
+        assert y < float(ground.height((x, z))[0])                # the slope falls away
         for e, written in zip(passes["particles"].settings.emitters,
                               config.particles.emitters, strict=True):
             x, y, z = e.center

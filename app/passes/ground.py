@@ -5,9 +5,13 @@
 function and its parameters (octaves, weights, lacunarity, hash, seed) - exactly what its
 shaders displace the grid by near the camera, evaluated by the function's float64 twin in world
 coordinates. A fire unit, an emitter or a solid with ``on_ground = true`` stands on it: its
-``y`` is a height above the terrain at its ``(x, z)``, resolved here in float64 when the scene
-is built (:func:`placed`). A scene without a landscape has no ground (``None``), and a key
-``on_ground = true`` then fails validation (:class:`OnGroundNeedsLandscape`).
+``y`` is a height above the terrain, resolved here in float64 when the scene is built. An
+emitter's is above the ground at its ``(x, z)`` (:func:`placed`); a fire unit's above the lowest
+ground under its base (:func:`lowest_ground` over :func:`disc_offsets`), and a solid's centre
+above the ground at its ``(x, z)`` with a plinth down to the lowest ground under its footprint
+(:func:`noisefx.passes.solids.grounded`): nothing floats. A scene without a landscape has no
+ground (``None``), and a key ``on_ground = true`` then fails validation
+(:class:`OnGroundNeedsLandscape`).
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from noisefx.schema.fields import SceneRule
 GROUND_PASS = "landscape"       # the section whose presence gives a scene its ground
 ON_GROUND_DOC = ("stand on the terrain: `y` is a height above the landscape's ground at this "
                  "(x, z), resolved in float64 when the scene is built (needs a [landscape])")
+FOOTPRINT_STEP = 0.1    # metres between the ground samples under a footprint (edges included)
 
 
 @dataclass(frozen=True)
@@ -73,6 +78,39 @@ def placed(entries: Sequence[Any], ground: Ground | None, attr: str) -> tuple[An
             e = dataclasses.replace(e, **{attr: (x, y + h, z), "on_ground": False})
         out.append(e)
     return tuple(out)
+
+
+def grid_offsets(half_u: float, half_v: float, step: float = FOOTPRINT_STEP) -> np.ndarray:
+    """(n, 2) points covering the rectangle [-half_u, half_u] x [-half_v, half_v] at most
+    ``step`` apart, its edges and corners included."""
+    us = np.linspace(-half_u, half_u, max(2, int(np.ceil(2.0 * half_u / step)) + 1))
+    vs = np.linspace(-half_v, half_v, max(2, int(np.ceil(2.0 * half_v / step)) + 1))
+    uu, vv = np.meshgrid(us, vs, indexing="ij")
+    return np.stack([uu.ravel(), vv.ravel()], axis=1)
+
+
+def disc_offsets(radius: float, axes: Any, step: float = FOOTPRINT_STEP) -> np.ndarray:
+    """(n, 3) world offsets from a disc's centre to points covering it at most ``step`` apart,
+    its rim included: the disc of ``radius`` in the local xz plane of ``axes`` (3x3, world
+    from local: a tilted disc's footprint is an ellipse)."""
+    grid = grid_offsets(radius, radius, step)
+    inside = grid[np.hypot(grid[:, 0], grid[:, 1]) <= radius]
+    angles = np.linspace(0.0, 2.0 * np.pi, max(8, int(np.ceil(2.0 * np.pi * radius / step))),
+                         endpoint=False)
+    rim = radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    local = np.concatenate([inside, rim])
+    r = np.asarray(axes, dtype=np.float64)
+    return local[:, :1] * r[:, 0] + local[:, 1:] * r[:, 2]
+
+
+def lowest_ground(ground: Ground, point: Any, offsets: np.ndarray) -> float:
+    """How high ``point`` (x, _, z) may stand so that none of the points ``point + offsets``
+    ((n, 3) world offsets, e.g. a base's :func:`disc_offsets`) is above the ground and one is
+    on it: the lowest of ``ground(xz) - offset y`` over them (the lowest ground under a level
+    base)."""
+    x, _, z = (float(c) for c in point)
+    off = np.asarray(offsets, dtype=np.float64)
+    return float((ground.height(off[:, [0, 2]] + (x, z)) - off[:, 1]).min())
 
 
 @dataclass(frozen=True)

@@ -24,13 +24,15 @@ The limit and the shape ids are owned here and reach the GLSL as defines
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
-from noisefx.passes.ground import ON_GROUND_DOC
+from noisefx.passes.ground import ON_GROUND_DOC, Ground, grid_offsets
 from noisefx.passes.transform import rotation_matrix
 from noisefx.passes.world import POINT
 from noisefx.schema.fields import Rule, UsedBy, setting
@@ -355,3 +357,87 @@ def ray_hits(solids: Sequence[Solid] | SolidArrays, origin: Any, directions: Any
         closer = t < best
         best, index = np.where(closer, t, best), np.where(closer, i, index)
     return best, index
+
+
+# ---------------------------------------------------------------------------------------------
+# standing on the ground: nothing floats
+
+PLINTH_SINK = 0.5    # metres a plinth reaches below the lowest ground (the rendered terrain's
+                     # octave LOD is centimetres off the twin near the camera, more far away)
+
+
+def grounded(solids: Sequence[Solid], ground: Ground | None) -> tuple[Solid, ...]:
+    """``solids`` with every ``on_ground`` one placed: its centre ``y`` a height above the
+    ground at its (x, z), and, where the ground under its footprint falls below the solid, a
+    plinth down to :data:`PLINTH_SINK` under the lowest ground there (:func:`footprint`):
+    an upright box (turned about y only) extends its own bottom, any other solid stands on a
+    box of its colour under its lowest point, as wide as its footprint. ``ValueError`` when a
+    solid is grounded and there is no ground."""
+    out: list[Solid] = []
+    for s in solids:
+        if not s.on_ground:
+            out.append(s)
+            continue
+        if ground is None:
+            raise ValueError("on_ground needs a [landscape] section")
+        x, y, z = s.center
+        s = dataclasses.replace(s, center=(x, y + float(ground.height((x, z))[0]), z),
+                                on_ground=False)
+        out.extend(_on_plinth(s, ground))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """A solid's footprint, sampled in its yaw frame: ``xz`` (n, 2) world points covering the
+    rectangle of ``half`` extents (along ``yaw`` degrees about y), ``bottom`` (n,) the solid's
+    lowest point over each (NaN where the vertical misses it)."""
+
+    xz: np.ndarray
+    bottom: np.ndarray
+    yaw: float
+    half: tuple[float, float]
+
+
+def footprint(solid: Solid) -> Footprint:
+    """The rectangle (turned with the solid's yaw) its vertical projection fills, sampled
+    every :data:`~noisefx.passes.ground.FOOTPRINT_STEP` m (edges included), and the solid's
+    underside over it: a vertical ray cast down through the solid at every sample."""
+    a = solid_arrays([solid])
+    axes, c = a.axes[0], a.center[0]
+    ex = next(v[[0, 2]] for v in (axes[:, 0], axes[:, 2], np.array([1.0, 0.0, 0.0]))
+              if np.hypot(v[0], v[2]) > 1e-6)
+    ex = ex / np.linalg.norm(ex)
+    ez = np.array([-ex[1], ex[0]])                   # Ry(yaw) maps local z to (sin, 0, cos)
+    corners = np.array([(sx, sy, sz) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    world = (corners * a.bounds()[0]) @ axes.T       # bounding box corners, from the centre
+    half = (float(np.abs(world[:, [0, 2]] @ ex).max()), float(np.abs(world[:, [0, 2]] @ ez).max()))
+    uv = grid_offsets(*half) * (1.0 - 1e-9)          # just inside: rays on an edge miss it
+    xz = c[[0, 2]] + uv[:, :1] * ex + uv[:, 1:] * ez
+    top = c[1] + float(np.linalg.norm(a.bounds()[0])) + 1.0
+    origin = np.column_stack([xz[:, 0], np.full(len(xz), top), xz[:, 1]])
+    down = np.broadcast_to(np.array([0.0, -1.0, 0.0]), origin.shape)
+    _, t_far = local_ray(int(a.shape[0]), a.params[0], to_local(a, 0, origin), down @ axes)
+    yaw = math.degrees(math.atan2(-ex[1], ex[0]))    # Ry(yaw) maps local x to (cos, 0, -sin)
+    return Footprint(xz, top - t_far, yaw, half)
+
+
+def _on_plinth(s: Solid, ground: Ground) -> tuple[Solid, ...]:
+    """``s`` (placed) alone when no point of its footprint has air under it; else ``s`` with
+    its plinth (see :func:`grounded`)."""
+    f = footprint(s)
+    hit = np.isfinite(f.bottom)
+    heights = ground.height(f.xz)
+    if not (f.bottom[hit] > heights[hit]).any():
+        return (s,)
+    low = float(heights.min()) - PLINTH_SINK
+    axes = rotation_matrix(s.rotation)
+    if s.shape == "box" and abs(axes[1, 1]) > 1.0 - 1e-9:    # upright: the box reaches down
+        top = s.center[1] + s.size[1] / 2.0
+        return (dataclasses.replace(s, center=(s.center[0], (top + low) / 2.0, s.center[2]),
+                                    size=(s.size[0], top - low, s.size[2])),)
+    top = float(np.nanmin(f.bottom))
+    plinth = Solid(shape="box", center=(s.center[0], (top + low) / 2.0, s.center[2]),
+                   size=(2.0 * f.half[0], top - low, 2.0 * f.half[1]),
+                   rotation=(0.0, f.yaw, 0.0), color=s.color)
+    return (s, plinth)

@@ -6,14 +6,15 @@ it is (``PassSpec.ground``: the landscape's height field), the solids it places
 result to every pass in ``BuildContext.services``. So the particles keep out of the occluders'
 solids without naming the occluders, a fire unit stands on the terrain without naming the
 landscape, and a scene without an emitter compiles no light code. The ground comes first:
-solids with ``on_ground`` are placed on it here, the same way the occluders place them.
+solids with ``on_ground`` are placed on it here (:func:`~noisefx.passes.solids.grounded`:
+each with its plinth where the ground falls away under it), the same way the occluders place
+them.
 """
 
 from __future__ import annotations
 
 from noisefx.passes import solids
 from noisefx.passes.api import Services
-from noisefx.passes.ground import placed
 from noisefx.passes.lights import point_light_count
 from noisefx.passes.spec import pass_seed
 from noisefx.scene.config import SceneConfig
@@ -27,7 +28,7 @@ def scene_services(config: SceneConfig) -> Services:
                if (g := spec.ground_of(s, pass_seed(config.render.seed, spec.name))) is not None]
     ground = grounds[0] if grounds else None
     try:
-        found = solids.gather([placed(spec.solids_of(s), ground, "center") for spec, s in specs])
+        found = solids.gather([solids.grounded(spec.solids_of(s), ground) for spec, s in specs])
     except ValueError as exc:
         raise SceneError(str(config.source), "", None, str(exc)) from None
     lights = point_light_count(sum(spec.lights_of(s) for spec, s in specs))

@@ -17,7 +17,9 @@ unit's centre.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +36,7 @@ from noisefx.noise.ref_flow import wrap_time, wrap_times
 from noisefx.noise.ref_fractal import exact_octave_point
 from noisefx.noise.registry import NoiseFunction, get
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, set_uniforms
-from noisefx.passes.ground import placed
+from noisefx.passes.ground import Ground, disc_offsets, lowest_ground
 from noisefx.passes.lights import PointLight
 from noisefx.passes.transform import cube_corners, rotation_matrix
 
@@ -48,6 +50,25 @@ def turbulence_define(name: str) -> str:
     return f"FIRE_{name.upper()}"
 
 
+def grounded_units(units: Sequence[FireUnit], ground: Ground | None) -> tuple[FireUnit, ...]:
+    """``units`` with every ``on_ground`` one standing on the lowest ground under its base:
+    ``position.y`` is then the written height above the lowest point of the ground under its
+    base disc (radius ``width x size``, turned by its ``rotation``; sampled every
+    :data:`~noisefx.passes.ground.FOOTPRINT_STEP` m, its rim included): on a slope no point
+    of the base has air under it, and the uphill side stands in the ground."""
+    out = []
+    for unit in units:
+        if unit.on_ground:
+            if ground is None:
+                raise ValueError("on_ground needs a [landscape] section")
+            x, y, z = unit.position
+            base = disc_offsets(unit.radius, rotation_matrix(unit.rotation))
+            h = lowest_ground(ground, unit.position, base)
+            unit = dataclasses.replace(unit, position=(x, y + h, z), on_ground=False)
+        out.append(unit)
+    return tuple(out)
+
+
 class FirePass(Pass):
     name = "fire"
 
@@ -56,7 +77,7 @@ class FirePass(Pass):
         self.noise = build.noise
         self.fn: NoiseFunction = get(s.variant)       # the turbulence (a registered function)
         self.params = s.noise.params(build.seed)     # weights, lacunarity, octaves, hash, seed
-        self.units = list(placed(s.drawn, build.services.ground, "position"))   # on_ground
+        self.units = list(grounded_units(s.drawn, build.services.ground))      # on_ground
         self.state = GLState(depth_test=False, depth_write=False, cull="front",
                              blend="premultiplied")
         self.program = None

@@ -23,9 +23,8 @@ import numpy as np
 
 from noisefx.effects.occluders.settings import OccludersSettings
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, linear_rgb, set_uniforms
-from noisefx.passes.ground import placed
 from noisefx.passes.lights import point_light_uniforms
-from noisefx.passes.solids import MAX_OCCLUDERS, occluder_uniforms, solid_arrays
+from noisefx.passes.solids import MAX_OCCLUDERS, grounded, occluder_uniforms, solid_arrays
 
 
 class OccludersPass(Pass):
@@ -35,7 +34,7 @@ class OccludersPass(Pass):
     state = GLState(depth_test=True, depth_write=True, cull="front", depth_clamp=True)
 
     def __init__(self, build: BuildContext, settings: OccludersSettings) -> None:
-        self.solids = solid_arrays(placed(settings.solids, build.services.ground, "center"))
+        self.solids = solid_arrays(grounded(settings.solids, build.services.ground))
         self.count = len(self.solids)
         self.point_lights = build.services.point_lights
         self.program: moderngl.Program | None = None
