@@ -83,45 +83,88 @@ def test_showcase_far_sees_32_km_on_the_rings() -> None:
 # of the landscape's 32 m patches (303 450), every octave's too (lacunarity 2).
 PERIOD_SHIFT = np.array([9_710_400.0, 0.0, -9_710_400.0])
 HASH2 = ("landscape.noise.hash=2", "fire.noise.hash=2", "particles.vortex.hash=2")
+FIRE_PIXELS = 20        # of 256 x 144 at frame 45, in both frames (measured: 51)
+SMOKE_PIXELS = 40       # (measured: 121; 0 and 0 with the camera under the ground)
+
+
+def _moved(p: Any, shift: Any) -> tuple[float, ...]:
+    return tuple(float(v) for v in np.asarray(p, dtype=np.float64) + shift)
+
+
+def _camera_moved(config: Any, shift: Any) -> Any:
+    """``config`` with its camera (static pose and path) and the particles' origin moved."""
+    import dataclasses
+
+    cam = config.camera
+    path = tuple(dataclasses.replace(k, position=_moved(k.position, shift),
+                                     target=_moved(k.target, shift)) for k in cam.path)
+    camera = dataclasses.replace(cam, position=_moved(cam.position, shift),
+                                 target=_moved(cam.target, shift), path=path)
+    parts = dataclasses.replace(config.particles, origin=_moved(config.particles.origin, shift))
+    return dataclasses.replace(config, camera=camera).with_pass("particles", parts)
 
 
 def _shifted(config: Any, shift: np.ndarray) -> Any:
     import dataclasses
 
-    def moved(p: Any) -> tuple[float, ...]:
-        return tuple(float(v) for v in np.asarray(p, dtype=np.float64) + shift)
-
-    cam = config.camera
-    path = tuple(dataclasses.replace(k, position=moved(k.position), target=moved(k.target))
-                 for k in cam.path)
-    camera = dataclasses.replace(cam, position=moved(cam.position), target=moved(cam.target),
-                                 path=path)
+    config = _camera_moved(config, shift)
     fire = config.fire
-    units = tuple(dataclasses.replace(u, position=moved(u.position)) for u in fire.units)
+    units = tuple(dataclasses.replace(u, position=_moved(u.position, shift)) for u in fire.units)
     parts = config.particles
-    emitters = tuple(dataclasses.replace(e, center=moved(e.center)) for e in parts.emitters)
-    return (dataclasses.replace(config, camera=camera)
-            .with_pass("fire", dataclasses.replace(fire, units=units))
-            .with_pass("particles", dataclasses.replace(parts, emitters=emitters,
-                                                        origin=moved(parts.origin))))
+    emitters = tuple(dataclasses.replace(e, center=_moved(e.center, shift))
+                     for e in parts.emitters)
+    return (config.with_pass("fire", dataclasses.replace(fire, units=units))
+            .with_pass("particles", dataclasses.replace(parts, emitters=emitters)))
+
+
+def _hash2_showcase() -> Any:
+    """The showcase with hash 2 everywhere at the golden size, its camera and particles'
+    origin raised by the ground's change at the fire (hash 2's terrain is 115 m higher there:
+    the camera path's absolute heights would put the camera 95 m under the ground at frame
+    45, looking at the terrain's underside, no fire, no smoke)."""
+    from tests.scenes import GOLDEN_SIZE
+
+    plain = apply_sets(load_scene("showcase"), [f"render.size=[{GOLDEN_SIZE[0]}, "
+                                                f"{GOLDEN_SIZE[1]}]"])
+    hashed = apply_sets(plain, list(HASH2))
+    x, _, z = plain.fire.units[0].position
+    rise = float(scene_services(hashed).ground.height((x, z))[0]
+                 - scene_services(plain).ground.height((x, z))[0])
+    assert rise > 100.0                      # the change the test is about (115 m measured)
+    return _camera_moved(hashed, np.array([0.0, rise, 0.0]))
+
+
+def _in_view(host: Any, index: int, image: np.ndarray, name: str) -> int:
+    """Pixels of frame ``index`` just rendered (``image``) more than 8 levels off the same frame
+    drawn without pass ``name`` (its simulation and its lights kept): how much of it shows."""
+    p = next(p for spec, p, _ in host.passes if spec.name == name)
+    p.render = lambda frame: None           # this instance only, for one frame
+    try:
+        host.frame(index)
+        without = host.read_rgb()
+    finally:
+        del p.render
+    return int((np.abs(image.astype(int) - without.astype(int)).max(axis=2) > 8).sum())
 
 
 def test_the_showcase_shifted_by_a_common_period_renders_the_same(ctx: Any) -> None:
-    """Hash 2 everywhere, the whole scene moved by PERIOD_SHIFT (1.37e7 m): frame 45 after
-    45 simulation steps equals the unshifted frame within the golden tolerance, and the fire
-    and the emitters stand on the ground at the same heights (the float64 twin sees the
-    same terrain). Measured: RMS 0.003 levels, a few pixels 1 level off, none > 2; ground
-    heights 1.2e-10 m apart. The control: with the default pcg hash (no period) the same shift
-    gives RMS 24.3 (another terrain, fire and vortex). Before the ground's twin kept its octave
+    """Hash 2 everywhere, the camera raised with the ground (:func:`_hash2_showcase`), the
+    whole scene moved by PERIOD_SHIFT (1.37e7 m): frame 45 after 45 simulation steps equals
+    the unshifted frame within the golden tolerance, the fire and the smoke in view in both
+    (pixels that change when the fire or the particles are not drawn), and the fire and the
+    emitters stand on the ground at the same heights (the float64 twin sees the same terrain).
+    Measured: RMS 0.059 levels, none more than 1 level off; ground heights 1.2e-10 m apart.
+    Before the camera followed the ground both frames showed the terrain's underside and fog
+    (no fire or smoke pixel). The control: with the default pcg hash (no period) the same
+    shift gives another terrain, fire and vortex. Before the ground's twin kept its octave
     coordinates in float64 the shifted fire stood 2 cm lower (float32 rounding 1e7 m out)."""
     from noisefx.testing import compare
-    from tests.scenes import GOLDEN_FRAME, GOLDEN_SIZE
+    from tests.scenes import GOLDEN_FRAME
 
-    base = apply_sets(load_scene("showcase"),
-                      [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", *HASH2])
+    base = _hash2_showcase()
     far = _shifted(base, PERIOD_SHIFT)
     assert far.camera.position[0] > 9.7e6
-    images, heights = [], []
+    images, heights, shown = [], [], []
     for config in (base, far):
         with hosted(ctx, config) as host:
             passes = {spec.name: p for spec, p, _ in host.passes}
@@ -129,6 +172,12 @@ def test_the_showcase_shifted_by_a_common_period_renders_the_same(ctx: Any) -> N
                             *(e.center[1] for e in passes["particles"].settings.emitters)])
             host.frame(GOLDEN_FRAME)
             images.append(host.read_rgb())
+            shown.append({name: _in_view(host, GOLDEN_FRAME, images[-1], name)
+                          for name in ("fire", "particles")})
+    print("pixels in view", shown)
+    for counts in shown:
+        assert counts["fire"] >= FIRE_PIXELS and counts["particles"] >= SMOKE_PIXELS, shown
     assert np.allclose(heights[0], heights[1], rtol=0.0, atol=1e-6), heights
     result = compare(images[1], images[0])
+    print(result.summary())
     assert result.ok, result.summary()
