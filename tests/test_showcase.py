@@ -75,6 +75,29 @@ def test_showcase_far_sees_32_km_on_the_rings() -> None:
     assert land.ring_patches * land.patch_size * 2 ** (land.rings - 1) / 2 >= land.fog_end
 
 
+def test_showcase_far_shows_its_fire_within_the_first_second(ctx: Any) -> None:
+    """At 0.5 s (frame 15, 320 x 180) the house's fire covers at least 100 pixels: those that
+    change when the fire is not drawn (its lights kept). Measured: 193. Before, the flight
+    opened 2.6 km out and the fire was a 1-2 px speck for 5 s (0 pixels 8 levels off)."""
+    config = with_overrides(load_scene("showcase_far"), size=(320, 180))
+    with hosted(ctx, config) as host:
+        host.frame(15)
+        image = host.read_rgb()
+        assert _in_view(host, 15, image, "fire") >= 100
+
+
+def test_showcase_far_flies_above_the_ground() -> None:
+    """Every frame's camera (30 fps over the path) at least 20 m above the ground's twin
+    (measured: 66.6 m, by the house at 8 s)."""
+    config = load_scene("showcase_far")
+    ground = scene_services(config).ground
+    cam = config.camera
+    times = np.arange(0.0, cam.duration + 1e-9, 1.0 / config.render.fps)
+    eyes = np.array([cam.at(float(t))[0] for t in times])
+    clearance = eyes[:, 1] - ground.height(eyes[:, [0, 2]])
+    assert clearance.min() >= 20.0, float(clearance.min())
+
+
 # A common period of every noise the showcase uses, with hash back-end 2 (mod 289): the
 # landscape's 2D simplex (scale 1600 m), the fire's 4D simplex turbulence (0.35 m) and the
 # vortex's cube-lattice flow noise (0.5 m). Along (1, 0, -1) a shift of 289 k lattice units is
