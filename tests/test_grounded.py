@@ -175,3 +175,52 @@ def test_a_solid_on_a_slope_stands_on_a_plinth_of_its_footprint(ctx: Any, tmp_pa
     with hosted(ctx, config) as host:
         drawn = next(p for spec, p, _ in host.passes if spec.name == "occluders").solids
         assert np.array_equal(drawn.center, solid_arrays(services.solids).center)
+
+
+CONTACT_POSE_TIME = 5.0       # the showcase's frame 150: the camera 8.9 m from the campfire
+
+
+def _rendered_ground_error(ctx: Any, max_level: int) -> np.ndarray:
+    """|rendered terrain - twin| (metres) at the pixels within 1.5 m (in x, z) of the showcase
+    campfire's base, at 320 x 180 from the camera's pose at frame 150 (a static pose: frame 0,
+    no particle steps; the fire and particles write no depth)."""
+    import dataclasses
+
+    from noisefx.scene.overrides import apply_sets, with_overrides
+    from noisefx.study.depthview import ViewInfo, surface_points
+
+    config = apply_sets(with_overrides(load_scene("showcase"), size=(320, 180)),
+                        [f"landscape.max_level={max_level}"])
+    position, target, _, fov = config.camera.at(CONTACT_POSE_TIME)
+    config = dataclasses.replace(config, camera=dataclasses.replace(
+        config.camera, path=(), position=tuple(position), target=tuple(target), fov=fov))
+    ground = scene_services(config).ground
+    with hosted(ctx, config) as host:
+        (unit,) = next(p for spec, p, _ in host.passes if spec.name == "fire").units
+        host.frame(0)
+        state = host.camera_at(0.0)
+        inputs = host.inputs(0, 0.0, state)
+        view = ViewInfo(host.size, inputs.camera_position, inputs.view_relative,
+                        inputs.projection, state.near, state.far, host.depth)
+        points = surface_points(host.targets.read_depth(), view).reshape(-1, 3) + view.camera
+    points = points[np.isfinite(points).all(axis=1)]
+    near = np.hypot(points[:, 0] - unit.position[0], points[:, 2] - unit.position[2]) <= 1.5
+    assert near.sum() > 1000                 # the ground around the fire fills the view
+    return np.abs(points[near, 1] - ground.height(points[near][:, [0, 2]]))
+
+
+def test_the_rendered_ground_around_the_showcase_campfire_against_the_twin(ctx: Any) -> None:
+    """The figure docs/architecture.md states ("The ground"): the rendered terrain within
+    1.5 m of the campfire is 2.3 cm (median) to 10.4 cm (max) off the full-octave twin.
+    Measured the same at 640 x 360 and 1280 x 720 (2.3 / 10.5 cm), and with
+    ``landscape.octave_lod = false`` (the octaves are all there this close): the error is the
+    tessellation's cap, ``max_level = 32`` on 32 m patches, triangles no shorter than 1 m
+    whatever the resolution. With ``max_level = 64``: 1.1 / 5.1 cm (asserted: smaller). Farther
+    off, where the level is below the cap, the triangles grow with distance and with
+    ``target_px`` / resolution, and the octave LOD drops the fine octaves: more error."""
+    capped = _rendered_ground_error(ctx, 32)
+    print(f"max_level 32: median {np.median(capped):.4f} m, max {capped.max():.4f} m")
+    assert 0.01 < np.median(capped) < 0.04 and capped.max() < 0.15
+    finer = _rendered_ground_error(ctx, 64)
+    print(f"max_level 64: median {np.median(finer):.4f} m, max {finer.max():.4f} m")
+    assert np.median(finer) < 0.6 * np.median(capped) and finer.max() < 0.7 * capped.max()

@@ -31,6 +31,9 @@ from noisefx.schema.fields import SceneRule
 GROUND_PASS = "landscape"       # the section whose presence gives a scene its ground
 ON_GROUND_DOC = ("stand on the terrain: `y` is a height above the landscape's ground at this "
                  "(x, z), resolved in float64 when the scene is built (needs a [landscape])")
+ON_LOWEST_GROUND_DOC = ("stand on the terrain: `y` is a height above the lowest ground under "
+                        "the unit's base (radius `width` x `size`, turned by `rotation`), "
+                        "resolved in float64 when the scene is built (needs a [landscape])")
 FOOTPRINT_STEP = 0.1    # metres between the ground samples under a footprint (edges included)
 
 

@@ -43,6 +43,8 @@ RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 SIZE = 1e5                                  # largest radius, length or extent, metres
 MAX_OCCLUDERS = 16                          # solids in a scene: the uniform arrays' size
 SHAPES = ("sphere", "box", "capsule")       # index = the shape id the shaders switch on
+PLINTH_SINK = 0.5       # metres a plinth reaches below the lowest ground it samples (the rendered
+                        # terrain is centimetres off the twin near the camera, more far away)
 
 SPHERE, BOX, CAPSULE = (SHAPES.index(s) for s in SHAPES)
 FAR = 1e30                              # occluders_sdf() with no solids (OCCLUDERS_FAR)
@@ -68,7 +70,10 @@ class Solid:
     rotation: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(-360.0, 360.0)),
                              "box and capsule: degrees about x, then y, then z (R = Rz Ry Rx)")
     color: Vec3 = setting((0.7, 0.7, 0.7), RGB, "sRGB colour (Lambert albedo)")
-    on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
+    on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}; where the ground "
+                              "under its footprint falls below it, it reaches down to "
+                              f"{PLINTH_SINK:g} m under the lowest of it (a plinth: an upright "
+                              "box extends, other shapes stand on a box of their colour)")
 
     # a key the shape ignores, written in the file, is an error naming the shape
     RULES: ClassVar[tuple[Rule, ...]] = (UsedBy("shape", (
@@ -362,8 +367,6 @@ def ray_hits(solids: Sequence[Solid] | SolidArrays, origin: Any, directions: Any
 # ---------------------------------------------------------------------------------------------
 # standing on the ground: nothing floats
 
-PLINTH_SINK = 0.5    # metres a plinth reaches below the lowest ground (the rendered terrain's
-                     # octave LOD is centimetres off the twin near the camera, more far away)
 
 
 def grounded(solids: Sequence[Solid], ground: Ground | None) -> tuple[Solid, ...]:

@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 
 from noisefx.effects.fire.profile import check_profile
 from noisefx.noise.settings import NoiseSettings, noise_table
-from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
+from noisefx.passes.ground import ON_LOWEST_GROUND_DOC, OnGroundNeedsLandscape
 from noisefx.passes.world import POINT
 from noisefx.paths import ASSETS_ROOT
 from noisefx.schema.fields import Rule, SceneRule, setting
@@ -112,7 +112,7 @@ class FireUnit:
     time_offset: float = setting(0.0, Float(-1e9, 1e9),
                                  "seconds added to this unit's noise time (desynchronise "
                                  "units that share a noise field)")
-    on_ground: bool = setting(False, Bool(), f"`position`: {ON_GROUND_DOC}")
+    on_ground: bool = setting(False, Bool(), f"`position`: {ON_LOWEST_GROUND_DOC}")
 
     RULES: ClassVar[tuple[Rule, ...]] = (ProfileReadable(),)
 
