@@ -224,3 +224,18 @@ def test_the_rendered_ground_around_the_showcase_campfire_against_the_twin(ctx: 
     finer = _rendered_ground_error(ctx, 64)
     print(f"max_level 64: median {np.median(finer):.4f} m, max {finer.max():.4f} m")
     assert np.median(finer) < 0.6 * np.median(capped) and finer.max() < 0.7 * capped.max()
+
+
+def test_plinths_beyond_the_solids_limit_are_one_line(tmp_path: Path) -> None:
+    """16 grounded balls 1 m up the slope (the most a scene may write) need 16 plinths: a
+    scene error that says the plinths count, on one line."""
+    from noisefx.schema.kinds import SceneError
+
+    x, z = _steep(tmp_path)
+    head, ball = SLOPE.format(x=x, z=z, cz=z + 30.0, shape="sphere", extra="").split(
+        "[[occluders]]")
+    config = load_scene(str(write_scene(tmp_path, head + ("[[occluders]]" + ball) * 16)))
+    with pytest.raises(SceneError) as info:
+        scene_services(config)
+    message = str(info.value)
+    assert "32 solids" in message and "plinths" in message and "\n" not in message

@@ -18,6 +18,10 @@ Rx`` (``rotation`` in degrees; the columns of ``R_i`` are the local axes in worl
 r, 0, 0)`` (its segment runs from -half to +half along local x). The shaders get every centre
 camera-relative (float64 subtraction here, then float32), never a large coordinate.
 
+A solid with ``on_ground`` is placed here (:func:`grounded`): its centre above the ground at its
+(x, z), and a plinth down to the lowest ground under its footprint where the ground falls away
+under it (nothing floats).
+
 The limit and the shape ids are owned here and reach the GLSL as defines
 (:data:`GLSL_DEFINES`, passed to every pass program: ``noisefx.passes.api.LIBRARY_DEFINES``).
 """
@@ -136,7 +140,8 @@ def gather(offers: Sequence[Sequence[Solid]]) -> tuple[Solid, ...]:
     :data:`MAX_OCCLUDERS` in all (``ValueError`` naming the count otherwise)."""
     found = tuple(s for offer in offers for s in offer)
     if len(found) > MAX_OCCLUDERS:
-        raise ValueError(f"{len(found)} solids in the scene; at most {MAX_OCCLUDERS}")
+        raise ValueError(f"{len(found)} solids in the scene (the plinths of grounded solids "
+                         f"included); at most {MAX_OCCLUDERS}")
     return found
 
 

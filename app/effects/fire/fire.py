@@ -12,7 +12,8 @@ is ``t speed``, wrapped in float64. Units draw back to front (by the distance of
 centres; overlapping units composite in that order, an approximation a single joint march
 would avoid). Each unit with ``light > 0`` also emits a flickering point light
 (:meth:`lights`): its colour is the profile's mean, its strength a turbulence twin at the
-unit's centre.
+unit's centre. A unit with ``on_ground`` stands on the lowest ground under its base
+(:func:`grounded_units`).
 """
 
 from __future__ import annotations
