@@ -39,7 +39,7 @@ def test_a_pass_that_grows_its_buffer_every_frame_is_not_flat(ctx: Any) -> None:
     with hosted(ctx, with_overrides(load_scene("sky"), size=SIZE)) as host:
         host.res.buffer("grow/buffer", reserve=4096)
 
-        def grow(done: int, _: int) -> None:
+        def grow(done: int, *_: object) -> None:        # (done, total, seconds)
             host.res.release_prefix("grow/")
             host.res.buffer("grow/buffer", reserve=4096 * (done + 1))
 
