@@ -45,7 +45,7 @@ def test_seed_and_set_on_the_command_line(tmp_path: Path) -> None:
     (["--set", "render.size=[64]"], "render.size"),
     (["--set", "skye.sun_size=2"], "did you mean 'sky'"),
     (["--set", "sky.sun_size"], "section.key=value"),
-    (["--set", "camera.path[0].time=1"], "camera.path[0].time"),
+    (["--set", "camera.path[99].time=1"], "camera.path has 4 entries"),
     (["--fps", "0"], "render.fps"),
     (["--fps", "fast"], "--fps"),
     (["--seed", "-3"], "--seed"),

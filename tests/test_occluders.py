@@ -194,12 +194,14 @@ def test_at_most_sixteen_solids_and_the_message_names_the_limit() -> None:
     assert "at most 16" in str(err) and "got 17" in str(err)
 
 
-def test_set_cannot_reach_into_the_array() -> None:
+def test_set_reaches_one_entry_of_the_array_by_its_index() -> None:
     cfg = parse(SOLIDS)
     with pytest.raises(SceneError, match="array of tables"):
         apply_sets(cfg, ["occluders.radius=2"])
-    with pytest.raises(SceneError, match="cannot be set one entry at a time"):
-        apply_sets(cfg, ["occluders[0].radius=2"])
+    edited = apply_sets(cfg, ["occluders[0].radius=2"]).occluders.solids
+    assert edited[0].radius == 2.0 and edited[1:] == cfg.occluders.solids[1:]
+    with pytest.raises(SceneError, match=r"occluders\[7\]\.radius = 2: occluders has 3 entries"):
+        apply_sets(cfg, ["occluders[7].radius=2"])
     assert apply_sets(cfg, ["render.size=[64, 36]"]).occluders == cfg.occluders
 
 
