@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from noisefx.cli.main import main
+from tests.extras import need_extra
 from tests.scenes import read_png, run_cli
 
 
@@ -61,6 +62,7 @@ def test_noise_out_must_be_png(tmp_path: Path, capsys: pytest.CaptureFixture[str
 
 
 def test_bench_noise_json_reports_rates_and_peer() -> None:
+    need_extra("bench")     # the peer's rates
     result = run_cli("bench", "noise", "--functions", "simplex3", "--hashes", "3",
                      "--grid", "128x64", "--repeats", "1", "--json")
     assert result.returncode == 0, result.stderr
@@ -103,6 +105,7 @@ def test_bench_noise_table_has_the_end_to_end_columns() -> None:
 
 def test_end_to_end_target_reports_the_issue_numbers(ctx, monkeypatch) -> None:
     """The target measurement's keys and consistency (a smaller point count; no timing claims)."""
+    need_extra("bench")     # the peer's rate
     from noisefx.analysis import bench_noise
 
     monkeypatch.setattr(bench_noise, "TARGET_POINTS", 3 * 2048 + 11)

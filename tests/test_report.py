@@ -20,6 +20,7 @@ from noisefx.cli.main import main
 from noisefx.schema.kinds import SceneError
 from noisefx.schema.override import Override, parse_override
 from noisefx.study.harness import Case, Row, Session, Sweep, SweepError
+from tests.extras import need_extra
 from tests.scenes import run_cli
 
 FAKE = "test-fake-sweep"
@@ -83,6 +84,7 @@ def _no_matplotlib(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_report_files_have_the_columns_and_read_back_exactly(fake: Sweep, tmp_path: Path
                                                              ) -> None:
+    need_extra("report")    # the plot
     result = run_sweep(fake, None, "fake renderer", quick=False)
     assert [r.label for r in result.rows] == ["level 1", "peer", "level 2", "level 3", "level 4"]
     paths, notes = report.write_report(result, tmp_path / "out")
@@ -207,6 +209,8 @@ def test_noise_precision_quick_matches_bench_precision(tmp_path: Path, sampler: 
     from noisefx.analysis.precision import measure
     from noisefx.analysis.sweeps_noise import PRECISION_QUICK as Q
 
+    need_extra("report")    # the plot
+
     result = run_cli("report", "noise-precision", "--quick", "--out", str(tmp_path))
     assert result.returncode == 0, result.stderr
     for ext in ("csv", "md", "png"):
@@ -228,6 +232,7 @@ def test_noise_precision_quick_matches_bench_precision(tmp_path: Path, sampler: 
 def test_noise_speed_quick_has_the_target_row(tmp_path: Path, sampler: object) -> None:
     from noisefx.analysis.sweeps_noise import TARGET_POINTS, default_hash
 
+    need_extra("bench")     # the peer rows
     result = run_cli("report", "noise-speed", "--quick", "--out", str(tmp_path), timeout=300)
     assert result.returncode == 0, result.stderr
     rows = report.read_csv(tmp_path / "noise-speed.csv")
@@ -252,6 +257,7 @@ def test_noise_speed_target_measured_here_without_the_bench_function(
     """The sweep's own target measurement (used while bench_noise has no end_to_end_target)."""
     from noisefx.analysis import bench_noise, sweeps_noise
 
+    need_extra("bench")     # the peer row
     monkeypatch.delattr(bench_noise, "end_to_end_target", raising=False)
     session = Session(ctx, "test", quick=True)
     try:
@@ -264,3 +270,30 @@ def test_noise_speed_target_measured_here_without_the_bench_function(
     assert target.extra["points"] == peer.extra["points"] == 4 * 2**20
     assert target.error <= 2e-5 and math.isnan(peer.error)
     assert target.extra["vs_peer"] == pytest.approx(peer.seconds / target.seconds, rel=1e-9)
+
+
+def _goal_run(session: Session, case: Case) -> list[Row]:
+    return [Row("fast", {"kind": "ours"}, 0.1, 0.5), Row("exact", {"kind": "ours"}, 1.0, 0.01),
+            Row("GOAL speed", {"kind": "goal"}, math.nan, math.nan,
+                {"goal": "twice as fast", "met": True}),
+            Row("GOAL error", {"kind": "goal"}, math.nan, math.nan,
+                {"goal": "error <= 1e-3", "met": False})]
+
+
+def test_the_terminal_gets_a_summary_and_the_table_stays_in_the_file(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    register(Sweep(name=FAKE, doc="a fake sweep with goals", cases=lambda q: [Case("all")],
+                   run=_goal_run, columns=("goal", "met"), group_by="kind", needs_gl=False))
+    try:
+        assert main(["report", FAKE, "--quick", "--out", str(tmp_path)]) == 0
+    finally:
+        unregister(FAKE)
+    out = capsys.readouterr().out.splitlines()
+    assert not [line for line in out if line.startswith("|")], out     # no Markdown table
+    assert len(out) <= 4, out
+    assert f"{FAKE} --quick: 4 rows, 2 on the Pareto front" in out[0]
+    assert out[1] == "goals: 1 of 2 met (not met: GOAL error)"
+    written = [str(tmp_path / f"{FAKE}.{ext}") for ext in ("csv", "md")]
+    assert out[-1].startswith(f"wrote {', '.join(written)}")
+    md = (tmp_path / f"{FAKE}.md").read_text()
+    assert "| GOAL error |" in md and "twice as fast" in md

@@ -27,6 +27,7 @@ from noisefx.progress import Display
 from noisefx.schema.override import Override
 from noisefx.study.extreme import ExtremeCase, Measured
 from noisefx.study.harness import Case, Row, Session, Sweep
+from tests.extras import need_extra
 
 FAKE, BROKEN = "test-all-fake", "test-all-broken"
 
@@ -117,6 +118,7 @@ def test_the_noise_precision_sweep_has_a_front_per_function() -> None:
 
 def test_report_all_writes_every_sweep_and_a_page_linking_them(fake: dict[str, Sweep], ctx: Any,
                                                                tmp_path: Path) -> None:
+    need_extra("report")    # each sweep's plot
     out = tmp_path / "report"
     text = io.StringIO()
     every_case = Display(text, live=False, every=0.0)       # a line per case
@@ -193,11 +195,17 @@ def test_the_command_line_runs_both_and_exits_1_on_a_failed_case(
     monkeypatch.setattr(extreme_cases, "extremes", lambda: held)
     out = tmp_path / "r"
     assert main(["report", "all", "--quick", "--out", str(out)]) == 0
+    said = capsys.readouterr().out    # one line per sweep, the extremes, the page written
+    assert f"{FAKE}: 4 rows, no goals stated\n" in said and "|" not in said
+    assert said.splitlines()[-1].startswith(f"wrote {out / 'report.md'}")
     page = (out / "report.md").read_text()
     assert f"| command | `noisefx report all --quick --out {out}` |" in page
     assert "| fx | holds |" in page and "1 cases run, 1 hold, 0 do not" in page
     assert main(["report", "extremes", "--out", str(tmp_path / "x")]) == 0
-    assert "| fx | holds | x below 1 | x = 0.5 | yes |" in capsys.readouterr().out
+    said = capsys.readouterr().out    # the terminal: a summary; the table: in extremes.md
+    assert "extremes: 1 cases run, 1 hold, 0 do not" in said and "|" not in said
+    assert "| fx | holds | x below 1 | x = 0.5 | yes |" in (tmp_path / "x" / "extremes.md"
+                                                          ).read_text()
     monkeypatch.setattr(extreme_cases, "extremes", lambda: CASES)
     assert main(["report", "extremes", "--quick", "--out", str(tmp_path / "y")]) == 1
     err = capsys.readouterr().err

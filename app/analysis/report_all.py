@@ -145,7 +145,7 @@ def run_all(ctx: Any, machine: Machine, out: Path, quick: bool = False,
                                machine.renderer if sweep.needs_gl else "no GL", quick, (),
                                progress, say, scenes)
             entry.result = result
-            entry.files, entry.notes = write_report(result, out)
+            entry.files, entry.notes = write_report(result, out, scenes.sizes)
         except Exception as exc:    # on the page; the other sweeps still run
             entry.error = _error_text(exc)
         entry.seconds, entry.sizes = time.perf_counter() - start, scenes.sizes

@@ -97,6 +97,10 @@ PRECISION_SWEEP = Sweep(
     columns=("points",),
     group_by="path",
     front_by="function",
+    plot_x=("magnitude", "|x|: coordinate magnitude of the cluster's centre (each axis "
+                         "0.5..1 times it)"),
+    size=lambda quick: f"{(PRECISION_QUICK if quick else PRECISION_FULL)['points']:,} points "
+                       "per cluster",
     notes=("One row per function, hash back-end, magnitude and path: a cluster of `points` "
            "points within +-4 lattice units of a random centre of that magnitude "
            "(noisefx.analysis.precision.measure, the same seed and random stream as `noisefx bench "
@@ -325,6 +329,8 @@ SPEED_SWEEP = Sweep(
     group_by="path",
     front_by="function",     # one front per function: across them it hides the hash choice
     highlight=lambda row: row.settings.get("path") == "target",
+    size=lambda quick: (f"grid {'x'.join(map(str, (SPEED_QUICK if quick else SPEED_FULL)['grid']))}"
+                        f", target {TARGET_POINTS // MI} Mi points"),
     notes=("Paths: `gpu-grid` the pass that makes grid points from the pixel position "
            "(~57 points per lattice unit); `gpu-points` the sampler's pass over random points "
            "uniform in [-100, 100] per axis read from a texture (transfer excluded); "

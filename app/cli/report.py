@@ -19,8 +19,8 @@ import sys
 from pathlib import Path
 
 from noisefx.analysis import extremes as extreme_cases
-from noisefx.analysis.report import markdown_text, write_report
-from noisefx.analysis.report_all import PAGE, Machine, run_all
+from noisefx.analysis.report import goals_line, summary_lines, write_report
+from noisefx.analysis.report_all import PAGE, Machine, RecordingScenes, SweepEntry, run_all
 from noisefx.analysis.studies import ALL, EXTREMES, sweeps
 from noisefx.analysis.sweep import Progress, check_overrides, get_sweep, run_sweep
 from noisefx.cli.common import UsageError, add_backend, add_quiet, display, say_on
@@ -43,7 +43,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "error against a reference) and write DIR/NAME.csv, DIR/NAME.md and DIR/NAME.png "
         "(error against time, log-log, the Pareto front marked; needs the optional 'report' "
         "extra, matplotlib - without it the plot is skipped). Each file is written atomically "
-        "after the whole sweep ran; the Markdown table is also printed. `noisefx report all` "
+        "after the whole sweep ran; the terminal gets a summary (rows, the goals met or not, the "
+        "files written; the table is in DIR/NAME.md). `noisefx report all` "
         f"runs every sweep, each writing its files, then the extreme cases, and writes "
         f"DIR/{PAGE}: the renderer, GL version, CPU cores and load, resolutions, date and "
         "command line, a link to each sweep's CSV, table and plot, and the extreme cases' "
@@ -95,20 +96,20 @@ def run(args: argparse.Namespace) -> int:
         gl = create_headless(args.backend)
     shown = display(args)
     progress = Progress(shown)
+    scenes = RecordingScenes()
     try:
         result = run_sweep(sweep, gl.ctx if gl else None,
                            f"{gl.backend}: {gl.renderer}" if gl else "no GL", args.quick,
-                           overrides, progress, say_on(shown))
+                           overrides, progress, say_on(shown), scenes)
     finally:
         progress.close()
         if gl is not None:
             gl.release()
-    paths, notes = write_report(result, args.out)
-    print(markdown_text(result), end="")
-    for note in notes:
-        print(f"noisefx report: {note}", file=sys.stderr)
-    shown.say(f"wrote {', '.join(str(p) for p in paths)} ({len(result.rows)} rows, "
-              f"{len(result.front)} on the Pareto front; {result.seconds:.1f} s)")
+    paths, notes = write_report(result, args.out, scenes.sizes)
+    for note in notes:        # e.g. no plot without matplotlib: --quiet silences it too
+        shown.say(f"noisefx report: {note}")
+    for line in summary_lines(result, paths):     # the table is in NAME.md
+        shown.say(line)
     return 0
 
 
@@ -134,6 +135,9 @@ def _run_many(args: argparse.Namespace) -> int:
             result = run_all(gl.ctx, machine, args.out, args.quick, progress, say_on(shown))
             problems, seconds = result.problems, result.seconds
             written = [args.out / PAGE]
+            summary = [f"{e.sweep.name}: {_entry_line(e)}" for e in result.entries]
+            if result.extremes is not None:
+                summary.append(f"extremes: {extreme_cases.summary_line(result.extremes)}")
         else:
             found = extreme_cases.run_extremes(gl.ctx, machine.renderer, args.quick,
                                                progress, say_on(shown))
@@ -141,12 +145,21 @@ def _run_many(args: argparse.Namespace) -> int:
             problems = [f"{r.effect}: {r.case.name}: {r.error or '; '.join(r.failures)}"
                         for r in found.failed]
             seconds = found.seconds
-            print(extreme_cases.table_markdown(found))
+            summary = [f"extremes: {extreme_cases.summary_line(found)}"]
     finally:
         progress.close()
         gl.release()
     for line in problems:
         print(f"noisefx report: {line}", file=sys.stderr)
+    for line in summary:      # the tables are in the files written
+        shown.say(line)
     shown.say(f"wrote {', '.join(str(p) for p in written)} ({seconds:.1f} s"
               f"{f'; {len(problems)} problems' if problems else ''})")
     return 1 if problems else 0
+
+
+def _entry_line(entry: SweepEntry) -> str:
+    """One sweep of ``report all``: its rows and goals, or that it raised."""
+    if entry.result is None:
+        return f"raised ({entry.error})"
+    return f"{len(entry.result.rows)} rows, {goals_line(entry.result)}"

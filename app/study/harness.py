@@ -171,7 +171,10 @@ class Sweep:
     plot besides the Pareto front (e.g. a target); ``front_by``: a settings key whose values
     each get their own Pareto front (``"function"``: a front per noise function, where one
     front across functions would show only the cheapest function and hide the choice within
-    each).
+    each). ``plot_x``: (a settings key, its axis label) to draw the error against instead of
+    the time (one line per ``front_by`` and ``group_by`` value: e.g. the error against the
+    coordinate magnitude); ``size(quick)``: what one case runs at, for the plot's title (e.g.
+    ``"200,000 particles"``; default: the render sizes of the scenes the sweep hosted).
     """
 
     name: str
@@ -187,6 +190,8 @@ class Sweep:
     notes: str = ""
     highlight: Callable[[Row], bool] | None = None
     front_by: str | None = None
+    plot_x: tuple[str, str] | None = None
+    size: Callable[[bool], str] | None = None
 
 
 def rows_of(result: Row | Sequence[Row]) -> Iterator[Row]:

@@ -92,6 +92,8 @@ SWEEP = Sweep(
     columns=COLUMNS,
     group_by="integrator",
     needs_gl=True,
+    size=lambda quick: (f"{convergence.TIMING_COUNT[quick]:,} particles timed, "
+                        f"{convergence.CONVERGENCE_COUNT[quick]:,} for the error"),
     notes=(
         "Every run steps a ParticleSimulation by transform feedback outside a scene "
         "(noisefx.effects.particles.studies.standalone.Standalone; renderer in the header). "
