@@ -232,12 +232,14 @@ def page_markdown(result: AllResult) -> str:
     """``report.md``: the header, the sweeps with their files and plots, the extreme cases."""
     lines = [*header_lines(result), "## Sweeps", "",
              "Each sweep's files are what `noisefx report NAME` writes: the rows as CSV, the "
-             "same as a Markdown table with what each column means, and the plot of error "
-             "against time (log-log, the Pareto front ringed).", "", *sweeps_table(result), ""]
+             "same as a Markdown table with what each column means, and the plot (log-log: "
+             "error against time with the Pareto front ringed, or against the setting the "
+             "sweep names - noise-precision: |x|).", "", *sweeps_table(result), ""]
     for e in result.entries:
         plot = next((p for p in e.files if p.suffix == ".png"), None)
         if plot is not None:
-            lines += [f"### {e.sweep.name}", "", f"![{e.sweep.name}: error against time]"
+            against = e.sweep.plot_x[0] if e.sweep.plot_x else "time"
+            lines += [f"### {e.sweep.name}", "", f"![{e.sweep.name}: error against {against}]"
                       f"({plot.name})", ""]
     if result.extremes is not None:
         x = result.extremes
