@@ -132,3 +132,23 @@ def test_precision_is_drawn_against_the_magnitude(monkeypatch: pytest.MonkeyPatc
     naive = max(r.error for r in saved.rows if r.settings["function"] == "simplex3"
                 and r.settings["path"] == "naive" and r.settings["magnitude"] == 1e9)
     assert any(line.get_ydata()[-1] == naive for line in lines)   # the worst over the hashes
+
+
+def _spread(t0: float, t1: float, e0: float, e1: float) -> SweepResult:
+    """Six points from (t0, e0) to (t1, e1): axes that span about a decade or less, where
+    matplotlib labels the minor ticks of a log axis too."""
+    rows = [Row(f"p{k}", {}, t0 * (t1 / t0) ** (k / 5), e0 * (e1 / e0) ** (k / 5))
+            for k in range(6)]
+    sweep = Sweep("spread", "a narrow sweep", lambda quick: [Case("all")], _crowded_run(rows),
+                  needs_gl=False)
+    return SweepResult(sweep, rows, "a renderer", "2026-12-24 01:00", False, (), 1.0)
+
+
+@pytest.mark.parametrize("t0, t1, e0, e1", [(0.13, 7.0, 5.0, 0.1), (0.004, 0.14, 1e-6, 6e-7),
+                                            (0.2, 0.5, 3.0, 1.0), (1.0, 1000.0, 1.0, 1e-5)])
+def test_tick_labels_do_not_collide_on_narrow_log_axes(
+        t0: float, t1: float, e0: float, e1: float, monkeypatch: pytest.MonkeyPatch) -> None:
+    fig = report.plot_figure(_spread(t0, t1, e0, e1))
+    assert layout_problems(fig, monkeypatch) == []
+    ticks = [t for t, _ in drawn_texts(fig, monkeypatch) if "10^" in t]
+    assert len(ticks) >= 4      # both axes keep labels

@@ -16,6 +16,7 @@ matplotlib is the optional ``report`` extra: :func:`new_figure` returns None wit
 
 from __future__ import annotations
 
+import math
 import textwrap
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -60,10 +61,53 @@ def wrap(text: str, width: int) -> str:
 
 def freeze_layout(fig: Any) -> Any:
     """Draw ``fig`` once (the constrained layout places the axes, legend and labels), then keep
-    that layout; returns the renderer."""
+    that layout and thin the tick labels (:func:`thin_tick_labels`); returns the renderer."""
     fig.canvas.draw()
     fig.set_layout_engine("none")
-    return fig.canvas.get_renderer()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        thin_tick_labels(ax, renderer)
+    return renderer
+
+
+def _in_view(axis: Any, ticks: Iterable[Any]) -> list[Any]:
+    lo, hi = sorted(axis.get_view_interval())
+    return [t for t in ticks if t.get_loc() is not None and lo <= t.get_loc() <= hi
+            and t.label1.get_visible() and t.label1.get_text().strip()]
+
+
+def thin_tick_labels(ax: Any, renderer: Any) -> None:
+    """Blank the minor tick labels that touch a major one or an earlier minor one (a log
+    axis spanning about a decade labels its minor ticks: 3x10^-1 and 4x10^-1 then collide)."""
+    for axis in (ax.xaxis, ax.yaxis):
+        kept = [t.label1.get_window_extent(renderer)
+                for t in _in_view(axis, axis.get_major_ticks())]
+        dropped = []
+        for tick in _in_view(axis, axis.get_minor_ticks()):
+            box = tick.label1.get_window_extent(renderer)
+            if any(box.padded(PAD_PX).overlaps(other) for other in kept):
+                dropped.append(tick.get_loc())
+            else:
+                kept.append(box)
+        if dropped:
+            axis.set_minor_formatter(_blanked(axis.get_minor_formatter(), dropped))
+
+
+def _blanked(base: Any, dropped: Sequence[float]) -> Any:
+    """``base`` (a tick formatter) writing nothing at the ``dropped`` locations."""
+    from matplotlib.ticker import Formatter
+
+    class Blanked(Formatter):
+        def set_locs(self, locs: Any) -> None:
+            base.set_locs(locs)
+            super().set_locs(locs)
+
+        def __call__(self, x: float, pos: int | None = None) -> str:
+            if any(math.isclose(x, d, rel_tol=1e-9) for d in dropped):
+                return ""
+            return base(x, pos)
+
+    return Blanked()
 
 
 def drawn_text_boxes(fig: Any, renderer: Any) -> list[Any]:

@@ -147,11 +147,18 @@ def size_text(result: SweepResult, sizes: Sequence[tuple[int, int]] = ()) -> str
 
 
 def title_text(result: SweepResult, sizes: Sequence[tuple[int, int]] = ()) -> str:
-    """The plot's title: sweep, renderer, size, ``--quick`` when it was, date."""
-    parts = [result.sweep.name, result.renderer or "?", size_text(result, sizes),
-             "--quick" if result.quick else "", result.date.replace(" ", "\u00a0")]
+    """The plot's title: sweep, renderer, size, ``--quick`` when it was, date (and the
+    ``--set`` overrides), broken between those parts into lines of at most 105 characters."""
     sets = " ".join(str(o) for o in result.overrides)
-    return wrap(" - ".join(p for p in parts if p) + (f" - --set {sets}" if sets else ""), 105)
+    parts = [result.sweep.name, result.renderer or "?", size_text(result, sizes),
+             "--quick" if result.quick else "", result.date, f"--set {sets}" if sets else ""]
+    lines: list[str] = []
+    for part in (p for p in parts if p):
+        if lines and len(lines[-1]) + 3 + len(part) <= 105:
+            lines[-1] += f" - {part}"
+        else:
+            lines += wrap(part, 105).splitlines()
+    return "\n".join(lines)
 
 
 def plot_figure(result: SweepResult, sizes: Sequence[tuple[int, int]] = ()) -> Any | None:
