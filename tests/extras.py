@@ -19,6 +19,7 @@ EXTRAS = {"bench": "pyfastnoiselite", "report": "matplotlib", "demo": "imgui_bun
 def need_extra(extra: str) -> ModuleType:
     """The module that the extra ``extra`` installs, or skip: "needs the 'bench' extra
     (pyfastnoiselite): pip install 'noisefx[bench]'"."""
+    __tracebackhide__ = True     # the skip is reported at the test's line, not here
     module = EXTRAS[extra]
     return pytest.importorskip(module, reason=f"needs the {extra!r} extra ({module}): "
                                               f"pip install 'noisefx[{extra}]'")
