@@ -288,12 +288,15 @@ def test_the_terminal_gets_a_summary_and_the_table_stays_in_the_file(
         assert main(["report", FAKE, "--quick", "--out", str(tmp_path)]) == 0
     finally:
         unregister(FAKE)
-    out = capsys.readouterr().out.splitlines()
-    assert not [line for line in out if line.startswith("|")], out     # no Markdown table
-    assert len(out) <= 4, out
-    assert f"{FAKE} --quick: 4 rows, 2 on the Pareto front" in out[0]
-    assert out[1] == "goals: 1 of 2 met (not met: GOAL error)"
+    said = capsys.readouterr()
+    assert said.out == ""                    # no Markdown table: the summary is on stderr
+    err = said.err.splitlines()
+    assert not [line for line in err if line.startswith("|")], err
+    start = next(k for k, line in enumerate(err) if line.startswith(f"{FAKE} --quick: "))
+    summary = err[start:]                    # after the progress lines
+    assert summary[0].startswith(f"{FAKE} --quick: 4 rows, 2 on the Pareto front"), summary
+    assert summary[1] == "goals: 1 of 2 met (not met: GOAL error)"
     written = [str(tmp_path / f"{FAKE}.{ext}") for ext in ("csv", "md")]
-    assert out[-1].startswith(f"wrote {', '.join(written)}")
+    assert len(summary) == 3 and summary[2].startswith(f"wrote {', '.join(written)}"), summary
     md = (tmp_path / f"{FAKE}.md").read_text()
     assert "| GOAL error |" in md and "twice as fast" in md

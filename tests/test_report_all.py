@@ -195,14 +195,14 @@ def test_the_command_line_runs_both_and_exits_1_on_a_failed_case(
     monkeypatch.setattr(extreme_cases, "extremes", lambda: held)
     out = tmp_path / "r"
     assert main(["report", "all", "--quick", "--out", str(out)]) == 0
-    said = capsys.readouterr().out    # one line per sweep, the extremes, the page written
-    assert f"{FAKE}: 4 rows, no goals stated\n" in said and "|" not in said
+    said = capsys.readouterr().err    # one line per sweep, the extremes, the page written
+    assert f"\n{FAKE}: 4 rows, no goals stated\n" in said and "|" not in said
     assert said.splitlines()[-1].startswith(f"wrote {out / 'report.md'}")
     page = (out / "report.md").read_text()
     assert f"| command | `noisefx report all --quick --out {out}` |" in page
     assert "| fx | holds |" in page and "1 cases run, 1 hold, 0 do not" in page
     assert main(["report", "extremes", "--out", str(tmp_path / "x")]) == 0
-    said = capsys.readouterr().out    # the terminal: a summary; the table: in extremes.md
+    said = capsys.readouterr().err    # the terminal: a summary; the table: in extremes.md
     assert "extremes: 1 cases run, 1 hold, 0 do not" in said and "|" not in said
     assert "| fx | holds | x below 1 | x = 0.5 | yes |" in (tmp_path / "x" / "extremes.md"
                                                           ).read_text()
