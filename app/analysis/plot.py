@@ -4,7 +4,8 @@ overlap.
 :func:`new_figure` makes a matplotlib figure on the Agg canvas (no window, no global backend
 switch) with the constrained layout, which keeps the title, the axis labels, the tick labels
 and a legend outside the axes inside the figure. :func:`freeze_layout` draws it once and fixes
-that layout, so labels placed afterwards cannot move the axes. :func:`place_labels` then
+that layout, so labels placed afterwards cannot move the axes, and blanks the minor tick labels
+that would touch another (:func:`thin_tick_labels`). :func:`place_labels` then
 places each :class:`Label` greedily, most important first: it tries offsets around the point
 (near first, then farther, with a thin leader line) and keeps the first whose rendered text
 extent lies inside the axes and overlaps no text already drawn or placed, nor a drawn point
