@@ -30,7 +30,7 @@ void main()
         v_color = vec3(0.0);
         return;
     }
-    v_color = sprite_color(k, age, in_vel_life.w);
+    v_color = sprite_color(k, age, in_vel_life.w, rel);
     gl_Position = clip;
-    gl_PointSize = sprite_diameter(clip.w);
+    gl_PointSize = sprite_diameter(clip.w, k, sprite_age(age, in_vel_life.w));
 }

@@ -93,8 +93,9 @@ bool sprite_of(in uint i, out Sprite sp)
 #else
     sp.depth = ndc.z * 0.5 + 0.5;
 #endif
-    sp.diameter = sprite_diameter(clip.w);
-    sp.color = sprite_color(particle_emitter(int(i)), pos_age.w, life);
+    int k = particle_emitter(int(i));
+    sp.diameter = sprite_diameter(clip.w, k, sprite_age(pos_age.w, life));
+    sp.color = sprite_color(k, pos_age.w, life, pos_age.xyz + u_offset);
     // pixel p is covered when c - D/2 <= p + 1/2 < c + D/2
     vec2 half_d = vec2(0.5 * sp.diameter);
     sp.lo = max(ivec2(ceil(sp.center - half_d - 0.5)), ivec2(0));

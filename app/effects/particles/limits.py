@@ -22,7 +22,9 @@ varyings) against these values.
   invocations per work group, one per particle; :data:`SPRITE_TILE`: a sprite whose pixel box
   is wider or taller than this goes to the tiled kernel, one work group of
   ``SPRITE_TILE``:sup:`2` invocations per sprite; :data:`SPRITE_MAX_SCALE`: the finest
-  fixed-point scale of its sums, :data:`SPRITE_WORDS` 32-bit sums per pixel).
+  fixed-point scale of its sums, :data:`SPRITE_WORDS` 32-bit sums per pixel);
+  :data:`SPRITE_LIGHT_MAX`: the most irradiance a lit sprite takes per channel, so the
+  splat's sums stay bounded).
 - the compute kernels' layouts: work-group sizes (:data:`FLUID_GROUP` for every fluid kernel,
   :data:`SPLAT_GROUP` and :data:`RESOLVE_GROUP` for the voxel splat and resolve,
   :data:`BAKE_GROUP` for the vortex bake), the image units they bind just before a dispatch
@@ -65,6 +67,7 @@ SPRITE_GROUP = 64
 SPRITE_TILE = 8
 SPRITE_MAX_SCALE = 1 << 24
 SPRITE_WORDS = 3
+SPRITE_LIGHT_MAX = 32.0
 
 
 @dataclass(frozen=True)
@@ -131,6 +134,7 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     "SPRITE_SPLAT_GROUP": SPRITE_GROUP,
     "SPRITE_SPLAT_TILE": SPRITE_TILE,
     "SPRITE_SPLAT_WORDS": SPRITE_WORDS,
+    "SPRITE_LIGHT_MAX": SPRITE_LIGHT_MAX,
 }
 
 

@@ -36,6 +36,7 @@ from noisefx.effects.particles.limits import (
     integrator_id,
     state_format,
 )
+from noisefx.effects.particles.look import frame_light_uniforms, look_defines, look_uniforms
 from noisefx.effects.particles.params import StepParams, cfl_length, step_dt, step_time
 from noisefx.effects.particles.settings import ParticlesSettings
 from noisefx.effects.particles.splat import SpriteSplat
@@ -250,9 +251,10 @@ class ParticlesPass(Pass):
             self.splat = SpriteSplat(build, s, sim)
         else:
             self.state = GLState(depth_test=True, blend="additive", program_point_size=True)
-            self.program = build.program(vertex="particles/sprite.vert",
-                                         fragment="particles/sprite.frag",
-                                         defines=GLSL_DEFINES)
+            self.point_lights = build.services.point_lights
+            self.program = build.program(
+                vertex="particles/sprite.vert", fragment="particles/sprite.frag",
+                defines={**GLSL_DEFINES, **look_defines(s, self.point_lights)})
             sprite = ("pos_age", "vel_life")
             self.vaos = [build.res.vertex_array(
                 f"particles/sprites{i}", self.program,
@@ -269,6 +271,7 @@ class ParticlesPass(Pass):
             "u_emitter_first": list(lay.first) + [0] * (MAX_EMITTERS - len(lay.first)),
             "u_emitter_color": np.array(colors, dtype=np.float32),
             "u_smoke": tuple(s.smoke), "u_brightness": s.brightness,
+            **look_uniforms(s),
         })
 
     def update(self, settings: ParticlesSettings) -> bool:
@@ -295,6 +298,7 @@ class ParticlesPass(Pass):
         set_uniforms(self.program, {
             "u_offset": tuple(frame.relative(self.simulation.origin)),
             "u_size_px": s.size * frame.focal_px,
+            **frame_light_uniforms(s, frame, self.point_lights),
         })
         self.vaos[self.simulation.current].render(moderngl.POINTS, vertices=s.count)
 

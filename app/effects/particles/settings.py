@@ -58,6 +58,21 @@ class Emitter:
     color: Vec3 = setting((1.0, 0.55, 0.2), RGB, "linear emission colour of its particles "
                           "at birth (they fade to `particles.smoke` with age)")
     on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
+    grow: float = setting(0.0, Float(0.0, 1e3),
+                          "render = \"sprites\": its sprites widen with age, the diameter "
+                          "`particles.size` x (1 + grow x age / life) (the plume spreads "
+                          "as it rises); 0: one size all its life")
+    fade_in: float = setting(0.0, Float(0.0, 1.0),
+                             "render = \"sprites\": share of its life over which its sprite "
+                             "fades in from nothing (smoothstep of age / life); 0: born at full "
+                             "strength")
+    albedo: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(0.0, 1.0), label="RGB"),
+                           "render = \"sprites\": the share of the light reaching a particle "
+                           "that its sprite scatters (linear): the scene's point lights (the "
+                           "fire, from below; isotropic, 1 / (d^2 + r^2)) and the sky and the "
+                           "sun from above (`light.ambient` + the sun on an up-facing "
+                           "receiver), added to its `color` before the fades; black: "
+                           "emission only")
 
     # only a disk has a normal (every shape's radius sizes the heat fed to the grid fluid)
     RULES: ClassVar[tuple[Rule, ...]] = (UsedBy("shape", (("normal", ("disk",)),)),)

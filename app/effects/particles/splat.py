@@ -37,6 +37,12 @@ from noisefx.effects.particles.limits import (
     SPRITE_MAX_SCALE,
     SPRITE_WORDS,
 )
+from noisefx.effects.particles.look import (
+    frame_light_uniforms,
+    light_bound,
+    look_defines,
+    look_uniforms,
+)
 from noisefx.passes.api import BuildContext, FrameInputs, set_uniforms
 
 MAX_GROUPS = 65535             # per dispatch dimension (GL minimum)
@@ -67,7 +73,9 @@ class SpriteSplat:
     def __init__(self, build: BuildContext, settings: Any, sim: Any) -> None:
         self.sim, self.ctx, self.res = sim, build.ctx, build.res
         self.name = name = build.name
-        defines = {**GLSL_DEFINES, **build.depth.define}
+        self.point_lights = build.services.point_lights
+        defines = {**GLSL_DEFINES, **build.depth.define,
+                   **look_defines(settings, self.point_lights)}
         self.splat_shader = build.compute("particles/sprite_splat.comp", defines)
         self.tiled_shader = build.compute("particles/sprite_splat.comp",
                                           {**defines, "SPRITE_SPLAT_TILED": 1})
@@ -105,7 +113,8 @@ class SpriteSplat:
         self.settings = s = settings
         lay = self.sim.layout
         colors = [tuple(e.color) for e in s.emitters]
-        self.scale = fixed_scale(s.count, s.brightness, [*colors, tuple(s.smoke)])
+        self.scale = fixed_scale(s.count, s.brightness,
+                                 [*colors, tuple(s.smoke), *light_bound(s)])
         colors += [(0.0, 0.0, 0.0)] * (MAX_EMITTERS - len(colors))
         values = {
             "u_emitter_count": len(s.emitters),
@@ -113,7 +122,7 @@ class SpriteSplat:
             "u_emitter_color": np.array(colors, dtype=np.float32),
             "u_smoke": tuple(s.smoke), "u_brightness": s.brightness,
             "u_count": self.count, "u_scale": self.scale, "u_max_groups": MAX_GROUPS,
-            "u_depth_copy": self.depth_unit,
+            "u_depth_copy": self.depth_unit, **look_uniforms(s),
         }
         set_uniforms(self.splat_shader, values)
         set_uniforms(self.tiled_shader, values)
@@ -138,7 +147,8 @@ class SpriteSplat:
         frame.targets.fbo.use()       # a released buffer may have unbound the scene's target
         values = {"u_offset": tuple(float(v) for v in frame.relative(self.sim.origin)),
                   "u_size_px": float(self.settings.size * frame.focal_px),
-                  "u_size": tuple(int(v) for v in frame.size)}
+                  "u_size": tuple(int(v) for v in frame.size),
+                  **frame_light_uniforms(self.settings, frame, self.point_lights)}
         vp = frame.view_projection_relative.tobytes()
         for shader in (self.splat_shader, self.tiled_shader):
             shader["u_view_projection"].write(vp)

@@ -6,9 +6,10 @@ live particle whose centre lies in the clip volume covers the pixels whose centr
 half-open square of side D = clamp(``size_px`` / w, 1, 64) around its window position, each
 with weight (1 - r^2)^2 (r: the distance from the centre over D / 2, 0 beyond 1), where the
 opaque depth is behind the particle's; its colour is the emitter's fading to the smoke's by age
-(``glsl/particles/sprite.glsl``). The projection is done in float64 from the float32 matrices
-the GPU gets, so the twin and the GPU differ by float32 rounding only (a pixel on the edge of
-a footprint, a particle on a surface).
+(``glsl/particles/sprite.glsl``), with the emitters' look when a scene turns it on (a
+diameter growing with age, a fade-in, the light a lit sprite scatters). The projection is done
+in float64 from the float32 matrices the GPU gets, so the twin and the GPU differ by float32
+rounding only (a pixel on the edge of a footprint, a particle on a surface).
 """
 
 from __future__ import annotations
@@ -18,21 +19,61 @@ from typing import Any
 import numpy as np
 
 from noisefx.effects.particles.emitters import emitter_of
-from noisefx.effects.particles.limits import SPRITE_PX
+from noisefx.effects.particles.limits import SPRITE_LIGHT_MAX, SPRITE_PX
+
+
+def sprite_ages(state: np.ndarray) -> np.ndarray:
+    """(n,) age / life of each particle in [0, 1] (``sprite_age``)."""
+    age = state["pos_age"][:, 3].astype(np.float64)
+    life = np.maximum(state["vel_life"][:, 3].astype(np.float64), 1e-6)
+    return np.clip(age / life, 0.0, 1.0)
+
+
+def smoothstep(edge: float, x: np.ndarray) -> np.ndarray:
+    """GLSL's smoothstep(0, edge, x)."""
+    t = np.clip(x / edge, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
 
 
 def sprite_colors(state: np.ndarray, first: Any, colors: Any, smoke: Any,
-                  brightness: float) -> np.ndarray:
-    """(n, 3) linear colour of each particle's sprite at weight 1 (``sprite_color``)."""
-    age = state["pos_age"][:, 3].astype(np.float64)
-    life = np.maximum(state["vel_life"][:, 3].astype(np.float64), 1e-6)
-    f = np.clip(age / life, 0.0, 1.0)
-    t = np.clip(f / 0.6, 0.0, 1.0)
-    s = t * t * (3.0 - 2.0 * t)                                  # smoothstep(0, 0.6, f)
+                  brightness: float, *, fade_in: Any = None, albedo: Any = None,
+                  light: np.ndarray | None = None) -> np.ndarray:
+    """(n, 3) linear colour of each particle's sprite at weight 1 (``sprite_color``).
+
+    ``fade_in``, ``albedo``: per emitter (the emitters' keys; None: 0 and black);
+    ``light``: (n, 3) irradiance at each particle (:func:`sprite_light`), used with
+    ``albedo``."""
+    f = sprite_ages(state)
+    s = smoothstep(0.6, f)
     k = emitter_of(np.arange(len(state)), np.asarray(first))
     e = np.asarray(colors, dtype=np.float64)[k]
     mixed = e + (np.asarray(smoke, dtype=np.float64) - e) * s[:, None]
+    if albedo is not None and light is not None:
+        mixed = mixed + np.asarray(albedo, dtype=np.float64)[k] * np.minimum(
+            light, SPRITE_LIGHT_MAX)
+    if fade_in is not None:
+        edge = np.asarray(fade_in, dtype=np.float64)[k]
+        ramp = np.where(edge > 0.0, smoothstep(np.maximum(edge, 1e-30), f), 1.0)
+        mixed = mixed * ramp[:, None]
     return float(brightness) * mixed * (1.0 - f * f)[:, None]
+
+
+def sprite_sizes(state: np.ndarray, first: Any, size_px: float, grow: Any) -> np.ndarray:
+    """(n,) each particle's ``size_px`` before the division by w (``sprite_diameter``):
+    ``size_px`` x (1 + grow_k x age / life); ``grow`` per emitter."""
+    k = emitter_of(np.arange(len(state)), np.asarray(first))
+    return float(size_px) * (1.0 + np.asarray(grow, dtype=np.float64)[k] * sprite_ages(state))
+
+
+def sprite_light(rel: np.ndarray, lights: Any, sky: Any) -> np.ndarray:
+    """(n, 3) the irradiance at camera-relative points ``rel`` (n, 3): each of ``lights``
+    ((position camera-relative, colour, radius) triples) isotropic, colour / (d^2 + r^2),
+    plus ``sky`` (the light from above)."""
+    out = np.zeros((len(rel), 3)) + np.asarray(sky, dtype=np.float64)
+    for position, color, radius in lights:
+        d2 = ((np.asarray(position, dtype=np.float64) - rel) ** 2).sum(-1)
+        out += np.asarray(color, dtype=np.float64) / (d2 + float(radius) ** 2)[:, None]
+    return out
 
 
 def sprite_image(state: np.ndarray, colors: np.ndarray, view_projection: np.ndarray,
@@ -42,8 +83,9 @@ def sprite_image(state: np.ndarray, colors: np.ndarray, view_projection: np.ndar
 
     ``state``: the pool (STATE_DTYPE); ``colors``: :func:`sprite_colors`; ``view_projection``:
     the camera-relative matrix (pyrr layout); ``offset``: origin - camera (as the GPU gets it);
-    ``size_px``: diameter x focal length; ``depth``: the opaque window depths (h, w), row 0 =
-    the bottom row; ``reversed_z``: the host's convention (near 1, far 0, clip z in [0, w])."""
+    ``size_px``: diameter x focal length (or (n,) per particle: :func:`sprite_sizes`);
+    ``depth``: the opaque window depths (h, w), row 0 = the bottom row; ``reversed_z``: the
+    host's convention (near 1, far 0, clip z in [0, w])."""
     w_px, h_px = int(size[0]), int(size[1])
     pos = state["pos_age"][:, :3].astype(np.float32) + np.asarray(offset, dtype=np.float32)
     rel = np.concatenate([pos.astype(np.float64), np.ones((len(pos), 1))], axis=1)
@@ -53,10 +95,11 @@ def sprite_image(state: np.ndarray, colors: np.ndarray, view_projection: np.ndar
     with np.errstate(invalid="ignore", divide="ignore"):
         live = ((state["pos_age"][:, 3] >= 0.0) & (w > 0.0) & (np.abs(x) <= w)
                 & (np.abs(y) <= w) & (z >= z_lo * w) & (z <= w))
+    sizes = np.broadcast_to(np.asarray(size_px, dtype=np.float64), live.shape)[live]
     x, y, z, w, col = x[live], y[live], z[live], w[live], colors[live]
     cx, cy = (x / w * 0.5 + 0.5) * w_px, (y / w * 0.5 + 0.5) * h_px
     window_z = z / w if reversed_z else z / w * 0.5 + 0.5
-    d = np.clip(float(size_px) / w, *SPRITE_PX)
+    d = np.clip(sizes / w, *SPRITE_PX)
     x0, y0 = np.ceil(cx - d / 2 - 0.5).astype(int), np.ceil(cy - d / 2 - 0.5).astype(int)
     x1, y1 = np.ceil(cx + d / 2 - 0.5).astype(int) - 1, np.ceil(cy + d / 2 - 0.5).astype(int) - 1
     out = np.zeros((h_px, w_px, 3), dtype=np.float64)
