@@ -68,10 +68,11 @@ class LampPass(Pass):
         return [LIGHT]
 
 
-def look_settings(count: int, sprites: str, size: float = 0.05, **emitter: Any
+def look_settings(count: int, sprites: str, diameter: float = 0.05, **emitter: Any
                   ) -> ParticlesSettings:
-    """One emitter (the splat tests' first colour) with ``emitter``'s look keys."""
-    s = particles_settings(count, sprites, size=size, brightness=1.0)
+    """One emitter (the splat tests' first colour) with ``emitter``'s look keys; sprites of
+    ``diameter`` metres (``particles.size``)."""
+    s = particles_settings(count, sprites, size=diameter, brightness=1.0)
     return dataclasses.replace(s, emitters=(dataclasses.replace(s.emitters[0], **emitter),))
 
 
@@ -106,9 +107,11 @@ def draw(ctx: Any, state: np.ndarray, settings: ParticlesSettings, lamp: bool = 
     lights = [(np.asarray(LIGHT.position) - frame.camera_position, LIGHT.color,
                LIGHT.radius)] if lamp else []
     colors = sprite_colors(state, layout.first, [e.color], settings.smoke,
-                           settings.brightness, fade_in=[e.fade_in], albedo=[e.albedo],
+                           settings.brightness, fade_in=[e.fade_in], grow=[e.grow],
+                           albedo=[e.albedo],
                            light=sprite_light(rel, lights, sky_light(frame)))
-    sizes = sprite_sizes(state, layout.first, settings.size * frame.focal_px, [e.grow])
+    sizes = sprite_sizes(state, layout.first, settings.size * frame.focal_px, [e.grow],
+                         [e.size])
     twin = sprite_image(state, colors, frame.view_projection_relative,
                         frame.relative(np.zeros(3)), sizes, frame.size, depth, reversed_z)
     return image, twin
@@ -129,10 +132,10 @@ def test_the_defaults_compile_no_look_code() -> None:
     own."""
     s = ParticlesSettings()
     assert look_defines(s, 2) == {}
-    on = {"grow": 1.0, "fade_in": 0.2, "albedo": (0.5, 0.5, 0.5)}
+    on = {"grow": 1.0, "fade_in": 0.2, "size": 2.0, "albedo": (0.5, 0.5, 0.5)}
     got = [look_defines(dataclasses.replace(
         s, emitters=(dataclasses.replace(s.emitters[0], **{k: v}),)), 2) for k, v in on.items()]
-    assert got == [{"SPRITE_LOOK": 1}, {"SPRITE_LOOK": 1},
+    assert got == [{"SPRITE_LOOK": 1}, {"SPRITE_LOOK": 1}, {"SPRITE_LOOK": 1},
                    {"SPRITE_LIT": 1, "POINT_LIGHTS": 2}]
 
 
@@ -145,21 +148,39 @@ def test_a_sprite_at_age_a_has_the_diameter_grow_gives(ctx, sprites: str) -> Non
     """``grow = 3``, sprites of 0.15 m: particles at age 0, life / 2 and 0.9 life are 1, 2.5
     and 3.7 times the newborn's diameter (about 12, 31 and 46 px at 3 m: the larger two by the
     splat's tiled kernel): the covered columns are the twin's to a pixel, and its values
-    within :func:`~tests.test_particles_splat.point_tolerance`; without ``grow`` all three
-    are the newborn's width."""
+    within :func:`~tests.test_particles_splat.point_tolerance`, their light (the image's sum)
+    within 1 % of the same particle's without ``grow`` (it dims by the growth squared);
+    without ``grow`` all three are the newborn's width."""
     ages = np.array([0.0, 0.5, 0.9]) * LIFE
-    widths = {}
+    widths: dict[float, list[int]] = {}
+    light: dict[float, list[float]] = {}
     for grow in (0.0, 3.0):
         for age in ages:
             state = pool([(0.0, 0.0, 0.0)], age, LIFE)
             image, twin = draw(ctx, state, look_settings(1, sprites, 0.15, grow=grow))
             widths.setdefault(grow, []).append(width_px(image))
+            light.setdefault(grow, []).append(float(image.sum()))
             assert abs(width_px(image) - width_px(twin)) <= 1
             assert (np.abs(image - twin) <= point_tolerance(twin, twin.max())).all()
-    print(widths)
+    print(widths, light)
+    # the grown sprite keeps its light (colour / g^2 over g^2 the area), to the pixel grid
+    assert np.allclose(light[3.0], light[0.0], rtol=0.01)
     assert max(widths[0.0]) - min(widths[0.0]) <= 1
     for w, factor in zip(widths[3.0], (1.0, 2.5, 3.7), strict=True):
         assert abs(w - factor * widths[3.0][0]) <= 2
+
+
+@pytest.mark.parametrize("sprites", ["points", "splat"])
+def test_an_emitters_size_scales_its_sprites_at_birth(ctx, sprites: str) -> None:
+    """``size = 2.5`` with ``grow = 1``: a newborn is 2.5 times the plain sprite (0.15 m: 12
+    px at 3 m, so 30 px), at the end of its life twice that again (the twin's columns)."""
+    for age, factor in ((0.0, 2.5), (0.999 * LIFE, 5.0)):
+        state = pool([(0.0, 0.0, 0.0)], age, LIFE)
+        plain, _ = draw(ctx, state, look_settings(1, sprites, 0.15))
+        image, twin = draw(ctx, state, look_settings(1, sprites, 0.15, size=2.5, grow=1.0))
+        assert abs(width_px(image) - factor * width_px(plain)) <= 2
+        # (the points' edge columns, where the weight is ~0, may round to nothing)
+        assert abs(width_px(image) - width_px(twin)) <= 2
 
 
 # ---------------------------------------------------------------------------------------------

@@ -4,9 +4,10 @@
 //   brightness and (1 - f^2), f = age / life (linear HDR; unborn particles are never drawn).
 // sprite_diameter: u_size_px / w clamped to [SPRITE_MIN_PX, SPRITE_MAX_PX] pixels
 //   (w = clip w, the distance along the view axis).
-// SPRITE_LOOK (a setting of an emitter's look is on): the diameter is u_size_px x (1 + grow_k
-//   f) / w before the clamp and the colour x smoothstep(0, fade_in_k, f) (u_emitter_look[k] =
-//   grow, fade_in); SPRITE_LIT (an emitter's albedo is not black): the colour adds
+// SPRITE_LOOK (a setting of an emitter's look is on): the diameter is u_size_px x size_k x g / w
+//   before the clamp, g = 1 + grow_k f, and the colour x smoothstep(0, fade_in_k, f) / g^2 (the
+//   sprite's light spread over its area: a puff that widens dims, as a spreading plume's
+//   column of smoke thins; u_emitter_look[k] = grow, fade_in, size); SPRITE_LIT (an emitter's albedo is not black): the colour adds
 //   u_emitter_albedo[k] x the light reaching the particle, min(E, SPRITE_LIGHT_MAX) per
 //   channel, E = the scene's point lights (isotropic, 1 / (d^2 + r^2): the fire below) +
 //   u_sky_light (the sky and the sun from above, an up-facing receiver), before the fades.
@@ -30,7 +31,7 @@ uniform vec3 u_smoke;
 uniform float u_brightness;
 uniform vec3 u_emitter_color[MAX_EMITTERS];
 #if defined(SPRITE_LOOK)
-uniform vec2 u_emitter_look[MAX_EMITTERS];   // grow, fade_in
+uniform vec3 u_emitter_look[MAX_EMITTERS];   // grow, fade_in, size at birth
 #endif
 #if defined(SPRITE_LIT)
 #include "lib/point_lights.glsl"
@@ -70,6 +71,8 @@ vec3 sprite_color(in int k, in float age, in float life, in vec3 rel)
 #if defined(SPRITE_LOOK)
     float fade_in = u_emitter_look[k].y;
     if (fade_in > 0.0) c *= smoothstep(0.0, fade_in, f);
+    float grown = 1.0 + u_emitter_look[k].x * f;
+    c /= grown * grown;                              // a spreading puff keeps its light
 #endif
     return u_brightness * c
          * (1.0 - f * f);                            // fades out towards the end of its life
@@ -78,7 +81,8 @@ vec3 sprite_color(in int k, in float age, in float life, in vec3 rel)
 float sprite_diameter(in float w, in int k, in float f)
 {
 #if defined(SPRITE_LOOK)
-    return clamp(u_size_px * (1.0 + u_emitter_look[k].x * f) / w, SPRITE_MIN_PX, SPRITE_MAX_PX);
+    vec3 look = u_emitter_look[k];
+    return clamp(u_size_px * look.z * (1.0 + look.x * f) / w, SPRITE_MIN_PX, SPRITE_MAX_PX);
 #else
     return clamp(u_size_px / w, SPRITE_MIN_PX, SPRITE_MAX_PX);
 #endif

@@ -1,13 +1,14 @@
-"""The sprites' look over age and their light (the emitters' ``grow``, ``fade_in`` and
-``albedo``; ``glsl/particles/sprite.glsl``), shared by the GL points and the compute splat.
+"""The sprites' look over age and their light (the emitters' ``size``, ``grow``, ``fade_in``
+and ``albedo``; ``glsl/particles/sprite.glsl``), shared by the GL points and the compute splat.
 
-Only what a scene turns on is compiled: ``SPRITE_LOOK`` when an emitter's ``grow`` or
-``fade_in`` is not 0, ``SPRITE_LIT`` (with the scene's ``POINT_LIGHTS``) when an emitter's
-``albedo`` is not black. With every key at its default neither is defined and the sprites are
-the plain ones, bit for bit. A lit sprite takes the point lights' irradiance (isotropic: a puff
-faces every way, so the light below brightens the plume's underside by distance alone) and the
-light from above: ``light.ambient`` (the sky) plus the sun's on an up-facing receiver; each
-channel at most :data:`~noisefx.effects.particles.limits.SPRITE_LIGHT_MAX`.
+Only what a scene turns on is compiled: ``SPRITE_LOOK`` when an emitter's ``size`` is not 1
+or its ``grow`` or ``fade_in`` not 0, ``SPRITE_LIT`` (with the scene's ``POINT_LIGHTS``) when
+an emitter's ``albedo`` is not black. With every key at its default neither is defined and
+the sprites are the plain ones, bit for bit. A lit sprite takes the point lights' irradiance
+(isotropic: a puff faces every way, so the light below brightens the plume's underside by
+distance alone) and the light from above: ``light.ambient`` (the sky) plus the sun's on an
+up-facing receiver; each channel at most
+:data:`~noisefx.effects.particles.limits.SPRITE_LIGHT_MAX`.
 """
 
 from __future__ import annotations
@@ -22,8 +23,9 @@ from noisefx.passes.lights import point_light_uniforms
 
 
 def looks(settings: Any) -> bool:
-    """Whether any emitter of ``settings`` (ParticlesSettings) grows or fades in."""
-    return any(e.grow != 0.0 or e.fade_in != 0.0 for e in settings.emitters)
+    """Whether any emitter of ``settings`` (ParticlesSettings) has its own size, grows or
+    fades in."""
+    return any(e.grow != 0.0 or e.fade_in != 0.0 or e.size != 1.0 for e in settings.emitters)
 
 
 def lit(settings: Any) -> bool:
@@ -48,7 +50,7 @@ def look_uniforms(settings: Any) -> dict[str, Any]:
     pad = MAX_EMITTERS - len(settings.emitters)
     out: dict[str, Any] = {}
     if looks(settings):
-        look = [(e.grow, e.fade_in) for e in settings.emitters] + [(0.0, 0.0)] * pad
+        look = [(e.grow, e.fade_in, e.size) for e in settings.emitters] + [(0.0, 0.0, 1.0)] * pad
         out["u_emitter_look"] = np.array(look, dtype=np.float32)
     if lit(settings):
         albedo = [tuple(e.albedo) for e in settings.emitters] + [(0.0, 0.0, 0.0)] * pad

@@ -58,10 +58,14 @@ class Emitter:
     color: Vec3 = setting((1.0, 0.55, 0.2), RGB, "linear emission colour of its particles "
                           "at birth (they fade to `particles.smoke` with age)")
     on_ground: bool = setting(False, Bool(), f"`center`: {ON_GROUND_DOC}")
+    size: float = setting(1.0, Float(0.0, 1e3),
+                          "render = \"sprites\": its sprites' diameter at birth, x "
+                          "`particles.size` (puffs of smoke beside fine embers)")
     grow: float = setting(0.0, Float(0.0, 1e3),
                           "render = \"sprites\": its sprites widen with age, the diameter "
-                          "`particles.size` x (1 + grow x age / life) (the plume spreads "
-                          "as it rises); 0: one size all its life")
+                          "`particles.size` x `size` x g, g = 1 + grow x age / life, and "
+                          "dim by 1 / g^2 (a spreading puff keeps its light: the plume "
+                          "widens and thins as it rises); 0: one size all its life")
     fade_in: float = setting(0.0, Float(0.0, 1.0),
                              "render = \"sprites\": share of its life over which its sprite "
                              "fades in from nothing (smoothstep of age / life); 0: born at full "

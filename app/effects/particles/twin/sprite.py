@@ -36,11 +36,12 @@ def smoothstep(edge: float, x: np.ndarray) -> np.ndarray:
 
 
 def sprite_colors(state: np.ndarray, first: Any, colors: Any, smoke: Any,
-                  brightness: float, *, fade_in: Any = None, albedo: Any = None,
-                  light: np.ndarray | None = None) -> np.ndarray:
+                  brightness: float, *, fade_in: Any = None, grow: Any = None,
+                  albedo: Any = None, light: np.ndarray | None = None) -> np.ndarray:
     """(n, 3) linear colour of each particle's sprite at weight 1 (``sprite_color``).
 
-    ``fade_in``, ``albedo``: per emitter (the emitters' keys; None: 0 and black);
+    ``fade_in``, ``grow``, ``albedo``: per emitter (the emitters' keys; None: 0, 0 and
+    black; a grown sprite's colour is divided by its growth squared);
     ``light``: (n, 3) irradiance at each particle (:func:`sprite_light`), used with
     ``albedo``."""
     f = sprite_ages(state)
@@ -55,14 +56,20 @@ def sprite_colors(state: np.ndarray, first: Any, colors: Any, smoke: Any,
         edge = np.asarray(fade_in, dtype=np.float64)[k]
         ramp = np.where(edge > 0.0, smoothstep(np.maximum(edge, 1e-30), f), 1.0)
         mixed = mixed * ramp[:, None]
+    if grow is not None:                     # the light spread over the grown area
+        mixed = mixed / ((1.0 + np.asarray(grow, dtype=np.float64)[k] * f) ** 2)[:, None]
     return float(brightness) * mixed * (1.0 - f * f)[:, None]
 
 
-def sprite_sizes(state: np.ndarray, first: Any, size_px: float, grow: Any) -> np.ndarray:
+def sprite_sizes(state: np.ndarray, first: Any, size_px: float, grow: Any,
+                 size: Any = None) -> np.ndarray:
     """(n,) each particle's ``size_px`` before the division by w (``sprite_diameter``):
-    ``size_px`` x (1 + grow_k x age / life); ``grow`` per emitter."""
+    ``size_px`` x size_k x (1 + grow_k x age / life); ``grow``, ``size`` per emitter (None:
+    1)."""
     k = emitter_of(np.arange(len(state)), np.asarray(first))
-    return float(size_px) * (1.0 + np.asarray(grow, dtype=np.float64)[k] * sprite_ages(state))
+    birth = 1.0 if size is None else np.asarray(size, dtype=np.float64)[k]
+    return float(size_px) * birth * (1.0 + np.asarray(grow, dtype=np.float64)[k]
+                                     * sprite_ages(state))
 
 
 def sprite_light(rel: np.ndarray, lights: Any, sky: Any) -> np.ndarray:
