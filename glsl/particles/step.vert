@@ -165,7 +165,11 @@ void main()
     bool born_now = in_pos_age.w < 0.0 && age >= 0.0;
     // one spawn position per step (generation gen + 1) for whichever rule needs it: llvmpipe's
     // vertex stage runs every branch for every particle, so each call site costs ~3 ms/200k
+#ifdef PARTICLES_PROFILE_NO_SPAWN
+    vec3 fresh = u_emitter_center[k];     // a profile's variant only (studies/profile.py)
+#else
     vec3 fresh = spawn_position(k, index, gen + 1u);
+#endif
     bool bad_life = isnan(life) || isinf(life);
     bool bad = !(finite3(x) && finite3(v)) || isnan(age) || isinf(age) || bad_life;
     bool dead = !bad && age >= life;

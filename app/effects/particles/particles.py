@@ -64,10 +64,12 @@ class ParticleError(ContextError, ValueError):
 
 
 class ParticleSimulation:
-    """The pool on the GPU, stepped by transform feedback (the host's Simulation protocol)."""
+    """The pool on the GPU, stepped by transform feedback (the host's Simulation protocol).
+    ``extra_defines``: more defines of the step shader, for a study's variants only
+    (``PARTICLES_PROFILE_NO_SPAWN``: :mod:`noisefx.effects.particles.studies.profile`)."""
 
     def __init__(self, build: BuildContext, settings: ParticlesSettings,
-                 solids: tuple[Any, ...]) -> None:
+                 solids: tuple[Any, ...], extra_defines: dict[str, Any] | None = None) -> None:
         s = self.settings = settings
         ctx = self.ctx = build.ctx
         lacking = GL_NEED.unmet(Capabilities.of(ctx))    # the spec's: the host checked it
@@ -110,6 +112,7 @@ class ParticleSimulation:
             self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
                                    self.occluder_values, self.fluid)
             defines["VORTEX_BAKED"] = 1
+        defines.update(extra_defines or {})    # a study's variant (studies/profile.py)
         self.program = build.program(vertex="particles/step.vert", defines=defines,
                                      varyings=VARYINGS)
         self.buffers = [build.res.buffer(f"particles/state{i}", reserve=nbytes)

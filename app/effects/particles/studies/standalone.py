@@ -28,17 +28,19 @@ class Standalone:
     The transform feedback needs a complete framebuffer bound (the host binds its targets
     before stepping): without one llvmpipe runs the draw and captures nothing, silently. Each
     :meth:`step` binds this object's 1x1 framebuffer first. It owns ``build`` (a standalone
-    build context) and releases it with itself.
+    build context) and releases it with itself. ``defines``: extra defines of the step shader
+    (a study's variants: :class:`~noisefx.effects.particles.particles.ParticleSimulation`).
     """
 
     def __init__(self, build: BuildContext, settings: Any, solids: Sequence[Any] = (),
-                 seed: int = 0, dt: float = 1.0 / 30.0) -> None:
+                 seed: int = 0, dt: float = 1.0 / 30.0,
+                 defines: dict[str, Any] | None = None) -> None:
         self.ctx, self.settings, self.solids, self.dt = build.ctx, settings, tuple(solids), dt
         self.build = build
         try:
             colour = self.build.res.texture("particles/standalone", (1, 1), 4)
             self.fbo = self.build.res.framebuffer("particles/standalone", [colour])
-            self.sim = ParticleSimulation(self.build, settings, self.solids)
+            self.sim = ParticleSimulation(self.build, settings, self.solids, defines)
         except BaseException:
             self.build.res.release()
             raise
