@@ -11,13 +11,15 @@ spawn, the advection and the collisions in one vertex pass); the spawn's share i
 transform feedback of the scene's settings less that of a copy whose step shader takes every
 spawn at its emitter's centre (``PARTICLES_PROFILE_NO_SPAWN``: no random numbers, no shape;
 a profiling variant only, its pool is not the scene's), the advection the rest. Medians over
-the timed steps.
+the timed steps (the bake's mean: with key bakes only some steps bake); the variants take
+turns at going first, so none is always first after the Python work in between.
 
 Each variant's error against the scene's settings: the relative L2 difference of the pools'
 densities (every live particle binned on the fluid's box in cells of 4 fluid cells, counts
-over the pool) after the same steps; the pools are chaotic, so the same settings with another
-seed give the floor (the ``seed + 1`` row): a variant near it changes the plume no more than
-a reseed does.
+over the pool) after the same steps. Every variant draws the scene's random numbers (its
+seed), so its error is what the setting changes; the same settings with another seed (the
+``seed + 1`` row) give the scale of the plume's own variability: an error far below it is
+a change no viewer could tell from another run of the same plume.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from noisefx.study.harness import Bench, BenchResult, Session
 from noisefx.study.options import non_negative_int, option, override_arg, positive_int
 
 WARM_STEPS = 150                 # the showcase's frame 150 (its smoke's life is 4 s: all born)
-STEPS = 10
+STEPS = 12                       # a multiple of the key bakes' 2 and 4
 BIN_CELLS = 4                    # fluid cells per side of a density bin
 
 
@@ -67,6 +69,8 @@ VARIANTS: tuple[tuple[str, Callable[[Any], Any]], ...] = (
     ("scene", lambda s: s),
     ("bake_every x2", lambda s: _vortex(s, bake_every=2 * s.vortex.bake_every)),
     ("fluid iterations / 2", lambda s: _fluid(s, iterations=max(1, s.fluid.iterations // 2))),
+    ("both of the above", lambda s: _fluid(_vortex(s, bake_every=2 * s.vortex.bake_every),
+                                           iterations=max(1, s.fluid.iterations // 2))),
     ("fluid and bake cells x0.75", _coarse),
     ("half the pool (rates / 2, brightness x2)", _half_pool),
 )
@@ -118,8 +122,11 @@ class Run:
             self.ms.setdefault(part, []).append(value)
 
     def medians(self) -> dict[str, float]:
-        """The median ms of each part over the timed steps."""
-        return {k: statistics.median(v) for k, v in self.ms.items()}
+        """The median ms of each part over the timed steps, but the bake's mean (with key
+        bakes most steps only mix and a few bake: its median would hide the bakes)."""
+        out = {k: statistics.median(v) for k, v in self.ms.items()}
+        out["bake"] = statistics.fmean(self.ms["bake"])
+        return out
 
 
 def density(state: np.ndarray, settings: Any) -> np.ndarray:
@@ -171,7 +178,8 @@ def profile(session: Session, scene: str = "showcase", overrides: Sequence[Overr
                 r.step(timed=False)
         for i in range(steps):
             session.say(f"timed step {i + 1} of {steps}")
-            for r in runs:
+            turn = i % len(runs)                # each variant first as often as the others
+            for r in runs[turn:] + runs[:turn]:
                 r.step()
         ref = density(runs[0].sa.state(), s)
         rows = []
@@ -207,8 +215,8 @@ def table(data: dict[str, Any], renderer: str) -> str:
               f"{r['transform feedback']:.1f} | {r['step']:.1f} | {r['density_error']:.3f} |"
               for r in data["rows"]]
     lines += ["", "density error: relative L2 of the pool's density against the scene's "
-              "settings after the same steps; `seed + 1` (another seed, the same settings) is "
-              "the floor of a chaotic plume."]
+              "settings after the same steps (the same seed); `seed + 1` (another seed, the "
+              "same settings): the plume's own variability, for scale."]
     return "\n".join(lines)
 
 
