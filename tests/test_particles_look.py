@@ -304,3 +304,28 @@ def test_the_splats_fixed_point_holds_a_lit_sprite() -> None:
     scale = fixed_scale(s.count, s.brightness, [*plain, *bound])
     assert scale < fixed_scale(s.count, s.brightness, plain)
     assert s.count * (s.brightness * max(bound[0]) * scale + 1) < 2 ** 32
+
+
+@pytest.mark.parametrize("sprites", ["points", "splat"])
+def test_the_look_arrays_have_the_python_lengths(ctx, sprites: str) -> None:
+    """Look and light on, with 3 point lights in the scene: every sprite program has the
+    emitters' look and albedo arrays of MAX_EMITTERS and the point lights' of 3."""
+    from noisefx.effects.particles.limits import MAX_EMITTERS
+    from noisefx.effects.particles.particles import ParticlesPass
+    from noisefx.passes.api import Services
+    from noisefx.scene.standalone import standalone_build
+    from tests.test_particles_limits import array_length
+
+    s = look_settings(4, sprites, grow=1.0, albedo=(0.5, 0.5, 0.5))
+    build = standalone_build(ctx, "particles", services=Services(point_lights=3))
+    try:
+        p = ParticlesPass(build, s)
+        programs = ([p.program] if p.splat is None
+                    else [p.splat.splat_shader, p.splat.tiled_shader])
+        for prog in programs:
+            for name in ("u_emitter_look", "u_emitter_albedo"):
+                assert array_length(prog, name) == MAX_EMITTERS, name
+            for name in ("u_point_position", "u_point_color"):
+                assert array_length(prog, name) == 3, name
+    finally:
+        build.res.release()
