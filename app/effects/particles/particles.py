@@ -112,9 +112,8 @@ class ParticleSimulation:
             self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
                                    self.occluder_values, self.fluid)
             defines["VORTEX_BAKED"] = 1
-        defines.update(extra_defines or {})    # a study's variant (studies/profile.py)
-        self.program = build.program(vertex="particles/step.vert", defines=defines,
-                                     varyings=VARYINGS)
+        self.program = build.program(vertex="particles/step.vert", varyings=VARYINGS,
+                                     defines={**defines, **(extra_defines or {})})
         self.buffers = [build.res.buffer(f"particles/state{i}", reserve=nbytes)
                         for i in range(2)]
         self.vaos = [build.res.vertex_array(
