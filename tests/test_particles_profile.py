@@ -19,9 +19,9 @@ def test_the_profile_names_every_part_and_variant() -> None:
     """The showcase's pool at 2,000 particles, 4 steps after 4: one row per variant (the
     scene's first, with no error against itself), the seed and the no-spawn rows, and the
     parts: fluid, bake, spawn and advect, the last two adding up to the scene's transform
-    feedback."""
+    feedback; with ``--frames`` the sprites' ms with the look and without."""
     result = run_cli("bench", "particles-profile", "--set", "particles.count=2000",
-                     "--warm", "4", "--steps", "4", "--json", timeout=600)
+                     "--warm", "4", "--steps", "4", "--frames", "2", "--json", timeout=600)
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     names = [r["variant"] for r in data["rows"]]
@@ -34,6 +34,9 @@ def test_the_profile_names_every_part_and_variant() -> None:
     assert parts["spawn"] + parts["advect"] == pytest.approx(scene["transform feedback"])
     assert data["rows"][-1]["density_error"] > 0.0          # spawns at the centre: it shows
     assert "| spawn |" in data["table"] and "| half the pool" in data["table"]
+    look = data["look"]                      # --frames: the sprites, the look on and off
+    assert look["frames"] == 2 and look["look ms"] > 0 and look["plain ms"] > 0
+    assert "the scene's look against it off" in data["table"]
 
 
 @pytest.mark.parametrize(("args", "needle"), [

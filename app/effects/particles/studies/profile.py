@@ -197,6 +197,35 @@ def profile(session: Session, scene: str = "showcase", overrides: Sequence[Overr
                       "step": scene_row["step"]}}
 
 
+def plain_look(settings: Any) -> Any:
+    """``settings`` with every emitter's look at its default (no size, growth, fade-in or
+    light: the plain sprites)."""
+    emitters = tuple(dataclasses.replace(e, size=1.0, grow=0.0, fade_in=0.0,
+                                         albedo=(0.0, 0.0, 0.0)) for e in settings.emitters)
+    return dataclasses.replace(settings, emitters=emitters)
+
+
+def look_cost(session: Session, scene: str, overrides: Sequence[Override] = (),
+              start: int = WARM_STEPS, frames: int = 6) -> dict[str, float]:
+    """The particles pass's ms (the sprites: median over ``frames`` frames from ``start``,
+    the scene's own size) with the scene's look and with it off, the two hosts' frames
+    interleaved."""
+    cfg = session.scene(scene, overrides)
+    plain = dataclasses.replace(cfg, passes={**cfg.passes,
+                                             "particles": plain_look(cfg.passes["particles"])})
+    ms: dict[str, list[float]] = {"look": [], "plain": []}
+    with session.host(cfg) as looked, session.host(plain) as bare:
+        hosts = {"look": looked, "plain": bare}
+        for host in hosts.values():
+            host.collect_stats = True
+            host.frame(start - 1)
+        for i in range(start, start + frames):
+            for name, host in hosts.items():
+                host.frame(i)
+                ms[name] += [p.ms for p in host.stats.passes if p.name == "particles"]
+    return {f"{k} ms": statistics.median(v) for k, v in ms.items()}
+
+
 def table(data: dict[str, Any], renderer: str) -> str:
     """The parts and the variants as Markdown."""
     p = data["parts"]
@@ -217,6 +246,12 @@ def table(data: dict[str, Any], renderer: str) -> str:
     lines += ["", "density error: relative L2 of the pool's density against the scene's "
               "settings after the same steps (the same seed); `seed + 1` (another seed, the "
               "same settings): the plume's own variability, for scale."]
+    if "look" in data:
+        c = data["look"]
+        lines += ["", f"The sprites (the particles pass, median of {c['frames']} frames from "
+                  f"{data['warm']}, the scene's size), the scene's look against it off (every "
+                  "emitter's size, grow, fade_in and albedo at their defaults), frames "
+                  f"interleaved: {c['look ms']:.1f} ms against {c['plain ms']:.1f} ms."]
     return "\n".join(lines)
 
 
@@ -233,6 +268,9 @@ class ProfileOptions:
                        type=non_negative_int, metavar="N")
     steps: int = option(STEPS, f"timed steps per variant (default {STEPS})",
                         type=positive_int, metavar="N")
+    frames: int = option(0, "also time the sprites over N frames from --warm, the scene's "
+                         "look against it off (default 0: not)", type=non_negative_int,
+                         metavar="N")
 
 
 def _check(session: Session, args: ProfileOptions) -> None:
@@ -242,6 +280,10 @@ def _check(session: Session, args: ProfileOptions) -> None:
 def _run(session: Session, args: ProfileOptions) -> BenchResult:
     data = profile(session, args.scene, args.sets, args.warm, args.steps)
     data["renderer"] = session.renderer
+    if args.frames:
+        session.say("the sprites, the look on and off")
+        data["look"] = {"frames": args.frames, **look_cost(
+            session, args.scene, args.sets, max(args.warm, 1), args.frames)}
     return BenchResult(table(data, session.renderer), data)
 
 
