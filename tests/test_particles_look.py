@@ -329,3 +329,20 @@ def test_the_look_arrays_have_the_python_lengths(ctx, sprites: str) -> None:
                 assert array_length(prog, name) == 3, name
     finally:
         build.res.release()
+
+
+def test_a_look_turned_on_in_place_asks_for_a_rebuild(ctx) -> None:
+    """The pass takes a new brightness in place, but a look turned on (other programs)
+    makes ``update`` answer False: the host builds it again."""
+    from noisefx.effects.particles.particles import ParticlesPass
+    from noisefx.scene.standalone import standalone_build
+
+    s = look_settings(4, "splat")
+    build = standalone_build(ctx, "particles")
+    try:
+        p = ParticlesPass(build, s)
+        assert p.update(dataclasses.replace(s, brightness=0.5))
+        grown = dataclasses.replace(s, emitters=(dataclasses.replace(s.emitters[0], grow=2.0),))
+        assert not p.update(grown)
+    finally:
+        build.res.release()

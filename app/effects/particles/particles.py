@@ -278,8 +278,10 @@ class ParticlesPass(Pass):
 
     def update(self, settings: ParticlesSettings) -> bool:
         """Keys marked ``live="uniform"`` changed (the sprites' size and brightness); the
-        simulation is untouched. The voxel renderer takes them at build: rebuild."""
-        if self.voxels is not None:
+        simulation is untouched. The voxel renderer takes them at build, and a look turned
+        on or off needs other programs (:func:`~noisefx.effects.particles.look.look_defines`):
+        rebuild."""
+        if self.voxels is not None or look_defines(settings, 1) != look_defines(self.settings, 1):
             return False
         self.settings = grounded(settings, self.ground)
         if self.splat is not None:
