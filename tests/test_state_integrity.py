@@ -366,3 +366,16 @@ def test_a_stepper_never_restores_a_bad_snapshot(case: str, tmp_path: Path) -> N
     assert len(lines) == 1 and lines[0].startswith("state: step_10: ") and \
         lines[0].endswith("; replaying"), lines
     assert path.read_bytes() == good
+
+
+def test_quiet_still_says_a_damaged_snapshot(runs: dict[str, Any], tmp_path: Path,
+                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """--quiet silences progress and the summary, not what was mended: the state line stays
+    the one line on stderr."""
+    state = tmp_path / "state"
+    shutil.copytree(runs["warm"], state)
+    path = _step(state / runs["key"], 10)
+    _flip_live(path, runs)
+    code, err = main_exit([*_capture("10:11", tmp_path / "out", state), "--quiet"], capsys)
+    assert code == 0, err
+    assert err.splitlines() == ["state: step_10: digest mismatch (blob 0); replaying"], err
