@@ -23,9 +23,11 @@ def check_format(fmt: str) -> None:
 
 
 def encode_frames(paths: Sequence[Path], out: Path, fps: float, fmt: str) -> Path:
-    """Write the PNG frames ``paths`` (in order) as one ``fmt`` file ``out``."""
+    """Write the PNG frames ``paths`` (in order) as one ``fmt`` file ``out`` (its missing
+    folders made)."""
     if not paths:
         raise ValueError("no frames to encode")
+    out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(out) as tmp:
         if fmt == "gif":
             write_gif(paths, tmp, fps)

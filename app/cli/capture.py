@@ -4,6 +4,7 @@ also as an animation or video, as a shard of a longer run, supersampled."""
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 
@@ -18,15 +19,20 @@ from noisefx.cli.common import (
     UsageError,
     add_backend,
     add_scene_options,
+    check_folder,
     check_output_file,
+    frame_index,
     load,
-    non_negative,
+    nearest_existing,
     positive,
     say,
 )
 from noisefx.scene.loader import bundled_scenes
 from noisefx.scene.sections import MAX_SIZE
 
+MAX_FRAMES = 100_000    # frames one capture renders without --yes (55 min at 30 fps)
+PNG_SHARE = 0.5         # a frame's PNG, estimated as this share of its raw 8-bit RGB: the
+                        # goldens (tests/golden, 256x144) take 2-30 %; half leaves a margin
 FORMAT_HELP = {"gif": "an animated GIF (adaptive palette per frame, looping)",
                "webp": "an animated WebP (lossy, quality 80, looping)",
                "mp4": "an H.264 MP4, yuv420p (needs the video extra)",
@@ -54,8 +60,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     cap.add_argument("scene", metavar="SCENE", help=f"a scene .toml or a bundled name ({scenes})")
     group = cap.add_mutually_exclusive_group()
     group.add_argument("--frames", type=parse_frames, metavar="N|A:B",
-                       help="frames 0..N-1, or A..B-1 (a shard; files keep their index)")
-    group.add_argument("--frame", type=non_negative, metavar="I", help="only frame I "
+                       help="frames 0..N-1, or A..B-1 (a shard; files keep their index); more "
+                       f"than {MAX_FRAMES:,}, or more than the free disk holds, need --yes")
+    group.add_argument("--frame", type=frame_index, metavar="I", help="only frame I "
                        "(default 0)")
     add_scene_options(cap, "override render.size")
     cap.add_argument("--out", type=Path, default=Path("out"), metavar="DIR",
@@ -75,6 +82,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                          help=f"also write the frames as {FORMAT_HELP[fmt]}, at render.fps")
     cap.add_argument("--stats", type=Path, metavar="FILE.json",
                      help="write frame statistics (ms per pass, primitives, counters) per frame")
+    cap.add_argument("--yes", action="store_true",
+                     help=f"render --frames past {MAX_FRAMES:,}, or past what the free disk "
+                     "holds (estimated at half the raw RGB size per frame)")
     add_backend(cap)
 
 
@@ -87,14 +97,47 @@ def outputs(args: argparse.Namespace) -> dict[str, Path]:
     return wanted
 
 
-def run(args: argparse.Namespace) -> int:
-    config = load(args)  # validate everything before anything touches the disk
-    if args.out.exists() and not args.out.is_dir():
-        raise UsageError(f"--out {args.out} exists and is not a folder")
+def _size(n: float) -> str:
+    """Bytes in decimal units (kB, MB, GB, TB), as disks are sold."""
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:,.0f} {unit}" if unit == "B" else f"{n:,.1f} {unit}"
+        n /= 1000
+    return ""
+
+
+def check_count(count: int, size: tuple[int, int], out: Path, yes: bool) -> None:
+    """Refuse (unless ``yes``) more than :data:`MAX_FRAMES` frames, or frames whose PNGs,
+    estimated at :data:`PNG_SHARE` of their raw RGB, would not fit the free disk of ``out``."""
+    if yes:
+        return
+    w, h = size
+    each = w * h * 3 * PNG_SHARE
+    folder = nearest_existing(out)
+    free = shutil.disk_usage(folder).free
+    estimate = (f"{count:,} frames of {w}x{h} PNG take about {_size(count * each)} "
+                f"({_size(each)} each, half the raw RGB); {_size(free)} free in {folder}")
+    if count > MAX_FRAMES:
+        raise UsageError(f"--frames: {estimate}; more than {MAX_FRAMES:,} frames need --yes")
+    if count * each > free:
+        raise UsageError(f"--frames: {estimate}; add --yes to render them anyway")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """--out, --stats and --state-dir can be written (before anything renders)."""
+    for option, folder in (("--out", args.out), ("--state-dir", args.state_dir)):
+        if folder is None:
+            continue
+        if folder.exists() and not folder.is_dir():
+            raise UsageError(f"{option} {folder} exists and is not a folder")
+        check_folder(folder, f"{option} {folder}")
     if args.stats is not None:
         check_output_file(args.stats, "--stats", ".json")
-    if args.state_dir is not None and args.state_dir.exists() and not args.state_dir.is_dir():
-        raise UsageError(f"--state-dir {args.state_dir} exists and is not a folder")
+
+
+def run(args: argparse.Namespace) -> int:
+    config = load(args)  # validate everything before anything touches the disk
+    check_outputs(args)
     w, h = config.render.size
     k = args.supersample
     if max(w, h) * k > MAX_SIZE:
@@ -103,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
     videos = outputs(args)
     first = args.frame or 0
     frames = args.frames if args.frames is not None else range(first, first + 1)
+    check_count(len(frames), (w, h), args.out, args.yes)
     progress = ProgressBar(len(frames)) if len(frames) > 1 or frames[0] > 0 else None
     try:
         with terminate_as_interrupt():

@@ -5,7 +5,9 @@ checks and the progress bar."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -14,6 +16,7 @@ from noisefx.gl.context import BACKENDS
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene
 from noisefx.scene.overrides import apply_sets, with_overrides
+from noisefx.scene.sections import MAX_FRAME
 from noisefx.study.options import non_negative_int, positive_int, size_arg
 
 BACKEND_HELP = "headless OpenGL: egl, osmesa, or auto (EGL then OSMesa; env NOISEFX_BACKEND)"
@@ -33,6 +36,15 @@ class Parser(argparse.ArgumentParser):
 parse_size = size_arg              # the argument types benchmarks declare their options with
 non_negative = non_negative_int
 positive = positive_int
+
+
+def frame_index(text: str) -> int:
+    """A frame index 0..:data:`~noisefx.scene.sections.MAX_FRAME`."""
+    value = non_negative_int(text)
+    if value > MAX_FRAME:
+        raise argparse.ArgumentTypeError(f"must be <= {MAX_FRAME:,} (the last frame index), "
+                                         f"got {value}")
+    return value
 
 
 def number(text: str) -> float:
@@ -67,16 +79,37 @@ def load(args: argparse.Namespace) -> SceneConfig:
 
 
 def check_output_file(path: Path, option: str, suffix: str) -> None:
-    """``path`` can be written as a ``suffix`` file (else :class:`UsageError`)."""
+    """``path`` can be written as a ``suffix`` file, its missing folders made (else
+    :class:`UsageError`)."""
     if path.suffix.lower() != suffix:
         raise UsageError(f"{option} must name a {suffix} file, got {path}")
     if path.is_dir():
         raise UsageError(f"{option} {path} is a folder; name a {suffix} file")
-    parent = path.parent
-    while not parent.exists():
-        parent = parent.parent
+    check_folder(path.parent, f"{option} {path}")
+
+
+def nearest_existing(path: Path) -> Path:
+    """``path`` or the nearest of its parents that exists (where its missing folders go)."""
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def check_folder(folder: Path, what: str) -> None:
+    """New files can be written in ``folder`` once its missing parts are made: the nearest
+    folder of it that exists is a folder and takes a file (tried: a probe file made and
+    removed, which also holds for root on a read-only or virtual file system). Else
+    :class:`UsageError` naming ``what``, before anything renders."""
+    parent = nearest_existing(folder)
     if not parent.is_dir():
-        raise UsageError(f"{option} {path}: {parent} is not a folder")
+        raise UsageError(f"{what}: {parent} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(dir=parent, prefix=".noisefx-probe-")
+    except OSError as exc:
+        raise UsageError(f"{what}: cannot write in {parent} "
+                         f"({(exc.strerror or str(exc)).lower()})") from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def say(text: str) -> None:

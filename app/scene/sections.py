@@ -20,6 +20,8 @@ Vec3 = tuple[float, float, float]
 
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 MIN_SIZE, MAX_SIZE = 16, 8192      # pixels per side of render.size
+MAX_FRAME = 10**9                  # the last frame index a command renders or seeks to: t <= 1e9 s
+                                   # (render.fps >= 1), far inside the noise's 64-bit lattice
 DIRECTION = Vec(3, Float(), nonzero=True, normalize=True)
 
 
