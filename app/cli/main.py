@@ -3,12 +3,15 @@ one place that turns errors into exit codes.
 
 Exit codes: 0 success, 2 bad input or a missing system requirement (one line on stderr, no
 traceback), 1 an internal error (e.g. a shader that fails to compile), 130 interrupted (143 by
-SIGTERM).
+SIGTERM), 141 the reader of the output went away (``noisefx bench noise --json | head``: it
+ends quietly, as a Unix tool killed by SIGPIPE does). Bare ``noisefx`` prints its help and
+exits 0, as bare ``pip`` does.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -32,7 +35,10 @@ __all__ = ["COMMANDS", "UsageError", "build_parser", "main"]
 def build_parser() -> argparse.ArgumentParser:
     """The whole parser: every command module adds its own subcommand."""
     parser = Parser(prog="noisefx", description="GPU Perlin/simplex noise effects: "
-                    "render scenes headless or in a window.")
+                    "render scenes headless or in a window.",
+                    epilog="Without a COMMAND: this help (exit 0, as pip). Exit codes: 0 done, "
+                    "2 bad input (one line on stderr), 1 an internal error, 130 Ctrl-C, 143 "
+                    "SIGTERM, 141 the reader of the output went away (| head: quietly).")
     parser.add_argument("--version", action="version", version=f"noisefx {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
@@ -41,9 +47,40 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+EPIPE_EXIT = 128 + 13      # what a shell reports for a tool ended by SIGPIPE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line ``argv`` (default: ``sys.argv``); the exit code (module doc)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
+    try:
+        try:
+            return _main(argv)
+        finally:                      # a closed pipe shows here (--help's SystemExit too),
+            sys.stdout.flush()        # not in Python's own flush at exit
+    except BrokenPipeError:
+        _quiet_streams()
+        return EPIPE_EXIT
+
+
+def _quiet_streams() -> None:
+    """The reader went away: point stdout and stderr at /dev/null, so Python's own flush at
+    exit has nowhere to fail and nothing more is said."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            os.dup2(devnull, stream.fileno())
+        except (OSError, ValueError):   # not a real file (a test's capture)
+            pass
+    os.close(devnull)
+
+
+def _main(argv: list[str]) -> int:
+    parser = build_parser()
+    if not argv:
+        parser.print_help()
+        return 0
+    args = parser.parse_args(argv)
     args.argv = argv
     try:
         return COMMANDS[args.command].run(args)
