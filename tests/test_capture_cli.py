@@ -141,7 +141,7 @@ def test_sigterm_leaves_only_complete_frames(tmp_path: Path) -> None:
 def test_demo_window_shows_the_frame_capture_writes(tmp_path: Path) -> None:
     shot = tmp_path / "window.png"
     with xvfb() as display:
-        windowed = run_cli("demo", COUNTER, "--size", "128x72", "--frames", "12",
+        windowed = run_cli("demo", COUNTER, "--size", "128x72", "--quit-after", "12",
                            "--screenshot", str(shot), env={**PLUGINS, "DISPLAY": display})
     assert windowed.returncode == 0, windowed.stderr
     shown = int(re.search(r"last frame shown: (\d+)", windowed.stderr).group(1))

@@ -103,7 +103,7 @@ def test_bad_scene_exits_2_with_one_line_and_writes_nothing(
     (["capture", "sky", "--frame", "-1"], "--frame"),
     (["capture", "sky", "--frame", "1", "--frames", "2"], "not allowed"),
     (["capture", "sky", "--backend", "vulkan"], "--backend"),
-    (["demo", "sky", "--screenshot", "x.png"], "--frames"),
+    (["demo", "sky", "--screenshot", "x.png"], "--quit-after"),
     (["bogus"], "invalid choice"),
 ])
 @pytest.mark.gl41

@@ -106,7 +106,7 @@ def test_the_panel_is_drawn_over_the_window_without_touching_the_scene(tmp_path:
         from noisefx.scene.loader import load_scene
         from noisefx.scene.overrides import with_overrides
         config = with_overrides(load_scene("sky"), size={SIZE!r})
-        run_demo(config, DemoOptions(frames=4, fixed_frame={GOLDEN_FRAME},
+        run_demo(config, DemoOptions(quit_after=4, fixed_frame={GOLDEN_FRAME},
                                      screenshot=Path({str(scene_shot)!r}),
                                      panel_screenshot=Path({str(panel_shot)!r})))
     """)
@@ -221,7 +221,7 @@ def test_f12_writes_the_scene_and_tab_hides_the_panel(tmp_path: Path) -> None:
 
         glfw.set_key_callback, glfw.poll_events = set_key_callback, poll_events
         config = with_overrides(load_scene("sky"), size={SIZE!r})
-        run_demo(config, DemoOptions(frames=7, fixed_frame={GOLDEN_FRAME},
+        run_demo(config, DemoOptions(quit_after=7, fixed_frame={GOLDEN_FRAME},
                                      screenshot_dir=Path({str(shots)!r}),
                                      panel_screenshot=Path({str(panel_shot)!r})),
                  say=print)

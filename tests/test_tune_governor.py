@@ -81,7 +81,7 @@ def test_an_unreachable_budget_ends_at_the_cheapest_point() -> None:
 
 def test_the_window_runs_with_a_budget(tmp_path: Path) -> None:
     with xvfb() as display:
-        run = run_cli("demo", "fire_candle", "--size", "64x36", "--no-panel", "--frames", "20",
+        run = run_cli("demo", "fire_candle", "--size", "64x36", "--no-panel", "--quit-after", "20",
                       "--budget-ms", "500", env={"DISPLAY": display,
                                                  "XDG_CACHE_HOME": str(tmp_path / "cache")},
                       cwd=tmp_path)

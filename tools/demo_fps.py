@@ -1,9 +1,9 @@
-"""tools/demo_fps.py [SCENE ...] [--frames N] [--size WxH]: the interactive window's frame rate.
+"""tools/demo_fps.py [SCENE ...] [--timed N] [--size WxH]: the interactive window's frame rate.
 
-Each scene is opened twice with ``noisefx demo SCENE --no-panel --no-reload --frames F`` (under
-``xvfb-run -a`` when there is no display), once with ``--warm`` frames and once with ``--warm +
-N``; the demo prints its frame count and wall time on exit, so the steady rate is N / (the
-second's time - the first's) - start-up (context, compiles, the first replay) cancels out.
+Each scene is opened twice with ``noisefx demo SCENE --no-panel --no-reload --quit-after F``
+(under ``xvfb-run -a`` when there is no display), once with ``--warm`` frames and once with
+``--warm + N``; the demo prints its frame count and wall time on exit, so the steady rate is
+N / (the second's time - the first's) - start-up (context, compiles, the first replay) cancels out.
 The window runs on the wall clock (at most 0.1 s of scene time per shown frame), as a user
 sees it. Prints a JSON object in the saved-benchmark format (``docs/bench/demo.json``:
 ``--json > docs/bench/demo.json``) or the table.
@@ -28,7 +28,7 @@ DRAWN = re.compile(r"demo: (\d+) frame\(s\) drawn in ([0-9.]+) s")
 def run_demo(scene: str, frames: int, size: str) -> tuple[int, float, str]:
     """Frames drawn, wall seconds (as the demo printed them) and the renderer line."""
     cmd = [sys.executable, "-m", "noisefx", "demo", scene, "--no-panel", "--no-reload",
-           "--frames", str(frames), "--size", size]
+           "--quit-after", str(frames), "--size", size]
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         xvfb = shutil.which("xvfb-run")
         if xvfb is None:
@@ -55,7 +55,7 @@ def renderer() -> dict[str, object]:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("scenes", nargs="*", default=list(DEFAULT_SCENES), metavar="SCENE")
-    p.add_argument("--frames", type=int, default=100, help="frames timed (default 100)")
+    p.add_argument("--timed", type=int, default=100, help="frames timed (default 100)")
     p.add_argument("--warm", type=int, default=20, help="frames of the short run (default 20)")
     p.add_argument("--size", default="640x360")
     p.add_argument("--json", action="store_true")
@@ -63,7 +63,7 @@ def main() -> int:
     rows = []
     for scene in args.scenes:
         n0, t0, _ = run_demo(scene, args.warm, args.size)
-        n1, t1, _ = run_demo(scene, args.warm + args.frames, args.size)
+        n1, t1, _ = run_demo(scene, args.warm + args.timed, args.size)
         fps = (n1 - n0) / (t1 - t0) if t1 > t0 else float("nan")
         rows.append({"scene": scene, "size": args.size, "frames": n1 - n0,
                      "seconds": round(t1 - t0, 3), "fps": fps,

@@ -97,7 +97,7 @@ def steps(plan: Plan, out: Path) -> list[Step]:
                       150)]
     for i, (w, h) in enumerate(plan.sizes):
         out_steps.append(Step(f"scenes_{REAL.sizes[i][1]}p", size_file(i),
-                              ("bench", "scenes", *scenes, "--frames", str(plan.frames),
+                              ("bench", "scenes", *scenes, "--timed", str(plan.frames),
                                "--start", str(plan.start), "--size", f"{w}x{h}", "--json"),
                               120))
     out_steps += [

@@ -110,9 +110,11 @@ class ScenesOptions:
 
     scenes: tuple[str, ...] = option((), "scene .toml files or bundled names", nargs="+",
                                      metavar="SCENE", positional=True)
-    frames: int = option(20, "timed frames per scene", type=positive_int)
-    start: int = option(0, "first frame index (default 0)", type=int)
-    size: tuple[int, int] | None = option(None, "override render.size", type=size_arg)
+    timed: int = option(20, "frames timed per scene (default 20)", type=positive_int,
+                        metavar="N", old_flags=("--frames",))
+    start: int = option(0, "first frame index (default 0)", type=int, metavar="I")
+    size: tuple[int, int] | None = option(None, "override render.size", type=size_arg,
+                                          metavar="WxH")
     sets: tuple[Override, ...] = option([], "override a key in every scene", flags=("--set",),
                                         type=override_arg, action="append",
                                         metavar="SECTION.KEY=V")
@@ -136,7 +138,7 @@ def _scenes_run(session: Session, opts: ScenesOptions) -> BenchResult:
     timings = []
     for name, config in _configs(opts):
         session.say(name)
-        timings.append(bench_scene.bench_scene(session.ctx, name, config, opts.frames,
+        timings.append(bench_scene.bench_scene(session.ctx, name, config, opts.timed,
                                                start=opts.start))
     return BenchResult(bench_scene.table(timings, session.renderer),
                        {"renderer": session.renderer,

@@ -14,17 +14,19 @@ from noisefx.analysis.tune.tables import cache_key, cached_tables, measure_table
 from noisefx.cli.common import (
     UsageError,
     add_scene_options,
+    check_folder,
     check_output_file,
+    frame_index,
     load,
-    non_negative,
     number,
     positive,
 )
 from noisefx.cli.tune import DEFAULT_FRAME, DEFAULT_REPEATS, default_cache
 from noisefx.demo import DemoOptions, run_demo
-from noisefx.demo.script import load_script
+from noisefx.demo.script import Event, load_script
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import DEFAULT_SCENE
+from noisefx.study.options import OldSpelling
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -37,12 +39,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     demo.add_argument("scene", metavar="SCENE", nargs="?", default=DEFAULT_SCENE,
                       help=f"a scene .toml or a bundled name (default {DEFAULT_SCENE})")
     add_scene_options(demo, "window size")
-    demo.add_argument("--frame", type=non_negative, metavar="I",
+    demo.add_argument("--frame", type=frame_index, metavar="I",
                       help="freeze scene time at frame I")
-    demo.add_argument("--frames", type=positive, metavar="N",
-                      help="quit after N frames (scripted runs)")
+    demo.add_argument("--quit-after", type=positive, metavar="N",
+                      help="quit after drawing N frames (scripted runs)")
+    demo.add_argument("--frames", dest="quit_after", type=positive, action=OldSpelling,
+                      new="--quit-after", default=argparse.SUPPRESS)
     demo.add_argument("--screenshot", type=Path, metavar="PNG",
-                      help="with --frames: write the window's last frame here (the scene, "
+                      help="with --quit-after: write the window's last frame here (the scene, "
                       "without the panel)")
     demo.add_argument("--screenshot-dir", type=Path, default=Path("."), metavar="DIR",
                       help="where F12 writes screenshots of the scene (default: .)")
@@ -67,23 +71,43 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     config = load(args)
-    if args.screenshot and not args.frames:
-        raise UsageError("--screenshot needs --frames N (it writes the last frame)")
-    if args.save is not None:
-        check_output_file(args.save, "--save", ".toml")
+    if args.screenshot and not args.quit_after:
+        raise UsageError("--screenshot needs --quit-after N (it writes the last frame)")
+    check_outputs(args)
     script = load_script(args.script, config.render.fps) if args.script else None
+    check_script_outputs(script or [])
     make_governor = None
     if args.budget_ms is not None:
         if not args.budget_ms > 0:
             raise UsageError(f"--budget-ms must be > 0, got {args.budget_ms:g}")
         make_governor = partial(budget_governor, args, config)
-    options = DemoOptions(frames=args.frames, fixed_frame=args.frame,
+    options = DemoOptions(quit_after=args.quit_after, fixed_frame=args.frame,
                           screenshot=args.screenshot, screenshot_dir=args.screenshot_dir,
                           panel=not args.no_panel, script=script, save_path=args.save,
                           reload=None if args.no_reload else (lambda: load(args)),
                           make_governor=make_governor)
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every file the window may write can be written (before it opens)."""
+    if args.save is not None:
+        check_output_file(args.save, "--save", ".toml")
+    if args.screenshot is not None:
+        check_output_file(args.screenshot, "--screenshot", ".png")
+    if args.screenshot_dir.exists() and not args.screenshot_dir.is_dir():
+        raise UsageError(f"--screenshot-dir {args.screenshot_dir} exists and is not a folder")
+    check_folder(args.screenshot_dir, f"--screenshot-dir {args.screenshot_dir}")
+
+
+def check_script_outputs(events: list[Event]) -> None:
+    """Every screenshot and save of a script can be written (before the window opens)."""
+    for event in events:
+        if event.action in ("screenshot", "save"):
+            suffix = ".png" if event.action == "screenshot" else ".toml"
+            check_output_file(event.value, f"script event {event.index}: {event.action}",
+                              suffix)
 
 
 def budget_governor(args: argparse.Namespace, config: SceneConfig, ctx: Any,

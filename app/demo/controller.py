@@ -235,33 +235,46 @@ class Demo:
             return source
         return Path.cwd() / f"{source.stem if source else 'scene'}.toml"
 
-    def save(self, path: Path | None = None) -> Path | None:
+    def save(self, path: Path | None = None, quiet: bool = False) -> Path | None:
         """Write the scene as TOML (comments kept for unchanged keys); it reproduces the
-        screen. Returns the path, or None (the reason in :attr:`error`)."""
+        screen. Returns the path, or None: the reason, naming ``path``, in :attr:`error`, and
+        said unless ``quiet`` (a script's event, which the CLI reports)."""
         target = path or self.default_save_path()
         try:
             text = scene_text(self.config, target, self._original)
             target.parent.mkdir(parents=True, exist_ok=True)
             write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
-        except (WriteError, OSError) as exc:
-            self.error = f"not saved: {exc}"
-            self.say(self.error)
-            return None
+        except WriteError as exc:
+            return self._failed(f"not saved: {exc}", quiet)
+        except OSError as exc:
+            return self._failed(f"not saved: {target}: {_why(exc)}", quiet)
         if path is None:
             self.save_path = target
         self.message = f"saved {target}"
         self.say(self.message)
         return target
 
-    def screenshot(self, path: Path | None = None) -> Path:
-        """The scene's image of the frame shown (never the panel)."""
+    def screenshot(self, path: Path | None = None, quiet: bool = False) -> Path | None:
+        """The scene's image of the frame shown (never the panel), its missing folders made.
+        Returns the path, or None: the reason, naming ``path``, in :attr:`error`, and said
+        unless ``quiet``."""
         if path is None:
             self.shots += 1
             stamp = time.strftime("%Y%m%d-%H%M%S")
             path = self.screenshot_dir / f"noisefx-{stamp}-{self.shots}.png"
-        write_png_atomic(path, self.host.read_rgb())
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_png_atomic(path, self.host.read_rgb())
+        except OSError as exc:
+            return self._failed(f"no screenshot: {path}: {_why(exc)}", quiet)
         self.say(f"screenshot: {path}")
         return path
+
+    def _failed(self, error: str, quiet: bool) -> None:
+        self.error = error
+        if not quiet:
+            self.say(error)
+        return None
 
     # -- scripts -----------------------------------------------------------------------------------
 
@@ -295,16 +308,21 @@ class Demo:
             self.timeline.step(v)
         elif a == "speed":
             self.timeline.set_speed(v)
-        elif a == "screenshot":
-            self.screenshot(v)
-        elif a == "save":
-            if self.save(v) is None:
+        elif a in ("screenshot", "save"):
+            written = self.screenshot(v, quiet=True) if a == "screenshot" else \
+                self.save(v, quiet=True)
+            if written is None:
                 raise ScriptEventError(f"script event {event.index}: {self.error}")
         elif a == "quit":
             self.quit = True
 
 
 AFTER_DRAW = ("screenshot", "save", "quit")   # events that act on the frame just drawn
+
+
+def _why(exc: OSError) -> str:
+    """An OSError's reason without the (perhaps temporary) file it names."""
+    return (exc.strerror or type(exc).__name__).lower()
 
 
 def _writable_scene(path: Path) -> bool:

@@ -28,11 +28,14 @@ window closes after the last event (or at ``quit``).
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from noisefx.scene.sections import MAX_FRAME
 
 ACTIONS = ("set", "key", "drag", "scroll", "seek", "pause", "play", "step", "speed",
            "screenshot", "save", "quit")
@@ -68,6 +71,13 @@ def _int(value: Any, what: str, lo: int = 0) -> int:
     return value
 
 
+def _frame(value: int, what: str) -> int:
+    """A frame index no command goes past (:data:`~noisefx.scene.sections.MAX_FRAME`)."""
+    if value > MAX_FRAME:
+        raise ValueError(f"{what} must be <= {MAX_FRAME:,} (the last frame index), got {value}")
+    return value
+
+
 def _point(value: Any, what: str) -> tuple[float, float]:
     if not isinstance(value, list) or len(value) != 2:
         raise ValueError(f"{what} must be [x, y] in window pixels, got {value!r}")
@@ -94,7 +104,7 @@ def _action_value(action: str, value: Any) -> Any:
     if action == "scroll":
         return _number(value, "scroll")
     if action in ("seek", "step"):
-        return _int(value, action, lo=0 if action == "seek" else 1)
+        return _frame(_int(value, action, lo=0 if action == "seek" else 1), action)
     if action == "speed":
         speed = _number(value, "speed", lo=0.0)
         if not 0.0 < speed <= 16.0:
@@ -138,9 +148,13 @@ def _event(table: dict[str, Any], fps: float, index: int) -> Event:
     if len(when) != 1:
         raise ValueError("give exactly one of frame = N or time = T")
     if when[0] == "frame":
-        frame = _int(table["frame"], "frame")
+        frame = _frame(_int(table["frame"], "frame"), "frame")
     else:
-        frame = round(_number(table["time"], "time", lo=0.0) * fps)
+        seconds = _number(table["time"], "time", lo=0.0)
+        if not math.isfinite(seconds) or seconds * fps > MAX_FRAME:
+            raise ValueError(f"time must be a number of seconds 0..{MAX_FRAME / fps:,.0f} (the "
+                             f"last frame {MAX_FRAME:,} at {fps:g} fps), got {seconds!r}")
+        frame = round(seconds * fps)
     actions = [k for k in ACTIONS if k in table]
     extra = set(table) - set(ACTIONS) - {"frame", "time", "hold"}
     if extra:
@@ -161,6 +175,9 @@ def load_script(path: Path, fps: float) -> list[Event]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ScriptError(f"{path}: cannot read the script ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ScriptError(f"{path}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} at "
+                          f"offset {exc.start}); save the script as UTF-8") from None
     return parse_script(text, str(path), fps)
 
 

@@ -2,7 +2,8 @@
 
 Playing in real time it turns wall time into whole frames (at most ``max_step`` seconds per
 drawn frame, so a stall does not become a burst of simulation steps), times a speed factor;
-paused it stays; ``step`` and ``seek`` move it by hand. Scripted (``--script``) it advances
+paused it stays; ``step`` and ``seek`` move it by hand, and the frame they set is the one shown
+next, playing or paused (the clock moves on from there). Scripted (``--script``) it advances
 exactly ``speed`` frames per drawn frame, whatever the wall clock says, so a run is
 reproducible. The frame is always a whole frame index of the fixed clock, so the window shows
 exactly what ``capture --frame N`` writes.
@@ -11,6 +12,8 @@ exactly what ``capture --frame N`` writes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from noisefx.scene.sections import MAX_FRAME
 
 MAX_SPEED = 16.0
 
@@ -24,10 +27,16 @@ class Timeline:
     scripted: bool = False
     max_step: float = 0.25
     frozen: bool = False          # --frame I: time stands still at I (a viewer of one frame)
+    hold: bool = False            # show ``frame`` as it is on the next advance (after a seek
+                                  # or a step; the window starts so, showing its first frame)
     _acc: float = 0.0             # fractional frames not yet shown
 
     def advance(self, wall_dt: float) -> int:
-        """Move on by one drawn frame's worth of time; returns the frame to show."""
+        """Move on by one drawn frame's worth of time; returns the frame to show (after a seek
+        or a step: the frame it set)."""
+        if self.hold:
+            self.hold = False
+            return self.frame
         if self.frozen or not self.playing:
             return self.frame
         if self.scripted:
@@ -40,8 +49,10 @@ class Timeline:
         return self.frame
 
     def seek(self, frame: int) -> None:
-        """Show ``frame`` next (the simulations follow: snapshots, or a replay)."""
-        self.frame, self._acc = max(0, int(frame)), 0.0
+        """Show ``frame`` next, playing or paused (the simulations follow: snapshots, or a
+        replay); clamped to 0..:data:`~noisefx.scene.sections.MAX_FRAME`."""
+        self.frame, self._acc = min(max(0, int(frame)), MAX_FRAME), 0.0
+        self.hold = True
 
     def step(self, frames: int = 1) -> None:
         """``frames`` whole frames forward (or back, negative), paused or not."""

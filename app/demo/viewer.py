@@ -42,13 +42,13 @@ from noisefx.scene.stats import FrameStats
 
 @dataclass
 class DemoOptions:
-    frames: int | None = None          # quit after this many frames (scripted runs)
+    quit_after: int | None = None      # quit after drawing this many frames (scripted runs)
     fixed_frame: int | None = None     # freeze scene time at this frame index
     screenshot: Path | None = None     # write the last frame's screen pixels here on exit
     screenshot_dir: Path = Path(".")   # where F12 writes
     visible: bool = True
     panel: bool = True                 # the artist panel (needs the demo extra)
-    panel_screenshot: Path | None = None   # with frames: the last frame with the panel (tests)
+    panel_screenshot: Path | None = None   # with quit_after: the last frame with the panel
     script: Sequence[Event] | None = None  # --script: timed events, one frame per drawn frame
     reload: Callable[[], SceneConfig] | None = None   # hot reload: the scene file read again
     save_path: Path | None = None      # where Ctrl+S writes (default: the scene's own file)
@@ -92,7 +92,7 @@ class Viewer:
             self.overlay = open_overlay(window.ctx, glfw, bundled_scenes(), load_scene, say)
         self.timeline = Timeline(config.render.fps, frame=options.fixed_frame or 0,
                                  frozen=options.fixed_frame is not None,
-                                 scripted=options.script is not None)
+                                 scripted=options.script is not None, hold=True)
         reloader = None
         if options.reload is not None and config.source is not None:
             reloader = Reloader(config.source, options.reload)
@@ -217,7 +217,7 @@ class Viewer:
 
     def frame(self, clock: _Clock) -> bool:
         """One turn of the loop: events due, camera, time, render, panel, swap. False when
-        this was the last frame (``--frames`` reached or the script finished)."""
+        this was the last frame (``--quit-after`` reached or the script finished)."""
         demo, window = self.demo, self.window
         now = time.perf_counter()
         wall_dt, clock.last_frame = now - clock.last_frame, now
@@ -235,7 +235,8 @@ class Viewer:
         window.present(demo.host.targets.output_fbo)
         clock.drawn += 1
         clock.fps_frames += 1
-        last = self.options.frames is not None and clock.drawn >= self.options.frames
+        last = (self.options.quit_after is not None
+                and clock.drawn >= self.options.quit_after)
         change = self._draw_panel(clock, wall_dt, size, last)
         for event in (e for e in due if e.action in AFTER_DRAW):
             demo.run_event(event, self.press)
@@ -255,8 +256,7 @@ class Viewer:
         if not (self.overlay is not None and self.overlay.wants_keyboard):
             demo.fly(_fly_input(self.glfw, self.window.handle), dt)
         demo.fly(demo.scripted_fly(), dt)
-        if clock.drawn > 0:
-            demo.advance(wall_dt)
+        demo.advance(wall_dt)                 # the first frame (held) is the start frame
         if clock.drawn > 2:                   # the first frames compile and replay
             demo.govern(wall_dt * 1000.0, now)
         self.index = self.timeline.frame

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,8 +22,8 @@ from typing import Any
 from noisefx.schema.kinds import SceneError
 from noisefx.schema.override import Override, parse_override
 
-__all__ = ["OptionSpec", "add_arguments", "non_negative_int", "option", "options_from",
-           "override_arg", "positive_int", "size_arg"]
+__all__ = ["OldSpelling", "OptionSpec", "add_arguments", "non_negative_int", "option",
+           "options_from", "override_arg", "positive_int", "size_arg"]
 
 
 @dataclass(frozen=True)
@@ -36,14 +37,31 @@ class OptionSpec:
     nargs: str | None = None              # "+" for a positional list
     metavar: str | None = None
     positional: bool = False
+    old_flags: tuple[str, ...] = ()       # spellings kept for one release (OldSpelling)
+
+
+class OldSpelling(argparse.Action):
+    """An option's old spelling, kept for one release: hidden from the help, it stores like
+    the new one (``new``) and says so in one line on stderr."""
+
+    def __init__(self, option_strings: list[str], dest: str, new: str = "",
+                 **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, **{**kwargs, "help": argparse.SUPPRESS})
+        self.new = new
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: object,
+                 values: Any, option_string: str | None = None) -> None:
+        print(f"{parser.prog}: note: {option_string} is now {self.new} (the old spelling "
+              "goes in the next release)", file=sys.stderr)
+        setattr(namespace, self.dest, values)
 
 
 def option(default: Any, help: str, *, flags: tuple[str, ...] = (),
            type: Callable[[str], Any] | None = None, action: str | None = None,
            nargs: str | None = None, metavar: str | None = None,
-           positional: bool = False) -> Any:
+           positional: bool = False, old_flags: tuple[str, ...] = ()) -> Any:
     """A field of an options dataclass with its command-line spelling (see the module)."""
-    spec = OptionSpec(help, flags, type, action, nargs, metavar, positional)
+    spec = OptionSpec(help, flags, type, action, nargs, metavar, positional, old_flags)
     if isinstance(default, list):    # an appended option's default: a fresh list each time
         return field(default_factory=lambda: list(default), metadata={"option": spec})
     return field(default=default, metadata={"option": spec})
@@ -75,6 +93,9 @@ def add_arguments(parser: argparse.ArgumentParser, cls: type) -> None:
             continue
         flags = spec.flags or (f"--{f.name.replace('_', '-')}",)
         parser.add_argument(*flags, dest=f.name, **kwargs)
+        for old in spec.old_flags:
+            parser.add_argument(old, dest=f.name, type=spec.type, action=OldSpelling,
+                                new=flags[0], default=argparse.SUPPRESS)
 
 
 def options_from(cls: type, values: Mapping[str, Any]) -> Any:
