@@ -319,3 +319,20 @@ def test_a_scripted_seek_while_playing_equals_a_capture_of_that_frame(tmp_path: 
     shown = read_png(shot)
     assert np.array_equal(shown, read_png(tmp_path / "cap" / "frame_00040.png"))
     assert not np.array_equal(shown, read_png(tmp_path / "cap" / "frame_00041.png"))
+
+
+@pytest.mark.parametrize("argv", [
+    ["noise", "simplex2", "--size", "16x16", "--out", "{}/n.png"],
+    ["glsl", "fbm3", "--out", "{}/fbm3.glsl"],
+    ["report", "noise-precision", "--quick", "--out", "{}/report"],
+    ["encode", "{frames}", "{}/a.gif"],
+    ["tune", "sky", "--budget-ms", "5", "--out", "{}/tuned.toml"],
+])
+def test_every_other_output_into_an_unwritable_folder_is_one_line_before_it_runs(
+        argv: list[str], unwritable: Path, tmp_path: Path,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    argv = [a.replace("{frames}", str(frames)).replace("{}", str(unwritable)) for a in argv]
+    code, err = main_exit(argv, capsys)
+    _one_line(code, err, "--out" if "--out" in argv else "OUT", str(unwritable))

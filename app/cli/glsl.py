@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from noisefx.atomic import write_bytes_atomic
-from noisefx.cli.common import UsageError, non_negative
+from noisefx.cli.common import UsageError, check_folder, non_negative
 from noisefx.noise import functions, glsl
 from noisefx.noise.params import DEFAULT_HASH
 
@@ -95,6 +95,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("give a function NAME (see noisefx glsl --list)")
     if args.out is not None and args.out.is_dir():
         raise UsageError(f"--out {args.out} is a folder; name a file")
+    if args.out is not None:
+        check_folder(args.out.parent, f"--out {args.out}")
     try:
         text = glsl(args.name, hash=args.hash, seed=args.seed, **_params(args.sets))
     except ValueError as exc:

@@ -7,7 +7,13 @@ import sys
 from pathlib import Path
 
 from noisefx.atomic import write_png_atomic
-from noisefx.cli.common import UsageError, add_backend, non_negative, parse_size
+from noisefx.cli.common import (
+    UsageError,
+    add_backend,
+    check_output_file,
+    non_negative,
+    parse_size,
+)
 from noisefx.gl.context import create_headless
 from noisefx.noise.grid import GridSampler
 from noisefx.noise.image import ImageRequest, NoiseImageError, encode, render_noise
@@ -64,10 +70,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.out.suffix.lower() != ".png":
-        raise UsageError(f"--out must name a .png file, got {args.out}")
-    if args.out.is_dir():
-        raise UsageError(f"--out {args.out} is a folder; name a .png file")
+    check_output_file(args.out, "--out", ".png")
     w, h = args.size
     if not (1 <= w <= 16384 and 1 <= h <= 16384):
         raise UsageError(f"--size must be 1..16384 on each axis, got {w}x{h}")

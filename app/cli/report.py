@@ -23,7 +23,7 @@ from noisefx.analysis.report import markdown_text, write_report
 from noisefx.analysis.report_all import PAGE, Machine, run_all
 from noisefx.analysis.studies import ALL, EXTREMES, sweeps
 from noisefx.analysis.sweep import Progress, check_overrides, get_sweep, run_sweep
-from noisefx.cli.common import UsageError, add_backend, say
+from noisefx.cli.common import UsageError, add_backend, check_folder, say
 from noisefx.gl.context import GLContext, create_headless
 from noisefx.schema.override import parse_override
 from noisefx.study.harness import SweepError
@@ -89,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
         raise _usage(str(exc)) from None
     if args.out.exists() and not args.out.is_dir():
         raise _usage(f"--out {args.out} exists and is not a folder")
+    check_folder(args.out, f"--out {args.out}")
     gl = None
     if sweep.needs_gl:
         gl = create_headless(args.backend)
@@ -123,6 +124,7 @@ def _run_many(args: argparse.Namespace) -> int:
                      f"scenes), got {args.sets[0]!r}")
     if args.out.exists() and not args.out.is_dir():
         raise _usage(f"--out {args.out} exists and is not a folder")
+    check_folder(args.out, f"--out {args.out}")
     gl = create_headless(args.backend)
     progress = Progress()
     try:
