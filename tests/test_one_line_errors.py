@@ -115,6 +115,15 @@ def test_a_screenshot_into_a_missing_folder_is_written_there(tmp_path: Path) -> 
     assert read_png(shot).shape == (36, 64, 3)
 
 
+def test_the_last_frames_screenshot_into_a_missing_folder_is_written_there(tmp_path: Path) -> None:
+    shot = tmp_path / "new" / "last.png"
+    with xvfb() as display:
+        run = run_cli("demo", "sky", "--size", "64x36", "--no-panel", "--quit-after", "2",
+                      "--screenshot", str(shot), env={"DISPLAY": display}, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert read_png(shot).shape == (36, 64, 3)
+
+
 # -- the demo's save and screenshot at run time: one line naming the user's path ---------------
 
 def _demo(ctx: Any, said: list[str]) -> Demo:

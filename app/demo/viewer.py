@@ -267,7 +267,8 @@ class Viewer:
         """Screenshots of the last frame around the panel, the panel itself, the swap; the
         panel's change, if any."""
         window, options, overlay, demo = self.window, self.options, self.overlay, self.demo
-        if last and options.screenshot:
+        if last and options.screenshot:                 # checked writable before the window
+            options.screenshot.parent.mkdir(parents=True, exist_ok=True)
             write_png_atomic(options.screenshot, window.read_screen_rgb())
         change = None
         if overlay is not None:
