@@ -55,9 +55,11 @@ def renderer() -> dict[str, object]:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("scenes", nargs="*", default=list(DEFAULT_SCENES), metavar="SCENE")
-    p.add_argument("--timed", type=int, default=100, help="frames timed (default 100)")
-    p.add_argument("--warm", type=int, default=20, help="frames of the short run (default 20)")
-    p.add_argument("--size", default="640x360")
+    p.add_argument("--timed", type=int, default=100, metavar="N",
+                   help="frames timed (default 100)")
+    p.add_argument("--warm", type=int, default=20, metavar="N",
+                   help="frames of the short run (default 20)")
+    p.add_argument("--size", default="640x360", metavar="WxH", help="window size (default 640x360)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args()
     rows = []
