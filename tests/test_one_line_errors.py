@@ -109,7 +109,8 @@ def test_a_screenshot_into_a_missing_folder_is_written_there(tmp_path: Path) -> 
     shot = tmp_path / "new" / "folder" / "shot.png"
     script = _script(tmp_path, f'[[event]]\nframe = 2\nscreenshot = "{shot}"\n')
     with xvfb() as display:
-        run = run_cli("demo", "sky", "--size", "64x36", "--no-panel", "--script", str(script),
+        run = run_cli("demo", "sky", "--set", "render.size=[64, 36]", "--no-panel", "--script",
+                      str(script),
                       env={"DISPLAY": display}, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert read_png(shot).shape == (36, 64, 3)
@@ -118,7 +119,8 @@ def test_a_screenshot_into_a_missing_folder_is_written_there(tmp_path: Path) -> 
 def test_the_last_frames_screenshot_into_a_missing_folder_is_written_there(tmp_path: Path) -> None:
     shot = tmp_path / "new" / "last.png"
     with xvfb() as display:
-        run = run_cli("demo", "sky", "--size", "64x36", "--no-panel", "--quit-after", "2",
+        run = run_cli("demo", "sky", "--set", "render.size=[64, 36]", "--no-panel",
+                      "--quit-after", "2",
                       "--screenshot", str(shot), env={"DISPLAY": display}, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert read_png(shot).shape == (36, 64, 3)
@@ -318,7 +320,8 @@ def test_a_scripted_seek_while_playing_equals_a_capture_of_that_frame(tmp_path: 
     script = _script(tmp_path, f'[[event]]\nframe = 1\nseek = 40\n'
                      f'[[event]]\nframe = 1\nscreenshot = "{shot}"\n')
     with xvfb() as display:
-        run = run_cli("demo", "sky", "--size", "64x36", "--no-panel", "--script", str(script),
+        run = run_cli("demo", "sky", "--set", "render.size=[64, 36]", "--no-panel", "--script",
+                      str(script),
                       env={"DISPLAY": display}, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     for frame in (40, 41):
