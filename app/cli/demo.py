@@ -18,12 +18,14 @@ from noisefx.cli.common import (
     check_output_file,
     frame_index,
     load,
+    non_negative,
     number,
     positive,
 )
 from noisefx.cli.tune import DEFAULT_FRAME, DEFAULT_REPEATS, default_cache
 from noisefx.demo import DemoOptions, run_demo
 from noisefx.demo.script import Event, load_script
+from noisefx.demo.timeline import MAX_STEPS
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import DEFAULT_SCENE
 from noisefx.scene.overrides import with_overrides
@@ -46,6 +48,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                       help="quit after drawing N frames (scripted runs)")
     demo.add_argument("--frames", dest="quit_after", type=positive, action=OldSpelling,
                       new="--quit-after", default=argparse.SUPPRESS)
+    demo.add_argument("--max-steps", type=non_negative, default=MAX_STEPS, metavar="N",
+                      help=f"playing, move at most N frames (simulation steps) per drawn frame "
+                      f"(default {MAX_STEPS}; 0: no cap): a scene slower than real time runs "
+                      "slower (the panel says how much) instead of paying for more steps in "
+                      "every frame")
     demo.add_argument("--screenshot", type=Path, metavar="PNG",
                       help="with --quit-after: write the window's last frame here (the scene, "
                       "without the panel)")
@@ -88,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
                           screenshot=args.screenshot, screenshot_dir=args.screenshot_dir,
                           panel=not args.no_panel, script=script, save_path=args.save,
                           reload=None if args.no_reload else (lambda: load(args)),
-                          make_governor=make_governor, window_size=window)
+                          make_governor=make_governor, window_size=window,
+                          max_steps=args.max_steps)
     run_demo(config, options, say=lambda text: print(text, file=sys.stderr))
     return 0
 

@@ -14,6 +14,7 @@ from types import ModuleType
 from typing import Any
 
 from noisefx.demo.controller import CAMERA_MODES, Demo
+from noisefx.demo.timeline import Timeline
 
 Thunk = Callable[[], Any]
 MIN_HORIZON = 300          # frames the timeline shows at least
@@ -24,6 +25,11 @@ def horizon(demo: Demo) -> int:
     path = demo.config.camera.path
     end = int(path[-1].time * demo.config.render.fps) if path else 0
     return max(MIN_HORIZON, end, int(demo.timeline.frame * 1.25) + 1)
+
+
+def slowed_text(t: Timeline) -> str:
+    """What the panel (and the title) says while the step cap slows scene time."""
+    return f"scene time at {t.pace:.2f}x real time (at most {t.max_steps} steps a frame)"
 
 
 def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
@@ -45,6 +51,11 @@ def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
         out.append(lambda s=speed: t.set_speed(max(0.125, min(8.0, s))))
     imgui.set_item_tooltip("the clock's speed factor (frames stay whole frames of the fixed "
                            "clock)")
+    if t.slowed:
+        imgui.text(slowed_text(t))
+        imgui.set_item_tooltip("playing, the window moves at most --max-steps frames (each a "
+                               "simulation step) per drawn frame; a slower scene runs slower "
+                               "than real time instead of getting slower still")
     changed, frame = imgui.slider_int("timeline", t.frame, 0, horizon(demo))
     if changed:
         out.append(lambda f=frame: t.seek(f))

@@ -28,9 +28,9 @@ from noisefx.atomic import write_png_atomic
 from noisefx.demo.controller import AFTER_DRAW, Demo, FrameGovernor
 from noisefx.demo.overlay import PanelOverlay, open_overlay
 from noisefx.demo.panel import FrameInfo
-from noisefx.demo.panel_time import draw_time_controls
+from noisefx.demo.panel_time import draw_time_controls, slowed_text
 from noisefx.demo.script import Event, ScriptPlayer
-from noisefx.demo.timeline import Timeline
+from noisefx.demo.timeline import MAX_STEPS, Timeline
 from noisefx.gl.window import Window
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
@@ -58,6 +58,7 @@ class DemoOptions:
     # --size: the window's size (None: the scene's render.size); the scene keeps its own, which
     # a save writes and screenshots are rendered at
     window_size: tuple[int, int] | None = None
+    max_steps: int = MAX_STEPS         # playing: frames (steps) per drawn frame at most
 
 
 @dataclass
@@ -96,7 +97,8 @@ class Viewer:
             self.overlay = open_overlay(window.ctx, glfw, bundled_scenes(), load_scene, say)
         self.timeline = Timeline(config.render.fps, frame=options.fixed_frame or 0,
                                  frozen=options.fixed_frame is not None,
-                                 scripted=options.script is not None, hold=True)
+                                 scripted=options.script is not None, hold=True,
+                                 max_steps=options.max_steps)
         reloader = None
         if options.reload is not None and config.source is not None:
             reloader = Reloader(config.source, options.reload)
@@ -290,8 +292,11 @@ class Viewer:
         """Every half second: the fps over that time, the frame and the slowest pass."""
         if now - clock.last_title >= 0.5:
             clock.fps = clock.fps_frames / (now - clock.last_title)
-            self.window.set_title(_title(self.demo.config.source.stem, clock.fps, self.index,
-                                         self.demo.host.stats))
+            title = _title(self.demo.config.source.stem, clock.fps, self.index,
+                           self.demo.host.stats)
+            if self.timeline.slowed:
+                title += f" - {slowed_text(self.timeline)}"
+            self.window.set_title(title)
             clock.last_title, clock.fps_frames = now, 0
 
     def close(self) -> None:
