@@ -226,6 +226,16 @@ class Demo:
                             f"{' '.join(str(o) for o in overrides)}")
             self.say(f"demo: {self.message}")
 
+    def set_render_scale(self, scale: float, upscaler: str) -> None:
+        """``render.scale`` and ``render.upscaler`` from the panel (validated like ``--set``;
+        a live change: the passes stay, the targets are re-made at the new size)."""
+        overrides = [Override.at("render.scale", float(scale)),
+                     Override.at("render.upscaler", upscaler)]
+        try:
+            self.apply(apply_overrides(self.config, overrides, "panel"))
+        except SceneError as exc:
+            self.error = str(exc)
+
     def set_keys(self, sets: tuple[str, ...]) -> None:
         """``section.key=value`` changes from a script, validated like ``--set`` (SceneError
         when bad)."""

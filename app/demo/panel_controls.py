@@ -13,6 +13,7 @@ from types import ModuleType
 from typing import Any
 
 from noisefx.demo.widgets import Widget, clamp, shown_path
+from noisefx.scene.sections import MIN_SCALE, UPSCALERS
 
 FLT_MAX = 3.4028234663852886e38
 FORMAT = "%.5g"
@@ -60,6 +61,24 @@ def draw_control(imgui: ModuleType, widget: Widget, value: Any,
     else:
         raise ValueError(f"unknown control {c!r}")
     return changed, clamp(widget, out) if changed else value
+
+
+def draw_render_scale(imgui: ModuleType, scale: float, upscaler: str
+                      ) -> tuple[bool, float, str]:
+    """The render scale's slider (``render.scale``, MIN_SCALE..1, clamped in float64) and the
+    upscaler's combo; ``(changed, scale, upscaler)``."""
+    flags = imgui.SliderFlags_.always_clamp | imgui.SliderFlags_.no_round_to_format
+    moved, new_scale = imgui.slider_float("render scale", float(scale), MIN_SCALE, 1.0, "%.3g",
+                                          flags)
+    imgui.set_item_tooltip("render.scale: the passes draw at this share of the window's size "
+                           "per side and the output step upscales (1: no upscale)")
+    items = list(UPSCALERS)
+    picked, index = imgui.combo("upscaler", items.index(upscaler) if upscaler in items else 0,
+                                items)
+    imgui.set_item_tooltip("render.upscaler below scale 1: edge-adaptive + sharpen, "
+                           "edge-adaptive, or plain bilinear")
+    new_scale = min(max(float(new_scale), MIN_SCALE), 1.0)
+    return moved or picked, new_scale, items[index]
 
 
 def _speed(values: list[Any]) -> float:

@@ -1,6 +1,7 @@
 """The panel's time and camera controls: play/pause, single step, a speed factor, a timeline to
 scrub or a frame to type; the camera mode (path, orbit, fly), "use this view" and "save scene";
-with ``--budget-ms``, the frame budget the knobs are re-tuned to.
+the render scale and its upscaler (live: the targets are re-made at the new size); with
+``--budget-ms``, the frame budget the knobs are re-tuned to.
 
 They draw inside the panel's window and return what the user asked for as thunks, which the
 viewer runs after the ImGui frame (a seek may replay simulations, a save writes a file: never
@@ -13,6 +14,7 @@ from collections.abc import Callable
 from types import ModuleType
 from typing import Any
 
+from noisefx.demo import panel_controls
 from noisefx.demo.controller import CAMERA_MODES, Demo
 
 Thunk = Callable[[], Any]
@@ -70,6 +72,11 @@ def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
     if imgui.button("save scene"):
         out.append(demo.save)
     imgui.set_item_tooltip(f"write the scene as TOML (Ctrl+S): {demo.default_save_path()}")
+    render = demo.config.render
+    changed, scale, upscaler = panel_controls.draw_render_scale(imgui, render.scale,
+                                                                render.upscaler)
+    if changed:
+        out.append(lambda s=scale, u=upscaler: demo.set_render_scale(s, u))
     governor = demo.governor
     if governor is not None:
         changed, budget = imgui.slider_float("frame budget", governor.budget_ms, 5.0, 2000.0,

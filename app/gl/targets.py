@@ -6,7 +6,11 @@
   translucent passes can read what was drawn before them (reading ``depth`` itself while it is
   attached would be a feedback loop). Made only when the scene has a translucent pass.
 * ``output`` (RGBA8, display-encoded) is what the output step writes and what capture reads back
-  and the window blits, so both show the same pixels.
+  and the window blits, so both show the same pixels. It has the ``output_size``; everything
+  else has ``size``, the render size (``render.scale`` x the output size). Below scale 1 the
+  output step tone maps into ``low`` (RGBA16F, display-encoded, the render size) and the
+  upscaler (:mod:`noisefx.gl.upscale`) fills ``output`` from it; at scale 1 there is no
+  ``low`` and the output step writes ``output`` directly, as it always did.
 
 :meth:`SceneTargets.resize` re-creates everything at a new size; the object stays the same, so
 passes read ``frame.targets.<texture>`` each frame and never keep a texture across frames.
@@ -26,13 +30,14 @@ class SceneTargets:
     """HDR colour + depth, the optional depth copy, and the 8-bit output, of one size."""
 
     def __init__(self, res: Resources, size: tuple[int, int], depth: DepthConvention,
-                 raw: RawGL | None, depth_copy: bool) -> None:
+                 raw: RawGL | None, depth_copy: bool,
+                 output_size: tuple[int, int] | None = None) -> None:
         if depth_copy and raw is None:
             raise RuntimeError("the depth copy needs the context's GL function pointers: make "
                                "the context with noisefx.gl.context (create_headless or Window)")
         self.res, self.convention, self.raw, self.wants_copy = res, depth, raw, depth_copy
-        self.size = (0, 0)
-        self._make((int(size[0]), int(size[1])))
+        self.size = self.output_size = (0, 0)
+        self._make(_whole(size), _whole(output_size or size))
 
     def _depth_texture(self, name: str, size: tuple[int, int]) -> moderngl.Texture:
         tex = self.res.depth_texture(name, size)
@@ -41,8 +46,13 @@ class SceneTargets:
         tex.repeat_x = tex.repeat_y = False
         return tex
 
-    def _make(self, size: tuple[int, int]) -> None:
-        self.size = size
+    @property
+    def scaled(self) -> bool:
+        """Whether the passes draw at another size than the output (an upscale follows)."""
+        return self.size != self.output_size
+
+    def _make(self, size: tuple[int, int], output_size: tuple[int, int]) -> None:
+        self.size, self.output_size = size, output_size
         self.hdr = self.res.texture("target/hdr", size, 4, dtype="f2")
         self.hdr.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.depth = self._depth_texture("target/depth", size)
@@ -54,7 +64,13 @@ class SceneTargets:
             self.depth_copy.compare_func = ""   # sampled as plain depth values, not a shadow
             self.depth_copy.filter = (moderngl.NEAREST, moderngl.NEAREST)
             self._copy_fbo = self.res.framebuffer("target/depth_copy_fbo", [], self.depth_copy)
-        self.output = self.res.texture("target/output", size, 4)
+        self.low: moderngl.Texture | None = None
+        self.low_fbo: moderngl.Framebuffer | None = None
+        if self.scaled:
+            self.low = self.res.texture("target/low", size, 4, dtype="f2")
+            self.low.repeat_x = self.low.repeat_y = False
+            self.low_fbo = self.res.framebuffer("target/low_fbo", [self.low])
+        self.output = self.res.texture("target/output", output_size, 4)
         self.output_fbo = self.res.framebuffer("target/output_fbo", [self.output])
 
     def use(self) -> None:
@@ -70,18 +86,26 @@ class SceneTargets:
         self.raw.blit_depth(self.fbo, self._copy_fbo, self.size)
         self.use()
 
-    def resize(self, size: tuple[int, int]) -> None:
+    def resize(self, size: tuple[int, int], output_size: tuple[int, int] | None = None) -> None:
+        """Re-create every target: the passes' at ``size``, the output at ``output_size``
+        (default ``size``: no upscale)."""
         self.res.release_prefix("target/")
-        self._make((int(size[0]), int(size[1])))
+        self._make(_whole(size), _whole(output_size or size))
 
     def read_rgb(self) -> np.ndarray:
-        """The output image as (height, width, 3) uint8, top row first."""
+        """The output image as (height, width, 3) uint8, top row first (the output size)."""
         data = self.output_fbo.read(components=3, alignment=1)
-        img = np.frombuffer(data, dtype=np.uint8).reshape(self.size[1], self.size[0], 3)
+        w, h = self.output_size
+        img = np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(img[::-1])
 
     def read_depth(self) -> np.ndarray:
-        """The depth buffer as (height, width) float32 window depths, top row first."""
+        """The depth buffer as (height, width) float32 window depths, top row first (the
+        render size)."""
         data = self.depth.read(alignment=4)
         img = np.frombuffer(data, dtype=np.float32).reshape(self.size[1], self.size[0])
         return np.ascontiguousarray(img[::-1])
+
+
+def _whole(size: tuple[int, int]) -> tuple[int, int]:
+    return int(size[0]), int(size[1])

@@ -13,7 +13,11 @@
    translucent (depth test, no write, blending), each pass with its declared GL state set
    before it and GL's defaults restored after it;
 3. runs the output step (``render.exposure``, tone map, sRGB) into the 8-bit image that capture
-   reads back and the window blits.
+   reads back and the window blits. Below ``render.scale`` 1 every pass drew into targets of
+   scale x size (:attr:`SceneTargets.size`; :attr:`FrameInputs.size` is that size, so the
+   passes' pixel measures, the depth copy and the particles' splat follow it) and the output
+   step tone maps at that size, then upscales to the full size (``render.upscaler``,
+   :mod:`noisefx.gl.upscale`); at scale 1 no upscale runs at all.
 
 Depth follows :mod:`noisefx.gl.depth` (reversed-Z with float depth where GL 4.5 allows).
 Before anything is built the host checks what every pass needs of the context
@@ -43,6 +47,7 @@ from noisefx.gl.rawgl import RawGL
 from noisefx.gl.resources import Built, Resources
 from noisefx.gl.slots import Slots
 from noisefx.gl.targets import SceneTargets
+from noisefx.gl.upscale import Upscaler
 from noisefx.noise.bindings import NoiseBindings
 from noisefx.passes.api import BuildContext, FrameInputs, GLState, Pass, linear_rgb
 from noisefx.passes.camera import CameraState
@@ -57,6 +62,7 @@ from noisefx.passes.spec import (
 )
 from noisefx.scene.clock import FixedClock
 from noisefx.scene.config import SceneConfig
+from noisefx.scene.sections import scaled_size
 from noisefx.scene.services import scene_services
 from noisefx.scene.simulation import OwnedSimulation, Stepper, StepProgress, StepReport
 from noisefx.scene.stats import FrameStats, PassStats
@@ -100,7 +106,8 @@ class SceneHost:
         self.services = scene_services(config)
         self.point_lights = self.services.point_lights
         translucent = any(s.phase is Phase.TRANSLUCENT for s in specs)
-        self.targets = SceneTargets(self.res, self.size, self.depth, self.raw, translucent)
+        self.targets = SceneTargets(self.res, self.render_size, self.depth, self.raw,
+                                    translucent, output_size=self.size)
         self.passes: list[tuple[PassSpec, Pass, GLState]] = [
             self._build_pass(spec, config.passes[spec.name]) for spec in specs]
         self.stepper = Stepper(self._simulations(), 1.0 / config.render.fps,
@@ -109,6 +116,7 @@ class SceneHost:
         self.output = self.res.program(vertex="common/fullscreen.vert",
                                        fragment="output/output.frag")
         self._output_vao = self.res.vertex_array("output/fullscreen", self.output)
+        self.upscaler = Upscaler(self.res, self.slots)
         self.collect_stats = False
         self.stats: FrameStats | None = None
         self._queries: dict[str, Any] = {}
@@ -192,14 +200,22 @@ class SceneHost:
         self.stepper.step = None
         self.stepper.snapshots.clear()
 
+    @property
+    def render_size(self) -> tuple[int, int]:
+        """The size the passes draw at: :attr:`size` (the output's) x ``render.scale``."""
+        return scaled_size(self.size, self.config.render.scale)
+
     def set_fixed(self, config: SceneConfig) -> None:
-        """Take ``config``'s camera, light and output keys (read every frame) and, when they
+        """Take ``config``'s camera, light and output keys (read every frame; a new
+        ``render.scale`` re-creates the targets at the new render size) and, when they
         changed, ``render.snapshot_every`` and ``render.snapshot_memory_mb`` (otherwise the
         stepper keeps its interval, doubled by the budget, and what the demo set); the passes
         and simulations are unchanged."""
         old, new = self.config.render, config.render
         self.config = dataclasses.replace(self.config, camera=config.camera,
                                           light=config.light, render=new)
+        if self.render_size != self.targets.size:
+            self.targets.resize(self.render_size, self.size)
         if (old.snapshot_every, old.snapshot_memory_mb) != (new.snapshot_every,
                                                             new.snapshot_memory_mb):
             self.stepper.configure(new.snapshot_every, new.snapshot_budget)
@@ -252,7 +268,8 @@ class SceneHost:
                                     len(self.stepper.snapshots), self.stepper.snapshot_bytes())
 
     def inputs(self, index: int, t: float, state: CameraState) -> FrameInputs:
-        """The per-frame inputs of every pass for ``state`` at scene time ``t``."""
+        """The per-frame inputs of every pass for ``state`` at scene time ``t`` (``size``: the
+        render size; the projection keeps the output's aspect)."""
         aspect = self.size[0] / self.size[1]
         proj = self.depth.projection(state.fov, aspect, state.near, state.far)
         rel = state.view()
@@ -260,7 +277,8 @@ class SceneHost:
         vp_rel = matrix44.multiply(rel, proj)
         light = self.config.light
         return FrameInputs(
-            index=index, time=t, dt=1.0 / self.config.render.fps, size=self.size, camera=state,
+            index=index, time=t, dt=1.0 / self.config.render.fps, size=self.targets.size,
+            camera=state,
             camera_position=np.asarray(state.position, dtype=np.float64),
             projection=proj, view_relative=rel,
             view_projection_relative=vp_rel, inverse_view_projection_relative=_inverse(vp_rel),
@@ -292,8 +310,18 @@ class SceneHost:
                 else:
                     p.render(inputs)
             gl_state.restore(ctx, self.targets.fbo, self.raw)
-        self._output_step()
+        if self.collect_stats and self.targets.scaled:
+            stats.append(self._timed("upscale", self._output_step))
+        else:
+            self._output_step()
         return stats
+
+    def _timed(self, name: str, run: Any) -> PassStats:
+        self.ctx.finish()
+        start = time.perf_counter()
+        run()
+        self.ctx.finish()
+        return PassStats(name, (time.perf_counter() - start) * 1000.0, 0, {})
 
     def _measured(self, name: str, p: Pass, inputs: FrameInputs) -> PassStats:
         query = self._queries.get(name)
@@ -308,18 +336,25 @@ class SceneHost:
         return PassStats(name, ms, int(query.primitives), dict(p.counters()))
 
     def _output_step(self) -> None:
+        """Tone map into the output (scale 1), or into ``targets.low`` and upscale."""
         unit = self.slots.texture_unit("output/hdr")
-        self.targets.output_fbo.use()
-        self.targets.output_fbo.viewport = (0, 0, *self.size)
-        self.targets.hdr.use(unit)
+        targets = self.targets
+        fbo = targets.low_fbo if targets.scaled else targets.output_fbo
+        fbo.use()
+        fbo.viewport = (0, 0, *targets.size)
+        targets.hdr.use(unit)
         self.output["u_hdr"].value = unit
         self.output["u_exposure"].value = self.config.render.exposure
         self._output_vao.render(moderngl.TRIANGLES, vertices=3)
+        if targets.scaled:
+            self.upscaler.run(targets, self.config.render.upscaler)
+        else:
+            self.upscaler.release_intermediate()
 
     # -- output, size, accounting ------------------------------------------------------------
 
     def read_rgb(self) -> np.ndarray:
-        """The last frame as (height, width, 3) uint8, top row first."""
+        """The last frame as (height, width, 3) uint8, top row first, at the output size."""
         return self.targets.read_rgb()
 
     def resize(self, size: tuple[int, int]) -> None:
@@ -328,7 +363,7 @@ class SceneHost:
         if size == self.size or min(size) <= 0:
             return
         self.size = size
-        self.targets.resize(size)
+        self.targets.resize(self.render_size, size)
 
     def built(self) -> list[Built]:
         """Every GL object this scene allocated: programs, buffers, textures, framebuffers."""

@@ -22,6 +22,8 @@ RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 MIN_SIZE, MAX_SIZE = 16, 8192      # pixels per side of render.size
 MAX_FRAME = 10**9                  # the last frame index a command renders or seeks to: t <= 1e9 s
                                    # (render.fps >= 1), far inside the noise's 64-bit lattice
+MIN_SCALE = 0.25                   # render.scale's floor (a quarter of the pixels per side)
+UPSCALERS = ("easu_rcas", "easu", "bilinear")   # render.upscaler, noisefx.gl.upscale
 DIRECTION = Vec(3, Float(), nonzero=True, normalize=True)
 
 
@@ -43,6 +45,16 @@ class RenderSection:
     exposure: float = setting(1.0, Float(0.01, 16.0),
                               "output step: scale on the linear image before tone mapping",
                               live="uniform")
+    scale: float = setting(1.0, Float(MIN_SCALE, 1.0),
+                           "render scale: every pass draws into targets of scale x size and "
+                           "the output step upscales to the full size (render.upscaler); at 1 "
+                           "there is no upscale and the image is the unscaled one",
+                           live="uniform")
+    upscaler: str = setting("easu_rcas", Choice(UPSCALERS),
+                            "how the output step upscales below render.scale 1: an "
+                            "edge-adaptive upscale then a limited sharpen (easu_rcas), the "
+                            "upscale alone (easu), or plain bilinear (the control)",
+                            live="uniform")
     snapshot_every: int = setting(0, Int(0, 100_000),
                                   "simulation snapshots every N frames (0: none); rendering "
                                   "an earlier frame then replays at most N steps (without "
@@ -56,9 +68,21 @@ class RenderSection:
                                         "of the frames reached", live="uniform")
 
     @property
+    def render_size(self) -> tuple[int, int]:
+        """The passes' target size: ``size`` x ``scale``, rounded, at least 1 pixel a side."""
+        return scaled_size(self.size, self.scale)
+
+    @property
     def snapshot_budget(self) -> int:
         """``snapshot_memory_mb`` in bytes (0: no cap), the Stepper's ``snapshot_budget``."""
         return int(self.snapshot_memory_mb * 2**20)
+
+
+def scaled_size(size: tuple[int, int], scale: float) -> tuple[int, int]:
+    """``size`` x ``scale`` rounded to whole pixels (at least 1); ``size`` itself at 1."""
+    if scale >= 1.0:
+        return int(size[0]), int(size[1])
+    return max(1, round(size[0] * scale)), max(1, round(size[1] * scale))
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,8 @@ after step ``k`` can be written once and restored by any later run instead of re
 steps. A snapshot is valid only for what produced it, so it is filed under a key:
 
 * the scene's content as validated, minus what no simulation sees (the camera, and the output
-  keys ``render.size``, ``render.background``, ``render.exposure``, ``render.snapshot_every``,
-  ``render.snapshot_memory_mb``);
+  keys ``render.size``, ``render.scale``, ``render.upscaler``, ``render.background``,
+  ``render.exposure``, ``render.snapshot_every``, ``render.snapshot_memory_mb``);
   asset files (a fire profile PNG) count by their bytes, not their path;
 * the code a simulation can run (:func:`code_files`): every ``.py`` file of the package but the
   uses above the scene (:data:`NOT_SIM_CODE`: editing the CLI or the capture keeps the
@@ -52,8 +52,8 @@ _DIGEST = 32                              # bytes of a BLAKE2b digest here
 _HEAD = len(MAGIC) + _LENGTH.size + _DIGEST
 NOT_SIM_CODE = frozenset({"cli", "capture", "demo", "analysis", "testing", "__main__.py",
                           "glsl", "assets"})
-OUTPUT_ONLY = frozenset({"size", "background", "exposure", "snapshot_every",
-                         "snapshot_memory_mb"})
+OUTPUT_ONLY = frozenset({"size", "scale", "upscaler", "background", "exposure",
+                         "snapshot_every", "snapshot_memory_mb"})
 _NAME = re.compile(r"step_(\d{9})\.state")
 Note = Callable[[str], None]
 
