@@ -7,7 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from noisefx.analysis.tune.choose import Option
+import pytest
+
+from noisefx.analysis.tune.choose import BudgetError, Option
 from noisefx.analysis.tune.governor import Governor
 from noisefx.analysis.tune.tables import EffectTable, Tables
 from noisefx.schema.override import Override
@@ -90,3 +92,50 @@ def test_the_window_runs_with_a_budget(tmp_path: Path) -> None:
     assert list((tmp_path / "cache" / "noisefx" / "tune").glob("*.json"))
     bad = run_cli("demo", "fire_candle", "--budget-ms", "-3", cwd=tmp_path)
     assert bad.returncode == 2 and "must be > 0" in bad.stderr
+
+
+def _scaled_tables() -> Tables:
+    """The fire's table with the whole frame measured at three render scales: at 0.5 the fire
+    costs half (ratio 0.5 of its own 40 ms) and the fixed part 6 ms, with an image error."""
+    from noisefx.analysis.tune.frame import ScaleRow
+
+    t = _tables()
+    t.own_ms = {"fire": 40.0}
+    t.scales = [ScaleRow(1.0, 50.0, {"fire": 40.0}, 10.0, 0.0, 0.0),
+                ScaleRow(0.75, 35.0, {"fire": 28.0}, 7.0, 2.0, 0.5),
+                ScaleRow(0.5, 26.0, {"fire": 20.0}, 6.0, 4.0, 1.0)]
+    return t
+
+
+def test_the_render_scale_is_a_knob_of_the_whole_frame() -> None:
+    """Where the budget allows, scale 1 (no image error); where the fire's finest points
+    no longer fit, a smaller scale when it buys less error than coarser fire steps; below
+    every scale's cheapest frame, a one-line refusal naming the smallest scale."""
+    t = _scaled_tables()
+    roomy = t.choose(200.0)
+    assert roomy.options["render"].point == {"scale": 1.0}
+    assert roomy.options["fire"].point == {"steps": 32.0}
+    # 45 ms: at scale 1 fire 16 steps (10 + 40 = 50 > 40.5) no; steps 8 (error 0.5) fits;
+    # at 0.75 steps 16 costs 40 x 0.7 = 28 + 7 = 35 (error 0.2 + 0.5): steps 8 at scale 1 wins
+    mid = t.choose(45.0)
+    assert mid.error == min(0.5, 0.2 + 0.5)
+    assert mid.expected_ms <= 0.9 * 45.0
+    assert mid.expected_ms == t.base_ms + sum(o.ms for o in mid.options.values())
+    # 15 ms: only scale 0.5 with 4 steps fits (6 + 10 x 0.5 = 11 <= 13.5)
+    tight = t.choose(15.0)
+    assert tight.options["render"].point == {"scale": 0.5}
+    assert [str(o) for o in Governor(t, 15.0).initial_overrides()] == [
+        "fire.steps=4.0", "render.scale=0.5"]
+    with pytest.raises(BudgetError) as info:
+        t.choose(10.0)
+    assert "\n" not in str(info.value) and "render scale 0.5" in str(info.value)
+    cheapest = Governor(t, 10.0).cheapest()
+    assert cheapest.options["render"].point == {"scale": 0.5}
+    assert cheapest.expected_ms == pytest.approx(11.0)
+
+
+def test_the_tables_keep_their_scale_rows_through_the_cache() -> None:
+    t = _scaled_tables()
+    back = Tables.from_json(t.as_json())
+    assert back.scales == t.scales and back.own_ms == t.own_ms
+    assert back.choose(15.0) == t.choose(15.0)

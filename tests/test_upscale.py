@@ -85,29 +85,28 @@ def test_at_scale_1_no_upscale_is_built_or_run_whatever_the_upscaler(ctx) -> Non
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 @pytest.mark.parametrize("size", [(74, 46), (50, 31), (37, 23)])
 def test_the_gpu_upscale_matches_its_float64_twin(gpu, upscaler: str, size) -> None:
-    """Bounds: the single passes within float32 rounding (1e-5 of the 0..1 range); with the
-    sharpen one float16 step at 0.5..1 (2^-12, 2.4e-4): the twin rounds the RGBA16F
-    intermediate as llvmpipe does (towards zero), and a value on a step's boundary may fall
-    either way."""
+    """Within float32 rounding (1e-5 of the 0..1 range; measured 4e-6), the sharpen too: the
+    twin rounds the RGBA8 intermediate between the passes to the nearest level, as the GPU
+    stores it (measured 1.2e-7 with it, 1e-3 without)."""
     rng = np.random.default_rng(3)
     image = rng.random((23, 37, 3))
     image[:, 18:] *= 0.3                                   # and a hard edge
     got = _up(gpu, image.astype(np.float32), size, upscaler)
     twin = upscale_twin.upscale(image.astype(np.float32).astype(np.float64), size, upscaler,
                                 SHARPEN_STRENGTH)
-    bound = 2.0**-12 + 1e-6 if upscaler == "easu_rcas" else 1e-5
+    bound = 1e-5
     assert got.shape == twin.shape == (size[1], size[0], 3)
     assert np.abs(got - twin).max() <= bound
 
 
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 def test_a_flat_image_stays_flat(gpu, upscaler: str) -> None:
-    """No ringing on flat: exactly the value through float32 passes; with the sharpen within
-    the RGBA16F intermediate's rounding of 0.37 (2^-12 relative)."""
+    """No ringing on flat: every pixel the same value, the input's (with the sharpen: its
+    RGBA8 intermediate's, the nearest 8-bit level)."""
     for value in (0.0, 0.37, 1.0):
         got = _up(gpu, np.full((20, 30, 3), value, np.float32), (60, 40), upscaler)
-        bound = 1.3e-4 if upscaler == "easu_rcas" else 0.0
-        assert np.abs(got - np.float32(value)).max() <= bound
+        expected = round(value * 255) / 255 if upscaler == "easu_rcas" else value
+        assert got.min() == got.max() == np.float32(expected)
 
 
 def _slanted_edge(w: int, h: int, lo: float = 0.2, hi: float = 0.8) -> np.ndarray:
@@ -120,12 +119,12 @@ def _slanted_edge(w: int, h: int, lo: float = 0.2, hi: float = 0.8) -> np.ndarra
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 def test_a_sharp_edge_gets_no_overshoot_and_stays_monotone(gpu, upscaler: str) -> None:
     """The upscale clamps to its 2x2 texels, the sharpen to its five taps: nothing leaves
-    [0.2, 0.8] (float32 rounding aside; with the sharpen, the RGBA16F intermediate's step at
-    0.2, 2^-13) and every row still rises from left to right: within 1e-6 for the upscales,
-    within 2 levels of 255 with the sharpen (measured 0.0065: a pixel beside a slanted edge
-    may sink towards the row below it, never past the five taps' range)."""
+    [0.2, 0.8] (both exact 8-bit levels; float32 rounding aside) and every row still rises
+    from left to right: within 1e-6 for the upscales, within 2 levels of 255 with the sharpen
+    (measured 0.0065: a pixel beside a slanted edge may sink towards the row below it, never
+    past the five taps' range)."""
     image = _slanted_edge(24, 16)
-    bound = 2.0**-13 if upscaler == "easu_rcas" else 1e-6
+    bound = 1e-6
     ripple = 2.0 / 255.0 if upscaler == "easu_rcas" else 1e-6
     for size in ((48, 32), (36, 24)):
         got = _up(gpu, image.astype(np.float32), size, upscaler).astype(np.float64)
@@ -162,8 +161,8 @@ def test_the_edge_adaptive_upscale_beats_bilinear_on_a_rendered_frame(ctx, gpu,
 def test_a_particles_scene_at_half_scale_follows_the_scaled_targets(ctx) -> None:
     """Depth copy, fire and the compute splat at the render size: no GL error (the fixture
     checks), the depth copy at half size, and the tone-mapped half-size image within RMSE 12
-    levels (measured 6-7) of the full-scale frame box-downsampled - where a splat or a depth
-    read at the wrong size would misplace every sprite."""
+    levels (measured 8.5) of the full-scale frame box-downsampled - where the passes drawing
+    for the full size into the half-size targets measured 20.4."""
     full = _scene("particles_fire", size=(128, 72))
     with hosted(ctx, full) as host:
         host.frame(FRAME)
@@ -171,8 +170,8 @@ def test_a_particles_scene_at_half_scale_follows_the_scaled_targets(ctx) -> None
     with hosted(ctx, apply_sets(full, ["render.scale=0.5"])) as host:
         host.frame(FRAME)
         assert host.targets.depth_copy.size == host.targets.size == (64, 36)
-        low = np.frombuffer(host.targets.low.read(), dtype=np.float16).reshape(36, 64, 4)
-        low = np.clip(low[::-1, :, :3].astype(np.float64), 0.0, 1.0) * 255.0
+        low = np.frombuffer(host.targets.low.read(), dtype=np.uint8).reshape(36, 64, 4)
+        low = low[::-1, :, :3].astype(np.float64)
         assert host.read_rgb().shape == (72, 128, 3)
     error = rmse(low, reference)
     assert error < 12.0, error

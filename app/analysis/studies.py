@@ -23,7 +23,8 @@ from noisefx.study.extreme import ExtremeCase
 from noisefx.study.harness import Bench, Sweep
 from noisefx.study.tuning import Tuning
 
-OWN_MODULES = ("noisefx.analysis.sweeps_noise", "noisefx.analysis.benches")
+OWN_MODULES = ("noisefx.analysis.sweeps_noise", "noisefx.analysis.sweeps_scale",
+               "noisefx.analysis.benches")
 ALL, EXTREMES = "all", "extremes"     # `noisefx report all | extremes`: never a sweep's name
 _EXTRA: dict[str, Sweep] = {}
 

@@ -8,7 +8,8 @@
 * ``output`` (RGBA8, display-encoded) is what the output step writes and what capture reads back
   and the window blits, so both show the same pixels. It has the ``output_size``; everything
   else has ``size``, the render size (``render.scale`` x the output size). Below scale 1 the
-  output step tone maps into ``low`` (RGBA16F, display-encoded, the render size) and the
+  output step tone maps into ``low`` (RGBA8, display-encoded, the render size: its 12-tap
+  fetches ran about 4x faster than from RGBA16F on llvmpipe) and the
   upscaler (:mod:`noisefx.gl.upscale`) fills ``output`` from it; at scale 1 there is no
   ``low`` and the output step writes ``output`` directly, as it always did.
 
@@ -67,7 +68,7 @@ class SceneTargets:
         self.low: moderngl.Texture | None = None
         self.low_fbo: moderngl.Framebuffer | None = None
         if self.scaled:
-            self.low = self.res.texture("target/low", size, 4, dtype="f2")
+            self.low = self.res.texture("target/low", size, 4)
             self.low.repeat_x = self.low.repeat_y = False
             self.low_fbo = self.res.framebuffer("target/low_fbo", [self.low])
         self.output = self.res.texture("target/output", output_size, 4)

@@ -7,7 +7,7 @@ Three upscalers (``render.upscaler``), each a full-screen pass over the output:
 * ``easu``: the edge-adaptive upscale, ``glsl/upscale/easu.frag`` (after the published
   description of FSR1's EASU: a 12-tap Lanczos-like kernel shaped by the local edge direction
   and clarity, clamped to the 2x2 texels around the pixel);
-* ``easu_rcas``: ``easu`` into a full-size RGBA16F intermediate, then the limited sharpen
+* ``easu_rcas``: ``easu`` into a full-size RGBA8 intermediate, then the limited sharpen
   ``glsl/upscale/rcas.frag`` (after FSR1's RCAS: each pixel moves away from its neighbours'
   mean, never past the range of its five taps).
 
@@ -58,7 +58,7 @@ class Upscaler:
     def _intermediate(self, size: tuple[int, int]) -> moderngl.Framebuffer:
         if self._between is None or self._between[0].size != size:
             self.release_intermediate()
-            tex = self.res.texture("upscale/easu", size, 4, dtype="f2")
+            tex = self.res.texture("upscale/easu", size, 4)
             tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
             tex.repeat_x = tex.repeat_y = False
             self._between = (tex, self.res.framebuffer("upscale/easu_fbo", [tex]))

@@ -3,7 +3,8 @@ numpy only: the same taps, weights and clamps per output pixel, vectorised over 
 
 Images are (H, W, 3) display values in 0..1, top row first (the GPU's texture rows run bottom
 up: the twins flip in and out so their offsets are the shaders' ``y`` up the texture). The GPU
-result matches within float32 rounding (the tests state the bound).
+result matches within float32 rounding (the tests state the bound), the sharpen too: the twin
+rounds the RGBA8 intermediate the GPU keeps between the two passes.
 """
 
 from __future__ import annotations
@@ -109,21 +110,14 @@ def bilinear(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
 def upscale(image: np.ndarray, size: tuple[int, int], upscaler: str,
             strength: float) -> np.ndarray:
     """The twin of :meth:`noisefx.gl.upscale.Upscaler.upscale` (``strength``: the sharpen's).
-    The GPU keeps the upscale in an RGBA16F intermediate before the sharpen: the twin rounds
-    it to float16 towards zero there, as llvmpipe converts (measured: rounding to nearest
-    left 1.6e-3 between them, towards zero 2.4e-4, one float16 step where a value sits on a
-    boundary)."""
+    The GPU keeps the upscale in an RGBA8 intermediate before the sharpen: the twin rounds it
+    to 8 bits there too (to the nearest level)."""
     if upscaler == "bilinear":
         return bilinear(image, size)
     up = easu(image, size)
-    return rcas(half_towards_zero(up), strength) if upscaler == "easu_rcas" else up
+    return rcas(unorm8(up), strength) if upscaler == "easu_rcas" else up
 
 
-def half_towards_zero(x: np.ndarray) -> np.ndarray:
-    """``x`` rounded to float16 towards zero (as llvmpipe stores into an RGBA16F target)."""
-    x32 = np.asarray(x, dtype=np.float32)
-    h = x32.astype(np.float16)
-    bits = h.view(np.uint16).copy()
-    over = (np.abs(h.astype(np.float32)) > np.abs(x32)) & (h != 0)
-    bits[over] -= 1                       # one step back towards zero (sign-magnitude bits)
-    return bits.view(np.float16).astype(np.float64)
+def unorm8(x: np.ndarray) -> np.ndarray:
+    """``x`` as an RGBA8 target stores it: clamped to 0..1, rounded to the nearest of 255."""
+    return np.round(np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0) * 255.0) / 255.0

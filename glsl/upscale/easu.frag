@@ -45,6 +45,20 @@ float easu_kernel(in float t, in float c2) {
     return w * w * (1.0 - t / c2);
 }
 
+vec2 g_f;
+vec2 g_dir;
+vec2 g_axis;
+float g_c2;
+
+// one tap at offset off from the base texel: its kernel weight, added with its colour
+void easu_add(inout vec3 sum, inout float wsum, in vec2 off, in vec3 col) {
+    vec2 d = off - g_f;
+    vec2 r = vec2(dot(d, g_dir), dot(d, vec2(-g_dir.y, g_dir.x))) * g_axis;
+    float w = easu_kernel(dot(r, r), g_c2);
+    sum += col * w;
+    wsum += w;
+}
+
 void main() {
     vec2 p = gl_FragCoord.xy * u_ratio - 0.5;     // output centre in source texel units
     vec2 cell = floor(p);
@@ -78,19 +92,24 @@ void main() {
     vec2 axis = vec2(1.0 + (stretch - 1.0) * clarity, 1.0 - 0.5 * clarity);
     float c2 = 1.0 + 0.75 * (1.0 - clarity);
 
+    g_f = f;
+    g_dir = dir;
+    g_axis = axis;
+    g_c2 = c2;
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
-    vec2 offs[12] = vec2[12](vec2(0, -1), vec2(1, -1), vec2(-1, 0), vec2(0, 0), vec2(1, 0),
-                             vec2(2, 0), vec2(-1, 1), vec2(0, 1), vec2(1, 1), vec2(2, 1),
-                             vec2(0, 2), vec2(1, 2));
-    vec3 cols[12] = vec3[12](b, c, e, ff, g, h, i, j, k, l, n, o);
-    for (int t = 0; t < 12; ++t) {
-        vec2 d = offs[t] - f;
-        vec2 r = vec2(dot(d, dir), dot(d, vec2(-dir.y, dir.x))) * axis;
-        float w = easu_kernel(dot(r, r), c2);
-        sum += cols[t] * w;
-        wsum += w;
-    }
+    easu_add(sum, wsum, vec2(0.0, -1.0), b);
+    easu_add(sum, wsum, vec2(1.0, -1.0), c);
+    easu_add(sum, wsum, vec2(-1.0, 0.0), e);
+    easu_add(sum, wsum, vec2(0.0, 0.0), ff);
+    easu_add(sum, wsum, vec2(1.0, 0.0), g);
+    easu_add(sum, wsum, vec2(2.0, 0.0), h);
+    easu_add(sum, wsum, vec2(-1.0, 1.0), i);
+    easu_add(sum, wsum, vec2(0.0, 1.0), j);
+    easu_add(sum, wsum, vec2(1.0, 1.0), k);
+    easu_add(sum, wsum, vec2(2.0, 1.0), l);
+    easu_add(sum, wsum, vec2(0.0, 2.0), n);
+    easu_add(sum, wsum, vec2(1.0, 2.0), o);
     vec3 colour = sum / max(wsum, 1e-4);      // > 0: the centre taps outweigh the lobes
     // no ringing past the 2x2 texels around the pixel
     vec3 lo_c = min(min(ff, g), min(j, k));

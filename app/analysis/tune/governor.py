@@ -7,7 +7,8 @@ hitch of a few frames, a replay after a seek, moves it little). When it has
 been above the budget, or below the band's floor, for a whole ``hold_s`` (one second by
 default), the tables' prediction is corrected by what was measured (``k`` = measured /
 predicted for the current choice: the window's frame has costs the tables do not see, such as
-the panel and the swap) and the knapsack is solved again for ``B / k``. A different choice is
+the panel and the swap) and the knapsack is solved again for ``B / k`` (at every render scale
+the tables measured: the scale is a knob of the whole frame, ``render.scale``). A different choice is
 returned as ``--set`` lines; the next decision waits another ``hold_s`` of frames measured
 with it. A single slow frame never changes anything (tested).
 """
@@ -19,7 +20,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from noisefx.analysis.tune.choose import BudgetError, Choice, choose
+from noisefx.analysis.tune.choose import BudgetError, Choice
 from noisefx.analysis.tune.tables import Tables, chosen_overrides
 from noisefx.schema.override import Override
 
@@ -47,7 +48,7 @@ class Governor:
 
     def _choose(self, budget: float) -> Choice | None:
         try:
-            return choose(self.tables.options(), self.tables.base_ms, budget)
+            return self.tables.choose(budget)
         except BudgetError:
             return None
 
@@ -86,9 +87,6 @@ class Governor:
         return chosen_overrides(new.options)
 
     def cheapest(self) -> Choice:
-        """Every effect at its cheapest point (the budget is out of reach)."""
-        options = {n: min(opts, key=lambda o: o.ms)
-                   for n, opts in self.tables.options().items() if opts}
-        expected = self.tables.base_ms + sum(o.ms for o in options.values())
-        return Choice(options, self.tables.base_ms, self.budget_ms, expected,
-                      sum(o.error for o in options.values()))
+        """Every knob at its cheapest point, the smallest render scale included (the budget
+        is out of reach)."""
+        return self.tables.cheapest(self.budget_ms)

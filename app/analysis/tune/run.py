@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from noisefx.analysis.studies import tunings
-from noisefx.analysis.tune.choose import Choice, choose
+from noisefx.analysis.tune.choose import Choice
 from noisefx.analysis.tune.tables import (
     Tables,
     cache_key,
@@ -46,7 +46,7 @@ def tune(ctx: Any, renderer: str, name: str, config: SceneConfig, budget_ms: flo
     tables, cached = cached_tables(
         cache_dir, key,
         lambda: measure_tables(ctx, renderer, name, config, known, frame, repeats, say))
-    choice = choose(tables.options(), tables.base_ms, budget_ms)
+    choice = tables.choose(budget_ms)
     chosen = apply_overrides(config, chosen_overrides(choice.options), "tuner")
     result = TuneResult(tables, cached, choice, chosen)
     if verify:
@@ -82,8 +82,9 @@ def report(result: TuneResult, budget_ms: float) -> str:
               "|---|---|---|---|---|---|"]
     for name, o in sorted(c.options.items()):
         front = len(c.fronts.get(name, ()))
+        of = len(t.effects[name].options) if name in t.effects else len(t.scales)
         lines.append(f"| {name} | {_fmt(o.point)} | {o.ms:.1f} | {o.error:.3f} | "
-                     f"{o.raw_error:.2f} | {front} of {len(t.effects[name].options)} |")
+                     f"{o.raw_error:.2f} | {front} of {of} |")
     lines += ["", f"expected: {c.expected_ms:.1f} ms per frame, summed error {c.error:.3f}"]
     if result.measured_ms is not None:
         ratio = result.measured_ms / c.expected_ms
@@ -97,7 +98,7 @@ def record(result: TuneResult, budget_ms: float) -> dict[str, Any]:
     budget, each effect's choice, the expected (and with verify the measured) ms, the
     cheapest choice the tables allow and the report's text."""
     t, c = result.tables, result.choice
-    cheapest = c.base_ms + sum(f[0].ms for f in c.fronts.values() if f)
+    cheapest = t.cheapest(budget_ms).expected_ms
     measured = result.measured_ms
     return {"scene": t.scene, "size": list(t.size), "frame": t.frame,
             "budget_ms": budget_ms, "scene_ms": t.frame_ms, "base_ms": t.base_ms,

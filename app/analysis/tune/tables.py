@@ -9,8 +9,10 @@ pass's ms plus, if it owns a simulation, the median step time (shared equally wh
 passes simulate). The fixed part of the frame (``base_ms``: sky, the other passes, depth copy,
 output) is the scene's own frame time minus the effects' own costs. Only one effect's keys
 change per point, so its error is the image's 8-bit RMSE against the render with that
-effect at its reference point. The tables are cached per renderer, scene content (with the code
-digest of the simulations and shaders), frame and candidates.
+effect at its reference point. The render scale is a knob of the whole frame: the scene is
+also measured at each scale of :mod:`noisefx.analysis.tune.frame` (``scales``), and
+:meth:`Tables.choose` solves for every scale. The tables are cached per renderer, scene
+content (with the code digest of the simulations and shaders), frame and candidates.
 """
 
 from __future__ import annotations
@@ -25,7 +27,14 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.analysis.tune.choose import Option
+from noisefx.analysis.tune.choose import Choice, Option
+from noisefx.analysis.tune.frame import (
+    ScaleRow,
+    cheapest_frame,
+    choose_frame,
+    measure_scales,
+    scale_points,
+)
 from noisefx.atomic import write_bytes_atomic
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.host import SceneHost
@@ -34,7 +43,7 @@ from noisefx.scene.state_store import scene_key
 from noisefx.schema.override import Override, parse_key
 from noisefx.study.tuning import Tuning
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 
 
 @dataclass
@@ -61,9 +70,21 @@ class Tables:
     frame_ms: float                    # the scene as written
     base_ms: float
     effects: dict[str, EffectTable] = field(default_factory=dict)
+    own_ms: dict[str, float] = field(default_factory=dict)    # each effect, as written
+    scales: list[ScaleRow] = field(default_factory=list)      # the whole frame per scale
 
     def options(self) -> dict[str, list[Option]]:
         return {name: t.options for name, t in self.effects.items()}
+
+    def choose(self, budget_ms: float) -> Choice:
+        """The least-error choice under ``budget_ms``, the render scale included
+        (:func:`noisefx.analysis.tune.frame.choose_frame`; BudgetError when out of reach)."""
+        return choose_frame(self.options(), self.base_ms, self.scales, self.own_ms, budget_ms)
+
+    def cheapest(self, budget_ms: float) -> Choice:
+        """Every knob at its cheapest, the smallest scale included."""
+        return cheapest_frame(self.options(), self.base_ms, self.scales, self.own_ms,
+                              budget_ms)
 
     def as_json(self) -> dict[str, Any]:
         return {"version": CACHE_VERSION, "scene": self.scene, "renderer": self.renderer,
@@ -74,7 +95,8 @@ class Tables:
                                 "options": [{"point": dict(o.point), "ms": o.ms,
                                              "error": o.error, "raw_error": o.raw_error}
                                             for o in t.options]}
-                            for n, t in self.effects.items()}}
+                            for n, t in self.effects.items()},
+                "own_ms": dict(self.own_ms), "scales": [r.as_json() for r in self.scales]}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> Tables:
@@ -84,7 +106,9 @@ class Tables:
                                           float(o["raw_error"])) for o in e["options"]])
                    for n, e in data["effects"].items()}
         return cls(data["scene"], data["renderer"], tuple(data["size"]), int(data["frame"]),
-                   float(data["frame_ms"]), float(data["base_ms"]), effects)
+                   float(data["frame_ms"]), float(data["base_ms"]), effects,
+                   {k: float(v) for k, v in data.get("own_ms", {}).items()},
+                   [ScaleRow.from_json(r) for r in data.get("scales", ())])
 
 
 def point_overrides(effect: str, point: Mapping[str, Any]) -> list[Override]:
@@ -139,7 +163,8 @@ def measure_tables(ctx: Any, renderer: str, name: str, config: SceneConfig,
     own = measure(ctx, config, frame, repeats)
     built = [n for n in config.passes if n in tunings]
     base = own.frame_ms - sum(own.ms.get(n, 0.0) for n in built)
-    tables = Tables(name, renderer, config.render.size, frame, own.frame_ms, max(base, 0.0))
+    tables = Tables(name, renderer, config.render.size, frame, own.frame_ms, max(base, 0.0),
+                    own_ms={n: own.ms.get(n, 0.0) for n in built})
     for effect in built:
         tuning, settings = tunings[effect], config.passes[effect]
         points = [dict(p) for p in tuning.points(settings)]
@@ -159,6 +184,8 @@ def measure_tables(ctx: Any, renderer: str, name: str, config: SceneConfig,
         table = EffectTable(effect, tuning.doc, tuning.own_point(settings), reference, scale,
                             [Option(p, ms, e / scale, e) for p, ms, e in raw])
         tables.effects[effect] = table
+    tables.scales = measure_scales(config, built, lambda c: measure(ctx, c, frame, repeats),
+                                   say)
     return tables
 
 
@@ -170,7 +197,8 @@ def cache_key(config: SceneConfig, renderer: str, frame: int, repeats: int,
                       "reference": dict(t.reference(config.passes[n]))}
                   for n, t in sorted(tunings.items()) if n in config.passes}
     text = json.dumps({"scene": scene_key(config, renderer), "size": list(config.render.size),
-                       "frame": frame, "repeats": repeats, "candidates": candidates,
+                       "scale": config.render.scale, "upscaler": config.render.upscaler,
+                       "scales": scale_points(config), "frame": frame, "repeats": repeats, "candidates": candidates,
                        "version": CACHE_VERSION}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
