@@ -233,3 +233,39 @@ def test_f12_writes_the_scene_and_tab_hides_the_panel(tmp_path: Path) -> None:
     (f12,) = shots.glob("noisefx-*.png")
     assert np.array_equal(read_png(f12), captured)           # drawn with the panel shown
     assert np.array_equal(read_png(panel_shot), captured)    # the panel hidden by Tab
+
+
+def test_the_render_scale_slider_changes_the_window_live(tmp_path: Path) -> None:
+    """The slider in the panel's time controls (its value patched in at the third frame: no
+    mouse can be scripted into the window) takes ``render.scale`` live: the window then shows
+    exactly what ``capture --set render.scale=0.5`` writes, and not the unscaled frame."""
+    pytest.importorskip("imgui_bundle", reason="the demo extra")
+    shot = tmp_path / "window.png"
+    code = textwrap.dedent(f"""
+        import sys
+        from noisefx.demo import panel_controls
+        original, calls = panel_controls.draw_render_scale, []
+
+        def draw(imgui, scale, upscaler):
+            shown = original(imgui, scale, upscaler)
+            calls.append(scale)
+            return (True, 0.5, "easu") if len(calls) == 3 else shown
+
+        panel_controls.draw_render_scale = draw
+        from noisefx.cli.main import main
+        sys.exit(main(["demo", "landscape", "--size", "128x72", "--frame", "{GOLDEN_FRAME}",
+                       "--frames", "8", "--screenshot", {str(shot)!r}]))
+    """)
+    with xvfb() as display:
+        result = run_python(code, env={"DISPLAY": display})
+    assert result.returncode == 0, result.stderr
+    outputs = {}
+    for name, sets in (("scaled", ["--set", "render.scale=0.5", "--set",
+                                   'render.upscaler="easu"']), ("unscaled", [])):
+        out = tmp_path / name
+        captured = run_cli("capture", "landscape", "--size", "128x72", "--frame",
+                           str(GOLDEN_FRAME), "--out", str(out), *sets)
+        assert captured.returncode == 0, captured.stderr
+        outputs[name] = read_png(out / f"frame_{GOLDEN_FRAME:05d}.png")
+    assert np.array_equal(read_png(shot), outputs["scaled"])
+    assert not np.array_equal(outputs["scaled"], outputs["unscaled"])
