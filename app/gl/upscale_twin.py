@@ -67,7 +67,7 @@ def easu(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     stretch = 1.0 / np.maximum(np.abs(dx), np.abs(dy))
     ax, ay = 1.0 + (stretch - 1.0) * clarity, 1.0 - 0.5 * clarity
     c2 = 1.0 + 0.75 * (1.0 - clarity)
-    total, wsum = np.zeros(fx.shape + (3,)), np.zeros(fx.shape)
+    total, wsum = np.zeros((*fx.shape, 3)), np.zeros(fx.shape)
     for (ox, oy), col in zip(OFFSETS, taps, strict=True):
         vx, vy = ox - fx, oy - fy
         rx, ry = (vx * dx + vy * dy) * ax, (-vx * dy + vy * dx) * ay

@@ -7,10 +7,10 @@ hitch of a few frames, a replay after a seek, moves it little). When it has
 been above the budget, or below the band's floor, for a whole ``hold_s`` (one second by
 default), the tables' prediction is corrected by what was measured (``k`` = measured /
 predicted for the current choice: the window's frame has costs the tables do not see, such as
-the panel and the swap) and the knapsack is solved again for ``B / k`` (at every render scale
-the tables measured: the scale is a knob of the whole frame, ``render.scale``). A different choice is
-returned as ``--set`` lines; the next decision waits another ``hold_s`` of frames measured
-with it. A single slow frame never changes anything (tested).
+the panel and the swap) and the knapsack is solved again for ``B / k`` (at every render
+scale the tables measured: the scale is a knob of the whole frame, ``render.scale``). A
+different choice is returned as ``--set`` lines; the next decision waits another ``hold_s``
+of frames measured with it. A single slow frame never changes anything (tested).
 """
 
 from __future__ import annotations

@@ -198,8 +198,9 @@ def cache_key(config: SceneConfig, renderer: str, frame: int, repeats: int,
                   for n, t in sorted(tunings.items()) if n in config.passes}
     text = json.dumps({"scene": scene_key(config, renderer), "size": list(config.render.size),
                        "scale": config.render.scale, "upscaler": config.render.upscaler,
-                       "scales": scale_points(config), "frame": frame, "repeats": repeats, "candidates": candidates,
-                       "version": CACHE_VERSION}, sort_keys=True, default=str)
+                       "scales": scale_points(config), "frame": frame, "repeats": repeats,
+                       "candidates": candidates, "version": CACHE_VERSION},
+                      sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
