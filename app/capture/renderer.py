@@ -138,9 +138,10 @@ class Renderer:
 
     def hdr(self, index: int) -> np.ndarray:
         """Frame ``index`` before exposure, tone map and sRGB: (height, width, 3) float32 linear
-        light, top row first (the RGBA16F target's values, exactly)."""
+        light, top row first (the RGBA16F target's values, exactly; at the render size,
+        ``render.scale`` x the size)."""
         host = self._draw(index)
-        w, h = host.size
+        w, h = host.targets.size
         data = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
         return np.ascontiguousarray(data[::-1, :, :3].astype(np.float32))
 

@@ -38,23 +38,25 @@ vec3 easu_edge(in float c, in float l, in float r, in float u, in float d) {
     return vec3(g, clarity);
 }
 
-// the kernel at squared distance t, its zero crossing at sqrt(c2): (1 - t/4)^4 (1 - t/c2)
-float easu_kernel(in float t, in float c2) {
+// the kernel at squared distance t, its zero crossing at sqrt(c2): (1 - t/4)^4 (1 - t/c2),
+// given 1 / c2
+float easu_kernel(in float t, in float inv_c2) {
     float w = max(1.0 - 0.25 * t, 0.0);
     w *= w;
-    return w * w * (1.0 - t / c2);
+    return w * w * (1.0 - t * inv_c2);
 }
 
-vec2 g_f;
-vec2 g_dir;
-vec2 g_axis;
-float g_c2;
+// the kernel's frame: a tap at offset o from the base texel lies at o.x g_ax + o.y g_ay - g_q
+// (the offset from the pixel's centre rotated to the edge and scaled by its axes)
+vec2 g_ax;
+vec2 g_ay;
+vec2 g_q;
+float g_inv_c2;
 
-// one tap at offset off from the base texel: its kernel weight, added with its colour
-void easu_add(inout vec3 sum, inout float wsum, in vec2 off, in vec3 col) {
-    vec2 d = off - g_f;
-    vec2 r = vec2(dot(d, g_dir), dot(d, vec2(-g_dir.y, g_dir.x))) * g_axis;
-    float w = easu_kernel(dot(r, r), g_c2);
+// one tap at offset (x, y) from the base texel: its kernel weight, added with its colour
+void easu_add(inout vec3 sum, inout float wsum, in float x, in float y, in vec3 col) {
+    vec2 r = x * g_ax + y * g_ay - g_q;
+    float w = easu_kernel(dot(r, r), g_inv_c2);
     sum += col * w;
     wsum += w;
 }
@@ -92,24 +94,24 @@ void main() {
     vec2 axis = vec2(1.0 + (stretch - 1.0) * clarity, 1.0 - 0.5 * clarity);
     float c2 = 1.0 + 0.75 * (1.0 - clarity);
 
-    g_f = f;
-    g_dir = dir;
-    g_axis = axis;
-    g_c2 = c2;
+    g_ax = vec2(dir.x, -dir.y) * axis;          // rotation (dir, its normal), then the axes
+    g_ay = vec2(dir.y, dir.x) * axis;
+    g_q = f.x * g_ax + f.y * g_ay;
+    g_inv_c2 = 1.0 / c2;
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
-    easu_add(sum, wsum, vec2(0.0, -1.0), b);
-    easu_add(sum, wsum, vec2(1.0, -1.0), c);
-    easu_add(sum, wsum, vec2(-1.0, 0.0), e);
-    easu_add(sum, wsum, vec2(0.0, 0.0), ff);
-    easu_add(sum, wsum, vec2(1.0, 0.0), g);
-    easu_add(sum, wsum, vec2(2.0, 0.0), h);
-    easu_add(sum, wsum, vec2(-1.0, 1.0), i);
-    easu_add(sum, wsum, vec2(0.0, 1.0), j);
-    easu_add(sum, wsum, vec2(1.0, 1.0), k);
-    easu_add(sum, wsum, vec2(2.0, 1.0), l);
-    easu_add(sum, wsum, vec2(0.0, 2.0), n);
-    easu_add(sum, wsum, vec2(1.0, 2.0), o);
+    easu_add(sum, wsum, 0.0, -1.0, b);
+    easu_add(sum, wsum, 1.0, -1.0, c);
+    easu_add(sum, wsum, -1.0, 0.0, e);
+    easu_add(sum, wsum, 0.0, 0.0, ff);
+    easu_add(sum, wsum, 1.0, 0.0, g);
+    easu_add(sum, wsum, 2.0, 0.0, h);
+    easu_add(sum, wsum, -1.0, 1.0, i);
+    easu_add(sum, wsum, 0.0, 1.0, j);
+    easu_add(sum, wsum, 1.0, 1.0, k);
+    easu_add(sum, wsum, 2.0, 1.0, l);
+    easu_add(sum, wsum, 0.0, 2.0, n);
+    easu_add(sum, wsum, 1.0, 2.0, o);
     vec3 colour = sum / max(wsum, 1e-4);      // > 0: the centre taps outweigh the lobes
     // no ringing past the 2x2 texels around the pixel
     vec3 lo_c = min(min(ff, g), min(j, k));
