@@ -227,3 +227,12 @@ def test_a_bad_scale_on_the_command_line_exits_2_and_writes_nothing(tmp_path, ca
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and "render.scale" in err
     assert not out.exists()
+
+
+def test_the_public_renderer_gives_full_size_frames_and_the_hdr_at_the_render_size(
+        ctx) -> None:
+    from noisefx.capture.renderer import Renderer
+
+    with Renderer("sky", size=SIZE, sets=["render.scale=0.5"], ctx=ctx) as r:
+        assert r.frame(0).shape == (36, 64, 3)
+        assert r.hdr(0).shape == (18, 32, 3)
