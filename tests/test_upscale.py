@@ -236,3 +236,22 @@ def test_the_public_renderer_gives_full_size_frames_and_the_hdr_at_the_render_si
     with Renderer("sky", size=SIZE, sets=["render.scale=0.5"], ctx=ctx) as r:
         assert r.frame(0).shape == (36, 64, 3)
         assert r.hdr(0).shape == (18, 32, 3)
+
+
+def _every_scene() -> list[tuple[str, tuple[str, ...]]]:
+    from noisefx.scene.loader import bundled_scenes
+
+    return [(n, ()) for n in bundled_scenes()] + [("particles", ('particles.render="voxels"',))]
+
+
+@pytest.mark.parametrize(("name", "sets"), _every_scene(), ids=lambda v: v if isinstance(
+    v, str) else "+".join(v) or "as-is")
+def test_every_bundled_scene_renders_at_a_quarter_and_half_scale(ctx, name: str,
+                                                                 sets: tuple[str, ...]) -> None:
+    """Every pass at the render size (the voxels' ray march and the fire's half-resolution
+    march read the depth copy too): full-size output, no GL error (the fixture checks)."""
+    for scale in (0.25, 0.5):
+        with hosted(ctx, _scene(name, f"render.scale={scale}", *sets)) as host:
+            host.frame(2)
+            assert host.read_rgb().shape == (36, 64, 3)
+            assert ctx.error == "GL_NO_ERROR"
