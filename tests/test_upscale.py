@@ -85,18 +85,24 @@ def test_at_scale_1_no_upscale_is_built_or_run_whatever_the_upscaler(ctx) -> Non
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 @pytest.mark.parametrize("size", [(74, 46), (50, 31), (37, 23)])
 def test_the_gpu_upscale_matches_its_float64_twin(gpu, upscaler: str, size) -> None:
-    """Within float32 rounding (1e-5 of the 0..1 range; measured 4e-6), the sharpen too: the
-    twin rounds the RGBA8 intermediate between the passes to the nearest level, as the GPU
-    stores it (measured 1.2e-7 with it, 1e-3 without)."""
+    """Within float32 rounding (1e-5 of the 0..1 range; measured 4e-6). With the sharpen the
+    twin rounds the RGBA8 intermediate between the passes to the nearest level as the GPU
+    stores it (then measured 1.2e-7; 1e-3 without): but a value within float32 rounding of a
+    level's boundary may round the other way, so at most 0.1 % of the values may be off, by
+    at most that level through the sharpen, (1 + 2k) / 255 (measured: 2 of 4650, 0.0048)."""
     rng = np.random.default_rng(3)
     image = rng.random((23, 37, 3))
     image[:, 18:] *= 0.3                                   # and a hard edge
     got = _up(gpu, image.astype(np.float32), size, upscaler)
     twin = upscale_twin.upscale(image.astype(np.float32).astype(np.float64), size, upscaler,
                                 SHARPEN_STRENGTH)
-    bound = 1e-5
     assert got.shape == twin.shape == (size[1], size[0], 3)
-    assert np.abs(got - twin).max() <= bound
+    off = np.abs(got - twin)
+    if upscaler == "easu_rcas":
+        assert (off > 1e-5).mean() <= 1e-3
+        assert off.max() <= (1.0 + 2.0 * SHARPEN_STRENGTH) / 255.0
+    else:
+        assert off.max() <= 1e-5
 
 
 @pytest.mark.parametrize("upscaler", UPSCALERS)
@@ -139,20 +145,24 @@ def _box_half(image: np.ndarray) -> np.ndarray:
     return (x[0::2, 0::2] + x[1::2, 0::2] + x[0::2, 1::2] + x[1::2, 1::2]) / 4.0
 
 
-@pytest.mark.parametrize("scene", ["landscape", "occluders"])
-def test_the_edge_adaptive_upscale_beats_bilinear_on_a_rendered_frame(ctx, gpu,
-                                                                      scene: str) -> None:
-    """A frame rendered at 128x72, box-downsampled to 64x36 and upscaled back: the
-    edge-adaptive upscale (with and without the sharpen) is nearer the frame than bilinear,
-    in SSIM (higher) and in RMSE (lower)."""
-    with hosted(ctx, _scene(scene, size=(128, 72))) as host:
-        host.frame(FRAME)
-        frame = host.read_rgb().astype(np.float64) / 255.0
-    small = _box_half(frame).astype(np.float32)
+@pytest.mark.parametrize("scene", ["landscape", "occluders", "particles_fire"])
+def test_the_edge_adaptive_upscale_beats_bilinear_on_a_rendered_frame(ctx, scene: str) -> None:
+    """The frame rendered at scale 0.5 of 256x144 and upscaled: the edge-adaptive upscale
+    (with and without the sharpen) is nearer the frame rendered at scale 1 than bilinear, in
+    SSIM (higher) and in RMSE (lower). (On box-downsampled frames sharper kernels win; the
+    upscaler's constants were chosen on real low-resolution renders, whose aliasing they
+    must not sharpen: glsl/upscale/easu.frag.)"""
+    config = _scene(scene, size=(256, 144))
     scores = {}
-    for upscaler in UPSCALERS:
-        up = _up(gpu, small, (128, 72), upscaler).astype(np.float64) * 255.0
-        scores[upscaler] = (ssim(luma(up), luma(frame * 255.0)), rmse(up, frame * 255.0))
+    with hosted(ctx, config) as host:
+        host.frame(FRAME)
+        frame = host.read_rgb()
+        for upscaler in UPSCALERS:
+            host.set_fixed(apply_sets(config, ["render.scale=0.5",
+                                               f'render.upscaler="{upscaler}"']))
+            host.frame(FRAME)
+            up = host.read_rgb()
+            scores[upscaler] = (ssim(luma(up), luma(frame)), rmse(up, frame))
     for name in ("easu", "easu_rcas"):
         assert scores[name][0] > scores["bilinear"][0], scores
         assert scores[name][1] < scores["bilinear"][1], scores

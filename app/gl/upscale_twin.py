@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 EPS = 1.0 / 65025.0
+EASU_C2_EDGE, EASU_C2_FLAT, EASU_ALONG = 1.0, 1.75, 0.6   # easu.frag's (the reasons are there)
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 OFFSETS = ((0, -1), (1, -1), (-1, 0), (0, 0), (1, 0), (2, 0), (-1, 1), (0, 1), (1, 1),
            (2, 1), (0, 2), (1, 2))
@@ -65,8 +66,8 @@ def easu(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     norm = np.where(ok, 1.0 / np.sqrt(np.where(ok, d2, 1.0)), 0.0)
     dx, dy = np.where(ok, dx * norm, 1.0), np.where(ok, dy * norm, 0.0)
     stretch = 1.0 / np.maximum(np.abs(dx), np.abs(dy))
-    ax, ay = 1.0 + (stretch - 1.0) * clarity, 1.0 - 0.5 * clarity
-    c2 = 1.0 + 0.75 * (1.0 - clarity)
+    ax, ay = 1.0 + (stretch - 1.0) * clarity, 1.0 - EASU_ALONG * clarity
+    c2 = EASU_C2_FLAT + (EASU_C2_EDGE - EASU_C2_FLAT) * clarity
     total, wsum = np.zeros((*fx.shape, 3)), np.zeros(fx.shape)
     for (ox, oy), col in zip(OFFSETS, taps, strict=True):
         vx, vy = ox - fx, oy - fy

@@ -5,8 +5,12 @@
 // narrowed across it by how clear the edge is, then clamps to the 2x2 texels around it.
 // in: u_source (display-encoded colour at the render size, NEAREST, texelFetch), u_ratio
 //     (source size / output size per axis); out: display-encoded colour at the output size.
-// Constants: EASU_EPS (the edge test's floor, 1/255^2: below one 8-bit level is flat) and the
-// kernel's polynomial (1 - t/4)^4 (1 - t/c^2), t = x^2, within 0.018 of Lanczos-2 for c = 1.
+// Constants: EASU_EPS (the edge test's floor, 1/255^2: below one 8-bit level is flat); the
+// kernel's polynomial (1 - t/4)^4 (1 - t/c^2), t = x^2, within 0.018 of Lanczos-2 for c = 1;
+// EASU_C2_* and EASU_ALONG from a scan on scaled renders (showcase, landscape, particles_fire,
+// occluders at 320x180 from scales 0.5 and 0.75) against the frame at scale 1, luma SSIM:
+// c^2 0.9..1.3 at a clear edge, 1.75..3.5 on flat, the widening 0.2..0.8. Sharper kernels won
+// on box-downsampled frames but lost on real low-resolution renders (their aliasing).
 
 uniform sampler2D u_source;
 uniform vec2 u_ratio;
@@ -14,6 +18,9 @@ uniform vec2 u_ratio;
 out vec4 f_color;
 
 const float EASU_EPS = 1.0 / 65025.0;
+const float EASU_C2_EDGE = 1.0;   // the kernel's zero crossing squared (texels^2) at a clear
+const float EASU_C2_FLAT = 1.75;  // ... edge (Lanczos-2-like), and where there is none
+const float EASU_ALONG = 0.6;     // along a clear edge the kernel reaches 1 / (1 - 0.6) as far
 
 ivec2 g_base;
 ivec2 g_last;
@@ -88,16 +95,15 @@ void main() {
     float clarity = edge.z;
 
     // across the edge (along the gradient) the kernel narrows, up to sqrt 2 on diagonals (the
-    // texel spacing there); along it, it widens to twice; its negative lobe deepens (zero
-    // crossing from 1.32 texels to 1) as the edge gets clear
+    // texel spacing there); along it, it widens by up to 1 / (1 - EASU_ALONG), both by how
+    // clear the edge is; its negative lobe deepens as the edge gets clear
     float stretch = 1.0 / max(abs(dir.x), abs(dir.y));
-    vec2 axis = vec2(1.0 + (stretch - 1.0) * clarity, 1.0 - 0.5 * clarity);
-    float c2 = 1.0 + 0.75 * (1.0 - clarity);
+    vec2 axis = vec2(1.0 + (stretch - 1.0) * clarity, 1.0 - EASU_ALONG * clarity);
 
     g_ax = vec2(dir.x, -dir.y) * axis;          // rotation (dir, its normal), then the axes
     g_ay = vec2(dir.y, dir.x) * axis;
     g_q = f.x * g_ax + f.y * g_ay;
-    g_inv_c2 = 1.0 / c2;
+    g_inv_c2 = 1.0 / mix(EASU_C2_FLAT, EASU_C2_EDGE, clarity);
     vec3 sum = vec3(0.0);
     float wsum = 0.0;
     easu_add(sum, wsum, 0.0, -1.0, b);
