@@ -88,8 +88,9 @@ def test_the_gpu_upscale_matches_its_float64_twin(gpu, upscaler: str, size) -> N
     """Within float32 rounding (1e-5 of the 0..1 range; measured 4e-6). With the sharpen the
     twin rounds the RGBA8 intermediate between the passes to the nearest level as the GPU
     stores it (then measured 1.2e-7; 1e-3 without): but a value within float32 rounding of a
-    level's boundary may round the other way, so at most 0.1 % of the values may be off, by
-    at most that level through the sharpen, (1 + 2k) / 255 (measured: 2 of 4650, 0.0048)."""
+    level's boundary may round the other way (llvmpipe's conversion is not exactly ours), so
+    at most 1 % of the values may be off, by at most that level through the sharpen,
+    (1 + 2k) / 255 (measured: 2 of 4650 and 6 of 2553, by 0.0048 at most)."""
     rng = np.random.default_rng(3)
     image = rng.random((23, 37, 3))
     image[:, 18:] *= 0.3                                   # and a hard edge
@@ -99,7 +100,7 @@ def test_the_gpu_upscale_matches_its_float64_twin(gpu, upscaler: str, size) -> N
     assert got.shape == twin.shape == (size[1], size[0], 3)
     off = np.abs(got - twin)
     if upscaler == "easu_rcas":
-        assert (off > 1e-5).mean() <= 1e-3
+        assert (off > 1e-5).mean() <= 0.01
         assert off.max() <= (1.0 + 2.0 * SHARPEN_STRENGTH) / 255.0
     else:
         assert off.max() <= 1e-5
