@@ -41,12 +41,14 @@ class ScaleRow:
     error: float = 0.0           # raw_error / the largest of the rows
 
     def as_json(self) -> dict[str, Any]:
+        """The row as JSON data (the tables' cache)."""
         return {"scale": self.scale, "frame_ms": self.frame_ms,
                 "effect_ms": dict(self.effect_ms), "base_ms": self.base_ms,
                 "raw_error": self.raw_error, "error": self.error}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> ScaleRow:
+        """The row :meth:`as_json` wrote."""
         return cls(float(data["scale"]), float(data["frame_ms"]),
                    {k: float(v) for k, v in data["effect_ms"].items()},
                    float(data["base_ms"]), float(data["raw_error"]), float(data["error"]))
