@@ -238,9 +238,13 @@ def test_f12_writes_the_scene_and_tab_hides_the_panel(tmp_path: Path) -> None:
 def test_the_render_scale_slider_changes_the_window_live(tmp_path: Path) -> None:
     """The slider in the panel's time controls (its value patched in at the third frame: no
     mouse can be scripted into the window) takes ``render.scale`` live: the window then shows
-    exactly what ``capture --set render.scale=0.5`` writes, and not the unscaled frame."""
+    exactly what ``capture --set render.scale=0.5`` writes, and not the unscaled frame (the
+    landscape at 128x72, the window's size too)."""
     pytest.importorskip("imgui_bundle", reason="the demo extra")
     shot = tmp_path / "window.png"
+    text = (ROOT / "assets" / "scenes" / "landscape.toml").read_text()
+    scene = tmp_path / "landscape.toml"
+    scene.write_text(text.replace("size = [640, 360]", "size = [128, 72]", 1))
     code = textwrap.dedent(f"""
         import sys
         from noisefx.demo import panel_controls
@@ -253,8 +257,8 @@ def test_the_render_scale_slider_changes_the_window_live(tmp_path: Path) -> None
 
         panel_controls.draw_render_scale = draw
         from noisefx.cli.main import main
-        sys.exit(main(["demo", "landscape", "--size", "128x72", "--frame", "{GOLDEN_FRAME}",
-                       "--frames", "8", "--screenshot", {str(shot)!r}]))
+        sys.exit(main(["demo", {str(scene)!r}, "--size", "128x72", "--frame",
+                       "{GOLDEN_FRAME}", "--frames", "8", "--screenshot", {str(shot)!r}]))
     """)
     with xvfb() as display:
         result = run_python(code, env={"DISPLAY": display})
@@ -263,8 +267,8 @@ def test_the_render_scale_slider_changes_the_window_live(tmp_path: Path) -> None
     for name, sets in (("scaled", ["--set", "render.scale=0.5", "--set",
                                    'render.upscaler="easu"']), ("unscaled", [])):
         out = tmp_path / name
-        captured = run_cli("capture", "landscape", "--size", "128x72", "--frame",
-                           str(GOLDEN_FRAME), "--out", str(out), *sets)
+        captured = run_cli("capture", str(scene), "--frame", str(GOLDEN_FRAME), "--out",
+                           str(out), *sets)
         assert captured.returncode == 0, captured.stderr
         outputs[name] = read_png(out / f"frame_{GOLDEN_FRAME:05d}.png")
     assert np.array_equal(read_png(shot), outputs["scaled"])
