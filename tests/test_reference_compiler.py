@@ -53,7 +53,8 @@ def glslang() -> Iterator[str]:
 
 def scene_variants() -> Iterator[tuple[str, tuple[str, ...]]]:
     """Every bundled scene as it is, with the landscape's wireframe, and with each sprite path
-    and the other fluid kernels of the particles (at a small size, a small pool)."""
+    and the other fluid kernels of the particles (at a small size, a small pool); the sky at
+    half render scale with the upscalers (easu_rcas draws easu and rcas)."""
     for name in bundled_scenes():
         passes = load_scene(name).passes
         variants: list[tuple[str, ...]] = [()]
@@ -61,6 +62,9 @@ def scene_variants() -> Iterator[tuple[str, tuple[str, ...]]]:
             variants.append(("landscape.wireframe=true",))
         if "particles" in passes:
             variants += PARTICLE_VARIANTS
+        if name == "sky":
+            variants += [("render.scale=0.5", f'render.upscaler="{u}"')
+                         for u in ("easu_rcas", "bilinear")]
         for sets in variants:
             extra = ("particles.count=1000",) if "particles" in passes else ()
             yield name, ("render.size=[32, 18]", *extra, *sets)
