@@ -56,6 +56,7 @@ def test_the_scene_schema_and_the_gl_module_offer_the_same_upscalers() -> None:
     assert sections.scaled_size((16, 16), 0.25) == (4, 4)
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 def test_at_half_scale_the_passes_draw_at_half_size_and_the_output_is_full(
         ctx, upscaler: str) -> None:
@@ -82,6 +83,7 @@ def test_at_scale_1_no_upscale_is_built_or_run_whatever_the_upscaler(ctx) -> Non
     assert all(np.array_equal(images[0], im) for im in images[1:])
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 @pytest.mark.parametrize("size", [(74, 46), (50, 31), (37, 23)])
 def test_the_gpu_upscale_matches_its_float64_twin(gpu, upscaler: str, size) -> None:
@@ -106,6 +108,7 @@ def test_the_gpu_upscale_matches_its_float64_twin(gpu, upscaler: str, size) -> N
         assert off.max() <= 1e-5
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 def test_a_flat_image_stays_flat(gpu, upscaler: str) -> None:
     """No ringing on flat: every pixel the same value, the input's (with the sharpen: its
@@ -123,6 +126,7 @@ def _slanted_edge(w: int, h: int, lo: float = 0.2, hi: float = 0.8) -> np.ndarra
     return np.repeat(np.where(inside, hi, lo)[..., None], 3, axis=2)
 
 
+@pytest.mark.gl41
 @pytest.mark.parametrize("upscaler", UPSCALERS)
 def test_a_sharp_edge_gets_no_overshoot_and_stays_monotone(gpu, upscaler: str) -> None:
     """The upscale clamps to its 2x2 texels, the sharpen to its five taps: nothing leaves
