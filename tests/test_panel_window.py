@@ -258,7 +258,7 @@ def test_the_render_scale_slider_changes_the_window_live(tmp_path: Path) -> None
         panel_controls.draw_render_scale = draw
         from noisefx.cli.main import main
         sys.exit(main(["demo", {str(scene)!r}, "--size", "128x72", "--frame",
-                       "{GOLDEN_FRAME}", "--frames", "8", "--screenshot", {str(shot)!r}]))
+                       "{GOLDEN_FRAME}", "--quit-after", "8", "--screenshot", {str(shot)!r}]))
     """)
     with xvfb() as display:
         result = run_python(code, env={"DISPLAY": display})
