@@ -34,12 +34,8 @@ def slowed_text(t: Timeline) -> str:
     return f"scene time at {t.pace:.2f}x real time (at most {t.max_steps} steps a frame)"
 
 
-def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
-    out: list[Thunk] = []
-    t = demo.timeline
-    if not imgui.collapsing_header("time and camera##controls",
-                                   imgui.TreeNodeFlags_.default_open):
-        return out
+def _draw_clock(imgui: ModuleType, t: Timeline, out: list[Thunk]) -> None:
+    """Play/pause, step, the speed, and what the step cap is doing to scene time."""
     if imgui.button("pause" if t.playing else "play"):
         out.append(t.toggle)
     imgui.set_item_tooltip("play or pause the clock (Space)")
@@ -58,6 +54,15 @@ def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
         imgui.set_item_tooltip("playing, the window moves at most --max-steps frames (each a "
                                "simulation step) per drawn frame; a slower scene runs slower "
                                "than real time instead of getting slower still")
+
+
+def draw_time_controls(imgui: ModuleType, demo: Demo) -> list[Thunk]:
+    out: list[Thunk] = []
+    t = demo.timeline
+    if not imgui.collapsing_header("time and camera##controls",
+                                   imgui.TreeNodeFlags_.default_open):
+        return out
+    _draw_clock(imgui, t, out)
     changed, frame = imgui.slider_int("timeline", t.frame, 0, horizon(demo))
     if changed:
         out.append(lambda f=frame: t.seek(f))
