@@ -4,7 +4,8 @@
 // octave counts and tessellation levels. Formulas and their float64 mirror:
 // app/effects/landscape/twin/common.py. Defines: LANDSCAPE_ABS (turbulence2 instead of fbm2),
 // LANDSCAPE_OCTAVE_LOD (octave count from distance), LANDSCAPE_UNIFORM (every edge at
-// u_uniform_level), LANDSCAPE_RINGS (the rings' patches of several sizes: landscape/rings.glsl).
+// u_uniform_level), LANDSCAPE_RINGS (the rings' patches of several sizes: landscape/rings.glsl),
+// LANDSCAPE_NORMAL_SPLIT (the normal's low octaves per vertex: landscape_split, below).
 #ifndef LANDSCAPE_COMMON_GLSL
 #define LANDSCAPE_COMMON_GLSL
 
@@ -60,5 +61,72 @@ vec3 landscape_height_grad(in vec2 local, in float count)
     vec3 g = noise_octaves2_grad(local * u_inv_noise_scale, count, LANDSCAPE_ABS != 0);
     return u_height_scale * vec3(g.x, g.yz * u_inv_noise_scale);
 }
+
+#ifdef LANDSCAPE_NORMAL_SPLIT
+// The normal split (LANDSCAPE_NORMAL_SPLIT 1 = auto, 2 = fixed): octaves below the split count
+// s (fractional) per vertex, the rest per pixel; octave i weighs w_i clamp(s - i, 0, 1) per
+// vertex and w_i (clamp(c - i, 0, 1) - clamp(s - i, 0, 1)) per pixel (c: the pixel's normal
+// count), so the two parts sum to the every-octave-per-pixel normal up to the interpolation.
+// Twin: app/effects/landscape/twin/common.py (split_count) and twin/normal.py.
+uniform float u_split_fixed;      // fixed: octaves per vertex
+uniform float u_split_k;          // auto: scale / split_triangles, metres
+uniform float u_split_edge_k;     // auto: target_px / focal_px (edge metres per metre)
+uniform vec2 u_split_edge;        // auto: smallest and largest triangle edge, metres
+
+// octaves of the normal per vertex at distance d (<= the normal's count there)
+float landscape_split(in float d)
+{
+    float c = landscape_octaves(u_normal_k, d);
+#if LANDSCAPE_NORMAL_SPLIT == 1
+    float edge = clamp(d * u_split_edge_k, u_split_edge.x, u_split_edge.y);
+    float s = log2(u_split_k / edge) * u_inv_log2_lac + 1.0;
+    return clamp(s, 0.0, c);
+#else
+    return min(u_split_fixed, c);
+#endif
+}
+
+// (height, dh/dx, dh/dz): the height over `count` octaves, the gradient over the first `split`
+// only (the per-vertex part), in one loop of lib/noise/octaves.glsl's form (NOISE_OCTAVE_SUM)
+vec3 landscape_height_low_grad(in vec2 local, in float count, in float split)
+{
+    vec2 p = local * u_inv_noise_scale;
+    float c = min(count, u_noise_octaves);
+    float s = min(split, u_noise_octaves);
+    float top = max(c, s);
+    vec3 sum = vec3(0.0);
+    float freq = 1.0;
+    for (int i = 0; i < NOISE_MAX_OCTAVES; ++i) {
+        if (float(i) >= top) break;
+        NOISE_OCTAVE_BEGIN(i);
+        precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
+        vec3 t = noise_octave_term(simplex2_grad(q), freq, LANDSCAPE_ABS != 0);
+        sum += vec3(noise_octave_weight(i, c), vec2(noise_octave_weight(i, s))) * t;
+        freq *= u_noise_lacunarity;
+    }
+    return vec3(u_height_scale * sum.x, sum.yz * (u_height_scale * u_inv_noise_scale));
+}
+
+// (dh/dx, dh/dz) of the octaves from split s to count c (the per-pixel part; see above):
+// lib/noise/octaves.glsl's loop (NOISE_OCTAVE_SUM), started at octave floor(s)
+vec2 landscape_grad_above(in vec2 local, in float s, in float count)
+{
+    vec2 p = local * u_inv_noise_scale;
+    float c = min(count, u_noise_octaves);
+    int first = int(max(s, 0.0));
+    float freq = 1.0;
+    for (int i = 0; i < first; ++i) freq *= u_noise_lacunarity;
+    vec2 sum = vec2(0.0);
+    for (int i = first; i < NOISE_MAX_OCTAVES; ++i) {
+        if (float(i) >= c) break;
+        NOISE_OCTAVE_BEGIN(i);
+        precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
+        float w = noise_octave_weight(i, c) - noise_octave_weight(i, s);
+        sum += w * noise_octave_term(simplex2_grad(q), freq, LANDSCAPE_ABS != 0).yz;
+        freq *= u_noise_lacunarity;
+    }
+    return sum * (u_height_scale * u_inv_noise_scale);
+}
+#endif
 
 #endif  // LANDSCAPE_COMMON_GLSL

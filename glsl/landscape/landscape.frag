@@ -1,7 +1,9 @@
 #version 410 core
 // Landscape shading: per-pixel normal from the analytic gradient of the height noise (its own
 // octave LOD, finer than the geometry's: the geometric normal would shimmer as fractional
-// tessellation slides vertices), slope/height materials with noise-broken transitions, sun
+// tessellation slides vertices; with LANDSCAPE_NORMAL_SPLIT the octaves below the split come
+// interpolated from the evaluation shader; LANDSCAPE_SHOW_NORMALS outputs the normal and the
+// split as alpha), slope/height materials with noise-broken transitions, sun
 // plus sky light, distance fog to the horizon colour, and the optional wireframe overlay
 // (edges coloured by tessellation level, blue = 1 to red = 64 on a log scale). With
 // POINT_LIGHTS > 0 the scene's point lights (the fire's) add their diffuse light before fog.
@@ -13,6 +15,9 @@
 in Surface {
     vec3 rel;
     vec2 local;
+#ifdef LANDSCAPE_NORMAL_SPLIT
+    vec3 low;
+#endif
 #ifdef LANDSCAPE_WIREFRAME
     float level;
 #endif
@@ -54,8 +59,22 @@ vec3 level_color(in float level)
 void main()
 {
     float d = length(s.rel);
+#ifdef LANDSCAPE_NORMAL_SPLIT
+    // the octaves below the split came interpolated from the vertices: only the rest here
+    vec2 g = s.low.xy + landscape_grad_above(s.local, s.low.z, landscape_octaves(u_normal_k, d));
+    vec3 n = normalize(vec3(-g.x, 1.0, -g.y));
+#else
     vec3 hg = landscape_height_grad(s.local, landscape_octaves(u_normal_k, d));
     vec3 n = normalize(vec3(-hg.y, 1.0, -hg.z));
+#endif
+#ifdef LANDSCAPE_SHOW_NORMALS
+#ifdef LANDSCAPE_NORMAL_SPLIT
+    f_color = vec4(n, s.low.z);       // alpha: the interpolated split (octaves per vertex)
+#else
+    f_color = vec4(n, 0.0);
+#endif
+    return;
+#endif
 
     // materials: grass -> rock with slope, snow above the line (less on steep rock)
     float b = break_noise(s.local);

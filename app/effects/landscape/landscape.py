@@ -31,7 +31,7 @@ from noisefx.effects.landscape.grid import (
     ring_points,
 )
 from noisefx.effects.landscape.settings import LandscapeSettings
-from noisefx.effects.landscape.twin.common import height_bounds, octave_constant
+from noisefx.effects.landscape.twin.common import height_bounds, octave_constant, split_edges
 from noisefx.gl.caps import Capabilities, GLNeed
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise.origin import octave_frequencies, origin_split
@@ -42,6 +42,7 @@ from noisefx.passes.lights import point_light_uniforms
 GL_MAX_TESS_GEN_LEVEL = 0x8E7E
 BREAK_OCTAVE = 5          # the octave whose frequency breaks up the material transitions
 _NO_LEVEL = 0xFFFFFFFF
+SPLIT_MODES = {"auto": 1, "fixed": 2}     # landscape.normal_split -> LANDSCAPE_NORMAL_SPLIT
 # the counters (statistics only: without them the landscape renders the same): landscape.tesc
 # is #version 410 and declares its storage block through '#extension
 # GL_ARB_shader_storage_buffer_object : require', which fails to compile where the extension
@@ -51,6 +52,35 @@ _NO_LEVEL = 0xFFFFFFFF
 COUNTER_NEED = GLNeed("the landscape's counters",
                       extensions=("GL_ARB_shader_storage_buffer_object",),
                       limits=(("GL_MAX_TESS_CONTROL_SHADER_STORAGE_BLOCKS", 1),))
+
+
+def variant_defines(s: LandscapeSettings, counting: bool) -> dict[str, int]:
+    """The ``#define`` s of the landscape's program variant for settings ``s`` (``counting``:
+    the counters' storage buffer is offered), beside the noise's and the point lights'."""
+    defines = {"LANDSCAPE_ABS": int(s.absolute), "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+    for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
+                    ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
+                    ("LANDSCAPE_CULLING", s.culling),
+                    ("LANDSCAPE_WIREFRAME", s.wireframe),
+                    ("LANDSCAPE_COUNTERS", counting),
+                    ("LANDSCAPE_RINGS", s.layout == "rings"),
+                    ("LANDSCAPE_SHOW_NORMALS", s.show_normals)):
+        if on:
+            defines[key] = 1
+    if s.layout == "rings":
+        defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
+    if s.normal_split != "off":
+        defines["LANDSCAPE_NORMAL_SPLIT"] = SPLIT_MODES[s.normal_split]
+    return defines
+
+
+def split_uniforms(s: LandscapeSettings, focal: float, max_level: float) -> dict[str, Any]:
+    """The normal split's uniforms (``glsl/landscape/common.glsl``, ``landscape_split``): the
+    fixed count, and for ``auto`` the octave-0 wavelength over ``split_triangles`` and the
+    triangle edge's rule (:func:`~noisefx.effects.landscape.twin.common.split_edges`)."""
+    k, lo, hi = split_edges(s, focal, max_level)
+    return {"u_split_fixed": s.split_octaves, "u_split_k": s.noise.scale / s.split_triangles,
+            "u_split_edge_k": k, "u_split_edge": (lo, hi)}
 
 
 def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
@@ -77,21 +107,10 @@ class LandscapePass(Pass):
         self.max_level = float(min(s.max_level, gl_max))
         self.counting = COUNTER_NEED.unmet(Capabilities.of(ctx)) is None
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
-                                   "LANDSCAPE_ABS": int(s.absolute),
-                                   "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+                                   **variant_defines(s, self.counting)}
         self.point_lights = build.services.point_lights
         if self.point_lights > 0:        # none in the scene: no light code, as before
             defines["POINT_LIGHTS"] = self.point_lights
-        for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
-                        ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
-                        ("LANDSCAPE_CULLING", s.culling),
-                        ("LANDSCAPE_WIREFRAME", s.wireframe),
-                        ("LANDSCAPE_COUNTERS", self.counting),
-                        ("LANDSCAPE_RINGS", s.layout == "rings")):
-            if on:
-                defines[key] = 1
-        if s.layout == "rings":
-            defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
         self.program = build.program(
             vertex="landscape/landscape.vert", tess_control="landscape/landscape.tesc",
             tess_evaluation="landscape/landscape.tese",
@@ -169,6 +188,7 @@ class LandscapePass(Pass):
             "u_rock_slope": s.rock_slope,
             "u_snow_line": s.snow_line,
             "u_break_freq": self.break_freq,
+            **split_uniforms(s, focal, self.max_level),
         }, centre
 
     def _rings(self, cam_xz: np.ndarray) -> np.ndarray:

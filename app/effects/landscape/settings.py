@@ -132,6 +132,24 @@ class LandscapeSettings:
     normal_px: float = setting(1.5, Float(0.01, 1e4),
                                "the same cut-off for the per-pixel normals (shading)",
                                live="uniform")
+    normal_split: str = setting("off", Choice(("off", "auto", "fixed")),
+                                "the normal's low octaves per vertex (evaluation shader, "
+                                "interpolated), the rest per pixel: off = every octave per "
+                                "pixel; auto = the octaves whose wavelength spans at least "
+                                "`split_triangles` triangle edges there; fixed = the first "
+                                "`split_octaves` (never more than the pixel's count)")
+    split_triangles: float = setting(16.0, Float(0.1, 1e4),
+                                     "normal_split = \"auto\": triangle edges an octave's "
+                                     "wavelength must span to go per vertex (the edge in "
+                                     "metres from the distance, target_px and max_level)",
+                                     live="uniform")
+    split_octaves: float = setting(4.0, Float(0.0, float(MAX_OCTAVES)),
+                                   "normal_split = \"fixed\": octaves of the normal per "
+                                   "vertex (fractional: the last is shared)", live="uniform")
+    show_normals: bool = setting(False, Bool(),
+                                 "output the shading normal as linear RGB (xyz, unlit, no "
+                                 "fog; alpha: the split's octaves per vertex) instead of "
+                                 "the shaded colour: checking the split")
     target_px: float = setting(6.0, Float(0.01, 1e4),
                                "target triangle edge on screen, px (NVIDIA: 3 on GPUs); an "
                                "edge's level = its projected size / target_px", live="uniform")

@@ -12,12 +12,21 @@ stage's twin, :mod:`.tese`, its octave counts).
   ``octave_px``: ``count(d) = log_lac(focal_px * scale / (d * octave_px)) + 1``, clamped to
   [min_octaves, octaves]. The count is fractional and the fractal sum fades octave
   ``floor(count)`` in with its fraction, so the height is continuous in d (no pop).
+* The normal split (``normal_split = "auto"``): the triangle edge at distance d is what the
+  edge rule gives an edge there, ``e(d) = d * target_px / focal_px`` clamped to
+  [patch_size / max_level, patch_size] (level 1 to max_level; a uniform level: patch_size /
+  level); octave i goes per vertex while its wavelength spans ``split_triangles`` such edges:
+  ``split(d) = log_lac(scale / (split_triangles * e(d))) + 1``, clamped to [0, the normal's
+  count at d]. Where the edges follow the distance, the octaves per pixel are a constant
+  ``log_lac(split_triangles * target_px / normal_px)``; up close, where the edges stop
+  shrinking (max_level), the per-vertex count stops growing and the per-pixel share grows.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -44,6 +53,37 @@ def octave_count(distance: np.ndarray, *, scale: float, focal: float, octave_px:
 def octave_constant(scale: float, focal: float, octave_px: float) -> float:
     """``focal * scale / octave_px``: what the shaders divide by the distance (u_octave_k)."""
     return focal * scale / octave_px
+
+
+def split_edges(settings: Any, focal: float, max_level: float) -> tuple[float, float, float]:
+    """(metres of triangle edge per metre of distance, smallest edge, largest edge) of the
+    split's edge rule: ``e(d) = clamp(d * k, lo, hi)``. Rings: no largest edge (their outer
+    patches never reach level 1 at the defaults; the finest ring's clamp is the smallest)."""
+    s = settings
+    if s.uniform_level > 0:
+        edge = s.patch_size / min(float(s.uniform_level), max_level)
+        return 0.0, edge, edge
+    hi = s.patch_size if s.layout == "grid" else 1e30
+    return s.target_px / focal, s.patch_size / max_level, hi
+
+
+def split_count(distance: np.ndarray, settings: Any, focal: float, max_level: float,
+                lacunarity: float) -> np.ndarray:
+    """Octaves of the normal per vertex at ``distance`` (metres): the GPU's
+    ``landscape_split`` (``glsl/landscape/common.glsl``), float64; 0 with the split off."""
+    s = settings
+    d = np.asarray(distance, dtype=np.float64)
+    normal = (octave_count(d, scale=s.noise.scale, focal=focal, octave_px=s.normal_px,
+                           lacunarity=lacunarity, lo=s.min_octaves, hi=s.octaves)
+              if s.octave_lod else np.full(d.shape, float(s.octaves)))
+    if s.normal_split == "off":
+        return np.zeros(d.shape)
+    if s.normal_split == "fixed":
+        return np.minimum(s.split_octaves, normal)
+    k, lo, hi = split_edges(s, focal, max_level)
+    edge = np.clip(d * k, lo, hi)
+    n = np.log2(s.noise.scale / (s.split_triangles * edge)) / math.log2(lacunarity) + 1.0
+    return np.clip(n, 0.0, normal)
 
 
 def height_bounds(weights: Sequence[float], octaves: float, absolute: bool
