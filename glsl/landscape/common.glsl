@@ -101,7 +101,9 @@ vec3 landscape_height_low_grad(in vec2 local, in float count, in float split)
         NOISE_OCTAVE_BEGIN(i);
         precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
         vec3 t = noise_octave_term(simplex2_grad(q), freq, LANDSCAPE_ABS != 0);
-        sum += vec3(noise_octave_weight(i, c), vec2(noise_octave_weight(i, s))) * t;
+        float fi = float(i);       // w_i (one look-up) times each sum's fade
+        vec2 fade = clamp(vec2(c, s) - fi, 0.0, 1.0);
+        sum += noise_octave_weight(i, fi + 1.0) * vec3(fade.x, fade.yy) * t;
         freq *= u_noise_lacunarity;
     }
     return vec3(u_height_scale * sum.x, sum.yz * (u_height_scale * u_inv_noise_scale));
@@ -121,7 +123,9 @@ vec2 landscape_grad_above(in vec2 local, in float s, in float count)
         if (float(i) >= c) break;
         NOISE_OCTAVE_BEGIN(i);
         precise vec2 q = p * freq + NOISE_OCTAVE_OFFSET2(i);
-        float w = noise_octave_weight(i, c) - noise_octave_weight(i, s);
+        float fi = float(i);       // w_i (one look-up) times the pixel's share of the fade
+        float w = noise_octave_weight(i, fi + 1.0)
+                * (clamp(c - fi, 0.0, 1.0) - clamp(s - fi, 0.0, 1.0));
         sum += w * noise_octave_term(simplex2_grad(q), freq, LANDSCAPE_ABS != 0).yz;
         freq *= u_noise_lacunarity;
     }

@@ -31,7 +31,7 @@ TRIANGLES_FULL = (4.0, 8.0, 16.0, 32.0, 64.0)
 TRIANGLES_QUICK = (8.0, 32.0)
 OCTAVES_FULL = (2.0, 3.0, 4.0, 6.0)
 OCTAVES_QUICK = (3.0,)
-COLUMNS = ("mean_deg", "p99_deg", "max_deg", "rmse", "frame_ms", "speedup")
+COLUMNS = ("mean_deg", "p99_deg", "max_deg", "rmse", "ms", "off_ms", "frame_ms", "speedup")
 
 
 def normal_mask(hdr: np.ndarray) -> np.ndarray:
@@ -79,45 +79,63 @@ def _cases(quick: bool) -> list[Case]:
     return cases
 
 
-def _render(session: Session, settings: dict[str, Any], repeats: int) -> dict[str, Any]:
-    """The view's normals (one frame with ``show_normals``) and its shaded frame timed
-    ``repeats`` times after a warm-up (medians)."""
+def _normals(session: Session, settings: dict[str, Any]) -> dict[str, Any]:
+    """The view's normals (``show_normals``, top row first) and its terrain pixels."""
     sets = split_sets(settings["mode"], settings.get("value"))
-    frame = settings["frame"]
     cfg = session.scene(settings["scene"], [*sets, Override.at("landscape.show_normals", True)])
     with session.host(cfg) as host:
-        host.frame(frame)
-        normals = read_hdr(host, top_first=True)
-        terrain = terrain_mask(host.targets.read_depth(), host.depth)
-    cfg = session.scene(settings["scene"], sets)
-    with session.host(cfg) as host:
-        host.collect_stats = True
-        ms, frame_ms = [], []
-        for k in range(repeats + 1):
-            host.frame(frame)
-            stats = host.stats
-            if k:
-                ms.append(next(p for p in stats.passes if p.name == "landscape").ms)
-                frame_ms.append(stats.ms)
-        rgb = host.read_rgb()
-    return {"normals": normals, "terrain": terrain, "rgb": rgb, "ms": statistics.median(ms),
-            "frame_ms": statistics.median(frame_ms)}
+        host.frame(settings["frame"])
+        return {"normals": read_hdr(host, top_first=True),
+                "terrain": terrain_mask(host.targets.read_depth(), host.depth)}
+
+
+def _timed(session: Session, settings: dict[str, Any], rounds: int) -> dict[str, Any]:
+    """The shaded frame of ``settings`` and of ``off``, rendered in turn ``rounds`` times
+    after a warm-up (one load for both): the landscape pass's and the frame's median ms of
+    each, and the image of ``settings``."""
+    frame = settings["frame"]
+    configs = [session.scene(settings["scene"], split_sets(mode, settings.get("value")))
+               for mode in (settings["mode"], "off")]
+    with session.host(configs[0]) as case, session.host(configs[1]) as off:
+        ms: dict[int, list[float]] = {0: [], 1: []}
+        whole: dict[int, list[float]] = {0: [], 1: []}
+        for k in range(rounds + 1):
+            order = ((0, case), (1, off)) if k % 2 else ((1, off), (0, case))
+            for i, host in order:                 # ABBA: neither always goes first
+                host.collect_stats = True
+                host.frame(frame)
+                if k:
+                    ms[i].append(next(p for p in host.stats.passes
+                                      if p.name == "landscape").ms)
+                    whole[i].append(host.stats.ms)
+        rgb = case.read_rgb()
+    med = {i: statistics.median(ms[i]) for i in ms}
+    return {"rgb": rgb, "ms": med[0], "off_ms": med[1],
+            "frame_ms": statistics.median(whole[0])}
 
 
 def _run(session: Session, case: Case) -> Row:
     s = case.settings
-    repeats = 2 if session.quick else 5
-    key = f"off {s['scene']} {s['frame']}"
-    ref = session.cached(key, lambda: _render(session, {**s, "mode": "off"}, repeats))
-    got = ref if s["mode"] == "off" else _render(session, dict(s), repeats)
+    rounds = 2 if session.quick else 9
+    view = f"{s['scene']} {s['frame']}"
+    ref = session.cached(f"off normals {view}", lambda: _normals(session, {**s, "mode": "off"}))
+    off = session.cached(f"off timed {view}",
+                         lambda: _timed(session, {**s, "mode": "off"}, rounds))
+    got, timed = ref, off
+    if s["mode"] != "off":
+        got, timed = _normals(session, dict(s)), _timed(session, dict(s), rounds)
     angles = normal_angles(got["normals"], ref["normals"], ref["terrain"])
-    d = got["rgb"].astype(np.float64) - ref["rgb"].astype(np.float64)
-    pct = (np.percentile(angles, [95, 99]) if angles.size else (math.nan, math.nan))
+    d = timed["rgb"].astype(np.float64) - off["rgb"].astype(np.float64)
+    p95, p99 = np.percentile(angles, [95, 99]) if angles.size else (math.nan, math.nan)
+    speedup = timed["off_ms"] / timed["ms"]
     extra = {"mean_deg": float(angles.mean()) if angles.size else math.nan,
-             "p99_deg": float(pct[1]), "max_deg": float(angles.max()) if angles.size else 0.0,
-             "rmse": float(np.sqrt(np.mean(d * d))), "frame_ms": got["frame_ms"],
-             "speedup": ref["ms"] / got["ms"]}
-    return Row(case.label, dict(s), got["ms"] / 1000.0, float(pct[0]), extra)
+             "p99_deg": float(p99), "max_deg": float(angles.max()) if angles.size else 0.0,
+             "rmse": float(np.sqrt(np.mean(d * d))), "ms": timed["ms"],
+             "off_ms": timed["off_ms"], "frame_ms": timed["frame_ms"], "speedup": speedup}
+    # the time: off's (its own rounds) over the speedup measured beside off in this case's
+    # (off's own row: off beside itself, the speedup shows the run's noise)
+    ms = off["off_ms"] if s["mode"] == "off" else off["off_ms"] / speedup
+    return Row(case.label, dict(s), ms / 1000.0, float(p95), extra)
 
 
 SWEEP = Sweep(
@@ -126,24 +144,28 @@ SWEEP = Sweep(
         "pixel; normal angle and shaded RMSE against every octave per pixel",
     cases=_cases,
     run=_run,
-    time_label="landscape pass seconds per frame (median, wall clock around ctx.finish())",
+    time_label="landscape pass seconds per frame: off's median / the speedup measured "
+               "beside off (wall clock around ctx.finish())",
     error_label="p95 normal angle against every octave per pixel, degrees",
     columns=COLUMNS,
     group_by="mode",
     front_by="scene",
     takes_sets=True,
-    notes=("Views: frame 180 of the `landscape` flight and frame 0 of `landscape_grazing` "
-           "(near the ground; --quick: the flight only) at the scene's size. `off`: every "
-           "octave of the normal per pixel (the reference, error 0); `auto K triangles`: "
-           "`normal_split = \"auto\"` with `split_triangles = K` (an octave goes per vertex "
-           "where its wavelength spans K triangle edges; the per-pixel octaves are then "
-           "log2(K target_px / normal_px) where the edges follow the distance); `fixed N "
-           "octaves`: the first N everywhere (never more than the pixel's count). `seconds`: "
-           "the landscape pass's wall time around `ctx.finish()` (median of 5, 2 in --quick; "
-           "cases run one after another, so a loaded machine moves them: compare `speedup`, "
-           "off's ms / the row's, only within one run); error: 95th percentile of the angle "
-           "between the row's shading normal and off's over the terrain pixels (read from "
-           "the float16 HDR target with `show_normals = true`), `mean_deg`, `p99_deg`, "
-           "`max_deg` the same; `rmse`: the shaded images' 8-bit RGB RMSE against off's."),
+    notes=("Views: frame 180 of the `landscape` flight and frame 0 of `landscape_grazing` (near "
+           "the ground; --quick: the flight only) at the scene's size. `off`: every octave of "
+           "the normal per pixel (the reference, error 0); `auto K triangles`: `normal_split = "
+           "\"auto\"` with `split_triangles = K` (an octave goes per vertex where its wavelength "
+           "spans K triangle edges; the per-pixel octaves are then log2(K target_px / normal_px) "
+           "where the edges follow the distance); `fixed N octaves`: the first N everywhere "
+           "(never more than the pixel's count). Time: each case is rendered in turn with off, 9 "
+           "rounds (2 in --quick; which goes first alternates) after a warm-up, the landscape "
+           "pass's wall time around `ctx.finish()`: `ms` and `off_ms` their medians, `speedup` = "
+           "off_ms / ms (one load for both: the figure to compare on a loaded machine), "
+           "`seconds` = off's own median / speedup (so the front ranks the speedups; off's row: "
+           "off beside itself, its speedup the run's noise), `frame_ms` the case's whole frame; "
+           "error: 95th percentile of the angle between the row's shading normal and off's over "
+           "the terrain pixels (read from the float16 HDR target with `show_normals = true`), "
+           "`mean_deg`, `p99_deg`, `max_deg` the same; `rmse`: the shaded images' 8-bit RGB RMSE "
+           "against off's."),
 )
 SWEEPS = (SWEEP,)
