@@ -23,6 +23,8 @@ def _render(ctx, sets: tuple[str, ...] = ()):
 @pytest.mark.parametrize("name, sets", [
     ("landscape_grazing", ()),
     ("landscape_grazing_wireframe", ("landscape.wireframe=true",)),
+    # the normal split off: the image from before the split (its golden is that one's file)
+    ("landscape_grazing_split_off", ('landscape.normal_split="off"',)),
 ])
 @pytest.mark.gl41
 def test_grazing_golden(ctx, golden: Golden, name, sets) -> None:

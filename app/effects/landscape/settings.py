@@ -132,7 +132,7 @@ class LandscapeSettings:
     normal_px: float = setting(1.5, Float(0.01, 1e4),
                                "the same cut-off for the per-pixel normals (shading)",
                                live="uniform")
-    normal_split: str = setting("off", Choice(("off", "auto", "fixed")),
+    normal_split: str = setting("auto", Choice(("off", "auto", "fixed")),
                                 "the normal's low octaves per vertex (evaluation shader, "
                                 "interpolated), the rest per pixel: off = every octave per "
                                 "pixel; auto = the octaves whose wavelength spans at least "
