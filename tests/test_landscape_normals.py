@@ -27,6 +27,7 @@ from tests.frames import hosted
 
 SIZE = (320, 180)
 AUTO = ('landscape.normal_split="auto"', "landscape.split_triangles=16.0")
+OFF = 'landscape.normal_split="off"'          # every octave per pixel
 
 
 def scene(name: str, *sets: str) -> SceneConfig:
@@ -65,7 +66,7 @@ VIEWS = {("landscape", 180): (0.8, 2.6),        # measured: p95 0.67, max 2.14
 @pytest.mark.parametrize("view", list(VIEWS))
 def test_the_split_normal_is_within_its_bound_of_every_octave_per_pixel(ctx, view) -> None:
     name, index = view
-    off = normals(ctx, name, index)
+    off = normals(ctx, name, index, OFF)
     split = normals(ctx, name, index, *AUTO)
     got = angles(split, off)
     p95_bound, max_bound = VIEWS[view]
@@ -78,7 +79,7 @@ def test_the_split_normal_is_within_its_bound_of_every_octave_per_pixel(ctx, vie
 def test_the_bound_falls_with_more_triangles_per_wavelength(ctx) -> None:
     """Interpolating an octave's gradient errs by ~(edge / wavelength)^2: p95 per doubling
     of split_triangles falls ~4x (measured 2.47, 0.67, 0.15 degrees at 8, 16, 32)."""
-    off = normals(ctx, "landscape", 180)
+    off = normals(ctx, "landscape", 180, OFF)
     p95 = [np.percentile(angles(normals(ctx, "landscape", 180, AUTO[0],
                                         f"landscape.split_triangles={k}"), off), 95)
            for k in (8.0, 16.0, 32.0)]
@@ -88,7 +89,7 @@ def test_the_bound_falls_with_more_triangles_per_wavelength(ctx) -> None:
 def test_no_octave_per_vertex_is_every_octave_per_pixel(ctx) -> None:
     """split_octaves = 0: the per-pixel loop alone gives off's normal (float16 rounding:
     measured max 0.007-0.022 degrees)."""
-    off = normals(ctx, "landscape", 180)
+    off = normals(ctx, "landscape", 180, OFF)
     split = normals(ctx, "landscape", 180, 'landscape.normal_split="fixed"',
                     "landscape.split_octaves=0.0")
     assert angles(split, off).max() < 0.1
@@ -97,7 +98,7 @@ def test_no_octave_per_vertex_is_every_octave_per_pixel(ctx) -> None:
 
 def test_the_split_off_compiles_none_of_it(ctx) -> None:
     """The split's code is a #define: off, the program is today's (the goldens hold it)."""
-    for sets, on in (((), False), (AUTO, True)):
+    for sets, on in (((OFF,), False), (AUTO, True)):
         with hosted(ctx, scene("landscape_grazing", *sets)) as host:
             host.frame(0)
             prog = next(p for spec, p, _ in host.passes if spec.name == "landscape").program
@@ -178,7 +179,7 @@ def test_triangles_larger_than_the_wavelengths_put_none_per_vertex(ctx) -> None:
     as the edges shrink towards the camera."""
     big = ("landscape.extent=8192.0", "landscape.patch_size=4096.0", "landscape.max_level=1")
     assert _counts((*AUTO, *big))[3].max() == 0.0
-    off = normals(ctx, "landscape_grazing", 0, *big)
+    off = normals(ctx, "landscape_grazing", 0, OFF, *big)
     split_gpu = normals(ctx, "landscape_grazing", 0, *AUTO, *big)
     assert angles(split_gpu, off).max() < 0.1
     assert np.abs(split_of(split_gpu)).max() == 0.0

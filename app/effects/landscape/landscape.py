@@ -4,8 +4,9 @@ fractal noise (paper section 3).
 Stages (``glsl/landscape/``): the vertex shader displaces the control points (their heights
 feed the edge metric and the culling box); the control shader sets one level per edge from its
 projected size and drops patches outside the frustum; the evaluation shader displaces every
-new vertex with the octave count its distance allows; the fragment shader computes the normal
-per pixel from the analytic gradient and shades. Variants are compiled by ``#define`` from the
+new vertex with the octave count its distance allows (and, with ``normal_split``, the gradient
+of the normal's low octaves); the fragment shader adds the rest of the analytic gradient per
+pixel and shades. Variants are compiled by ``#define`` from the
 settings (turbulence or fBm, octave LOD, uniform level, culling, wireframe, counters, and
 ``POINT_LIGHTS`` when the scene's passes emit point lights), so only what the scene uses is
 compiled. Counters (patches reaching the control shader, patches

@@ -46,11 +46,10 @@ def normal_angles(normals: np.ndarray, reference: np.ndarray,
     ``terrain`` pixels (h, w) (default: where the reference holds a unit normal,
     :func:`normal_mask`; a sky gradient can pass through unit length, a depth mask cannot)."""
     a, b = np.asarray(normals, np.float64)[..., :3], np.asarray(reference, np.float64)[..., :3]
-    nb = np.linalg.norm(b, axis=-1)
     terrain = normal_mask(b) if terrain is None else terrain
-    na = np.maximum(np.linalg.norm(a, axis=-1), 1e-12)
-    cos = (a * b).sum(-1) / (na * np.maximum(nb, 1e-12))
-    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))[terrain]
+    a, b = a[terrain], b[terrain]
+    # atan2(|a x b|, a . b): exact 0 for equal vectors, accurate for small angles
+    return np.degrees(np.arctan2(np.linalg.norm(np.cross(a, b), axis=-1), (a * b).sum(-1)))
 
 
 def split_sets(mode: str, value: float | None = None) -> list[Override]:
