@@ -11,8 +11,11 @@ measured on llvmpipe (Mesa 22.3.6, LLVM 15) first, the measured values in the co
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
+from PIL import Image
 
 from noisefx.effects.landscape.studies.normals import normal_angles
 from noisefx.effects.landscape.studies.twin_check import surface_of
@@ -24,6 +27,7 @@ from noisefx.schema.kinds import SceneError
 from noisefx.study.depthview import terrain_mask
 from noisefx.study.probe import read_hdr
 from tests.frames import hosted
+from tests.scenes import GOLDEN_SIZE
 
 SIZE = (320, 180)
 AUTO = ('landscape.normal_split="auto"', "landscape.split_triangles=16.0")
@@ -103,6 +107,23 @@ def test_the_split_off_compiles_none_of_it(ctx) -> None:
             host.frame(0)
             prog = next(p for spec, p, _ in host.passes if spec.name == "landscape").program
             assert (prog.get("u_split_k", None) is not None) is on
+
+
+def test_the_split_off_renders_the_image_from_before_it_bit_for_bit(ctx) -> None:
+    """The grazing golden from before the split (kept as landscape_grazing_split_off.png)
+    equals the split-off render exactly on the renderer that made it (the golden test itself
+    allows rounding; other renderers are left to it)."""
+    golden = Path(__file__).parent / "golden" / "landscape_grazing_split_off"
+    made_by = golden.with_suffix(".renderer.txt").read_text().strip()
+    if made_by != ctx.info.get("GL_RENDERER", ""):
+        pytest.skip(f"the golden was made by {made_by}")
+    cfg = apply_sets(load_scene("landscape_grazing"),
+                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]", OFF])
+    with hosted(ctx, cfg) as host:
+        host.frame(0)
+        image = host.read_rgb()
+    expected = np.asarray(Image.open(golden.with_suffix(".png")).convert("RGB"))
+    assert np.array_equal(image, expected)
 
 
 # ---------------------------------------------------------------------------------------------
