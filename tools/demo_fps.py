@@ -1,11 +1,12 @@
-"""tools/demo_fps.py [SCENE ...] [--timed N] [--size WxH]: the interactive window's frame rate.
+"""tools/demo_fps.py [SCENE ...] [--timed N] [--size WxH] [--demo-arg A ...]: the interactive
+window's frame rate (``--demo-arg=--budget-ms --demo-arg=100``: each A goes to the demo).
 
 Each scene is opened twice with ``noisefx demo SCENE --no-panel --no-reload --quit-after F``
 (under ``xvfb-run -a`` when there is no display), once with ``--warm`` frames and once with
 ``--warm + N``; the demo prints its frame count and wall time on exit, so the steady rate is
 N / (the second's time - the first's) - start-up (context, compiles, the first replay) cancels out.
-The window runs on the wall clock (at most 0.1 s of scene time per shown frame), as a user
-sees it. Prints a JSON object in the saved-benchmark format (``docs/bench/demo.json``:
+The window runs on the wall clock (at most ``--max-steps``, 2, simulation steps per shown
+frame), as a user sees it. Prints a JSON object in the saved-benchmark format (``docs/bench/demo.json``:
 ``--json > docs/bench/demo.json``) or the table.
 """
 
@@ -25,10 +26,11 @@ DEFAULT_SCENES = ("particles", "showcase")
 DRAWN = re.compile(r"demo: (\d+) frame\(s\) drawn in ([0-9.]+) s")
 
 
-def run_demo(scene: str, frames: int, size: str) -> tuple[int, float, str]:
+def run_demo(scene: str, frames: int, size: str, extra: list[str] | None = None
+             ) -> tuple[int, float, str]:
     """Frames drawn, wall seconds (as the demo printed them) and the renderer line."""
     cmd = [sys.executable, "-m", "noisefx", "demo", scene, "--no-panel", "--no-reload",
-           "--quit-after", str(frames), "--size", size]
+           "--quit-after", str(frames), "--size", size, *(extra or [])]
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         xvfb = shutil.which("xvfb-run")
         if xvfb is None:
@@ -60,12 +62,15 @@ def main() -> int:
     p.add_argument("--warm", type=int, default=20, metavar="N",
                    help="frames of the short run (default 20)")
     p.add_argument("--size", default="640x360", metavar="WxH", help="window size (default 640x360)")
+    p.add_argument("--demo-arg", action="append", default=[], metavar="A",
+                   help="an argument for the demo (repeat; e.g. --demo-arg=--budget-ms "
+                   "--demo-arg=100)")
     p.add_argument("--json", action="store_true")
     args = p.parse_args()
     rows = []
     for scene in args.scenes:
-        n0, t0, _ = run_demo(scene, args.warm, args.size)
-        n1, t1, _ = run_demo(scene, args.warm + args.timed, args.size)
+        n0, t0, _ = run_demo(scene, args.warm, args.size, args.demo_arg)
+        n1, t1, _ = run_demo(scene, args.warm + args.timed, args.size, args.demo_arg)
         fps = (n1 - n0) / (t1 - t0) if t1 > t0 else float("nan")
         rows.append({"scene": scene, "size": args.size, "frames": n1 - n0,
                      "seconds": round(t1 - t0, 3), "fps": fps,
