@@ -6,8 +6,8 @@ Each scene is opened twice with ``noisefx demo SCENE --no-panel --no-reload --qu
 ``--warm + N``; the demo prints its frame count and wall time on exit, so the steady rate is
 N / (the second's time - the first's) - start-up (context, compiles, the first replay) cancels out.
 The window runs on the wall clock (at most ``--max-steps``, 2, simulation steps per shown
-frame), as a user sees it. Prints a JSON object in the saved-benchmark format (``docs/bench/demo.json``:
-``--json > docs/bench/demo.json``) or the table.
+frame), as a user sees it. Prints a JSON object in the saved-benchmark format
+(``docs/bench/demo.json``: ``--json > docs/bench/demo.json``) or the table.
 """
 
 from __future__ import annotations
