@@ -21,7 +21,7 @@ import pytest
 
 from noisefx.noise import functions, glsl, glsl_defines, permutation_texture, sample
 from noisefx.noise.origin import octave_frequencies
-from noisefx.noise.params import MAX_OCTAVES, normalize
+from noisefx.noise.params import MAX_OCTAVES, normalize, octave_shifts
 from noisefx.noise.permutation import perm_texture_data
 from noisefx.noise.ref_simplex import simplex2
 from noisefx.noise.registry import get
@@ -51,11 +51,15 @@ def _own(name: str, params: dict) -> dict:
 
 
 def _grad_tol(name: str, params: dict) -> float:
-    """TOL, or for 2D fractal gradients TOL * sum_i |w_i| fade_i f_i (module docstring)."""
-    if not (name.endswith("2_grad") and "octaves" in FUNCTIONS[name].params):
+    """TOL, or for 2D fractal gradients TOL * sum_i |w_i| fade_i f_i (module docstring); the
+    damped fBm's gradient carries the octaves' Hessians, times w_i f_i^2: f_i^2 there."""
+    if not (name.endswith("_grad") and FUNCTIONS[name].dim == 2
+            and "octaves" in FUNCTIONS[name].params):
         return TOL
     p = normalize(get(name), params)
     freqs = octave_frequencies(p.lacunarity, MAX_OCTAVES)
+    if "damped" in name:
+        freqs = freqs * freqs
     fades = np.clip(np.float32(p.octaves) - np.arange(MAX_OCTAVES, dtype=np.float32), 0, 1)
     return TOL * float(np.sum(np.abs(p.weights) * fades * freqs))
 
@@ -68,7 +72,8 @@ def _kink_free(name: str, pts: np.ndarray, params: dict, seed: int, hash: int) -
     p = normalize(get(name), params)
     for i, f in enumerate(octave_frequencies(p.lacunarity, MAX_OCTAVES)):
         if float(i) < p.octaves and p.weights[i] != 0.0:
-            q = (pts * np.float32(f)).astype(np.float32).astype(np.float64)
+            q = ((pts * np.float32(f)).astype(np.float32)
+                 + octave_shifts(2)[i].astype(np.float32)).astype(np.float64)
             ok &= np.abs(simplex2(q, seed=seed, hash=hash)) >= KINK
     return ok
 

@@ -26,6 +26,7 @@ import pytest
 from test_noise_perlin import cell_sup, dx_sup_terms, random_points, value_sup_terms
 
 from noisefx.noise import ref_flow, ref_hash, ref_perlin
+from noisefx.noise.params import octave_shifts
 from tests.numbers import f32
 
 GPU_TOL = 2e-5
@@ -263,13 +264,17 @@ def test_flow_turbulence3_gpu_matches_twin(ctx, sampler, backend: int, params: d
 
 
 def test_flow_turbulence3_is_the_weighted_sum_of_flow3_magnitudes() -> None:
-    """One weight: |flow3| exactly; lacunarity 2 (exact in float32) with float32-exact points:
-    sum_i w_i |flow3(2^i p)| at the one time, to float64 rounding of the sum (1e-12)."""
+    """One weight: |flow3| exactly; lacunarity 2 with float32 points: sum_i w_i |flow3(q_i)|,
+    q_i = 2^i p + shift_i rounded to float32 (the octave's shift, the GPU's one rounded sum),
+    at the one time, to float64 rounding of the sum (1e-12)."""
     pts = random_points(5000, 3, 100.0)
     one = ref_flow.flow_turbulence3(pts, hash=2, time=5.5, weights=[1.0])
     assert np.array_equal(one, np.abs(ref_flow.flow3(pts, hash=2, time=5.5)))
     w = [1.0, 0.5, 0.25, 0.125]
-    expect = sum(wi * np.abs(ref_flow.flow3(pts * 2.0**i, hash=2, time=5.5))
+    shifts = octave_shifts(3).astype(np.float32)
+    q = [(pts.astype(np.float32) * np.float32(2.0**i) + shifts[i]).astype(np.float64)
+         for i in range(4)]
+    expect = sum(wi * np.abs(ref_flow.flow3(q[i], hash=2, time=5.5))
                  for i, wi in enumerate(w))
     got = ref_flow.flow_turbulence3(pts, hash=2, time=5.5, weights=w)
     assert np.abs(got - expect).max() <= 1e-12

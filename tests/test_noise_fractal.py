@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from noisefx.noise import reference
+from noisefx.noise.params import octave_shifts
 from noisefx.noise.ref_fractal import octave_sum
 from noisefx.noise.ref_simplex import simplex3, simplex4
 
@@ -59,10 +60,13 @@ def test_single_octave_is_the_noise_or_its_magnitude():
 
 
 def test_octave_sum_is_weighted_sum_of_scaled_noise():
-    """Lacunarity 2 is exact in float32: fbm4 == sum_i w_i simplex4(2^i p)."""
+    """fbm4 == sum_i w_i simplex4(q_i), q_i = 2^i p + shift_i rounded to float32 (the GPU's
+    one rounded sum; 2^i p itself is exact)."""
     pts = _points(5000, 4, scale=100.0)
     w = [1.0, 0.5, 0.25, 0.125]
-    expect = sum(wi * simplex4(pts * 2.0**i, hash=3) for i, wi in enumerate(w))
+    shifts = octave_shifts(4).astype(np.float32)
+    expect = sum(wi * simplex4((pts.astype(np.float32) * np.float32(2.0**i) + shifts[i])
+                               .astype(np.float64), hash=3) for i, wi in enumerate(w))
     assert np.abs(reference.evaluate("fbm4", pts, hash=3, weights=w) - expect).max() <= 1e-12
 
 
@@ -112,7 +116,8 @@ def test_fractional_count_weights_last_octave():
     w = [1.0, 0.5, 0.25]
     a = octave_sum(pts, simplex3, weights=w, octaves=2.0)
     b = octave_sum(pts, simplex3, weights=w, octaves=2.3)
-    assert np.abs((b - a) - 0.3 * 0.25 * simplex3(pts * 4.0)).max() <= 1e-7
+    q = ((pts * 4.0).astype(np.float32) + octave_shifts(3)[2].astype(np.float32))
+    assert np.abs((b - a) - 0.3 * 0.25 * simplex3(q.astype(np.float64))).max() <= 1e-7
 
 
 def test_invalid_octave_parameters():

@@ -37,7 +37,7 @@ from noisefx.noise import reference
 from noisefx.noise.grid import GridSampler
 from noisefx.noise.image import ImageRequest, render_noise
 from noisefx.noise.origin import octave_frequencies
-from noisefx.noise.params import MAX_OCTAVES, NoiseParams, normalize
+from noisefx.noise.params import MAX_OCTAVES, NoiseParams, normalize, octave_shifts
 from noisefx.noise.ref_fractal import FRACTAL_PARAMS, noise_octaves2, octave_sum
 from noisefx.noise.ref_simplex import simplex2, simplex2_grad
 from noisefx.noise.registry import NoiseFunction, get
@@ -84,10 +84,11 @@ def _kink_free(pts: np.ndarray, name: str, params: dict, float64: bool = False,
     if not name.startswith("turbulence"):
         return ok
     p = _params(name, params)
-    for f, w in _active(p, count):
+    for (f, w), shift in zip(_active(p, count), octave_shifts(2), strict=False):
         if w == 0.0:
             continue
-        q = pts * f if float64 else (pts * f).astype(np.float32).astype(np.float64)
+        q = (pts * f + shift if float64 else
+             ((pts * f).astype(np.float32) + shift.astype(np.float32)).astype(np.float64))
         ok &= np.abs(simplex2(q, seed=p.seed, hash=p.hash)) >= KINK
     return ok
 
@@ -178,11 +179,15 @@ def test_gpu_matches_twin_octave_settings(ctx, sampler, name, params):
 
 
 def test_twin_structure():
-    """fbm2 == sum_i w_i simplex2(2^i p) (lacunarity 2: exact in float32); one octave is the
-    noise / its magnitude; the fractional last octave adds fract * w * its noise."""
+    """fbm2 == sum_i w_i simplex2(q_i), q_i = 2^i p + shift_i rounded to float32 (the GPU's
+    one rounded sum; 2^i p itself is exact); one octave is the noise / its magnitude; the
+    fractional last octave adds fract * w * its noise."""
     pts = _points(5000, scale=100.0)
     w = [1.0, 0.5, 0.25, 0.125]
-    expect = sum(wi * simplex2_grad(pts * 2.0**i, hash=3) * np.r_[1.0, 2.0**i, 2.0**i]
+    shifts = octave_shifts(2).astype(np.float32)
+    q = [(pts.astype(np.float32) * np.float32(2.0**i) + shifts[i]).astype(np.float64)
+         for i in range(4)]
+    expect = sum(wi * simplex2_grad(q[i], hash=3) * np.r_[1.0, 2.0**i, 2.0**i]
                  for i, wi in enumerate(w))
     assert np.abs(reference.evaluate("fbm2_grad", pts, hash=3, weights=w) - expect).max() <= 1e-11
     n = simplex2_grad(pts, hash=2)
@@ -191,7 +196,7 @@ def test_twin_structure():
     assert np.array_equal(reference.evaluate("fbm2", pts, hash=2, weights=[1.0]), n[:, 0])
     a = reference.evaluate("fbm2", pts, weights=w, octaves=2.0)
     b = reference.evaluate("fbm2", pts, weights=w, octaves=2.3)
-    assert np.abs((b - a) - 0.3 * 0.25 * simplex2(pts * 4.0)).max() <= 1e-7
+    assert np.abs((b - a) - 0.3 * 0.25 * simplex2(q[2])).max() <= 1e-7
 
 
 # -- level-of-detail count ------------------------------------------------------------------
@@ -264,7 +269,9 @@ def test_gradient_is_the_derivative_of_the_value(ctx, sampler, name, params):
     """Central differences (h = 1e-5) of the float64 twin's value, with float64 octave
     coordinates (the default twin rounds them to float32, whose steps would swamp h):
     truncation ~h^2 f^3 |n'''| ~ 1e-6 of the gradient scale for f <= 16. The twin's analytic
-    gradient agrees to 1e-6, the GPU's to 1e-4 of the largest gradient; turbulence away from
+    gradient agrees to 1e-6, the GPU's to 3e-4 of the largest gradient (it rounds each octave
+    coordinate p f_i + shift_i, |.| <= ~1.6e3, to float32: ~2^-24 of it times |hessian n| f_i
+    <= ~56 x 16; measured 1.3e-4); turbulence away from
     the kinks of |n| (|n_i| >= 1e-3: h f |grad n| ~ 1e-3 is how far a difference can reach)."""
     params = params if name != "simplex2_grad" else {}
     pts = _points(20_000, scale=100.0)
@@ -278,13 +285,14 @@ def test_gradient_is_the_derivative_of_the_value(ctx, sampler, name, params):
     assert np.array_equal(analytic[:, 0], _float64_reference(value, pts, hash=1, **params))
     ok = np.ones(len(pts), dtype=bool)
     if name.startswith("turbulence"):
-        for f, _ in _active(_params(name, params)):
-            ok &= np.abs(simplex2(pts * f, hash=1)) >= 1e-3
+        for (f, _), shift in zip(_active(_params(name, params)), octave_shifts(2),
+                                 strict=False):
+            ok &= np.abs(simplex2(pts * f + shift, hash=1)) >= 1e-3
     assert ok.mean() >= 0.95
     scale = np.abs(analytic[:, 1:]).max()
     assert np.abs(analytic[ok, 1:] - fd[ok]).max() <= 1e-6 * scale
     gpu = sampler.evaluate(name, pts, hash=1, **params)
-    assert np.abs(gpu[ok, 1:] - fd[ok]).max() <= 1e-4 * scale
+    assert np.abs(gpu[ok, 1:] - fd[ok]).max() <= 3e-4 * scale
 
 
 # -- far origins ----------------------------------------------------------------------------

@@ -50,7 +50,7 @@ import moderngl
 import numpy as np
 
 from noisefx.gl.slots import Slots
-from noisefx.noise.origin import OriginSplit
+from noisefx.noise.origin import OriginSplit, origin_split
 from noisefx.noise.params import MAX_COORD, MAX_OCTAVES, NoiseParams, normalize
 from noisefx.noise.permutation import perm_texture_data
 from noisefx.noise.ref_flow import wrap_time
@@ -165,7 +165,8 @@ class NoiseBindings:
         ``program`` was compiled with :meth:`defines` of the same hash back-end (a program whose
         members show another back-end is refused). ``split``: the far-origin split of the
         origin the program's points are local to (:func:`noisefx.noise.origin.origin_split`);
-        ``None`` sends a zero origin to a far-origin program.
+        ``None`` sends a zero origin to a far-origin program (for a fractal sum: the split of
+        the zero origin, which carries the octaves' shifts).
         """
         p = params
         has = program.get
@@ -201,6 +202,8 @@ class NoiseBindings:
         rows = MAX_OCTAVES if fractal else 1
         cells = np.zeros((rows, 4), dtype=np.int32)
         fracs = np.zeros((rows, 4), dtype=np.float32)
+        if split is None and fractal:     # a zero origin: the octaves' shifts alone
+            split = origin_split(fn, np.zeros(fn.dim), p.hash, p.lacunarity)
         if split is not None:
             need = int(np.ceil(p.octaves)) if fractal else 1
             count, dim = np.shape(split.cells)

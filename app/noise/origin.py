@@ -7,7 +7,8 @@ integers survive near 1e7) and when time is a coordinate after days. The cure ha
    a small remainder (:func:`lattice_split`). The GPU adds the cell inside the hash
    (``noise_cell_offset`` in ``glsl/lib/noise/hash.glsl``) and evaluates the noise at
    ``local + remainder``: every float32 it sees is small. Fractal sums split
-   ``origin * f_i`` per octave, because octave i sees coordinates ``f_i`` times larger.
+   ``origin * f_i`` per octave, because octave i sees coordinates ``f_i`` times larger (plus
+   the octave's fixed shift, :func:`noisefx.noise.params.octave_shifts`).
    :func:`origin_split` splits an origin alone (a render pass: ``camera / noise_scale`` each
    frame, with camera-relative local coordinates on the GPU); :func:`safe_inputs` also makes
    the local coordinates of a point array (the samplers).
@@ -29,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.noise.params import MAX_OCTAVES
+from noisefx.noise.params import MAX_OCTAVES, octave_shifts
 from noisefx.noise.ref_hash import PERIOD
 
 SIMPLEX_G = {n: (1.0 - 1.0 / math.sqrt(n + 1.0)) / n for n in (2, 3, 4)}
@@ -142,7 +143,9 @@ def origin_split(fn: Any, origin: np.ndarray, hash: int, lacunarity: float = 2.0
     """Split a float64 ``origin`` (e.g. ``camera_position / noise_scale``) for function ``fn``.
 
     Single-octave functions get one (cell, remainder); fractal sums one per octave, from
-    ``origin * f_i`` in float64 (each octave would otherwise see ``f_i`` times larger numbers);
+    ``origin * f_i + shift_i`` in float64 (each octave would otherwise see ``f_i`` times larger
+    numbers; ``shift_i``: :func:`~noisefx.noise.params.octave_shifts`, unless the function has
+    its own, ``fn.octave_shifts`` false);
     ``octaves`` rows are made (:data:`~noisefx.noise.params.MAX_OCTAVES` covers every count).
     The caller sends the GPU local coordinates ``point - origin`` (small, float32), e.g.
     camera-relative ones in a render pass.
@@ -154,8 +157,12 @@ def origin_split(fn: Any, origin: np.ndarray, hash: int, lacunarity: float = 2.0
         raise ValueError(f"{fn.name}: origin must be finite")
     if "period" in fn.params:
         raise ValueError(f"{fn.name}: periodic variants tile a small domain; they take no origin")
-    freqs = octave_frequencies(lacunarity, octaves) if "octaves" in fn.params else np.ones(1)
-    cells, fracs = lattice_split(o[None, :] * freqs[:, None], fn.lattice, hash)
+    fractal = "octaves" in fn.params
+    freqs = octave_frequencies(lacunarity, octaves) if fractal else np.ones(1)
+    points = o[None, :] * freqs[:, None]
+    if fractal and fn.octave_shifts:
+        points = points + octave_shifts(fn.dim, octaves)
+    cells, fracs = lattice_split(points, fn.lattice, hash)
     return OriginSplit(cells, fracs)
 
 

@@ -38,6 +38,13 @@ MAX_COORD = 2.0**28  # |coordinate| where simplex inputs are clamped (NOISE_MAX_
                      # clamps at it too): float32 has no fraction bits beyond 2^24, and the int
                      # sums of 4 clamped coordinates stay below 2^31
 DEFAULT_WEIGHTS = (1.0, 0.5, 0.25, 0.125, 0.0625)
+# Octave i of a fractal sum is shifted by ((i * OCTAVE_SHIFT_STEP) mod 4096) / 256 per axis
+# (the GLSL's noise_octave_shift in lib/noise/octaves.glsl): octave 0 not at all, every other by
+# a vector of 1/256 units in [0, 16), exact in float32 (a coarser grid, quarter units, put 3D
+# simplex octaves on special points of its rational lattice, value exactly 0). Without it every
+# octave has its lattice corner 0 at p = 0, with one hash and so one gradient: they line up into
+# a spike there.
+OCTAVE_SHIFT_STEP = (3093, 2335, 2531, 1565)
 DEFAULT_PERIOD = (16, 16, 16)
 COMMON = frozenset({"seed", "hash"})
 
@@ -101,6 +108,13 @@ def _period(value: int | Sequence[int]) -> tuple[int, int, int]:
         raise ValueError(f"period must be 1 to 3 positive ints, got {value!r}")
     seq += [seq[-1]] * (3 - len(seq))
     return seq[0], seq[1], seq[2]
+
+
+def octave_shifts(dim: int, octaves: int = MAX_OCTAVES) -> np.ndarray:
+    """(octaves, dim) float64: the fixed shift of each octave of a fractal sum (row 0 is zero),
+    ``((i * OCTAVE_SHIFT_STEP) mod 4096) / 256``, what ``noise_octave_shift(i)`` gives the GPU."""
+    i = np.arange(octaves, dtype=np.int64)[:, None]
+    return ((i * np.asarray(OCTAVE_SHIFT_STEP[:dim], dtype=np.int64)) % 4096) / 256.0
 
 
 def twin_kwargs(fn: NoiseFunction, p: NoiseParams) -> dict[str, Any]:

@@ -14,20 +14,70 @@ Each octave's coordinate ``p * f_i`` is rounded to float32 exactly like the GPU'
 with ``precise`` float32 math): with a non-power-of-two lacunarity the high octaves live at
 coordinates where float32 keeps few fraction bits, so the function itself is defined on those
 float32 coordinates. For lacunarity 2 (the default) the product is exact and nothing is rounded.
-The frequency sequence is accumulated in float32 too. No per-octave offset is added.
+The frequency sequence is accumulated in float32 too. Octave i is shifted by a fixed vector
+``s_i`` (:func:`noisefx.noise.params.octave_shifts`; none for octave 0): ``N(p f_i + s_i)``,
+``p f_i + s_i`` rounded to float32 as the GPU's ``precise`` sum.
+
+:func:`damped_sum` (``fbm2_damped``, ``fbm2_damped_grad``, :func:`noise_octaves2_damped`): the
+derivative-damped fBm of 2D simplex octaves, with its exact gradient.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 
-from noisefx.noise.params import DEFAULT_HASH, DEFAULT_WEIGHTS, MAX_OCTAVES
-from noisefx.noise.ref_simplex import simplex2, simplex2_grad, simplex3, simplex4
+from noisefx.noise.params import (
+    DEFAULT_HASH,
+    DEFAULT_WEIGHTS,
+    MAX_COORD,
+    MAX_OCTAVES,
+    octave_shifts,
+)
+from noisefx.noise.ref_hash import grad2, hash2
+from noisefx.noise.ref_simplex import (
+    RADIUS2,
+    SCALE,
+    SKEW,
+    UNSKEW,
+    simplex2,
+    simplex2_grad,
+    simplex3,
+    simplex4,
+    simplex_corners,
+)
 from noisefx.noise.registry import NoiseFunction
 
 FRACTAL_PARAMS = frozenset({"weights", "lacunarity", "octaves"})
+
+
+def _octaves(p: np.ndarray, weights: Sequence[float], lacunarity: float,
+             octaves: float | None, count: float | None,
+             octave_point: Callable[[np.ndarray, float], np.ndarray] | None
+             ) -> Iterator[tuple[float, float, np.ndarray]]:
+    """(weight with the fade, f_i, coordinate) of every octave the GPU's loop evaluates: the
+    float32 count, frequencies and weights, and ``p * f_i + shift_i`` rounded to float32 as
+    the ``precise`` product and sum (or ``octave_point(p, f_i) + shift_i`` in float64)."""
+    w = np.zeros(MAX_OCTAVES, dtype=np.float32)
+    w[: len(weights)] = np.asarray(weights, dtype=np.float32)
+    total_count = np.float32(len(weights) if octaves is None else octaves)
+    if count is not None:
+        total_count = np.minimum(np.float32(count), total_count)
+    shifts = octave_shifts(p.shape[1])
+    lac = np.float32(lacunarity)
+    freq = np.float32(1.0)
+    for i in range(MAX_OCTAVES):
+        if np.float32(i) >= total_count:
+            break
+        weight = float(w[i]) * float(np.clip(total_count - np.float32(i), 0.0, 1.0))
+        if octave_point is not None:
+            q = octave_point(p, float(freq)) + shifts[i]
+        else:
+            q = ((p * float(freq)).astype(np.float32)
+                 + shifts[i].astype(np.float32)).astype(np.float64)
+        yield weight, float(freq), q
+        freq = np.float32(freq * lac)
 
 
 def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: int = 0,
@@ -36,10 +86,12 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
                absolute: bool = False,
                octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None,
                count: float | None = None, gradient: bool = False) -> np.ndarray:
-    """``sum_i w_i fade_i N(p f_i)`` (``|N|`` when ``absolute``) of (N, dim) points.
+    """``sum_i w_i fade_i N(p f_i + s_i)`` (``|N|`` when ``absolute``) of (N, dim) points,
+    ``s_i`` the octave's fixed shift (:func:`~noisefx.noise.params.octave_shifts`).
 
-    ``octave_point(p, f_i)`` forms each octave's coordinate; by default ``p * f_i`` rounded to
-    float32 as the GPU does (:mod:`noisefx.analysis.precision` passes a float64 version instead).
+    ``octave_point(p, f_i)`` forms each octave's coordinate (the shift is added to it in
+    float64); by default ``p * f_i + s_i`` rounded to float32 as the GPU does
+    (:mod:`noisefx.analysis.precision` passes a float64 version instead).
     ``count``: the GLSL 2D sums' level-of-detail argument; the sum runs over
     ``c = min(count, octaves)`` (float32) octaves, fading with ``clamp(c - i, 0, 1)``.
     ``gradient``: ``noise`` returns (N, 1 + dim) value and gradient (e.g. simplex2_grad) and
@@ -47,30 +99,74 @@ def octave_sum(points: np.ndarray, noise: Callable[..., np.ndarray], *, seed: in
     gradient times f_i; ``sign(N)`` times it when ``absolute``).
     """
     p = np.asarray(points, dtype=np.float64)
-    w = np.zeros(MAX_OCTAVES, dtype=np.float32)
-    w[: len(weights)] = np.asarray(weights, dtype=np.float32)
-    total_count = np.float32(len(weights) if octaves is None else octaves)
-    if count is not None:
-        total_count = np.minimum(np.float32(count), total_count)
-    lac = np.float32(lacunarity)
-    freq = np.float32(1.0)
     total = np.zeros((len(p), 1 + p.shape[1]) if gradient else len(p))
-    for i in range(MAX_OCTAVES):
-        if np.float32(i) >= total_count:
-            break
-        # weight with the fractional fade-in, float32 octave coordinate
-        weight = float(w[i]) * float(np.clip(total_count - np.float32(i), 0.0, 1.0))
-        q = (octave_point(p, float(freq)) if octave_point is not None
-             else (p * float(freq)).astype(np.float32).astype(np.float64))
+    for weight, freq, q in _octaves(p, weights, lacunarity, octaves, count, octave_point):
         n = noise(q, seed=seed, hash=hash)
         if gradient:
             if absolute:     # |N| and sign(N) grad N: zero value and gradient where N == 0
                 n = n * np.sign(n[:, :1])
-            total += weight * np.column_stack([n[:, 0], float(freq) * n[:, 1:]])
+            total += weight * np.column_stack([n[:, 0], freq * n[:, 1:]])
         else:
             total += weight * (np.abs(n) if absolute else n)
-        freq = np.float32(freq * lac)
     return total
+
+
+def simplex2_hessian(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH
+                     ) -> np.ndarray:
+    """(N, 6): 2D simplex noise, its gradient and its Hessian (xx, xy, yy) (the GLSL's
+    ``noise_simplex2_hessian``). Per corner, with ``t = 0.5 - |x|^2 > 0``:
+    ``d^2/dx_k dx_l [t^4 (g.x)] = -8 t^3 (x_k g_l + g_k x_l) + 48 t^2 (g.x) x_k x_l
+    - 8 t^3 (g.x) delta_kl``."""
+    p = np.clip(np.asarray(points, dtype=np.float64), -MAX_COORD, MAX_COORD)
+    f, g = SKEW[2], UNSKEW[2]
+    skewed = p + f * p.sum(axis=1, keepdims=True)
+    cell = np.floor(skewed)
+    u = skewed - cell
+    x0 = u - g * u.sum(axis=1, keepdims=True)
+    out = np.zeros((len(p), 6))
+    for k, o in enumerate(simplex_corners(u)):
+        xk = x0 - o + k * g
+        gk = grad2(hash2(cell.astype(np.int64) + o, seed, hash))
+        t = np.maximum(RADIUS2 - np.einsum("ij,ij->i", xk, xk), 0.0)
+        gx = np.einsum("ij,ij->i", gk, xk)
+        t2, t3 = t * t, t * t * t
+        out[:, 0] += t3 * t * gx
+        out[:, 1:3] += (t3 * t)[:, None] * gk - (8.0 * t3 * gx)[:, None] * xk
+        for col, (a, b) in zip((3, 4, 5), ((0, 0), (0, 1), (1, 1)), strict=True):
+            out[:, col] += (-8.0 * t3 * (xk[:, a] * gk[:, b] + gk[:, a] * xk[:, b])
+                            + 48.0 * t2 * gx * xk[:, a] * xk[:, b]
+                            - (8.0 * t3 * gx if a == b else 0.0))
+    return SCALE[2] * out
+
+
+def damped_sum(points: np.ndarray, *, seed: int = 0, hash: int = DEFAULT_HASH,
+               weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
+               octaves: float | None = None,
+               octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None,
+               count: float | None = None, gradient: bool = False) -> np.ndarray:
+    """Derivative-damped fBm of 2D simplex octaves (Quilez): ``sum_i w_i n_i / (1 + |d_i|^2)``
+    with ``d_i = sum_{j <= i} w_j f_j grad n_j``, the gradient of the plain fBm summed so far
+    (octave i included; ``w`` with the fade), so steep slopes damp the later octaves.
+
+    ``gradient``: (N, 3), the sum and its exact gradient ``sum_i w_i (f_i s_i grad n_i - 2 n_i
+    s_i^2 J_i d_i)``, ``s_i = 1 / (1 + |d_i|^2)``, ``J_i = sum_{j <= i} w_j f_j^2 H n_j`` (the
+    plain sum's Hessian). Arguments as :func:`octave_sum`'s. |sum| <= sum_i |w_i| fade_i.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    total = np.zeros((len(p), 3))
+    d = np.zeros((len(p), 2))
+    jac = np.zeros((len(p), 3))          # xx, xy, yy
+    for weight, freq, q in _octaves(p, weights, lacunarity, octaves, count, octave_point):
+        n = simplex2_hessian(q, seed=seed, hash=hash)
+        d += (weight * freq) * n[:, 1:3]
+        jac += (weight * freq * freq) * n[:, 3:]
+        s = 1.0 / (1.0 + np.einsum("ij,ij->i", d, d))
+        jd = np.column_stack([jac[:, 0] * d[:, 0] + jac[:, 1] * d[:, 1],
+                              jac[:, 1] * d[:, 0] + jac[:, 2] * d[:, 1]])
+        total[:, 0] += weight * n[:, 0] * s
+        total[:, 1:] += weight * ((freq * s)[:, None] * n[:, 1:3]
+                                  - (2.0 * n[:, 0] * s * s)[:, None] * jd)
+    return total if gradient else total[:, 0]
 
 
 def exact_octave_point(p: np.ndarray, frequency: float) -> np.ndarray:
@@ -125,6 +221,36 @@ fbm2_grad = _family(simplex2_grad, False, "fbm2_grad",
                     "fbm2 and its gradient, (N, 2) -> (N, 3): (sum, d/dx, d/dy).",
                     gradient=True)
 
+def _damped(name: str, doc: str, gradient: bool) -> Callable[..., np.ndarray]:
+    def twin(points: np.ndarray, seed: int = 0, hash: int = DEFAULT_HASH,
+             weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
+             octaves: float | None = None,
+             octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None
+             ) -> np.ndarray:
+        return damped_sum(points, seed=seed, hash=hash, weights=weights,
+                          lacunarity=lacunarity, octaves=octaves, octave_point=octave_point,
+                          gradient=gradient)
+    twin.__name__ = twin.__qualname__ = name
+    twin.__doc__ = doc
+    return twin
+
+
+fbm2_damped = _damped("fbm2_damped", "Derivative-damped fBm of 2D simplex noise (damped_sum), "
+                      "(N, 2) -> (N,) in [-sum w, sum w].", gradient=False)
+fbm2_damped_grad = _damped("fbm2_damped_grad", "fbm2_damped and its exact gradient, (N, 2) -> "
+                           "(N, 3): (sum, d/dx, d/dy).", gradient=True)
+
+
+def noise_octaves2_damped(points: np.ndarray, count: float, gradient: bool = False, *,
+                          seed: int = 0, hash: int = DEFAULT_HASH,
+                          weights: Sequence[float] = DEFAULT_WEIGHTS, lacunarity: float = 2.0,
+                          octaves: float | None = None) -> np.ndarray:
+    """Twin of GLSL ``noise_octaves2_damped(p, count)`` (``gradient``: of
+    ``noise_octaves2_damped_grad``, (N, 3)): over ``min(count, octaves)`` octaves."""
+    return damped_sum(points, seed=seed, hash=hash, weights=weights, lacunarity=lacunarity,
+                      octaves=octaves, count=count, gradient=gradient)
+
+
 _INC = "lib/noise/fractal.glsl"
 _INC2 = "lib/noise/fractal2d.glsl"
 ENTRIES: list[NoiseFunction] = [
@@ -144,4 +270,9 @@ ENTRIES: list[NoiseFunction] = [
                   FRACTAL_PARAMS, doc="turbulence2 and its analytic gradient (sum, dx, dy)"),
     NoiseFunction("fbm2_grad", 2, 3, _INC2, "fbm2_grad(p)", fbm2_grad, FRACTAL_PARAMS,
                   doc="fbm2 and its analytic gradient (sum, dx, dy)"),
+    NoiseFunction("fbm2_damped", 2, 1, _INC2, "fbm2_damped(p)", fbm2_damped, FRACTAL_PARAMS,
+                  doc="derivative-damped fBm: the slope summed so far damps later octaves "
+                      "(sharp ridges, smooth valleys; heightfields)"),
+    NoiseFunction("fbm2_damped_grad", 2, 3, _INC2, "fbm2_damped_grad(p)", fbm2_damped_grad,
+                  FRACTAL_PARAMS, doc="fbm2_damped and its exact gradient (sum, dx, dy)"),
 ]

@@ -43,6 +43,8 @@ class NoiseFunction:
     doc: str = ""             # one line, for `noisefx noise --help` and the gallery
     lattice: str = "simplex"  # "simplex" (skewed) or "cube": which period vectors wrap it
     unsigned: bool = False    # output >= 0: an abs-sum (turbulence) of the lattice noise
+    octave_shifts: bool = True   # a fractal sum whose octave i is shifted by params.octave_shifts
+                                 # (the library's octave loop; False: a sum with its own shifts)
 
     def __post_init__(self) -> None:
         if self.dim not in (2, 3, 4) or self.out not in (1, 2, 3, 4):

@@ -117,12 +117,13 @@ def _no_lattice_twin(points: Any, **params: Any) -> np.ndarray:
 
 # The vortex as the noise library sees it: an octave sum over flow3_grad's cube lattice with
 # hash back-end 3 or 2, three components, weights 2^-k and lacunarity 2 (its NoiseOctaves block),
-# the flow clock as its time. It is what origin_split() and NoiseBindings.bind() are given;
+# the flow clock as its time, and its own lattice shifts per octave (VORTEX_SHIFT, not the
+# library's octave_shifts). It is what origin_split() and NoiseBindings.bind() are given;
 # it is not in the registry (no sampler evaluates it).
 NOISE = NoiseFunction("particles_vortex", 3, 3, "particles/vortex.glsl",
                       "r = vortex_velocity(p, 0.0);", _no_lattice_twin,
                       frozenset({"octaves", "lacunarity", "weights", "time"}),
-                      hashes=VORTEX_HASHES, lattice="cube",
+                      hashes=VORTEX_HASHES, lattice="cube", octave_shifts=False,
                       doc="the particles' curl-noise vortex (particles/vortex.glsl)")
 
 

@@ -13,7 +13,12 @@
 // fbm2, turbulence2 and their _grad variants use count = u_noise_octaves (they pass the limit).
 // Constants: none beyond the block. Far origins (#define NOISE_ORIGIN): as fractal.glsl, per
 // octave (NOISE_OCTAVE_BEGIN / NOISE_OCTAVE_OFFSET2, lib/noise/octaves.glsl).
-// Twin: app/noise/ref_fractal.py (rounds p * f_i to float32 exactly as done here).
+// Derivative-damped fBm (Quilez, "noise derivatives"): noise_octaves2_damped[_grad](p, count),
+// fbm2_damped[_grad](p): sum_i w_i n_i / (1 + |d_i|^2), d_i = sum_{j <= i} w_j f_j grad n_j
+// (weights with the fade), the _grad variant with the exact gradient (the octaves' Hessians,
+// noise_simplex2_hessian). Every octave i has its fixed shift (lib/noise/octaves.glsl).
+// Twin: app/noise/ref_fractal.py (rounds p * f_i + shift_i to float32 exactly as done here;
+// damped_sum, simplex2_hessian).
 #ifndef NOISE_FRACTAL2D_GLSL
 #define NOISE_FRACTAL2D_GLSL
 
@@ -40,6 +45,83 @@ vec3 noise_octaves2_grad(in vec2 p, in float count, in bool absolute)
     return sum;
 }
 
+// 2D simplex noise with its gradient and Hessian: returns vec3(value, d/dx, d/dy), `hess` =
+// (d2/dx2, d2/dxdy, d2/dy2). Per corner, t = 0.5 - |x|^2 > 0: d2/dx_k dx_l [t^4 (g . x)] =
+// -8 t^3 (x_k g_l + g_k x_l) + 48 t^2 (g . x) x_k x_l - 8 t^3 (g . x) delta_kl.
+vec3 noise_simplex2_hessian(in vec2 p, out vec3 hess)
+{
+    ivec2 c[3];
+    vec2 x[3];
+    simplex2_corners(p, c, x);
+    vec3 n = vec3(0.0);
+    hess = vec3(0.0);
+    for (int k = 0; k < 3; ++k) {
+        vec2 g = noise_grad2(noise_hash2(c[k]));
+        vec2 xk = x[k];
+        float t = max(0.5 - dot(xk, xk), 0.0);
+        float t2 = t * t;
+        float t3 = t2 * t;
+        float gx = dot(g, xk);
+        n += vec3(t3 * t * gx, t3 * t * g - (8.0 * t3 * gx) * xk);
+        hess += -8.0 * t3 * vec3(2.0 * xk.x * g.x, xk.x * g.y + g.x * xk.y, 2.0 * xk.y * g.y)
+              + (48.0 * t2 * gx) * vec3(xk.x * xk.x, xk.x * xk.y, xk.y * xk.y)
+              - vec3(8.0 * t3 * gx, 0.0, 8.0 * t3 * gx);
+    }
+    hess *= NOISE_SIMPLEX2_SCALE;
+    return NOISE_SIMPLEX2_SCALE * n;
+}
+
+// One octave of the derivative-damped sum (Quilez): d += w f grad n (the plain fBm's gradient so
+// far, this octave included), the term n / (1 + |d|^2) (times w by the loop).
+float noise_damped_term(in vec2 q, in float freq, in float w, inout vec2 d)
+{
+    vec3 n = simplex2_grad(q);
+    d += (w * freq) * n.yz;
+    return n.x / (1.0 + dot(d, d));
+}
+
+// ... with its gradient: J += w f^2 H n (the plain sum's Hessian, xx/xy/yy), and
+// d/dp [n s] = f s grad n - 2 n s^2 J d with s = 1 / (1 + |d|^2).
+vec3 noise_damped_term(in vec2 q, in float freq, in float w, inout vec2 d, inout vec3 J)
+{
+    vec3 h;
+    vec3 n = noise_simplex2_hessian(q, h);
+    d += (w * freq) * n.yz;
+    J += (w * freq * freq) * h;
+    float s = 1.0 / (1.0 + dot(d, d));
+    vec2 jd = vec2(J.x * d.x + J.y * d.y, J.y * d.x + J.z * d.y);
+    return vec3(n.x * s, (freq * s) * n.yz - (2.0 * n.x * s * s) * jd);
+}
+
+// derivative-damped fBm over c = min(count, u_noise_octaves) octaves: steep slopes summed so far
+// damp the later octaves (sharp ridges, smooth valleys); |sum| <= sum |w_i| fade_i
+float noise_octaves2_damped(in vec2 p, in float count)
+{
+    float c = min(count, u_noise_octaves);
+    float sum = 0.0;
+    vec2 d = vec2(0.0);
+    NOISE_OCTAVE_SUM(sum, vec2, p, c, NOISE_OCTAVE_OFFSET2,
+                     noise_damped_term(q, freq, noise_octave_weight(i, c), d));
+    return sum;
+}
+
+// ... and its exact gradient: vec3(sum, d/dp.x, d/dp.y)
+vec3 noise_octaves2_damped_grad(in vec2 p, in float count)
+{
+    float c = min(count, u_noise_octaves);
+    vec3 sum = vec3(0.0);
+    vec2 d = vec2(0.0);
+    vec3 J = vec3(0.0);
+    NOISE_OCTAVE_SUM(sum, vec2, p, c, NOISE_OCTAVE_OFFSET2,
+                     noise_damped_term(q, freq, noise_octave_weight(i, c), d, J));
+    return sum;
+}
+
+float fbm2_damped(in vec2 p) { return noise_octaves2_damped(p, float(NOISE_MAX_OCTAVES)); }
+vec3 fbm2_damped_grad(in vec2 p)
+{
+    return noise_octaves2_damped_grad(p, float(NOISE_MAX_OCTAVES));
+}
 float turbulence2(in vec2 p) { return noise_octaves2(p, float(NOISE_MAX_OCTAVES), true); }
 float fbm2(in vec2 p) { return noise_octaves2(p, float(NOISE_MAX_OCTAVES), false); }
 vec3 turbulence2_grad(in vec2 p) { return noise_octaves2_grad(p, float(NOISE_MAX_OCTAVES), true); }

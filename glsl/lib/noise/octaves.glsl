@@ -14,7 +14,8 @@
 // (u_noise_octave_cell[i]) and a small remainder (u_noise_octave_frac[i]) (app/noise/origin.py);
 // NOISE_OCTAVE_BEGIN(i) puts the cell into the hash offset (noise_cell_offset: expand it only
 // after lib/noise/hash.glsl is included), NOISE_OCTAVE_OFFSET2/3/4(i) is the remainder to add
-// to the octave's coordinate p * f_i. Without NOISE_ORIGIN: nothing and zero vectors.
+// to the octave's coordinate p * f_i (it carries the octave's fixed shift, noise_octave_shift).
+// Without NOISE_ORIGIN: nothing, and the shift itself.
 // Standalone (#define NOISE_STANDALONE, what noisefx.noise.glsl exports): constants instead of
 // the block - NOISE_WEIGHTS (a vec4[NOISE_MAX_OCTAVES / 4] constructor), NOISE_LACUNARITY and
 // NOISE_OCTAVES (float literals) - under the block's member names.
@@ -50,10 +51,20 @@ uniform vec4 u_noise_octave_frac[NOISE_MAX_OCTAVES];    // origin * f_i - that c
 #define NOISE_OCTAVE_OFFSET4(i) u_noise_octave_frac[i]
 #else
 #define NOISE_OCTAVE_BEGIN(i)
-#define NOISE_OCTAVE_OFFSET2(i) vec2(0.0)
-#define NOISE_OCTAVE_OFFSET3(i) vec3(0.0)
-#define NOISE_OCTAVE_OFFSET4(i) vec4(0.0)
+#define NOISE_OCTAVE_OFFSET2(i) noise_octave_shift(i).xy
+#define NOISE_OCTAVE_OFFSET3(i) noise_octave_shift(i).xyz
+#define NOISE_OCTAVE_OFFSET4(i) noise_octave_shift(i)
 #endif
+
+// Octave i's fixed shift: ((i * (3093, 2335, 2531, 1565)) mod 4096) / 256 per axis, in
+// [0, 16), exact in float32 (octave 0: none). Without it every octave would have lattice
+// corner 0 at p = 0, one hash and so one gradient: a spike there. With NOISE_ORIGIN the CPU
+// adds it to origin * f_i before the split (it is in u_noise_octave_frac / _cell).
+// Twin: noisefx.noise.params.octave_shifts (OCTAVE_SHIFT_STEP).
+vec4 noise_octave_shift(in int i)
+{
+    return vec4((ivec4(i) * ivec4(3093, 2335, 2531, 1565)) & 4095) * 0.00390625;
+}
 
 // weight of octave i for a fractional octave count, the last, fractional octave faded in
 float noise_octave_weight(in int i, in float count)
@@ -78,8 +89,9 @@ vec3 noise_octave_term(in vec3 n, in float freq, in bool absolute)
 
 // The octave loop, the one copy every fractal sum uses:
 //   SUM += noise_octave_weight(i, COUNT) * (TERM)   for i = 0, 1, ... while i < COUNT
-// (at most NOISE_MAX_OCTAVES). In TERM, `q` is octave i's coordinate, of type T: P * f_i plus the
-// far-origin remainder OFFSET(i) (NOISE_OCTAVE_OFFSET2/3/4), `precise`: one rounded float32
+// (at most NOISE_MAX_OCTAVES). In TERM, `q` is octave i's coordinate, of type T: P * f_i plus
+// OFFSET(i) (NOISE_OCTAVE_OFFSET2/3/4: the octave's shift, or its far-origin remainder, which
+// carries the shift), `precise`: one rounded float32
 // product and sum, no fma fusion, so the float64 twin (ref_fractal.octave_sum) rounds it the same
 // way; `freq` is f_i = lacunarity^i, accumulated in float32 (f_0 = 1). NOISE_OCTAVE_BEGIN(i)
 // puts the octave's far-origin cell into the hash first. COUNT (a variable or uniform) is read
