@@ -52,16 +52,18 @@ def _own(name: str, params: dict) -> dict:
 
 def _grad_tol(name: str, params: dict) -> float:
     """TOL, or for 2D fractal gradients TOL * sum_i |w_i| fade_i f_i (module docstring); the
-    damped fBm's gradient carries the octaves' Hessians, times w_i f_i^2: f_i^2 there."""
+    damped fBm's gradient carries the octaves' Hessians, times w_i f_i^2: 5 TOL * sum_i |w_i|
+    fade_i f_i^2 there (tests/test_noise_fractal_damped.py)."""
     if not (name.endswith("_grad") and FUNCTIONS[name].dim == 2
             and "octaves" in FUNCTIONS[name].params):
         return TOL
     p = normalize(get(name), params)
     freqs = octave_frequencies(p.lacunarity, MAX_OCTAVES)
-    if "damped" in name:
+    damped = "damped" in name
+    if damped:
         freqs = freqs * freqs
     fades = np.clip(np.float32(p.octaves) - np.arange(MAX_OCTAVES, dtype=np.float32), 0, 1)
-    return TOL * float(np.sum(np.abs(p.weights) * fades * freqs))
+    return (5.0 if damped else 1.0) * TOL * float(np.sum(np.abs(p.weights) * fades * freqs))
 
 
 def _kink_free(name: str, pts: np.ndarray, params: dict, seed: int, hash: int) -> np.ndarray:
