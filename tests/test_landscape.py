@@ -23,6 +23,7 @@ import pytest
 from noisefx.effects.landscape.grid import grid_centre
 from noisefx.effects.landscape.landscape import GL_MAX_TESS_GEN_LEVEL
 from noisefx.effects.landscape.studies.twin_check import Shot, landscape_pass, moved, shoot
+from noisefx.effects.landscape.twin import tese
 from noisefx.effects.landscape.twin.common import focal_px, octave_constant, octave_count
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise import ref_fractal
@@ -31,6 +32,7 @@ from noisefx.passes.camera import CameraState
 from noisefx.scene.config import SceneConfig
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
+from noisefx.scene.services import scene_services
 from noisefx.schema.fields import plain_document
 from noisefx.schema.kinds import SceneError
 from tests.frames import hosted, image_rays
@@ -95,14 +97,23 @@ def holes_below_terrain(bg: np.ndarray) -> int:
     return int((bg & (rows > top[None, :])).sum())
 
 
+def _level_camera(y: float) -> tuple[str, str]:
+    """Sets that put the grazing scene's level camera (its x, z and view) at height y."""
+    return (f"camera.position=[0.0, {y!r}, 0.0]", f"camera.target=[707.1, {y!r}, -707.1]")
+
+
+def landscape_params(cfg: SceneConfig) -> Any:
+    """The landscape pass's noise parameters for ``cfg`` (its pass seed)."""
+    ground = scene_services(cfg).ground
+    assert ground is not None
+    return ground.params
+
+
 def twin_height(cfg: SceneConfig, params: Any, x: np.ndarray, z: np.ndarray,
                 count: float) -> np.ndarray:
-    """float64 twin of the GPU height (grid centre at the origin) with ``count`` octaves."""
-    s = cfg.landscape
-    pts = np.column_stack([np.ravel(x), np.ravel(z)]) / s.noise.scale
-    return s.height_scale * ref_fractal.noise_octaves2(
-        pts, count, seed=params.seed, hash=params.hash, weights=params.weights,
-        lacunarity=params.lacunarity, octaves=params.octaves)
+    """float64 twin of the GPU height (grid centre at the origin) with ``count`` octaves
+    (the evaluation shader's twin: fbm2, turbulence2 or fbm2_damped, as the scene says)."""
+    return tese.height(cfg.landscape, params, x, z, count)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -360,12 +371,13 @@ def test_min_octaves_above_octaves_is_rejected() -> None:
 
 
 def test_flat_plane_depth_and_colour(ctx) -> None:
-    """All weights zero: a plane at y = 0 under the level camera 3 m up. Its view distance per
-    row is 3 / (-ndc_y tan(fov / 2)); the depth buffer agrees within 1e-4 relative (measured
+    """All weights zero: a plane at y = 0 under the level camera 3 m up (lowered from the
+    scene's 3 m above its fBm). Its view distance per row is 3 / (-ndc_y tan(fov / 2)); the
+    depth buffer agrees within 1e-4 relative (measured
     1.7e-5 on the row next to the horizon at 1.5 km, <= 1.4e-6 from 70 m in). Above the
     horizon nothing is drawn. Each row within 100 m is one colour across (measured range <= 1
     level per channel; fog uses the Euclidean distance, which varies along a row)."""
-    cfg = scene(GRAZING, "landscape.noise.weights=[0.0]", sky=False)
+    cfg = scene(GRAZING, "landscape.noise.weights=[0.0]", *_level_camera(3.0), sky=False)
     with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         shot = shoot(host, cam)
@@ -437,7 +449,8 @@ def test_sky_only_scene_builds_nothing_of_the_landscape(ctx) -> None:
 # 8. depth precision
 
 
-def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
+@pytest.mark.parametrize("function", ["fbm2", "fbm2_damped"])
+def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx, function) -> None:
     """The grazing scene (with its sky: it writes no depth). Reversed-Z float depth -> view
     distance is finite; up each column the terrain's distance never decreases (a height field
     under a level camera; measured: no decrease at all, asserted within 1e-6 relative); at
@@ -460,8 +473,14 @@ def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx) -> None:
     Controls at target_px 6: 16 m patches (0.25 m segments) give -0.02, -0.01, +0.05 % and
     median |dh| 0.21 cm; 9 octaves (finest wavelength 5.9 m) give 0.00, +0.03, +0.10 % and
     0.17 cm. So the 2 % bound is the 1 m vertex floor against 1.5-3 m octaves, not a
-    regression of the finer tessellation."""
-    cfg = scene(GRAZING)
+    regression of the finer tessellation. (Those figures are from the scene's view before the
+    octaves' shifts moved its camera.) The derivative-damped fBm (fbm2_damped) through
+    the same pipeline: its shaders' height is its twin's too."""
+    cfg = scene(GRAZING, f"landscape.noise.function={function}")
+    if function != "fbm2":      # the eye 3 m above this ground at the origin, as the scene's
+        h0 = float(twin_height(cfg, landscape_params(cfg), np.zeros(1), np.zeros(1),
+                               cfg.landscape.octaves)[0])
+        cfg = scene(GRAZING, f"landscape.noise.function={function}", *_level_camera(h0 + 3.0))
     with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         shot = shoot(host, cam)

@@ -1,5 +1,6 @@
 """Golden image of the grazing landscape scene (the flight's golden is rendered for every
-built-in pass by tests/test_host.py), and its wireframe overlay."""
+built-in pass by tests/test_host.py), its wireframe overlay, and the flight over the
+derivative-damped fBm (landscape.noise.function = "fbm2_damped")."""
 
 from __future__ import annotations
 
@@ -27,6 +28,18 @@ def _render(ctx, sets: tuple[str, ...] = ()):
 @pytest.mark.gl41
 def test_grazing_golden(ctx, golden: Golden, name, sets) -> None:
     golden(name, _render(ctx, sets))
+
+
+@pytest.mark.gl41
+def test_damped_fbm_golden(ctx, golden: Golden) -> None:
+    """The flight (frame 45) over the derivative-damped fBm, 500 m of height per unit: sharp
+    ridges over smooth slopes and valleys (the plain fBm's flight is tests/test_host.py's)."""
+    cfg = apply_sets(load_scene("landscape"),
+                     [f"render.size=[{GOLDEN_SIZE[0]}, {GOLDEN_SIZE[1]}]",
+                      "landscape.noise.function=fbm2_damped", "landscape.height_scale=500.0"])
+    with hosted(ctx, cfg) as host:
+        host.frame(45)
+        golden("landscape_damped", host.read_rgb())
 
 
 @pytest.mark.parametrize("wireframe", [False, True])

@@ -1,18 +1,20 @@
 """Derivative-damped fBm (fbm2_damped, fbm2_damped_grad, noise_octaves2_damped[_grad]).
 
-``sum_i w_i n_i / (1 + |d_i|^2)``, ``d_i`` the plain fBm's gradient summed so far (Quilez). Its
+``sum_i w_i n_i / (1 + k |d_i|^2)``, ``d_i`` the plain fBm's gradient summed so far (Quilez),
+k = 1/8. Its
 exact gradient carries the octaves' Hessians times ``w_i f_i^2`` (the derivative of the
 damping), so the GPU's float32 gradient error scales with ``sum_i |w_i| fade_i f_i^2``, not
 ``f_i`` as for fbm2_grad. One octave's float32 Hessian is a sum of terms up to ~400 in size
 (99.2 x 48 t^2 (g . x) x x^T) that cancel to |H| <= ~56: ~``HESS_TOL`` = 1e-4 of error, so
 ``grad_tol = HESS_TOL * sum_i |w_i| fade_i f_i^2`` (3.1e-3 with the default weights; measured
-<= 4.4e-4 at |x| <= 1000, 3.3e-4 at |x| <= 10, 2.3e-4 for 2.5 octaves (tol 5e-4), 5.7e-4 with
-lacunarity 2.13, 3.4 octaves (tol 1.7e-3), with |gradient| up to ~70).
-Values: TOL = 2e-5 (measured <= 3.1e-6).
+with k = 1/8, hash 3, 5e4 points: <= 8.5e-5 at |x| <= 1000 and <= 10, 7.6e-5 for 2.5 octaves
+(tol 5e-4), 1.8e-4 with lacunarity 2.13, 3.4 octaves (tol 1.7e-3); |gradient| up to ~45).
+Values: TOL = 2e-5 (measured <= 2e-6).
 
 Far origins: the GPU rounds each octave coordinate local * f_i + frac_i (|.| <= ~93 at f = 16)
 to float32, and the damped gradient's own derivative carries w_i f_i^3 times the octaves' third
-derivatives: ``FAR_GRAD_TOL`` = 1e-2 (measured <= 6.4e-3; fbm2_grad's is 1e-3).
+derivatives: ``FAR_GRAD_TOL`` = 1e-2 (measured <= 1.5e-3 with k = 1/8, 6.4e-3 with k = 1;
+fbm2_grad's is 1e-3).
 """
 
 from __future__ import annotations
@@ -158,7 +160,8 @@ def test_one_octave_is_simplex2_damped_by_its_own_slope():
     pts = _points(5000, scale=10.0)
     n = reference.evaluate("simplex2_grad", pts, hash=3)
     one = reference.evaluate("fbm2_damped", pts, hash=3, weights=[1.0])
-    assert np.allclose(one, n[:, 0] / (1.0 + n[:, 1] ** 2 + n[:, 2] ** 2), rtol=1e-12, atol=0)
+    damping = 1.0 + 0.125 * (n[:, 1] ** 2 + n[:, 2] ** 2)
+    assert np.allclose(one, n[:, 0] / damping, rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("backend", [1, 2, 3])

@@ -50,6 +50,9 @@ from noisefx.noise.ref_simplex import (
 from noisefx.noise.registry import NoiseFunction
 
 FRACTAL_PARAMS = frozenset({"weights", "lacunarity", "octaves"})
+# k in the damped fBm's 1 / (1 + k |d|^2) (GLSL NOISE_DAMPING): one octave alone is damped by its
+# own slope to ~0.4 on average (E |grad simplex2|^2 = 13.3; with k = 1 to ~0.07, a flat plain)
+DAMPING = 0.125
 
 
 def _octaves(p: np.ndarray, weights: Sequence[float], lacunarity: float,
@@ -144,12 +147,13 @@ def damped_sum(points: np.ndarray, *, seed: int = 0, hash: int = DEFAULT_HASH,
                octaves: float | None = None,
                octave_point: Callable[[np.ndarray, float], np.ndarray] | None = None,
                count: float | None = None, gradient: bool = False) -> np.ndarray:
-    """Derivative-damped fBm of 2D simplex octaves (Quilez): ``sum_i w_i n_i / (1 + |d_i|^2)``
+    """Derivative-damped fBm of 2D simplex octaves (Quilez): ``sum_i w_i n_i / (1 + k |d_i|^2)``
     with ``d_i = sum_{j <= i} w_j f_j grad n_j``, the gradient of the plain fBm summed so far
-    (octave i included; ``w`` with the fade), so steep slopes damp the later octaves.
+    (octave i included; ``w`` with the fade), ``k`` = :data:`DAMPING`, so steep slopes damp the
+    later octaves.
 
-    ``gradient``: (N, 3), the sum and its exact gradient ``sum_i w_i (f_i s_i grad n_i - 2 n_i
-    s_i^2 J_i d_i)``, ``s_i = 1 / (1 + |d_i|^2)``, ``J_i = sum_{j <= i} w_j f_j^2 H n_j`` (the
+    ``gradient``: (N, 3), the sum and its exact gradient ``sum_i w_i (f_i s_i grad n_i - 2 k n_i
+    s_i^2 J_i d_i)``, ``s_i = 1 / (1 + k |d_i|^2)``, ``J_i = sum_{j <= i} w_j f_j^2 H n_j`` (the
     plain sum's Hessian). Arguments as :func:`octave_sum`'s. |sum| <= sum_i |w_i| fade_i.
     """
     p = np.asarray(points, dtype=np.float64)
@@ -160,12 +164,12 @@ def damped_sum(points: np.ndarray, *, seed: int = 0, hash: int = DEFAULT_HASH,
         n = simplex2_hessian(q, seed=seed, hash=hash)
         d += (weight * freq) * n[:, 1:3]
         jac += (weight * freq * freq) * n[:, 3:]
-        s = 1.0 / (1.0 + np.einsum("ij,ij->i", d, d))
+        s = 1.0 / (1.0 + DAMPING * np.einsum("ij,ij->i", d, d))
         jd = np.column_stack([jac[:, 0] * d[:, 0] + jac[:, 1] * d[:, 1],
                               jac[:, 1] * d[:, 0] + jac[:, 2] * d[:, 1]])
         total[:, 0] += weight * n[:, 0] * s
         total[:, 1:] += weight * ((freq * s)[:, None] * n[:, 1:3]
-                                  - (2.0 * n[:, 0] * s * s)[:, None] * jd)
+                                  - (2.0 * DAMPING * n[:, 0] * s * s)[:, None] * jd)
     return total if gradient else total[:, 0]
 
 

@@ -3,6 +3,7 @@
 // CPU: lib/noise/origin via the NoiseOctaves far-origin uniforms). Outputs: heights (metres),
 // octave counts and tessellation levels. Formulas and their float64 mirror:
 // app/effects/landscape/twin/common.py. Defines: LANDSCAPE_ABS (turbulence2 instead of fbm2),
+// LANDSCAPE_DAMPED (fbm2_damped, the derivative-damped fBm),
 // LANDSCAPE_OCTAVE_LOD (octave count from distance), LANDSCAPE_UNIFORM (every edge at
 // u_uniform_level), LANDSCAPE_RINGS (the rings' patches of several sizes: landscape/rings.glsl).
 #ifndef LANDSCAPE_COMMON_GLSL
@@ -12,6 +13,9 @@
 
 #ifndef LANDSCAPE_ABS
 #error "landscape/common.glsl: LANDSCAPE_ABS comes from the landscape pass (settings.absolute)"
+#endif
+#ifndef LANDSCAPE_DAMPED
+#define LANDSCAPE_DAMPED 0    // 1: fbm2_damped (lib/noise/fractal2d.glsl), settings.damped
 #endif
 
 uniform vec2 u_grid_offset;       // grid centre - camera, xz metres (|.| <= patch / 2)
@@ -51,13 +55,21 @@ float landscape_octaves(in float k, in float d)
 // height in metres of grid-local point `local` with `count` octaves
 float landscape_height(in vec2 local, in float count)
 {
+#if LANDSCAPE_DAMPED
+    return u_height_scale * noise_octaves2_damped(local * u_inv_noise_scale, count);
+#else
     return u_height_scale * noise_octaves2(local * u_inv_noise_scale, count, LANDSCAPE_ABS != 0);
+#endif
 }
 
 // (height, dh/dx, dh/dz) in metres and metres per metre
 vec3 landscape_height_grad(in vec2 local, in float count)
 {
+#if LANDSCAPE_DAMPED
+    vec3 g = noise_octaves2_damped_grad(local * u_inv_noise_scale, count);
+#else
     vec3 g = noise_octaves2_grad(local * u_inv_noise_scale, count, LANDSCAPE_ABS != 0);
+#endif
     return u_height_scale * vec3(g.x, g.yz * u_inv_noise_scale);
 }
 

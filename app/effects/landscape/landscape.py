@@ -78,6 +78,7 @@ class LandscapePass(Pass):
         self.counting = COUNTER_NEED.unmet(Capabilities.of(ctx)) is None
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
                                    "LANDSCAPE_ABS": int(s.absolute),
+                                   "LANDSCAPE_DAMPED": int(s.damped),
                                    "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
         self.point_lights = build.services.point_lights
         if self.point_lights > 0:        # none in the scene: no light code, as before

@@ -27,7 +27,7 @@ Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 MAX_PATCHES = 1024          # per side: 1M patches, far beyond what llvmpipe draws interactively
 MAX_RINGS = 16              # rings of doubling patch size: 2^15 x the finest patch
-LANDSCAPE_FUNCTIONS = ("fbm2", "turbulence2")
+LANDSCAPE_FUNCTIONS = ("fbm2", "turbulence2", "fbm2_damped")
 
 
 @dataclass(frozen=True)
@@ -117,8 +117,9 @@ class LandscapeSettings:
         LANDSCAPE_FUNCTIONS, scale=2400.0,
         weights=(1.0, 0.5, 0.25, 0.14, 0.07, 0.035, 0.02, 0.01, 0.005, 0.0025, 0.0012,
                  0.0006, 0.0003, 0.00015, 0.00008, 0.00004)),
-        "height noise: fbm2 (rolling hills) or turbulence2 (billowy ridges); `scale` = metres "
-        "per lattice unit of octave 0")
+        "height noise: fbm2 (rolling hills), turbulence2 (billowy ridges) or fbm2_damped "
+        "(the slope so far damps the later octaves: sharp ridges, smooth valleys); `scale` = "
+        "metres per lattice unit of octave 0")
     octaves: float = setting(11.0, Float(0.0, float(MAX_OCTAVES)),
                              "octaves near the camera (fractional: the last fades in)")
     min_octaves: float = setting(5.0, Float(0.0, float(MAX_OCTAVES)),
@@ -179,6 +180,11 @@ class LandscapeSettings:
     def absolute(self) -> bool:
         """Turbulence (abs-sum) rather than fBm."""
         return self.noise.function.startswith("turbulence")
+
+    @property
+    def damped(self) -> bool:
+        """Derivative-damped fBm (fbm2_damped) rather than a plain sum."""
+        return self.noise.function == "fbm2_damped"
 
     def lacunarity(self) -> float:
         return self.noise.lacunarity if self.noise.lacunarity is not None else 2.0

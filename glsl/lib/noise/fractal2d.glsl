@@ -14,8 +14,9 @@
 // Constants: none beyond the block. Far origins (#define NOISE_ORIGIN): as fractal.glsl, per
 // octave (NOISE_OCTAVE_BEGIN / NOISE_OCTAVE_OFFSET2, lib/noise/octaves.glsl).
 // Derivative-damped fBm (Quilez, "noise derivatives"): noise_octaves2_damped[_grad](p, count),
-// fbm2_damped[_grad](p): sum_i w_i n_i / (1 + |d_i|^2), d_i = sum_{j <= i} w_j f_j grad n_j
-// (weights with the fade), the _grad variant with the exact gradient (the octaves' Hessians,
+// fbm2_damped[_grad](p): sum_i w_i n_i / (1 + k |d_i|^2), d_i = sum_{j <= i} w_j f_j grad n_j
+// (weights with the fade), k = NOISE_DAMPING = 1/8; the _grad variant with the exact gradient
+// (the octaves' Hessians,
 // noise_simplex2_hessian). Every octave i has its fixed shift (lib/noise/octaves.glsl).
 // Twin: app/noise/ref_fractal.py (rounds p * f_i + shift_i to float32 exactly as done here;
 // damped_sum, simplex2_hessian).
@@ -71,26 +72,30 @@ vec3 noise_simplex2_hessian(in vec2 p, out vec3 hess)
     return NOISE_SIMPLEX2_SCALE * n;
 }
 
+// The damping's strength k in 1 / (1 + k |d|^2): 1/8, so that one octave alone is damped by its
+// own slope to ~0.4 on average (E |grad simplex2|^2 = 13.3). Twin: ref_fractal.DAMPING.
+const float NOISE_DAMPING = 0.125;
+
 // One octave of the derivative-damped sum (Quilez): d += w f grad n (the plain fBm's gradient so
-// far, this octave included), the term n / (1 + |d|^2) (times w by the loop).
+// far, this octave included), the term n / (1 + k |d|^2) (times w by the loop).
 float noise_damped_term(in vec2 q, in float freq, in float w, inout vec2 d)
 {
     vec3 n = simplex2_grad(q);
     d += (w * freq) * n.yz;
-    return n.x / (1.0 + dot(d, d));
+    return n.x / (1.0 + NOISE_DAMPING * dot(d, d));
 }
 
 // ... with its gradient: J += w f^2 H n (the plain sum's Hessian, xx/xy/yy), and
-// d/dp [n s] = f s grad n - 2 n s^2 J d with s = 1 / (1 + |d|^2).
+// d/dp [n s] = f s grad n - 2 k n s^2 J d with s = 1 / (1 + k |d|^2).
 vec3 noise_damped_term(in vec2 q, in float freq, in float w, inout vec2 d, inout vec3 J)
 {
     vec3 h;
     vec3 n = noise_simplex2_hessian(q, h);
     d += (w * freq) * n.yz;
     J += (w * freq * freq) * h;
-    float s = 1.0 / (1.0 + dot(d, d));
+    float s = 1.0 / (1.0 + NOISE_DAMPING * dot(d, d));
     vec2 jd = vec2(J.x * d.x + J.y * d.y, J.y * d.x + J.z * d.y);
-    return vec3(n.x * s, (freq * s) * n.yz - (2.0 * n.x * s * s) * jd);
+    return vec3(n.x * s, (freq * s) * n.yz - (2.0 * NOISE_DAMPING * n.x * s * s) * jd);
 }
 
 // derivative-damped fBm over c = min(count, u_noise_octaves) octaves: steep slopes summed so far

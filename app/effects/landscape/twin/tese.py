@@ -28,9 +28,11 @@ def height(settings: Any, params: Any, x: np.ndarray, z: np.ndarray, count: floa
     octaves, for a landscape with ``settings`` and noise ``params``."""
     s = settings
     pts = np.column_stack([np.ravel(x), np.ravel(z)]) / s.noise.scale
-    return s.height_scale * ref_fractal.noise_octaves2(
-        pts, count, seed=params.seed, hash=params.hash, weights=params.weights,
-        lacunarity=params.lacunarity, octaves=params.octaves)
+    kw = {"seed": params.seed, "hash": params.hash, "weights": params.weights,
+          "lacunarity": params.lacunarity, "octaves": params.octaves}
+    if s.damped:
+        return s.height_scale * ref_fractal.noise_octaves2_damped(pts, count, **kw)
+    return s.height_scale * ref_fractal.noise_octaves2(pts, count, s.absolute, **kw)
 
 
 def lod_heights(settings: Any, params: Any, xz: np.ndarray, camera: np.ndarray,
