@@ -97,7 +97,7 @@ def holes_below_terrain(bg: np.ndarray) -> int:
     return int((bg & (rows > top[None, :])).sum())
 
 
-def _level_camera(y: float) -> tuple[str, str]:
+def level_camera(y: float) -> tuple[str, str]:
     """Sets that put the grazing scene's level camera (its x, z and view) at height y."""
     return (f"camera.position=[0.0, {y!r}, 0.0]", f"camera.target=[707.1, {y!r}, -707.1]")
 
@@ -377,7 +377,7 @@ def test_flat_plane_depth_and_colour(ctx) -> None:
     1.7e-5 on the row next to the horizon at 1.5 km, <= 1.4e-6 from 70 m in). Above the
     horizon nothing is drawn. Each row within 100 m is one colour across (measured range <= 1
     level per channel; fog uses the Euclidean distance, which varies along a row)."""
-    cfg = scene(GRAZING, "landscape.noise.weights=[0.0]", *_level_camera(3.0), sky=False)
+    cfg = scene(GRAZING, "landscape.noise.weights=[0.0]", *level_camera(3.0), sky=False)
     with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         shot = shoot(host, cam)
@@ -480,7 +480,7 @@ def test_grazing_depth_rises_up_each_column_and_matches_the_twin(ctx, function) 
     if function != "fbm2":      # the eye 3 m above this ground at the origin, as the scene's
         h0 = float(twin_height(cfg, landscape_params(cfg), np.zeros(1), np.zeros(1),
                                cfg.landscape.octaves)[0])
-        cfg = scene(GRAZING, f"landscape.noise.function={function}", *_level_camera(h0 + 3.0))
+        cfg = scene(GRAZING, f"landscape.noise.function={function}", *level_camera(h0 + 3.0))
     with hosted(ctx, cfg, stats=True) as host:
         cam = host.camera_at(0.0)
         shot = shoot(host, cam)

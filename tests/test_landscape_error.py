@@ -9,9 +9,10 @@ import numpy as np
 from noisefx.effects.landscape.studies import error as le
 from noisefx.effects.landscape.twin.common import focal_px
 from tests.frames import hosted
-from tests.test_landscape import GRAZING, scene
+from tests.test_landscape import GRAZING, level_camera, scene
 
-FLAT = ("landscape.noise.weights=[0.0]", "landscape.octaves=1.0", "landscape.min_octaves=0.0")
+FLAT = ("landscape.noise.weights=[0.0]", "landscape.octaves=1.0", "landscape.min_octaves=0.0",
+        *level_camera(3.0))     # the plane 3 m below the scene's level camera
 
 
 def _flat_view(ctx):

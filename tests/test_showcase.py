@@ -142,9 +142,9 @@ def _shifted(config: Any, shift: np.ndarray) -> Any:
 
 def _hash2_showcase() -> Any:
     """The showcase with hash 2 everywhere at the golden size, its camera and particles'
-    origin raised by the ground's change at the fire (hash 2's terrain is 115 m higher there:
-    the camera path's absolute heights would put the camera 95 m under the ground at frame
-    45, looking at the terrain's underside, no fire, no smoke)."""
+    origin raised by the ground's change at the fire (hash 2's terrain is 95.6 m higher there,
+    115 m before the octaves' shifts: the camera path's absolute heights would put the camera
+    under the ground at frame 45, looking at the terrain's underside, no fire, no smoke)."""
     from tests.scenes import GOLDEN_SIZE
 
     plain = apply_sets(load_scene("showcase"), [f"render.size=[{GOLDEN_SIZE[0]}, "
@@ -153,7 +153,7 @@ def _hash2_showcase() -> Any:
     x, _, z = plain.fire.units[0].position
     rise = float(scene_services(hashed).ground.height((x, z))[0]
                  - scene_services(plain).ground.height((x, z))[0])
-    assert rise > 100.0                      # the change the test is about (115 m measured)
+    assert rise > 50.0                       # the change the test is about (95.6 m measured)
     return _camera_moved(hashed, np.array([0.0, rise, 0.0]))
 
 
