@@ -32,6 +32,7 @@ from noisefx.scene.host import SceneHost
 from noisefx.scene.loader import load_scene, parse_document
 from noisefx.scene.overrides import apply_sets
 from noisefx.scene.registry import BUILTIN
+from noisefx.scene.services import scene_services
 from noisefx.schema.fields import plain_document, spec_fields
 from noisefx.schema.kinds import SceneError
 from noisefx.testing import Golden
@@ -650,13 +651,17 @@ def test_lamp_lights_the_ground_as_the_formula_says(ctx) -> None:
 
 
 def test_lamp_lights_the_landscape_near_it_and_not_far(ctx) -> None:
-    """The grazing landscape with a lamp 8 m ahead, 1.5 m up: by the distance of each pixel's
-    terrain point (from the depth buffer) to the lamp, the mean gain falls bin by bin
-    (measured 0.39, 0.19, 0.068, 0.031, 0.0058 for 0-2, 2-3, 3-4, 4-6, 6-10 m); terrain more
+    """The grazing landscape with a lamp 8 m ahead, 1.5 m above the ground: by the distance of
+    each pixel's terrain point (from the depth buffer) to the lamp, the mean gain falls bin by
+    bin (measured 0.31, 0.098, 0.031, 0.013, 0.0028 for 0-2, 2-3, 3-4, 4-6, 6-10 m; 0.39, 0.19,
+    0.068, 0.031, 0.0058 on the scene's view before the octaves' shifts); terrain more
     than 300 m away changes by < 2e-3 (float16 rounding; measured 1.2e-4); without the emitter
     the landscape program has no light uniforms, with it has them."""
     base = load_scene("landscape_grazing")
-    lamp_at = np.array([500.0, 0.0, -866.0]) / 1000.0 * 8.0 + [0.0, 1.5, 0.0]
+    eye, target = np.asarray(base.camera.position), np.asarray(base.camera.target)
+    ahead = (target - eye) * [1.0, 0.0, 1.0]
+    lamp_at = eye + 8.0 * ahead / np.linalg.norm(ahead)
+    lamp_at[1] = scene_services(base).ground.height(lamp_at[[0, 2]])[0] + 1.5
     lamp = {"position": lamp_at.tolist(), "color": [20.0, 14.0, 8.0], "radius": 0.1}
     raw = plain_document(base.raw)
     size = ["render.size=[160, 90]"]
