@@ -81,8 +81,8 @@ def _mesh_text(v: Mapping[str, Any]) -> str:
 # -- the cases ---------------------------------------------------------------------------------
 
 def _run_below(session: Session) -> Measured:
-    """60 m under the origin (the terrain is 0 there): the underside is drawn (no back-face
-    culling). Every ray that rises to the height bound's top above the grid crosses the
+    """60 m under the ground at the origin (the camera 63 m down): the underside is drawn (no
+    back-face culling). Every ray that rises to the height bound's top above the grid crosses the
     surface on the way (it starts below it and ends above it), so it must show terrain
     (measured: all of them); against the height field with every octave the sweep's
     screen-space error is p95 <= target_px / 4, max <= target_px: triangles of ~target_px on
