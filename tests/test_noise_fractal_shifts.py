@@ -15,6 +15,7 @@ import pytest
 from noisefx.noise import reference
 from noisefx.noise.params import MAX_OCTAVES, octave_shifts
 from noisefx.noise.ref_simplex import simplex2_grad
+from noisefx.noise.registry import get
 
 OCTAVES = 11
 LANDSCAPE_WEIGHTS = [1.0, 0.5, 0.25, 0.14, 0.07, 0.035, 0.02, 0.01, 0.005, 0.0025, 0.0012]
@@ -86,3 +87,46 @@ def test_the_twin_evaluates_octave_i_at_its_shift():
         n = simplex2_grad(octave_shifts(2)[i:i + 1], hash=3)
         assert np.array_equal(one[:, 0], n[:, 0])
         assert np.allclose(one[:, 1:], 2.0 ** i * n[:, 1:], rtol=1e-12, atol=0.0)
+
+
+@pytest.mark.parametrize("name, dim", [("fbm2_grad", 2), ("fbm3", 3), ("turbulence4", 4)])
+def test_the_far_origin_path_carries_the_shifts(ctx, sampler, name, dim):
+    """Through origin= (the split of origin * f_i + shift_i) at the zero origin and 1e6 out,
+    the GPU is the direct path's / the float64 twin's: the shift is added once, in both."""
+    rng = np.random.default_rng(11)
+    pts = rng.uniform(-3.0, 3.0, (4000, dim)).astype(np.float32).astype(np.float64)
+    direct = sampler.evaluate(name, pts, hash=2)
+    far0 = sampler.evaluate(name, pts, hash=2, origin=np.zeros(dim))
+    assert np.abs(far0 - direct).max() <= 2e-5 * (32.0 if name.endswith("_grad") else 1.0)
+    centre = np.full(dim, 1e6)
+    far = sampler.evaluate(name, centre + pts, hash=2, origin=centre)
+    exact = get(name).twin(centre + pts, hash=2, octave_point=lambda q, f: q * f)
+    assert np.abs(far - exact).max() <= 1e-3
+
+
+class _Member:
+    def __init__(self) -> None:
+        self.array_length = MAX_OCTAVES
+        self.data = b""
+
+    def write(self, data: bytes) -> None:
+        self.data = data
+
+
+def test_a_zero_origin_binds_the_shifts():
+    """NoiseBindings.bind with no split (a zero origin) sends a fractal sum's far-origin
+    program the zero origin's split, which carries the shifts - not zeros, which would put
+    every octave back on lattice corner 0."""
+    from noisefx.noise.bindings import NoiseBindings
+    from noisefx.noise.origin import origin_split
+    from noisefx.noise.params import normalize
+
+    members = {n: _Member() for n in ("u_noise_octave_cell", "u_noise_octave_frac")}
+    program = type("P", (), {"get": lambda self, n, d=None: members.get(n, d)})()
+    fn = get("fbm3")
+    p = normalize(fn, {"hash": 2})
+    NoiseBindings._bind_origin(None, program, fn, p, None)
+    fracs = np.frombuffer(members["u_noise_octave_frac"].data, dtype=np.float32).reshape(-1, 4)
+    split = origin_split(fn, np.zeros(3), 2)
+    assert np.array_equal(fracs[:, :3], split.fracs.astype(np.float32))
+    assert np.all(fracs[1:].any(axis=1))
