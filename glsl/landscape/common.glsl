@@ -15,7 +15,7 @@
 #error "landscape/common.glsl: LANDSCAPE_ABS comes from the landscape pass (settings.absolute)"
 #endif
 #ifndef LANDSCAPE_DAMPED
-#define LANDSCAPE_DAMPED 0    // 1: fbm2_damped (lib/noise/fractal2d.glsl), settings.damped
+#error "landscape/common.glsl: LANDSCAPE_DAMPED comes from the landscape pass (settings.damped)"
 #endif
 
 uniform vec2 u_grid_offset;       // grid centre - camera, xz metres (|.| <= patch / 2)
