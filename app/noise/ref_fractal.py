@@ -13,10 +13,11 @@ variants return (N, 3): the sum and ``d/dp = sum_i w_i fade_i f_i grad N(p f_i)`
 Each octave's coordinate ``p * f_i`` is rounded to float32 exactly like the GPU's (which forms it
 with ``precise`` float32 math): with a non-power-of-two lacunarity the high octaves live at
 coordinates where float32 keeps few fraction bits, so the function itself is defined on those
-float32 coordinates. For lacunarity 2 (the default) the product is exact and nothing is rounded.
-The frequency sequence is accumulated in float32 too. Octave i is shifted by a fixed vector
-``s_i`` (:func:`noisefx.noise.params.octave_shifts`; none for octave 0): ``N(p f_i + s_i)``,
-``p f_i + s_i`` rounded to float32 as the GPU's ``precise`` sum.
+float32 coordinates. For lacunarity 2 (the default) the product is exact. The frequency
+sequence is accumulated in float32 too. Octave i is shifted by a fixed vector ``s_i``
+(:func:`noisefx.noise.params.octave_shifts`; none for octave 0): ``N(p f_i + s_i)``, with
+``p f_i + s_i`` rounded to float32 as the GPU's ``precise`` sum (it rounds wherever the sum
+needs more than float32's 24 bits, e.g. |p f_i| >= 2^16 with the shift's 1/256 steps).
 
 :func:`damped_sum` (``fbm2_damped``, ``fbm2_damped_grad``, :func:`noise_octaves2_damped`): the
 derivative-damped fBm of 2D simplex octaves, with its exact gradient.

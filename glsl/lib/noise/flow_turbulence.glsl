@@ -9,7 +9,8 @@
 // lib/noise/octaves.glsl's NOISE_OCTAVE_SUM, as for fractal.glsl's sums.
 // Constants: none beyond flow.glsl's and the block. Far origins (#define NOISE_ORIGIN): per
 // octave, as fractal.glsl (the CPU splits origin * f_i on the cube lattice).
-// Twin: app/noise/ref_flow.py flow_turbulence3 (rounds p * f_i to float32 exactly as done here).
+// Octave i > 0 is shifted by noise_octave_shift(i) (lib/noise/octaves.glsl).
+// Twin: app/noise/ref_flow.py flow_turbulence3 (rounds p * f_i + shift_i to float32 as here).
 #ifndef NOISE_FLOW_TURBULENCE_GLSL
 #define NOISE_FLOW_TURBULENCE_GLSL
 

@@ -9,7 +9,8 @@
 // o * f_i in float64 into a lattice cell (u_noise_octave_cell[i], added inside the hash) and a
 // small remainder (u_noise_octave_frac[i]) (app/noise/origin.py), so octave i evaluates
 // p * f_i + frac_i with hashes offset by cell_i: no octave ever sees a large coordinate.
-// Twin: app/noise/ref_fractal.py (rounds p * f_i to float32 exactly as done here).
+// Octave i > 0 is shifted by noise_octave_shift(i) (lib/noise/octaves.glsl): no lattice spike at 0.
+// Twin: app/noise/ref_fractal.py (rounds p * f_i + shift_i to float32 exactly as done here).
 #ifndef NOISE_FRACTAL_GLSL
 #define NOISE_FRACTAL_GLSL
 
