@@ -58,7 +58,8 @@ COUNTER_NEED = GLNeed("the landscape's counters",
 def variant_defines(s: LandscapeSettings, counting: bool) -> dict[str, int]:
     """The ``#define`` s of the landscape's program variant for settings ``s`` (``counting``:
     the counters' storage buffer is offered), beside the noise's and the point lights'."""
-    defines = {"LANDSCAPE_ABS": int(s.absolute), "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+    defines = {"LANDSCAPE_ABS": int(s.absolute), "LANDSCAPE_DAMPED": int(s.damped),
+               "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
     for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
                     ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
                     ("LANDSCAPE_CULLING", s.culling),
@@ -70,7 +71,9 @@ def variant_defines(s: LandscapeSettings, counting: bool) -> dict[str, int]:
             defines[key] = 1
     if s.layout == "rings":
         defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
-    if s.normal_split != "off":
+    if s.normal_split != "off" and not s.damped:
+        # the damped sum's later octaves depend on the gradient summed so far: it cannot be
+        # split into a per-vertex and a per-pixel part, so it draws every octave per pixel
         defines["LANDSCAPE_NORMAL_SPLIT"] = SPLIT_MODES[s.normal_split]
     return defines
 
