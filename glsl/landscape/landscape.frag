@@ -5,10 +5,21 @@
 // plus sky light, distance fog to the horizon colour, and the optional wireframe overlay
 // (edges coloured by tessellation level, blue = 1 to red = 64 on a log scale). With
 // POINT_LIGHTS > 0 the scene's point lights (the fire's) add their diffuse light before fog.
+// LANDSCAPE_SHADOWS: the sun term times the height field's soft shadow (landscape/shadow.glsl);
+// LANDSCAPE_AERIAL: the fog's colour tinted towards the sun (lib/aerial.glsl).
 // Out: linear HDR radiance (the host's output step tone-maps).
 #include "landscape/common.glsl"
 #include "lib/color.glsl"
 #include "lib/point_lights.glsl"
+#ifdef LANDSCAPE_SHADOWS
+#include "landscape/shadow.glsl"
+#endif
+#ifdef LANDSCAPE_AERIAL
+#include "lib/aerial.glsl"
+uniform vec3 u_aerial_color;      // linear tint
+uniform float u_aerial_strength;  // its share looking into the sun
+uniform float u_aerial_power;     // the lobe's exponent
+#endif
 
 in Surface {
     vec3 rel;
@@ -67,7 +78,14 @@ void main()
     vec3 albedo = mix(mix(u_grass, u_rock, rockiness), u_snow, snowiness);
 
     // light: sun (Lambert) + sky (hemisphere, tinted by the horizon colour)
-    vec3 light = u_sun_color * max(dot(n, u_sun_direction), 0.0)
+    float sun = max(dot(n, u_sun_direction), 0.0);
+#ifdef LANDSCAPE_SHADOWS
+    if (sun > 0.0) {
+        sun *= landscape_sun_visibility(s.local, landscape_octaves(u_octave_k, d),
+                                        u_sun_direction);
+    }
+#endif
+    vec3 light = u_sun_color * sun
                + u_ambient * u_fog_color * (0.6 + 0.4 * n.y);
     vec3 color = albedo * light;
 #if defined(POINT_LIGHTS) && POINT_LIGHTS > 0
@@ -76,7 +94,13 @@ void main()
 
     // fog: 99.5 % at u_fog_end, so the grid's edge meets the horizon
     float fog = 1.0 - exp(-5.3 * (d / u_fog_end) * (d / u_fog_end));
-    color = mix(color, u_fog_color, fog);
+#ifdef LANDSCAPE_AERIAL
+    vec3 fog_color = aerial_fog_color(u_fog_color, u_aerial_color, s.rel / d, u_sun_direction,
+                                      u_aerial_strength, u_aerial_power);
+#else
+    vec3 fog_color = u_fog_color;
+#endif
+    color = mix(color, fog_color, fog);
 
 #ifdef LANDSCAPE_WIREFRAME
     vec3 w = fwidth(g_bary);

@@ -16,6 +16,7 @@ the same and reports none.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import moderngl
@@ -63,6 +64,42 @@ def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
     return max(1, min(patches, 65536 // int(max_level + 1.0) ** 2))
 
 
+def look_defines(s: LandscapeSettings) -> dict[str, int]:
+    """The defines of the soft shadows and the aerial perspective (none when both are off: the
+    shader is the one without them)."""
+    defines: dict[str, int] = {}
+    if s.shadows.on:
+        defines.update(LANDSCAPE_SHADOWS=1, LANDSCAPE_SHADOW_STEPS=s.shadows.steps)
+    if s.aerial.on:
+        defines["LANDSCAPE_AERIAL"] = 1
+    return defines
+
+
+def shadow_bias(s: LandscapeSettings, weights: Sequence[float]) -> float:
+    """Metres the octaves the shadow march drops can raise the terrain at most (the highest
+    full sum less the highest marched one): an occluder counts only once it rises that far
+    above the ray, so the detail the march does not see never shadows a lit facet."""
+    marched = min(s.shadows.octaves, s.octaves)
+    full = height_bounds(weights, s.octaves, s.absolute)[1]
+    return s.height_scale * (full - height_bounds(weights, marched, s.absolute)[1])
+
+
+def look_uniforms(s: LandscapeSettings, frame: FrameInputs, weights: Sequence[float],
+                  height_hi: float) -> dict[str, Any]:
+    """The shadows' and the aerial perspective's uniforms (``weights``: the octaves' weights;
+    ``height_hi``: the terrain's upper bound, metres, where the shadow ray stops)."""
+    sh, air = s.shadows, s.aerial
+    distance = sh.distance if sh.distance is not None else s.noise.scale
+    steps = max(sh.steps - 1, 1)
+    growth = max(distance / sh.start, 1.0) ** (1.0 / steps)
+    tint = air.color if air.color is not None else frame.light_color
+    return {"u_shadow_octaves": min(sh.octaves, s.octaves), "u_shadow_softness": sh.softness,
+            "u_shadow_start": sh.start, "u_shadow_growth": growth, "u_shadow_top": height_hi,
+            "u_shadow_bias": shadow_bias(s, weights) if sh.on else 0.0,
+            "u_aerial_color": linear_rgb(tint), "u_aerial_strength": air.strength,
+            "u_aerial_power": air.power}
+
+
 class LandscapePass(Pass):
     name = "landscape"
 
@@ -90,6 +127,7 @@ class LandscapePass(Pass):
                         ("LANDSCAPE_RINGS", s.layout == "rings")):
             if on:
                 defines[key] = 1
+        defines.update(look_defines(s))
         if s.layout == "rings":
             defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
         self.program = build.program(
@@ -169,6 +207,7 @@ class LandscapePass(Pass):
             "u_rock_slope": s.rock_slope,
             "u_snow_line": s.snow_line,
             "u_break_freq": self.break_freq,
+            **look_uniforms(s, frame, self.params.weights, self.height_hi),
         }, centre
 
     def _rings(self, cam_xz: np.ndarray) -> np.ndarray:

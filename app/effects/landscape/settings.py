@@ -21,7 +21,7 @@ from noisefx.effects.landscape.grid import ring_levels
 from noisefx.noise.params import MAX_OCTAVES
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.schema.fields import Rule, setting
-from noisefx.schema.kinds import Bool, Choice, Float, Int, Vec
+from noisefx.schema.kinds import Bool, Choice, Float, Int, Table, Vec
 
 Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
@@ -93,6 +93,57 @@ class OctavesHere(Rule):
 
 
 @dataclass(frozen=True)
+class ShadowSettings:
+    """Soft sun shadows of the height field (``[landscape.shadows]``): from each sunlit pixel a
+    march towards the sun over a coarser copy of the terrain (its first ``octaves``), keeping the
+    smallest ratio of the ray's height above the ground to the distance travelled (Quilez's soft
+    shadows, as in "Elevated"); that ratio times ``softness`` is the share of the sun let through.
+    ``mode = "off"`` compiles none of it."""
+
+    mode: str = setting("off", Choice(("off", "soft")),
+                        "off: no shadows (no code); soft: the height-field march")
+    steps: int = setting(20, Int(2, 256),
+                         "samples along the ray towards the sun; their spacing grows "
+                         "geometrically from `start` to `distance`")
+    octaves: float = setting(6.0, Float(1.0, float(MAX_OCTAVES)),
+                             "octaves of the marched terrain (at most the pixel's own count): "
+                             "the ridges that cast shadows, not the fine detail")
+    softness: float = setting(10.0, Float(0.1, 1e4),
+                              "k: the penumbra of an occluder at distance t is about t / k wide "
+                              "(larger: harder shadows)")
+    start: float = setting(1.0, Float(1e-3, 1e5),
+                           "first sample's distance from the pixel, metres")
+    distance: float | None = setting(None, Float(1e-3, 1e7),
+                                     "farthest sample from the pixel, metres",
+                                     default_doc="the noise's `scale` (octave 0's wavelength)")
+
+    @property
+    def on(self) -> bool:
+        """The march is compiled in."""
+        return self.mode != "off"
+
+
+@dataclass(frozen=True)
+class AerialSettings:
+    """Aerial perspective (``[landscape.aerial]``): the fog's colour tinted towards the sun,
+    the light scattered towards the eye strongest where the view looks into the sun (Quilez's
+    fog with sun scattering). ``strength = 0`` compiles none of it."""
+
+    strength: float = setting(0.0, Float(0.0, 1.0),
+                              "share of the tint at the sun's direction (0: off, no code)")
+    color: Vec3 | None = setting(None, RGB, "the tint, sRGB",
+                                 default_doc="`light.color`")
+    power: float = setting(8.0, Float(0.1, 4096.0),
+                           "exponent of the view-sun cosine: the lobe's width (larger: "
+                           "narrower)")
+
+    @property
+    def on(self) -> bool:
+        """The tint is compiled in."""
+        return self.strength > 0.0
+
+
+@dataclass(frozen=True)
 class LandscapeSettings:
     """Tessellated terrain: a grid of quad patches around the camera, displaced by 2D fractal
     noise in the tessellation evaluation shader, with screen-space tessellation LOD, distance
@@ -157,6 +208,10 @@ class LandscapeSettings:
     fog_distance: float | None = setting(None, Float(0.0, 1e7, lo_open=True),
                                          "distance where the fog is complete, metres",
                                          default_doc="half the extent (the grid's edge)")
+    shadows: ShadowSettings = setting(None, Table(ShadowSettings, ShadowSettings()),
+                                      "soft sun shadows (a height-field march)")
+    aerial: AerialSettings = setting(None, Table(AerialSettings, AerialSettings()),
+                                     "aerial perspective: the fog tinted towards the sun")
 
     RULES: ClassVar[tuple[Rule, ...]] = (WholePatches(), RingsFit(), OctavesHere())
 

@@ -20,7 +20,7 @@ import math
 import statistics
 from typing import Any
 
-from noisefx.effects.landscape.studies import far
+from noisefx.effects.landscape.studies import far, look
 from noisefx.effects.landscape.studies.error import ViewInfo, geometric_error, image_rmse
 from noisefx.passes.spec import pass_seed
 from noisefx.schema.override import Override
@@ -37,7 +37,8 @@ TARGETS_QUICK = (4.0, 10.0, 20.0)
 OCTAVE_PX_FULL = (1.0, 2.0, 4.0, 12.0, 24.0)
 OCTAVE_PX_QUICK = (2.0, 12.0)
 COLUMNS = ("primitives", "max_px", "p95_px", "rmse", "coverage_px", "frame_ms",
-           "patches", "patches_culled", "vs_uniform", "prim_ratio", "time_ratio", "goal", "met")
+           "patches", "patches_culled", "vs_uniform", "prim_ratio", "time_ratio", "goal", "met",
+           "max_levels")
 
 
 def _cases(quick: bool) -> list[Case]:
@@ -51,7 +52,7 @@ def _cases(quick: bool) -> list[Case]:
               for p in octave_px]
     cases.append(Case("lod no octave lod", {"kind": "octaves", "octave_lod": False}))
     cases.append(Case("GOAL", {"kind": "goal"}))
-    return cases + far.cases(quick)
+    return cases + far.cases(quick) + look.cases(quick)
 
 
 def _base(session: Session):
@@ -125,6 +126,8 @@ def _run(session: Session, case: Case) -> Row | list[Row]:
         return _goal(session)
     if kind == "far-goal":
         return far.goal(session.state.get("rows", []))
+    if kind == "look":
+        return look.rows(session, _base(session), FRAME)
     far_view = kind.startswith("far")
     ref = (_far_reference(session, case.settings["distance"]) if far_view
            else _reference(session))
