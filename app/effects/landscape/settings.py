@@ -102,10 +102,10 @@ class ShadowSettings:
 
     mode: str = setting("off", Choice(("off", "soft")),
                         "off: no shadows (no code); soft: the height-field march")
-    steps: int = setting(20, Int(2, 256),
+    steps: int = setting(12, Int(2, 256),
                          "samples along the ray towards the sun; their spacing grows "
                          "geometrically from `start` to `distance`")
-    octaves: float = setting(6.0, Float(1.0, float(MAX_OCTAVES)),
+    octaves: float = setting(5.0, Float(1.0, float(MAX_OCTAVES)),
                              "octaves of the marched terrain (at most the pixel's own count): "
                              "the ridges that cast shadows, not the fine detail")
     softness: float = setting(10.0, Float(0.1, 1e4),

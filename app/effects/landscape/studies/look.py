@@ -2,7 +2,7 @@
 aerial perspective (``[landscape.aerial]``) cost and change.
 
 The view: the sweep's (the bundled ``landscape`` flight at its frame) with the showcase_day's
-settings for them (shadows soft, 20 steps over 6 octaves; aerial 0.5). Three variants - both
+settings for them (shadows soft, 12 steps over 5 octaves; aerial 0.5). Three variants - both
 off (the previous default), shadows on, shadows and aerial on - are built side by side and
 rendered in turn, round after round, so the machine's load falls on each alike; each row's
 time is the landscape pass's median ms (wall clock around ``ctx.finish()``), its error the
@@ -30,7 +30,7 @@ VARIANTS = (
     ("look: shadows soft + aerial 0.5", (("landscape.shadows.mode", "soft"),
                                          ("landscape.aerial.strength", 0.5))),
 )
-SHADOW_KEYS = (("landscape.shadows.steps", 20), ("landscape.shadows.octaves", 6.0))
+SHADOW_KEYS = (("landscape.shadows.steps", 12), ("landscape.shadows.octaves", 5.0))
 ROUNDS_FULL, ROUNDS_QUICK = 7, 2
 
 
