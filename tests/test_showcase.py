@@ -24,6 +24,25 @@ def test_showcase_golden(ctx: Any, golden: Golden) -> None:
     golden("showcase", render_golden_frame(ctx, "showcase"))
 
 
+@pytest.mark.gl41
+def test_showcase_day_golden(ctx: Any, golden: Golden) -> None:
+    """The showcase by day: the same hillside, fire and smoke under a morning sun, soft
+    shadows and aerial perspective on."""
+    golden("showcase_day", render_golden_frame(ctx, "showcase_day"))
+
+
+def test_showcase_day_is_the_dusk_showcase_in_daylight() -> None:
+    """The same terrain, camera, fire and emitters as the dusk scene: only the light, the sky,
+    the landscape's colours, shadows and haze, and the smoke's brightness differ."""
+    dusk, day = load_scene("showcase"), load_scene("showcase_day")
+    assert day.camera == dusk.camera and day.passes["fire"] == dusk.passes["fire"]
+    land_dusk, land_day = dusk.passes["landscape"], day.passes["landscape"]
+    assert land_day.noise == land_dusk.noise and land_day.extent == land_dusk.extent
+    assert day.particles.emitters == dusk.particles.emitters
+    assert land_day.shadows.on and land_day.aerial.on
+    assert day.light.direction[1] > 0.2 and day.light.intensity > dusk.light.intensity
+
+
 def test_the_showcase_is_the_default_scene() -> None:
     assert DEFAULT_SCENE == "showcase"
 
