@@ -147,3 +147,22 @@ def test_aerial_perspective_tints_the_far_terrain_towards_the_sun(ctx: Any) -> N
         print(f"target z {target_z:+}: {far.sum()} far pixels, share {share.mean():.3f}, "
               f"max error {err:.2e}")
         assert err < 2e-3
+
+
+def test_the_sweeps_look_rows_time_three_variants_and_measure_their_change(ctx: Any) -> None:
+    """The landscape sweep's look rows (quick, 64 x 36, the low sun, on a scene that turns the
+    shadows on itself, as the showcases do: the first variant must turn them off): one row per
+    variant, in order; the first is the reference (no change), the shadows change the image.
+    No assertion on the times beyond their being measured."""
+    from noisefx.effects.landscape.studies import look
+    from noisefx.scene.studies import SceneStudies
+    from noisefx.study.harness import Session
+
+    session = Session(ctx, str(ctx.info["GL_RENDERER"]), quick=True, scenes=SceneStudies())
+    base = apply_sets(with_overrides(load_scene("landscape"), size=(64, 36)),
+                      [LOW_SUN, "landscape.shadows.mode=soft"])
+    rows = look.rows(session, base, 45)
+    assert [r.label for r in rows] == [label for label, _ in look.VARIANTS]
+    assert rows[0].extra["rmse"] == 0.0 and rows[0].extra["time_ratio"] == 1.0
+    assert rows[1].extra["rmse"] > 0.0 and rows[1].extra["max_levels"] > 0.0
+    assert all(r.seconds > 0.0 for r in rows)
