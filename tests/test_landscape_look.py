@@ -50,9 +50,9 @@ def _shot(ctx: Any, config: Any) -> tuple[np.ndarray, np.ndarray | None]:
 
 
 def _march_twin(config: Any, xz: np.ndarray) -> np.ndarray:
-    """The smallest k * (ray height + bias - terrain) / t over the march's samples (float64;
-    the shader clamps it to [0, 1] and smoothsteps): < 0 occluded, >= 1 fully lit. The same
-    samples, bias and stop above the terrain's bound as landscape/shadow.glsl."""
+    """k * (ray height + bias - terrain) / t at each of the march's samples (steps, n), float64:
+    the same samples, bias and stop above the terrain's bound (inf past it) as
+    landscape/shadow.glsl. The smallest over the samples: < 0 occluded, >= 1 fully lit."""
     land = config.passes["landscape"]
     sh = land.shadows
     ground = scene_services(config).ground
@@ -64,13 +64,25 @@ def _march_twin(config: Any, xz: np.ndarray) -> np.ndarray:
     distance = sh.distance if sh.distance is not None else land.noise.scale
     ts = sh.start * (distance / sh.start) ** (np.arange(sh.steps) / (sh.steps - 1))
     y0 = marched.height(xz)
-    ratio = np.full(len(xz), np.inf)
-    for t in ts:
+    ratios = np.full((len(ts), len(xz)), np.inf)
+    for i, t in enumerate(ts):
         y = y0 + sun[1] * t
-        going = y + bias <= top
         above = y + bias - marched.height(xz + sun[[0, 2]] * t)
-        ratio = np.where(going, np.minimum(ratio, sh.softness * above / t), ratio)
-    return ratio
+        ratios[i] = np.where(y + bias <= top, sh.softness * above / t, np.inf)
+    return ratios
+
+
+def _quad_shared(ratios: np.ndarray) -> np.ndarray:
+    """The shader's quad sharing of the march on an (h, w) image (top row first, h and w
+    even): the pixel at window (x, y) takes samples lane, lane + 4, ... with lane = (x & 1) |
+    (y & 1) << 1 (window y = h - 1 - row), and each 2x2 quad gets its lanes' smallest. In:
+    (steps, h, w) ratios; out: (h, w)."""
+    steps, h, w = ratios.shape
+    rows, cols = np.mgrid[0:h, 0:w]
+    lane = (cols & 1) | (((h - 1 - rows) & 1) << 1)
+    mine = np.where(np.arange(steps)[:, None, None] % 4 == lane[None], ratios, np.inf).min(axis=0)
+    quad = mine.reshape(h // 2, 2, w // 2, 2).min(axis=(1, 3))
+    return np.repeat(np.repeat(quad, 2, axis=0), 2, axis=1)
 
 
 def test_off_compiles_neither_and_changes_nothing(ctx: Any) -> None:
@@ -86,25 +98,36 @@ def test_off_compiles_neither_and_changes_nothing(ctx: Any) -> None:
 
 def _shadow_shots(ctx: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """HDR with the low sun and thin fog: shadows off, on, and no sun at all; the twin's ratio
-    per pixel (NaN: sky)."""
+    per pixel (NaN: a quad with sky, or across a silhouette: its 4 points more than 10 % of
+    their distance apart, where the near triangle's helper pixels march on its plane
+    extended, not on the far terrain the twin sees there)."""
     sets = [LOW_SUN, f"landscape.shadows.octaves={MARCHED}", "landscape.fog_distance=20000.0"]
     off, points = _shot(ctx, _posed("landscape", sets))
     config = _posed("landscape", [*sets, "landscape.shadows.mode=soft"])
     on, _ = _shot(ctx, config)
     sunless, _ = _shot(ctx, _posed("landscape", [*sets, "light.intensity=0.0"]))
-    ratio = np.full(points.shape[:2], np.nan)
     hit = np.isfinite(points).all(axis=2)
-    ratio[hit] = _march_twin(config, points[hit][:, [0, 2]])
+    ratios = np.full((config.passes["landscape"].shadows.steps, *hit.shape), np.nan)
+    ratios[:, hit] = _march_twin(config, points[hit][:, [0, 2]])
+    ratio = _quad_shared(ratios)          # NaN where a quad has a sky pixel
+    h, w = hit.shape
+    quads = points.reshape(h // 2, 2, w // 2, 2, 3)
+    spread = np.linalg.norm(quads.max(axis=(1, 3)) - quads.min(axis=(1, 3)), axis=-1)
+    eye = np.asarray(config.camera.position, dtype=np.float64)
+    far = np.linalg.norm(quads.mean(axis=(1, 3)) - eye, axis=-1)
+    across = np.repeat(np.repeat(~(spread <= 0.1 * far), 2, axis=0), 2, axis=1)
+    ratio[across] = np.nan
     return off, on, sunless, ratio
 
 
 @pytest.mark.gl41
 def test_soft_shadows_darken_what_a_ridge_hides_and_leave_the_sunlit_slopes(ctx: Any) -> None:
-    """Per pixel against the twin march (at the pixel's depth-buffer point): where the twin is
-    clearly occluded (ratio < -0.3: visibility 0) the pixel is the one without any sun, where
-    it is clearly lit (ratio > 1.3: visibility 1) the one without shadows, to the bit, in
-    99 % of each (the depth point is the tessellated surface, the shader's the interpolated
-    one); and the sun those hidden pixels lose is a fifth of their light or more."""
+    """Per pixel against the twin march (at each pixel's depth-buffer point, the quad sharing
+    included): where the twin is clearly occluded (ratio < -0.3: visibility 0) the pixel is
+    the one without any sun, where it is clearly lit (ratio > 1.3: visibility 1) the one
+    without shadows, to the bit, in 99 % of each (the depth point is the tessellated surface,
+    the shader's the interpolated one; a quad's helper pixels march where the triangle's plane
+    extends); and the sun those hidden pixels lose is a fifth of their light or more."""
     off, on, sunless, ratio = _shadow_shots(ctx)
     hidden, lit = ratio < -0.3, ratio > 1.3
     print(f"hidden {hidden.sum()}, lit {lit.sum()} of {ratio.size}")
@@ -166,3 +189,25 @@ def test_the_sweeps_look_rows_time_three_variants_and_measure_their_change(ctx: 
     assert rows[0].extra["rmse"] == 0.0 and rows[0].extra["time_ratio"] == 1.0
     assert rows[1].extra["rmse"] > 0.0 and rows[1].extra["max_levels"] > 0.0
     assert all(r.seconds > 0.0 for r in rows)
+
+
+@pytest.mark.gl41
+def test_the_per_pixel_march_without_quad_sharing_is_the_same_picture(
+        ctx: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The fallback where GL_ARB_derivative_control is missing (forced here by
+    LANDSCAPE_SHADOW_PER_PIXEL): every pixel marches every sample. It compiles, and the
+    quad-shared image is within 1 level RMS of it (measured 0.28 on the landscape flight at
+    640 x 360; the differences sit at silhouettes, where a quad spans two surfaces)."""
+    import noisefx.effects.landscape.landscape as land
+
+    sets = [LOW_SUN, "landscape.shadows.mode=soft"]
+    shared, _ = _shot(ctx, _posed("landscape", sets))
+    plain = land.look_defines
+    monkeypatch.setattr(land, "look_defines",
+                        lambda s: {**plain(s), "LANDSCAPE_SHADOW_PER_PIXEL": 1})
+    alone, _ = _shot(ctx, _posed("landscape", sets))
+    assert not np.array_equal(shared, alone)              # the define took effect
+    srgb = [np.clip(x, 0.0, 1.0) ** (1 / 2.2) * 255.0 for x in (shared, alone)]
+    rms = float(np.sqrt(np.mean((srgb[0] - srgb[1]) ** 2)))
+    print(f"quad-shared against per-pixel: RMS {rms:.2f} levels")
+    assert rms < 1.0

@@ -8,6 +8,9 @@
 // LANDSCAPE_SHADOWS: the sun term times the height field's soft shadow (landscape/shadow.glsl);
 // LANDSCAPE_AERIAL: the fog's colour tinted towards the sun (lib/aerial.glsl).
 // Out: linear HDR radiance (the host's output step tone-maps).
+#ifdef LANDSCAPE_SHADOWS
+#extension GL_ARB_derivative_control : enable
+#endif
 #include "landscape/common.glsl"
 #include "lib/color.glsl"
 #include "lib/point_lights.glsl"
@@ -80,10 +83,8 @@ void main()
     // light: sun (Lambert) + sky (hemisphere, tinted by the horizon colour)
     float sun = max(dot(n, u_sun_direction), 0.0);
 #ifdef LANDSCAPE_SHADOWS
-    if (sun > 0.0) {
-        sun *= landscape_sun_visibility(s.local, landscape_octaves(u_octave_k, d),
-                                        u_sun_direction);
-    }
+    sun *= landscape_sun_visibility(s.local, landscape_octaves(u_octave_k, d), u_sun_direction,
+                                    sun);                 // uniform flow: the quad shares it
 #endif
     vec3 light = u_sun_color * sun
                + u_ambient * u_fog_color * (0.6 + 0.4 * n.y);

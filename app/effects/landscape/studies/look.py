@@ -4,7 +4,8 @@ aerial perspective (``[landscape.aerial]``) cost and change.
 The view: the sweep's (the bundled ``landscape`` flight at its frame) with the showcase_day's
 settings for them (shadows soft, 12 steps over 5 octaves; aerial 0.5). Three variants - both
 off (the previous default), shadows on, shadows and aerial on - are built side by side and
-rendered in turn, round after round, so the machine's load falls on each alike; each row's
+rendered in turn, round after round (each round starting one variant later), so the
+machine's load falls on each alike; each row's
 time is the landscape pass's median ms (wall clock around ``ctx.finish()``), its error the
 image's RMS difference to the variant with both off (8-bit levels, ``rmse``), beside the
 largest (``max_levels``) and the time against off (``time_ratio``).
@@ -53,10 +54,12 @@ def rows(session: Session, base: Any, frame: int) -> list[Row]:
             host.collect_stats = True
             host.frame(frame)                   # warm-up: compiles, first draw
             images.append(host.read_rgb())
-        for _ in range(rounds):
-            for host, spent in zip(hosts, times, strict=True):
-                host.frame(frame)
-                spent.append(next(p.ms for p in host.stats.passes if p.name == "landscape"))
+        for k in range(rounds):
+            for j in range(len(hosts)):              # each round starts one variant later
+                i = (j + k) % len(hosts)
+                hosts[i].frame(frame)
+                times[i].append(next(p.ms for p in hosts[i].stats.passes
+                                     if p.name == "landscape"))
     off = statistics.median(times[0])
     out = []
     for (label, sets), spent, image in zip(VARIANTS, times, images, strict=True):
