@@ -24,6 +24,25 @@ def test_showcase_golden(ctx: Any, golden: Golden) -> None:
     golden("showcase", render_golden_frame(ctx, "showcase"))
 
 
+@pytest.mark.gl41
+def test_showcase_day_golden(ctx: Any, golden: Golden) -> None:
+    """The showcase by day: the same hillside, fire and smoke under a morning sun, soft
+    shadows and aerial perspective on."""
+    golden("showcase_day", render_golden_frame(ctx, "showcase_day"))
+
+
+def test_showcase_day_is_the_dusk_showcase_in_daylight() -> None:
+    """The same terrain, camera, fire and emitters as the dusk scene: only the light, the sky,
+    the landscape's colours, shadows and haze, and the smoke's brightness differ."""
+    dusk, day = load_scene("showcase"), load_scene("showcase_day")
+    assert day.camera == dusk.camera and day.passes["fire"] == dusk.passes["fire"]
+    land_dusk, land_day = dusk.passes["landscape"], day.passes["landscape"]
+    assert land_day.noise == land_dusk.noise and land_day.extent == land_dusk.extent
+    assert day.particles.emitters == dusk.particles.emitters
+    assert land_day.shadows.on and land_day.aerial.on
+    assert day.light.direction[1] > 0.2 and day.light.intensity > dusk.light.intensity
+
+
 def test_the_showcase_is_the_default_scene() -> None:
     assert DEFAULT_SCENE == "showcase"
 
@@ -142,19 +161,24 @@ def _shifted(config: Any, shift: np.ndarray) -> Any:
 
 def _hash2_showcase() -> Any:
     """The showcase with hash 2 everywhere at the golden size, its camera and particles'
-    origin raised by the ground's change at the fire (hash 2's terrain is 115 m higher there:
-    the camera path's absolute heights would put the camera 95 m under the ground at frame
-    45, looking at the terrain's underside, no fire, no smoke)."""
+    origin raised by the ground's change (hash 2's terrain is 95.6 m higher at the fire,
+    115 m before the octaves' shifts: the camera path's absolute heights would put the camera
+    under the ground at frame 45, looking at the terrain's underside, no fire, no smoke)."""
     from tests.scenes import GOLDEN_SIZE
 
     plain = apply_sets(load_scene("showcase"), [f"render.size=[{GOLDEN_SIZE[0]}, "
                                                 f"{GOLDEN_SIZE[1]}]"])
     hashed = apply_sets(plain, list(HASH2))
     x, _, z = plain.fire.units[0].position
-    rise = float(scene_services(hashed).ground.height((x, z))[0]
-                 - scene_services(plain).ground.height((x, z))[0])
-    assert rise > 100.0                      # the change the test is about (115 m measured)
-    return _camera_moved(hashed, np.array([0.0, rise, 0.0]))
+    low, high = scene_services(plain).ground, scene_services(hashed).ground
+    rise = float(high.height((x, z))[0] - low.height((x, z))[0])
+    assert rise > 50.0                       # the change the test is about (95.6 m measured)
+    # the camera as high above the new ground as above the old all along its path (at least):
+    # the rise under the eye is up to 101.3 m where the path crosses higher new ground
+    eyes = [plain.camera.at(t)[0] for t in np.linspace(0.0, plain.camera.path[-1].time, 57)]
+    under = max(float(high.height((e[0], e[2]))[0] - low.height((e[0], e[2]))[0])
+                for e in eyes)
+    return _camera_moved(hashed, np.array([0.0, max(rise, under), 0.0]))
 
 
 def _in_view(host: Any, index: int, image: np.ndarray, name: str) -> int:

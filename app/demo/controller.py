@@ -226,6 +226,16 @@ class Demo:
                             f"{' '.join(str(o) for o in overrides)}")
             self.say(f"demo: {self.message}")
 
+    def set_render_scale(self, scale: float, upscaler: str) -> None:
+        """``render.scale`` and ``render.upscaler`` from the panel (validated like ``--set``;
+        a live change: the passes stay, the targets are re-made at the new size)."""
+        overrides = [Override.at("render.scale", float(scale)),
+                     Override.at("render.upscaler", upscaler)]
+        try:
+            self.apply(apply_overrides(self.config, overrides, "panel"))
+        except SceneError as exc:
+            self.error = str(exc)
+
     def set_keys(self, sets: tuple[str, ...]) -> None:
         """``section.key=value`` changes from a script, validated like ``--set`` (SceneError
         when bad)."""
@@ -255,18 +265,19 @@ class Demo:
             return source
         return Path.cwd() / f"{source.stem if source else 'scene'}.toml"
 
-    def save(self, path: Path | None = None) -> Path | None:
+    def save(self, path: Path | None = None, quiet: bool = False) -> Path | None:
         """Write the scene as TOML (comments kept for unchanged keys); it reproduces the
-        screen. Returns the path, or None (the reason in :attr:`error`)."""
+        screen. Returns the path, or None: the reason, naming ``path``, in :attr:`error`, and
+        said unless ``quiet`` (a script's event, which the CLI reports)."""
         target = path or self.default_save_path()
         try:
             text = scene_text(self.config, target, self._file_text())
             target.parent.mkdir(parents=True, exist_ok=True)
             write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
-        except (WriteError, OSError) as exc:
-            self.error = f"not saved: {exc}"
-            self.say(self.error)
-            return None
+        except WriteError as exc:
+            return self._failed(f"not saved: {exc}", quiet)
+        except OSError as exc:
+            return self._failed(f"not saved: {target}: {_why(exc)}", quiet)
         if path is None:
             self.save_path = target
         self.message = f"saved {target}"
@@ -284,16 +295,27 @@ class Demo:
             pass
         return self._original
 
-    def screenshot(self, path: Path | None = None) -> Path:
+    def screenshot(self, path: Path | None = None, quiet: bool = False) -> Path | None:
         """The scene's image of the frame shown (never the panel), at the scene's size
-        (:meth:`scene_image`)."""
+        (:meth:`scene_image`), its missing folders made. Returns the path, or None: the
+        reason, naming ``path``, in :attr:`error`, and said unless ``quiet``."""
         if path is None:
             self.shots += 1
             stamp = time.strftime("%Y%m%d-%H%M%S")
             path = self.screenshot_dir / f"noisefx-{stamp}-{self.shots}.png"
-        write_png_atomic(path, self.scene_image())
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_png_atomic(path, self.scene_image())
+        except OSError as exc:
+            return self._failed(f"no screenshot: {path}: {_why(exc)}", quiet)
         self.say(f"screenshot: {path}")
         return path
+
+    def _failed(self, error: str, quiet: bool) -> None:
+        self.error = error
+        if not quiet:
+            self.say(error)
+        return None
 
     # -- scripts -----------------------------------------------------------------------------------
 
@@ -327,16 +349,21 @@ class Demo:
             self.timeline.step(v)
         elif a == "speed":
             self.timeline.set_speed(v)
-        elif a == "screenshot":
-            self.screenshot(v)
-        elif a == "save":
-            if self.save(v) is None:
+        elif a in ("screenshot", "save"):
+            written = self.screenshot(v, quiet=True) if a == "screenshot" else \
+                self.save(v, quiet=True)
+            if written is None:
                 raise ScriptEventError(f"script event {event.index}: {self.error}")
         elif a == "quit":
             self.quit = True
 
 
 AFTER_DRAW = ("screenshot", "save", "quit")   # events that act on the frame just drawn
+
+
+def _why(exc: OSError) -> str:
+    """An OSError's reason without the (perhaps temporary) file it names."""
+    return (exc.strerror or type(exc).__name__).lower()
 
 
 def _writable_scene(path: Path) -> bool:

@@ -4,8 +4,9 @@ fractal noise (paper section 3).
 Stages (``glsl/landscape/``): the vertex shader displaces the control points (their heights
 feed the edge metric and the culling box); the control shader sets one level per edge from its
 projected size and drops patches outside the frustum; the evaluation shader displaces every
-new vertex with the octave count its distance allows; the fragment shader computes the normal
-per pixel from the analytic gradient and shades. Variants are compiled by ``#define`` from the
+new vertex with the octave count its distance allows (and, with ``normal_split``, the gradient
+of the normal's low octaves); the fragment shader adds the rest of the analytic gradient per
+pixel and shades. Variants are compiled by ``#define`` from the
 settings (turbulence or fBm, octave LOD, uniform level, culling, wireframe, counters, and
 ``POINT_LIGHTS`` when the scene's passes emit point lights), so only what the scene uses is
 compiled. Counters (patches reaching the control shader, patches
@@ -16,6 +17,7 @@ the same and reports none.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import moderngl
@@ -31,7 +33,7 @@ from noisefx.effects.landscape.grid import (
     ring_points,
 )
 from noisefx.effects.landscape.settings import LandscapeSettings
-from noisefx.effects.landscape.twin.common import height_bounds, octave_constant
+from noisefx.effects.landscape.twin.common import height_bounds, octave_constant, split_edges
 from noisefx.gl.caps import Capabilities, GLNeed
 from noisefx.gl.rawgl import RawGL
 from noisefx.noise.origin import octave_frequencies, origin_split
@@ -42,6 +44,7 @@ from noisefx.passes.lights import point_light_uniforms
 GL_MAX_TESS_GEN_LEVEL = 0x8E7E
 BREAK_OCTAVE = 5          # the octave whose frequency breaks up the material transitions
 _NO_LEVEL = 0xFFFFFFFF
+SPLIT_MODES = {"auto": 1, "fixed": 2}     # landscape.normal_split -> LANDSCAPE_NORMAL_SPLIT
 # the counters (statistics only: without them the landscape renders the same): landscape.tesc
 # is #version 410 and declares its storage block through '#extension
 # GL_ARB_shader_storage_buffer_object : require', which fails to compile where the extension
@@ -53,6 +56,39 @@ COUNTER_NEED = GLNeed("the landscape's counters",
                       limits=(("GL_MAX_TESS_CONTROL_SHADER_STORAGE_BLOCKS", 1),))
 
 
+def variant_defines(s: LandscapeSettings, counting: bool) -> dict[str, int]:
+    """The ``#define`` s of the landscape's program variant for settings ``s`` (``counting``:
+    the counters' storage buffer is offered), beside the noise's and the point lights'."""
+    defines = {"LANDSCAPE_ABS": int(s.absolute), "LANDSCAPE_DAMPED": int(s.damped),
+               "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+    for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
+                    ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
+                    ("LANDSCAPE_CULLING", s.culling),
+                    ("LANDSCAPE_WIREFRAME", s.wireframe),
+                    ("LANDSCAPE_COUNTERS", counting),
+                    ("LANDSCAPE_RINGS", s.layout == "rings"),
+                    ("LANDSCAPE_SHOW_NORMALS", s.show_normals)):
+        if on:
+            defines[key] = 1
+    if s.layout == "rings":
+        defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
+    if s.normal_split != "off" and not s.damped:
+        # the damped sum's later octaves depend on the gradient summed so far: it cannot be
+        # split into a per-vertex and a per-pixel part, so it draws every octave per pixel
+        defines["LANDSCAPE_NORMAL_SPLIT"] = SPLIT_MODES[s.normal_split]
+    defines.update(look_defines(s))
+    return defines
+
+
+def split_uniforms(s: LandscapeSettings, focal: float, max_level: float) -> dict[str, Any]:
+    """The normal split's uniforms (``glsl/landscape/common.glsl``, ``landscape_split``): the
+    fixed count, and for ``auto`` the octave-0 wavelength over ``split_triangles`` and the
+    triangle edge's rule (:func:`~noisefx.effects.landscape.twin.common.split_edges`)."""
+    k, lo, hi = split_edges(s, focal, max_level)
+    return {"u_split_fixed": s.split_octaves, "u_split_k": s.noise.scale / s.split_triangles,
+            "u_split_edge_k": k, "u_split_edge": (lo, hi)}
+
+
 def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
     """Patches per draw call. llvmpipe (Mesa 22.3) corrupts draws whose tessellated vertices
     can exceed ~2^16 (holes and stray screen-filling triangles at levels >= ~32, measured in
@@ -61,6 +97,42 @@ def draw_chunk(renderer: str, max_level: float, patches: int) -> int:
     if "llvmpipe" not in str(renderer):
         return patches
     return max(1, min(patches, 65536 // int(max_level + 1.0) ** 2))
+
+
+def look_defines(s: LandscapeSettings) -> dict[str, int]:
+    """The defines of the soft shadows and the aerial perspective (none when both are off: the
+    shader is the one without them)."""
+    defines: dict[str, int] = {}
+    if s.shadows.on:
+        defines.update(LANDSCAPE_SHADOWS=1, LANDSCAPE_SHADOW_STEPS=s.shadows.steps)
+    if s.aerial.on:
+        defines["LANDSCAPE_AERIAL"] = 1
+    return defines
+
+
+def shadow_bias(s: LandscapeSettings, weights: Sequence[float]) -> float:
+    """Metres the octaves the shadow march drops can raise the terrain at most (the highest
+    full sum less the highest marched one): an occluder counts only once it rises that far
+    above the ray, so the detail the march does not see never shadows a lit facet."""
+    marched = min(s.shadows.octaves, s.octaves)
+    full = height_bounds(weights, s.octaves, s.absolute)[1]
+    return s.height_scale * (full - height_bounds(weights, marched, s.absolute)[1])
+
+
+def look_uniforms(s: LandscapeSettings, frame: FrameInputs, weights: Sequence[float],
+                  height_hi: float) -> dict[str, Any]:
+    """The shadows' and the aerial perspective's uniforms (``weights``: the octaves' weights;
+    ``height_hi``: the terrain's upper bound, metres, where the shadow ray stops)."""
+    sh, air = s.shadows, s.aerial
+    distance = sh.distance if sh.distance is not None else s.noise.scale
+    steps = max(sh.steps - 1, 1)
+    growth = max(distance / sh.start, 1.0) ** (1.0 / steps)
+    tint = air.color if air.color is not None else frame.light_color
+    return {"u_shadow_octaves": min(sh.octaves, s.octaves), "u_shadow_softness": sh.softness,
+            "u_shadow_start": sh.start, "u_shadow_growth": growth, "u_shadow_top": height_hi,
+            "u_shadow_bias": shadow_bias(s, weights) if sh.on else 0.0,
+            "u_aerial_color": linear_rgb(tint), "u_aerial_strength": air.strength,
+            "u_aerial_power": air.power}
 
 
 class LandscapePass(Pass):
@@ -77,21 +149,10 @@ class LandscapePass(Pass):
         self.max_level = float(min(s.max_level, gl_max))
         self.counting = COUNTER_NEED.unmet(Capabilities.of(ctx)) is None
         defines: dict[str, int] = {**build.noise.defines(self.params, origin=True),
-                                   "LANDSCAPE_ABS": int(s.absolute),
-                                   "LANDSCAPE_BREAK_OCTAVE": BREAK_OCTAVE}
+                                   **variant_defines(s, self.counting)}
         self.point_lights = build.services.point_lights
         if self.point_lights > 0:        # none in the scene: no light code, as before
             defines["POINT_LIGHTS"] = self.point_lights
-        for key, on in (("LANDSCAPE_OCTAVE_LOD", s.octave_lod),
-                        ("LANDSCAPE_UNIFORM", s.uniform_level > 0),
-                        ("LANDSCAPE_CULLING", s.culling),
-                        ("LANDSCAPE_WIREFRAME", s.wireframe),
-                        ("LANDSCAPE_COUNTERS", self.counting),
-                        ("LANDSCAPE_RINGS", s.layout == "rings")):
-            if on:
-                defines[key] = 1
-        if s.layout == "rings":
-            defines.update(LANDSCAPE_EDGE_FINE=EDGE_FINE, LANDSCAPE_EDGE_COARSE=EDGE_COARSE)
         self.program = build.program(
             vertex="landscape/landscape.vert", tess_control="landscape/landscape.tesc",
             tess_evaluation="landscape/landscape.tese",
@@ -169,6 +230,8 @@ class LandscapePass(Pass):
             "u_rock_slope": s.rock_slope,
             "u_snow_line": s.snow_line,
             "u_break_freq": self.break_freq,
+            **split_uniforms(s, focal, self.max_level),
+            **look_uniforms(s, frame, self.params.weights, self.height_hi),
         }, centre
 
     def _rings(self, cam_xz: np.ndarray) -> np.ndarray:

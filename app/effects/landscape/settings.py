@@ -21,13 +21,13 @@ from noisefx.effects.landscape.grid import ring_levels
 from noisefx.noise.params import MAX_OCTAVES
 from noisefx.noise.settings import NoiseSettings, noise_table
 from noisefx.schema.fields import Rule, setting
-from noisefx.schema.kinds import Bool, Choice, Float, Int, Vec
+from noisefx.schema.kinds import Bool, Choice, Float, Int, Table, Vec
 
 Vec3 = tuple[float, float, float]
 RGB = Vec(3, Float(0.0, 1.0), label="RGB")
 MAX_PATCHES = 1024          # per side: 1M patches, far beyond what llvmpipe draws interactively
 MAX_RINGS = 16              # rings of doubling patch size: 2^15 x the finest patch
-LANDSCAPE_FUNCTIONS = ("fbm2", "turbulence2")
+LANDSCAPE_FUNCTIONS = ("fbm2", "turbulence2", "fbm2_damped")
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,57 @@ class OctavesHere(Rule):
 
 
 @dataclass(frozen=True)
+class ShadowSettings:
+    """Soft sun shadows of the height field (``[landscape.shadows]``): from each sunlit pixel a
+    march towards the sun over a coarser copy of the terrain (its first ``octaves``), keeping the
+    smallest ratio of the ray's height above the ground to the distance travelled (Quilez's soft
+    shadows, as in "Elevated"); that ratio times ``softness`` is the share of the sun let through.
+    ``mode = "off"`` compiles none of it."""
+
+    mode: str = setting("off", Choice(("off", "soft")),
+                        "off: no shadows (no code); soft: the height-field march")
+    steps: int = setting(12, Int(2, 256),
+                         "samples along the ray towards the sun; their spacing grows "
+                         "geometrically from `start` to `distance`")
+    octaves: float = setting(5.0, Float(1.0, float(MAX_OCTAVES)),
+                             "octaves of the marched terrain (at most the pixel's own count): "
+                             "the ridges that cast shadows, not the fine detail")
+    softness: float = setting(10.0, Float(0.1, 1e4),
+                              "k: the penumbra of an occluder at distance t is about t / k wide "
+                              "(larger: harder shadows)")
+    start: float = setting(1.0, Float(1e-3, 1e5),
+                           "first sample's distance from the pixel, metres")
+    distance: float | None = setting(None, Float(1e-3, 1e7),
+                                     "farthest sample from the pixel, metres",
+                                     default_doc="the noise's `scale` (octave 0's wavelength)")
+
+    @property
+    def on(self) -> bool:
+        """The march is compiled in."""
+        return self.mode != "off"
+
+
+@dataclass(frozen=True)
+class AerialSettings:
+    """Aerial perspective (``[landscape.aerial]``): the fog's colour tinted towards the sun,
+    the light scattered towards the eye strongest where the view looks into the sun (Quilez's
+    fog with sun scattering). ``strength = 0`` compiles none of it."""
+
+    strength: float = setting(0.0, Float(0.0, 1.0),
+                              "share of the tint at the sun's direction (0: off, no code)")
+    color: Vec3 | None = setting(None, RGB, "the tint, sRGB",
+                                 default_doc="`light.color`")
+    power: float = setting(8.0, Float(0.1, 4096.0),
+                           "exponent of the view-sun cosine: the lobe's width (larger: "
+                           "narrower)")
+
+    @property
+    def on(self) -> bool:
+        """The tint is compiled in."""
+        return self.strength > 0.0
+
+
+@dataclass(frozen=True)
 class LandscapeSettings:
     """Tessellated terrain: a grid of quad patches around the camera, displaced by 2D fractal
     noise in the tessellation evaluation shader, with screen-space tessellation LOD, distance
@@ -117,8 +168,9 @@ class LandscapeSettings:
         LANDSCAPE_FUNCTIONS, scale=2400.0,
         weights=(1.0, 0.5, 0.25, 0.14, 0.07, 0.035, 0.02, 0.01, 0.005, 0.0025, 0.0012,
                  0.0006, 0.0003, 0.00015, 0.00008, 0.00004)),
-        "height noise: fbm2 (rolling hills) or turbulence2 (billowy ridges); `scale` = metres "
-        "per lattice unit of octave 0")
+        "height noise: fbm2 (rolling hills), turbulence2 (billowy ridges) or fbm2_damped "
+        "(the slope so far damps the later octaves: sharp ridges, smooth valleys); `scale` = "
+        "metres per lattice unit of octave 0")
     octaves: float = setting(11.0, Float(0.0, float(MAX_OCTAVES)),
                              "octaves near the camera (fractional: the last fades in)")
     min_octaves: float = setting(5.0, Float(0.0, float(MAX_OCTAVES)),
@@ -132,6 +184,24 @@ class LandscapeSettings:
     normal_px: float = setting(1.5, Float(0.01, 1e4),
                                "the same cut-off for the per-pixel normals (shading)",
                                live="uniform")
+    normal_split: str = setting("auto", Choice(("off", "auto", "fixed")),
+                                "the normal's low octaves per vertex (evaluation shader, "
+                                "interpolated), the rest per pixel: off = every octave per "
+                                "pixel; auto = the octaves whose wavelength spans at least "
+                                "`split_triangles` triangle edges there; fixed = the first "
+                                "`split_octaves` (never more than the pixel's count)")
+    split_triangles: float = setting(16.0, Float(0.1, 1e4),
+                                     "normal_split = \"auto\": triangle edges an octave's "
+                                     "wavelength must span to go per vertex (the edge in "
+                                     "metres from the distance, target_px and max_level)",
+                                     live="uniform")
+    split_octaves: float = setting(4.0, Float(0.0, float(MAX_OCTAVES)),
+                                   "normal_split = \"fixed\": octaves of the normal per "
+                                   "vertex (fractional: the last is shared)", live="uniform")
+    show_normals: bool = setting(False, Bool(),
+                                 "output the shading normal as linear RGB (xyz, unlit, no "
+                                 "fog; alpha: the split's octaves per vertex) instead of "
+                                 "the shaded colour: checking the split")
     target_px: float = setting(6.0, Float(0.01, 1e4),
                                "target triangle edge on screen, px (NVIDIA: 3 on GPUs); an "
                                "edge's level = its projected size / target_px", live="uniform")
@@ -157,6 +227,10 @@ class LandscapeSettings:
     fog_distance: float | None = setting(None, Float(0.0, 1e7, lo_open=True),
                                          "distance where the fog is complete, metres",
                                          default_doc="half the extent (the grid's edge)")
+    shadows: ShadowSettings = setting(None, Table(ShadowSettings, ShadowSettings()),
+                                      "soft sun shadows (a height-field march)")
+    aerial: AerialSettings = setting(None, Table(AerialSettings, AerialSettings()),
+                                     "aerial perspective: the fog tinted towards the sun")
 
     RULES: ClassVar[tuple[Rule, ...]] = (WholePatches(), RingsFit(), OctavesHere())
 
@@ -179,6 +253,11 @@ class LandscapeSettings:
     def absolute(self) -> bool:
         """Turbulence (abs-sum) rather than fBm."""
         return self.noise.function.startswith("turbulence")
+
+    @property
+    def damped(self) -> bool:
+        """Derivative-damped fBm (fbm2_damped) rather than a plain sum."""
+        return self.noise.function == "fbm2_damped"
 
     def lacunarity(self) -> float:
         return self.noise.lacunarity if self.noise.lacunarity is not None else 2.0
