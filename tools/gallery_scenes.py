@@ -1,5 +1,6 @@
-"""Render the README's scene gallery at 640x360: the showcase at dusk and by day, and
-showcase_far, each at the frame named below (WebP, quality 90; the particles replay from frame 0).
+"""Render the README's scene gallery at 640x360: the showcase at dusk and by day,
+showcase_far, and the landscape's flight over the derivative-damped fBm, each at the frame named
+below with the keys set there (WebP, quality 90; the particles replay from frame 0).
 
 Usage: .venv/bin/python tools/gallery_scenes.py [OUT_DIR]   (default assets/gallery)
 The regression goldens (tests/golden/*.png, 256x144) are the small images of the same scenes.
@@ -20,15 +21,17 @@ sys.path.insert(0, str(ROOT))
 import noisefx  # noqa: E402
 
 SIZE = (640, 360)
-SHOTS = (("showcase", 150), ("showcase_day", 150), ("showcase_far", 235))
+DAMPED = {"landscape.noise.function": "fbm2_damped", "landscape.height_scale": 500.0}
+SHOTS = (("showcase", 150, {}, "showcase"), ("showcase_day", 150, {}, "showcase_day"),
+         ("showcase_far", 235, {}, "showcase_far"), ("landscape", 45, DAMPED, "landscape_damped"))
 
 
 def main(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    for scene, frame in SHOTS:
+    for scene, frame, sets, name in SHOTS:
         start = time.perf_counter()
-        pixels = noisefx.render(scene, frame, size=SIZE)
-        path = out / f"{scene}.webp"
+        pixels = noisefx.render(scene, frame, size=SIZE, sets=sets)
+        path = out / f"{name}.webp"
         Image.fromarray(pixels).save(path, quality=90, method=6)
         print(f"{path}: frame {frame}, {SIZE[0]}x{SIZE[1]}, mean {np.asarray(pixels).mean():.1f}, "
               f"{time.perf_counter() - start:.1f} s")
