@@ -112,6 +112,7 @@ class FirePass(Pass):
                 self.textures[unit.profile_path] = self._profile_textures(build,
                                                                           unit.profile_path)
         self.rotations = [rotation_matrix(u.rotation) for u in self.units]
+        self.box_world = self._box_world()
         self.flicker_mean = self._flicker_mean()
 
     def _profile_textures(self, build: BuildContext, path: Path
@@ -255,17 +256,21 @@ class FirePass(Pass):
         if self.half is not None:
             self.half.finish(frame, self.depth_unit, rect)
 
-    def box_corners(self, frame: FrameInputs) -> np.ndarray:
-        """Every unit's box corners (8 per unit), camera-relative, as ``fire.vert`` places
-        them."""
-        local = cube_corners().reshape(-1, 3)[:, :3].astype(np.float64)
+    def _box_world(self) -> np.ndarray:
+        """Every unit's box corners (8 per unit) in world space, as ``fire.vert`` places them
+        (the units do not move after the build: computed once)."""
+        local = np.array([(x, y, z) for x in (-1.0, 1.0) for y in (0.0, 1.0)
+                          for z in (-1.0, 1.0)])
         out = []
-        for i, unit in enumerate(self.units):
-            b = unit.width * self.radius[unit.profile_path]
-            corners = np.stack([local[:, 0] * b, 0.5 * (local[:, 1] + 1.0), local[:, 2] * b], 1)
-            rel = (np.asarray(unit.position, np.float64) - frame.camera_position)
-            out.append(rel + corners * unit.size @ self.rotations[i].T)
-        return np.unique(np.concatenate(out), axis=0)
+        for unit, rot in zip(self.units, self.rotations, strict=True):
+            corners = local * (unit.width * self.radius[unit.profile_path], 1.0,
+                               unit.width * self.radius[unit.profile_path])
+            out.append(np.asarray(unit.position, np.float64) + corners * unit.size @ rot.T)
+        return np.concatenate(out)
+
+    def box_corners(self, frame: FrameInputs) -> np.ndarray:
+        """Every unit's box corners (8 per unit), camera-relative."""
+        return self.box_world - frame.camera_position
 
     def _screen_rect(self, frame: FrameInputs) -> Rect | None:
         return screen_rect(self.box_corners(frame), frame.view_projection_relative, frame.size)
