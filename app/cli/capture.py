@@ -21,8 +21,8 @@ from noisefx.cli.common import (
     add_backend,
     add_quiet,
     add_scene_options,
-    check_folder,
     check_output_file,
+    check_output_folder,
     display,
     frame_index,
     load,
@@ -131,9 +131,7 @@ def check_outputs(args: argparse.Namespace) -> None:
     for option, folder in (("--out", args.out), ("--state-dir", args.state_dir)):
         if folder is None:
             continue
-        if folder.exists() and not folder.is_dir():
-            raise UsageError(f"{option} {folder} exists and is not a folder")
-        check_folder(folder, f"{option} {folder}")
+        check_output_folder(folder, option)
     if args.stats is not None:
         check_output_file(args.stats, "--stats", ".json")
 

@@ -96,6 +96,14 @@ def nearest_existing(path: Path) -> Path:
     return path
 
 
+def check_output_folder(folder: Path, option: str) -> None:
+    """``option``'s ``folder`` is not a file and can take new files (:func:`check_folder`),
+    else :class:`UsageError`."""
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"{option} {folder} exists and is not a folder")
+    check_folder(folder, f"{option} {folder}")
+
+
 def check_folder(folder: Path, what: str) -> None:
     """New files can be written in ``folder`` once its missing parts are made: the nearest
     folder of it that exists is a folder and takes a file (tried: a probe file made and

@@ -14,8 +14,8 @@ from noisefx.analysis.tune.tables import cache_key, cached_tables, measure_table
 from noisefx.cli.common import (
     UsageError,
     add_scene_options,
-    check_folder,
     check_output_file,
+    check_output_folder,
     frame_index,
     load,
     non_negative,
@@ -107,9 +107,7 @@ def check_outputs(args: argparse.Namespace) -> None:
         check_output_file(args.save, "--save", ".toml")
     if args.screenshot is not None:
         check_output_file(args.screenshot, "--screenshot", ".png")
-    if args.screenshot_dir.exists() and not args.screenshot_dir.is_dir():
-        raise UsageError(f"--screenshot-dir {args.screenshot_dir} exists and is not a folder")
-    check_folder(args.screenshot_dir, f"--screenshot-dir {args.screenshot_dir}")
+    check_output_folder(args.screenshot_dir, "--screenshot-dir")
 
 
 def check_script_outputs(events: list[Event]) -> None:

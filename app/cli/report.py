@@ -23,7 +23,14 @@ from noisefx.analysis.report import goals_line, summary_lines, write_report
 from noisefx.analysis.report_all import PAGE, Machine, RecordingScenes, SweepEntry, run_all
 from noisefx.analysis.studies import ALL, EXTREMES, sweeps
 from noisefx.analysis.sweep import Progress, check_overrides, get_sweep, run_sweep
-from noisefx.cli.common import UsageError, add_backend, add_quiet, check_folder, display, say_on
+from noisefx.cli.common import (
+    UsageError,
+    add_backend,
+    add_quiet,
+    check_output_folder,
+    display,
+    say_on,
+)
 from noisefx.gl.context import GLContext, create_headless
 from noisefx.schema.override import parse_override
 from noisefx.study.harness import SweepError
@@ -89,9 +96,7 @@ def run(args: argparse.Namespace) -> int:
         overrides = check_overrides(sweep, [parse_override(text) for text in args.sets])
     except SweepError as exc:
         raise _usage(str(exc)) from None
-    if args.out.exists() and not args.out.is_dir():
-        raise _usage(f"--out {args.out} exists and is not a folder")
-    check_folder(args.out, f"--out {args.out}")
+    check_output_folder(args.out, "--out")
     gl = None
     if sweep.needs_gl:
         gl = create_headless(args.backend)
@@ -125,9 +130,7 @@ def _run_many(args: argparse.Namespace) -> int:
     if args.sets:
         raise _usage(f"report {args.name} takes no --set overrides (each sweep has its own "
                      f"scenes), got {args.sets[0]!r}")
-    if args.out.exists() and not args.out.is_dir():
-        raise _usage(f"--out {args.out} exists and is not a folder")
-    check_folder(args.out, f"--out {args.out}")
+    check_output_folder(args.out, "--out")
     gl = create_headless(args.backend)
     shown = display(args)
     progress = Progress(shown)
