@@ -64,13 +64,25 @@ def ctx(gl: GLContext) -> Iterator[object]:
 
 
 @pytest.fixture(scope="session")
-def sampler(gl: GLContext) -> Iterator[object]:
+def session_sampler(gl: GLContext) -> Iterator[object]:
     """One GPU noise sampler for the session (programs compile once per function)."""
     from noisefx.noise.sampler import NoiseSampler
 
+    gl.make_current()   # its objects must be the session context's, whatever a test made current
     s = NoiseSampler(gl.ctx)
     yield s
+    gl.make_current()
     s.release()
+
+
+@pytest.fixture
+def sampler(gl: GLContext, session_sampler: object) -> object:
+    """The session's sampler, its context current: a test before may have left another one
+    current (a command run in process makes and drops its own), and GL objects made or bound
+    there belong to that context (a framebuffer name of it, bound later here, was
+    GL_INVALID_OPERATION in glBindFramebuffer)."""
+    gl.make_current()
+    return session_sampler
 
 
 @pytest.fixture
