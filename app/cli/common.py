@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -121,11 +120,6 @@ def check_folder(folder: Path, what: str) -> None:
     os.unlink(probe)
 
 
-def say(text: str) -> None:
-    """A progress line on stderr (indented)."""
-    print(f"  {text}", file=sys.stderr)
-
-
 def add_quiet(p: argparse.ArgumentParser, also: str = "") -> None:
     """``-q/--quiet`` on a long command: nothing on stderr but errors (``also``: what else a
     command still prints, for its help)."""
@@ -139,7 +133,7 @@ def display(args: argparse.Namespace) -> Display:
 
 
 def say_on(shown: Display) -> Callable[[str], None]:
-    """:func:`say` on ``shown``: an indented line (above its bar), nothing when quiet."""
+    """A note on ``shown``: an indented line (above its bar), nothing when quiet."""
     return lambda text: shown.say(f"  {text}")
 
 
