@@ -58,6 +58,12 @@ def gl() -> Iterator[GLContext]:
 def ctx(gl: GLContext) -> Iterator[object]:
     """The moderngl context; asserts the test left no GL error behind."""
     gl.make_current()  # even if an earlier test made (and dropped) another context
+    # and bound on the default framebuffer: an earlier test may have left moderngl's bound
+    # framebuffer one made while another context was current (a noisefx call without ctx=, a
+    # command run in process), a name this context does not have, which moderngl binds again
+    # after making any framebuffer (GL_INVALID_OPERATION in glBindFramebuffer, seen once in CI
+    # in tests/test_upscale.py)
+    gl.ctx.detect_framebuffer(0).use()
     _ = gl.ctx.error  # start clean
     yield gl.ctx
     assert gl.ctx.error == "GL_NO_ERROR"
@@ -69,6 +75,7 @@ def session_sampler(gl: GLContext) -> Iterator[object]:
     from noisefx.noise.sampler import NoiseSampler
 
     gl.make_current()   # its objects must be the session context's, whatever a test made current
+    gl.ctx.detect_framebuffer(0).use()      # and not re-bind one of another (see ctx)
     s = NoiseSampler(gl.ctx)
     yield s
     gl.make_current()
