@@ -134,6 +134,27 @@ def test_the_render_scale_is_a_knob_of_the_whole_frame() -> None:
     assert cheapest.expected_ms == pytest.approx(11.0)
 
 
+def test_the_cheapest_frame_is_the_least_over_every_scale_not_the_smallest_scale() -> None:
+    """On a cheap scene the upscaler's own pass can cost more than the pixels it saves (CI
+    measured 2.17 ms at scale 0.5 against 2.11 ms chosen at a larger scale): the cheapest
+    frame is the least sum over the scales, so no choice ever costs less than it."""
+    from noisefx.analysis.tune.frame import ScaleRow
+
+    t = _tables()
+    t.own_ms = {"fire": 40.0}
+    t.scales = [ScaleRow(1.0, 50.0, {"fire": 40.0}, 10.0, 0.0, 0.0),
+                ScaleRow(0.75, 45.0, {"fire": 30.0}, 15.0, 2.0, 0.5),   # upscale: +5 fixed
+                ScaleRow(0.5, 46.0, {"fire": 28.0}, 18.0, 4.0, 1.0)]    # fire barely shrinks
+    cheapest = t.cheapest(10.0)
+    # scale 1: 10 + 10 = 20; scale 0.75: 15 + 10 x 0.75 = 22.5; scale 0.5: 18 + 7 = 25
+    assert cheapest.options["render"].point == {"scale": 1.0}
+    assert cheapest.expected_ms == pytest.approx(20.0)
+    for budget in (23.0, 30.0, 45.0, 100.0, 400.0):
+        assert t.choose(budget).expected_ms >= cheapest.expected_ms - 1e-9
+    with pytest.raises(BudgetError, match=r"20\.0 ms per frame at render scale 1 "):
+        t.choose(20.0)
+
+
 def test_the_tables_keep_their_scale_rows_through_the_cache() -> None:
     t = _scaled_tables()
     back = Tables.from_json(t.as_json())

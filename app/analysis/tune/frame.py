@@ -117,11 +117,12 @@ def choose_frame(options: Mapping[str, Sequence[Option]], base_ms: float,
             best = Choice({**got.options, RENDER: render}, base_ms, budget_ms,
                           got.expected_ms, total, {**got.fronts, RENDER: [render]})
     if best is None:
-        floor = cheapest_frame(options, base_ms, rows, own_ms, budget_ms).expected_ms
+        floor = cheapest_frame(options, base_ms, rows, own_ms, budget_ms)
+        scale = floor.options[RENDER].point["scale"]
         raise BudgetError(f"budget {budget_ms:g} ms is below the cheapest choice: "
-                          f"{floor:.1f} ms per frame at render scale "
-                          f"{min(r.scale for r in rows):g} on this renderer, "
-                          f"{floor / HEADROOM:.1f} ms with the "
+                          f"{floor.expected_ms:.1f} ms per frame at render scale "
+                          f"{scale:g} on this renderer, "
+                          f"{floor.expected_ms / HEADROOM:.1f} ms with the "
                           f"{round((1 - HEADROOM) * 100)} % headroom")
     return best
 
@@ -129,11 +130,18 @@ def choose_frame(options: Mapping[str, Sequence[Option]], base_ms: float,
 def cheapest_frame(options: Mapping[str, Sequence[Option]], base_ms: float,
                    rows: Sequence[ScaleRow], own_ms: Mapping[str, float],
                    budget_ms: float) -> Choice:
-    """Every effect at its cheapest point at the smallest scale (the budget is out of reach)."""
-    row = min(rows, key=lambda r: r.scale) if rows else None
-    tables = scaled_options(options, own_ms, row) if row is not None else dict(options)
-    picked = {n: min(opts, key=lambda o: o.ms) for n, opts in tables.items() if opts}
-    if row is not None:
-        picked[RENDER] = _render_option(row, base_ms)
-    expected = base_ms + sum(o.ms for o in picked.values())
-    return Choice(picked, base_ms, budget_ms, expected, sum(o.error for o in picked.values()))
+    """Every effect at its cheapest point at the scale where that sums least (the budget is
+    out of reach). Not always the smallest scale: where the passes are cheap, the upscaler's
+    own pass can cost more than the pixels it saves; the larger scale on a tie."""
+    def at(row: ScaleRow | None) -> Choice:
+        tables = scaled_options(options, own_ms, row) if row is not None else dict(options)
+        picked = {n: min(opts, key=lambda o: o.ms) for n, opts in tables.items() if opts}
+        if row is not None:
+            picked[RENDER] = _render_option(row, base_ms)
+        expected = base_ms + sum(o.ms for o in picked.values())
+        return Choice(picked, base_ms, budget_ms, expected,
+                      sum(o.error for o in picked.values()))
+    if not rows:
+        return at(None)
+    return min((at(r) for r in sorted(rows, key=lambda r: -r.scale)),
+               key=lambda c: c.expected_ms)

@@ -87,6 +87,6 @@ class Governor:
         return chosen_overrides(new.options)
 
     def cheapest(self) -> Choice:
-        """Every knob at its cheapest point, the smallest render scale included (the budget
-        is out of reach)."""
+        """Every knob at its cheapest point, at the render scale where that sums least (the
+        budget is out of reach)."""
         return self.tables.cheapest(self.budget_ms)

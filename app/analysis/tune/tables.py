@@ -82,7 +82,7 @@ class Tables:
         return choose_frame(self.options(), self.base_ms, self.scales, self.own_ms, budget_ms)
 
     def cheapest(self, budget_ms: float) -> Choice:
-        """Every knob at its cheapest, the smallest scale included."""
+        """Every knob at its cheapest, at the render scale where that sums least."""
         return cheapest_frame(self.options(), self.base_ms, self.scales, self.own_ms,
                               budget_ms)
 
