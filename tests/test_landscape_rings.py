@@ -30,6 +30,7 @@ from tests.test_landscape import (
 )
 
 RINGS = 'landscape.layout="rings"'
+GRID = 'landscape.layout="grid"'
 
 
 def _layout(camera_xz, n: int = 8, levels: int = 4) -> np.ndarray:
@@ -139,14 +140,15 @@ def test_no_cracks_at_size_changes_from_above(ctx, pitch: float, height: float) 
 
 @pytest.mark.parametrize("name", ["landscape", GRAZING])
 def test_rings_image_is_as_close_to_the_grid_as_the_grid_to_itself(ctx, name: str) -> None:
-    """Frame 45 at 256x144 on the scene's own rings (16 patches of 64 m) against its grid at
-    the same target: the RMS difference is at most 1.8x the grid's own change from target
-    6 to 7 px (a change of tessellation anywhere moves every pixel's surface point a little;
-    the golden tolerance, <= 8 pixels off, is for reproducing one tessellation, not for a
-    different one). Measured RMS: landscape 2.75 vs 1.61, grazing 2.58 vs 2.67."""
+    """Frame 45 at 256x144 on rings (the landscape scene's own: 12 patches of 64 m per ring;
+    grazing: 16) against the scene's grid at the same target: the RMS difference is at most
+    1.8x the grid's own change from target 6 to 7 px (a change of tessellation anywhere moves
+    every pixel's surface point a little; the golden tolerance, <= 8 pixels off, is for
+    reproducing one tessellation, not for a different one). Measured RMS: landscape 2.96 vs
+    2.12 (16 per ring: 2.89), grazing 2.58 vs 2.67."""
     size = (256, 144)
-    grid = render(ctx, scene(name, size=size), index=45)
-    grid7 = render(ctx, scene(name, "landscape.target_px=7.0", size=size), index=45)
+    grid = render(ctx, scene(name, GRID, size=size), index=45)
+    grid7 = render(ctx, scene(name, GRID, "landscape.target_px=7.0", size=size), index=45)
     rings = render(ctx, scene(name, RINGS, size=size), index=45)
     own = rgb_diff(grid.rgb, grid7.rgb)[0]
     assert 0.0 < rgb_diff(grid.rgb, rings.rgb)[0] <= 1.8 * own

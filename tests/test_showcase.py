@@ -121,10 +121,17 @@ def test_showcase_far_flies_above_the_ground() -> None:
 # landscape's 2D simplex (scale 1600 m), the fire's 4D simplex turbulence (0.35 m) and the
 # vortex's cube-lattice flow noise (0.5 m). Along (1, 0, -1) a shift of 289 k lattice units is
 # a period of a simplex lattice (the skew cancels) and of a cube lattice; 289 x lcm(1600, 0.35,
-# 0.5) m = 289 x 11 200 m, times 3: 9 710 400 m on x and z (1.37e7 m away), also a whole number
-# of the landscape's 32 m patches (303 450), every octave's too (lacunarity 2).
-PERIOD_SHIFT = np.array([9_710_400.0, 0.0, -9_710_400.0])
-HASH2 = ("landscape.noise.hash=2", "fire.noise.hash=2", "particles.vortex.hash=2")
+# 0.5) m = 289 x 11 200 m, times 8: 25 894 400 m on x and z (3.66e7 m away), also a whole number
+# of the landscape's coarsest ring step (2^4 patches of 32 m: the rings' centres snap to it,
+# so the shifted terrain is tessellated the same; 3 x 289 x 11 200 m was a whole number of
+# patches but not of ring steps) and of every octave's lattice (lacunarity 2).
+PERIOD_SHIFT = np.array([25_894_400.0, 0.0, -25_894_400.0])
+HASH2 = ("landscape.noise.hash=2", "fire.noise.hash=2", "particles.vortex.hash=2",
+         # the lights' flicker is the fire turbulence's float64 twin, which clamps octave
+         # coordinates at NOISE_MAX_COORD (2^28 lattice units: 0.35 m x 2^28 / 2^k for
+         # octave k), so 3.66e7 m out its higher octaves freeze (0.180 against 0.299 here):
+         # a limit of the twin, not of the GPU's far-origin path this test is about
+         "fire.flicker=0.0")
 FIRE_PIXELS = 20        # of 256 x 144 at frame 45, in both frames (measured: 51)
 SMOKE_PIXELS = 40       # (measured: 121; 0 and 0 with the camera under the ground)
 
@@ -196,11 +203,12 @@ def _in_view(host: Any, index: int, image: np.ndarray, name: str) -> int:
 
 def test_the_showcase_shifted_by_a_common_period_renders_the_same(ctx: Any) -> None:
     """Hash 2 everywhere, the camera raised with the ground (:func:`_hash2_showcase`), the
-    whole scene moved by PERIOD_SHIFT (1.37e7 m): frame 45 after 45 simulation steps equals
+    whole scene moved by PERIOD_SHIFT (3.66e7 m): frame 45 after 45 simulation steps equals
     the unshifted frame within the golden tolerance, the fire and the smoke in view in both
     (pixels that change when the fire or the particles are not drawn), and the fire and the
     emitters stand on the ground at the same heights (the float64 twin sees the same terrain).
-    Measured: RMS 0.059 levels, none more than 1 level off; ground heights 1.2e-10 m apart.
+    Measured: bit-identical (RMS 0; 3 x 289 x 11 200 m with the grid gave RMS 0.059, the lights'
+    flicker then on); ground heights 1.2e-10 m apart.
     Before the camera followed the ground both frames showed the terrain's underside and fog
     (no fire or smoke pixel). The control: with the default pcg hash (no period) the same
     shift gives another terrain, fire and vortex. Before the ground's twin kept its octave
@@ -210,7 +218,10 @@ def test_the_showcase_shifted_by_a_common_period_renders_the_same(ctx: Any) -> N
 
     base = _hash2_showcase()
     far = _shifted(base, PERIOD_SHIFT)
-    assert far.camera.position[0] > 9.7e6
+    assert far.camera.position[0] > 2.5e7
+    land = base.passes["landscape"]
+    step = land.patch_size * 2 ** land.rings if land.layout == "rings" else land.patch_size
+    assert np.all(np.mod(PERIOD_SHIFT, step) == 0.0), step     # the same tessellation
     images, heights, shown = [], [], []
     for config in (base, far):
         with hosted(ctx, config) as host:

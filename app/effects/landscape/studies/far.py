@@ -49,7 +49,11 @@ def overrides_for(case: Case, patch_size: float) -> list[Override]:
         return [*out, at("landscape.layout", "rings"), at("landscape.patch_size", patch_size / 4),
                 at("landscape.ring_patches", 64), at("landscape.target_px", 0.5),
                 at("landscape.max_level", 64), at("landscape.octave_lod", False)]
-    return [*out, at("landscape.layout", case.settings["layout"])]
+    # 16 patches per ring, whatever the scene's: the rings' outer square then matches the
+    # reference's (64 x patch / 4 per ring) at every distance, so the horizon's coverage
+    # compares like with like (the landscape scene's 12 reach 12 288 m at 4 km, not 8 192)
+    return [*out, at("landscape.layout", case.settings["layout"]),
+            at("landscape.ring_patches", 16)]
 
 
 def goal(rows: list[Row]) -> Row:

@@ -36,6 +36,8 @@ TARGETS_FULL = (2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0, 30.0)
 TARGETS_QUICK = (4.0, 10.0, 20.0)
 OCTAVE_PX_FULL = (1.0, 2.0, 4.0, 12.0, 24.0)
 OCTAVE_PX_QUICK = (2.0, 12.0)
+GRID_TARGETS_FULL = (4.0, 6.0, 8.0)    # the one-size grid (the scene's layout before the rings)
+GRID_TARGETS_QUICK = (6.0,)
 COLUMNS = ("primitives", "max_px", "p95_px", "rmse", "coverage_px", "frame_ms",
            "patches", "patches_culled", "vs_uniform", "prim_ratio", "time_ratio", "goal", "met",
            "max_levels")
@@ -51,6 +53,8 @@ def _cases(quick: bool) -> list[Case]:
     cases += [Case(f"octaves {p:g} px", {"kind": "octaves", "octave_px": p})
               for p in octave_px]
     cases.append(Case("lod no octave lod", {"kind": "octaves", "octave_lod": False}))
+    cases += [Case(f"grid lod {t:g} px", {"kind": "layout", "layout": "grid", "target_px": t})
+              for t in (GRID_TARGETS_QUICK if quick else GRID_TARGETS_FULL)]
     cases.append(Case("GOAL", {"kind": "goal"}))
     return cases + far.cases(quick) + look.cases(quick)
 
@@ -64,15 +68,19 @@ def _overrides_for(case: Case, base) -> list[Override]:
     kind = s["kind"]
     if kind.startswith("far"):
         return far.overrides_for(case, base.passes["landscape"].patch_size)
+    grid = at("landscape.layout", "grid")      # uniform levels and the reference: one size
     if kind == "reference":
         ls = base.passes["landscape"]
-        return [at("landscape.patch_size", ls.patch_size / 4), at("landscape.target_px", 0.5),
-                at("landscape.max_level", 64), at("landscape.uniform_level", 0),
-                at("landscape.octave_lod", False), at("landscape.culling", True)]
+        return [grid, at("landscape.patch_size", ls.patch_size / 4),
+                at("landscape.target_px", 0.5), at("landscape.max_level", 64),
+                at("landscape.uniform_level", 0), at("landscape.octave_lod", False),
+                at("landscape.culling", True)]
     if kind == "uniform":
-        return [at("landscape.uniform_level", s["uniform_level"]),
+        return [grid, at("landscape.uniform_level", s["uniform_level"]),
                 at("landscape.max_level", 64), at("landscape.octave_lod", False)]
     out = [at("landscape.uniform_level", 0)]
+    if "layout" in s:
+        out.append(at("landscape.layout", s["layout"]))
     for key in ("target_px", "octave_px"):
         if key in s:
             out.append(at(f"landscape.{key}", s[key]))
@@ -146,7 +154,7 @@ def _run(session: Session, case: Case) -> Row | list[Row]:
         "patches": got["counters"].get("patches", math.nan),
         "patches_culled": got["counters"].get("patches_culled", math.nan)}
     row = Row(case.label, dict(case.settings), got["ms"] / 1000.0, geo["p95_px"], extra)
-    if kind in ("lod", "octaves"):
+    if kind in ("lod", "octaves", "layout"):
         row = _compare(session, row)
     session.state.setdefault("rows", []).append(row)
     return row
@@ -204,24 +212,24 @@ SWEEP = Sweep(
     takes_sets=True,
     highlight=lambda row: row.settings.get("kind") in ("goal", "far-goal"),
     notes=("View: frame 180 of the `landscape` flight (t = 6 s) at the scene's size (640x360 "
-           "unless `--set render.size=...`). `uniform N`: every edge at level N with all "
-           "octaves everywhere; `lod T px`: screen-space tessellation with target T px and "
-           "the scene's octave LOD; `octaves P px`: octaves dropped below P px of projected "
-           "wavelength at the scene's target; `reference`: patches 4x smaller, target 0.5 px, "
-           "levels up to 64, every octave (its own error shows how well it resolves the "
-           "field). `seconds`: the landscape pass's wall time around `ctx.finish()` (median "
-           "of 3, 1 for levels >= 16 and in --quick; `frame_ms` the whole frame); error: 95th "
-           "percentile of the screen-space distance between the rendered surface and the "
-           "float64 height field with every octave (vertical segment projected to the "
-           "screen; silhouette pixels count their column's coverage difference), `max_px` "
-           "its maximum; `rmse`: 8-bit RGB RMSE against the reference image. `vs_uniform`: "
-           "the fastest uniform row whose p95 error is at most this row's; `prim_ratio` and "
-           "`time_ratio`: its primitives and time / this row's. GOAL: every `lod` row with "
-           "p95 <= 2 px against its uniform row (shown: the smallest time ratio). `far D`: "
-           "a static view 500 m up towards a point D away on the grid of one patch size and "
-           "on the rings (`layout = \"rings\"`) at the scene's target, fog at D; its "
-           "reference is the rings with patches 4x smaller at target 0.5 px "
-           "(noisefx.effects.landscape.studies.far). FAR GOAL: at 30 km the rings cost <= 1/4 "
-           "of the grid's ms at no worse p95 error."),
+           "unless `--set render.size=...`). `uniform N`: every edge at level N with all octaves "
+           "everywhere; `lod T px`: screen-space tessellation with target T px and the scene's "
+           "octave LOD on the scene's layout (the rings); `grid lod T px`: the same on the "
+           "one-size grid (the layout before the rings); `octaves P px`: octaves dropped below P "
+           "px of projected wavelength at the scene's target; `reference`: the grid with patches "
+           "4x smaller, target 0.5 px, levels up to 64, every octave (its own error shows how "
+           "well it resolves the field). `seconds`: the landscape pass's wall time around "
+           "`ctx.finish()` (median of 3, 1 for levels >= 16 and in --quick; `frame_ms` the whole "
+           "frame); error: 95th percentile of the screen-space distance between the rendered "
+           "surface and the float64 height field with every octave (vertical segment projected "
+           "to the screen; silhouette pixels count their column's coverage difference), `max_px` "
+           "its maximum; `rmse`: 8-bit RGB RMSE against the reference image. `vs_uniform`: the "
+           "fastest uniform row whose p95 error is at most this row's; `prim_ratio` and "
+           "`time_ratio`: its primitives and time / this row's. GOAL: every `lod` row with p95 "
+           "<= 2 px against its uniform row (shown: the smallest time ratio). `far D`: a static "
+           "view 500 m up towards a point D away on the grid of one patch size and on the rings "
+           "(`layout = \"rings\"`) at the scene's target, fog at D; its reference is the rings "
+           "with patches 4x smaller at target 0.5 px (noisefx.effects.landscape.studies.far). "
+           "FAR GOAL: at 30 km the rings cost <= 1/4 of the grid's ms at no worse p95 error."),
 )
 SWEEPS = (SWEEP,)
