@@ -452,6 +452,22 @@ VIEWS = {
 }
 
 
+def normals_table(page: Path) -> str:
+    """The saved ``report landscape_normals``: each view's rows against ``off`` (ms beside it,
+    the speedup, the normal angle's p95 and max, the shaded RMSE, on the view's front)."""
+    lines = ["| view | case | ms | off ms | speedup | p95 ° | max ° | RMSE | front |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for row in report_rows("landscape_normals"):
+        case = row["case"].split(": ", 1)[-1]
+        values = [number(row[k]) for k in ("ms", "off_ms")]
+        values += [f"{float(row['speedup']):.2f}"]
+        values += [number(row[k]) for k in ("error", "max_deg", "rmse")]
+        front = "yes" if row["pareto"] == "1" else ""
+        lines.append(f"| {row['scene']} | {cell(case)} | " + " | ".join(values)
+                     + f" | {front} |")
+    return "\n".join([*lines, "", report_origin("landscape_normals", page)])
+
+
 def sprites_table(page: Path, folder: Path = BENCH_DIR) -> str:
     """The particles page's points-against-splat table: the particles pass's median ms per
     scene in the saved ``sprites_points.json`` and ``sprites_splat.json`` runs."""
@@ -545,6 +561,8 @@ def blocks() -> dict[Path, dict[str, Callable[[], str]]]:
         found.update({name: partial(report_table, view, page) for name, view in VIEWS.items()
                       if view.report == report})
         page_blocks[page] = found
+    page_blocks[effects / "landscape.md"]["landscape-normals"] = partial(
+        normals_table, effects / "landscape.md")
     page_blocks[effects / "particles.md"].update({
         "particles-sprites": partial(sprites_table, effects / "particles.md"),
         "demo-fps": partial(demo_fps_table, effects / "particles.md"),
