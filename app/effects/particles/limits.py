@@ -31,8 +31,11 @@ varyings) against these values.
   (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE` and the key bakes'
   :data:`BAKE_KEY_IMAGES`; not Slots-managed: texture
   units are) and :data:`VOXEL_BRICK` (voxels per edge of an occupancy brick).
-- the particle state (:data:`STATE`): one record per particle in the transform-feedback
-  buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
+- the steppers (:data:`STEPPERS`, ``particles.stepper``: ``auto`` picks ``compute`` on
+  llvmpipe, ``feedback`` elsewhere) and the compute stepper's work group
+  (:data:`STEP_GROUP` invocations, one per particle; ``glsl/particles/step.comp``).
+- the particle state (:data:`STATE`): one record per particle in the two state buffers (the
+  transform feedback's interleaved varyings, the compute stepper's words), ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
   lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
   the step's attribute and varying names all follow from :data:`STATE`.
 """
@@ -68,6 +71,8 @@ SPRITE_TILE = 8
 SPRITE_MAX_SCALE = 1 << 24
 SPRITE_WORDS = 3
 SPRITE_LIGHT_MAX = 32.0
+STEPPERS = ("auto", "feedback", "compute")
+STEP_GROUP = 64
 
 
 @dataclass(frozen=True)
@@ -117,6 +122,7 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     "PARTICLES_SKIN": SKIN,
     **{f"PARTICLES_SHAPE_{name.upper()}": i for name, i in SHAPES.items()},
     **{f"PARTICLES_{name.upper()}": i for i, name in enumerate(INTEGRATORS)},
+    "PARTICLES_STEP_GROUP": STEP_GROUP,
     "PARTICLES_STATE_WORDS": STATE_WORDS,
     **{f"PARTICLES_STATE_{f.name.upper()}": state_word(f.name) for f in STATE},
     **{f"FLUID_GROUP_{a}": n for a, n in zip("XYZ", FLUID_GROUP, strict=True)},

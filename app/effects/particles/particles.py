@@ -1,7 +1,9 @@
 """The particles pass (translucent phase) and its simulation (paper section 5).
 
 :class:`ParticleSimulation` keeps the pool in two GPU buffers and advances it by transform
-feedback (``glsl/particles/step.vert``), ping-ponging between them; before each particle step
+feedback (``glsl/particles/step.vert``) or by the same step in a compute kernel
+(``glsl/particles/step.comp``; ``stepper``, :func:`stepper_of`: only the chosen one is built),
+ping-ponging between them; before each particle step
 the grid fluid (:mod:`noisefx.effects.particles.fluid`) takes its own step with the emitters as
 heat sources (with ``fluid.step_every`` = N, at every N-th step index, by N steps' time;
 its field is held in between). Everything depends only on the host's step index, the fixed
@@ -32,6 +34,7 @@ from noisefx.effects.particles.limits import (
     MAX_EMITTERS,
     STATE_BYTES,
     STATE_DTYPE,
+    STEP_GROUP,
     VARYINGS,
     integrator_id,
     state_format,
@@ -63,8 +66,19 @@ class ParticleError(ContextError, ValueError):
     and exits 2, as for any context that lacks what a scene needs)."""
 
 
+def stepper_of(stepper: str, renderer: str) -> str:
+    """The stepper that ``particles.stepper`` picks on ``renderer`` (the context's
+    GL_RENDERER): ``auto`` is ``compute`` on llvmpipe, which runs the vertex stage (so the
+    transform feedback) on one thread and compute on every core, and ``feedback`` elsewhere
+    (the paper's path); ``feedback`` and ``compute`` are themselves."""
+    if stepper != "auto":
+        return stepper
+    return "compute" if "llvmpipe" in str(renderer) else "feedback"
+
+
 class ParticleSimulation:
-    """The pool on the GPU, stepped by transform feedback (the host's Simulation protocol).
+    """The pool on the GPU, stepped by transform feedback or a compute kernel (the host's
+    Simulation protocol; :attr:`stepper` says which, :func:`stepper_of`).
     ``extra_defines``: more defines of the step shader, for a study's variants only
     (``PARTICLES_PROFILE_NO_SPAWN``: :mod:`noisefx.effects.particles.studies.profile`)."""
 
@@ -72,7 +86,8 @@ class ParticleSimulation:
                  solids: tuple[Any, ...], extra_defines: dict[str, Any] | None = None) -> None:
         s = self.settings = settings
         ctx = self.ctx = build.ctx
-        lacking = GL_NEED.unmet(Capabilities.of(ctx))    # the spec's: the host checked it
+        caps = Capabilities.of(ctx)
+        lacking = GL_NEED.unmet(caps)                      # the spec's: the host checked it
         if lacking is not None:                            # first, a standalone build not
             raise ParticleError(f"particles need {lacking}")
         nbytes = s.count * STATE_BYTES
@@ -112,14 +127,10 @@ class ParticleSimulation:
             self.bake = VortexBake(build, s.vortex, s.fluid.lo, s.fluid.hi,
                                    self.occluder_values, self.fluid)
             defines["VORTEX_BAKED"] = 1
-        self.program = build.program(vertex="particles/step.vert", varyings=VARYINGS,
-                                     defines={**defines, **(extra_defines or {})})
         self.buffers = [build.res.buffer(f"particles/state{i}", reserve=nbytes)
                         for i in range(2)]
-        self.vaos = [build.res.vertex_array(
-            f"particles/step{i}", self.program,
-            [(b, state_format(), *ATTRIBUTES)])
-            for i, b in enumerate(self.buffers)]
+        self.stepper = stepper_of(s.stepper, caps.renderer)
+        self._build_stepper(build, {**defines, **(extra_defines or {})})
         self.counter_buffer = build.res.buffer("particles/counters", reserve=16)
         self.counter_binding = build.slots.storage_binding("particles/counters")
         block = self.program.get("ParticleCounters", None)
@@ -128,6 +139,24 @@ class ParticleSimulation:
         self.current = 0
         self.seed = 0
         self._static_uniforms()
+
+    def _build_stepper(self, build: BuildContext, defines: dict[str, Any]) -> None:
+        """The chosen stepper's program, only that one: the transform feedback's and its two
+        vertex arrays (``vaos``: buffer i as the source), or the compute kernel and its
+        storage bindings (``vaos`` empty)."""
+        self.vaos: list[Any] = []
+        if self.stepper == "feedback":
+            self.program = build.program(vertex="particles/step.vert", varyings=VARYINGS,
+                                         defines=defines)
+            self.vaos = [build.res.vertex_array(f"particles/step{i}", self.program,
+                                                [(b, state_format(), *ATTRIBUTES)])
+                         for i, b in enumerate(self.buffers)]
+            return
+        self.program = build.compute("particles/step.comp", defines)
+        self.source_binding = build.slots.storage_binding("particles/step_source")
+        self.target_binding = build.slots.storage_binding("particles/step_target")
+        self.program["StepSource"].binding = self.source_binding
+        self.program["StepTarget"].binding = self.target_binding
 
     def _static_uniforms(self) -> None:
         values = {**self.params.uniforms(), "u_drift": tuple(self.settings.drift),
@@ -175,9 +204,32 @@ class ParticleSimulation:
             self.bake.bind(self.program)
         self.counter_buffer.bind_to_storage_buffer(self.counter_binding)
         src = self.current
-        self.vaos[src].transform(self.buffers[1 - src], moderngl.POINTS,
-                                 vertices=self.settings.count)
+        if self.stepper == "feedback":
+            self.vaos[src].transform(self.buffers[1 - src], moderngl.POINTS,
+                                     vertices=self.settings.count)
+        else:
+            self._dispatch(self.buffers[src], self.buffers[1 - src])
         self.current = 1 - src
+
+    def _dispatch(self, source: Any, target: Any) -> None:
+        """The compute stepper: ``source``'s pool stepped into ``target``.
+
+        Its stores are shader writes, incoherent with every later read (OpenGL 4.6 core,
+        7.13.2 Shader Memory Access Synchronization), so the barrier after it names each way
+        the state is read next: SHADER_STORAGE_BARRIER_BIT (the next step, the sprite and
+        voxel splats read it as storage), VERTEX_ATTRIB_ARRAY_BARRIER_BIT (the point
+        sprites and a transform feedback draw it as vertex attributes),
+        BUFFER_UPDATE_BARRIER_BIT (state(), snapshot() and restore() read and write it
+        with Get/BufferSubData). llvmpipe runs commands in order and forgives a missing one;
+        other drivers need it."""
+        source.bind_to_storage_buffer(self.source_binding)
+        target.bind_to_storage_buffer(self.target_binding)
+        count = self.settings.count
+        self.program["u_count"].value = count
+        self.program.run(-(-count // STEP_GROUP), 1, 1)
+        self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT
+                                | moderngl.VERTEX_ATTRIB_ARRAY_BARRIER_BIT
+                                | moderngl.BUFFER_UPDATE_BARRIER_BIT)
 
     def snapshot(self) -> Any:
         fluid = self.fluid.snapshot() if self.fluid is not None else None

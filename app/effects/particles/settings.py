@@ -26,6 +26,7 @@ from noisefx.effects.particles.limits import (
     MAX_SUBSTEPS,
     SHAPES,
     SPRITE_PATHS,
+    STEPPERS,
 )
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.passes.ground import ON_GROUND_DOC, OnGroundNeedsLandscape
@@ -97,9 +98,10 @@ class HasEmitters(Rule):
 
 @dataclass(frozen=True)
 class ParticlesSettings:
-    """Particles advanced on the GPU by transform feedback (paper section 5): advected through
-    a grid fluid plus a divergence-free curl-noise vortex field, kept out of the occluders,
-    rendered as soft point sprites or voxelized and ray marched."""
+    """Particles advanced on the GPU by transform feedback (paper section 5) or by the same step
+    in a compute kernel (``stepper``): advected through a grid fluid plus a divergence-free
+    curl-noise vortex field, kept out of the occluders, rendered as soft point sprites or
+    voxelized and ray marched."""
 
     count: int = setting(200_000, Int(1, MAX_COUNT), "particles in the pool")
     origin: Vec3 = setting((0.0, 0.0, 0.0), POINT,
@@ -114,6 +116,12 @@ class ParticlesSettings:
     max_dt: float = setting(0.1, Float(0.0, 10.0, lo_open=True),
                             "the frame step is clamped to this, seconds (the particles "
                             "and the vortex's clock advance by the clamped step)")
+    stepper: str = setting("auto", Choice(STEPPERS),
+                           "how the pool is stepped: `feedback`, the paper's transform feedback "
+                           "(a vertex pass); `compute`, a compute kernel running the same step "
+                           "(the same pool, bit for bit); `auto`, compute on llvmpipe (whose "
+                           "vertex stage runs on one thread, its compute on every core) and "
+                           "feedback elsewhere")
     drift: Vec3 = setting((0.0, 0.0, 0.0), Vec(3, Float(-1e4, 1e4)),
                           "constant velocity added to the field, m/s (wind)")
     ground_extent: float = setting(32.0, Float(1.0, 1e4),
