@@ -4,7 +4,9 @@ every program variant builds with them, the driver's view of each program agrees
 compiled without them stops at its ``#error`` instead of using a value of its own.
 
 Variants: render = sprites | voxels, the grid fluid on | off, the vortex baked | exact | off,
-each integrator. The numbers the tests expect are written here (8 emitters, 32 fluid sources,
+each integrator, with the transform-feedback stepper (its attributes and varyings); the compute
+stepper's kernel (particles/step.comp) with each integrator and vortex, its work group and its
+records (the same 36-byte stride, nothing written beyond the pool). The numbers the tests expect are written here (8 emitters, 32 fluid sources,
 4 vortex octaves, a 36-byte state of 9 words), not read from the module under test, so a
 change of a limit has to be made in the module and here. The vortex's per-octave far-origin
 uniforms are the noise library's (``u_noise_octave_cell`` / ``_frac``), none of its own.
@@ -44,9 +46,10 @@ VORTEX = {"exact": VortexSettings(scale=0.6, amplitude=0.5),
 SOLIDS = (Solid(shape="sphere", center=(0.0, 1.0, 0.0), radius=0.3),)
 
 
-def settings(render: str, fluid: bool, vortex: str, integrator: str) -> ParticlesSettings:
+def settings(render: str, fluid: bool, vortex: str, integrator: str,
+             stepper: str = "feedback") -> ParticlesSettings:
     return ParticlesSettings(
-        count=64, integrator=integrator, render=render, voxel_cells=(8, 8, 8),
+        count=64, integrator=integrator, render=render, voxel_cells=(8, 8, 8), stepper=stepper,
         emitters=tuple(Emitter(center=(0.1 * k, 0.2, 0.0), rate=100.0 + k,
                                color=(0.1 * k, 0.5, 0.2)) for k in range(3)),
         fluid=dataclasses.replace(FLUID, enabled=fluid), vortex=VORTEX[vortex])
@@ -118,6 +121,29 @@ def test_every_program_variant_agrees_with_the_limits(ctx, render: str, fluid: b
         build.res.release()
 
 
+@pytest.mark.parametrize(("vortex", "integrator"),
+                         list(itertools.product(("exact", "baked", "off"), limits.INTEGRATORS)))
+def test_the_compute_stepper_agrees_with_the_limits(ctx, vortex: str, integrator: str) -> None:
+    """stepper = "compute": the kernel alone is built (no transform-feedback program, no vertex
+    arrays), with the emitter arrays of the Python length, its two state blocks and the
+    counters, and the work group the dispatch's count assumes."""
+    build = standalone_build(ctx, "particles", services=Services(solids=SOLIDS))
+    try:
+        sim = ParticlesPass(build, settings("sprites", True, vortex, integrator,
+                                            "compute")).simulation
+        assert sim.stepper == "compute" and sim.vaos == []
+        assert isinstance(sim.program, moderngl.ComputeShader)
+        for name in ("u_emitter_shape", "u_emitter_center", "u_emitter_life",
+                     "u_emitter_first"):
+            assert array_length(sim.program, name) == EMITTERS, name
+        for block in ("StepSource", "StepTarget", "ParticleCounters"):
+            assert sim.program.get(block, None) is not None, block
+        assert limits.STEP_GROUP == 64
+        assert work_group(ctx, sim.program) == (64, 1, 1)
+    finally:
+        build.res.release()
+
+
 def test_the_sprite_splat_agrees_with_the_limits(ctx) -> None:
     """sprites = "splat": both kernels have the emitter arrays of the Python length, the
     resolve reads the sums' block, and no point program is built."""
@@ -134,11 +160,13 @@ def test_the_sprite_splat_agrees_with_the_limits(ctx) -> None:
         build.res.release()
 
 
-def test_the_step_captures_one_state_record_per_particle(ctx) -> None:
+@pytest.mark.parametrize("stepper", ["feedback", "compute"])
+def test_the_step_captures_one_state_record_per_particle(ctx, stepper: str) -> None:
     """Unborn particles only age: stepping them writes their records back with age + dt and
     nothing else changed, at a stride of 36 bytes, and not a byte beyond the pool (the
-    buffer's tail keeps its sentinel)."""
-    s = dataclasses.replace(settings("sprites", False, "exact", "rk2"), count=5)
+    buffer's tail keeps its sentinel): the transform feedback's varyings and the compute
+    kernel's words (5 particles, not a multiple of its work group) alike."""
+    s = dataclasses.replace(settings("sprites", False, "exact", "rk2", stepper), count=5)
     build = standalone_build(ctx, "particles")
     try:
         p = ParticlesPass(build, s)
@@ -154,7 +182,10 @@ def test_the_step_captures_one_state_record_per_particle(ctx) -> None:
         fbo.use()
         dt = 0.25
         set_uniforms(sim.program, {"u_dt": dt, "u_seed": 0})
-        sim.vaos[0].transform(out, moderngl.POINTS, vertices=5)
+        if stepper == "feedback":
+            sim.vaos[0].transform(out, moderngl.POINTS, vertices=5)
+        else:
+            sim.dispatch(sim.buffers[0], out)
         data = out.read()
     finally:
         build.res.release()
@@ -181,7 +212,7 @@ def test_a_program_without_the_python_defines_stops_at_its_error(ctx, stages, ne
 
 
 @pytest.mark.parametrize("path", ["particles/voxel_splat.comp", "particles/fluid/advect.comp",
-                                  "particles/sprite_splat.comp"])
+                                  "particles/sprite_splat.comp", "particles/step.comp"])
 def test_a_compute_shader_without_the_python_defines_stops_at_its_error(ctx, path) -> None:
     build = standalone_build(ctx, "particles")
     try:
@@ -221,17 +252,20 @@ def work_group(ctx, shader: Any) -> tuple[int, int, int]:
     ("particles/vortex_bake.comp", "vortex", (32, 1, 1)),
     ("particles/sprite_splat.comp", "depth", (64, 1, 1)),       # one particle each
     ("particles/sprite_splat.comp", "tiled", (8, 8, 1)),        # one tile of a sprite each
+    ("particles/step.comp", "step", (64, 1, 1)),                # the compute stepper
 ])
 def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, extra,
                                                                   want) -> None:
     """The dispatch counts Python computes (fluid._groups, the splat's rows, the bake's
-    G x 1 x 1) assume the kernels' local sizes: the driver reports exactly the limits' values
+    G x 1 x 1, the step's ceil(count / 64)) assume the kernels' local sizes: the driver reports exactly the limits' values
     (written here as numbers, so a change is made in limits.py and here)."""
     assert limits.FLUID_GROUP == (8, 4, 2) and limits.SPLAT_GROUP == 128
     assert limits.RESOLVE_GROUP == (8, 8, 4) and limits.BAKE_GROUP == 32
-    assert limits.SPRITE_GROUP == 64 and limits.SPRITE_TILE == 8
+    assert limits.SPRITE_GROUP == 64 and limits.SPRITE_TILE == 8 and limits.STEP_GROUP == 64
     if extra == "vortex":
         extra = vortex_defines(VORTEX["exact"])
+    elif extra == "step":
+        extra = {**vortex_defines(VORTEX["exact"]), "PARTICLES_INTEGRATOR": 1}
     elif extra in ("depth", "tiled"):
         extra = {"DEPTH_REVERSED": 1, **({"SPRITE_SPLAT_TILED": 1} if extra == "tiled" else {})}
     build = standalone_build(ctx, "particles")
@@ -253,6 +287,9 @@ def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, ex
     ("particles/sprite_splat.comp", "SPRITE_SPLAT_TILE"),
     ("particles/sprite_splat.comp", "SPRITE_SPLAT_WORDS"),
     ("particles/sprite_splat.comp", "SPRITE_MAX_PX"),
+    ("particles/step.comp", "PARTICLES_STEP_GROUP"),
+    ("particles/step.comp", "PARTICLES_STATE_WORDS"),
+    ("particles/step.comp", "PARTICLES_STATE_GEN"),
 ])
 def test_a_kernel_missing_one_layout_define_stops_at_its_error(ctx, path, missing) -> None:
     """Each layout value has no GLSL fallback: leave one out and the kernel does not build."""
@@ -261,6 +298,6 @@ def test_a_kernel_missing_one_layout_define_stops_at_its_error(ctx, path, missin
     try:
         with pytest.raises(ShaderError, match=r"noisefx\.effects\.particles\.limits"):
             build.compute(path, {**defines, **vortex_defines(VORTEX["exact"]),
-                                 "DEPTH_REVERSED": 1})
+                                 "DEPTH_REVERSED": 1, "PARTICLES_INTEGRATOR": 1})
     finally:
         build.res.release()

@@ -208,11 +208,12 @@ class ParticleSimulation:
             self.vaos[src].transform(self.buffers[1 - src], moderngl.POINTS,
                                      vertices=self.settings.count)
         else:
-            self._dispatch(self.buffers[src], self.buffers[1 - src])
+            self.dispatch(self.buffers[src], self.buffers[1 - src])
         self.current = 1 - src
 
-    def _dispatch(self, source: Any, target: Any) -> None:
-        """The compute stepper: ``source``'s pool stepped into ``target``.
+    def dispatch(self, source: Any, target: Any) -> None:
+        """The compute stepper (``stepper == "compute"``): ``source``'s pool stepped into
+        ``target`` (buffers of at least ``count`` records; nothing beyond is written).
 
         Its stores are shader writes, incoherent with every later read (OpenGL 4.6 core,
         7.13.2 Shader Memory Access Synchronization), so the barrier after it names each way
