@@ -6,8 +6,9 @@ compiled without them stops at its ``#error`` instead of using a value of its ow
 Variants: render = sprites | voxels, the grid fluid on | off, the vortex baked | exact | off,
 each integrator, with the transform-feedback stepper (its attributes and varyings); the compute
 stepper's kernel (particles/step.comp) with each integrator and vortex, its work group and its
-records (the same 36-byte stride, nothing written beyond the pool). The numbers the tests expect are written here (8 emitters, 32 fluid sources,
-4 vortex octaves, a 36-byte state of 9 words), not read from the module under test, so a
+records (the same 36-byte stride, nothing written beyond the pool). The numbers the tests
+expect are written here (8 emitters, 32 fluid sources, 4 vortex octaves, a 36-byte state of 9
+words, a step work group of 64), not read from the module under test, so a
 change of a limit has to be made in the module and here. The vortex's per-octave far-origin
 uniforms are the noise library's (``u_noise_octave_cell`` / ``_frac``), none of its own.
 """
@@ -257,8 +258,9 @@ def work_group(ctx, shader: Any) -> tuple[int, int, int]:
 def test_compute_kernels_use_the_work_groups_the_dispatches_assume(ctx, path, extra,
                                                                   want) -> None:
     """The dispatch counts Python computes (fluid._groups, the splat's rows, the bake's
-    G x 1 x 1, the step's ceil(count / 64)) assume the kernels' local sizes: the driver reports exactly the limits' values
-    (written here as numbers, so a change is made in limits.py and here)."""
+    G x 1 x 1, the step's ceil(count / 64)) assume the kernels' local sizes: the driver
+    reports exactly the limits' values (written here as numbers, so a change is made in
+    limits.py and here)."""
     assert limits.FLUID_GROUP == (8, 4, 2) and limits.SPLAT_GROUP == 128
     assert limits.RESOLVE_GROUP == (8, 8, 4) and limits.BAKE_GROUP == 32
     assert limits.SPRITE_GROUP == 64 and limits.SPRITE_TILE == 8 and limits.STEP_GROUP == 64

@@ -35,8 +35,9 @@ varyings) against these values.
   llvmpipe, ``feedback`` elsewhere) and the compute stepper's work group
   (:data:`STEP_GROUP` invocations, one per particle; ``glsl/particles/step.comp``).
 - the particle state (:data:`STATE`): one record per particle in the two state buffers (the
-  transform feedback's interleaved varyings, the compute stepper's words), ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
-  lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
+  transform feedback's interleaved varyings, the compute stepper's words), ``pos_age``
+  (position in simulation coordinates + age), ``vel_life`` (velocity + lifetime), ``gen``
+  (generation); its numpy dtype, moderngl format, byte and word sizes,
   the step's attribute and varying names all follow from :data:`STATE`.
 """
 

@@ -98,10 +98,10 @@ class HasEmitters(Rule):
 
 @dataclass(frozen=True)
 class ParticlesSettings:
-    """Particles advanced on the GPU by transform feedback (paper section 5) or by the same step
-    in a compute kernel (``stepper``): advected through a grid fluid plus a divergence-free
-    curl-noise vortex field, kept out of the occluders, rendered as soft point sprites or
-    voxelized and ray marched."""
+    """Particles advanced on the GPU by transform feedback (paper section 5): advected through
+    a grid fluid plus a divergence-free curl-noise vortex field, kept out of the occluders,
+    rendered as soft point sprites or voxelized and ray marched. ``stepper``: or the same step
+    in a compute kernel."""
 
     count: int = setting(200_000, Int(1, MAX_COUNT), "particles in the pool")
     origin: Vec3 = setting((0.0, 0.0, 0.0), POINT,
