@@ -17,21 +17,30 @@ from tests.scenes import run_cli
 
 def test_the_profile_names_every_part_and_variant() -> None:
     """The showcase's pool at 2,000 particles, 4 steps after 4: one row per variant (the
-    scene's first, with no error against itself), the seed and the no-spawn rows, and the
-    parts: fluid, bake, spawn and advect, the last two adding up to the scene's transform
-    feedback; with ``--frames`` the sprites' ms with the look and without."""
+    scene's first, with no error against itself), the other stepper's (the same pool, bit for
+    bit), the seed and the no-spawn rows, and the parts: fluid, bake, spawn and advect, the
+    last two adding up to the scene's stepper's pass; with ``--frames`` the sprites' ms with
+    the look and without."""
     result = run_cli("bench", "particles-profile", "--set", "particles.count=2000",
                      "--warm", "4", "--steps", "4", "--frames", "2", "--json", timeout=600)
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     names = [r["variant"] for r in data["rows"]]
-    assert names == [n for n, _ in VARIANTS] + ["seed + 1", "scene, no spawn"]
+    other = {"compute": "feedback", "feedback": "compute"}[data["stepper"]]
+    assert names == [n for n, _ in VARIANTS] + [f"stepper {other}", "seed + 1",
+                                                 "scene, no spawn"]
     scene = data["rows"][0]
     assert scene["density_error"] == 0.0 and scene["count"] == 2000
+    assert scene["stepper"] == data["stepper"]
+    if "llvmpipe" in data["renderer"]:
+        assert data["stepper"] == "compute"           # the scene's auto, on llvmpipe
+    twin = data["rows"][len(VARIANTS)]
+    assert twin["stepper"] == other and twin["same_pool"] and twin["density_error"] == 0.0
+    assert f"`stepper {other}`" in data["table"] and "bit for bit" in data["table"]
     assert all(r["step"] > 0 and r["fluid"] > 0 for r in data["rows"])
     parts = data["parts"]
     assert set(parts) == {"fluid", "bake", "spawn", "advect", "step"}
-    assert parts["spawn"] + parts["advect"] == pytest.approx(scene["transform feedback"])
+    assert parts["spawn"] + parts["advect"] == pytest.approx(scene["spawn + advect"])
     assert data["rows"][-1]["density_error"] > 0.0          # spawns at the centre: it shows
     assert "| spawn |" in data["table"] and "| half the pool" in data["table"]
     look = data["look"]                      # --frames: the sprites, the look on and off

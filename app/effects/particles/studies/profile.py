@@ -6,10 +6,10 @@ is stepped as the host steps it, in a standalone build (:class:`~noisefx.effects
 studies.standalone.Standalone`) with the scene's services, once per variant of
 :data:`VARIANTS` (the scene's settings first), all variants stepping in turn, step by step,
 so the machine's load falls on all of them alike. Each step's parts are timed with wall clock
-around ``ctx.finish()``: the grid fluid's step, the vortex bake, the transform feedback (the
-spawn, the advection and the collisions in one vertex pass); the spawn's share is the
-transform feedback of the scene's settings less that of a copy whose step shader takes every
-spawn at its emitter's centre (``PARTICLES_PROFILE_NO_SPAWN``: no random numbers, no shape;
+around ``ctx.finish()``: the grid fluid's step, the vortex bake, the stepper's pass (``spawn +
+advect``: the spawn, the advection and the collisions in one transform-feedback vertex pass or
+one compute dispatch, ``particles.stepper``); the spawn's share is that pass of the scene's
+settings less that of a copy whose step shader takes every spawn at its emitter's centre (``PARTICLES_PROFILE_NO_SPAWN``: no random numbers, no shape;
 a profiling variant only, its pool is not the scene's), the advection the rest. Medians over
 the timed steps (the bake's mean: with key bakes only some steps bake); the variants take
 turns at going first, so none is always first after the Python work in between.
@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from noisefx.effects.particles.particles import grounded
+from noisefx.effects.particles.particles import grounded, stepper_of
 from noisefx.effects.particles.studies.scaling import scaled
 from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.schema.override import Override
@@ -43,6 +43,7 @@ from noisefx.study.options import non_negative_int, option, override_arg, positi
 WARM_STEPS = 150                 # the showcase's frame 150 (its smoke's life is 4 s: all born)
 STEPS = 12                       # a multiple of the key bakes' 2 and 4
 BIN_CELLS = 4                    # fluid cells per side of a density bin
+OTHER_STEPPER = {"feedback": "compute", "compute": "feedback"}
 
 
 def _fluid(s: Any, **kw: Any) -> Any:
@@ -117,7 +118,7 @@ class Run:
         if not timed:
             return
         parts = {**self.spent, "step": whole,
-                 "transform feedback": whole - sum(self.spent.values())}
+                 "spawn + advect": whole - sum(self.spent.values())}
         for part, value in parts.items():
             self.ms.setdefault(part, []).append(value)
 
@@ -159,11 +160,16 @@ def profile(session: Session, scene: str = "showcase", overrides: Sequence[Overr
             warm: int = WARM_STEPS, steps: int = STEPS,
             variants: Sequence[tuple[str, Callable[[Any], Any]]] = VARIANTS
             ) -> dict[str, Any]:
-    """Every variant's parts (medians, ms) and density error, and the spawn's share."""
+    """Every variant's parts (medians, ms) and density error, and the spawn's share. Beside
+    the variants, the scene's settings with the other stepper than the scene's (``stepper
+    compute`` or ``stepper feedback``: the same pool, its pass timed in the same run)."""
     s, services, dt = scene_pool(session, scene, overrides)
     seed = 7
+    stepper = stepper_of(s.stepper, session.renderer)
+    other = OTHER_STEPPER[stepper]
     cases = [(name, change(s), seed, {}) for name, change in variants]
-    cases += [("seed + 1", s, seed + 1, {}),
+    cases += [(f"stepper {other}", dataclasses.replace(s, stepper=other), seed, {}),
+              ("seed + 1", s, seed + 1, {}),
               ("scene, no spawn", s, seed, {"PARTICLES_PROFILE_NO_SPAWN": 1})]
     runs = []
     for name, settings, case_seed, defines in cases:
@@ -181,19 +187,24 @@ def profile(session: Session, scene: str = "showcase", overrides: Sequence[Overr
             turn = i % len(runs)                # each variant first as often as the others
             for r in runs[turn:] + runs[:turn]:
                 r.step()
-        ref = density(runs[0].sa.state(), s)
+        pool = runs[0].sa.state()
+        ref = density(pool, s)
         rows = []
         for r, (_, settings, _, _) in zip(runs, cases, strict=True):
+            state = r.sa.state()
             rows.append({"variant": r.name, **r.medians(), "count": settings.count,
-                         "density_error": density_error(density(r.sa.state(), s), ref)})
+                         "stepper": r.sa.sim.stepper,
+                         "same_pool": state.tobytes() == pool.tobytes(),
+                         "density_error": density_error(density(state, s), ref)})
     finally:
         for r in runs:
             r.sa.release()
     scene_row, no_spawn = rows[0], rows[-1]
-    spawn = scene_row["transform feedback"] - no_spawn["transform feedback"]
+    spawn = scene_row["spawn + advect"] - no_spawn["spawn + advect"]
     return {"scene": scene, "warm": warm, "steps": steps, "count": s.count, "rows": rows,
+            "stepper": stepper,
             "parts": {"fluid": scene_row["fluid"], "bake": scene_row["bake"], "spawn": spawn,
-                      "advect": scene_row["transform feedback"] - spawn,
+                      "advect": scene_row["spawn + advect"] - spawn,
                       "step": scene_row["step"]}}
 
 
@@ -230,22 +241,28 @@ def table(data: dict[str, Any], renderer: str) -> str:
     """The parts and the variants as Markdown."""
     p = data["parts"]
     lines = [f"Renderer: {renderer}. Scene `{data['scene']}`'s particle step ({data['count']} "
-             f"particles), medians of {data['steps']} steps after {data['warm']}, every "
+             f"particles, stepper {data['stepper']}), medians of {data['steps']} steps after {data['warm']}, every "
              "variant stepped in turn; wall clock around ctx.finish() per part.", "",
              "| part | ms | share |", "|---|---|---|"]
     lines += [f"| {k} | {p[k]:.1f} | {p[k] / p['step']:.0%} |"
               for k in ("fluid", "bake", "spawn", "advect", "step")]
-    lines += ["", "advect: the transform feedback less the spawn (collisions and the ground "
-              "included); spawn: the scene's transform feedback less a copy's whose spawns "
+    lines += ["", "advect: the stepper's pass less the spawn (collisions and the ground "
+              "included); spawn: the scene's stepper's pass less a copy's whose spawns "
               "skip the random numbers and the shape.", "",
-              "| variant | particles | fluid ms | bake ms | transform feedback ms | step ms | "
-              "density error |", "|---|---|---|---|---|---|---|"]
-    lines += [f"| {r['variant']} | {r['count']} | {r['fluid']:.1f} | {r['bake']:.1f} | "
-              f"{r['transform feedback']:.1f} | {r['step']:.1f} | {r['density_error']:.3f} |"
-              for r in data["rows"]]
+              "| variant | particles | stepper | fluid ms | bake ms | spawn + advect ms | "
+              "step ms | density error |", "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['variant']} | {r['count']} | {r['stepper']} | {r['fluid']:.1f} | "
+              f"{r['bake']:.1f} | {r['spawn + advect']:.1f} | {r['step']:.1f} | "
+              f"{r['density_error']:.3f} |" for r in data["rows"]]
     lines += ["", "density error: relative L2 of the pool's density against the scene's "
               "settings after the same steps (the same seed); `seed + 1` (another seed, the "
               "same settings): the plume's own variability, for scale."]
+    other = next((r for r in data["rows"] if r["variant"].startswith("stepper ")), None)
+    if other is not None:
+        same = "the same pool, bit for bit" if other["same_pool"] else "NOT the same pool"
+        lines += ["", f"`{other['variant']}`: the scene's settings stepped by the other "
+                  f"stepper ({same}): its spawn + advect {other['spawn + advect']:.1f} ms "
+                  f"against the scene's {data['rows'][0]['spawn + advect']:.1f} ms."]
     if "look" in data:
         c = data["look"]
         lines += ["", f"The sprites (the particles pass, median of {c['frames']} frames from "
@@ -292,7 +309,7 @@ BENCHES = (Bench(
     help="a scene's particle step part by part (fluid, bake, spawn, advect) and cheaper "
     "settings of its fixed part, ms and error, in one run",
     description="Step a scene's particle pool (the showcase's by default) once per variant of "
-    "its fixed part (the vortex's key bakes, the fluid's iterations and cells, the pool), "
-    "steps interleaved, and print each part's median ms and each variant's density error "
+    "its fixed part (the vortex's key bakes, the fluid's iterations and cells, the pool) and "
+    "with the other stepper (particles.stepper), steps interleaved, and print each part's median ms and each variant's density error "
     "against the scene's settings.",
     options=ProfileOptions, check=_check, run=_run),)
