@@ -9,8 +9,9 @@ so the machine's load falls on all of them alike. Each step's parts are timed wi
 around ``ctx.finish()``: the grid fluid's step, the vortex bake, the stepper's pass (``spawn +
 advect``: the spawn, the advection and the collisions in one transform-feedback vertex pass or
 one compute dispatch, ``particles.stepper``); the spawn's share is that pass of the scene's
-settings less that of a copy whose step shader takes every spawn at its emitter's centre (``PARTICLES_PROFILE_NO_SPAWN``: no random numbers, no shape;
-a profiling variant only, its pool is not the scene's), the advection the rest. Medians over
+settings less that of a copy whose step shader takes every spawn at its emitter's centre
+(``PARTICLES_PROFILE_NO_SPAWN``: no random numbers, no shape; a profiling variant only, its
+pool is not the scene's), the advection the rest. Medians over
 the timed steps (the bake's mean: with key bakes only some steps bake); the variants take
 turns at going first, so none is always first after the Python work in between.
 
@@ -241,8 +242,9 @@ def table(data: dict[str, Any], renderer: str) -> str:
     """The parts and the variants as Markdown."""
     p = data["parts"]
     lines = [f"Renderer: {renderer}. Scene `{data['scene']}`'s particle step ({data['count']} "
-             f"particles, stepper {data['stepper']}), medians of {data['steps']} steps after {data['warm']}, every "
-             "variant stepped in turn; wall clock around ctx.finish() per part.", "",
+             f"particles, stepper {data['stepper']}), medians of {data['steps']} steps after "
+             f"{data['warm']}, every variant stepped in turn; wall clock around ctx.finish() "
+             "per part.", "",
              "| part | ms | share |", "|---|---|---|"]
     lines += [f"| {k} | {p[k]:.1f} | {p[k] / p['step']:.0%} |"
               for k in ("fluid", "bake", "spawn", "advect", "step")]
@@ -310,6 +312,6 @@ BENCHES = (Bench(
     "settings of its fixed part, ms and error, in one run",
     description="Step a scene's particle pool (the showcase's by default) once per variant of "
     "its fixed part (the vortex's key bakes, the fluid's iterations and cells, the pool) and "
-    "with the other stepper (particles.stepper), steps interleaved, and print each part's median ms and each variant's density error "
-    "against the scene's settings.",
+    "with the other stepper (particles.stepper), steps interleaved, and print each part's "
+    "median ms and each variant's density error against the scene's settings.",
     options=ProfileOptions, check=_check, run=_run),)
