@@ -26,7 +26,7 @@ import pytest
 from noisefx.effects.particles import limits
 from noisefx.effects.particles.fluid_settings import FluidSettings
 from noisefx.effects.particles.particles import ParticlesPass
-from noisefx.effects.particles.settings import Emitter, ParticlesSettings
+from noisefx.effects.particles.settings import MAX_COUNT, Emitter, ParticlesSettings
 from noisefx.effects.particles.vortex import VortexSettings
 from noisefx.effects.particles.vortex_program import vortex_defines
 from noisefx.gl.shaders import ShaderError
@@ -141,6 +141,8 @@ def test_the_compute_stepper_agrees_with_the_limits(ctx, vortex: str, integrator
             assert sim.program.get(block, None) is not None, block
         assert limits.STEP_GROUP == 64
         assert work_group(ctx, sim.program) == (64, 1, 1)
+        # the largest pool's dispatch is within GL's least MAX_COMPUTE_WORK_GROUP_COUNT
+        assert -(-MAX_COUNT // limits.STEP_GROUP) == 31_250 <= 65_535
     finally:
         build.res.release()
 

@@ -221,8 +221,12 @@ class ParticleSimulation:
         voxel splats read it as storage), VERTEX_ATTRIB_ARRAY_BARRIER_BIT (the point
         sprites and a transform feedback draw it as vertex attributes),
         BUFFER_UPDATE_BARRIER_BIT (state(), snapshot() and restore() read and write it
-        with Get/BufferSubData). llvmpipe runs commands in order and forgives a missing one;
-        other drivers need it."""
+        with Get/BufferSubData). No barrier is needed before it: ``target`` was last read
+        (drawn, splatted) while it was the current pool, and then by the step that made the
+        other buffer current, whose barrier orders those reads before these stores. llvmpipe
+        runs commands in order and forgives a missing barrier; other drivers need it. One
+        invocation per particle in groups of STEP_GROUP: 31,250 groups for the largest pool,
+        within GL's least MAX_COMPUTE_WORK_GROUP_COUNT (65,535)."""
         source.bind_to_storage_buffer(self.source_binding)
         target.bind_to_storage_buffer(self.target_binding)
         count = self.settings.count
