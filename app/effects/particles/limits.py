@@ -12,7 +12,7 @@ varyings) against these values.
 - :data:`MAX_FLUID_SOURCES`: heat sources of the grid fluid (``glsl/particles/fluid/
   advect.comp``'s arrays).
 - :data:`MAX_SUBSTEPS`: the step's substep loop bound, the largest ``max_substeps``.
-- :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.vert`` switches on.
+- :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.glsl`` switches on.
 - :data:`INTEGRATORS`: integrator names; the index is ``PARTICLES_INTEGRATOR``.
 - :data:`SKIN`: how far outside a solid's surface a particle is pushed (metres).
 - :data:`SPRITE_PATHS`: how ``render = "sprites"`` draws them (``sprites``: GL points or the

@@ -1,6 +1,6 @@
 """The step's parameters, derived once from the settings for the GPU and the twin alike.
 
-:class:`StepParams` is everything one step of ``glsl/particles/step.vert`` reads besides the
+:class:`StepParams` is everything one step of ``glsl/particles/step.glsl`` reads besides the
 state and the velocity field: the clamped step, the seed, the integrator, the substep limits
 and the emitters (their share of the pool and their lifetime from
 :class:`~noisefx.effects.particles.emitters.EmitterLayout`, their shape, centre, normal and
