@@ -12,7 +12,7 @@ varyings) against these values.
 - :data:`MAX_FLUID_SOURCES`: heat sources of the grid fluid (``glsl/particles/fluid/
   advect.comp``'s arrays).
 - :data:`MAX_SUBSTEPS`: the step's substep loop bound, the largest ``max_substeps``.
-- :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.vert`` switches on.
+- :data:`SHAPES`: emitter shape name -> the id ``glsl/particles/step.glsl`` switches on.
 - :data:`INTEGRATORS`: integrator names; the index is ``PARTICLES_INTEGRATOR``.
 - :data:`SKIN`: how far outside a solid's surface a particle is pushed (metres).
 - :data:`SPRITE_PATHS`: how ``render = "sprites"`` draws them (``sprites``: GL points or the
@@ -31,9 +31,13 @@ varyings) against these values.
   (:data:`FLUID_IMAGES`, :data:`VOXEL_IMAGES`, :data:`BAKE_IMAGE` and the key bakes'
   :data:`BAKE_KEY_IMAGES`; not Slots-managed: texture
   units are) and :data:`VOXEL_BRICK` (voxels per edge of an occupancy brick).
-- the particle state (:data:`STATE`): one record per particle in the transform-feedback
-  buffers, ``pos_age`` (position in simulation coordinates + age), ``vel_life`` (velocity +
-  lifetime), ``gen`` (generation); its numpy dtype, moderngl format, byte and word sizes,
+- the steppers (:data:`STEPPERS`, ``particles.stepper``: ``auto`` picks ``compute`` on
+  llvmpipe, ``feedback`` elsewhere) and the compute stepper's work group
+  (:data:`STEP_GROUP` invocations, one per particle; ``glsl/particles/step.comp``).
+- the particle state (:data:`STATE`): one record per particle in the two state buffers (the
+  transform feedback's interleaved varyings, the compute stepper's words), ``pos_age``
+  (position in simulation coordinates + age), ``vel_life`` (velocity + lifetime), ``gen``
+  (generation); its numpy dtype, moderngl format, byte and word sizes,
   the step's attribute and varying names all follow from :data:`STATE`.
 """
 
@@ -68,6 +72,8 @@ SPRITE_TILE = 8
 SPRITE_MAX_SCALE = 1 << 24
 SPRITE_WORDS = 3
 SPRITE_LIGHT_MAX = 32.0
+STEPPERS = ("auto", "feedback", "compute")
+STEP_GROUP = 64
 
 
 @dataclass(frozen=True)
@@ -117,6 +123,7 @@ GLSL_DEFINES: Mapping[str, int | float] = {
     "PARTICLES_SKIN": SKIN,
     **{f"PARTICLES_SHAPE_{name.upper()}": i for name, i in SHAPES.items()},
     **{f"PARTICLES_{name.upper()}": i for i, name in enumerate(INTEGRATORS)},
+    "PARTICLES_STEP_GROUP": STEP_GROUP,
     "PARTICLES_STATE_WORDS": STATE_WORDS,
     **{f"PARTICLES_STATE_{f.name.upper()}": state_word(f.name) for f in STATE},
     **{f"FLUID_GROUP_{a}": n for a, n in zip("XYZ", FLUID_GROUP, strict=True)},
