@@ -142,7 +142,7 @@ class GroundMap:
     its twin alike: ``heights[j, i]`` (float32) is the ground's height at the node
     ``lo + (i, j) * cell`` (x, z), in the simulation's coordinates (world minus ``origin``).
     Between nodes it is bilinear; its normal is the bilinear surface's (:meth:`sample`,
-    mirrored by ``ground_at`` in ``glsl/particles/step.vert``). Outside the square there is no
+    mirrored by ``ground_at`` in ``glsl/particles/step.glsl``). Outside the square there is no
     ground. Baked from the float64 twin; with cells of 0.25 m the bilinear surface is within a
     few millimetres of the twin on the landscapes bundled here (tests/test_particles_ground.py
     measures it)."""

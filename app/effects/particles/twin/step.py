@@ -1,4 +1,5 @@
-"""The float64 twin of one particle step (``glsl/particles/step.vert``), vectorised in numpy.
+"""The float64 twin of one particle step (``glsl/particles/step.glsl``, which ``step.vert`` and
+``step.comp`` run), vectorised in numpy.
 
 :func:`step` takes the structured pool :meth:`ParticleSimulation.state` returns (``pos_age``,
 ``vel_life``, ``gen``: :data:`~noisefx.effects.particles.limits.STATE_DTYPE`) and the step's
