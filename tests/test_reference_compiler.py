@@ -37,7 +37,9 @@ PARTICLE_VARIANTS = (('particles.render="sprites"', 'particles.sprites="points"'
                      ('particles.render="sprites"', 'particles.sprites="splat"'),
                      ('particles.render="voxels"',),
                      # the other fluid kernels: the Jacobi solver, vorticity confinement
-                     ('particles.fluid.solver="jacobi"', "particles.fluid.vorticity=1.0"))
+                     ('particles.fluid.solver="jacobi"', "particles.fluid.vorticity=1.0"),
+                     # both steppers whatever `auto` picks here (compute on llvmpipe)
+                     ('particles.stepper="feedback"',), ('particles.stepper="compute"',))
 
 
 @pytest.fixture(scope="module")
