@@ -30,6 +30,7 @@ from noisefx.schema.override import Override
 from noisefx.study.depthview import ViewInfo, surface_points, terrain_mask
 from noisefx.study.harness import Case, Row, Session, Sweep
 from noisefx.study.metrics import luma, psnr, rmse, ssim
+from noisefx.study.probe import read_hdr
 
 SCENE = "fire_sweep"                    # one unit, static camera, no point light
 OCCLUDER_SCENE = "fire_sweep_occluder"  # the same with a sphere through the flame
@@ -107,10 +108,18 @@ def _config(session: Session, scene: str, settings: dict[str, Any], frozen: bool
 
 
 def _hdr(host: Any) -> np.ndarray:
-    """The HDR target as (H, W, 3) float32, top row first."""
-    w, h = host.size
-    data = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
-    return np.ascontiguousarray(data[::-1, :, :3], dtype=np.float32)
+    """The HDR target as (H, W, 3) float32 at the render size, top row first."""
+    return np.ascontiguousarray(read_hdr(host, top_first=True), dtype=np.float32)
+
+
+def _at_size(mask: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A render-size boolean mask at the output's ``shape`` (h, w), nearest pixel centre."""
+    h, w = shape[:2]
+    if mask.shape == (h, w):
+        return mask
+    rows = np.minimum(((np.arange(h) + 0.5) * mask.shape[0] / h).astype(int), mask.shape[0] - 1)
+    cols = np.minimum(((np.arange(w) + 0.5) * mask.shape[1] / w).astype(int), mask.shape[1] - 1)
+    return mask[np.ix_(rows, cols)]
 
 
 def _fire_ms(host: Any) -> float:
@@ -139,7 +148,7 @@ def _still(session: Session, cfg, repeats: int, view: bool = False) -> dict[str,
             t = host.clock.time(FRAME)
             state = host.camera_at(t)
             inputs = host.inputs(FRAME, t, state)
-            out["view"] = ViewInfo(host.size, inputs.camera_position, inputs.view_relative,
+            out["view"] = ViewInfo(host.targets.size, inputs.camera_position, inputs.view_relative,
                                    inputs.projection, state.near, state.far, host.depth)
             out["depth"] = host.targets.read_depth()
         return out
@@ -270,6 +279,7 @@ def _flicker(session: Session, case: Case) -> Row:
     got = _sequence(session, _config(session, SCENE, s, frozen=True), pairs)
     covered = np.any(got["hdr"] - _background(session, SCENE) != 0.0, axis=-1)
     grey = [luma(img) for img in got["rgb"]]
+    covered = _at_size(covered, grey[0].shape)       # render scale < 1: the HDR is smaller
     values = [ssim(a, b, 255.0, covered) for a, b in itertools.pairwise(grey)]
     frame = [ssim(a, b, 255.0) for a, b in itertools.pairwise(grey)]
     extra = {"ms": got["ms"], "pixels": int(covered.sum()), "ssim": statistics.fmean(values),

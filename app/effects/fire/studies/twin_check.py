@@ -120,13 +120,13 @@ def twin_march(host: Any, cfg: Any, shot: Shot, *, index: int = 0,
     ``occluded``, the pass's float64 turbulence twin at the frame's time (plus
     ``turbulence_shift``) when ``turbulence``. ``usable`` drops the pixels whose jitter sits at
     its fract wrap."""
-    w, h = host.size
+    w, h = host.targets.size
     dirs, forward = pixel_rays(host, shot.camera)
     if not (dirs @ forward > 0.0).all():
         raise ValueError("a pixel's ray points behind the camera")
     origins = np.broadcast_to(np.asarray(shot.camera.position, dtype=np.float64), dirs.shape)
     jittered = cfg.fire.jitter if jitter is None else jitter
-    j, usable = jitter_of(host.size) if jittered else (0.5, np.ones(w * h, bool))
+    j, usable = jitter_of(host.targets.size) if jittered else (0.5, np.ones(w * h, bool))
     s_occ = occluder_distance(host, shot, dirs, forward) if occluded else None
     turb = None
     if turbulence:

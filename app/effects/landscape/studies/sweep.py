@@ -104,7 +104,7 @@ def _render(session: Session, cfg, repeats: int) -> dict[str, Any]:
         t = host.clock.time(FRAME)
         state = host.camera_at(t)
         inputs = host.inputs(FRAME, t, state)
-        view = ViewInfo(host.size, inputs.camera_position, inputs.view_relative,
+        view = ViewInfo(host.targets.size, inputs.camera_position, inputs.view_relative,
                         inputs.projection, state.near, state.far, host.depth)
         return {"ms": statistics.median(ms), "frame_ms": statistics.median(frame_ms),
                 "primitives": land.primitives, "counters": dict(land.counters),

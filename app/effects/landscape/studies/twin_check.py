@@ -106,7 +106,7 @@ def surface_of(host: Any, camera: CameraState | None = None) -> Surface:
     state = camera or host.camera_at(0.0)
     shot = shoot(host, state)
     frame = host.inputs(0, 0.0, state)
-    view = le.ViewInfo(host.size, frame.camera_position, frame.view_relative,
+    view = le.ViewInfo(host.targets.size, frame.camera_position, frame.view_relative,
                        frame.projection, state.near, state.far, host.depth)
     mask = le.terrain_mask(shot.depth, host.depth)
     rel = le.surface_points(shot.depth, view)[mask]
