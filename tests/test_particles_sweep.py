@@ -164,7 +164,10 @@ def test_bench_particles_prints_both_timings_and_their_ratio() -> None:
     report = json.loads(result.stdout)
     assert report["renderer"] and report["goal_ratio"] == 5.0
     assert (report["warm_steps"], report["gpu_steps"], report["numpy_steps"]) == (40, 5, 3)
-    assert "(wall clock around ctx.finish(), 5 steps)" in report["table"]
+    assert "wall clock around ctx.finish(), 5 steps)" in report["table"]
+    # the header names the stepper that ran (auto: compute on llvmpipe)
+    assert report["stepper"] in ("feedback", "compute")
+    assert f"the GPU step by {report['stepper']} (`particles.stepper`" in report["table"]
     assert "after 40 steps" in report["table"]
     rows = report["rows"]
     assert [r["name"] for r in rows] == ["exact vortex"]

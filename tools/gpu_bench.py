@@ -221,15 +221,15 @@ def summary(out: Path, meta: dict[str, Any]) -> str:
             cells.append(f"{_rate(r['gpu_grid'])} ({_rate(r['gpu_points'])})" if r else "-")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     scaling = (load(out, "bench_particles_scaling.json") or {}).get("scaling", {})
-    lines += ["", "## The particles' step (the scene's: fluid, bake, transform feedback; mean ms "
-              "per step)", "", "| particles | step ms | transform feedback ms | fluid ms | "
+    lines += ["", "## The particles' step (the scene's: fluid, bake, spawn + advect; mean ms "
+              "per step)", "", "| particles | step ms | spawn + advect ms | fluid ms | "
               "bake ms |", "|---|---|---|---|---|"]
     for r in scaling.get("rows", []):
         lines.append(f"| {r['count']:,} | {_ms(r['step'])} | {_ms(r['transform feedback'])} | "
                      f"{_ms(r['fluid'])} | {_ms(r['bake'])} |")
     versus = load(out, "bench_particles.json") or {}
     if versus.get("rows"):
-        lines += ["", "Against the float64 numpy twin (transform feedback ms / numpy ms):", "",
+        lines += ["", "Against the float64 numpy twin (GPU step ms / numpy ms):", "",
                   "| field | particles | GPU ms | numpy ms | numpy / GPU |",
                   "|---|---|---|---|---|"]
         lines += [f"| {r['name']} | {r['count']:,} | {_ms(r['gpu_ms'])} | {_ms(r['numpy_ms'])} | "

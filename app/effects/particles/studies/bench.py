@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from noisefx.effects.particles.params import step_time
+from noisefx.effects.particles.particles import stepper_of
 from noisefx.effects.particles.studies import scaling
 from noisefx.effects.particles.studies.standalone import Standalone
 from noisefx.effects.particles.twin import field as twin_field
@@ -47,6 +48,9 @@ WARM_STEPS = 150                 # GPU steps before timing: 5 s at 30 fps, the p
 GPU_STEPS = 20
 NUMPY_STEPS = 3
 GOAL_RATIO = 5.0
+# the pool's own share of the step keeps its saved key, "transform feedback", whichever stepper
+# ran it (particles.stepper: a compute kernel on llvmpipe); the tables call it what it is
+PART_LABELS = {"transform feedback": "spawn + advect"}
 
 
 # -- the benchmark -------------------------------------------------------------------------------
@@ -74,6 +78,7 @@ class BenchReport:
     rows: list[BenchRow]
     warm: int = WARM_STEPS           # GPU steps before timing
     steps: int = GPU_STEPS           # timed GPU steps per row (numpy: NUMPY_STEPS at most)
+    stepper: str = "feedback"        # the GPU stepper the rows ran (particles.stepper, resolved)
 
     @property
     def numpy_steps(self) -> int:
@@ -82,7 +87,7 @@ class BenchReport:
     def as_json(self) -> dict[str, Any]:
         return {"renderer": self.renderer, "goal_ratio": GOAL_RATIO, "warm_steps": self.warm,
                 "gpu_steps": self.steps, "numpy_steps": self.numpy_steps,
-                "rows": [r.as_json() for r in self.rows]}
+                "stepper": self.stepper, "rows": [r.as_json() for r in self.rows]}
 
 
 ROWS = (("scene: baked vortex + fluid", True, True),     # (name, fluid, baked)
@@ -207,7 +212,7 @@ def parts_table(parts: dict[str, float], count: int, steps: int,
              "ctx.finish() per part.", "", "| part | ms | share |", "|---|---|---|"]
     for part in ("fluid", "bake", "transform feedback", "step"):
         share = parts[part] / total if total > 0 else float("nan")
-        lines.append(f"| {part} | {parts[part]:.1f} | {share:.0%} |")
+        lines.append(f"| {PART_LABELS.get(part, part)} | {parts[part]:.1f} | {share:.0%} |")
     return "\n".join(lines)
 
 
@@ -227,18 +232,20 @@ def bench(session: Session, count: int = 200_000, overrides: Sequence[Override] 
                                        overrides)
         if baked and not s.vortex.baked:
             continue                                # the scene (or --set) does not bake
+        report.stepper = stepper_of(s.stepper, session.renderer)
         rows.append(bench_row(session.build_context("particles"), name, s, solids, dt,
                               gpu_steps=steps, numpy_steps=report.numpy_steps, warm=warm))
     return report
 
 
 def table(report: BenchReport) -> str:
-    lines = [f"Renderer: {report.renderer}; ms per step (median): transform feedback "
-             f"(wall clock around ctx.finish(), {report.steps} steps) vs the float64 numpy "
+    lines = [f"Renderer: {report.renderer}; ms per step (median): the GPU step by "
+             f"{report.stepper} (`particles.stepper`; wall clock around ctx.finish(), "
+             f"{report.steps} steps) vs the float64 numpy "
              f"twin of the same step ({report.numpy_steps} steps), the same pool, field and "
              f"integrator (scene `particles`, after {report.warm} steps); goal: numpy / GPU >= "
              f"{GOAL_RATIO:g}.", "",
-             "| field | particles | integrator | substeps | transform feedback ms | numpy ms "
+             "| field | particles | integrator | substeps | GPU ms | numpy ms "
              "| numpy / GPU | goal |", "|---|---|---|---|---|---|---|---|"]
     for r in report.rows:
         lines.append(f"| {r.name} | {r.count} | {r.integrator} | {r.substeps:.2f} | "
@@ -301,15 +308,18 @@ def _scaling(session: Session, args: ParticlesOptions) -> BenchResult:
 
     rows = scaling.scaling_rows(parts, s, args.count, progress=session.say)
     text, data = scaling.table(rows, args.steps, args.warm)
-    return BenchResult(f"Renderer: {session.renderer}.\n\n{text}",
+    stepper = stepper_of(s.stepper, session.renderer)
+    return BenchResult(f"Renderer: {session.renderer}; the pool stepped by {stepper} "
+                       f"(`particles.stepper`).\n\n{text}",
                        {"renderer": session.renderer, "warm_steps": args.warm,
-                        "gpu_steps": args.steps, "scaling": data})
+                        "gpu_steps": args.steps, "stepper": stepper, "scaling": data})
 
 
 BENCHES = (Bench(
     name="particles",
-    help="ms per step of the particle pool: transform feedback vs the numpy twin",
-    description="Step the particles scene's pool through transform feedback and through the "
+    help="ms per step of the particle pool: the GPU step vs the numpy twin",
+    description="Step the particles scene's pool on the GPU (particles.stepper: transform "
+    "feedback, or a compute kernel: auto picks compute on llvmpipe) and through the "
     "same step vectorised in numpy (noisefx.effects.particles.twin.step: same field, same "
     "integrator) and print both ms per step and their ratio.",
     options=ParticlesOptions, check=_check, run=_run),)

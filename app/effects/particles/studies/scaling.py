@@ -55,15 +55,15 @@ def scaling_rows(parts: Callable[[Any], dict[str, float]], settings: Any, top: i
 
 
 def table(rows: Sequence[dict[str, Any]], steps: int, warm: int) -> tuple[str, dict[str, Any]]:
-    """The rows and both fits (the whole step, the transform feedback alone) as Markdown, and
-    the same as data."""
+    """The rows and both fits (the whole step, the pool's spawn + advect alone: its data key
+    stays "transform feedback", whichever stepper ran it) as Markdown, and the same as data."""
     counts = [r["count"] for r in rows]
     fits = {"step": fit(counts, [r["step"] for r in rows]),
             "transform feedback": fit(counts, [r["transform feedback"] for r in rows])}
     lines = [f"The scene's step against the pool (the emitters' rates scaled with it), mean "
              f"ms over {steps} steps after {warm}, wall clock around ctx.finish() per part.",
-             "", "| particles | fluid ms | bake ms | transform feedback ms | step ms | "
-             "transform feedback / the row before |", "|---|---|---|---|---|---|"]
+             "", "| particles | fluid ms | bake ms | spawn + advect ms | step ms | "
+             "spawn + advect / the row before |", "|---|---|---|---|---|---|"]
     tf = [r["transform feedback"] for r in rows]
     growth = ["-", *(f"{b / a:.2f}x for {n / m:g}x the particles"
                      for (a, b), (m, n) in zip(itertools.pairwise(tf),
@@ -73,7 +73,8 @@ def table(rows: Sequence[dict[str, Any]], steps: int, warm: int) -> tuple[str, d
               for r, g in zip(rows, growth, strict=True)]
     lines.append("")
     for name, f in fits.items():
-        lines.append(f"{name}: {f['slope_ms_per_100k']:.2f} ms per 100,000 particles + "
+        label = "spawn + advect" if name == "transform feedback" else name
+        lines.append(f"{label}: {f['slope_ms_per_100k']:.2f} ms per 100,000 particles + "
                      f"{f['intercept_ms']:.1f} ms; largest residual "
                      f"{f['max_rel_residual']:.1%} of its ms.")
     return "\n".join(lines), {"rows": list(rows), "fits": fits}
