@@ -180,7 +180,8 @@ def test_a_solid_on_a_slope_stands_on_a_plinth_of_its_footprint(ctx: Any, tmp_pa
 CONTACT_POSE_TIME = 5.0       # the showcase's frame 150: the camera 8.9 m from the campfire
 
 
-def _rendered_ground_error(ctx: Any, max_level: int) -> np.ndarray:
+def _rendered_ground_error(ctx: Any, max_level: int, *sets: str,
+                           size: tuple[int, int] = (320, 180)) -> np.ndarray:
     """|rendered terrain - twin| (metres) at the pixels within 1.5 m (in x, z) of the showcase
     campfire's base, at 320 x 180 from the camera's pose at frame 150 (a static pose: frame 0,
     no particle steps; the fire and particles write no depth)."""
@@ -189,8 +190,8 @@ def _rendered_ground_error(ctx: Any, max_level: int) -> np.ndarray:
     from noisefx.scene.overrides import apply_sets, with_overrides
     from noisefx.study.depthview import ViewInfo, surface_points
 
-    config = apply_sets(with_overrides(load_scene("showcase"), size=(320, 180)),
-                        [f"landscape.max_level={max_level}"])
+    config = apply_sets(with_overrides(load_scene("showcase"), size=size),
+                        [f"landscape.max_level={max_level}", *sets])
     position, target, _, fov = config.camera.at(CONTACT_POSE_TIME)
     config = dataclasses.replace(config, camera=dataclasses.replace(
         config.camera, path=(), position=tuple(position), target=tuple(target), fov=fov))
@@ -211,11 +212,13 @@ def _rendered_ground_error(ctx: Any, max_level: int) -> np.ndarray:
 
 def test_the_rendered_ground_around_the_showcase_campfire_against_the_twin(ctx: Any) -> None:
     """The figure docs/architecture.md states ("The ground"): the rendered terrain within
-    1.5 m of the campfire is 2.3 cm (median) to 10.4 cm (max) off the full-octave twin.
-    Measured the same at 640 x 360 and 1280 x 720 (2.3 / 10.5 cm), and with
+    1.5 m of the campfire is 3.1 cm (median) to 14.4 cm (max) off the full-octave twin, on
+    the rings as on the grid (3.1 / 14.4 cm with ``layout = "grid"``; 2.3 / 10.4 cm when
+    first measured, before later changes to the showcase's camera and smoke). Measured the
+    same at 640 x 360 and 1280 x 720 (3.2 / 14.3, 3.2 / 14.4 cm), and with
     ``landscape.octave_lod = false`` (the octaves are all there this close): the error is the
     tessellation's cap, ``max_level = 32`` on 32 m patches, triangles no shorter than 1 m
-    whatever the resolution. With ``max_level = 64``: 1.1 / 5.1 cm (asserted: smaller). Farther
+    whatever the resolution. With ``max_level = 64``: 1.3 / 5.7 cm (asserted: smaller). Farther
     off, where the level is below the cap, the triangles grow with distance and with
     ``target_px`` / resolution, and the octave LOD drops the fine octaves: more error."""
     capped = _rendered_ground_error(ctx, 32)
