@@ -140,10 +140,8 @@ class Renderer:
         """Frame ``index`` before exposure, tone map and sRGB: (height, width, 3) float32 linear
         light, top row first (the RGBA16F target's values, exactly; at the render size,
         ``render.scale`` x the size)."""
-        host = self._draw(index)
-        w, h = host.targets.size
-        data = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
-        return np.ascontiguousarray(data[::-1, :, :3].astype(np.float32))
+        hdr = self._draw(index).targets.read_hdr()
+        return np.ascontiguousarray(hdr[::-1, :, :3].astype(np.float32))
 
     def close(self) -> None:
         """Release the scene's GL objects (idempotent); the context stays."""

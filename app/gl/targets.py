@@ -100,6 +100,12 @@ class SceneTargets:
         img = np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3)
         return np.ascontiguousarray(img[::-1])
 
+    def read_hdr(self) -> np.ndarray:
+        """The linear HDR target as (height, width, 4) float16 (the render size), row 0 = the
+        bottom row (as ``gl_FragCoord``)."""
+        data = self.hdr.read()
+        return np.frombuffer(data, dtype=np.float16).reshape(self.size[1], self.size[0], 4)
+
     def read_depth(self) -> np.ndarray:
         """The depth buffer as (height, width) float32 window depths, top row first (the
         render size)."""

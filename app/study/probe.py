@@ -23,8 +23,7 @@ def read_hdr(host: Any, *, alpha: bool = False, top_first: bool = False) -> np.n
     """The last frame's linear HDR target (RGBA16F) as float64 (h, w, 3), or (h, w, 4) with
     ``alpha``, at the render size; row 0 = the bottom row unless ``top_first``. float16 ->
     float64 is exact."""
-    w, h = host.targets.size
-    hdr = np.frombuffer(host.targets.hdr.read(), dtype=np.float16).reshape(h, w, 4)
+    hdr = host.targets.read_hdr()
     if top_first:
         hdr = hdr[::-1]
     return hdr[..., : 4 if alpha else 3].astype(np.float64)
